@@ -1,0 +1,40 @@
+cmake_minimum_required(VERSION 3.18)
+project(pzt VERSION 0.1.0 LANGUAGES CXX)
+
+# Every dependency comes from Debian's packages; nothing is downloaded at configure time.
+option(PZT_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(PZT_BUILD_BENCHMARKS "Build the Google Benchmark executable pzt_benchmarks" ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# The program ends up at build/pzt, next to pzt_benchmarks.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Ceres 2.0 REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+add_library(pzt_warnings INTERFACE)
+target_compile_options(pzt_warnings INTERFACE -Wall -Wextra -Wpedantic)
+
+add_subdirectory(core)
+add_subdirectory(cli)
+
+if(PZT_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+if(PZT_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,10 @@
+# The pzt command-line program; one file per subcommand, registered in main.cpp.
+add_executable(pzt
+  main.cpp
+  actions.cpp
+  loop_options.cpp
+  plot.cpp
+  cmd_simulate.cpp
+  cmd_reproduce.cpp
+)
+target_link_libraries(pzt PRIVATE pzt::core CLI11::CLI11 pzt_warnings)

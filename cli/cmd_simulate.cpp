@@ -1,0 +1,125 @@
+// pzt simulate: one run of the stage loop; CSV trace and a JSON summary.
+
+#include <iostream>
+
+#include "commands.hpp"
+#include "loop_options.hpp"
+#include "pzt/core/errors.hpp"
+#include "pzt/core/json_io.hpp"
+#include "pzt/core/step_metrics.hpp"
+#include "pzt/core/table.hpp"
+
+namespace pzt::cli {
+
+namespace {
+
+struct SimulateArgs {
+  LoopArgs loop;
+  std::string signal = "step:amplitude=80";
+  double t_end_s = 1.0;
+  double sample_interval_s = 1e-5;
+  std::string out_csv, json_file;
+  std::string index_unit = "V";
+  double itse_weight = 1.0, iae_weight = 1.0;
+  double rise_low = 0.1, rise_high = 0.9, settling_band = 0.02;
+};
+
+void Run(const SimulateArgs& a, CLI::App* command) {
+  LoopSpec<double> spec = BuildLoopSpec(a.loop, command);
+  spec.reference = ParseSignalSpec(a.signal);
+  spec = PrepareLoopSpec(spec);
+  SimulationOptions sim;
+  sim.t_end_s = a.t_end_s;
+  sim.output.interval_s = a.sample_interval_s;
+  sim.integrator = BuildIntegrator(a.loop);
+  sim.Validate();
+  const ErrorUnit unit = ParseErrorUnit(a.index_unit);
+  CompositeWeights weights{a.itse_weight, a.iae_weight};
+  weights.Validate();
+  StepInfoOptions step_options;
+  step_options.rise_low = a.rise_low;
+  step_options.rise_high = a.rise_high;
+  step_options.settling_band = a.settling_band;
+  step_options.Validate();
+
+  Trace trace;
+  const SimulationResult result = SimulateTrace(spec, sim, &trace);
+  const double d = spec.model.d_m_per_V;
+
+  nlohmann::json summary;
+  summary["mode"] = LoopModeName(spec.controller.mode);
+  summary["signal"] = spec.reference->ToJson();
+  summary["t_end_s"] = a.t_end_s;
+  summary["plant"] = StageToJson(spec.plant);
+  summary["gains"] = GainsToJson(spec.gains);
+  summary["controller"] = ControllerToJson(spec.controller);
+  summary["index_error_unit"] = ErrorUnitName(unit);
+  summary["indices"] = IndicesToJson(result.indices.Scaled(ErrorUnitFactor(unit, d)), weights);
+  std::vector<double> error_um(trace.size());
+  for (size_t i = 0; i < trace.size(); ++i) error_um[i] = trace.e_V[i] * d * 1e6;
+  const ErrorStats stats = ComputeErrorStats(trace.t_s, error_um, 0.0, trace.t_s.back());
+  summary["tracking_error_um"] = {{"min", stats.min}, {"max", stats.max}, {"rms", stats.rms}};
+  if (spec.reference->ToJson().at("kind") == "step" && result.ok()) {
+    const double final_V = spec.reference->Value(a.t_end_s);
+    try {
+      StepInfo info = ComputeStepInfo(trace.t_s, trace.x_m, step_options, d * final_V);
+      nlohmann::json s = StepInfoToJson(info);
+      s["steady_state_error_nm"] = info.steady_state_error * 1e9;
+      s["unit_of_values"] = "m";
+      summary["step_metrics"] = s;
+    } catch (const InvalidArgument& e) {
+      summary["step_metrics"] = nullptr;
+      std::cerr << "pzt: warning: no step metrics: " << e.what() << "\n";
+    }
+  }
+  summary["integration"] = IntegrationToJson(result.stats);
+
+  if (!a.out_csv.empty()) {
+    WriteCsvAtomically(a.out_csv, {"t_s", "u_ref_V", "u_V", "x_m", "h_m", "hhat_m", "e_V"},
+                       {&trace.t_s, &trace.u_ref_V, &trace.u_V, &trace.x_m, &trace.h_m,
+                        &trace.hhat_m, &trace.e_V});
+    summary["trace"] = a.out_csv;
+  }
+  if (!a.json_file.empty()) WriteJsonFile(a.json_file, summary);
+  std::cout << summary.dump(2) << "\n";
+  if (!result.ok()) {
+    std::cerr << "pzt: warning: the simulation stopped early ("
+              << IntegrationStatusName(result.stats.status) << " at t = " << result.stats.t_end_s
+              << " s)\n";
+    std::exit(3);
+  }
+}
+
+}  // namespace
+
+void RegisterSimulate(CLI::App& app) {
+  auto args = std::make_shared<SimulateArgs>();
+  CLI::App* c = app.add_subcommand(
+      "simulate",
+      "Simulate the stage in open loop, feedforward, PID or hybrid control. Prints a JSON\n"
+      "summary (indices, step metrics, tracking error); --out writes the trace as CSV with\n"
+      "columns t_s, u_ref_V, u_V, x_m, h_m, hhat_m, e_V. Exit code 3 if the run diverged.");
+  AddLoopOptions(c, &args->loop);
+  c->add_option("--signal", args->signal,
+                "Reference voltage, kind:key=value,...\n" + SignalSpecHelp())
+      ->capture_default_str();
+  c->add_option("--t-end", args->t_end_s, "Horizon [s]")->capture_default_str();
+  c->add_option("--sample-interval", args->sample_interval_s, "Trace sample interval [s]")
+      ->capture_default_str();
+  c->add_option("--out", args->out_csv, "Write the trace to this CSV file");
+  c->add_option("--json", args->json_file, "Also write the summary to this JSON file");
+  c->add_option("--index-unit", args->index_unit, "Unit of e in the indices: V, m or um")
+      ->capture_default_str();
+  c->add_option("--itse-weight", args->itse_weight, "Weight of ITSE in ITSE+AE")
+      ->capture_default_str();
+  c->add_option("--iae-weight", args->iae_weight, "Weight of IAE in ITSE+AE")
+      ->capture_default_str();
+  c->add_option("--rise-low", args->rise_low, "Rise time from this fraction of the step")
+      ->capture_default_str();
+  c->add_option("--rise-high", args->rise_high, "... to this fraction")->capture_default_str();
+  c->add_option("--settling-band", args->settling_band, "Settling band, fraction of the step")
+      ->capture_default_str();
+  SetAction(c, [args, c] { Run(*args, c); });
+}
+
+}  // namespace pzt::cli

@@ -1,0 +1,18 @@
+#pragma once
+// Each subcommand lives in its own cmd_*.cpp and registers itself with one line in main.cpp.
+
+#include <functional>
+
+#include <CLI/CLI.hpp>
+
+namespace pzt::cli {
+
+void RegisterSimulate(CLI::App& app);
+void RegisterReproduce(CLI::App& app);
+
+// A subcommand's action; set with SetAction during registration and run after parsing, so
+// that exceptions reach main's single handler.
+void SetAction(CLI::App* command, std::function<void()> action);
+void RunSelected(CLI::App& app);
+
+}  // namespace pzt::cli

@@ -1,0 +1,145 @@
+#include "loop_options.hpp"
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "pzt/core/errors.hpp"
+#include "pzt/core/json_io.hpp"
+
+namespace pzt::cli {
+
+void AddLoopOptions(CLI::App* c, LoopArgs* a) {
+  c->add_option("--plant", a->plant_file,
+                "Stage parameters: JSON {\"m\",\"b\",\"k\",\"d\",\"alpha\",\"beta\",\"gamma\"} "
+                "or a fit.json of 'pzt identify' (default: thesis table 4.1)")
+      ->group("Plant");
+  c->add_option("--model", a->model_file,
+                "Parameters the observer and feedforward assume (default: the plant's)")
+      ->group("Plant");
+  c->add_option("--mode", a->mode, "Loop: open-loop, feedforward, pid or hybrid")
+      ->capture_default_str()
+      ->group("Controller");
+  c->add_option("--gains", a->gains_file,
+                "Gains JSON with Kp, Ki, Kd (e.g. gains.json of 'pzt tune')")
+      ->group("Controller");
+  c->add_option("--kp", a->kp, "Proportional gain [V/V] on e = u_ref - x/d")
+      ->capture_default_str()
+      ->group("Controller");
+  c->add_option("--ki", a->ki, "Integral gain [1/s]")->capture_default_str()->group("Controller");
+  c->add_option("--kd", a->kd, "Derivative gain [s]")->capture_default_str()->group("Controller");
+  c->add_option("--derivative-on", a->derivative_on,
+                "Derivative of the error or of the measurement")
+      ->capture_default_str()
+      ->group("Controller");
+  c->add_option("--derivative-filter", a->derivative_filter_s,
+                "Derivative filter time constant Tf [s]; 0 = ideal derivative")
+      ->capture_default_str()
+      ->group("Controller");
+  c->add_option("--u-limit", a->u_limit, "Amplifier output limits LO:HI [V], e.g. -30:150")
+      ->group("Controller");
+  c->add_option("--anti-windup", a->anti_windup, "none, clamping or back-calculation")
+      ->capture_default_str()
+      ->group("Controller");
+  c->add_option("--slew-rate", a->slew_rate_V_per_s, "Amplifier slew-rate limit [V/s]; 0 = none")
+      ->capture_default_str()
+      ->group("Controller");
+  c->add_option("--observer-drive", a->observer_drive,
+                "Observer input: reference (thesis) or applied (the amplifier output)")
+      ->capture_default_str()
+      ->group("Controller");
+  c->add_option("--observer-poles", a->observer_poles,
+                "Observer poles [rad/s], three, comma-separated")
+      ->capture_default_str()
+      ->group("Controller");
+  c->add_option("--integrator", a->integrator,
+                "dp45 (adaptive Dormand-Prince, --tolerance) or rk4 (fixed --step)")
+      ->capture_default_str()
+      ->group("Integrator");
+  c->add_option("--tolerance", a->tolerance, "Relative and absolute tolerance of dp45")
+      ->capture_default_str()
+      ->group("Integrator");
+  c->add_option("--step", a->step_s, "Step of rk4 [s]")->capture_default_str()->group("Integrator");
+}
+
+std::pair<double, double> ParseRange(const std::string& text, const std::string& what) {
+  const size_t colon = text.find(':');
+  if (colon == std::string::npos)
+    throw InvalidArgument(what + " '" + text + "': expected LO:HI, e.g. -30:150");
+  auto parse = [&](const std::string& s, double fallback) {
+    if (s.empty()) return fallback;
+    char* end = nullptr;
+    const double v = std::strtod(s.c_str(), &end);
+    if (end != s.c_str() + s.size() || !std::isfinite(v))
+      throw InvalidArgument(what + " '" + text + "': '" + s + "' is not a finite number");
+    return v;
+  };
+  const double inf = std::numeric_limits<double>::infinity();
+  const double lo = parse(text.substr(0, colon), -inf);
+  const double hi = parse(text.substr(colon + 1), inf);
+  if (!(lo < hi)) throw InvalidArgument(what + " '" + text + "': needs LO < HI");
+  return {lo, hi};
+}
+
+namespace {
+std::array<double, 3> ParsePoles(const std::string& text) {
+  std::array<double, 3> poles{};
+  std::stringstream in(text);
+  std::string item;
+  int count = 0;
+  while (std::getline(in, item, ',')) {
+    char* end = nullptr;
+    const double v = std::strtod(item.c_str(), &end);
+    if (item.empty() || end != item.c_str() + item.size())
+      throw InvalidArgument("--observer-poles: '" + item + "' is not a number");
+    if (count < 3) poles[count] = v;
+    ++count;
+  }
+  if (count != 3)
+    throw InvalidArgument("--observer-poles: expected three poles, got " + std::to_string(count));
+  return poles;
+}
+}  // namespace
+
+LoopSpec<double> BuildLoopSpec(const LoopArgs& a, CLI::App* command) {
+  LoopSpec<double> spec;
+  if (!a.plant_file.empty()) spec.plant = StageFromJson(ReadJsonFile(a.plant_file), a.plant_file);
+  spec.model =
+      a.model_file.empty() ? spec.plant : StageFromJson(ReadJsonFile(a.model_file), a.model_file);
+  auto& c = spec.controller;
+  c.mode = ParseLoopMode(a.mode);
+  if (!a.gains_file.empty()) {
+    const bool explicit_gain =
+        command->count("--kp") || command->count("--ki") || command->count("--kd");
+    if (explicit_gain) throw InvalidArgument("give either --gains or --kp/--ki/--kd, not both");
+    spec.gains = GainsFromJson(ReadJsonFile(a.gains_file), a.gains_file);
+  } else {
+    spec.gains = {a.kp, a.ki, a.kd};
+  }
+  c.derivative_on = ParseDerivativeOn(a.derivative_on);
+  c.derivative_filter_s = a.derivative_filter_s;
+  if (!a.u_limit.empty()) std::tie(c.u_min_V, c.u_max_V) = ParseRange(a.u_limit, "--u-limit");
+  c.anti_windup = ParseAntiWindup(a.anti_windup);
+  if (a.slew_rate_V_per_s < 0) ThrowViolation("--slew-rate", a.slew_rate_V_per_s, ">= 0");
+  if (a.slew_rate_V_per_s > 0) c.slew_rate_V_per_s = a.slew_rate_V_per_s;
+  c.observer_drive = ParseObserverDrive(a.observer_drive);
+  c.observer_poles_rad_per_s = ParsePoles(a.observer_poles);
+  return spec;
+}
+
+IntegratorOptions BuildIntegrator(const LoopArgs& a) {
+  IntegratorOptions o;
+  if (a.integrator == "dp45") {
+    o.method = IntegratorMethod::kDormandPrince45;
+  } else if (a.integrator == "rk4") {
+    o.method = IntegratorMethod::kRungeKutta4;
+  } else {
+    throw InvalidArgument("unknown --integrator '" + a.integrator + "'; valid: dp45, rk4");
+  }
+  o.relative_tolerance = o.absolute_tolerance = a.tolerance;
+  o.fixed_step_s = a.step_s;
+  o.Validate();
+  return o;
+}
+
+}  // namespace pzt::cli

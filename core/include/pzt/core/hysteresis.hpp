@@ -1,0 +1,117 @@
+#pragma once
+// Rate-independent Bouc-Wen hysteresis, advanced exactly over an input increment.
+//
+// Dividing h' by u' gives dh/du = alpha d - (beta s sgn(h) + gamma) |h|^n with s = sgn(du):
+// the hysteresis is a function of the input path, not of time. For n = 1 it is linear in h on
+// each sign region of h, so a monotone increment has a closed form (an exponential in du, with
+// the zero crossing of h handled). That is exact whatever the input rate, which matters because
+// the applied voltage of a hybrid step moves at ~1e7 V/s: a time-ODE for h is stiff there.
+
+#include <algorithm>
+#include <cmath>
+
+#include "pzt/core/scalar.hpp"
+#include "pzt/core/stage.hpp"
+
+namespace pzt {
+
+template <typename T>
+struct HysteresisCoefficients {
+  T gain_m_per_V;  // alpha d [m/V]
+  T beta_per_V;
+  T gamma_per_V;
+  double n = 1.0;
+
+  static HysteresisCoefficients FromStage(const StageParameters<T>& p) {
+    return {p.alpha * p.d_m_per_V, p.beta_per_V, p.gamma_per_V, p.n};
+  }
+};
+
+namespace detail {
+
+// (1 - exp(-c du)) / c, which tends to du as c -> 0.
+template <typename T>
+T RelaxationFactor(const T& c, const T& du) {
+  using std::expm1;
+  const T x = c * du;
+  if (std::abs(ScalarValue(x)) < 1e-8) return du * (T(1.0) - T(0.5) * x);
+  return -expm1(-x) / c;
+}
+
+// dh/du = gain - (beta s sgn(h) + gamma) |h|^n, integrated in u by RK4 on sub-increments small
+// against the voltage scale 1 / (beta + gamma) of the loop.
+template <typename T>
+T AdvanceGeneralExponent(const HysteresisCoefficients<T>& c, T h, const T& du) {
+  using std::abs;
+  using std::pow;
+  const double s = ScalarValue(du) > 0 ? 1.0 : -1.0;
+  auto slope = [&](const T& hv) {
+    const double sigma = ScalarValue(hv) > 0 ? 1.0 : (ScalarValue(hv) < 0 ? -1.0 : s);
+    return c.gain_m_per_V - (c.beta_per_V * (s * sigma) + c.gamma_per_V) * pow(abs(hv), c.n);
+  };
+  const double scale_V =
+      0.05 / std::max(1e-12, ScalarValue(c.beta_per_V) + ScalarValue(c.gamma_per_V));
+  const int substeps =
+      std::max(1, static_cast<int>(std::ceil(std::abs(ScalarValue(du)) / scale_V)));
+  const T step = du / double(substeps);
+  for (int i = 0; i < substeps; ++i) {
+    const T k1 = slope(h);
+    const T k2 = slope(h + 0.5 * step * k1);
+    const T k3 = slope(h + 0.5 * step * k2);
+    const T k4 = slope(h + step * k3);
+    h += step / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  }
+  return h;
+}
+
+}  // namespace detail
+
+// h after the input moves monotonically by du [V] from a state with hysteresis h [m].
+template <typename T>
+T AdvanceHysteresis(const HysteresisCoefficients<T>& c, T h, T du) {
+  using std::exp;
+  using std::log1p;
+  const double du_value = ScalarValue(du);
+  if (du_value == 0.0) return h;
+  if (c.n != 1.0) return detail::AdvanceGeneralExponent(c, h, du);
+  const double s = du_value > 0 ? 1.0 : -1.0;
+  // At most two regions: h may first run to zero against the direction of motion.
+  for (int region = 0; region < 2; ++region) {
+    const double h_value = ScalarValue(h);
+    const double sigma = h_value > 0 ? 1.0 : (h_value < 0 ? -1.0 : s);
+    // dh/du = gain - rate h on this region.
+    const T rate = s * c.beta_per_V + sigma * c.gamma_per_V;
+    if (sigma != s) {
+      // h has the opposite sign to the motion and moves towards zero; it reaches it after
+      // du* = log(1 - rate h / gain) / rate (or -h / gain when rate = 0), unless rate h / gain
+      // >= 1, where h is beyond an unstable equilibrium and never returns.
+      const T x = rate * h / c.gain_m_per_V;
+      if (ScalarValue(x) < 1.0) {
+        const T du_zero =
+            std::abs(ScalarValue(rate)) < 1e-12 ? T(-h / c.gain_m_per_V) : T(log1p(-x) / rate);
+        if (std::abs(ScalarValue(du_zero)) < std::abs(du_value)) {
+          du = du - du_zero;
+          h = T(0.0);  // exactly zero at the crossing, whatever the parameters
+          continue;    // at h = 0 the region is the one the motion leads into
+        }
+      }
+    }
+    const T factor = detail::RelaxationFactor(rate, du);
+    return h * (T(1.0) - rate * factor) + c.gain_m_per_V * factor;
+  }
+  return h;
+}
+
+// dh/du at hysteresis h for motion in the direction of du_sign: the local slope of the loop.
+template <typename T>
+T HysteresisSlope(const HysteresisCoefficients<T>& c, const T& h, double du_sign) {
+  using std::abs;
+  using std::pow;
+  const double s = du_sign >= 0 ? 1.0 : -1.0;
+  const double h_value = ScalarValue(h);
+  const double sigma = h_value > 0 ? 1.0 : (h_value < 0 ? -1.0 : s);
+  const T magnitude = c.n == 1.0 ? T(abs(h)) : T(pow(abs(h), c.n));
+  return c.gain_m_per_V - (c.beta_per_V * (s * sigma) + c.gamma_per_V) * magnitude;
+}
+
+}  // namespace pzt

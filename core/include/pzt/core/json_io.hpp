@@ -1,0 +1,41 @@
+#pragma once
+// JSON forms of the kernel's parameters and results, and strict readers for user files.
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "pzt/core/controller.hpp"
+#include "pzt/core/indices.hpp"
+#include "pzt/core/integrator.hpp"
+#include "pzt/core/stage.hpp"
+#include "pzt/core/step_metrics.hpp"
+
+namespace pzt {
+
+// {"m": .., "b": .., "k": .., "d": .., "alpha": .., "beta": .., "gamma": .., "n": ..} in SI
+// units (kg, N s/m, N/m, m/V, -, 1/V, 1/V, -).
+nlohmann::json StageToJson(const StageParams& params);
+// Reads either such an object or a fit file ({"parameters": {...}}). Missing parameters keep
+// the thesis defaults; unknown keys and non-numbers are errors naming the file and field.
+StageParams StageFromJson(const nlohmann::json& j, const std::string& file);
+
+nlohmann::json GainsToJson(const PidGains& gains);  // {"Kp", "Ki", "Kd"}
+// Reads {"Kp", "Ki", "Kd"} (a tune result has more keys, which are ignored).
+PidGains GainsFromJson(const nlohmann::json& j, const std::string& file);
+
+nlohmann::json IndicesToJson(const Indices& indices, const CompositeWeights& weights = {});
+// Step metrics with times in ms; steady-state error given separately in nm by the caller.
+nlohmann::json StepInfoToJson(const StepInfo& info);
+nlohmann::json ControllerToJson(const ControllerOptions& options);
+nlohmann::json IntegrationToJson(const IntegrationStats& stats);
+
+// Parses a JSON file; syntax errors name the file, line and column.
+nlohmann::json ReadJsonFile(const std::string& path);
+// Writes pretty JSON atomically (temporary file renamed into place).
+void WriteJsonFile(const std::string& path, const nlohmann::json& j);
+
+// A finite number at j[key]; errors name the file and field.
+double RequireNumber(const nlohmann::json& j, const std::string& key, const std::string& file);
+
+}  // namespace pzt

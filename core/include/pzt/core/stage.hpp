@@ -1,0 +1,56 @@
+#pragma once
+// The piezo-stack stage with Bouc-Wen hysteresis (Low & Guo form, thesis eqs. 4.11-4.12):
+//
+//   m x'' + b x' + k x = k (d u - h)
+//   h' = alpha d u' - beta |u'| |h|^(n-1) h - gamma u' |h|^n
+//
+// u applied voltage [V], x displacement [m], h hysteresis term [m].
+
+#include <string>
+#include <vector>
+
+namespace pzt {
+
+// Physical parameters. Templated so that Ceres can differentiate with respect to them; every
+// default is the thesis' table 4.1.
+template <typename T>
+struct StageParameters {
+  T m_kg = T(2.17);           // moving mass [kg]
+  T b_Ns_per_m = T(4378.67);  // damping [N s/m]
+  T k_N_per_m = T(3e5);       // stiffness [N/m]
+  T d_m_per_V = T(9.013e-7);  // piezoelectric coefficient [m/V]
+  T alpha = T(0.38);          // hysteresis gain [-]
+  T beta_per_V = T(0.0335);   // hysteresis shape [1/V]
+  T gamma_per_V = T(0.0295);  // hysteresis shape [1/V]
+  double n = 1.0;             // hysteresis exponent [-], n >= 1; 1 has an exact update
+
+  template <typename U>
+  StageParameters<U> Cast() const {
+    StageParameters<U> out;
+    out.m_kg = U(m_kg);
+    out.b_Ns_per_m = U(b_Ns_per_m);
+    out.k_N_per_m = U(k_N_per_m);
+    out.d_m_per_V = U(d_m_per_V);
+    out.alpha = U(alpha);
+    out.beta_per_V = U(beta_per_V);
+    out.gamma_per_V = U(gamma_per_V);
+    out.n = n;
+    return out;
+  }
+};
+
+using StageParams = StageParameters<double>;
+
+// Throws InvalidArgument naming the first value that is not physical: m, b... must be finite,
+// m, k, d, alpha > 0, b >= 0, n >= 1, and beta + gamma > 0 so that h saturates.
+void Validate(const StageParams& params);
+
+// Saturation value of h under a long monotone increase of u: alpha d / (beta + gamma) [m].
+double HysteresisSaturation_m(const StageParams& params);
+
+// Names in the order used by JSON files and parameter vectors.
+const std::vector<std::string>& StageParameterNames();
+double GetStageParameter(const StageParams& params, const std::string& name);
+void SetStageParameter(StageParams& params, const std::string& name, double value);
+
+}  // namespace pzt

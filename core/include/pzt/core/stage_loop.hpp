@@ -1,0 +1,326 @@
+#pragma once
+// The piezo stage in its loop: plant, hysteresis observer, feedforward and PID as one system
+// for the integrator (see integrator.hpp), templated on the scalar so that Ceres Jets pass
+// through it.
+//
+// The hysteresis terms h (plant) and hhat (observer) are not integrated in time. Each keeps an
+// anchor (its value at the input of the last accepted step); within a step it is the exact
+// update from the anchor over the input increment (hysteresis.hpp), which assumes the input is
+// monotone within one step.
+//
+// The observer's hhat depends on what drives it. Driven by the reference (the thesis), whose
+// slope is known and moderate, hhat is an ordinary state with
+//   hhat' = (dh/du)(hhat) u_ref' + L3 (y - xhat)
+// and jumps of the reference are applied exactly at breakpoints. Driven by the fast applied
+// voltage, hhat uses an anchor like h, and the correction L3 (y - xhat) is integrated over each
+// step and folded into the anchor when the step is accepted.
+
+#include <array>
+#include <cmath>
+
+#include <Eigen/Core>
+
+#include "pzt/core/controller.hpp"
+#include "pzt/core/hysteresis.hpp"
+#include "pzt/core/scalar.hpp"
+#include "pzt/core/signals.hpp"
+#include "pzt/core/stage.hpp"
+
+namespace pzt {
+
+// Everything one closed-loop (or open-loop) run needs.
+template <typename T>
+struct LoopSpec {
+  StageParameters<T> plant;  // the stage being driven
+  StageParameters<T> model;  // what the observer, the feedforward and e = u_ref - x / d assume
+  PidGainsT<T> gains;
+  ControllerOptions controller;
+  SignalPtr reference;                                      // u_ref [V]
+  Eigen::Vector3d observer_gain = Eigen::Vector3d::Zero();  // L, from DesignObserver(model)
+};
+
+// Values of one instant, for traces and costs.
+template <typename T>
+struct LoopSample {
+  double t_s = 0.0;
+  T u_ref_V, u_V, x_m, h_m, hhat_m, e_V;
+};
+
+template <typename T>
+class StageLoop {
+ public:
+  using Scalar = T;
+  enum StateIndex {
+    kX,                   // displacement [m]
+    kV,                   // velocity [m/s]
+    kIntegral,            // integrator output Ki int e [V]
+    kXhat,                // observer displacement [m]
+    kVhat,                // observer velocity [m/s]
+    kObserverHysteresis,  // hhat (reference drive) [m]
+    kIae,
+    kIse,
+    kItae,
+    kItse,  // indices of e in volts
+    // States only some configurations use; the integrator skips them when none is needed.
+    kDerivativeFilter,    // filtered derivative state [V]
+    kAmplifier,           // slew-limited amplifier output [V]
+    kObserverCorrection,  // int L3 (y - xhat) over the current step (applied drive) [m]
+    kCount
+  };
+  static constexpr int kStates = kCount;
+  using State = std::array<T, kStates>;
+
+  explicit StageLoop(const LoopSpec<T>& spec, double divergence_limit_m = 1.0)
+      : spec_(spec),
+        plant_hyst_(HysteresisCoefficients<T>::FromStage(spec.plant)),
+        model_hyst_(HysteresisCoefficients<T>::FromStage(spec.model)),
+        inv_d_(T(1.0) / spec.model.d_m_per_V),
+        plant_k_over_m_(spec.plant.k_N_per_m / spec.plant.m_kg),
+        plant_b_over_m_(spec.plant.b_Ns_per_m / spec.plant.m_kg),
+        model_k_over_m_(spec.model.k_N_per_m / spec.model.m_kg),
+        model_b_over_m_(spec.model.b_Ns_per_m / spec.model.m_kg),
+        divergence_limit_m_(divergence_limit_m) {}
+
+  // All states zero and every signal at its t = 0 value; the hysteresis paths start at the
+  // inputs they see at t = 0 with h = hhat = 0. The derivative filter starts settled so that a
+  // step at t = 0 gives no derivative kick.
+  State Initialize() {
+    State y;
+    y.fill(T(0.0));
+    freeze_memory_ = true;
+    const Evaluation ev0 = Evaluate(0.0, Side::kRight, y);
+    y[kDerivativeFilter] = ev0.derivative_input;
+    const Evaluation ev = Evaluate(0.0, Side::kRight, y);
+    freeze_memory_ = false;
+    h_anchor_ = T(0.0);
+    hhat_anchor_ = T(0.0);
+    u_anchor_ = ev.u;
+    u_obs_anchor_ = ev.u_obs;
+    return y;
+  }
+
+  // Returns the applied voltage, the input of the plant's hysteresis.
+  double Derivatives(double t, Side side, const State& y, State& dy) const {
+    const Evaluation ev = Evaluate(t, side, y);
+    const auto& p = spec_.plant;
+    const auto& m = spec_.model;
+    const auto& c = spec_.controller;
+    const Eigen::Vector3d& L = spec_.observer_gain;
+    dy[kX] = y[kV];
+    dy[kV] = plant_k_over_m_ * (p.d_m_per_V * ev.u - ev.h - y[kX]) - plant_b_over_m_ * y[kV];
+    const T innovation = y[kX] - y[kXhat];
+    dy[kXhat] = y[kVhat] + L[0] * innovation;
+    dy[kVhat] = model_k_over_m_ * (m.d_m_per_V * ev.u_obs - ev.hhat - y[kXhat]) -
+                model_b_over_m_ * y[kVhat] + L[1] * innovation;
+    dy[kObserverHysteresis] = T(0.0);
+    dy[kObserverCorrection] = T(0.0);
+    if (c.observer_drive == ObserverDrive::kReference) {
+      dy[kObserverHysteresis] =
+          HysteresisSlope(model_hyst_, ev.hhat, ScalarValue(ev.r_slope)) * ev.r_slope +
+          L[2] * innovation;
+    } else {
+      dy[kObserverCorrection] = L[2] * innovation;
+    }
+    dy[kIntegral] = T(0.0);
+    if (c.UsesPid()) {
+      dy[kIntegral] = spec_.gains.ki * ev.e;
+      if (c.Saturates()) {
+        if (c.anti_windup == AntiWindup::kClamping) {
+          const double push = ScalarValue(dy[kIntegral]);
+          if ((ScalarValue(ev.u_cmd) > c.u_max_V && push > 0) ||
+              (ScalarValue(ev.u_cmd) < c.u_min_V && push < 0))
+            dy[kIntegral] = T(0.0);
+        } else if (c.anti_windup == AntiWindup::kBackCalculation) {
+          dy[kIntegral] += (ev.u_sat - ev.u_cmd) / TrackingTime();
+        }
+      }
+    }
+    dy[kDerivativeFilter] =
+        c.derivative_filter_s > 0
+            ? T((ev.derivative_input - y[kDerivativeFilter]) / c.derivative_filter_s)
+            : T(0.0);
+    dy[kAmplifier] = T(0.0);
+    if (c.SlewLimited()) {
+      dy[kAmplifier] = Clamp(T((ev.u_sat - y[kAmplifier]) / c.slew_tracking_s),
+                             -c.slew_rate_V_per_s, c.slew_rate_V_per_s);
+    }
+    using std::abs;
+    const T abs_e = abs(ev.e);
+    dy[kIae] = abs_e;
+    dy[kIse] = ev.e * ev.e;
+    dy[kItae] = t * abs_e;
+    dy[kItse] = t * ev.e * ev.e;
+    return ScalarValue(ev.u);
+  }
+
+  double MemoryInput(double t, Side side, const State& y) const {
+    return ScalarValue(Evaluate(t, side, y, /*with_plant_hysteresis=*/false).u);
+  }
+
+  int ActiveStates() const {
+    const auto& c = spec_.controller;
+    const bool optional = c.derivative_filter_s > 0 || c.SlewLimited() ||
+                          c.observer_drive == ObserverDrive::kAppliedVoltage;
+    return optional ? kCount : kDerivativeFilter;
+  }
+
+  void AcceptStep(double t, State& y) { Anchor(t, Side::kLeft, y); }
+  void Restart(double t, State& y) {
+    if (spec_.controller.observer_drive == ObserverDrive::kReference) {
+      const double jump =
+          spec_.reference->Value(t, Side::kRight) - spec_.reference->Value(t, Side::kLeft);
+      y[kObserverHysteresis] = AdvanceHysteresis(model_hyst_, y[kObserverHysteresis], T(jump));
+    }
+    Anchor(t, Side::kRight, y);
+  }
+  double NextBreakpoint(double t) const { return spec_.reference->NextBreakpoint(t); }
+
+  double ErrorScale(int i) const {
+    // Displacements to 1 um (about 1 V of error), velocities to 1 mm/s, voltages to 1 V,
+    // indices to 1 mV s so that a small IAE is still integrated to many digits.
+    switch (i) {
+      case kX:
+      case kXhat:
+      case kObserverHysteresis:
+      case kObserverCorrection:
+        return 1e-6;
+      case kV:
+      case kVhat:
+        return 1e-3;
+      case kIae:
+      case kItae:
+        return 1e-3;
+      case kIse:
+      case kItse:
+        return 1e-3;
+      default:
+        return 1.0;
+    }
+  }
+
+  bool Diverged(const State& y) const {
+    return std::abs(ScalarValue(y[kX])) > divergence_limit_m_ ||
+           std::abs(ScalarValue(y[kXhat])) > divergence_limit_m_;
+  }
+
+  LoopSample<T> Sample(double t, Side side, const State& y) const {
+    const Evaluation ev = Evaluate(t, side, y);
+    return {t, ev.r, ev.u, y[kX], ev.h, ev.hhat, ev.e};
+  }
+
+  const LoopSpec<T>& spec() const { return spec_; }
+
+ private:
+  struct Evaluation {
+    T r, r_slope, e, derivative_input, hhat, u_cmd, u_sat, u, u_obs, h;
+  };
+
+  T Hysteresis(const HysteresisCoefficients<T>& c, const T& anchor, const T& du) const {
+    return freeze_memory_ ? anchor : AdvanceHysteresis(c, anchor, du);
+  }
+
+  double TrackingTime() const {
+    const auto& c = spec_.controller;
+    if (c.tracking_time_s > 0) return c.tracking_time_s;
+    const double ki = std::abs(ScalarValue(spec_.gains.ki));
+    const double kd = std::abs(ScalarValue(spec_.gains.kd));
+    if (ki <= 0) return 1.0;
+    return kd > 0 ? std::sqrt(kd / ki) : 1.0 / ki;
+  }
+
+  Evaluation Evaluate(double t, Side side, const State& y,
+                      bool with_plant_hysteresis = true) const {
+    const auto& c = spec_.controller;
+    const SignalSample ref = spec_.reference->At(t, side);
+    Evaluation ev;
+    ev.r = T(ref.value);
+    ev.r_slope = T(ref.slope);
+    const T x_V = y[kX] * inv_d_;
+    ev.e = ev.r - x_V;
+    // Derivative term: exact (reference slope and velocity state) or through the filter.
+    ev.derivative_input = c.derivative_on == DerivativeOn::kError ? ev.e : T(-x_V);
+    T derivative;
+    if (c.derivative_filter_s > 0) {
+      derivative = (ev.derivative_input - y[kDerivativeFilter]) / c.derivative_filter_s;
+    } else {
+      const T v_V = y[kV] * inv_d_;
+      derivative = c.derivative_on == DerivativeOn::kError ? T(ref.slope - v_V) : T(-v_V);
+    }
+    T pid = T(0.0);
+    if (c.UsesPid()) pid = spec_.gains.kp * ev.e + y[kIntegral] + spec_.gains.kd * derivative;
+    const T base = c.mode == LoopMode::kPid ? T(0.0) : ev.r;
+    const bool feedforward = c.UsesFeedforward();
+    const T& correction = y[kObserverCorrection];
+    auto command_for = [&](const T& hhat) {
+      return feedforward ? T(base + hhat * inv_d_ + pid) : T(base + pid);
+    };
+    auto applied_for = [&](const T& u_sat) { return c.SlewLimited() ? y[kAmplifier] : u_sat; };
+
+    if (c.observer_drive == ObserverDrive::kReference) {
+      ev.u_obs = ev.r;
+      ev.hhat = y[kObserverHysteresis];
+      ev.u_cmd = command_for(ev.hhat);
+      ev.u_sat = Clamp(ev.u_cmd, c.u_min_V, c.u_max_V);
+      ev.u = applied_for(ev.u_sat);
+    } else if (c.SlewLimited() || !feedforward) {
+      // The applied voltage does not depend on hhat here: no algebraic loop.
+      ev.u_cmd = feedforward ? T(0.0) : command_for(T(0.0));
+      if (c.SlewLimited()) {
+        ev.u = y[kAmplifier];
+        ev.u_obs = ev.u;
+        ev.hhat = Hysteresis(model_hyst_, hhat_anchor_, T(ev.u_obs - u_obs_anchor_)) + correction;
+        ev.u_cmd = command_for(ev.hhat);
+        ev.u_sat = Clamp(ev.u_cmd, c.u_min_V, c.u_max_V);
+      } else {
+        ev.u_sat = Clamp(ev.u_cmd, c.u_min_V, c.u_max_V);
+        ev.u = ev.u_sat;
+        ev.u_obs = ev.u;
+        ev.hhat = Hysteresis(model_hyst_, hhat_anchor_, T(ev.u_obs - u_obs_anchor_)) + correction;
+      }
+    } else {
+      // hhat depends on the applied voltage, which contains hhat / d: solve
+      // q = H(anchor, u(q) - u_anchor) + correction by Newton's method. The contraction factor
+      // is about alpha < 1, so a few iterations reach machine precision.
+      T q = hhat_anchor_ + correction;
+      for (int iteration = 0; iteration < 6; ++iteration) {
+        const T u_cmd = command_for(q);
+        const T u_sat = Clamp(u_cmd, c.u_min_V, c.u_max_V);
+        const T du = u_sat - u_obs_anchor_;
+        const T h_new = Hysteresis(model_hyst_, hhat_anchor_, du);
+        const bool saturated = ScalarValue(u_sat) != ScalarValue(u_cmd);
+        const T slope =
+            freeze_memory_ ? T(0.0) : HysteresisSlope(model_hyst_, h_new, ScalarValue(du));
+        const T residual = q - h_new - correction;
+        const T jacobian = saturated ? T(1.0) : T(1.0 - slope * inv_d_);
+        q = q - residual / jacobian;
+        if (std::abs(ScalarValue(residual)) < 1e-18) break;
+      }
+      ev.hhat = q;
+      ev.u_cmd = command_for(q);
+      ev.u_sat = Clamp(ev.u_cmd, c.u_min_V, c.u_max_V);
+      ev.u = ev.u_sat;
+      ev.u_obs = ev.u;
+    }
+    if (with_plant_hysteresis) ev.h = Hysteresis(plant_hyst_, h_anchor_, T(ev.u - u_anchor_));
+    return ev;
+  }
+
+  void Anchor(double t, Side side, State& y) {
+    const Evaluation ev = Evaluate(t, side, y);
+    h_anchor_ = ev.h;
+    u_anchor_ = ev.u;
+    hhat_anchor_ = ev.hhat;
+    u_obs_anchor_ = ev.u_obs;
+    y[kObserverCorrection] = T(0.0);
+  }
+
+  LoopSpec<T> spec_;
+  HysteresisCoefficients<T> plant_hyst_, model_hyst_;
+  T inv_d_;
+  T plant_k_over_m_, plant_b_over_m_, model_k_over_m_, model_b_over_m_;
+  double divergence_limit_m_;
+  bool freeze_memory_ = false;
+  T h_anchor_ = T(0.0), u_anchor_ = T(0.0), hhat_anchor_ = T(0.0), u_obs_anchor_ = T(0.0);
+};
+
+}  // namespace pzt

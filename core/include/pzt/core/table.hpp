@@ -1,0 +1,33 @@
+#pragma once
+// Numeric tables from text files: CSV and whitespace-separated logs, with or without a
+// header line, '#' comment lines, and comma, semicolon, tab or space delimiters.
+
+#include <string>
+#include <vector>
+
+namespace pzt {
+
+struct Table {
+  std::string file;
+  std::vector<std::string> header;           // empty names when the file has no header
+  std::vector<std::vector<double>> columns;  // columns[c][row]
+  std::vector<int> line_of_row;              // 1-based file line of every row
+  size_t rows() const { return line_of_row.size(); }
+};
+
+// Throws InputError naming the file, line and column for an empty file, ragged rows,
+// non-numeric cells and NaN or Inf values.
+Table ReadTable(const std::string& path);
+
+// A column by header name (case-insensitive) or 1-based index ("5"). Throws InputError that
+// lists the available columns.
+int FindColumn(const Table& table, const std::string& name_or_index);
+
+// Writes a CSV atomically: to a temporary file beside path, renamed into place.
+void WriteCsvAtomically(const std::string& path, const std::vector<std::string>& header,
+                        const std::vector<const std::vector<double>*>& columns);
+
+// Writes text atomically (same scheme).
+void WriteFileAtomically(const std::string& path, const std::string& contents);
+
+}  // namespace pzt

@@ -1,0 +1,75 @@
+#include "pzt/core/controller.hpp"
+
+#include <cmath>
+
+#include "pzt/core/errors.hpp"
+
+namespace pzt {
+
+void ControllerOptions::Validate() const {
+  if (!(std::isfinite(derivative_filter_s) && derivative_filter_s >= 0))
+    ThrowViolation("ControllerOptions::derivative_filter_s", derivative_filter_s,
+                   "finite and >= 0");
+  if (std::isnan(u_min_V) || std::isnan(u_max_V) || !(u_min_V < u_max_V))
+    ThrowViolation("ControllerOptions::u_min_V", u_min_V,
+                   "u_min_V < u_max_V = " + std::to_string(u_max_V));
+  if (!(std::isfinite(tracking_time_s) && tracking_time_s >= 0))
+    ThrowViolation("ControllerOptions::tracking_time_s", tracking_time_s, "finite and >= 0");
+  if (!(slew_rate_V_per_s > 0))
+    ThrowViolation("ControllerOptions::slew_rate_V_per_s", slew_rate_V_per_s, "> 0");
+  if (!(std::isfinite(slew_tracking_s) && slew_tracking_s > 0))
+    ThrowViolation("ControllerOptions::slew_tracking_s", slew_tracking_s, "finite and > 0");
+  for (int i = 0; i < 3; ++i)
+    if (!(std::isfinite(observer_poles_rad_per_s[i]) && observer_poles_rad_per_s[i] < 0))
+      ThrowViolation("ControllerOptions::observer_poles_rad_per_s[" + std::to_string(i) + "]",
+                     observer_poles_rad_per_s[i], "finite and < 0 (a stable observer)");
+}
+
+void Validate(const PidGains& g) {
+  if (!std::isfinite(g.kp)) ThrowViolation("PidGains::kp", g.kp, "finite");
+  if (!std::isfinite(g.ki)) ThrowViolation("PidGains::ki", g.ki, "finite");
+  if (!std::isfinite(g.kd)) ThrowViolation("PidGains::kd", g.kd, "finite");
+}
+
+namespace {
+template <typename E, size_t N>
+E ParseName(const std::string& what, const std::string& name, const char* const (&names)[N],
+            const E (&values)[N]) {
+  std::string valid;
+  for (size_t i = 0; i < N; ++i) {
+    if (name == names[i]) return values[i];
+    valid += (i ? ", " : "") + std::string(names[i]);
+  }
+  throw InvalidArgument("unknown " + what + " '" + name + "'; valid: " + valid);
+}
+
+const char* const kModeNames[] = {"open-loop", "feedforward", "pid", "hybrid"};
+const LoopMode kModes[] = {LoopMode::kOpenLoop, LoopMode::kFeedforward, LoopMode::kPid,
+                           LoopMode::kHybrid};
+const char* const kDerivativeNames[] = {"error", "measurement"};
+const DerivativeOn kDerivatives[] = {DerivativeOn::kError, DerivativeOn::kMeasurement};
+const char* const kAntiWindupNames[] = {"none", "clamping", "back-calculation"};
+const AntiWindup kAntiWindups[] = {AntiWindup::kNone, AntiWindup::kClamping,
+                                   AntiWindup::kBackCalculation};
+const char* const kDriveNames[] = {"reference", "applied"};
+const ObserverDrive kDrives[] = {ObserverDrive::kReference, ObserverDrive::kAppliedVoltage};
+}  // namespace
+
+std::string LoopModeName(LoopMode m) { return kModeNames[static_cast<int>(m)]; }
+LoopMode ParseLoopMode(const std::string& n) {
+  return ParseName("loop mode", n, kModeNames, kModes);
+}
+std::string DerivativeOnName(DerivativeOn d) { return kDerivativeNames[static_cast<int>(d)]; }
+DerivativeOn ParseDerivativeOn(const std::string& n) {
+  return ParseName("derivative input", n, kDerivativeNames, kDerivatives);
+}
+std::string AntiWindupName(AntiWindup a) { return kAntiWindupNames[static_cast<int>(a)]; }
+AntiWindup ParseAntiWindup(const std::string& n) {
+  return ParseName("anti-windup", n, kAntiWindupNames, kAntiWindups);
+}
+std::string ObserverDriveName(ObserverDrive d) { return kDriveNames[static_cast<int>(d)]; }
+ObserverDrive ParseObserverDrive(const std::string& n) {
+  return ParseName("observer drive", n, kDriveNames, kDrives);
+}
+
+}  // namespace pzt

@@ -1,0 +1,135 @@
+#include "pzt/core/json_io.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "pzt/core/errors.hpp"
+#include "pzt/core/table.hpp"
+
+namespace pzt {
+
+using nlohmann::json;
+
+nlohmann::json StageToJson(const StageParams& p) {
+  return {{"m", p.m_kg},      {"b", p.b_Ns_per_m},    {"k", p.k_N_per_m},       {"d", p.d_m_per_V},
+          {"alpha", p.alpha}, {"beta", p.beta_per_V}, {"gamma", p.gamma_per_V}, {"n", p.n}};
+}
+
+double RequireNumber(const json& j, const std::string& key, const std::string& file) {
+  if (!j.contains(key)) throw InputError(file, 0, key, "missing");
+  const json& v = j.at(key);
+  if (!v.is_number()) throw InputError(file, 0, key, "expected a number, found " + v.dump());
+  const double x = v.get<double>();
+  if (!std::isfinite(x)) throw InputError(file, 0, key, "not finite");
+  return x;
+}
+
+StageParams StageFromJson(const json& j_in, const std::string& file) {
+  if (!j_in.is_object())
+    throw InputError(file, 0, "", "expected a JSON object of stage parameters");
+  const json& j = j_in.contains("parameters") ? j_in.at("parameters") : j_in;
+  if (!j.is_object()) throw InputError(file, 0, "parameters", "expected an object");
+  if (j_in.contains("model") && j_in.at("model") != "piezo-stage")
+    throw InputError(file, 0, "model",
+                     "is " + j_in.at("model").dump() + "; only \"piezo-stage\" drives this loop");
+  StageParams p;
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    const auto& names = StageParameterNames();
+    if (std::find(names.begin(), names.end(), it.key()) == names.end())
+      throw InputError(file, 0, (j_in.contains("parameters") ? "parameters." : "") + it.key(),
+                       "unknown stage parameter; valid: m, b, k, d, alpha, beta, gamma, n");
+    SetStageParameter(p, it.key(), RequireNumber(j, it.key(), file));
+  }
+  try {
+    Validate(p);
+  } catch (const InvalidArgument& e) {
+    throw InputError(file, 0, "", e.what());
+  }
+  return p;
+}
+
+nlohmann::json GainsToJson(const PidGains& g) { return {{"Kp", g.kp}, {"Ki", g.ki}, {"Kd", g.kd}}; }
+
+PidGains GainsFromJson(const json& j, const std::string& file) {
+  if (!j.is_object()) throw InputError(file, 0, "", "expected a JSON object with Kp, Ki, Kd");
+  PidGains g;
+  g.kp = RequireNumber(j, "Kp", file);
+  g.ki = RequireNumber(j, "Ki", file);
+  g.kd = RequireNumber(j, "Kd", file);
+  return g;
+}
+
+nlohmann::json IndicesToJson(const Indices& i, const CompositeWeights& w) {
+  return {{"IAE", i.iae},
+          {"ISE", i.ise},
+          {"ITAE", i.itae},
+          {"ITSE", i.itse},
+          {"ITSE+AE", i.Get(IndexKind::kITSEPlusAE, w)}};
+}
+
+nlohmann::json StepInfoToJson(const StepInfo& s) {
+  auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  return {{"rise_time_ms", num(s.rise_time_s * 1e3)},
+          {"rise_time_0_90_ms", num(s.rise_time_0_90_s * 1e3)},
+          {"settling_time_ms", num(s.settling_time_s * 1e3)},
+          {"settling_min", num(s.settling_min)},
+          {"settling_max", num(s.settling_max)},
+          {"overshoot_pct", num(s.overshoot_pct)},
+          {"undershoot_pct", num(s.undershoot_pct)},
+          {"peak", num(s.peak)},
+          {"peak_time_ms", num(s.peak_time_s * 1e3)},
+          {"final_value", num(s.y_final)}};
+}
+
+nlohmann::json ControllerToJson(const ControllerOptions& c) {
+  auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  return {{"mode", LoopModeName(c.mode)},
+          {"derivative_on", DerivativeOnName(c.derivative_on)},
+          {"derivative_filter_s", c.derivative_filter_s},
+          {"u_min_V", num(c.u_min_V)},
+          {"u_max_V", num(c.u_max_V)},
+          {"anti_windup", AntiWindupName(c.anti_windup)},
+          {"slew_rate_V_per_s", num(c.slew_rate_V_per_s)},
+          {"observer_drive", ObserverDriveName(c.observer_drive)},
+          {"observer_poles_rad_per_s", c.observer_poles_rad_per_s}};
+}
+
+nlohmann::json IntegrationToJson(const IntegrationStats& s) {
+  return {{"status", IntegrationStatusName(s.status)},
+          {"t_end_s", s.t_end_s},
+          {"steps", s.steps},
+          {"rejected_steps", s.rejected_steps},
+          {"derivative_evaluations", s.derivative_evaluations},
+          {"reversals", s.reversals}};
+}
+
+json ReadJsonFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, 0, "", "cannot open the file for reading");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  const std::string text = buffer.str();
+  try {
+    return json::parse(text);
+  } catch (const json::parse_error& e) {
+    // Translate the byte offset into a line and column.
+    int line = 1, column = 1;
+    for (size_t i = 0; i + 1 < e.byte && i < text.size(); ++i) {
+      if (text[i] == '\n') {
+        ++line;
+        column = 1;
+      } else {
+        ++column;
+      }
+    }
+    throw InputError(path, line, "", "invalid JSON at column " + std::to_string(column));
+  }
+}
+
+void WriteJsonFile(const std::string& path, const json& j) {
+  WriteFileAtomically(path, j.dump(2) + "\n");
+}
+
+}  // namespace pzt

@@ -1,0 +1,171 @@
+#include "pzt/core/table.hpp"
+
+#include <unistd.h>
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "pzt/core/errors.hpp"
+
+namespace pzt {
+
+namespace {
+
+std::string Trim(const std::string& s) {
+  size_t b = 0, e = s.size();
+  while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
+  while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
+  return s.substr(b, e - b);
+}
+
+std::vector<std::string> Split(const std::string& line, char delimiter) {
+  std::vector<std::string> cells;
+  if (delimiter == ' ') {
+    std::istringstream in(line);
+    std::string cell;
+    while (in >> cell) cells.push_back(cell);
+    return cells;
+  }
+  std::string cell;
+  std::istringstream in(line);
+  while (std::getline(in, cell, delimiter)) cells.push_back(Trim(cell));
+  if (!line.empty() && line.back() == delimiter) cells.push_back("");
+  return cells;
+}
+
+char DetectDelimiter(const std::string& line) {
+  for (char d : {',', ';', '\t'})
+    if (line.find(d) != std::string::npos) return d;
+  return ' ';
+}
+
+bool ParseNumber(const std::string& cell, double* value) {
+  if (cell.empty()) return false;
+  errno = 0;
+  char* end = nullptr;
+  *value = std::strtod(cell.c_str(), &end);
+  return end == cell.c_str() + cell.size() && errno != ERANGE;
+}
+
+std::string ColumnLabel(const Table& t, size_t c) {
+  std::string label = "column " + std::to_string(c + 1);
+  if (c < t.header.size() && !t.header[c].empty()) label += " (" + t.header[c] + ")";
+  return label;
+}
+
+}  // namespace
+
+Table ReadTable(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, 0, "", "cannot open the file for reading");
+  Table t;
+  t.file = path;
+  std::string raw;
+  int line_number = 0;
+  char delimiter = 0;
+  size_t width = 0;
+  while (std::getline(in, raw)) {
+    ++line_number;
+    if (!raw.empty() && raw.back() == '\r') raw.pop_back();
+    const std::string line = Trim(raw);
+    if (line.empty() || line[0] == '#') continue;
+    if (delimiter == 0) delimiter = DetectDelimiter(line);
+    const std::vector<std::string> cells = Split(line, delimiter);
+    if (width == 0) {
+      width = cells.size();
+      t.columns.assign(width, {});
+      // A first line with any non-numeric cell is the header.
+      double v;
+      const bool numeric = std::all_of(cells.begin(), cells.end(),
+                                       [&](const std::string& c) { return ParseNumber(c, &v); });
+      if (!numeric) {
+        t.header = cells;
+        continue;
+      }
+      t.header.assign(width, "");
+    }
+    if (cells.size() != width)
+      throw InputError(path, line_number, "",
+                       "has " + std::to_string(cells.size()) + " fields where the first row has " +
+                           std::to_string(width));
+    for (size_t c = 0; c < width; ++c) {
+      double v;
+      if (!ParseNumber(cells[c], &v))
+        throw InputError(path, line_number, ColumnLabel(t, c),
+                         "'" + cells[c] + "' is not a number");
+      if (!std::isfinite(v))
+        throw InputError(path, line_number, ColumnLabel(t, c), "value is NaN or infinite");
+      t.columns[c].push_back(v);
+    }
+    t.line_of_row.push_back(line_number);
+  }
+  if (t.rows() == 0) throw InputError(path, 0, "", "holds no data rows");
+  return t;
+}
+
+int FindColumn(const Table& t, const std::string& key) {
+  const size_t width = t.columns.size();
+  if (!key.empty() && std::all_of(key.begin(), key.end(), ::isdigit)) {
+    const long index = std::strtol(key.c_str(), nullptr, 10);
+    if (index >= 1 && static_cast<size_t>(index) <= width) return static_cast<int>(index - 1);
+    throw InputError(
+        t.file, 0, key,
+        "column index out of range; the file has " + std::to_string(width) + " columns");
+  }
+  auto lower = [](std::string s) {
+    std::transform(s.begin(), s.end(), s.begin(), ::tolower);
+    return s;
+  };
+  for (size_t c = 0; c < t.header.size(); ++c)
+    if (lower(t.header[c]) == lower(key)) return static_cast<int>(c);
+  std::string available;
+  for (size_t c = 0; c < width; ++c) available += (c ? ", " : "") + ColumnLabel(t, c);
+  throw InputError(t.file, 0, key, "no such column; available: " + available);
+}
+
+void WriteFileAtomically(const std::string& path, const std::string& contents) {
+  namespace fs = std::filesystem;
+  const fs::path target(path);
+  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  const fs::path temp =
+      dir / ("." + target.filename().string() + ".tmp." + std::to_string(::getpid()));
+  {
+    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
+    if (!out) throw InputError(path, 0, "", "cannot write (is the directory there and writable?)");
+    out << contents;
+    out.flush();
+    if (!out) {
+      std::error_code ignored;
+      fs::remove(temp, ignored);
+      throw InputError(path, 0, "", "write failed");
+    }
+  }
+  std::error_code ec;
+  fs::rename(temp, target, ec);
+  if (ec) {
+    fs::remove(temp, ec);
+    throw InputError(path, 0, "", "cannot move the finished file into place");
+  }
+}
+
+void WriteCsvAtomically(const std::string& path, const std::vector<std::string>& header,
+                        const std::vector<const std::vector<double>*>& columns) {
+  std::ostringstream out;
+  out.precision(10);
+  for (size_t c = 0; c < header.size(); ++c) out << (c ? "," : "") << header[c];
+  out << "\n";
+  const size_t rows = columns.empty() ? 0 : columns[0]->size();
+  for (size_t r = 0; r < rows; ++r) {
+    for (size_t c = 0; c < columns.size(); ++c) out << (c ? "," : "") << (*columns[c])[r];
+    out << "\n";
+  }
+  WriteFileAtomically(path, out.str());
+}
+
+}  // namespace pzt
