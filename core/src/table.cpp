@@ -39,8 +39,9 @@ std::vector<std::string> Split(const std::string& line, char delimiter) {
   return cells;
 }
 
+// Comma or semicolon; otherwise any run of spaces and tabs separates fields.
 char DetectDelimiter(const std::string& line) {
-  for (char d : {',', ';', '\t'})
+  for (char d : {',', ';'})
     if (line.find(d) != std::string::npos) return d;
   return ' ';
 }

@@ -41,7 +41,7 @@ constexpr double kNoBreakpoint = std::numeric_limits<double>::infinity();
 class StepSignal : public Signal {
  public:
   StepSignal(double final_V, double time_s = 0.0, double initial_V = 0.0);
-  SignalSample At(double t_s, Side side) const override;
+  SignalSample At(double t_s, Side side = Side::kRight) const override;
   double NextBreakpoint(double t_s) const override;
   nlohmann::json ToJson() const override;
 
@@ -54,7 +54,7 @@ class StepSignal : public Signal {
 class TriangleSignal : public Signal {
  public:
   TriangleSignal(double amplitude_V, double frequency_Hz, double offset_V = 0.0);
-  SignalSample At(double t_s, Side side) const override;
+  SignalSample At(double t_s, Side side = Side::kRight) const override;
   double NextBreakpoint(double t_s) const override;
   nlohmann::json ToJson() const override;
 
@@ -72,7 +72,7 @@ struct SineComponent {
 class MultisineSignal : public Signal {
  public:
   MultisineSignal(std::vector<SineComponent> components, double offset_V = 0.0);
-  SignalSample At(double t_s, Side side) const override;
+  SignalSample At(double t_s, Side side = Side::kRight) const override;
   double NextBreakpoint(double t_s) const override {
     (void)t_s;
     return kNoBreakpoint;
@@ -90,7 +90,7 @@ class ChirpSignal : public Signal {
  public:
   ChirpSignal(double amplitude_V, double f0_Hz, double f1_Hz, double duration_s,
               double offset_V = 0.0);
-  SignalSample At(double t_s, Side side) const override;
+  SignalSample At(double t_s, Side side = Side::kRight) const override;
   double NextBreakpoint(double t_s) const override;
   nlohmann::json ToJson() const override;
 
@@ -103,7 +103,7 @@ class ChirpSignal : public Signal {
 class SampledSignal : public Signal {
  public:
   SampledSignal(std::vector<double> t_s, std::vector<double> values, std::string source = "");
-  SignalSample At(double t_s, Side side) const override;
+  SignalSample At(double t_s, Side side = Side::kRight) const override;
   double NextBreakpoint(double t_s) const override;
   nlohmann::json ToJson() const override;
   const std::vector<double>& times() const { return t_s_; }

@@ -1,0 +1,6 @@
+# pzt_benchmarks: the Google Benchmark suite. Each area adds its source file here.
+add_executable(pzt_benchmarks
+  kernel_benchmarks.cpp
+)
+target_link_libraries(pzt_benchmarks PRIVATE pzt::core benchmark::benchmark benchmark::benchmark_main
+                                             pzt_warnings)

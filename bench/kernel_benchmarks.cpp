@@ -1,0 +1,117 @@
+// Kernel benchmarks: one derivative evaluation, one exact hysteresis update, and the 1-s
+// simulations of the foundation issue. Each simulation reports the relative error of its IAE
+// against a converged reference (counter iae_rel_error), so speed is never bought with accuracy
+// unnoticed. BM_HybridStep80V_1s_RK4_10us is the baseline: the fixed-step RK4 at dt = 1e-5 s
+// that a straightforward script uses, run in C++ in the same process.
+
+#include <ceres/jet.h>
+
+#include <benchmark/benchmark.h>
+
+#include "pzt/core/hysteresis.hpp"
+#include "pzt/core/simulation.hpp"
+#include "pzt/core/thesis.hpp"
+
+namespace pzt {
+namespace {
+
+// Google Benchmark 1.7.1 (Debian 12) miscompiles DoNotOptimize on non-const lvalues with GCC 12
+// at -O3 (its "+m,r" constraint): results read back as zero. Only the const overload is used.
+template <class T>
+void Keep(const T& value) {
+  benchmark::DoNotOptimize(value);
+}
+
+LoopSpec<double> HybridStep() {
+  LoopSpec<double> spec;
+  spec.gains = ThesisStepTable().back().gains;  // ITSE+AE row
+  spec.reference = std::make_shared<StepSignal>(80.0);
+  return PrepareLoopSpec(spec);
+}
+
+LoopSpec<double> OpenLoopTriangle() {
+  LoopSpec<double> spec;
+  spec.controller.mode = LoopMode::kOpenLoop;
+  spec.reference = std::make_shared<TriangleSignal>(80.0, 1.0);
+  return PrepareLoopSpec(spec);
+}
+
+double ConvergedIae(const LoopSpec<double>& spec) {
+  SimulationOptions o;
+  o.integrator.relative_tolerance = o.integrator.absolute_tolerance = 1e-12;
+  return SimulateLoop(spec, o).indices.iae;
+}
+
+void RunSimulation(benchmark::State& state, const LoopSpec<double>& spec,
+                   const SimulationOptions& options) {
+  const double reference = ConvergedIae(spec);
+  SimulationResult r;
+  for (auto _ : state) {
+    r = SimulateLoop(spec, options);
+    Keep(r.indices.iae);
+  }
+  state.counters["iae_rel_error"] = std::abs(r.indices.iae - reference) / reference;
+  state.counters["steps"] = static_cast<double>(r.stats.steps);
+  state.counters["derivative_evaluations"] = static_cast<double>(r.stats.derivative_evaluations);
+}
+
+void BM_HybridStep80V_1s(benchmark::State& state) {
+  RunSimulation(state, HybridStep(), SimulationOptions{});
+}
+BENCHMARK(BM_HybridStep80V_1s)->Unit(benchmark::kMicrosecond);
+
+void BM_HybridStep80V_1s_RK4_10us(benchmark::State& state) {
+  SimulationOptions o;
+  o.integrator.method = IntegratorMethod::kRungeKutta4;
+  o.integrator.fixed_step_s = 1e-5;
+  RunSimulation(state, HybridStep(), o);
+}
+BENCHMARK(BM_HybridStep80V_1s_RK4_10us)->Unit(benchmark::kMicrosecond);
+
+void BM_OpenLoopTriangle_1s(benchmark::State& state) {
+  RunSimulation(state, OpenLoopTriangle(), SimulationOptions{});
+}
+BENCHMARK(BM_OpenLoopTriangle_1s)->Unit(benchmark::kMicrosecond);
+
+// The hybrid step with the three gains as Jets: value and gradient, as the gradient tuners use.
+void BM_HybridStep80V_1s_GainGradient(benchmark::State& state) {
+  using J = ceres::Jet<double, 3>;
+  const LoopSpec<double> d = HybridStep();
+  LoopSpec<J> spec;
+  spec.plant = d.plant.Cast<J>();
+  spec.model = d.model.Cast<J>();
+  spec.gains = {J(d.gains.kp, 0), J(d.gains.ki, 1), J(d.gains.kd, 2)};
+  spec.controller = d.controller;
+  spec.reference = d.reference;
+  spec.observer_gain = d.observer_gain;
+  for (auto _ : state) {
+    auto r = SimulateLoop(spec, SimulationOptions{});
+    Keep(r.indices.iae.v);
+  }
+}
+BENCHMARK(BM_HybridStep80V_1s_GainGradient)->Unit(benchmark::kMicrosecond);
+
+// One derivative evaluation of the hybrid loop in mid-transient.
+void BM_KernelDerivatives(benchmark::State& state) {
+  StageLoop<double> loop(HybridStep());
+  auto y = loop.Initialize();
+  y[StageLoop<double>::kX] = 3e-5;
+  y[StageLoop<double>::kV] = 0.02;
+  StageLoop<double>::State dy;
+  const double t = 1e-3;
+  for (auto _ : state) {
+    Keep(loop.Derivatives(t, Side::kRight, y, dy));
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_KernelDerivatives);
+
+void BM_HysteresisAdvance(benchmark::State& state) {
+  const auto c = HysteresisCoefficients<double>::FromStage(StageParams{});
+  volatile double h_in = -2e-6, du_in = 3.0;  // volatile: not folded into constants
+  for (auto _ : state) Keep(AdvanceHysteresis(c, double(h_in), double(du_in)));
+}
+BENCHMARK(BM_HysteresisAdvance);
+
+}  // namespace
+}  // namespace pzt

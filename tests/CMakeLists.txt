@@ -1,0 +1,21 @@
+# pzt_add_test(NAME SOURCES src... LIBS lib...): one GoogleTest executable, registered with CTest
+# per test case so that ctest -j spreads them over the cores.
+include(GoogleTest)
+function(pzt_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main pzt_warnings)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    PZT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" PZT_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+pzt_add_test(core_tests
+  SOURCES core/hysteresis_test.cpp core/signals_test.cpp core/mechanics_test.cpp
+          core/integrator_test.cpp core/observer_test.cpp core/thesis_test.cpp
+          core/jet_test.cpp core/metrics_test.cpp core/validation_test.cpp core/table_test.cpp
+  LIBS pzt::core Ceres::ceres)
+pzt_add_test(cli_tests SOURCES cli/cli_test.cpp LIBS pzt::core)
+add_dependencies(cli_tests pzt)

@@ -1,0 +1,131 @@
+// The pzt program end to end: outputs a script can parse, exit codes, no partial files.
+
+#include <sys/wait.h>
+#include <unistd.h>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int code;
+  std::string out;
+};
+
+Result RunPzt(const std::string& args) {
+  const std::string cmd = std::string(PZT_BINARY_DIR) + "/pzt " + args + " 2>&1";
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, pipe)) > 0) out.append(buf, n);
+  const int status = ::pclose(pipe);
+  return {WEXITSTATUS(status), out};
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("pzt_cli_test_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+  fs::path dir_;
+};
+
+TEST_F(Cli, ReproduceWritesTheDocumentedJson) {
+  const Result r = RunPzt("reproduce --json " + Path("r.json"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("thesis"), std::string::npos);
+  std::ifstream in(Path("r.json"));
+  const auto j = nlohmann::json::parse(in);
+  for (const char* key : {"open_loop_triangle", "feedforward_triangle", "hybrid_triangle"}) {
+    ASSERT_TRUE(j.contains(key)) << key;
+    for (const char* field : {"error_min_um", "error_max_um", "max_error_pct"})
+      EXPECT_TRUE(j[key][field].is_number()) << key << "." << field;
+  }
+  EXPECT_NEAR(j["open_loop_triangle"]["max_error_pct"].get<double>(), 10.402, 0.01);
+  EXPECT_EQ(j["observer"]["L"].size(), 3u);
+  EXPECT_EQ(j["observer"]["eigenvalues"].size(), 3u);
+  ASSERT_EQ(j["step"].size(), 5u);
+  for (const auto& row : j["step"])
+    for (const char* field :
+         {"Kp", "Ki", "Kd", "rise_time_ms", "rise_time_0_90_ms", "overshoot_pct",
+          "settling_time_ms", "steady_state_error_nm", "IAE", "ISE", "ITAE", "ITSE", "ITSE+AE"})
+      EXPECT_TRUE(row[field].is_number()) << field;
+  EXPECT_EQ(j["step"][0]["index"], "IAE");
+}
+
+TEST_F(Cli, SimulateWritesTraceAndSummary) {
+  const Result r =
+      RunPzt("simulate --signal triangle:amplitude=80,frequency=1 --mode open-loop --out " +
+             Path("t.csv") + " --json " + Path("s.json") + " --sample-interval 1e-3");
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream csv(Path("t.csv"));
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header, "t_s,u_ref_V,u_V,x_m,h_m,hhat_m,e_V");
+  int rows = 0;
+  for (std::string line; std::getline(csv, line);) ++rows;
+  EXPECT_EQ(rows, 1001);
+  std::ifstream js(Path("s.json"));
+  const auto j = nlohmann::json::parse(js);
+  EXPECT_NEAR(j["tracking_error_um"]["min"].get<double>(), -7.4332 * 1.0, 0.01);
+  EXPECT_TRUE(j["indices"]["IAE"].is_number());
+}
+
+TEST_F(Cli, SimulateStepReportsStepMetricsAndReplaysGains) {
+  std::ofstream(Path("g.json")) << R"({"Kp": 80.0408, "Ki": 79.1211, "Kd": 0.0251, "tuner": "x"})";
+  const Result r = RunPzt("simulate --gains " + Path("g.json"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_NEAR(j["step_metrics"]["rise_time_0_90_ms"].get<double>(), 0.92, 0.02);
+  EXPECT_EQ(j["gains"]["Kp"], 80.0408);
+}
+
+TEST_F(Cli, BadInputExitsWithTwoAndWritesNothing) {
+  Result r = RunPzt("simulate --kp abc --out " + Path("t.csv"));
+  EXPECT_EQ(r.code, 2) << r.out;
+  r = RunPzt("simulate --no-such-option");
+  EXPECT_EQ(r.code, 2) << r.out;
+  std::ofstream(Path("p.json")) << R"({"m": -1})";
+  r = RunPzt("simulate --plant " + Path("p.json") + " --out " + Path("t.csv"));
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("p.json"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("StageParams::m"), std::string::npos) << r.out;
+  std::ofstream(Path("broken.json")) << "{\"m\": 2,\n \"k\": }";
+  r = RunPzt("simulate --plant " + Path("broken.json"));
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("broken.json:2"), std::string::npos) << r.out;
+  r = RunPzt("simulate --signal square:amplitude=1 --out " + Path("t.csv"));
+  EXPECT_EQ(r.code, 2) << r.out;
+  r = RunPzt("simulate --u-limit 5 --out " + Path("t.csv"));
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_FALSE(fs::exists(Path("t.csv")));
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(dir_))
+    files += e.path().filename().string()[0] == '.';
+  EXPECT_EQ(files, 0) << "temporary files left behind";
+}
+
+TEST_F(Cli, HelpExplainsTheCommands) {
+  const Result r = RunPzt("--help");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("simulate"), std::string::npos);
+  EXPECT_NE(r.out.find("reproduce"), std::string::npos);
+  const Result s = RunPzt("simulate --help");
+  EXPECT_NE(s.out.find("--u-limit"), std::string::npos);
+}
+
+}  // namespace

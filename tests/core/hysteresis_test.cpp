@@ -1,0 +1,123 @@
+#include "pzt/core/hysteresis.hpp"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "pzt/core/signals.hpp"
+#include "test_util.hpp"
+
+namespace pzt {
+namespace {
+
+using testing::RelativelyNear;
+
+// Independent truth: dh/du = alpha d - beta sgn(du) h - gamma |h| integrated by plain RK4 in u
+// with a million sub-steps.
+double FineIntegration(const StageParams& p, double h, double du) {
+  const double s = du > 0 ? 1.0 : -1.0;
+  auto f = [&](double hv) {
+    return p.alpha * p.d_m_per_V - p.beta_per_V * s * hv - p.gamma_per_V * std::abs(hv);
+  };
+  const int n = 1000000;
+  const double step = du / n;
+  for (int i = 0; i < n; ++i) {
+    const double k1 = f(h), k2 = f(h + 0.5 * step * k1), k3 = f(h + 0.5 * step * k2),
+                 k4 = f(h + step * k3);
+    h += step / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+  }
+  return h;
+}
+
+struct Segment {
+  double h0_um, du_V;
+};
+void PrintTo(const Segment& s, std::ostream* os) {
+  *os << "h0 " << s.h0_um << " um, du " << s.du_V << " V";
+}
+
+class MonotoneSegment : public ::testing::TestWithParam<Segment> {};
+
+TEST_P(MonotoneSegment, ExactUpdateMatchesFineIntegration) {
+  const StageParams p;
+  const auto c = HysteresisCoefficients<double>::FromStage(p);
+  const double h0 = GetParam().h0_um * 1e-6;
+  const double exact = AdvanceHysteresis(c, h0, GetParam().du_V);
+  const double fine = FineIntegration(p, h0, GetParam().du_V);
+  EXPECT_NEAR(exact, fine, 1e-15 + 1e-10 * std::abs(fine))
+      << "h0 " << h0 << " du " << GetParam().du_V;
+}
+
+// Rising and falling, from both signs of h, including runs through h = 0 and into saturation.
+INSTANTIATE_TEST_SUITE_P(Segments, MonotoneSegment,
+                         ::testing::Values(Segment{0, 80}, Segment{0, -80}, Segment{2, 30},
+                                           Segment{-2, 30}, Segment{-4, 200}, Segment{4, -200},
+                                           Segment{3, -5}, Segment{-1, 0.5}, Segment{1.5, 1e-4},
+                                           Segment{0, 5000}));
+
+TEST(Hysteresis, SaturatesAtAlphaDOverBetaPlusGamma) {
+  const StageParams p;
+  const auto c = HysteresisCoefficients<double>::FromStage(p);
+  const double h_sat = p.alpha * p.d_m_per_V / (p.beta_per_V + p.gamma_per_V);
+  EXPECT_TRUE(RelativelyNear(AdvanceHysteresis(c, 0.0, 5000.0), h_sat, 1e-12));
+  EXPECT_TRUE(RelativelyNear(AdvanceHysteresis(c, 0.0, -5000.0), -h_sat, 1e-12));
+  EXPECT_TRUE(RelativelyNear(HysteresisSaturation_m(p), h_sat, 1e-15));
+  // MODEL.md: an exact 0 -> 80 V jump from h = 0 gives +5.40 um.
+  EXPECT_NEAR(AdvanceHysteresis(c, 0.0, 80.0) * 1e6, 5.40, 0.005);
+}
+
+TEST(Hysteresis, ConsecutiveIncrementsCompose) {
+  const auto c = HysteresisCoefficients<double>::FromStage(StageParams{});
+  for (double h0 : {-3e-6, 0.0, 2e-6}) {
+    for (double s : {1.0, -1.0}) {
+      const double once = AdvanceHysteresis(c, h0, s * 50.0);
+      const double twice = AdvanceHysteresis(c, AdvanceHysteresis(c, h0, s * 20.0), s * 30.0);
+      EXPECT_NEAR(once, twice, 1e-18);
+    }
+  }
+}
+
+TEST(Hysteresis, GeneralExponentPathAgreesWithExactForNEqualOne) {
+  // The general path integrates in u by RK4; the kink of |h| at h = 0 limits it to ~1e-6
+  // relative when a segment crosses zero, 1e-8 otherwise.
+  auto c = HysteresisCoefficients<double>::FromStage(StageParams{});
+  for (double du : {80.0, -0.5}) {
+    const double exact = AdvanceHysteresis(c, 1e-6, du);
+    EXPECT_NEAR(detail::AdvanceGeneralExponent(c, 1e-6, du), exact, 1e-8 * std::abs(exact)) << du;
+  }
+  const double crossing = AdvanceHysteresis(c, 1e-6, -40.0);
+  EXPECT_NEAR(detail::AdvanceGeneralExponent(c, 1e-6, -40.0), crossing, 2e-6 * std::abs(crossing));
+}
+
+TEST(Hysteresis, GeneralExponentSaturatesWhereTheSlopeVanishes) {
+  StageParams p;
+  p.n = 2.0;
+  const auto c = HysteresisCoefficients<double>::FromStage(p);
+  // dh/du = alpha d - (beta + gamma) h^2 = 0 for rising u and h > 0.
+  const double h_sat = std::sqrt(p.alpha * p.d_m_per_V / (p.beta_per_V + p.gamma_per_V));
+  EXPECT_TRUE(RelativelyNear(AdvanceHysteresis(c, 0.0, 1e6), h_sat, 1e-6));
+}
+
+TEST(Hysteresis, IsRateIndependentInTheStageLoop) {
+  // The same 0 -> 80 -> 0 V loop at 1 Hz and 10 Hz: h against u is identical when sampled at
+  // the same phases.
+  Trace slow, fast;
+  SimulateTrace(
+      testing::ThesisLoop(LoopMode::kOpenLoop, std::make_shared<TriangleSignal>(80.0, 1.0)),
+      testing::TraceEvery(1.0 / 1000, 1.0), &slow);
+  SimulateTrace(
+      testing::ThesisLoop(LoopMode::kOpenLoop, std::make_shared<TriangleSignal>(80.0, 10.0)),
+      testing::TraceEvery(0.1 / 1000, 0.1), &fast);
+  ASSERT_EQ(slow.size(), fast.size());
+  double max_diff = 0.0;
+  for (size_t i = 0; i < slow.size(); ++i) {
+    ASSERT_NEAR(slow.u_ref_V[i], fast.u_ref_V[i], 1e-9);
+    max_diff = std::max(max_diff, std::abs(slow.h_m[i] - fast.h_m[i]));
+  }
+  EXPECT_LT(max_diff, 1e-15);
+  // And the loop is open: h differs between the rising and the falling branch at 40 V.
+  EXPECT_GT(std::abs(slow.h_m[250] - slow.h_m[750]), 1e-6);
+}
+
+}  // namespace
+}  // namespace pzt

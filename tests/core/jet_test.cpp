@@ -1,0 +1,110 @@
+// The kernel runs with ceres::Jet: values agree with double runs and derivatives with finite
+// differences.
+
+#include <ceres/jet.h>
+#include <gtest/gtest.h>
+
+#include "pzt/core/hysteresis.hpp"
+#include "test_util.hpp"
+
+namespace pzt {
+namespace {
+
+using J = ceres::Jet<double, 3>;
+
+LoopSpec<J> JetSpec(const LoopSpec<double>& d, const PidGains& g) {
+  LoopSpec<J> j;
+  j.plant = d.plant.Cast<J>();
+  j.model = d.model.Cast<J>();
+  j.gains = {J(g.kp, 0), J(g.ki, 1), J(g.kd, 2)};
+  j.controller = d.controller;
+  j.reference = d.reference;
+  j.observer_gain = d.observer_gain;
+  return j;
+}
+
+SimulationOptions Tight() {
+  SimulationOptions o;
+  o.integrator.relative_tolerance = o.integrator.absolute_tolerance = 1e-10;
+  return o;
+}
+
+double IaeFor(const LoopSpec<double>& base, const PidGains& g, const SimulationOptions& o) {
+  LoopSpec<double> s = base;
+  s.gains = g;
+  return SimulateLoop(s, o).indices.iae;
+}
+
+TEST(Jet, HybridStepAgreesWithDoubleAndDifferentiatesTheGains) {
+  const PidGains g{62.61, 80.0102, 0.0301};
+  const auto spec = testing::ThesisLoop(LoopMode::kHybrid, std::make_shared<StepSignal>(80.0), g);
+  const auto dbl = SimulateLoop(spec, SimulationOptions{});
+  const auto jet = SimulateLoop(JetSpec(spec, g), SimulationOptions{});
+  EXPECT_EQ(dbl.stats.steps, jet.stats.steps);
+  EXPECT_NEAR(jet.indices.iae.a, dbl.indices.iae, 1e-12 * dbl.indices.iae);
+  EXPECT_NEAR(jet.indices.itse.a, dbl.indices.itse, 1e-12 * dbl.indices.itse);
+  // The derivative is that of the discrete solution; it converges with the tolerance to the
+  // derivative of the exact one, which central differences of tight runs approximate. The
+  // difference steps are small because IAE has kinks in the gains where zero crossings of e
+  // appear.
+  const auto tight = SimulateLoop(JetSpec(spec, g), Tight());
+  const double steps[3] = {1e-5 * g.kp, 1e-5 * g.ki, 1e-5 * g.kd};
+  for (int i = 0; i < 3; ++i) {
+    PidGains up = g, down = g;
+    double* u[3] = {&up.kp, &up.ki, &up.kd};
+    double* dn[3] = {&down.kp, &down.ki, &down.kd};
+    *u[i] += steps[i];
+    *dn[i] -= steps[i];
+    const double fd = (IaeFor(spec, up, Tight()) - IaeFor(spec, down, Tight())) / (2 * steps[i]);
+    // Tolerances relative to the natural scale IAE / gain, as the Ki sensitivity is weak.
+    const double scale = std::max(std::abs(fd), dbl.indices.iae / (steps[i] * 1e5));
+    EXPECT_NEAR(tight.indices.iae.v[i], fd, 1e-3 * scale) << "gain " << i;
+    EXPECT_NEAR(jet.indices.iae.v[i], fd, 1e-2 * scale) << "gain " << i;
+  }
+}
+
+TEST(Jet, HysteresisUpdateDifferentiatesTheParameters) {
+  using J1 = ceres::Jet<double, 1>;
+  for (double du : {80.0, -30.0, 5.0}) {
+    for (double h0 : {-2e-6, 0.0, 3e-6}) {
+      StageParameters<J1> p = StageParams{}.Cast<J1>();
+      p.beta_per_V = J1(0.0335, 0);
+      const J1 h = AdvanceHysteresis(HysteresisCoefficients<J1>::FromStage(p), J1(h0), J1(du));
+      auto value = [&](double beta) {
+        StageParams q;
+        q.beta_per_V = beta;
+        return AdvanceHysteresis(HysteresisCoefficients<double>::FromStage(q), h0, du);
+      };
+      const double eps = 1e-7;
+      const double fd = (value(0.0335 + eps) - value(0.0335 - eps)) / (2 * eps);
+      EXPECT_NEAR(h.v[0], fd, 1e-5 * std::abs(fd) + 1e-15) << du << " " << h0;
+    }
+  }
+}
+
+TEST(Jet, OpenLoopTriangleDifferentiatesD) {
+  using J1 = ceres::Jet<double, 1>;
+  const auto spec =
+      testing::ThesisLoop(LoopMode::kOpenLoop, std::make_shared<TriangleSignal>(80.0, 1.0));
+  LoopSpec<J1> j;
+  j.plant = spec.plant.Cast<J1>();
+  j.plant.d_m_per_V = J1(spec.plant.d_m_per_V, 0);
+  j.model = j.plant;
+  j.controller = spec.controller;
+  j.reference = spec.reference;
+  j.observer_gain = spec.observer_gain;
+  SimulationOptions opt;
+  opt.t_end_s = 0.5;
+  const auto r = SimulateLoop(j, opt);
+  auto x_end = [&](double d) {
+    LoopSpec<double> s = spec;
+    s.plant.d_m_per_V = s.model.d_m_per_V = d;
+    return SimulateLoop(s, opt).final_x_m;
+  };
+  const double d = spec.plant.d_m_per_V, eps = 1e-6 * d;
+  const double fd = (x_end(d + eps) - x_end(d - eps)) / (2 * eps);
+  EXPECT_NEAR(r.final_x_m.v[0], fd, 1e-5 * std::abs(fd));
+}
+
+}  // namespace
+}  // namespace pzt

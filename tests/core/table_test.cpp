@@ -1,0 +1,82 @@
+#include "pzt/core/table.hpp"
+
+#include <unistd.h>
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "pzt/core/errors.hpp"
+
+namespace pzt {
+namespace {
+
+class TableTest : public ::testing::Test {
+ protected:
+  std::string Write(const std::string& name, const std::string& text) {
+    const std::string path = dir_ + "/" + name;
+    std::ofstream(path) << text;
+    return path;
+  }
+  std::string ErrorOf(const std::string& path) {
+    try {
+      ReadTable(path);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "";
+  }
+  void SetUp() override {
+    dir_ =
+        std::filesystem::temp_directory_path() / ("pzt_table_test_" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string dir_;
+};
+
+TEST_F(TableTest, ReadsHeaderedCsvAndHeaderlessWhitespace) {
+  const Table a = ReadTable(Write("a.csv", "# comment\nt_s,voltage_V\n0,1\n0.1,2.5\n"));
+  ASSERT_EQ(a.rows(), 2u);
+  EXPECT_EQ(a.header[1], "voltage_V");
+  EXPECT_EQ(a.columns[1][1], 2.5);
+  EXPECT_EQ(a.line_of_row[0], 3);
+  EXPECT_EQ(FindColumn(a, "VOLTAGE_V"), 1);
+  EXPECT_EQ(FindColumn(a, "2"), 1);
+  const Table b = ReadTable(Write("b.dat", "1.0   2.0\t3\n4 5 6\n"));
+  EXPECT_EQ(b.columns.size(), 3u);
+  EXPECT_EQ(b.columns[2][1], 6.0);
+  const Table c = ReadTable(Write("c.csv", "1;2\n3;4\n"));
+  EXPECT_EQ(c.columns[1][1], 4.0);
+}
+
+TEST_F(TableTest, ErrorsNameFileLineAndColumn) {
+  std::string msg = ErrorOf(Write("bad.csv", "t,u\n0,1\n0.1,abc\n"));
+  EXPECT_NE(msg.find("bad.csv:3"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("column 2 (u)"), std::string::npos) << msg;
+  msg = ErrorOf(Write("nan.csv", "0,1\n0.1,nan\n"));
+  EXPECT_NE(msg.find("nan.csv:2"), std::string::npos) << msg;
+  msg = ErrorOf(Write("ragged.csv", "0,1\n0.1\n"));
+  EXPECT_NE(msg.find("ragged.csv:2"), std::string::npos) << msg;
+  msg = ErrorOf(Write("empty.csv", "# nothing\n"));
+  EXPECT_NE(msg.find("no data"), std::string::npos) << msg;
+  EXPECT_NE(ErrorOf(dir_ + "/missing.csv").find("cannot open"), std::string::npos);
+  const Table t = ReadTable(Write("ok.csv", "t,u\n0,1\n"));
+  EXPECT_THROW(FindColumn(t, "voltage"), InputError);
+  EXPECT_THROW(FindColumn(t, "3"), InputError);
+}
+
+TEST_F(TableTest, AtomicWriteLeavesNoTemporaryFiles) {
+  const std::string path = dir_ + "/out.csv";
+  std::vector<double> a{1, 2}, b{3, 4};
+  WriteCsvAtomically(path, {"a", "b"}, {&a, &b});
+  const Table t = ReadTable(path);
+  EXPECT_EQ(t.columns[1][1], 4.0);
+  int files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir_)) files += e.is_regular_file();
+  EXPECT_EQ(files, 1);
+  EXPECT_THROW(WriteFileAtomically(dir_ + "/no/such/dir/x", "x"), InputError);
+}
+
+}  // namespace
+}  // namespace pzt
