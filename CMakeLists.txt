@@ -26,6 +26,7 @@ add_library(pzt_warnings INTERFACE)
 target_compile_options(pzt_warnings INTERFACE -Wall -Wextra -Wpedantic)
 
 add_subdirectory(core)
+add_subdirectory(export)
 add_subdirectory(cli)
 
 if(PZT_BUILD_TESTS)

@@ -6,5 +6,6 @@ add_executable(pzt
   plot.cpp
   cmd_simulate.cpp
   cmd_reproduce.cpp
+  cmd_export.cpp
 )
-target_link_libraries(pzt PRIVATE pzt::core CLI11::CLI11 pzt_warnings)
+target_link_libraries(pzt PRIVATE pzt::core pzt::exporter CLI11::CLI11 pzt_warnings)

@@ -9,6 +9,7 @@ namespace pzt::cli {
 
 void RegisterSimulate(CLI::App& app);
 void RegisterReproduce(CLI::App& app);
+void RegisterExport(CLI::App& app);
 
 // A subcommand's action; set with SetAction during registration and run after parsing, so
 // that exceptions reach main's single handler.

@@ -3,6 +3,7 @@ add_library(pzt_core
   src/indices.cpp
   src/json_io.cpp
   src/observer.cpp
+  src/sampled_data.cpp
   src/signals.cpp
   src/simulation.cpp
   src/stage.cpp

@@ -19,3 +19,4 @@ pzt_add_test(core_tests
   LIBS pzt::core Ceres::ceres)
 pzt_add_test(cli_tests SOURCES cli/cli_test.cpp LIBS pzt::core)
 add_dependencies(cli_tests pzt)
+pzt_add_test(export_tests SOURCES export/discrete_test.cpp export/formats_test.cpp LIBS pzt::exporter)

@@ -119,6 +119,24 @@ TEST_F(Cli, BadInputExitsWithTwoAndWritesNothing) {
   EXPECT_EQ(files, 0) << "temporary files left behind";
 }
 
+TEST_F(Cli, ExportWritesVerifiesAndChecks) {
+  std::ofstream(Path("g.json")) << R"({"Kp": 62.61, "Ki": 80.0102, "Kd": 0.0})";
+  Result r = RunPzt("export --gains " + Path("g.json") + " --format ros2 --ts 1e-5 --verify --t-end 0.1 --out " +
+                    Path("c.yaml"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("degradation_pct"), std::string::npos) << r.out;
+  r = RunPzt("export --gains " + Path("g.json") + " --format ros2 --out " + Path("c.yaml"));
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--force"), std::string::npos) << r.out;
+  r = RunPzt("export --check " + Path("c.yaml"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out.substr(r.out.find('{')));
+  EXPECT_NEAR(j["gains_on_error_in_V"]["Kp"].get<double>(), 62.61, 1e-9);
+  r = RunPzt("export --gains " + Path("g.json") + " --format excel --out " + Path("x"));
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_FALSE(fs::exists(Path("x")));
+}
+
 TEST_F(Cli, HelpExplainsTheCommands) {
   const Result r = RunPzt("--help");
   EXPECT_EQ(r.code, 0);

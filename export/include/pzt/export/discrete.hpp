@@ -1,0 +1,90 @@
+#pragma once
+// The hybrid controller in discrete time, as a controller running at sample time Ts executes
+// it: a discretised PID (MATLAB's IFormula / DFormula choices), the hysteresis observer
+// discretised exactly for a zero-order-hold input, and the feedforward.
+
+#include <limits>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "pzt/core/controller.hpp"
+#include "pzt/core/hysteresis.hpp"
+#include "pzt/core/stage.hpp"
+
+namespace pzt {
+
+// Named as MATLAB's pid object names them (IFormula, DFormula).
+enum class DiscreteMethod { kForwardEuler, kBackwardEuler, kTrapezoidal };
+std::string DiscreteMethodName(DiscreteMethod method);  // "ForwardEuler", ...
+// Accepts the MATLAB names and forward-euler, backward-euler, tustin, trapezoidal.
+DiscreteMethod ParseDiscreteMethod(const std::string& name);
+
+struct DiscretizationOptions {
+  double sample_time_s = 1e-4;  // Ts [s]
+  DiscreteMethod integral_method = DiscreteMethod::kTrapezoidal;
+  // Backward Euler keeps the filtered derivative free of ringing for any Tf (pole in [0, 1)).
+  DiscreteMethod derivative_method = DiscreteMethod::kBackwardEuler;
+  // Derivative filter Tf [s] of Kd s / (Tf s + 1). NaN picks the default Tf = Ts: the fastest
+  // filter the sampling resolves. The stage loop leans on its derivative (Kd / d ~ 3e4 V per
+  // m/s), so the filter should be as fast as possible; the usual Td / 10 costs the thesis
+  // gains 80 % of their IAE. The high-frequency gain is then Kd / Ts: mind the sensor noise.
+  double derivative_filter_s = std::numeric_limits<double>::quiet_NaN();
+  void Validate() const;
+};
+
+// Tf for these gains and options (resolves the NaN default).
+double DerivativeFilterTime(const PidGains& gains, const DiscretizationOptions& options);
+
+// u_k = kp e_k + I_k + D_k with
+//   I_k = I_{k-1} + i_c0 e_k + i_c1 e_{k-1}     (I_0 = 0)
+//   D_k = d_a1 D_{k-1} + d_b0 s_k + d_b1 s_{k-1}  (s = e, or -y/d on the measurement)
+struct DiscretePid {
+  double kp = 0, i_c0 = 0, i_c1 = 0, d_a1 = 0, d_b0 = 0, d_b1 = 0;
+};
+DiscretePid DiscretizePid(const PidGains& gains, const DiscretizationOptions& options);
+
+// Observer state z = [xhat, vhat, hhat]. With the inputs held over a sample period,
+//   z_{k+1} = Phi z_k + gamma_u u_k + gamma_y y_k,
+// exact for the linear part; the hysteresis hhat jumps by the exact update when its input
+// steps at a sample instant.
+struct DiscreteObserver {
+  Eigen::Matrix3d phi = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d gamma_u = Eigen::Vector3d::Zero(), gamma_y = Eigen::Vector3d::Zero();
+  HysteresisCoefficients<double> hysteresis{0, 0, 0, 1.0};
+};
+DiscreteObserver DiscretizeObserver(const StageParams& model, const Eigen::Vector3d& L,
+                                    double sample_time_s);
+
+struct DiscreteControllerDesign {
+  ControllerOptions controller;  // mode, limits, observer drive, derivative input
+  PidGains gains;
+  StageParams model;  // what the observer and feedforward assume
+  DiscretizationOptions discretization;
+  DiscretePid pid;
+  DiscreteObserver observer;
+  Eigen::Vector3d observer_gain = Eigen::Vector3d::Zero();
+  double derivative_filter_s = 0;
+};
+// Validates everything and computes the discrete coefficients.
+DiscreteControllerDesign DesignDiscreteController(const ControllerOptions& controller,
+                                                  const PidGains& gains, const StageParams& model,
+                                                  const DiscretizationOptions& options);
+
+// Runs the design one sample at a time.
+class DiscreteController {
+ public:
+  explicit DiscreteController(const DiscreteControllerDesign& design) : d_(design) {}
+  // Reference u_ref [V] and measured displacement [m] at a sample instant; returns the
+  // voltage to hold until the next one.
+  double Step(double u_ref_V, double y_m);
+  double hhat_m() const { return z_[2]; }
+
+ private:
+  DiscreteControllerDesign d_;
+  bool started_ = false;
+  double integral_ = 0, derivative_ = 0, e_prev_ = 0, s_prev_ = 0, u_obs_prev_ = 0, u_prev_ = 0;
+  Eigen::Vector3d z_ = Eigen::Vector3d::Zero();
+};
+
+}  // namespace pzt

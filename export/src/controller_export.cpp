@@ -1,0 +1,202 @@
+#include "pzt/export/controller_export.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "pzt/core/errors.hpp"
+#include "pzt/core/json_io.hpp"
+#include "render.hpp"
+
+namespace pzt {
+
+using nlohmann::json;
+
+const std::vector<ExportFormat>& AllExportFormats() {
+  static const std::vector<ExportFormat> all = {ExportFormat::kJson,   ExportFormat::kYaml,
+                                                ExportFormat::kRos2,   ExportFormat::kLinuxCnc,
+                                                ExportFormat::kMatlab, ExportFormat::kCHeader};
+  return all;
+}
+
+std::string ExportFormatName(ExportFormat f) {
+  switch (f) {
+    case ExportFormat::kJson:
+      return "json";
+    case ExportFormat::kYaml:
+      return "yaml";
+    case ExportFormat::kRos2:
+      return "ros2";
+    case ExportFormat::kLinuxCnc:
+      return "linuxcnc";
+    case ExportFormat::kMatlab:
+      return "matlab";
+    case ExportFormat::kCHeader:
+      return "c-header";
+  }
+  return "?";
+}
+
+ExportFormat ParseExportFormat(const std::string& name) {
+  for (ExportFormat f : AllExportFormats())
+    if (ExportFormatName(f) == name) return f;
+  throw InvalidArgument("unknown export format '" + name +
+                        "'; valid: json, yaml, ros2, linuxcnc, matlab, c-header");
+}
+
+GainsFile ReadGainsFile(const std::string& path) {
+  const json j = ReadJsonFile(path);
+  if (!j.is_object()) throw InputError(path, 0, "", "expected a JSON object with Kp, Ki, Kd");
+  if (j.contains("model") && j["model"].is_string() && j["model"] != "piezo-stage")
+    throw InputError(path, 0, "model",
+                     "is " + j["model"].dump() + ": these gains are not for the piezo-stage model");
+  if (j.contains("format") && j["format"] == "pzt-controller")
+    throw InputError(path, 0, "format",
+                     "this is an exported controller, not a gains file; pass the gains.json of "
+                     "'pzt tune' (or check it with 'pzt export --check')");
+  GainsFile g;
+  g.gains = GainsFromJson(j, path);
+  try {
+    Validate(g.gains);
+  } catch (const InvalidArgument& e) {
+    throw InputError(path, 0, "", e.what());
+  }
+  if (j.contains("plant")) {
+    g.has_plant = true;
+    g.plant = StageFromJson(j["plant"], path);
+  }
+  for (const char* key : {"index", "cost", "tuner", "seed", "evaluations", "termination",
+                          "scenario", "constraints", "step_metrics"})
+    if (j.contains(key)) g.tuning[key] = j[key];
+  return g;
+}
+
+double ErrorFactor(const ExportSpec& s) {
+  return ErrorUnitFactor(s.unit, s.design.model.d_m_per_V);
+}
+std::string UnitName(const ExportSpec& s) { return s.unit == ErrorUnit::kMetre ? "m" : "um"; }
+
+json ExportDocument(const ExportSpec& s) {
+  const auto& d = s.design;
+  const double f = ErrorFactor(s);
+  const std::string u = UnitName(s);
+  auto matrix = [](const Eigen::Matrix3d& m) {
+    json rows = json::array();
+    for (int r = 0; r < 3; ++r) rows.push_back({m(r, 0), m(r, 1), m(r, 2)});
+    return rows;
+  };
+  auto vec = [](const Eigen::Vector3d& v) { return json{v[0], v[1], v[2]}; };
+  const auto limit = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  json doc;
+  doc["format"] = "pzt-controller";
+  doc["version"] = 1;
+  doc["model"] = "piezo-stage";
+  doc["source"] = s.source;
+  doc["error_unit"] = u;
+  doc["d_m_per_V"] = d.model.d_m_per_V;
+  doc["gains_on_error_in_V"] = {{"Kp", d.gains.kp},
+                                {"Ki", d.gains.ki},
+                                {"Kd", d.gains.kd},
+                                {"units", {{"Kp", "V/V"}, {"Ki", "V/(V s)"}, {"Kd", "V s/V"}}}};
+  doc["gains_on_error_in_unit"] = {
+      {"Kp", d.gains.kp / f},
+      {"Ki", d.gains.ki / f},
+      {"Kd", d.gains.kd / f},
+      {"units", {{"Kp", "V/" + u}, {"Ki", "V/(" + u + " s)"}, {"Kd", "V s/" + u}}}};
+  doc["sample_time_s"] = d.discretization.sample_time_s;
+  doc["discretization"] = {{"IFormula", DiscreteMethodName(d.discretization.integral_method)},
+                           {"DFormula", DiscreteMethodName(d.discretization.derivative_method)},
+                           {"Tf_s", d.derivative_filter_s},
+                           {"derivative_on", DerivativeOnName(d.controller.derivative_on)}};
+  doc["discrete_pid"] = {{"kp", d.pid.kp},
+                         {"i_c0", d.pid.i_c0},
+                         {"i_c1", d.pid.i_c1},
+                         {"d_a1", d.pid.d_a1},
+                         {"d_b0", d.pid.d_b0},
+                         {"d_b1", d.pid.d_b1},
+                         {"law",
+                          "u_k = kp e_k + I_k + D_k; I_k = I_k-1 + i_c0 e_k + i_c1 e_k-1; "
+                          "D_k = d_a1 D_k-1 + d_b0 s_k + d_b1 s_k-1; e in V"}};
+  doc["limits"] = {{"u_min_V", limit(d.controller.u_min_V)},
+                   {"u_max_V", limit(d.controller.u_max_V)},
+                   {"anti_windup", AntiWindupName(d.controller.anti_windup)}};
+  doc["observer"] = {{"drive", ObserverDriveName(d.controller.observer_drive)},
+                     {"poles_rad_per_s", d.controller.observer_poles_rad_per_s},
+                     {"L", vec(d.observer_gain)},
+                     {"state", "[xhat_m, vhat_m_per_s, hhat_m]"},
+                     {"phi", matrix(d.observer.phi)},
+                     {"gamma_u_per_V", vec(d.observer.gamma_u)},
+                     {"gamma_y_per_m", vec(d.observer.gamma_y)},
+                     {"hysteresis",
+                      {{"alpha_d_m_per_V", d.observer.hysteresis.gain_m_per_V},
+                       {"beta_per_V", d.observer.hysteresis.beta_per_V},
+                       {"gamma_per_V", d.observer.hysteresis.gamma_per_V}}}};
+  doc["feedforward"] = {{"law", "u = u_ref + hhat / d + PID"},
+                        {"mode", LoopModeName(d.controller.mode)},
+                        {"u_ref_per_setpoint", 1.0 / f},
+                        {"u_ref_per_setpoint_unit", "V/" + u}};
+  doc["plant"] = StageToJson(d.model);
+  doc["tuning"] = s.tuning;
+  return doc;
+}
+
+std::string RenderExport(ExportFormat format, const ExportSpec& s) {
+  switch (format) {
+    case ExportFormat::kJson:
+      return ExportDocument(s).dump(2) + "\n";
+    case ExportFormat::kYaml:
+      return render::Yaml(ExportDocument(s));
+    case ExportFormat::kRos2:
+      return render::Ros2(s);
+    case ExportFormat::kLinuxCnc:
+      return render::LinuxCnc(s);
+    case ExportFormat::kMatlab:
+      return render::Matlab(s);
+    case ExportFormat::kCHeader:
+      return render::CHeader(s);
+  }
+  return "";
+}
+
+namespace {
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, 0, "", "cannot open the file for reading");
+  std::stringstream b;
+  b << in.rdbuf();
+  return b.str();
+}
+
+ReadBack FromDocument(const json& doc, const std::string& path, ExportFormat format) {
+  ReadBack r;
+  r.format = format;
+  if (!doc.contains("gains_on_error_in_V"))
+    throw InputError(path, 0, "gains_on_error_in_V", "missing");
+  r.gains_V = GainsFromJson(doc["gains_on_error_in_V"], path);
+  r.d_m_per_V = RequireNumber(doc, "d_m_per_V", path);
+  r.sample_time_s = RequireNumber(doc, "sample_time_s", path);
+  return r;
+}
+
+}  // namespace
+
+ReadBack ReadExportFile(const std::string& path) {
+  const std::string text = Slurp(path);
+  const std::string head = text.substr(0, 200);
+  if (head.find("\"format\": \"pzt-controller\"") != std::string::npos ||
+      (!text.empty() && text[0] == '{'))
+    return FromDocument(ReadJsonFile(path), path, ExportFormat::kJson);
+  for (ExportFormat f : {ExportFormat::kYaml, ExportFormat::kRos2, ExportFormat::kLinuxCnc,
+                         ExportFormat::kMatlab, ExportFormat::kCHeader}) {
+    if (head.find("pzt export: " + ExportFormatName(f)) == std::string::npos) continue;
+    if (f == ExportFormat::kYaml) return FromDocument(render::ParseYaml(text, path), path, f);
+    return render::ReadMarkers(text, path, f);
+  }
+  throw InputError(path, 1, "",
+                   "not a file written by 'pzt export' (no 'pzt export: FORMAT' marker)");
+}
+
+}  // namespace pzt

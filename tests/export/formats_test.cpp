@@ -1,0 +1,155 @@
+// Every export format reads back to the same gains; the C header compiles as C99 and C++17 and
+// computes what DiscreteController computes.
+
+#include <unistd.h>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "pzt/core/errors.hpp"
+#include "pzt/core/table.hpp"
+#include "pzt/export/controller_export.hpp"
+
+namespace pzt {
+namespace {
+
+namespace fs = std::filesystem;
+
+class ExportTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("pzt_export_test_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+
+  ExportSpec Spec(ErrorUnit unit, ControllerOptions c = {}) const {
+    ExportSpec s;
+    DiscretizationOptions o;
+    o.sample_time_s = 5e-5;
+    c.u_min_V = -30;
+    c.u_max_V = 150;
+    s.design = DesignDiscreteController(c, {62.61, 80.0102, 0.0301}, StageParams{}, o);
+    s.unit = unit;
+    s.source = "gains.json";
+    return s;
+  }
+  fs::path dir_;
+};
+
+TEST_F(ExportTest, EveryFormatReadsBackToTheSameGains) {
+  for (ErrorUnit unit : {ErrorUnit::kMetre, ErrorUnit::kMicrometre}) {
+    const ExportSpec spec = Spec(unit);
+    for (ExportFormat f : AllExportFormats()) {
+      const std::string path = Path("ctl." + ExportFormatName(f));
+      WriteFileAtomically(path, RenderExport(f, spec));
+      const ReadBack r = ReadExportFile(path);
+      EXPECT_EQ(r.format, f);
+      EXPECT_NEAR(r.gains_V.kp, 62.61, 1e-12 * 62.61) << ExportFormatName(f);
+      EXPECT_NEAR(r.gains_V.ki, 80.0102, 1e-12 * 80.0102) << ExportFormatName(f);
+      EXPECT_NEAR(r.gains_V.kd, 0.0301, 1e-12 * 0.0301) << ExportFormatName(f);
+      EXPECT_EQ(r.d_m_per_V, 9.013e-7) << ExportFormatName(f);
+      EXPECT_EQ(r.sample_time_s, 5e-5) << ExportFormatName(f);
+    }
+  }
+}
+
+TEST_F(ExportTest, GainsAreConvertedToTheControllersUnit) {
+  const ExportSpec spec = Spec(ErrorUnit::kMicrometre);
+  const std::string ros2 = RenderExport(ExportFormat::kRos2, spec);
+  // Kp per um = Kp / (d 1e6) = 62.61 / 0.9013.
+  char expected[64];
+  std::snprintf(expected, sizeof expected, "p: %.17g", 62.61 / (9.013e-7 * 1e6));
+  EXPECT_NE(ros2.find(expected), std::string::npos) << ros2;
+  for (const char* field : {"i_clamp_max", "i_clamp_min", "u_clamp_max: 150", "u_clamp_min: -30",
+                            "antiwindup_strategy", "dof_names: [stage_x]"})
+    EXPECT_NE(ros2.find(field), std::string::npos) << field;
+  const std::string ini = RenderExport(ExportFormat::kLinuxCnc, spec);
+  for (const char* field : {"\nP = ", "\nI = ", "\nD = ", "\nFF0 = ", "\nFF1 = ", "\nBIAS = ",
+                            "\nDEADBAND = ", "\nMAX_OUTPUT = 150"})
+    EXPECT_NE(ini.find(field), std::string::npos) << field;
+  const std::string m = RenderExport(ExportFormat::kMatlab, spec);
+  for (const char* field : {"C = pid(Kp, Ki, Kd, Tf, Ts);", "C.IFormula = 'Trapezoidal';",
+                            "C.DFormula = 'BackwardEuler';", "Phi = [", "L = ["})
+    EXPECT_NE(m.find(field), std::string::npos) << field;
+}
+
+TEST_F(ExportTest, BadFilesAreRejectedWithTheField) {
+  std::ofstream(Path("g.json")) << R"({"Kp": 1, "Ki": 2})";
+  try {
+    ReadGainsFile(Path("g.json"));
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("Kd"), std::string::npos) << e.what();
+  }
+  std::ofstream(Path("o.json")) << R"({"Kp": 1, "Ki": 2, "Kd": 0, "model": "bouc-wen-oscillator"})";
+  EXPECT_THROW(ReadGainsFile(Path("o.json")), InputError);
+  std::ofstream(Path("t.json")) << R"({"Kp": "fast", "Ki": 2, "Kd": 0})";
+  EXPECT_THROW(ReadGainsFile(Path("t.json")), InputError);
+  std::ofstream(Path("x.txt")) << "hello\n";
+  EXPECT_THROW(ReadExportFile(Path("x.txt")), InputError);
+  WriteFileAtomically(Path("c.ros2"), RenderExport(ExportFormat::kRos2, Spec(ErrorUnit::kMetre)));
+  std::string text;
+  {
+    std::ifstream in(Path("c.ros2"));
+    std::stringstream b;
+    b << in.rdbuf();
+    text = b.str();
+  }
+  const size_t p = text.find("        p: ");
+  text.replace(p, 11, "        p: abc #");
+  std::ofstream(Path("c.ros2")) << text;
+  EXPECT_THROW(ReadExportFile(Path("c.ros2")), InputError);
+}
+
+int Shell(const std::string& cmd) { return std::system((cmd + " >/dev/null 2>&1").c_str()); }
+
+TEST_F(ExportTest, CHeaderCompilesAndMatchesTheLibrary) {
+  for (const auto& drive : {ObserverDrive::kReference, ObserverDrive::kAppliedVoltage}) {
+    ControllerOptions c;
+    c.observer_drive = drive;
+    const ExportSpec spec = Spec(ErrorUnit::kMicrometre, c);
+    WriteFileAtomically(Path("pzt_controller.h"), RenderExport(ExportFormat::kCHeader, spec));
+    // A scripted run: a triangle setpoint and a lagging, slightly noisy measurement.
+    const int n = 400;
+    std::ofstream(Path("main.c"))
+        << "#include <stdio.h>\n#include \"pzt_controller.h\"\n"
+        << "int main(void) {\n  pzt_state s;\n  int k;\n  pzt_init(&s);\n"
+        << "  for (k = 0; k < " << n << "; ++k) {\n"
+        << "    double t = k * PZT_TS_S;\n"
+        << "    double r = 72.0 * (t < 0.01 ? t / 0.01 : 2.0 - t / 0.01);\n"
+        << "    double y = 0.9 * r + 0.3 * ((k * 7919) % 13 - 6) / 6.0;\n"
+        << "    printf(\"%.17g\\n\", pzt_step(&s, r, y));\n  }\n  return 0;\n}\n";
+    fs::copy_file(Path("main.c"), Path("main.cpp"), fs::copy_options::overwrite_existing);
+    const std::string flags = " -Wall -Wextra -Werror -pedantic -I" + dir_.string();
+    ASSERT_EQ(Shell("gcc -std=c99" + flags + " " + Path("main.c") + " -o " + Path("c99") + " -lm"),
+              0);
+    ASSERT_EQ(Shell("g++ -std=c++17" + flags + " " + Path("main.cpp") + " -o " + Path("cxx17")), 0);
+    for (const char* binary : {"c99", "cxx17"}) {
+      ASSERT_EQ(std::system((Path(binary) + " > " + Path(std::string(binary) + ".out")).c_str()),
+                0);
+      std::ifstream out(Path(std::string(binary) + ".out"));
+      DiscreteController reference(spec.design);
+      const double f = 1e6 * 9.013e-7;  // um per V of error
+      for (int k = 0; k < n; ++k) {
+        double u_c;
+        ASSERT_TRUE(out >> u_c) << binary << " sample " << k;
+        const double t = k * 5e-5;
+        const double r = 72.0 * (t < 0.01 ? t / 0.01 : 2.0 - t / 0.01);
+        const double y = 0.9 * r + 0.3 * ((k * 7919) % 13 - 6) / 6.0;
+        const double u = reference.Step(r / f, y * 1e-6);
+        ASSERT_NEAR(u_c, u, 1e-9 * (std::abs(u) + 1.0)) << binary << " sample " << k;
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace pzt
