@@ -26,6 +26,8 @@ add_library(pzt_warnings INTERFACE)
 target_compile_options(pzt_warnings INTERFACE -Wall -Wextra -Wpedantic)
 
 add_subdirectory(core)
+add_subdirectory(identify)
+add_subdirectory(tune)
 add_subdirectory(export)
 add_subdirectory(cli)
 

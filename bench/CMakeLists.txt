@@ -1,6 +1,10 @@
 # pzt_benchmarks: the Google Benchmark suite. Each area adds its source file here.
 add_executable(pzt_benchmarks
   kernel_benchmarks.cpp
+  identify_benchmarks.cpp
+  tune_benchmarks.cpp
 )
 target_link_libraries(pzt_benchmarks PRIVATE pzt::core benchmark::benchmark benchmark::benchmark_main
                                              pzt_warnings)
+target_link_libraries(pzt_benchmarks PRIVATE pzt::identify)
+target_link_libraries(pzt_benchmarks PRIVATE pzt::tune)

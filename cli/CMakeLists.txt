@@ -6,6 +6,11 @@ add_executable(pzt
   plot.cpp
   cmd_simulate.cpp
   cmd_reproduce.cpp
+  cmd_identify.cpp
+  cmd_tune.cpp
   cmd_export.cpp
+  cmd_pipeline.cpp
+  tune_options.cpp
+  tune_thesis.cpp
 )
-target_link_libraries(pzt PRIVATE pzt::core pzt::exporter CLI11::CLI11 pzt_warnings)
+target_link_libraries(pzt PRIVATE pzt::core pzt::tune pzt::identify pzt::exporter CLI11::CLI11 pzt_warnings)

@@ -9,7 +9,10 @@ namespace pzt::cli {
 
 void RegisterSimulate(CLI::App& app);
 void RegisterReproduce(CLI::App& app);
+void RegisterIdentify(CLI::App& app);
+void RegisterTune(CLI::App& app);
 void RegisterExport(CLI::App& app);
+void RegisterPipeline(CLI::App& app);
 
 // A subcommand's action; set with SetAction during registration and run after parsing, so
 // that exceptions reach main's single handler.

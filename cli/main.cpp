@@ -18,7 +18,10 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "pzt 0.1.0");
   pzt::cli::RegisterSimulate(app);
   pzt::cli::RegisterReproduce(app);
+  pzt::cli::RegisterIdentify(app);
+  pzt::cli::RegisterTune(app);
   pzt::cli::RegisterExport(app);
+  pzt::cli::RegisterPipeline(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -40,9 +40,11 @@ TEST(Jet, HybridStepAgreesWithDoubleAndDifferentiatesTheGains) {
   const auto spec = testing::ThesisLoop(LoopMode::kHybrid, std::make_shared<StepSignal>(80.0), g);
   const auto dbl = SimulateLoop(spec, SimulationOptions{});
   const auto jet = SimulateLoop(JetSpec(spec, g), SimulationOptions{});
-  EXPECT_EQ(dbl.stats.steps, jet.stats.steps);
-  EXPECT_NEAR(jet.indices.iae.a, dbl.indices.iae, 1e-12 * dbl.indices.iae);
-  EXPECT_NEAR(jet.indices.itse.a, dbl.indices.itse, 1e-12 * dbl.indices.itse);
+  // The Jet run also controls the error of the derivatives, so it takes its own (smaller)
+  // steps: values agree to the tolerance, not to rounding.
+  EXPECT_GE(jet.stats.steps, dbl.stats.steps);
+  EXPECT_NEAR(jet.indices.iae.a, dbl.indices.iae, 1e-6 * dbl.indices.iae);
+  EXPECT_NEAR(jet.indices.itse.a, dbl.indices.itse, 1e-6 * dbl.indices.itse);
   // The derivative is that of the discrete solution; it converges with the tolerance to the
   // derivative of the exact one, which central differences of tight runs approximate. The
   // difference steps are small because IAE has kinks in the gains where zero crossings of e
@@ -59,6 +61,25 @@ TEST(Jet, HybridStepAgreesWithDoubleAndDifferentiatesTheGains) {
     // Tolerances relative to the natural scale IAE / gain, as the Ki sensitivity is weak.
     const double scale = std::max(std::abs(fd), dbl.indices.iae / (steps[i] * 1e5));
     EXPECT_NEAR(tight.indices.iae.v[i], fd, 1e-3 * scale) << "gain " << i;
+    EXPECT_NEAR(jet.indices.iae.v[i], fd, 2e-3 * scale) << "gain " << i;
+  }
+}
+
+TEST(Jet, GradientStaysAccurateForLargeGains) {
+  // Kp = 300 makes the loop stiff enough that sensitivities left out of the error control blow
+  // up (1e66 where central differences give 1e-4): the integrator controls them too.
+  const PidGains g{300.0, 0.0365, 0.0503};
+  const auto spec = testing::ThesisLoop(LoopMode::kHybrid, std::make_shared<StepSignal>(80.0), g);
+  const auto jet = SimulateLoop(JetSpec(spec, g), SimulationOptions{});
+  const double steps[3] = {1e-5 * g.kp, 1e-5 * g.ki, 1e-5 * g.kd};
+  for (int i = 0; i < 3; ++i) {
+    PidGains up = g, down = g;
+    double* u[3] = {&up.kp, &up.ki, &up.kd};
+    double* dn[3] = {&down.kp, &down.ki, &down.kd};
+    *u[i] += steps[i];
+    *dn[i] -= steps[i];
+    const double fd = (IaeFor(spec, up, Tight()) - IaeFor(spec, down, Tight())) / (2 * steps[i]);
+    const double scale = std::max(std::abs(fd), jet.indices.iae.a / (steps[i] * 1e5));
     EXPECT_NEAR(jet.indices.iae.v[i], fd, 1e-2 * scale) << "gain " << i;
   }
 }

@@ -25,6 +25,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <type_traits>
 
 #include "pzt/core/errors.hpp"
 #include "pzt/core/scalar.hpp"
@@ -77,17 +78,38 @@ struct OutputSchedule {
 
 namespace detail {
 
+// Adds (err / (atol + rtol max(|y0|, |y1|)))^2 of one component to sums[0] (values) or
+// sums[1] (derivative parts of a Jet), counting them in counts[].
+template <typename T>
+void AddScaledError(const T& err, const T& y0, const T& y1, double atol, double rtol,
+                    bool derivative, double* sums, int* counts) {
+  if constexpr (std::is_arithmetic_v<T>) {
+    const double sc = atol + rtol * std::max(std::abs(y0), std::abs(y1));
+    const double r = err / sc;
+    sums[derivative] += r * r;
+    ++counts[derivative];
+  } else {
+    AddScaledError(err.a, y0.a, y1.a, atol, rtol, derivative, sums, counts);
+    for (int j = 0; j < static_cast<int>(err.v.size()); ++j)
+      AddScaledError(err.v[j], y0.v[j], y1.v[j], atol, rtol, true, sums, counts);
+  }
+}
+
+// RMS over states of the scaled local error. For Jets the derivative parts are controlled too
+// (the larger of the two RMS norms counts): the steps of a closed stage loop are limited by
+// stability, and sensitivities left out of the error control grow without bound at the
+// stability edge even while the values stay accurate.
 template <class State, size_t N>
 double ScaledErrorNorm(const std::array<double, N>& absolute_tolerance, double relative_tolerance,
-                       const State& y0, const State& y1, const std::array<double, N>& err, int n) {
-  double sum = 0.0;
-  for (int i = 0; i < n; ++i) {
-    const double mag = std::max(std::abs(ScalarValue(y0[i])), std::abs(ScalarValue(y1[i])));
-    const double sc = absolute_tolerance[i] + relative_tolerance * mag;
-    const double r = err[i] / sc;
-    sum += r * r;
-  }
-  return std::sqrt(sum / n);
+                       const State& y0, const State& y1, const State& err, int n) {
+  double sums[2] = {0.0, 0.0};
+  int counts[2] = {0, 0};
+  for (int i = 0; i < n; ++i)
+    AddScaledError(err[i], y0[i], y1[i], absolute_tolerance[i], relative_tolerance, false, sums,
+                   counts);
+  const double values = std::sqrt(sums[0] / std::max(1, counts[0]));
+  const double derivatives = std::sqrt(sums[1] / std::max(1, counts[1]));
+  return std::max(values, derivatives);
 }
 
 template <class State>
@@ -205,7 +227,8 @@ IntegrationStats Integrate(System& sys, typename System::State& y, double t0, do
   }
   double fac_old = 1e-4;
   bool last_rejected = false;
-  std::array<double, System::kStates> err{}, atol{};
+  State err = y;
+  std::array<double, System::kStates> atol{};
   for (int i = 0; i < n; ++i) atol[i] = opt.absolute_tolerance * sys.ErrorScale(i);
   State r1, r2, r3, r4, r5, ydense = y;
   bool shortened_at_reversal = false;
@@ -262,8 +285,7 @@ IntegrationStats Integrate(System& sys, typename System::State& y, double t0, do
     stage_input[6] = sys.Derivatives(t + h, end_input_side, ynew, k7);
     stats.derivative_evaluations += 6;
     for (int i = 0; i < n; ++i)
-      err[i] = h * ScalarValue(e1 * k1[i] + e3 * k3[i] + e4 * k4[i] + e5 * k5[i] + e6 * k6[i] +
-                               e7 * k7[i]);
+      err[i] = h * (e1 * k1[i] + e3 * k3[i] + e4 * k4[i] + e5 * k5[i] + e6 * k6[i] + e7 * k7[i]);
     double err_norm = detail::ScaledErrorNorm(atol, opt.relative_tolerance, y, ynew, err, n);
     if (!std::isfinite(err_norm)) err_norm = 1e10;
     // PI controller: safety 0.9, step ratio within [0.1, 5].

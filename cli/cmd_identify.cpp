@@ -1,0 +1,201 @@
+// pzt identify: fit the stage model to voltage/displacement logs (identify/), write the fit,
+// validate it on other logs and plot it.
+
+#include <filesystem>
+
+#include <glog/logging.h>
+#include <iostream>
+#include <sstream>
+
+#include "commands.hpp"
+#include "plot.hpp"
+#include "pzt/core/errors.hpp"
+#include "pzt/core/json_io.hpp"
+#include "pzt/identify/fit_json.hpp"
+#include "pzt/identify/identify.hpp"
+
+namespace pzt::cli {
+
+namespace {
+
+using namespace pzt::identify;
+
+struct IdentifyArgs {
+  std::vector<std::string> logs, validate;
+  LogReadOptions read;
+  std::vector<std::string> free, fix, bounds, start;
+  std::string spec_file;
+  std::string loss = "none";
+  IdentifyOptions options;
+  std::string out_json, report_dir;
+};
+
+std::vector<std::string> SplitNames(const std::vector<std::string>& items) {
+  std::vector<std::string> names;
+  for (const std::string& item : items) {
+    std::stringstream in(item);
+    std::string name;
+    while (std::getline(in, name, ','))
+      if (!name.empty()) names.push_back(name);
+  }
+  return names;
+}
+
+ParameterSpec BuildSpec(const IdentifyArgs& a) {
+  ParameterSpec spec;
+  if (!a.spec_file.empty()) ApplySpecJson(ReadJsonFile(a.spec_file), a.spec_file, &spec);
+  for (const std::string& name : SplitNames(a.free)) spec.Free(name);
+  for (const std::string& text : a.fix) ApplyAssignment(text, "--fix", &spec);
+  for (const std::string& text : a.start) ApplyAssignment(text, "--start", &spec);
+  for (const std::string& text : a.bounds) ApplyAssignment(text, "--bounds", &spec);
+  spec.Validate();
+  return spec;
+}
+
+// Measured against simulated, the residual, and the measured loop against the model's.
+void PlotLog(const std::string& path, const std::string& title, const StageLog& log,
+             const std::vector<double>& prediction_m) {
+  auto um = [](const std::vector<double>& v) {
+    std::vector<double> out(v.size());
+    for (size_t i = 0; i < v.size(); ++i) out[i] = v[i] * 1e6;
+    return out;
+  };
+  std::vector<double> residual(log.size());
+  for (size_t i = 0; i < log.size(); ++i) residual[i] = log.y_m[i] - prediction_m[i];
+  const std::vector<double> y = um(log.y_m), yhat = um(prediction_m);
+  Panel response{title + ": measured and simulated",
+                 "t [s]",
+                 "x [um]",
+                 {{"measured", log.t_s, y}, {"model", log.t_s, yhat}}};
+  Panel error{
+      "residual (measured - model)", "t [s]", "[um]", {{"residual", log.t_s, um(residual)}}};
+  Panel loop{
+      "hysteresis loop", "u [V]", "x [um]", {{"measured", log.u_V, y}, {"model", log.u_V, yhat}}};
+  WritePng(path, {response, error, loop});
+}
+
+void Run(IdentifyArgs a) {
+  // Ceres logs a rank-deficient covariance through glog as an error; the fit reports it in its
+  // own words (rank_deficient, uncertainty_note), so glog stays quiet below fatal.
+  FLAGS_minloglevel = google::GLOG_FATAL;
+  a.options.loss = ParseLossKind(a.loss);
+  a.options.progress_stream = &std::cerr;
+  a.options.Validate();
+  const ParameterSpec spec = BuildSpec(a);
+  // Every file is read and checked before the fit, so a bad validation log fails fast.
+  std::vector<StageLog> logs, validation;
+  for (const std::string& file : a.logs) logs.push_back(ReadStageLog(file, a.read));
+  for (const std::string& file : a.validate) validation.push_back(ReadStageLog(file, a.read));
+  if (!a.report_dir.empty() && !GnuplotAvailable())
+    throw InvalidArgument("--report needs gnuplot, which is not installed (gnuplot-nox)");
+
+  IdentifyResult result = Identify(logs, spec, a.options);
+  result.linear = FitLinearBaseline(logs, validation);
+  const double delay_s = result.logs.front().delay_s;
+  std::vector<LogFit> validation_fits;
+  std::vector<std::vector<double>> validation_predictions(validation.size());
+  for (size_t v = 0; v < validation.size(); ++v)
+    validation_fits.push_back(EvaluateOnLog(result.parameters, validation[v], delay_s,
+                                            a.options.model, &validation_predictions[v]));
+  const nlohmann::json fit = FitToJson(result, validation_fits, a.options);
+
+  if (!result.identifiability_note.empty())
+    std::cerr << "pzt: note: " << result.identifiability_note << "\n";
+  if (!result.uncertainty.available)
+    std::cerr << "pzt: warning: " << result.uncertainty.message << "\n";
+  if (result.logs.front().rmse_m > result.linear.logs.front().rmse_m)
+    std::cerr << "pzt: warning: the fit is worse than the static linear model x = g u + offset "
+                 "(a local minimum); try --multistart 10\n";
+  if (!result.converged)
+    std::cerr << "pzt: warning: the fit did not converge (" << result.termination << ")\n";
+  if (!a.report_dir.empty()) {
+    std::filesystem::create_directories(a.report_dir);
+    for (size_t l = 0; l < logs.size(); ++l) {
+      const LogFit& f = result.logs[l];
+      PlotLog(a.report_dir + "/fit_" + std::to_string(l + 1) + ".png", "fit " + logs[l].file,
+              logs[l],
+              PredictOutput(result.parameters, logs[l], f.offset_m, f.h0_m, f.delay_s,
+                            a.options.model));
+    }
+    for (size_t v = 0; v < validation.size(); ++v)
+      PlotLog(a.report_dir + "/validation_" + std::to_string(v + 1) + ".png",
+              "validation " + validation[v].file, validation[v], validation_predictions[v]);
+  }
+  if (!a.out_json.empty()) WriteJsonFile(a.out_json, fit);
+  std::cout << fit.dump(2) << "\n";
+}
+
+}  // namespace
+
+void RegisterIdentify(CLI::App& app) {
+  auto args = std::make_shared<IdentifyArgs>();
+  CLI::App* c = app.add_subcommand(
+      "identify",
+      "Fit the piezo-stage model (Bouc-Wen, MODEL.md section 1) to logs of applied voltage and\n"
+      "measured displacement by output-error least squares (Ceres, autodiff through the same\n"
+      "kernel simulate runs). Prints the fit as JSON; --out writes it, and\n"
+      "'pzt simulate --plant FIT.json' uses it as the plant.\n\n"
+      "Identifiability: from voltage and displacement only m/k and b/k are identifiable, so k is\n"
+      "fixed (3e5 N/m) unless you fix m or b instead; freeing all three is refused.\n"
+      "Free by default: m b d alpha beta gamma, and per log: offset (sensor zero) and h0 (the\n"
+      "hysteresis at the first sample). delay (output lag [s]) is fixed at 0 unless --free "
+      "delay.\n\n"
+      "Example (the PI P-885.91 data shipped in datasets/):\n"
+      "  pzt identify datasets/piezo-pi-p885/Model_Vi_Do.dat --input-col 1 --output-col 5\n"
+      "      --output-unit um --rate 200 --multistart 10\n"
+      "      --validate datasets/piezo-pi-p885/Test_Vi_Do_Di.cols1-5.dat\n"
+      "      --out fit.json --report report/");
+  c->add_option("logs", args->logs, "Logs to fit together (shared physical parameters)")
+      ->required();
+  c->add_option("--time-col", args->read.time_column,
+                "Time column, header name or 1-based index (default: t_s, time, ...)");
+  c->add_option("--input-col", args->read.input_column,
+                "Voltage column (default: voltage_V, u_V, u, input, ...)");
+  c->add_option("--output-col", args->read.output_column,
+                "Displacement column (default: displacement_m, x_m, y, position, ...)");
+  c->add_option("--rate", args->read.rate_Hz, "Sample rate [Hz] of logs without a time column");
+  c->add_option("--time-unit", args->read.time_unit,
+                "s, ms or us (default: header suffix, else s)");
+  c->add_option("--input-unit", args->read.input_unit,
+                "V, mV or kV (default: header suffix, else V)");
+  c->add_option("--output-unit", args->read.output_unit,
+                "m, mm, um or nm (default: header suffix, else m)");
+  c->add_option("--free", args->free,
+                "Free these parameters (comma-separated, repeatable): m b k d alpha beta gamma "
+                "offset h0 delay")
+      ->allow_extra_args(false);
+  c->add_option("--fix", args->fix, "Fix a parameter, name=value in SI units (repeatable)")
+      ->allow_extra_args(false);
+  c->add_option("--start", args->start, "Start value of a free parameter, name=value (repeatable)")
+      ->allow_extra_args(false);
+  c->add_option("--bounds", args->bounds,
+                "Bounds name=lo:hi, either side may be empty (repeatable)")
+      ->allow_extra_args(false);
+  c->add_option("--spec", args->spec_file,
+                "JSON spec {\"free\": [..], \"fix\": {..}, \"start\": {..}, \"bounds\": "
+                "{name: [lo, hi]}}, applied before the options above");
+  c->add_option("--loss", args->loss, "Robust loss per sample: none, huber or cauchy")
+      ->capture_default_str();
+  c->add_option("--loss-scale", args->options.loss_scale_m,
+                "Residual [m] beyond which the robust loss down-weights a sample")
+      ->capture_default_str();
+  c->add_option("--multistart", args->options.multistart,
+                "Extra random starts around the default start; the best fit wins")
+      ->capture_default_str();
+  c->add_option("--seed", args->options.seed, "Seed of the multi-start draws")
+      ->capture_default_str();
+  c->add_option("--max-iterations", args->options.max_iterations, "Iterations per start")
+      ->capture_default_str();
+  c->add_option("--threads", args->options.threads, "Ceres threads")->capture_default_str();
+  c->add_option("--validate", args->validate,
+                "Simulate the fitted model on this log from its input alone (repeatable); its "
+                "offset is fitted, h0 = 0")
+      ->allow_extra_args(false);
+  c->add_option("--out", args->out_json, "Write the fit to this JSON file");
+  c->add_option("--report", args->report_dir,
+                "Write PNG plots (measured vs model, residual, loops) to this directory");
+  // Repeatable options take one value per occurrence, so they never swallow the log names.
+  SetAction(c, [args] { Run(*args); });
+}
+
+}  // namespace pzt::cli

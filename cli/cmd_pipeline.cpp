@@ -1,0 +1,249 @@
+// pzt pipeline: pzt's whole job on one log. Identify the stage, tune its hybrid controller,
+// export and verify the controller, and write a report a person reads in a minute.
+//
+// Each step runs the same subcommand a user would run by hand, as a child process of this
+// program, and the report lists those commands: the pipeline is a worked example of using pzt
+// on one's own stage, not a second implementation of it.
+
+#include <sys/wait.h>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "commands.hpp"
+#include "plot.hpp"
+#include "pzt/core/errors.hpp"
+#include "pzt/core/json_io.hpp"
+#include "pzt/core/table.hpp"
+
+namespace pzt::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct PipelineArgs {
+  std::vector<std::string> logs, validate;
+  std::string time_col, input_col, output_col, input_unit, output_unit;
+  double rate_Hz = 0.0;
+  std::string tuner = "pso", index = "IAE", u_limit, formats = "json,c-header,ros2";
+  long budget = 400;
+  unsigned long seed = 1;
+  double ts_s = 1e-4;
+  std::string out_dir;
+};
+
+std::string Quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+struct Step {
+  std::string title, command;
+};
+
+// Runs `pzt ARGS`, stdout to `stdout_file` (if any); throws with the step's name on failure.
+void RunPzt(const std::string& title, const std::string& args, const std::string& stdout_file,
+            std::vector<Step>* steps) {
+  const std::string self = fs::read_symlink("/proc/self/exe").string();
+  std::string cmd = Quote(self) + " " + args;
+  steps->push_back({title, "pzt " + args});
+  std::cerr << "pzt pipeline: " << title << ": pzt " << args << "\n";
+  if (!stdout_file.empty()) cmd += " > " + Quote(stdout_file);
+  const int status = std::system(cmd.c_str());
+  if (status != 0)
+    throw InvalidArgument("pipeline step '" + title + "' failed (exit status " +
+                          std::to_string(WEXITSTATUS(status)) + "): pzt " + args);
+}
+
+std::string Fmt(double v, const char* f = "%.4g") {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+double Number(const json& j, const std::string& key) {
+  return j.contains(key) && j[key].is_number() ? j[key].get<double>() : std::nan("");
+}
+
+void WriteStepPlot(const std::string& csv, const std::string& png) {
+  const Table t = ReadTable(csv);
+  const int tc = FindColumn(t, "t_s"), xc = FindColumn(t, "x_m"), rc = FindColumn(t, "u_ref_V"),
+            uc = FindColumn(t, "u_V");
+  Series x{"x", {}, {}}, u{"u applied", {}, {}};
+  for (size_t i = 0; i < t.rows() && t.columns[tc][i] <= 0.02; ++i) {
+    x.x.push_back(t.columns[tc][i] * 1e3);
+    x.y.push_back(t.columns[xc][i] * 1e6);
+    u.x.push_back(t.columns[tc][i] * 1e3);
+    u.y.push_back(t.columns[uc][i]);
+  }
+  (void)rc;
+  WritePng(png, {{"Tuned hybrid loop on the fitted stage: step response", "t [ms]", "x [um]", {x}},
+                 {"Applied voltage", "t [ms]", "u [V]", {u}}});
+}
+
+std::string Report(const PipelineArgs& a, const json& fit, const json& gains,
+                   const json& verification, const std::vector<Step>& steps,
+                   const std::vector<std::string>& exported) {
+  std::ostringstream r;
+  r << "# pzt report\n\n";
+  r << "Stage log: `" << a.logs.front() << "`";
+  if (!a.validate.empty()) r << ", validated on `" << a.validate.front() << "`";
+  r << ".\n\n## 1. The fitted stage\n\n";
+  if (fit.contains("parameters")) {
+    r << "| parameter | value | std. error |\n|---|---|---|\n";
+    for (auto it = fit["parameters"].begin(); it != fit["parameters"].end(); ++it) {
+      const double se =
+          fit.contains("std_error") ? Number(fit["std_error"], it.key()) : std::nan("");
+      r << "| " << it.key() << " | " << Fmt(it.value().get<double>(), "%.6g") << " | "
+        << (std::isfinite(se) ? Fmt(se, "%.3g") : "fixed") << " |\n";
+    }
+  }
+  auto fit_rows = [&](const char* key, const char* label) {
+    if (!fit.contains(key)) return;
+    for (const auto& l : fit[key])
+      r << "- " << label << " `" << l.value("file", std::string("?")) << "`: RMSE "
+        << Fmt(Number(l, "rmse_m") * 1e6, "%.4g") << " um, fit "
+        << Fmt(Number(l, "fit_percent"), "%.2f") << " %\n";
+  };
+  r << "\n";
+  fit_rows("logs", "fitted on");
+  fit_rows("validation", "validated on");
+  r << "\n![measured vs model](identify/)\n\nPlots: `identify/` (measured against simulated, "
+       "residuals, hysteresis loops).\n\n";
+  r << "## 2. The tuned controller\n\n";
+  r << "Tuner `" << gains.value("tuner", a.tuner) << "`, index " << gains.value("index", a.index)
+    << ", cost " << Fmt(Number(gains, "cost"), "%.6g") << " after "
+    << gains.value("evaluations", 0L) << " evaluations ("
+    << gains.value("termination", std::string("?")) << ").\n\n";
+  r << "| Kp [V/V] | Ki [1/s] | Kd [s] |\n|---|---|---|\n| " << Fmt(Number(gains, "Kp"), "%.6g")
+    << " | " << Fmt(Number(gains, "Ki"), "%.6g") << " | " << Fmt(Number(gains, "Kd"), "%.6g")
+    << " |\n\n";
+  if (gains.contains("step_metrics") && gains["step_metrics"].is_object()) {
+    const json& s = gains["step_metrics"];
+    r << "Step response: rise time " << Fmt(Number(s, "rise_time_ms")) << " ms, overshoot "
+      << Fmt(Number(s, "overshoot_pct")) << " %, settling time "
+      << Fmt(Number(s, "settling_time_ms")) << " ms.\n\n";
+  }
+  if (gains.contains("constraints"))
+    r << "Constraints: `" << gains["constraints"].dump() << "`\n\n";
+  r << "![step response](step_response.png)\n\n";
+  r << "## 3. The exported controller\n\n";
+  for (const auto& f : exported) r << "- `" << f << "`\n";
+  if (!verification.is_null()) {
+    r << "\nVerification at Ts = " << Fmt(Number(verification, "sample_time_s"))
+      << " s: " << verification.value("index", std::string("IAE")) << " "
+      << Fmt(Number(verification["continuous"], verification.value("index", std::string("IAE"))),
+             "%.5g")
+      << " (continuous) against "
+      << Fmt(Number(verification["discrete"], verification.value("index", std::string("IAE"))),
+             "%.5g")
+      << " (discrete, zero-order hold), a change of "
+      << Fmt(Number(verification, "degradation_pct"), "%.1f") << " %; "
+      << (verification.value("stable", false) ? "stable" : "UNSTABLE") << ".";
+    if (verification.contains("suggested_sample_time_s"))
+      r << " **More than 10 % lost: Ts = " << Fmt(Number(verification, "suggested_sample_time_s"))
+        << " s holds the design** (or retune with the controller's limits).";
+    r << "\n";
+  }
+  r << "\n## How this was made\n\nEach step is a pzt command you can run yourself:\n\n";
+  for (const auto& s : steps) r << "1. " << s.title << ":\n\n       " << s.command << "\n\n";
+  return r.str();
+}
+
+void Run(const PipelineArgs& a) {
+  if (a.logs.empty()) throw InvalidArgument("give the stage log to work on");
+  if (a.out_dir.empty()) throw InvalidArgument("--out DIR is required");
+  fs::create_directories(a.out_dir);
+  const std::string d = a.out_dir;
+  std::vector<Step> steps;
+
+  std::string read;
+  auto opt = [&](const char* name, const std::string& v) {
+    if (!v.empty()) read += std::string(" ") + name + " " + Quote(v);
+  };
+  opt("--time-col", a.time_col);
+  opt("--input-col", a.input_col);
+  opt("--output-col", a.output_col);
+  opt("--input-unit", a.input_unit);
+  opt("--output-unit", a.output_unit);
+  if (a.rate_Hz > 0) read += " --rate " + Fmt(a.rate_Hz, "%.17g");
+  std::string identify = "identify";
+  for (const auto& l : a.logs) identify += " " + Quote(l);
+  identify += read;
+  for (const auto& v : a.validate) identify += " --validate " + Quote(v);
+  identify += " --out " + Quote(d + "/fit.json") + " --report " + Quote(d + "/identify");
+  RunPzt("identify the stage from its log", identify, "", &steps);
+
+  const std::string limit = a.u_limit.empty() ? "" : " --u-limit " + Quote(a.u_limit);
+  RunPzt("tune the hybrid controller on the fitted stage",
+         "tune --tuner " + Quote(a.tuner) + " --index " + Quote(a.index) + " --plant " +
+             Quote(d + "/fit.json") + limit + " --budget " + std::to_string(a.budget) + " --seed " +
+             std::to_string(a.seed) + " --quiet --out " + Quote(d + "/gains.json"),
+         "", &steps);
+
+  RunPzt("replay the tuned loop",
+         "simulate --plant " + Quote(d + "/fit.json") + " --gains " + Quote(d + "/gains.json") +
+             limit + " --out " + Quote(d + "/step_response.csv"),
+         d + "/simulate.json", &steps);
+
+  std::vector<std::string> exported;
+  std::stringstream formats(a.formats);
+  std::string format;
+  bool first = true;
+  while (std::getline(formats, format, ',')) {
+    const std::string ext = format == "c-header" ? "h" : (format == "ros2" ? "ros2.yaml" : format);
+    const std::string file = d + "/controller." + ext;
+    RunPzt(first ? "export, and verify the discrete controller" : "export as " + format,
+           "export --gains " + Quote(d + "/gains.json") + " --plant " + Quote(d + "/fit.json") +
+               " --format " + Quote(format) + " --ts " + Fmt(a.ts_s, "%.17g") + limit +
+               (first ? " --verify" : "") + " --force --out " + Quote(file),
+           first ? d + "/verification.json" : "", &steps);
+    exported.push_back("controller." + ext + " (" + format + ")");
+    first = false;
+  }
+
+  WriteStepPlot(d + "/step_response.csv", d + "/step_response.png");
+  const json verification =
+      fs::exists(d + "/verification.json") ? ReadJsonFile(d + "/verification.json") : json();
+  WriteFileAtomically(d + "/report.md",
+                      Report(a, ReadJsonFile(d + "/fit.json"), ReadJsonFile(d + "/gains.json"),
+                             verification, steps, exported));
+  std::cout << "pzt pipeline: report in " << d << "/report.md\n";
+}
+
+}  // namespace
+
+void RegisterPipeline(CLI::App& app) {
+  auto a = std::make_shared<PipelineArgs>();
+  CLI::App* c = app.add_subcommand(
+      "pipeline",
+      "pzt's whole job on a stage log: identify the stage, tune its hybrid controller, export and\n"
+      "verify the discrete controller, and write DIR/report.md with plots. Each step runs the\n"
+      "pzt command a user would run, and the report lists those commands.");
+  c->add_option("logs", a->logs, "Stage log(s) of voltage and displacement")->required();
+  c->add_option("--validate", a->validate, "Log(s) to validate the fit on");
+  c->add_option("--time-col", a->time_col, "Time column (name or 1-based index)");
+  c->add_option("--input-col", a->input_col, "Voltage column");
+  c->add_option("--output-col", a->output_col, "Displacement column");
+  c->add_option("--rate", a->rate_Hz, "Sample rate [Hz] of logs without a time column");
+  c->add_option("--input-unit", a->input_unit, "Unit of the voltage column");
+  c->add_option("--output-unit", a->output_unit, "Unit of the displacement column (m, um, ...)");
+  c->add_option("--tuner", a->tuner, "Tuner (see pzt tune --help)")->capture_default_str();
+  c->add_option("--index", a->index, "Index to minimise")->capture_default_str();
+  c->add_option("--u-limit", a->u_limit, "Amplifier limits LO:HI [V] for tuning and export");
+  c->add_option("--budget", a->budget, "Tuning evaluations")->capture_default_str();
+  c->add_option("--seed", a->seed, "Tuning seed")->capture_default_str();
+  c->add_option("--ts", a->ts_s, "Controller sample period [s]")->capture_default_str();
+  c->add_option("--formats", a->formats, "Export formats, comma-separated")->capture_default_str();
+  c->add_option("--out", a->out_dir, "Output directory")->required();
+  SetAction(c, [a] { Run(*a); });
+}
+
+}  // namespace pzt::cli

@@ -1,0 +1,144 @@
+// pzt tune: PID gains of the stage loop by a tuner chosen by name; writes gains.json, which
+// `pzt simulate --gains` replays.
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+
+#include "commands.hpp"
+#include "pzt/core/errors.hpp"
+#include "pzt/core/json_io.hpp"
+#include "tune_options.hpp"
+
+namespace pzt::cli {
+
+namespace {
+
+struct TuneArgs {
+  ObjectiveArgs objective;
+  std::string tuner;
+  std::vector<std::string> params;  // key=value
+  std::string out_file;
+};
+
+nlohmann::json ConstraintsJson(const LoopSpec<double>& base, const tune::PidProblem& problem,
+                               const tune::PidAnalysis& a) {
+  const auto& c = base.controller;
+  nlohmann::json j;
+  j["bounds"] = BoundsToJson(problem.bounds());
+  j["u_limit_V"] = c.Saturates() ? nlohmann::json{c.u_min_V, c.u_max_V} : nlohmann::json();
+  j["anti_windup"] = AntiWindupName(c.anti_windup);
+  const double max_os = problem.options().max_overshoot_pct;
+  j["max_overshoot_pct"] = std::isfinite(max_os) ? nlohmann::json(max_os) : nlohmann::json();
+  j["overshoot_pct"] =
+      std::isnan(a.overshoot_pct) ? nlohmann::json() : nlohmann::json(a.overshoot_pct);
+  j["saturated_fraction"] = a.saturated_fraction;
+  j["applied_voltage_range_V"] = {a.u_min_seen_V, a.u_max_seen_V};
+  j["stable"] = a.stable;
+  j["diverged"] = a.diverged;
+  j["active"] = a.active;
+  if (!c.Saturates())
+    j["note"] =
+        "no voltage limit: every index falls as the gains grow (MODEL.md section 3), so an "
+        "optimum on the upper gain bounds is expected; give --u-limit for a real amplifier";
+  return j;
+}
+
+nlohmann::json ResultJson(const TuneArgs& a, const LoopSpec<double>& base,
+                          const tune::PidProblem& problem, const tune::TuneResult& r) {
+  const PidGains gains{r.x[0], r.x[1], r.x[2]};
+  const tune::PidAnalysis analysis = problem.Analyse(gains);
+  nlohmann::json j = GainsToJson(gains);
+  j["index"] = IndexName(problem.options().index);
+  j["cost"] = r.value;
+  j["tuner"] = a.tuner;
+  j["tuner_parameters"] = a.params;
+  j["seed"] = a.objective.seed;
+  j["threads"] = a.objective.threads;
+  j["budget"] = a.objective.budget;
+  j["evaluations"] = r.evaluations;
+  j["gradient_evaluations"] = r.gradient_evaluations;
+  j["non_finite_evaluations"] = r.non_finite_evaluations;
+  j["wall_time_s"] = r.wall_time_s;
+  j["termination"] = tune::TerminationName(r.termination);
+  j["native_code"] = r.native_code;
+  j["message"] = r.message;
+  StepInfo info;
+  if (problem.StepMetrics(gains, &info)) {
+    j["step_metrics"] = StepInfoToJson(info);
+    j["step_metrics"]["steady_state_error_nm"] = info.steady_state_error * 1e9;
+  } else {
+    j["step_metrics"] = nullptr;
+  }
+  nlohmann::json history = nlohmann::json::array();
+  for (const auto& h : r.history)
+    history.push_back({{"evaluations", h.evaluations}, {"best", h.best}});
+  j["history"] = history;
+  j["plant"] = StageToJson(base.plant);
+  j["model"] = StageToJson(base.model);
+  j["controller"] = ControllerToJson(base.controller);
+  nlohmann::json scenarios = nlohmann::json::array();
+  for (const auto& s : problem.options().scenarios) scenarios.push_back(s.ToJson());
+  j["scenario"] = {{"error_unit", ErrorUnitName(problem.options().error_unit)},
+                   {"scenarios", scenarios}};
+  if (!analysis.indices.empty())
+    j["indices"] = IndicesToJson(analysis.indices.front(), problem.options().weights);
+  j["constraints"] = ConstraintsJson(base, problem, analysis);
+  return j;
+}
+
+void Run(const TuneArgs& a, CLI::App* command) {
+  const LoopSpec<double> base = BuildLoopSpec(a.objective.loop, command);
+  const tune::PidProblem problem(base, BuildObjective(a.objective), BuildBounds(a.objective));
+  tune::TuneOptions options = BuildTuneOptions(a.objective);
+  // Explicit gains are the start of local tuners.
+  if (command->count("--kp") || command->count("--ki") || command->count("--kd") ||
+      !a.objective.loop.gains_file.empty()) {
+    options.initial_point = {base.gains.kp, base.gains.ki, base.gains.kd};
+    if (!problem.bounds().Contains(options.initial_point))
+      throw InvalidArgument("the start gains (--kp/--ki/--kd or --gains) lie outside --bounds");
+  }
+  std::string joined;
+  for (const auto& p : a.params) joined += (joined.empty() ? "" : ",") + p;
+  const tune::Parameters params = tune::Parameters::Parse(joined);
+  const auto tuner = tune::CreateTuner(a.tuner, params);
+  const auto owned = BuildCallbacks(a.objective);
+  const std::vector<tune::Callback*> callbacks = Pointers(owned);
+  const tune::TuneResult r = tune::Minimize(*tuner, problem, options, callbacks);
+  const nlohmann::json j = ResultJson(a, base, problem, r);
+  WriteJsonFile(a.out_file, j);
+  std::printf("%s %s: Kp %.6g Ki %.6g Kd %.6g, cost %.8g\n", a.tuner.c_str(),
+              j["index"].get<std::string>().c_str(), r.x[0], r.x[1], r.x[2], r.value);
+  std::printf("%s\n", r.BriefReport().c_str());
+  std::printf("active constraints: %s\n", j["constraints"]["active"].empty()
+                                              ? "none"
+                                              : j["constraints"]["active"].dump().c_str());
+  std::printf("wrote %s\n", a.out_file.c_str());
+  if (r.value >= tune::kDivergedCost)
+    std::cerr << "pzt: warning: the best gains found still diverge or are unstable (cost "
+              << r.value << " is a penalty)\n";
+}
+
+}  // namespace
+
+void RegisterTune(CLI::App& app) {
+  auto args = std::make_shared<TuneArgs>();
+  std::string names;
+  for (const auto& n : tune::TunerNames()) names += (names.empty() ? "" : ", ") + n;
+  CLI::App* c = app.add_subcommand(
+      "tune",
+      "Tune the PID gains of the loop (default: hybrid thesis loop, 80 V step over [0, 1] s,\n"
+      "no voltage limit) by minimising an index with a chosen tuner. Writes gains.json for\n"
+      "'pzt simulate --gains'. Explicit --kp/--ki/--kd or --gains start the local tuners.");
+  c->add_option("--tuner", args->tuner, "Tuner: " + names)->required()->group("Tuner");
+  c->add_option("--param", args->params,
+                "Hyperparameters of the tuner, key=value (repeatable or comma-separated), "
+                "e.g. swarm_size=40")
+      ->group("Tuner");
+  c->add_option("--out", args->out_file, "Result file gains.json")->required();
+  AddObjectiveOptions(c, &args->objective, true);
+  SetAction(c, [args, c] { Run(*args, c); });
+  RegisterTuneThesis(app);
+}
+
+}  // namespace pzt::cli

@@ -1,0 +1,49 @@
+#pragma once
+// Command-line options shared by `pzt tune` and `pzt tune-thesis`: the loop (loop_options),
+// the objective (index, scenarios, constraints), the gain bounds and the common tuner options.
+
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "loop_options.hpp"
+#include "pzt/tune/pid_problem.hpp"
+#include "pzt/tune/tuner.hpp"
+
+namespace pzt::cli {
+
+struct ObjectiveArgs {
+  LoopArgs loop;
+  std::string index = "IAE";
+  std::string index_unit = "V";
+  double itse_weight = 1.0, iae_weight = 1.0;
+  std::vector<std::string> scenarios;  // empty: the thesis' 80 V step
+  std::vector<double> scenario_weights;
+  double t_end_s = 1.0;
+  std::string bounds;  // "KP_LO:KP_HI,KI_LO:KI_HI,KD_LO:KD_HI"
+  double max_overshoot_pct = std::numeric_limits<double>::infinity();  // [%], inf = none
+  double overshoot_penalty_per_pct = tune::PidObjectiveOptions{}.overshoot_penalty_per_pct;
+  long budget = tune::TuneOptions{}.max_evaluations;
+  std::uint64_t seed = tune::TuneOptions{}.seed;
+  int threads = 1;
+  double time_limit_s = 0.0;  // 0 = none
+  long patience = 0;          // evaluations without improvement before stopping; 0 = off
+  bool quiet = false;
+};
+
+void AddObjectiveOptions(CLI::App* command, ObjectiveArgs* args, bool with_index);
+tune::PidObjectiveOptions BuildObjective(const ObjectiveArgs& args);
+tune::Bounds BuildBounds(const ObjectiveArgs& args);
+tune::TuneOptions BuildTuneOptions(const ObjectiveArgs& args);
+// Progress bar (unless --quiet) and early stopping (--patience).
+std::vector<std::unique_ptr<tune::Callback>> BuildCallbacks(const ObjectiveArgs& args);
+std::vector<tune::Callback*> Pointers(const std::vector<std::unique_ptr<tune::Callback>>& c);
+// `pzt tune-thesis` (tune_thesis.cpp), registered by RegisterTune.
+void RegisterTuneThesis(CLI::App& app);
+// {"Kp": [lo, hi], ...}
+nlohmann::json BoundsToJson(const tune::Bounds& bounds);
+
+}  // namespace pzt::cli

@@ -1,0 +1,122 @@
+#pragma once
+// The stage alone, driven by a logged voltage: a lean System for the integrator
+// (integrator.hpp) that identification runs thousands of times.
+//
+// Same plant as StageLoop in LoopMode::kOpenLoop (m x'' + b x' + k x = k (d u - h), h by the
+// exact update of hysteresis.hpp from an anchor), with two states instead of thirteen. The
+// input is a SampledSignal; the system keeps a cursor on the current segment, because a binary
+// search per derivative evaluation costs as much as the plant itself at 10k samples.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "pzt/core/hysteresis.hpp"
+#include "pzt/core/scalar.hpp"
+#include "pzt/core/signals.hpp"
+#include "pzt/core/stage.hpp"
+
+namespace pzt {
+
+template <typename T>
+class StageOpenLoop {
+ public:
+  using Scalar = T;
+  enum StateIndex { kX, kV, kCount };
+  static constexpr int kStates = kCount;
+  using State = std::array<T, kStates>;
+
+  // `input` must outlive the system. h0_m is h at the first sample.
+  StageOpenLoop(const StageParameters<T>& plant, const SampledSignal& input, T h0_m = T(0.0),
+                double divergence_limit_m = 1.0)
+      : plant_(plant),
+        hyst_(HysteresisCoefficients<T>::FromStage(plant)),
+        k_over_m_(plant.k_N_per_m / plant.m_kg),
+        b_over_m_(plant.b_Ns_per_m / plant.m_kg),
+        t_(input.times()),
+        u_(input.values()),
+        h_anchor_(h0_m),
+        divergence_limit_m_(divergence_limit_m) {}
+
+  // At rest in equilibrium with the first sample: x = d u(t0) - h0, x' = 0. A log that starts
+  // in motion has a transient of a few mechanical time constants, which is all this costs.
+  State Initialize() {
+    segment_ = 0;
+    u_anchor_ = u_.front();
+    cache_valid_ = false;
+    return {plant_.d_m_per_V * u_anchor_ - h_anchor_, T(0.0)};
+  }
+
+  double Derivatives(double t, Side side, const State& y, State& dy) const {
+    const double u = Input(t, side);
+    const T h = Hysteresis(u);
+    dy[kX] = y[kV];
+    dy[kV] = k_over_m_ * (plant_.d_m_per_V * u - h - y[kX]) - b_over_m_ * y[kV];
+    return u;
+  }
+
+  double MemoryInput(double t, Side side, const State&) const { return Input(t, side); }
+  int ActiveStates() const { return kStates; }
+
+  void AcceptStep(double t, State&) { Anchor(t, Side::kLeft); }
+  void Restart(double t, State&) {
+    while (segment_ + 1 < t_.size() && t_[segment_ + 1] <= t) ++segment_;
+    Anchor(t, Side::kRight);
+  }
+  double NextBreakpoint(double t) const {
+    if (segment_ + 1 < t_.size() && t_[segment_ + 1] > t && (segment_ == 0 || t >= t_[segment_]))
+      return t_[segment_ + 1];
+    const auto it = std::upper_bound(t_.begin(), t_.end(), t);
+    return it == t_.end() ? kNoBreakpoint : *it;
+  }
+
+  double ErrorScale(int i) const { return i == kX ? 1e-6 : 1e-3; }  // 1 um, 1 mm/s
+  bool Diverged(const State& y) const { return std::abs(ScalarValue(y[kX])) > divergence_limit_m_; }
+
+ private:
+  // Linear on the cursor's segment; the log's ends hold their values (as SampledSignal does).
+  double Input(double t, Side side) const {
+    size_t i = segment_;
+    if (i + 1 >= t_.size() || t < t_[i] || t > t_[i + 1]) {
+      if (t <= t_.front()) return u_.front();
+      if (t >= t_.back()) return u_.back();
+      i = static_cast<size_t>(std::upper_bound(t_.begin(), t_.end(), t) - t_.begin()) - 1;
+    }
+    (void)side;  // the input is continuous: both limits agree
+    const double slope = (u_[i + 1] - u_[i]) / (t_[i + 1] - t_[i]);
+    return u_[i] + slope * (t - t_[i]);
+  }
+
+  // h at input u from the anchor. RK4's two mid-point stages and the step end's AcceptStep
+  // repeat the previous input, so one remembered value halves the exact updates.
+  const T& Hysteresis(double u) const {
+    if (!cache_valid_ || u != cached_u_) {
+      cached_h_ =
+          u == u_anchor_ ? h_anchor_ : AdvanceHysteresis(hyst_, h_anchor_, T(u - u_anchor_));
+      cached_u_ = u;
+      cache_valid_ = true;
+    }
+    return cached_h_;
+  }
+
+  void Anchor(double t, Side side) {
+    const double u = Input(t, side);
+    h_anchor_ = Hysteresis(u);
+    u_anchor_ = u;
+  }
+
+  StageParameters<T> plant_;
+  HysteresisCoefficients<T> hyst_;
+  T k_over_m_, b_over_m_;
+  const std::vector<double>& t_;
+  const std::vector<double>& u_;
+  size_t segment_ = 0;
+  T h_anchor_;
+  double u_anchor_ = 0.0;
+  double divergence_limit_m_;
+  mutable bool cache_valid_ = false;
+  mutable double cached_u_ = 0.0;
+  mutable T cached_h_;
+};
+
+}  // namespace pzt

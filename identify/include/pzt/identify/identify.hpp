@@ -1,0 +1,98 @@
+#pragma once
+// Output-error identification of the stage model from voltage/displacement logs with Ceres:
+// the logged voltage drives the model (StageOpenLoop through Integrate, as in simulate) and the
+// simulated displacement is fitted to the measured one at every sample.
+
+#include <cstdint>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "pzt/identify/log_model.hpp"
+#include "pzt/identify/parameter_spec.hpp"
+#include "pzt/identify/stage_log.hpp"
+#include "pzt/identify/uncertainty.hpp"
+
+namespace pzt::identify {
+
+enum class LossKind { kNone, kHuber, kCauchy };
+LossKind ParseLossKind(const std::string& name);  // none|huber|cauchy; others list the valid
+std::string LossKindName(LossKind kind);
+
+struct IdentifyOptions {
+  LossKind loss = LossKind::kNone;
+  // Residual [m] beyond which a robust loss down-weights a sample; ~3x the sensor noise.
+  double loss_scale_m = 1e-7;
+  // Starts besides the default one. Each multiplies the default's free positive parameters by
+  // exp(U(-ln s, ln s)) with s = multistart_spread (s^2 for m and b, whose plausible range is
+  // wider) and shifts gamma by U(-1, 1) (beta + gamma) / 2; the lowest final cost wins.
+  int multistart = 0;
+  double multistart_spread = 3.0;
+  uint64_t seed = 1;         // of the multi-start draws
+  int max_iterations = 200;  // Levenberg-Marquardt iterations per start
+  // Ceres: stop when |delta cost| / cost < function_tolerance, or
+  // |delta x| < parameter_tolerance (|x| + parameter_tolerance), or max |gradient| <
+  // gradient_tolerance (cost in um^2). A parameter moved by one standard error changes the cost
+  // by about 1/N of itself, so 1e-7 stops within a few percent of a standard error at N = 10k.
+  double function_tolerance = 1e-7;
+  double parameter_tolerance = 1e-8;
+  double gradient_tolerance = 1e-10;
+  int threads = 1;  // Ceres threads for residual and Jacobian evaluation
+  // Progress lines go to progress_stream (none if null) once a fit has run this long [s].
+  double progress_after_s = 1.0;
+  std::ostream* progress_stream = nullptr;
+  ModelOptions model;
+  void Validate() const;
+};
+
+struct LogFit {
+  std::string file;
+  size_t samples = 0;
+  double rmse_m = 0.0, max_abs_error_m = 0.0;
+  double fit_percent = 0.0;  // 100 (1 - ||y - yhat|| / ||y - mean(y)||)
+  double offset_m = 0.0, h0_m = 0.0, delay_s = 0.0;
+};
+
+// The static linear model x = g u + offset, for comparison: g and offset by least squares on
+// the fit logs (offset per log), offset alone refitted on a validation log.
+struct LinearBaseline {
+  double gain_m_per_V = 0.0;
+  std::vector<LogFit> logs, validation;
+};
+
+struct IdentifyResult {
+  StageParams parameters;
+  std::vector<std::string> free, fixed;  // fixed includes nuisance parameters held constant
+  std::string identifiability_note;
+  Uncertainty uncertainty;
+  std::vector<LogFit> logs;
+  LinearBaseline linear;
+  std::string termination = "Identify() was not called.";
+  bool converged = false;
+  int iterations = 0;  // of the winning start
+  int total_iterations = 0;
+  int starts = 0, best_start = -1;  // start 0 is the default start
+  double final_cost = 0.0;          // 1/2 sum of squared residuals in um^2
+  double wall_time_s = 0.0;
+  std::string solver_report;  // Ceres' brief report of the winning start
+};
+
+// Throws InvalidArgument for invalid options or spec (identifiability included) and when no
+// start gives a usable fit.
+IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& spec,
+                        const IdentifyOptions& options);
+
+// The fitted model predicting a log from its input alone: h0 = 0, the given delay, and the
+// output offset (unknown for a sensor with arbitrary zero) by least squares.
+LogFit EvaluateOnLog(const StageParams& params, const StageLog& log, double delay_s,
+                     const ModelOptions& model, std::vector<double>* prediction_m = nullptr);
+
+// The prediction with known nuisance values, and the statistics of its residual.
+std::vector<double> PredictOutput(const StageParams& params, const StageLog& log, double offset_m,
+                                  double h0_m, double delay_s, const ModelOptions& model);
+LogFit ScoreFit(const StageLog& log, const std::vector<double>& prediction_m);
+
+LinearBaseline FitLinearBaseline(const std::vector<StageLog>& logs,
+                                 const std::vector<StageLog>& validation);
+
+}  // namespace pzt::identify

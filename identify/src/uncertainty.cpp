@@ -1,0 +1,91 @@
+#include "pzt/identify/uncertainty.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <ceres/ceres.h>
+
+namespace pzt::identify {
+
+Uncertainty ComputeUncertainty(ceres::Problem& problem, const std::vector<FreeCoordinate>& free,
+                               size_t samples, double cost, const double* physical_block) {
+  Uncertainty u;
+  for (const FreeCoordinate& c : free) {
+    u.names.push_back(c.name);
+    u.value.push_back(c.value);
+  }
+  u.m_over_k_s2 = std::exp(physical_block[0] - physical_block[2]);
+  u.b_over_k_s = std::exp(physical_block[1] - physical_block[2]);
+  const size_t p = free.size();
+  if (samples <= p) {
+    u.message = "no more samples than free parameters: no residual variance to scale by";
+    return u;
+  }
+  std::vector<const double*> blocks;
+  for (const FreeCoordinate& c : free)
+    if (std::find(blocks.begin(), blocks.end(), c.block) == blocks.end()) blocks.push_back(c.block);
+  std::vector<std::pair<const double*, const double*>> pairs;
+  for (size_t i = 0; i < blocks.size(); ++i)
+    for (size_t j = i; j < blocks.size(); ++j) pairs.emplace_back(blocks[i], blocks[j]);
+
+  ceres::Covariance::Options options;
+  options.algorithm_type = ceres::DENSE_SVD;  // small problems; reports rank deficiency
+  ceres::Covariance covariance(options);
+  if (!covariance.Compute(pairs, &problem)) {
+    u.message =
+        "rank-deficient Jacobian (reciprocal condition number below 1e-14): the free parameters "
+        "are not all identifiable from these logs, so no standard errors are given; fix some "
+        "of them";
+    return u;
+  }
+  // Internal covariance of the free coordinates, times the residual variance.
+  const double sigma2 = 2.0 * cost / double(samples - p);
+  Eigen::MatrixXd c(p, p);
+  for (size_t i = 0; i < p; ++i) {
+    for (size_t j = 0; j < p; ++j) {
+      const double* a = free[i].block;
+      const double* b = free[j].block;
+      const int na = problem.ParameterBlockSize(a), nb = problem.ParameterBlockSize(b);
+      std::vector<double> buffer(na * nb);
+      covariance.GetCovarianceBlock(a, b, buffer.data());
+      c(i, j) = sigma2 * buffer[free[i].index * nb + free[j].index];
+    }
+  }
+  u.correlation.resize(p, p);
+  for (size_t i = 0; i < p; ++i) {
+    const double s = std::sqrt(std::max(c(i, i), 0.0));
+    const FreeCoordinate& f = free[i];
+    if (f.logarithmic) {
+      u.std_error.push_back(f.value * s);
+      u.ci_low.push_back(f.value * std::exp(-1.96 * s));
+      u.ci_high.push_back(f.value * std::exp(1.96 * s));
+    } else {
+      u.std_error.push_back(f.unit_factor * s);
+      u.ci_low.push_back(f.value - 1.96 * f.unit_factor * s);
+      u.ci_high.push_back(f.value + 1.96 * f.unit_factor * s);
+    }
+    for (size_t j = 0; j < p; ++j)
+      u.correlation(i, j) = c(i, j) / std::sqrt(std::max(c(i, i) * c(j, j), 1e-300));
+  }
+  // m/k and b/k: differences of logarithms, whose variances need the m, b, k covariances.
+  auto index_of = [&](int physical) -> int {
+    for (size_t i = 0; i < p; ++i)
+      if (free[i].block == physical_block && free[i].index == physical) return static_cast<int>(i);
+    return -1;
+  };
+  auto var_of_difference = [&](int a, int b) {
+    const int ia = index_of(a), ib = index_of(b);
+    double v = 0;
+    if (ia >= 0) v += c(ia, ia);
+    if (ib >= 0) v += c(ib, ib);
+    if (ia >= 0 && ib >= 0) v -= 2 * c(ia, ib);
+    return std::max(v, 0.0);
+  };
+  u.m_over_k_std = u.m_over_k_s2 * std::sqrt(var_of_difference(0, 2));
+  u.b_over_k_std = u.b_over_k_s * std::sqrt(var_of_difference(1, 2));
+  u.available = true;
+  u.message = "from the Jacobian at the solution, scaled by the residual variance";
+  return u;
+}
+
+}  // namespace pzt::identify

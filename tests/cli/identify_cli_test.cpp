@@ -1,0 +1,86 @@
+// pzt identify end to end: the shipped generated logs against their truth, the fit file read
+// back by simulate, and bad input as exit code 2 with nothing written.
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "pzt/core/json_io.hpp"
+
+namespace {
+
+struct CommandResult {
+  int code;
+  std::string out, err;
+};
+
+CommandResult Pzt(const std::string& args) {
+  const std::string dir = ::testing::TempDir();
+  const std::string out = dir + "/pzt_identify_cli.out", err = dir + "/pzt_identify_cli.err";
+  const std::string command =
+      std::string(PZT_BINARY_DIR) + "/pzt " + args + " > " + out + " 2> " + err;
+  const int status = std::system(command.c_str());
+  auto slurp = [](const std::string& path) {
+    std::stringstream s;
+    s << std::ifstream(path).rdbuf();
+    return s.str();
+  };
+  return {WEXITSTATUS(status), slurp(out), slurp(err)};
+}
+
+const std::string kData = std::string(PZT_SOURCE_DIR) + "/datasets/generated/";
+
+TEST(identify_IdentifyCli, RecoversTheShippedTruthAndSimulateReadsTheFit) {
+  const std::string fit = ::testing::TempDir() + "/pzt_identify_fit.json";
+  std::filesystem::remove(fit);
+  const CommandResult r = Pzt("identify " + kData + "random-triangles.csv --validate " + kData +
+                              "multisine.csv --out " + fit);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = pzt::ReadJsonFile(fit);
+  const nlohmann::json truth = pzt::ReadJsonFile(kData + "truth.json").at("parameters");
+  for (const char* key :
+       {"model", "parameters", "std_error", "ci95", "correlation", "free", "fixed", "logs",
+        "validation", "termination", "iterations", "wall_time_s"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  for (const char* key : {"d", "alpha", "beta", "gamma"})
+    EXPECT_NEAR(j["parameters"][key].get<double>() / truth[key].get<double>(), 1.0, 0.005) << key;
+  const double b_over_k = j["parameters"]["b"].get<double>() / j["parameters"]["k"].get<double>();
+  EXPECT_NEAR(b_over_k / (truth["b"].get<double>() / truth["k"].get<double>()), 1.0, 0.005);
+  for (const char* key :
+       {"file", "samples", "rmse_m", "max_abs_error_m", "fit_percent", "offset_m"})
+    EXPECT_TRUE(j["logs"][0].contains(key)) << key;
+  EXPECT_LT(j["validation"][0]["rmse_m"].get<double>(), 1.05e-8);
+  EXPECT_NE(r.err.find("k is fixed"), std::string::npos) << r.err;
+
+  const CommandResult sim = Pzt("simulate --plant " + fit + " --mode open-loop --t-end 0.01");
+  EXPECT_EQ(sim.code, 0) << sim.err;
+  EXPECT_NEAR(nlohmann::json::parse(sim.out)["plant"]["d"].get<double>(),
+              j["parameters"]["d"].get<double>(), 1e-15);
+}
+
+TEST(identify_IdentifyCli, FreeingMBAndKIsRefusedWithTheReason) {
+  const CommandResult r = Pzt("identify " + kData + "triangle.csv --free k");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("m/k and b/k"), std::string::npos) << r.err;
+}
+
+TEST(identify_IdentifyCli, BadInputExitsTwoAndWritesNothing) {
+  const std::string fit = ::testing::TempDir() + "/pzt_identify_bad.json";
+  std::filesystem::remove(fit);
+  const CommandResult missing =
+      Pzt("identify " + kData + "triangle.csv --output-col force_N --out " + fit);
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_NE(missing.err.find("triangle.csv: field 'force_N'"), std::string::npos) << missing.err;
+  const std::string bad = ::testing::TempDir() + "/pzt_identify_bad.csv";
+  std::ofstream(bad) << "t_s,voltage_V,displacement_m\n0,0,0\n0.1,1,x\n";
+  const CommandResult validate =
+      Pzt("identify " + kData + "triangle.csv --validate " + bad + " --out " + fit);
+  EXPECT_EQ(validate.code, 2);
+  EXPECT_NE(validate.err.find(bad + ":3"), std::string::npos) << validate.err;
+  EXPECT_FALSE(std::filesystem::exists(fit));
+}
+
+}  // namespace

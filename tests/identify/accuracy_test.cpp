@@ -1,0 +1,179 @@
+// Fits of logs generated from the thesis parameters (generate.hpp: StageLoop and adaptive
+// Dormand-Prince, not the fit's RK4 path) with 10 nm noise at 10 kHz.
+
+#include <gtest/gtest.h>
+
+#include "identify_test_util.hpp"
+#include "pzt/identify/fit_json.hpp"
+
+namespace pzt::identify {
+namespace {
+
+using testing::ExpectIdentifiableNear;
+using testing::Generated;
+
+const StageParams kTruth;
+constexpr double kNoise_m = 1e-8;
+
+class identify_DefaultStart : public ::testing::TestWithParam<Excitation> {};
+
+TEST_P(identify_DefaultStart, RecoversIdentifiableParametersAtNoiseLevel) {
+  const StageLog log = Generated(GetParam(), 1.0, 5);
+  ASSERT_EQ(log.size(), 10001u);
+  const IdentifyResult r = Identify({log}, ParameterSpec{}, IdentifyOptions{});
+  EXPECT_TRUE(r.converged) << r.termination;
+  ExpectIdentifiableNear(r.parameters, kTruth, 0.005);
+  EXPECT_LE(r.logs[0].rmse_m, 1.05 * kNoise_m);
+  EXPECT_DOUBLE_EQ(r.parameters.k_N_per_m, kTruth.k_N_per_m);  // fixed by default
+  // The standard errors are honest: the truth lies within 5 of them.
+  ASSERT_TRUE(r.uncertainty.available) << r.uncertainty.message;
+  for (size_t i = 0; i < r.uncertainty.names.size(); ++i) {
+    const std::string& name = r.uncertainty.names[i];
+    if (name == "m" || name == "b" || name.find('[') != std::string::npos) continue;
+    EXPECT_LE(std::abs(r.uncertainty.value[i] - GetStageParameter(kTruth, name)),
+              5 * r.uncertainty.std_error[i])
+        << name;
+  }
+  EXPECT_NEAR(r.uncertainty.b_over_k_s, kTruth.b_Ns_per_m / kTruth.k_N_per_m,
+              5 * r.uncertainty.b_over_k_std);
+}
+
+INSTANTIATE_TEST_SUITE_P(Excitations, identify_DefaultStart,
+                         ::testing::Values(Excitation::kTriangle, Excitation::kRandomTriangles,
+                                           Excitation::kMultisine, Excitation::kChirp),
+                         [](const auto& info) {
+                           std::string name = ExcitationName(info.param);
+                           name.erase(std::remove(name.begin(), name.end(), '-'), name.end());
+                           return name;
+                         });
+
+class identify_FarStart : public ::testing::TestWithParam<double> {};
+
+TEST_P(identify_FarStart, MultiStartRecoversFromEveryParameterScaled) {
+  const StageLog log = Generated(Excitation::kRandomTriangles, 0.6, 7);
+  ParameterSpec spec;
+  for (const char* name : {"m", "b", "d", "alpha", "beta", "gamma"})
+    spec.SetStart(name, GetStageParameter(kTruth, name) * GetParam());
+  IdentifyOptions options;
+  options.multistart = 6;
+  options.seed = 3;
+  const IdentifyResult r = Identify({log}, spec, options);
+  ExpectIdentifiableNear(r.parameters, kTruth, 0.005);
+  EXPECT_LE(r.logs[0].rmse_m, 1.05 * kNoise_m);
+  EXPECT_EQ(r.starts, 7);
+}
+
+INSTANTIATE_TEST_SUITE_P(Factors, identify_FarStart, ::testing::Values(2.0, 0.5),
+                         [](const auto& info) { return info.param > 1 ? "times2" : "half"; });
+
+TEST(identify_Validation, FitOnOneLogPredictsAnotherAtNoiseLevel) {
+  const StageLog fit_log = Generated(Excitation::kRandomTriangles, 0.6, 21);
+  const StageLog other = Generated(Excitation::kMultisine, 0.6, 22, 3e-6);
+  const IdentifyResult r = Identify({fit_log}, ParameterSpec{}, IdentifyOptions{});
+  const LogFit v = EvaluateOnLog(r.parameters, other, 0.0, ModelOptions{});
+  EXPECT_LE(v.rmse_m, 1.05 * kNoise_m);
+  EXPECT_NEAR(v.offset_m, 3e-6, 2e-9);
+  EXPECT_GT(v.fit_percent, 99.9);
+  // The static linear model is far from it: the loop is several um wide.
+  const LinearBaseline linear = FitLinearBaseline({fit_log}, {other});
+  EXPECT_GT(linear.validation[0].rmse_m, 100 * v.rmse_m);
+}
+
+TEST(identify_MultipleLogs, ShareParametersAndKeepTheirOwnOffsets) {
+  const StageLog a = Generated(Excitation::kTriangle, 0.4, 31, 5e-6);
+  const StageLog b = Generated(Excitation::kChirp, 0.4, 32, -2e-6);
+  const IdentifyResult r = Identify({a, b}, ParameterSpec{}, IdentifyOptions{});
+  ExpectIdentifiableNear(r.parameters, kTruth, 0.005);
+  ASSERT_EQ(r.logs.size(), 2u);
+  EXPECT_NEAR(r.logs[0].offset_m, 5e-6, 3e-9);
+  EXPECT_NEAR(r.logs[1].offset_m, -2e-6, 3e-9);
+  EXPECT_LE(r.logs[1].rmse_m, 1.05 * kNoise_m);
+}
+
+TEST(identify_Delay, IsRecoveredWhenFreeAndTradesOffAgainstTheFastPole) {
+  const StageLog log = Generated(Excitation::kRandomTriangles, 0.6, 41);
+  // The sensor reports 3 samples late: y'(t_i) = y(t_{i-3}).
+  StageLog late = log;
+  const int lag = 3;
+  for (size_t i = 0; i < log.size(); ++i) late.y_m[i] = log.y_m[i < lag ? 0 : i - lag];
+  ParameterSpec spec;
+  spec.Free("delay");
+  const IdentifyResult r = Identify({late}, spec, IdentifyOptions{});
+  const Uncertainty& u = r.uncertainty;
+  ASSERT_TRUE(u.available) << u.message;
+  const auto index = [&](const std::string& name) {
+    return static_cast<size_t>(std::find(u.names.begin(), u.names.end(), name) - u.names.begin());
+  };
+  const size_t delay = index("delay[0]"), m = index("m");
+  ASSERT_LT(delay, u.names.size());
+  EXPECT_NEAR(r.logs[0].delay_s, lag * 1e-4, 4 * u.std_error[delay]);
+  EXPECT_NEAR(r.logs[0].delay_s, lag * 1e-4, 0.05 * lag * 1e-4);
+  // A delay looks like the fast mechanical pole, so m/k is the parameter that pays for it.
+  EXPECT_GT(std::abs(u.correlation(delay, m)), 0.9);
+  StageParams with_true_m = r.parameters;
+  with_true_m.m_kg = kTruth.m_kg / kTruth.k_N_per_m * r.parameters.k_N_per_m;
+  ExpectIdentifiableNear(with_true_m, kTruth, 0.005);
+}
+
+TEST(identify_RobustLoss, HuberIgnoresOutliersThatBiasLeastSquares) {
+  StageLog log = Generated(Excitation::kRandomTriangles, 0.6, 51);
+  for (size_t i = 50; i < log.size(); i += 97) log.y_m[i] += 3e-6;  // sensor glitches
+  const IdentifyResult plain = Identify({log}, ParameterSpec{}, IdentifyOptions{});
+  IdentifyOptions robust;
+  robust.loss = LossKind::kHuber;
+  robust.loss_scale_m = 3e-8;
+  const IdentifyResult huber = Identify({log}, ParameterSpec{}, robust);
+  ExpectIdentifiableNear(huber.parameters, kTruth, 0.005);
+  const auto error = [](const StageParams& p) {
+    return std::abs(p.gamma_per_V / kTruth.gamma_per_V - 1);
+  };
+  EXPECT_LT(error(huber.parameters), error(plain.parameters));
+}
+
+TEST(identify_RankDeficiency, IsReportedNotPrinted) {
+  // A single rise from 0 V: only beta + gamma shapes the loop, not beta and gamma apart.
+  const StageLog rise = Generated(Excitation::kTriangle, 0.09, 61);
+  const IdentifyResult r = Identify({rise}, ParameterSpec{}, IdentifyOptions{});
+  EXPECT_FALSE(r.uncertainty.available);
+  EXPECT_NE(r.uncertainty.message.find("rank-deficient"), std::string::npos);
+  const nlohmann::json j = FitToJson(r, {}, IdentifyOptions{});
+  EXPECT_TRUE(j.at("rank_deficient").get<bool>());
+  EXPECT_TRUE(j.at("std_error").is_null());
+  EXPECT_TRUE(j.at("correlation").is_null());
+}
+
+TEST(identify_Identifiability, FreeingMBAndKIsRefusedWithTheReason) {
+  const StageLog log = Generated(Excitation::kTriangle, 0.2, 71);
+  ParameterSpec spec;
+  spec.Free("k");
+  try {
+    Identify({log}, spec, IdentifyOptions{});
+    FAIL() << "expected InvalidArgument";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("m/k and b/k"), std::string::npos) << e.what();
+  }
+}
+
+TEST(identify_Identifiability, FixingMInsteadOfKGivesTheSameRatios) {
+  const StageLog log = Generated(Excitation::kRandomTriangles, 0.6, 81);
+  ParameterSpec spec;
+  spec.Free("k");
+  spec.Fix("m", 1.0);
+  const IdentifyResult r = Identify({log}, spec, IdentifyOptions{});
+  EXPECT_DOUBLE_EQ(r.parameters.m_kg, 1.0);
+  ExpectIdentifiableNear(r.parameters, kTruth, 0.005);
+  EXPECT_NE(r.identifiability_note.find("m is fixed"), std::string::npos);
+}
+
+TEST(identify_Divergence, AStartThatBlowsUpIsAnErrorNotANaN) {
+  const StageLog log = Generated(Excitation::kTriangle, 0.2, 91);
+  ParameterSpec spec;
+  spec.SetStart("beta", 0.01);
+  spec.SetStart("gamma", -0.5);  // beta + gamma < 0: h grows without bound
+  IdentifyOptions options;
+  options.model.divergence_limit_m = 1e-3;
+  EXPECT_THROW(Identify({log}, spec, options), InvalidArgument);
+}
+
+}  // namespace
+}  // namespace pzt::identify

@@ -1,0 +1,184 @@
+// Every registered tuner runs through the same battery (test names tune/Conformance.*/NAME): known
+// optima, determinism across thread counts, budgets and bounds respected, invalid hyperparameters
+// rejected by name, and exceptions from inside the objective reaching the caller.
+
+#include <atomic>
+#include <stdexcept>
+
+#include <gtest/gtest.h>
+
+#include "pzt/core/errors.hpp"
+#include "pzt/tune/tuner.hpp"
+#include "tune_test_util.hpp"
+
+namespace pzt::tune {
+namespace {
+
+// NLopt's ESCH (an evolution strategy) does not get within 1 % on Rosenbrock or the PID
+// problem even with five times the budget; it is held to 20 % there and listed in
+// docs/tune.md. Every other test applies to it unchanged.
+::testing::AssertionResult WithinOnePercentFor(const std::string& tuner, double value,
+                                               double optimum, double floor) {
+  if (tuner == "nlopt:GN_ESCH")
+    return testing::WithinOnePercent(optimum + (value - optimum) / 20.0, optimum, floor);
+  return testing::WithinOnePercent(value, optimum, floor);
+}
+
+std::vector<std::string> AllConformanceNames() {
+  std::vector<std::string> names;
+  for (const auto& info : TunerRegistry())
+    names.insert(names.end(), info.conformance_names.begin(), info.conformance_names.end());
+  return names;
+}
+
+// Population sizes that let the budget, not the iteration count, end a run.
+Parameters ForBudget(const std::string& name, long budget) {
+  Parameters p;
+  if (name == "pso") {
+    p.Set("swarm_size", "20");
+    p.Set("iterations", std::to_string(budget / 20));
+  } else if (name == "ga") {
+    p.Set("population", "40");
+    p.Set("generations", std::to_string(budget / 40));
+  } else if (name == "ipopt") {
+    p.Set("max_iterations", "1000");
+  }
+  return p;
+}
+
+class Conformance : public ::testing::TestWithParam<std::string> {
+ protected:
+  // The evolution strategies ISRES and ESCH converge slowly near an optimum; "within its
+  // budget" gives them five times the others'.
+  static long BudgetFor(long budget) {
+    const std::string& name = GetParam();
+    return name == "nlopt:GN_ISRES" || name == "nlopt:GN_ESCH" ? 5 * budget : budget;
+  }
+  std::unique_ptr<Tuner> Make(long budget) const {
+    return CreateTuner(GetParam(), ForBudget(GetParam(), budget));
+  }
+  TuneResult Run(const Problem& problem, long budget, std::vector<double> start = {},
+                 int threads = 1, std::uint64_t seed = 7) const {
+    budget = BudgetFor(budget);
+    TuneOptions o;
+    o.max_evaluations = budget;
+    o.seed = seed;
+    o.threads = threads;
+    const auto tuner = Make(budget);
+    if (!tuner->is_global()) o.initial_point = std::move(start);
+    return Minimize(*tuner, problem, o);
+  }
+};
+
+TEST_P(Conformance, Sphere) {
+  const SphereProblem sphere(3);
+  // A good start for the local tuners: one unit from the minimum in every coordinate.
+  std::vector<double> start = sphere.known_minimum();
+  for (double& v : start) v += 1.0;
+  const TuneResult r = Run(sphere, 4000, start);
+  EXPECT_TRUE(WithinOnePercentFor(GetParam(), r.value, 0.0, 1.0)) << r.BriefReport();
+  EXPECT_LE(r.evaluations, BudgetFor(4000));
+}
+
+TEST_P(Conformance, Rosenbrock) {
+  const RosenbrockProblem rosenbrock(2);
+  const TuneResult r = Run(rosenbrock, 6000, {0.5, 0.5});
+  EXPECT_TRUE(WithinOnePercentFor(GetParam(), r.value, 0.0, 1.0)) << r.BriefReport();
+}
+
+TEST_P(Conformance, SmallPidProblem) {
+  const auto& optimum = testing::SmallPidOptimum();
+  // Local tuners start where a designer would: moderate gains near the thesis' ratios.
+  const TuneResult r = Run(testing::SmallPidProblem(), 800, {150.0, 30.0, 0.03}, 2);
+  EXPECT_TRUE(WithinOnePercentFor(GetParam(), r.value, optimum.value, 0.0))
+      << r.BriefReport() << " at Kp " << r.x[0] << " Ki " << r.x[1] << " Kd " << r.x[2]
+      << "; optimum at Kp " << optimum.x[0] << " Ki " << optimum.x[1] << " Kd " << optimum.x[2];
+  EXPECT_TRUE(testing::SmallPidProblem().bounds().Contains(r.x));
+}
+
+TEST_P(Conformance, SameSeedSameHistoryForOneAndTwoThreads) {
+  const RosenbrockProblem rosenbrock(3);
+  const TuneResult one = Run(rosenbrock, 600, {0.0, 0.0, 0.0}, 1, 42);
+  const TuneResult two = Run(rosenbrock, 600, {0.0, 0.0, 0.0}, 2, 42);
+  ASSERT_EQ(one.history.size(), two.history.size());
+  for (size_t i = 0; i < one.history.size(); ++i) {
+    EXPECT_EQ(one.history[i].evaluations, two.history[i].evaluations) << "point " << i;
+    EXPECT_EQ(one.history[i].best, two.history[i].best) << "point " << i;
+  }
+  EXPECT_EQ(one.x, two.x);
+}
+
+// Counts evaluations itself and records whether any point left the box.
+class Watched : public Problem {
+ public:
+  explicit Watched(long throw_at = -1) : throw_at_(throw_at) {}
+  std::string name() const override { return "watched"; }
+  const Bounds& bounds() const override { return inner_.bounds(); }
+  double Evaluate(const std::vector<double>& x, const EvaluationRequest& r) const override {
+    const long n = ++count;
+    if (!inner_.bounds().Contains(x)) outside = true;
+    if (n == throw_at_) throw std::runtime_error("boom from inside the objective");
+    return inner_.Evaluate(x, r);
+  }
+  bool provides_gradient() const override { return true; }
+  mutable std::atomic<long> count{0};
+  mutable std::atomic<bool> outside{false};
+
+ private:
+  SphereProblem inner_{3};
+  long throw_at_;
+};
+
+TEST_P(Conformance, BudgetAndBoundsAreRespected) {
+  const Watched problem;
+  const TuneResult r = Run(problem, 150, {4.0, -4.0, 4.0});
+  EXPECT_LE(r.evaluations, BudgetFor(150));
+  EXPECT_EQ(r.evaluations, problem.count.load());
+  EXPECT_FALSE(problem.outside.load());
+}
+
+TEST_P(Conformance, ExceptionsInsideTheObjectiveReachTheCaller) {
+  const Watched problem(2);
+  EXPECT_THROW(Run(problem, 500, {1.0, 1.0, 1.0}), std::runtime_error);
+}
+
+TEST_P(Conformance, InvalidHyperparametersAreRejectedByName) {
+  const std::vector<std::string> keys = TunerParameterNames(GetParam());
+  EXPECT_FALSE(keys.empty());
+  for (const auto& key : keys) {
+    Parameters p;
+    p.Set(key, "not-a-value");
+    try {
+      CreateTuner(GetParam(), p);
+      ADD_FAILURE() << GetParam() << " accepted " << key << " = not-a-value";
+    } catch (const InvalidArgument& e) {
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+    }
+  }
+  Parameters unknown;
+  unknown.Set("no_such_option", "1");
+  EXPECT_THROW(CreateTuner(GetParam(), unknown), InvalidArgument);
+}
+
+TEST_P(Conformance, InvalidCommonOptionsAreRejectedByName) {
+  const SphereProblem sphere(3);
+  TuneOptions o;
+  o.max_evaluations = -1;
+  try {
+    Minimize(*Make(100), sphere, o);
+    ADD_FAILURE() << "max_evaluations = -1 accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("max_evaluations = -1"), std::string::npos) << e.what();
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(tune, Conformance, ::testing::ValuesIn(AllConformanceNames()),
+                         [](const ::testing::TestParamInfo<std::string>& info) {
+                           std::string name = info.param;
+                           for (char& c : name)
+                             if (c == ':') c = '_';
+                           return name;
+                         });
+
+}  // namespace
+}  // namespace pzt::tune

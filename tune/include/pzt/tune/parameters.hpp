@@ -1,0 +1,44 @@
+#pragma once
+// Hyperparameters given by name ("swarm_size=40,inertia_start=0.9"), as the CLI's --param
+// passes them. Each tuner's factory reads the keys it knows into its options struct; keys it
+// did not read are an error listing the valid ones, so a typo never passes silently.
+
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace pzt::tune {
+
+class Parameters {
+ public:
+  Parameters() = default;
+  explicit Parameters(std::map<std::string, std::string> values) : values_(std::move(values)) {}
+  // "key=value,key=value"; empty text gives no parameters.
+  static Parameters Parse(const std::string& text);
+
+  void Set(const std::string& key, const std::string& value) { values_[key] = value; }
+  bool empty() const { return values_.empty(); }
+
+  // Each reader leaves *value unchanged when the key is absent; a value that does not parse
+  // is an InvalidArgument naming the tuner and the key.
+  void Read(const std::string& key, double* value);
+  void Read(const std::string& key, int* value);
+  void Read(const std::string& key, long* value);
+  void Read(const std::string& key, bool* value);
+  void Read(const std::string& key, std::string* value);
+  // A string that must be one of choices.
+  void ReadChoice(const std::string& key, const std::vector<std::string>& choices,
+                  std::string* value);
+
+  // Throws if a key was given that no Read asked for.
+  void CheckAllRead(const std::string& tuner) const;
+  const std::set<std::string>& known() const { return known_; }
+
+ private:
+  const std::string* Find(const std::string& key);
+  std::map<std::string, std::string> values_;
+  std::set<std::string> known_;
+};
+
+}  // namespace pzt::tune

@@ -1,0 +1,68 @@
+#pragma once
+// The one interface every tuner implements, and the registry that finds tuners by name.
+// Adding a tuner is one file (its options, its loop, a MakeX factory) and one line in
+// registry.cpp; the conformance tests and the CLI pick it up from the registry.
+
+#include <functional>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "pzt/tune/callbacks.hpp"
+#include "pzt/tune/objective.hpp"
+#include "pzt/tune/options.hpp"
+#include "pzt/tune/parameters.hpp"
+
+namespace pzt::tune {
+
+// How a tuner's own loop ended; the wrapper's stop conditions take precedence.
+struct TunerOutcome {
+  Termination termination = Termination::kIterations;
+  int native_code = 0;
+  std::string message;
+};
+
+class Tuner {
+ public:
+  virtual ~Tuner() = default;
+  virtual std::string name() const = 0;
+  // Global tuners search the whole box; local ones improve options.initial_point.
+  virtual bool is_global() const = 0;
+  // The tuner's loop. Every evaluation goes through objective; rng is the run's only source
+  // of randomness and is used only on the calling thread.
+  virtual TunerOutcome Run(Objective& objective, const TuneOptions& options,
+                           std::mt19937_64& rng) const = 0;
+};
+
+// Runs a tuner on a problem: validates the options, seeds the RNG, calls the callbacks'
+// OnBegin / OnEnd, and returns the best point the wrapper saw.
+TuneResult Minimize(const Tuner& tuner, const Problem& problem, const TuneOptions& options,
+                    const std::vector<Callback*>& callbacks = {});
+
+struct TunerInfo {
+  std::string name;     // "pso", or a family prefix "nlopt" for "nlopt:ALGO"
+  std::string summary;  // one line for --help
+  // variant: the text after "name:" (empty without); params: the tuner's hyperparameters.
+  std::function<std::unique_ptr<Tuner>(const std::string& variant, Parameters& params)> make;
+  // Full names the conformance tests run ("nlopt:GN_DIRECT_L", ...).
+  std::vector<std::string> conformance_names;
+};
+
+const std::vector<TunerInfo>& TunerRegistry();
+// "pso", "ga", "nlopt:LN_BOBYQA", "ipopt". Unknown names and unknown or invalid
+// hyperparameters are InvalidArgument errors that list the valid ones.
+// read, when given, receives the parameters with the keys the factory asked for.
+std::unique_ptr<Tuner> CreateTuner(const std::string& name, const Parameters& params = {},
+                                   Parameters* read = nullptr);
+std::vector<std::string> TunerNames();  // for messages: "pso, ga, nlopt:ALGO, ipopt"
+// The hyperparameters a tuner reads (taken from its factory, so the list cannot go stale).
+std::vector<std::string> TunerParameterNames(const std::string& name);
+
+// The registered tuners' factories (one per tuner file).
+TunerInfo PsoInfo();
+TunerInfo GaInfo();
+TunerInfo NloptInfo();
+TunerInfo IpoptInfo();
+
+}  // namespace pzt::tune

@@ -1,0 +1,108 @@
+#include "pzt/tune/parameters.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
+
+#include "pzt/core/errors.hpp"
+
+namespace pzt::tune {
+
+namespace {
+[[noreturn]] void Bad(const std::string& key, const std::string& text, const std::string& want) {
+  throw InvalidArgument("hyperparameter " + key + " = '" + text + "': expected " + want);
+}
+
+std::string Join(const std::set<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out.empty() ? "(none)" : out;
+}
+}  // namespace
+
+Parameters Parameters::Parse(const std::string& text) {
+  Parameters p;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    if (item.empty()) continue;
+    const size_t eq = item.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw InvalidArgument("hyperparameter '" + item + "': expected key=value");
+    p.values_[item.substr(0, eq)] = item.substr(eq + 1);
+  }
+  return p;
+}
+
+const std::string* Parameters::Find(const std::string& key) {
+  known_.insert(key);
+  auto it = values_.find(key);
+  return it == values_.end() ? nullptr : &it->second;
+}
+
+void Parameters::Read(const std::string& key, double* value) {
+  const std::string* s = Find(key);
+  if (!s) return;
+  char* end = nullptr;
+  const double v = std::strtod(s->c_str(), &end);
+  if (s->empty() || end != s->c_str() + s->size() || std::isnan(v)) Bad(key, *s, "a number");
+  *value = v;
+}
+
+void Parameters::Read(const std::string& key, long* value) {
+  const std::string* s = Find(key);
+  if (!s) return;
+  char* end = nullptr;
+  errno = 0;
+  const long v = std::strtol(s->c_str(), &end, 10);
+  if (s->empty() || end != s->c_str() + s->size() || errno != 0) Bad(key, *s, "an integer");
+  *value = v;
+}
+
+void Parameters::Read(const std::string& key, int* value) {
+  long v = *value;
+  Read(key, &v);
+  if (v != static_cast<int>(v)) Bad(key, std::to_string(v), "an int");
+  *value = static_cast<int>(v);
+}
+
+void Parameters::Read(const std::string& key, bool* value) {
+  const std::string* s = Find(key);
+  if (!s) return;
+  if (*s == "true" || *s == "1") {
+    *value = true;
+  } else if (*s == "false" || *s == "0") {
+    *value = false;
+  } else {
+    Bad(key, *s, "true or false");
+  }
+}
+
+void Parameters::Read(const std::string& key, std::string* value) {
+  if (const std::string* s = Find(key)) *value = *s;
+}
+
+void Parameters::ReadChoice(const std::string& key, const std::vector<std::string>& choices,
+                            std::string* value) {
+  const std::string* s = Find(key);
+  if (!s) return;
+  std::string list;
+  for (const auto& c : choices) {
+    if (c == *s) {
+      *value = *s;
+      return;
+    }
+    list += (list.empty() ? "" : ", ") + c;
+  }
+  Bad(key, *s, "one of " + list);
+}
+
+void Parameters::CheckAllRead(const std::string& tuner) const {
+  for (const auto& [key, v] : values_)
+    if (!known_.count(key))
+      throw InvalidArgument(tuner + ": unknown hyperparameter '" + key +
+                            "'; valid: " + Join(known_));
+}
+
+}  // namespace pzt::tune
