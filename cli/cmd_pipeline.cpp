@@ -6,6 +6,7 @@
 // on one's own stage, not a second implementation of it.
 
 #include <sys/wait.h>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -19,6 +20,7 @@
 #include "pzt/core/errors.hpp"
 #include "pzt/core/json_io.hpp"
 #include "pzt/core/table.hpp"
+#include "pzt/identify/stage_log.hpp"
 
 namespace pzt::cli {
 
@@ -32,6 +34,8 @@ struct PipelineArgs {
   std::string time_col, input_col, output_col, input_unit, output_unit;
   double rate_Hz = 0.0;
   std::string tuner = "pso", index = "IAE", u_limit, formats = "json,c-header,ros2";
+  std::string scenario;  // empty: a step to 80 % of the log's largest input
+  int multistart = 10;
   long budget = 400;
   unsigned long seed = 1;
   double ts_s = 1e-4;
@@ -101,8 +105,12 @@ std::string Report(const PipelineArgs& a, const json& fit, const json& gains,
     for (auto it = fit["parameters"].begin(); it != fit["parameters"].end(); ++it) {
       const double se =
           fit.contains("std_error") ? Number(fit["std_error"], it.key()) : std::nan("");
-      r << "| " << it.key() << " | " << Fmt(it.value().get<double>(), "%.6g") << " | "
-        << (std::isfinite(se) ? Fmt(se, "%.3g") : "fixed") << " |\n";
+      const double v = it.value().get<double>();
+      r << "| " << it.key() << " | " << Fmt(v, "%.6g") << " | "
+        << (std::isfinite(se)
+                ? Fmt(se, "%.3g") + (se > std::abs(v) ? " (not resolved by this log)" : "")
+                : "fixed")
+        << " |\n";
     }
   }
   auto fit_rows = [&](const char* key, const char* label) {
@@ -115,8 +123,13 @@ std::string Report(const PipelineArgs& a, const json& fit, const json& gains,
   r << "\n";
   fit_rows("logs", "fitted on");
   fit_rows("validation", "validated on");
-  r << "\n![measured vs model](identify/)\n\nPlots: `identify/` (measured against simulated, "
-       "residuals, hysteresis loops).\n\n";
+  r << "\n";
+  std::vector<std::string> plots;
+  if (fs::exists(fs::path(a.out_dir) / "identify"))
+    for (const auto& e : fs::directory_iterator(fs::path(a.out_dir) / "identify"))
+      if (e.path().extension() == ".png") plots.push_back(e.path().filename().string());
+  std::sort(plots.begin(), plots.end());
+  for (const auto& p : plots) r << "![" << p << "](identify/" << p << ")\n\n";
   r << "## 2. The tuned controller\n\n";
   r << "Tuner `" << gains.value("tuner", a.tuner) << "`, index " << gains.value("index", a.index)
     << ", cost " << Fmt(Number(gains, "cost"), "%.6g") << " after "
@@ -174,23 +187,41 @@ void Run(const PipelineArgs& a) {
   opt("--input-unit", a.input_unit);
   opt("--output-unit", a.output_unit);
   if (a.rate_Hz > 0) read += " --rate " + Fmt(a.rate_Hz, "%.17g");
+  // The tuning scenario: unless given, a step to 80 % of the largest voltage the log applies,
+  // so that tuning stays in the range the fit has seen.
+  std::string scenario = a.scenario;
+  if (scenario.empty()) {
+    identify::LogReadOptions o;
+    o.time_column = a.time_col;
+    o.input_column = a.input_col;
+    o.output_column = a.output_col;
+    o.input_unit = a.input_unit;
+    o.output_unit = a.output_unit;
+    o.rate_Hz = a.rate_Hz;
+    const identify::StageLog log = identify::ReadStageLog(a.logs.front(), o);
+    double u_max = 0.0;
+    for (double u : log.u_V) u_max = std::max(u_max, std::abs(u));
+    scenario = "step:amplitude=" + Fmt(0.8 * u_max, "%.2g");
+  }
   std::string identify = "identify";
   for (const auto& l : a.logs) identify += " " + Quote(l);
   identify += read;
   for (const auto& v : a.validate) identify += " --validate " + Quote(v);
+  identify += " --multistart " + std::to_string(a.multistart);
   identify += " --out " + Quote(d + "/fit.json") + " --report " + Quote(d + "/identify");
   RunPzt("identify the stage from its log", identify, "", &steps);
 
   const std::string limit = a.u_limit.empty() ? "" : " --u-limit " + Quote(a.u_limit);
   RunPzt("tune the hybrid controller on the fitted stage",
          "tune --tuner " + Quote(a.tuner) + " --index " + Quote(a.index) + " --plant " +
-             Quote(d + "/fit.json") + limit + " --budget " + std::to_string(a.budget) + " --seed " +
-             std::to_string(a.seed) + " --quiet --out " + Quote(d + "/gains.json"),
+             Quote(d + "/fit.json") + limit + " --scenario " + Quote(scenario) + " --budget " +
+             std::to_string(a.budget) + " --seed " + std::to_string(a.seed) + " --quiet --out " +
+             Quote(d + "/gains.json"),
          "", &steps);
 
   RunPzt("replay the tuned loop",
          "simulate --plant " + Quote(d + "/fit.json") + " --gains " + Quote(d + "/gains.json") +
-             limit + " --out " + Quote(d + "/step_response.csv"),
+             limit + " --signal " + Quote(scenario) + " --out " + Quote(d + "/step_response.csv"),
          d + "/simulate.json", &steps);
 
   std::vector<std::string> exported;
@@ -203,7 +234,8 @@ void Run(const PipelineArgs& a) {
     RunPzt(first ? "export, and verify the discrete controller" : "export as " + format,
            "export --gains " + Quote(d + "/gains.json") + " --plant " + Quote(d + "/fit.json") +
                " --format " + Quote(format) + " --ts " + Fmt(a.ts_s, "%.17g") + limit +
-               (first ? " --verify" : "") + " --force --out " + Quote(file),
+               (first ? " --verify --scenario " + Quote(scenario) : "") + " --force --out " +
+               Quote(file),
            first ? d + "/verification.json" : "", &steps);
     exported.push_back("controller." + ext + " (" + format + ")");
     first = false;
@@ -235,6 +267,10 @@ void RegisterPipeline(CLI::App& app) {
   c->add_option("--rate", a->rate_Hz, "Sample rate [Hz] of logs without a time column");
   c->add_option("--input-unit", a->input_unit, "Unit of the voltage column");
   c->add_option("--output-unit", a->output_unit, "Unit of the displacement column (m, um, ...)");
+  c->add_option("--multistart", a->multistart, "Identification starts")->capture_default_str();
+  c->add_option("--scenario", a->scenario,
+                "Tuning and verification reference (default: a step to 80 % of the log's largest "
+                "input)");
   c->add_option("--tuner", a->tuner, "Tuner (see pzt tune --help)")->capture_default_str();
   c->add_option("--index", a->index, "Index to minimise")->capture_default_str();
   c->add_option("--u-limit", a->u_limit, "Amplifier limits LO:HI [V] for tuning and export");

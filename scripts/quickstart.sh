@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The README's two commands. Installs the Debian packages pzt needs (only the missing ones),
 # configures a Release build in build/, builds, then:
-#   quickstart.sh demo [pzt reproduce options]   pzt's main job on shipped data -> results/
+#   quickstart.sh demo                           pzt's main job on the shipped PI P-885.91 log
+#                                                (identify, tune, export, verify, report) and the
+#                                                thesis reproduction -> results/
 #   quickstart.sh test                           the whole test suite (CTest)
 #   quickstart.sh build                          just install and build
 set -euo pipefail
@@ -35,7 +37,13 @@ cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
 cmake --build build -j"$(nproc)"
 
 case "$action" in
-  demo) ./build/pzt reproduce --out results --json results/reproduce.json "$@" ;;
+  demo)
+    ./build/pzt pipeline datasets/piezo-pi-p885/Model_Vi_Do.dat --input-col 1 --output-col 5 \
+      --output-unit um --rate 200 --validate datasets/piezo-pi-p885/Test_Vi_Do_Di.cols1-5.dat \
+      --u-limit 0:10 --out results/pi-p885 "$@"
+    ./build/pzt reproduce --out results/thesis
+    echo "quickstart: read results/pi-p885/report.md; the thesis reproduction is in results/thesis"
+    ;;
   test) ctest --test-dir build --output-on-failure -j"$(nproc)" ;;
   build) ;;
 esac

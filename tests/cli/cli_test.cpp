@@ -121,8 +121,8 @@ TEST_F(Cli, BadInputExitsWithTwoAndWritesNothing) {
 
 TEST_F(Cli, ExportWritesVerifiesAndChecks) {
   std::ofstream(Path("g.json")) << R"({"Kp": 62.61, "Ki": 80.0102, "Kd": 0.0})";
-  Result r = RunPzt("export --gains " + Path("g.json") + " --format ros2 --ts 1e-5 --verify --t-end 0.1 --out " +
-                    Path("c.yaml"));
+  Result r = RunPzt("export --gains " + Path("g.json") +
+                    " --format ros2 --ts 1e-5 --verify --t-end 0.1 --out " + Path("c.yaml"));
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("degradation_pct"), std::string::npos) << r.out;
   r = RunPzt("export --gains " + Path("g.json") + " --format ros2 --out " + Path("c.yaml"));
@@ -135,6 +135,29 @@ TEST_F(Cli, ExportWritesVerifiesAndChecks) {
   r = RunPzt("export --gains " + Path("g.json") + " --format excel --out " + Path("x"));
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_FALSE(fs::exists(Path("x")));
+}
+
+TEST_F(Cli, PipelineIdentifiesTunesExportsAndReports) {
+  const std::string log = std::string(PZT_SOURCE_DIR) + "/datasets/generated/triangle.csv";
+  const Result r = RunPzt("pipeline " + log + " --multistart 1 --budget 40 --u-limit -30:150 " +
+                          "--formats json,c-header --out " + Path("run"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  for (const char* f : {"fit.json", "gains.json", "controller.json", "controller.h",
+                        "verification.json", "step_response.png", "report.md"})
+    EXPECT_TRUE(fs::exists(Path("run/") + f)) << f;
+  std::ifstream in(Path("run/report.md"));
+  std::stringstream text;
+  text << in.rdbuf();
+  for (const char* section :
+       {"## 1. The fitted stage", "## 2. The tuned controller", "## 3. The exported controller",
+        "pzt identify", "pzt tune", "pzt export", "Verification at Ts"})
+    EXPECT_NE(text.str().find(section), std::string::npos) << section;
+  // The fit recovers the generated stage's d (truth 9.013e-7 m/V).
+  std::ifstream fit(Path("run/fit.json"));
+  const auto j = nlohmann::json::parse(fit);
+  EXPECT_NEAR(j["parameters"]["d"].get<double>(), 9.013e-7, 0.005 * 9.013e-7);
+  const Result bad = RunPzt("pipeline " + Path("missing.csv") + " --out " + Path("run2"));
+  EXPECT_EQ(bad.code, 2) << bad.out;
 }
 
 TEST_F(Cli, HelpExplainsTheCommands) {
