@@ -25,6 +25,17 @@ find_package(Threads REQUIRED)
 add_library(pzt_warnings INTERFACE)
 target_compile_options(pzt_warnings INTERFACE -Wall -Wextra -Wpedantic)
 
+# pzt_add_library(NAME ALIAS SOURCES src... [PUBLIC libs...] [PRIVATE libs...]): one library per
+# folder, headers under include/, C++17, the project's warnings.
+function(pzt_add_library name alias)
+  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
+  add_library(${name} ${ARG_SOURCES})
+  add_library(${alias} ALIAS ${name})
+  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_compile_features(${name} PUBLIC cxx_std_17)
+  target_link_libraries(${name} PUBLIC ${ARG_PUBLIC} PRIVATE ${ARG_PRIVATE} pzt_warnings)
+endfunction()
+
 add_subdirectory(core)
 add_subdirectory(identify)
 add_subdirectory(tune)
