@@ -40,6 +40,9 @@ add_subdirectory(core)
 add_subdirectory(identify)
 add_subdirectory(tune)
 add_subdirectory(export)
+# The tuner-comparison library behind `pzt bench`; the CLI needs it whether or not the Google
+# Benchmark suite is built.
+add_subdirectory(bench/sweep)
 add_subdirectory(cli)
 
 if(PZT_BUILD_TESTS)

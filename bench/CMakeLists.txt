@@ -4,7 +4,5 @@ add_executable(pzt_benchmarks
   identify_benchmarks.cpp
   tune_benchmarks.cpp
 )
-target_link_libraries(pzt_benchmarks PRIVATE pzt::core benchmark::benchmark benchmark::benchmark_main
-                                             pzt_warnings)
-target_link_libraries(pzt_benchmarks PRIVATE pzt::identify)
-target_link_libraries(pzt_benchmarks PRIVATE pzt::tune)
+target_link_libraries(pzt_benchmarks PRIVATE pzt::core pzt::identify pzt::tune benchmark::benchmark
+                                             benchmark::benchmark_main pzt_warnings)

@@ -10,7 +10,9 @@ add_executable(pzt
   cmd_tune.cpp
   cmd_export.cpp
   cmd_pipeline.cpp
+  cmd_bench.cpp
   tune_options.cpp
   tune_thesis.cpp
 )
 target_link_libraries(pzt PRIVATE pzt::core pzt::tune pzt::identify pzt::exporter CLI11::CLI11 pzt_warnings)
+target_link_libraries(pzt PRIVATE pzt::sweep)  # bench/sweep, for pzt bench

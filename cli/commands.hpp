@@ -13,6 +13,7 @@ void RegisterIdentify(CLI::App& app);
 void RegisterTune(CLI::App& app);
 void RegisterExport(CLI::App& app);
 void RegisterPipeline(CLI::App& app);
+void RegisterBench(CLI::App& app);
 
 // A subcommand's action; set with SetAction during registration and run after parsing, so
 // that exceptions reach main's single handler.

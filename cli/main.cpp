@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   pzt::cli::RegisterTune(app);
   pzt::cli::RegisterExport(app);
   pzt::cli::RegisterPipeline(app);
+  pzt::cli::RegisterBench(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -23,3 +23,4 @@ pzt_add_test(tune_tests SOURCES tune/conformance_test.cpp tune/objective_test.cp
 pzt_add_test(identify_tests SOURCES identify/log_test.cpp identify/cost_test.cpp identify/accuracy_test.cpp cli/identify_cli_test.cpp LIBS pzt::identify)
 add_dependencies(identify_tests pzt)
 pzt_add_test(export_tests SOURCES export/discrete_test.cpp export/formats_test.cpp LIBS pzt::exporter)
+pzt_add_test(bench_tests SOURCES bench/stats_test.cpp bench/sweep_test.cpp bench/cli_bench_test.cpp LIBS pzt::sweep)

@@ -1,0 +1,9 @@
+# pzt_sweep: tuner comparisons (pzt bench), runs, targets, ERT and reports; see docs/benchmarks.md.
+pzt_add_library(pzt_sweep pzt::sweep
+  SOURCES
+    stats.cpp
+    records.cpp
+    summary.cpp
+    sweep.cpp
+  PUBLIC pzt::tune pzt::core
+)

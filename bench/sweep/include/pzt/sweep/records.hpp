@@ -1,0 +1,66 @@
+#pragma once
+// One tuner run of a sweep, its runs.csv row, and the settings every run of a directory
+// shares (sweep.json). runs.csv is the sweep's whole state: resume and merge read it back,
+// and every derived figure (targets, ERT, plots) is recomputed from it.
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "pzt/core/indices.hpp"
+#include "pzt/tune/options.hpp"
+
+namespace pzt::sweep {
+
+struct RunKey {
+  std::string tuner;  // registry name, "nlopt:LN_BOBYQA"
+  IndexKind index = IndexKind::kIAE;
+  int seed = 1;  // replicate number, 1..seeds
+  // Canonical order of runs.csv: tuner name, index in enum order, seed.
+  bool operator<(const RunKey& other) const;
+  bool operator==(const RunKey& other) const;
+  std::string Label() const;  // "pso ITAE seed 3"
+};
+
+struct RunRecord {
+  RunKey key;
+  std::uint64_t run_seed = 0;  // TuneOptions::seed of the run, derived from key
+  double best_cost = 0.0;      // penalised, as the tuner saw it
+  std::vector<double> gains;   // best point
+  long evaluations = 0;        // used, <= budget
+  double wall_time_s = 0.0;
+  std::string termination;  // TerminationName
+  int native_code = 0;
+  std::vector<tune::HistoryPoint> history;  // one point per improvement
+};
+
+// What every run of one directory shares; resume and merge refuse directories that differ.
+struct SweepSettings {
+  long budget_evaluations = 400;  // per run, > 0
+  std::uint64_t base_seed = 1;    // mixed into every run seed
+  bool random_starts = true;      // local tuners start at a seeded uniform point in the bounds
+  std::string problem;            // the caller's description of the objective (JSON text)
+  std::string ToJsonText() const;
+  static SweepSettings FromJsonText(const std::string& text, const std::string& file);
+  // Throws InvalidArgument naming the first field that differs.
+  void RequireSame(const SweepSettings& other, const std::string& where) const;
+};
+
+// Precisions eps of the targets best (1 + eps): 1e-1, 1e-2, 1e-3.
+const std::vector<double>& TargetPrecisions();
+// Per index: the target values for TargetPrecisions(), from the best cost of any run.
+using Targets = std::map<IndexKind, std::vector<double>>;
+Targets ComputeTargets(const std::vector<RunRecord>& runs);
+
+// runs.csv text in canonical order, with the evaluations each run needed for each target
+// (empty when not reached). Floats round-trip exactly; only wall_time_s is not reproducible.
+std::string RunsCsv(std::vector<RunRecord> runs);
+// Rows of a runs.csv (the derived target columns are ignored); no file gives no rows. Throws
+// InputError naming the line and the field.
+std::vector<RunRecord> ReadRunsCsv(const std::string& path);
+
+// Sorted, with one record per key; a key recorded twice throws InvalidArgument naming it.
+std::vector<RunRecord> Canonical(std::vector<RunRecord> runs);
+
+}  // namespace pzt::sweep

@@ -1,0 +1,279 @@
+// pzt bench: tuners against one another at equal budgets of objective evaluations, many
+// seeded runs each (COCO style); `pzt bench merge` combines shard directories. The sweep
+// itself is pzt::sweep (bench/sweep); the plots live here because they go through plot.hpp.
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <limits>
+
+#include "commands.hpp"
+#include "plot.hpp"
+#include "pzt/core/errors.hpp"
+#include "pzt/core/json_io.hpp"
+#include "pzt/sweep/summary.hpp"
+#include "pzt/sweep/sweep.hpp"
+#include "tune_options.hpp"
+
+namespace pzt::cli {
+
+namespace {
+
+struct BenchArgs {
+  ObjectiveArgs objective;
+  std::vector<std::string> tuners = {"pso", "ga", "nlopt:GN_DIRECT_L", "nlopt:LN_BOBYQA", "ipopt"};
+  std::vector<std::string> indices = {"iae", "ise", "itae", "itse", "itse+ae"};
+  int seeds = 10;
+  std::string shard = "1/1";
+  bool fixed_starts = false;
+  bool no_plots = false;
+  std::string out_dir;
+};
+
+struct MergeArgs {
+  std::vector<std::string> dirs;
+  std::string out_dir;
+  bool no_plots = false;
+};
+
+// What makes two sweeps comparable, for sweep.json: everything of the objective but the index.
+nlohmann::json ProblemJson(const ObjectiveArgs& a, const LoopSpec<double>& base,
+                           const tune::PidObjectiveOptions& o, const tune::Bounds& bounds) {
+  nlohmann::json j;
+  j["plant"] = StageToJson(base.plant);
+  j["model"] = StageToJson(base.model);
+  j["controller"] = ControllerToJson(base.controller);
+  nlohmann::json scenarios = nlohmann::json::array();
+  for (const auto& s : o.scenarios) scenarios.push_back(s.ToJson());
+  j["scenarios"] = scenarios;
+  j["error_unit"] = ErrorUnitName(o.error_unit);
+  j["itse_plus_ae_weights"] = {o.weights.itse, o.weights.iae};
+  j["bounds"] = BoundsToJson(bounds);
+  j["max_overshoot_pct"] =
+      std::isfinite(o.max_overshoot_pct) ? nlohmann::json(o.max_overshoot_pct) : nlohmann::json();
+  j["overshoot_penalty_per_pct"] = o.overshoot_penalty_per_pct;
+  j["integrator"] = {
+      {"method", a.loop.integrator}, {"tolerance", a.loop.tolerance}, {"step_s", a.loop.step_s}};
+  return j;
+}
+
+const char* Colour(size_t i) {
+  static const char* colours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd",
+                                  "#ff7f0e", "#8c564b", "#e377c2", "#17becf"};
+  return colours[i % (sizeof colours / sizeof colours[0])];
+}
+
+double BestCost(const std::vector<sweep::RunRecord>& runs, IndexKind index) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& r : runs)
+    if (r.key.index == index) best = std::min(best, r.best_cost);
+  return best;
+}
+
+std::vector<std::string> TunersOf(const std::vector<sweep::RunRecord>& runs) {
+  std::vector<std::string> tuners;
+  for (const auto& r : runs)
+    if (std::find(tuners.begin(), tuners.end(), r.key.tuner) == tuners.end())
+      tuners.push_back(r.key.tuner);
+  return tuners;
+}
+
+// Floor of the relative gap in the plots: the best run itself has gap 0.
+constexpr double kGapFloor = 1e-10;
+
+// log10 of the relative gap of a cost to the best cost of any run (COCO's f - f_opt): costs
+// differ by fractions of a per cent near the optimum, which a plain log scale hides.
+double LogGap(double cost, double best) {
+  const double scale = best != 0.0 ? std::fabs(best) : 1.0;
+  return std::log10(std::max((cost - best) / scale, kGapFloor));
+}
+
+// Median line and quartile band of the gap of the best-so-far cost; stretches before every
+// quartile is finite (no evaluation yet) are left out.
+void AddBand(Panel* panel, const std::string& tuner, const sweep::ConvergenceBand& band,
+             double best, const char* colour) {
+  Series polygon{"",
+                 {},
+                 {},
+                 std::string("filledcurves closed fs transparent solid 0.15 "
+                             "noborder lc rgb '") +
+                     colour + "'"};
+  Series median{tuner, {}, {}, std::string("lines lw 2 lc rgb '") + colour + "'"};
+  std::vector<size_t> kept;
+  for (size_t i = 0; i < band.evaluations.size(); ++i)
+    if (std::isfinite(band.q75[i])) kept.push_back(i);
+  for (size_t i : kept) {
+    median.x.push_back(band.evaluations[i]);
+    median.y.push_back(LogGap(band.median[i], best));
+    polygon.x.push_back(band.evaluations[i]);
+    polygon.y.push_back(LogGap(band.q25[i], best));
+  }
+  for (auto it = kept.rbegin(); it != kept.rend(); ++it) {
+    polygon.x.push_back(band.evaluations[*it]);
+    polygon.y.push_back(LogGap(band.q75[*it], best));
+  }
+  if (kept.empty()) return;
+  panel->series.push_back(polygon);
+  panel->series.push_back(median);
+}
+
+std::vector<std::string> WritePlots(const std::string& dir,
+                                    const std::vector<sweep::RunRecord>& runs, long budget) {
+  if (!GnuplotAvailable()) {
+    std::cerr << "pzt: warning: gnuplot is not installed, no plots (apt-get install "
+                 "gnuplot-nox)\n";
+    return {};
+  }
+  const auto groups = sweep::GroupRuns(runs);
+  const sweep::Targets targets = sweep::ComputeTargets(runs);
+  const std::vector<std::string> tuners = TunersOf(runs);
+  std::vector<Panel> convergence, ecdf;
+  std::vector<double> evaluations;
+  for (long e = 1; e <= budget; ++e) evaluations.push_back(static_cast<double>(e));
+  for (const auto& [index, values] : targets) {
+    const double best = BestCost(runs, index);
+    Panel c{IndexName(index) + ": median and quartiles over seeds",
+            "evaluations",
+            "log10 (best so far - best of all runs) / best",
+            {}};
+    Panel f{IndexName(index) + ": targets best x (1 + 1e-1, 1e-2, 1e-3) reached",
+            "evaluations",
+            "fraction of (run, target) pairs",
+            {}};
+    for (size_t t = 0; t < tuners.size(); ++t) {
+      const auto it = groups.find({tuners[t], index});
+      if (it == groups.end()) continue;
+      AddBand(&c, tuners[t], sweep::Convergence(it->second, budget), best, Colour(t));
+      f.series.push_back({tuners[t], evaluations, sweep::RuntimeEcdf(it->second, targets, budget),
+                          std::string("steps lw 2 lc rgb '") + Colour(t) + "'"});
+    }
+    convergence.push_back(c);
+    ecdf.push_back(f);
+  }
+  Panel all{"all indices", "evaluations", "fraction of (run, target) pairs", {}};
+  for (size_t t = 0; t < tuners.size(); ++t) {
+    std::vector<const sweep::RunRecord*> mine;
+    for (const auto& r : runs)
+      if (r.key.tuner == tuners[t]) mine.push_back(&r);
+    all.series.push_back({tuners[t], evaluations, sweep::RuntimeEcdf(mine, targets, budget),
+                          std::string("steps lw 2 lc rgb '") + Colour(t) + "'"});
+  }
+  if (ecdf.size() > 1) ecdf.push_back(all);
+  const int columns = convergence.size() > 1 ? 2 : 1;
+  WritePng(dir + "/convergence.png", convergence, columns);
+  WritePng(dir + "/ecdf.png", ecdf, ecdf.size() > 1 ? 2 : 1);
+  return {"convergence.png", "ecdf.png"};
+}
+
+std::string TunerList() {
+  std::string names;
+  for (const auto& n : tune::TunerNames()) names += (names.empty() ? "" : ", ") + n;
+  return names;
+}
+
+void Finish(const std::string& dir, const std::vector<sweep::RunRecord>& runs,
+            const sweep::SweepSettings& settings, bool no_plots) {
+  std::vector<std::string> plots;
+  try {
+    if (!no_plots && !runs.empty()) plots = WritePlots(dir, runs, settings.budget_evaluations);
+  } catch (const InvalidArgument& e) {
+    // The runs are safe in runs.csv; a failed picture should not hide the tables.
+    std::cerr << "pzt: warning: no plots: " << e.what() << "\n";
+  }
+  sweep::WriteResults(dir, runs, settings, plots);
+  std::cout << runs.size() << " runs in " << dir << ": runs.csv, summary.csv, report.md";
+  for (const auto& p : plots) std::cout << ", " << p;
+  std::cout << "\n";
+}
+
+void RunBench(const BenchArgs& a, CLI::App* command) {
+  if (a.out_dir.empty()) throw InvalidArgument("pzt bench: --out DIR is required");
+  const LoopSpec<double> base = BuildLoopSpec(a.objective.loop, command);
+  const tune::PidObjectiveOptions objective = BuildObjective(a.objective);
+  const tune::Bounds bounds = BuildBounds(a.objective);
+  sweep::SweepOptions o;
+  o.tuners = a.tuners;
+  o.indices.clear();
+  for (const auto& name : a.indices) o.indices.push_back(ParseIndexKind(name));
+  o.seeds = a.seeds;
+  o.threads = a.objective.threads;
+  o.shard = sweep::Shard::Parse(a.shard);
+  o.settings.budget_evaluations = a.objective.budget;
+  o.settings.base_seed = a.objective.seed;
+  o.settings.random_starts = !a.fixed_starts;
+  o.settings.problem = ProblemJson(a.objective, base, objective, bounds).dump();
+  o.progress = a.objective.quiet ? nullptr : &std::cerr;
+  const sweep::SweepOutcome outcome =
+      sweep::RunSweep(a.out_dir, o, [&](IndexKind index) -> std::unique_ptr<tune::Problem> {
+        tune::PidObjectiveOptions with_index = objective;
+        with_index.index = index;
+        return std::make_unique<tune::PidProblem>(base, with_index, bounds);
+      });
+  std::cout << "ran " << outcome.ran << " runs, skipped " << outcome.skipped
+            << " already recorded\n";
+  Finish(a.out_dir, outcome.runs, o.settings, a.no_plots);
+}
+
+void RunMerge(const MergeArgs& a) {
+  sweep::SweepSettings settings;
+  const std::vector<sweep::RunRecord> runs = sweep::MergeSweeps(a.dirs, a.out_dir, &settings);
+  Finish(a.out_dir, runs, settings, a.no_plots);
+}
+
+}  // namespace
+
+void RegisterBench(CLI::App& app) {
+  auto args = std::make_shared<BenchArgs>();
+  auto merge_args = std::make_shared<MergeArgs>();
+  args->objective.budget = 400;
+  CLI::App* c = app.add_subcommand(
+      "bench",
+      "Compare tuners on the PID objective the way COCO does: every (tuner, index, seed) run\n"
+      "gets the same budget of objective evaluations; targets per index are the best cost of\n"
+      "any run x (1 + 1e-1, 1e-2, 1e-3). Writes into --out: runs.csv (one row per run with\n"
+      "its history), summary.csv (median and IQR of the final cost, success rate and ERT per\n"
+      "target, median wall time), report.md, convergence.png and ecdf.png. Rerunning into the\n"
+      "same directory skips the recorded runs; --shard K/N runs a slice, and\n"
+      "'pzt bench merge' combines slices. Local tuners start at a point drawn from the run's\n"
+      "seed; population tuners use --threads inside each run; runs go one after another.");
+  const std::vector<CLI::Option*> sweep_options = {
+      c->add_option("--tuners", args->tuners, "Tuners, comma-separated: " + TunerList())
+          ->delimiter(','),
+      c->add_option("--indices", args->indices,
+                    "Indices, comma-separated: iae, ise, itae, itse, itse+ae")
+          ->delimiter(','),
+      c->add_option("--seeds", args->seeds, "Runs per (tuner, index), seeds 1..N"),
+      c->add_option("--shard", args->shard, "Run slice K of N of the sweep (1-based), e.g. 3/8"),
+      c->add_flag("--fixed-starts", args->fixed_starts,
+                  "Local tuners start at the centre of the bounds in every run (as 'pzt tune')"),
+      c->add_flag("--no-plots", args->no_plots, "Skip the PNG plots"),
+      c->add_option("--out", args->out_dir,
+                    "Output directory (created; resumed if it holds runs)")};
+  for (CLI::Option* option : sweep_options) option->capture_default_str()->group("Sweep");
+  AddObjectiveOptions(c, &args->objective, false);
+  // The tuners choose the gains, and early stops would make the budgets unequal, which is
+  // what the comparison rests on.
+  for (const char* name : {"--kp", "--ki", "--kd", "--gains", "--time-limit", "--patience"})
+    c->remove_option(c->get_option(name));
+  c->get_option("--budget")->description("Evaluations of the objective per run");
+  c->get_option("--seed")->description("Base seed, mixed into the seed of every run");
+  c->get_option("--quiet")->description("No progress lines on stderr");
+
+  CLI::App* m = c->add_subcommand(
+      "merge",
+      "Combine the directories of 'pzt bench --shard K/N' runs (same settings) into one\n"
+      "report, exactly as one run of the whole sweep would give.");
+  m->add_option("dirs", merge_args->dirs, "Shard directories")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  m->add_option("--out", merge_args->out_dir, "Output directory")->required();
+  m->add_flag("--no-plots", merge_args->no_plots, "Skip the PNG plots");
+  SetAction(c, [args, merge_args, c, m] {
+    if (m->parsed())
+      RunMerge(*merge_args);
+    else
+      RunBench(*args, c);
+  });
+}
+
+}  // namespace pzt::cli

@@ -1,0 +1,255 @@
+// A small real sweep (2 tuners x 1 index x 2 seeds, 30 evaluations of a 0.05-s loop): files,
+// determinism, resume and shards.
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "pzt/core/errors.hpp"
+#include "pzt/sweep/summary.hpp"
+#include "pzt/sweep/sweep.hpp"
+#include "pzt/tune/pid_problem.hpp"
+
+namespace pzt::sweep {
+namespace {
+
+namespace fs = std::filesystem;
+
+SweepOptions SmallSweep() {
+  SweepOptions o;
+  o.tuners = {"pso", "nlopt:LN_BOBYQA"};  // stochastic global, deterministic local
+  o.indices = {IndexKind::kITAE};
+  o.seeds = 2;
+  o.settings.budget_evaluations = 30;
+  o.settings.problem = R"({"horizon_s": 0.05})";
+  return o;
+}
+
+std::unique_ptr<tune::Problem> MakeProblem(IndexKind index) {
+  tune::PidObjectiveOptions o;
+  o.index = index;
+  o.scenarios[0].t_end_s = 0.05;
+  return std::make_unique<tune::PidProblem>(LoopSpec<double>{}, o);
+}
+
+// Per process: ctest runs the tests of this file in parallel processes.
+fs::path ProcessDir() {
+  return fs::path(::testing::TempDir()) / ("pzt_bench_test_" + std::to_string(::getpid()));
+}
+
+class RemoveProcessDir : public ::testing::Environment {
+ public:
+  void TearDown() override { fs::remove_all(ProcessDir()); }
+};
+const auto* const kCleanup = ::testing::AddGlobalTestEnvironment(new RemoveProcessDir);
+
+std::string FreshDir(const std::string& name) {
+  const fs::path dir = ProcessDir() / name;
+  fs::remove_all(dir);
+  return dir.string();
+}
+
+std::string Read(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::vector<std::string> Lines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+// The CSV with the named column blanked: wall times are the only figures allowed to differ.
+std::string Without(const std::string& csv, const std::string& column) {
+  std::string out;
+  int at = -1;
+  for (const std::string& line : Lines(csv)) {
+    std::vector<std::string> cells;
+    std::istringstream in(line);
+    for (std::string c; std::getline(in, c, ',');) cells.push_back(c);
+    if (at < 0)
+      at = static_cast<int>(std::find(cells.begin(), cells.end(), column) - cells.begin());
+    if (at < static_cast<int>(cells.size())) cells[at].clear();
+    for (const auto& c : cells) out += c + ",";
+    out += "\n";
+  }
+  return out;
+}
+
+SweepOutcome Sweep(const std::string& dir, const SweepOptions& o = SmallSweep()) {
+  SweepOutcome outcome = RunSweep(dir, o, MakeProblem);
+  WriteResults(dir, outcome.runs, o.settings, {});
+  return outcome;
+}
+
+// One full sweep, made once and compared against by the tests.
+const std::string& Reference() {
+  static const std::string dir = [] {
+    const std::string d = FreshDir("reference");
+    Sweep(d);
+    return d;
+  }();
+  return dir;
+}
+
+TEST(bench_Sweep, WritesOneRowPerRunAndOnePerTunerAndIndex) {
+  const std::string dir = Reference();
+  const auto runs = Lines(Read(dir + "/runs.csv"));
+  ASSERT_EQ(runs.size(), 1u + 4u);
+  EXPECT_EQ(runs[0].rfind("tuner,index,seed,run_seed,best_cost,gains,evaluations", 0), 0u);
+  EXPECT_EQ(Lines(Read(dir + "/summary.csv")).size(), 1u + 2u);
+  const std::string report = Read(dir + "/report.md");
+  EXPECT_NE(report.find("| nlopt:LN_BOBYQA | ITAE | 2 |"), std::string::npos) << report;
+  EXPECT_NE(report.find("| pso | ITAE | 2 |"), std::string::npos) << report;
+  EXPECT_TRUE(fs::exists(dir + "/sweep.json"));
+}
+
+TEST(bench_Sweep, EveryRunSpendsAtMostTheBudgetAndEndsOnItsHistory) {
+  const std::vector<RunRecord> runs = ReadRunsCsv(Reference() + "/runs.csv");
+  ASSERT_EQ(runs.size(), 4u);
+  std::set<std::uint64_t> seeds;
+  for (const auto& r : runs) {
+    EXPECT_GT(r.evaluations, 0) << r.key.Label();
+    EXPECT_LE(r.evaluations, 30) << r.key.Label();
+    ASSERT_FALSE(r.history.empty()) << r.key.Label();
+    EXPECT_EQ(r.best_cost, r.history.back().best) << r.key.Label();
+    EXPECT_EQ(r.gains.size(), 3u);
+    EXPECT_EQ(r.run_seed, RunSeed(r.key, 1));
+    seeds.insert(r.run_seed);
+  }
+  EXPECT_EQ(seeds.size(), 4u);
+  // The random starts make the local tuner's seeds differ.
+  EXPECT_NE(runs[0].best_cost, runs[1].best_cost);
+}
+
+TEST(bench_Sweep, TheSameCommandGivesTheSameRunsApartFromWallTimes) {
+  const std::string dir = FreshDir("again");
+  Sweep(dir);
+  EXPECT_EQ(Without(Read(dir + "/runs.csv"), "wall_time_s"),
+            Without(Read(Reference() + "/runs.csv"), "wall_time_s"));
+}
+
+TEST(bench_Sweep, ResumeSkipsRecordedRunsAndRerunsOnlyADeletedOne) {
+  const std::string dir = FreshDir("resume");
+  fs::create_directories(dir);
+  fs::copy(Reference(), dir, fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+  const std::string before = Read(dir + "/runs.csv");
+  SweepOutcome second = Sweep(dir);
+  EXPECT_EQ(second.ran, 0);
+  EXPECT_EQ(second.skipped, 4);
+  EXPECT_EQ(Read(dir + "/runs.csv"), before);  // wall times included: nothing was rerun
+
+  std::vector<std::string> lines = Lines(before);
+  std::string without_one;
+  for (size_t i = 0; i < lines.size(); ++i)
+    if (i != 2) without_one += lines[i] + "\n";
+  std::ofstream(dir + "/runs.csv") << without_one;
+  SweepOutcome third = Sweep(dir);
+  EXPECT_EQ(third.ran, 1);
+  EXPECT_EQ(third.skipped, 3);
+  const std::vector<std::string> after = Lines(Read(dir + "/runs.csv"));
+  ASSERT_EQ(after.size(), lines.size());
+  for (size_t i = 0; i < lines.size(); ++i) {
+    if (i == 2) continue;  // the deleted row, rerun
+    EXPECT_EQ(after[i], lines[i]) << "row " << i << " was rerun";
+  }
+  EXPECT_EQ(Without(Read(dir + "/runs.csv"), "wall_time_s"), Without(before, "wall_time_s"));
+}
+
+TEST(bench_Sweep, TwoShardsMergedGiveTheSummaryOfOneRun) {
+  SweepOptions first = SmallSweep(), second = SmallSweep();
+  first.shard = Shard::Parse("1/2");
+  second.shard = Shard::Parse("2/2");
+  const std::string a = FreshDir("shard1"), b = FreshDir("shard2"), merged = FreshDir("merged");
+  EXPECT_EQ(Sweep(a, first).ran, 2);
+  EXPECT_EQ(Sweep(b, second).ran, 2);
+  SweepSettings settings;
+  const std::vector<RunRecord> runs = MergeSweeps({a, b}, merged, &settings);
+  EXPECT_EQ(runs.size(), 4u);
+  WriteResults(merged, runs, settings, {});
+  EXPECT_EQ(Without(Read(merged + "/summary.csv"), "median_wall_time_s"),
+            Without(Read(Reference() + "/summary.csv"), "median_wall_time_s"));
+  EXPECT_EQ(Without(Read(merged + "/runs.csv"), "wall_time_s"),
+            Without(Read(Reference() + "/runs.csv"), "wall_time_s"));
+  // Merging a shard twice would count its runs twice.
+  EXPECT_THROW(MergeSweeps({a, a}, FreshDir("twice"), &settings), InvalidArgument);
+}
+
+TEST(bench_Sweep, ADirectorySweptWithOtherSettingsIsRefused) {
+  const std::string dir = FreshDir("other");
+  fs::create_directories(dir);
+  fs::copy(Reference(), dir, fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+  SweepOptions o = SmallSweep();
+  o.settings.budget_evaluations = 31;
+  EXPECT_THROW(RunSweep(dir, o, MakeProblem), InvalidArgument);
+  o = SmallSweep();
+  o.settings.problem = R"({"horizon_s": 0.1})";
+  EXPECT_THROW(RunSweep(dir, o, MakeProblem), InvalidArgument);
+  SweepSettings merged;
+  EXPECT_THROW(MergeSweeps({FreshDir("not_a_sweep")}, FreshDir("m"), &merged), InvalidArgument);
+}
+
+TEST(bench_Sweep, ShardsPartitionThePlan) {
+  SweepOptions o = SmallSweep();
+  o.seeds = 5;  // 10 runs over 3 shards: 4 + 3 + 3
+  std::multiset<std::string> seen;
+  for (int k = 1; k <= 3; ++k) {
+    o.shard = Shard::Parse(std::to_string(k) + "/3");
+    const auto mine = ShardPlan(o);
+    EXPECT_EQ(mine.size(), k == 1 ? 4u : 3u);
+    for (const auto& key : mine) seen.insert(key.Label());
+  }
+  EXPECT_EQ(seen.size(), 10u);
+  EXPECT_EQ(std::set<std::string>(seen.begin(), seen.end()).size(), 10u);
+}
+
+TEST(bench_Sweep, InvalidOptionsNameTheConstraint) {
+  EXPECT_THROW(Shard::Parse("3/2"), InvalidArgument);
+  EXPECT_THROW(Shard::Parse("0/2"), InvalidArgument);
+  EXPECT_THROW(Shard::Parse("1-2"), InvalidArgument);
+  EXPECT_THROW(Shard::Parse("1/2x"), InvalidArgument);
+  SweepOptions o = SmallSweep();
+  o.tuners = {"pso", "nosuch"};
+  EXPECT_THROW(o.Validate(), InvalidArgument);
+  o = SmallSweep();
+  o.tuners = {"pso", "pso"};
+  EXPECT_THROW(o.Validate(), InvalidArgument);
+  o = SmallSweep();
+  o.seeds = 0;
+  try {
+    o.Validate();
+    FAIL() << "no error";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("seeds = 0"), std::string::npos) << e.what();
+  }
+  o = SmallSweep();
+  o.settings.budget_evaluations = 0;
+  EXPECT_THROW(o.Validate(), InvalidArgument);
+}
+
+TEST(bench_Sweep, RunSeedsDependOnTheKeyAlone) {
+  const RunKey key{"pso", IndexKind::kIAE, 3};
+  EXPECT_EQ(RunSeed(key, 1), RunSeed(RunKey{"pso", IndexKind::kIAE, 3}, 1));
+  EXPECT_NE(RunSeed(key, 1), RunSeed(key, 2));
+  EXPECT_NE(RunSeed(key, 1), RunSeed(RunKey{"pso", IndexKind::kIAE, 4}, 1));
+  EXPECT_NE(RunSeed(key, 1), RunSeed(RunKey{"ga", IndexKind::kIAE, 3}, 1));
+  EXPECT_NE(RunSeed(key, 1), RunSeed(RunKey{"pso", IndexKind::kISE, 3}, 1));
+  const tune::Bounds bounds{{0.0, -1.0}, {10.0, 1.0}};
+  const std::vector<double> x = RandomStart(bounds, RunSeed(key, 1));
+  EXPECT_TRUE(bounds.Contains(x));
+  EXPECT_EQ(x, RandomStart(bounds, RunSeed(key, 1)));
+  EXPECT_NE(x, RandomStart(bounds, RunSeed(key, 2)));
+}
+
+}  // namespace
+}  // namespace pzt::sweep
