@@ -1,6 +1,8 @@
 // The kernel runs with ceres::Jet: values agree with double runs and derivatives with finite
 // differences.
 
+#include <array>
+
 #include <ceres/jet.h>
 #include <gtest/gtest.h>
 
@@ -35,6 +37,28 @@ double IaeFor(const LoopSpec<double>& base, const PidGains& g, const SimulationO
   return SimulateLoop(s, o).indices.iae;
 }
 
+// dIAE/dKp, dKi, dKd by central differences of tight runs, with steps of 1e-5 of each gain:
+// small, because IAE has kinks in the gains where zero crossings of e appear.
+std::array<double, 3> CentralDifferences(const LoopSpec<double>& spec, const PidGains& g) {
+  std::array<double, 3> fd{};
+  for (int i = 0; i < 3; ++i) {
+    PidGains up = g, down = g;
+    double* u[3] = {&up.kp, &up.ki, &up.kd};
+    double* dn[3] = {&down.kp, &down.ki, &down.kd};
+    const double step = 1e-5 * *u[i];
+    *u[i] += step;
+    *dn[i] -= step;
+    fd[i] = (IaeFor(spec, up, Tight()) - IaeFor(spec, down, Tight())) / (2 * step);
+  }
+  return fd;
+}
+
+// Tolerances relative to the natural scale IAE / gain, as the Ki sensitivity is weak.
+double GradientScale(double fd, double iae, const PidGains& g, int i) {
+  const double gains[3] = {g.kp, g.ki, g.kd};
+  return std::max(std::abs(fd), iae / gains[i]);
+}
+
 TEST(Jet, HybridStepAgreesWithDoubleAndDifferentiatesTheGains) {
   const PidGains g{62.61, 80.0102, 0.0301};
   const auto spec = testing::ThesisLoop(LoopMode::kHybrid, std::make_shared<StepSignal>(80.0), g);
@@ -46,22 +70,13 @@ TEST(Jet, HybridStepAgreesWithDoubleAndDifferentiatesTheGains) {
   EXPECT_NEAR(jet.indices.iae.a, dbl.indices.iae, 1e-6 * dbl.indices.iae);
   EXPECT_NEAR(jet.indices.itse.a, dbl.indices.itse, 1e-6 * dbl.indices.itse);
   // The derivative is that of the discrete solution; it converges with the tolerance to the
-  // derivative of the exact one, which central differences of tight runs approximate. The
-  // difference steps are small because IAE has kinks in the gains where zero crossings of e
-  // appear.
+  // derivative of the exact one, which central differences of tight runs approximate.
   const auto tight = SimulateLoop(JetSpec(spec, g), Tight());
-  const double steps[3] = {1e-5 * g.kp, 1e-5 * g.ki, 1e-5 * g.kd};
+  const auto fd = CentralDifferences(spec, g);
   for (int i = 0; i < 3; ++i) {
-    PidGains up = g, down = g;
-    double* u[3] = {&up.kp, &up.ki, &up.kd};
-    double* dn[3] = {&down.kp, &down.ki, &down.kd};
-    *u[i] += steps[i];
-    *dn[i] -= steps[i];
-    const double fd = (IaeFor(spec, up, Tight()) - IaeFor(spec, down, Tight())) / (2 * steps[i]);
-    // Tolerances relative to the natural scale IAE / gain, as the Ki sensitivity is weak.
-    const double scale = std::max(std::abs(fd), dbl.indices.iae / (steps[i] * 1e5));
-    EXPECT_NEAR(tight.indices.iae.v[i], fd, 1e-3 * scale) << "gain " << i;
-    EXPECT_NEAR(jet.indices.iae.v[i], fd, 2e-3 * scale) << "gain " << i;
+    const double scale = GradientScale(fd[i], dbl.indices.iae, g, i);
+    EXPECT_NEAR(tight.indices.iae.v[i], fd[i], 1e-3 * scale) << "gain " << i;
+    EXPECT_NEAR(jet.indices.iae.v[i], fd[i], 2e-3 * scale) << "gain " << i;
   }
 }
 
@@ -71,17 +86,10 @@ TEST(Jet, GradientStaysAccurateForLargeGains) {
   const PidGains g{300.0, 0.0365, 0.0503};
   const auto spec = testing::ThesisLoop(LoopMode::kHybrid, std::make_shared<StepSignal>(80.0), g);
   const auto jet = SimulateLoop(JetSpec(spec, g), SimulationOptions{});
-  const double steps[3] = {1e-5 * g.kp, 1e-5 * g.ki, 1e-5 * g.kd};
-  for (int i = 0; i < 3; ++i) {
-    PidGains up = g, down = g;
-    double* u[3] = {&up.kp, &up.ki, &up.kd};
-    double* dn[3] = {&down.kp, &down.ki, &down.kd};
-    *u[i] += steps[i];
-    *dn[i] -= steps[i];
-    const double fd = (IaeFor(spec, up, Tight()) - IaeFor(spec, down, Tight())) / (2 * steps[i]);
-    const double scale = std::max(std::abs(fd), jet.indices.iae.a / (steps[i] * 1e5));
-    EXPECT_NEAR(jet.indices.iae.v[i], fd, 1e-2 * scale) << "gain " << i;
-  }
+  const auto fd = CentralDifferences(spec, g);
+  for (int i = 0; i < 3; ++i)
+    EXPECT_NEAR(jet.indices.iae.v[i], fd[i], 1e-2 * GradientScale(fd[i], jet.indices.iae.a, g, i))
+        << "gain " << i;
 }
 
 TEST(Jet, HysteresisUpdateDifferentiatesTheParameters) {
