@@ -78,8 +78,7 @@ double Number(const json& j, const std::string& key) {
 
 void WriteStepPlot(const std::string& csv, const std::string& png) {
   const Table t = ReadTable(csv);
-  const int tc = FindColumn(t, "t_s"), xc = FindColumn(t, "x_m"), rc = FindColumn(t, "u_ref_V"),
-            uc = FindColumn(t, "u_V");
+  const int tc = FindColumn(t, "t_s"), xc = FindColumn(t, "x_m"), uc = FindColumn(t, "u_V");
   Series x{"x", {}, {}}, u{"u applied", {}, {}};
   for (size_t i = 0; i < t.rows() && t.columns[tc][i] <= 0.02; ++i) {
     x.x.push_back(t.columns[tc][i] * 1e3);
@@ -87,7 +86,6 @@ void WriteStepPlot(const std::string& csv, const std::string& png) {
     u.x.push_back(t.columns[tc][i] * 1e3);
     u.y.push_back(t.columns[uc][i]);
   }
-  (void)rc;
   WritePng(png, {{"Tuned hybrid loop on the fitted stage: step response", "t [ms]", "x [um]", {x}},
                  {"Applied voltage", "t [ms]", "u [V]", {u}}});
 }

@@ -77,7 +77,6 @@ ThesisReproduction ReproduceThesis(const ReproduceOptions& options) {
     // Open-loop 80 V step: the error r - x at t = 0, before the stage moves.
     const auto spec =
         ThesisSpec(LoopMode::kOpenLoop, {}, std::make_shared<StepSignal>(kAmplitude_V));
-    r.open_loop_step_initial_error_um = spec.plant.d_m_per_V * kAmplitude_V * 1e6;
     SimulationOptions sim;
     sim.t_end_s = 1e-6;
     sim.integrator = options.integrator;

@@ -48,14 +48,13 @@ void DiscretizationOptions::Validate() const {
                    "Tf >= Ts / 2 with a forward-Euler derivative (otherwise it is unstable)");
 }
 
-double DerivativeFilterTime(const PidGains& g, const DiscretizationOptions& o) {
-  (void)g;
+double DerivativeFilterTime(const DiscretizationOptions& o) {
   return std::isnan(o.derivative_filter_s) ? o.sample_time_s : o.derivative_filter_s;
 }
 
 DiscretePid DiscretizePid(const PidGains& g, const DiscretizationOptions& o) {
   o.Validate();
-  const double ts = o.sample_time_s, tf = DerivativeFilterTime(g, o);
+  const double ts = o.sample_time_s, tf = DerivativeFilterTime(o);
   DiscretePid p;
   p.kp = g.kp;
   switch (o.integral_method) {
@@ -123,7 +122,7 @@ DiscreteControllerDesign DesignDiscreteController(const ControllerOptions& contr
   d.gains = gains;
   d.model = model;
   d.discretization = options;
-  d.derivative_filter_s = DerivativeFilterTime(gains, options);
+  d.derivative_filter_s = DerivativeFilterTime(options);
   d.pid = DiscretizePid(gains, options);
   d.observer_gain = DesignObserver(model, controller.observer_poles_rad_per_s).L;
   d.observer = DiscretizeObserver(model, d.observer_gain, options.sample_time_s);
@@ -174,7 +173,6 @@ double DiscreteController::Step(double u_ref_V, double y_m) {
   z_ = d_.observer.phi * z_ + d_.observer.gamma_u * u_obs + d_.observer.gamma_y * y_m;
   e_prev_ = e;
   s_prev_ = s;
-  u_prev_ = u;
   started_ = true;
   return u;
 }

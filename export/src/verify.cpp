@@ -25,8 +25,8 @@ DiscreteRun RunDiscrete(const DiscreteControllerDesign& design, const StageParam
       plant, design.model.d_m_per_V, o.scenario,
       [&](double, double u_ref, double y) { return controller.Step(u_ref, y); },
       design.discretization.sample_time_s, sim);
-  // Unstable: the run diverged, or the error at the end is far above the continuous scale.
-  bool stable = r.status == IntegrationStatus::kSuccess && std::isfinite(r.indices.iae);
+  // A diverged run is unstable; VerifyDiscreteDesign also checks the final error.
+  const bool stable = r.status == IntegrationStatus::kSuccess && std::isfinite(r.indices.iae);
   return {r.indices, stable, r.trace};
 }
 

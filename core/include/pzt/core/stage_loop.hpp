@@ -264,7 +264,6 @@ class StageLoop {
       ev.u = applied_for(ev.u_sat);
     } else if (c.SlewLimited() || !feedforward) {
       // The applied voltage does not depend on hhat here: no algebraic loop.
-      ev.u_cmd = feedforward ? T(0.0) : command_for(T(0.0));
       if (c.SlewLimited()) {
         ev.u = y[kAmplifier];
         ev.u_obs = ev.u;
@@ -272,6 +271,7 @@ class StageLoop {
         ev.u_cmd = command_for(ev.hhat);
         ev.u_sat = Clamp(ev.u_cmd, c.u_min_V, c.u_max_V);
       } else {
+        ev.u_cmd = command_for(T(0.0));  // no feedforward: hhat is not part of the command
         ev.u_sat = Clamp(ev.u_cmd, c.u_min_V, c.u_max_V);
         ev.u = ev.u_sat;
         ev.u_obs = ev.u;

@@ -33,8 +33,8 @@ struct DiscretizationOptions {
   void Validate() const;
 };
 
-// Tf for these gains and options (resolves the NaN default).
-double DerivativeFilterTime(const PidGains& gains, const DiscretizationOptions& options);
+// Tf of these options (resolves the NaN default).
+double DerivativeFilterTime(const DiscretizationOptions& options);
 
 // u_k = kp e_k + I_k + D_k with
 //   I_k = I_{k-1} + i_c0 e_k + i_c1 e_{k-1}     (I_0 = 0)
@@ -83,7 +83,7 @@ class DiscreteController {
  private:
   DiscreteControllerDesign d_;
   bool started_ = false;
-  double integral_ = 0, derivative_ = 0, e_prev_ = 0, s_prev_ = 0, u_obs_prev_ = 0, u_prev_ = 0;
+  double integral_ = 0, derivative_ = 0, e_prev_ = 0, s_prev_ = 0, u_obs_prev_ = 0;
   Eigen::Vector3d z_ = Eigen::Vector3d::Zero();
 };
 
