@@ -8,7 +8,8 @@
 
 #include "pzt/identify/generate.hpp"
 #include "pzt/identify/identify.hpp"
-#include "pzt/identify/log_cost.hpp"
+#include "pzt/identify/model_cost.hpp"
+#include "pzt/identify/piezo_stage.hpp"
 
 namespace {
 
@@ -42,7 +43,7 @@ void BM_IdentifyDefaultStart(benchmark::State& state) {
     const IdentifyResult r = Identify({log}, spec, options);
     iterations = r.iterations;
     rmse = r.logs[0].rmse_m;
-    benchmark::DoNotOptimize(r.parameters);
+    benchmark::DoNotOptimize(r.values);
   }
   state.counters["lm_iterations"] = iterations;
   state.counters["rmse_nm"] = rmse * 1e9;
@@ -56,15 +57,18 @@ BENCHMARK(BM_IdentifyDefaultStart)
 void EvaluateCost(benchmark::State& state, bool jacobian) {
   const StageLog& log = TriangleLog(static_cast<int>(state.range(0)));
   const pzt::SampledSignal input(log.t_s, log.u_V);
-  LogCostFunctor functor{&input, &log.y_m, 1.0, false, ModelOptions{}};
-  std::unique_ptr<ceres::CostFunction> cost(MakeLogCost(functor));
-  const pzt::StageParams p;
-  double physical[kPhysicalCount], nuisance[kNuisanceCount] = {0, 0, 0};
-  const auto values = PhysicalFromStage(p);
-  for (int i = 0; i < kPhysicalCount; ++i) physical[i] = ToInternal(i, values[i]);
+  const ModelPtr model = FindModel("piezo-stage");
+  const ModelOptions options;
+  std::unique_ptr<ceres::CostFunction> cost(model->MakeCost(
+      {&input, &log.y_m, SimulationInput{&input, InitialStateKind::kRest, &options}, false, 0}));
+  constexpr int kNuisance = kNuisanceBase + PiezoStage::kStates;
+  double physical[PiezoStage::kParameters], nuisance[kNuisance] = {};
+  const auto values = PiezoStage::Values(pzt::StageParams{});
+  for (int i = 0; i < PiezoStage::kParameters; ++i)
+    physical[i] = ToSolver(model->Parameters()[i], values[i]);
   const double* parameters[] = {physical, nuisance};
-  std::vector<double> residuals(log.size()), j0(log.size() * kPhysicalCount),
-      j1(log.size() * kNuisanceCount);
+  std::vector<double> residuals(log.size()), j0(log.size() * PiezoStage::kParameters),
+      j1(log.size() * kNuisance);
   double* jacobians[] = {j0.data(), j1.data()};
   for (auto _ : state) {
     benchmark::DoNotOptimize(

@@ -26,6 +26,7 @@ struct IdentifyArgs {
   std::vector<std::string> free, fix, bounds, start;
   std::string spec_file;
   std::string loss = "none";
+  std::string model = kDefaultModel, initial_state = "auto", input_hold = "linear";
   IdentifyOptions options;
   std::string out_json, report_dir;
 };
@@ -42,7 +43,7 @@ std::vector<std::string> SplitNames(const std::vector<std::string>& items) {
 }
 
 ParameterSpec BuildSpec(const IdentifyArgs& a) {
-  ParameterSpec spec;
+  ParameterSpec spec(FindModel(a.model));
   if (!a.spec_file.empty()) ApplySpecJson(ReadJsonFile(a.spec_file), a.spec_file, &spec);
   for (const std::string& name : SplitNames(a.free)) spec.Free(name);
   for (const std::string& text : a.fix) ApplyAssignment(text, "--fix", &spec);
@@ -79,6 +80,8 @@ void Run(IdentifyArgs a) {
   // own words (rank_deficient, uncertainty_note), so glog stays quiet below fatal.
   FLAGS_minloglevel = google::GLOG_FATAL;
   a.options.loss = ParseLossKind(a.loss);
+  a.options.initial_state = ParseInitialStateChoice(a.initial_state);
+  a.options.model.input_hold = ParseInputHold(a.input_hold);
   a.options.progress_stream = &std::cerr;
   a.options.Validate();
   const ParameterSpec spec = BuildSpec(a);
@@ -90,13 +93,22 @@ void Run(IdentifyArgs a) {
     throw InvalidArgument("--report needs gnuplot, which is not installed (gnuplot-nox)");
 
   IdentifyResult result = Identify(logs, spec, a.options);
+  const Model& model = *result.model;
   result.linear = FitLinearBaseline(logs, validation);
   const double delay_s = result.logs.front().delay_s;
   std::vector<LogFit> validation_fits;
   std::vector<std::vector<double>> validation_predictions(validation.size());
-  for (size_t v = 0; v < validation.size(); ++v)
-    validation_fits.push_back(EvaluateOnLog(result.parameters, validation[v], delay_s,
+  for (size_t v = 0; v < validation.size(); ++v) {
+    std::string reason;
+    const InitialStateKind kind = ChooseInitialState(
+        validation[v],
+        a.options.initial_state == InitialStateChoice::kEstimate ? InitialStateChoice::kAuto
+                                                                 : a.options.initial_state,
+        &reason);
+    validation_fits.push_back(EvaluateOnLog(model, result.values, validation[v], delay_s, kind,
                                             a.options.model, &validation_predictions[v]));
+    validation_fits.back().initial_state_reason = reason;
+  }
   const nlohmann::json fit = FitToJson(result, validation_fits, a.options);
 
   if (!result.identifiability_note.empty())
@@ -112,10 +124,11 @@ void Run(IdentifyArgs a) {
     std::filesystem::create_directories(a.report_dir);
     for (size_t l = 0; l < logs.size(); ++l) {
       const LogFit& f = result.logs[l];
-      PlotLog(a.report_dir + "/fit_" + std::to_string(l + 1) + ".png", "fit " + logs[l].file,
-              logs[l],
-              PredictOutput(result.parameters, logs[l], f.offset_m, f.h0_m, f.delay_s,
-                            a.options.model));
+      std::vector<double> nuisance = {f.offset_m, f.drift_m_per_s, f.delay_s};
+      nuisance.insert(nuisance.end(), f.state0.begin(), f.state0.end());
+      PlotLog(
+          a.report_dir + "/fit_" + std::to_string(l + 1) + ".png", "fit " + logs[l].file, logs[l],
+          PredictOutput(model, result.values, logs[l], nuisance, f.initial_state, a.options.model));
     }
     for (size_t v = 0; v < validation.size(); ++v)
       PlotLog(a.report_dir + "/validation_" + std::to_string(v + 1) + ".png",
@@ -131,7 +144,8 @@ void RegisterIdentify(CLI::App& app) {
   auto args = std::make_shared<IdentifyArgs>();
   CLI::App* c = app.add_subcommand(
       "identify",
-      "Fit the piezo-stage model (Bouc-Wen, MODEL.md section 1) to logs of applied voltage and\n"
+      "Fit a model (default the piezo stage: Bouc-Wen, docs/model.md) to logs of applied voltage "
+      "and\n"
       "measured displacement by output-error least squares (Ceres, autodiff through the same\n"
       "kernel simulate runs). Prints the fit as JSON; --out writes it, and\n"
       "'pzt simulate --plant FIT.json' uses it as the plant.\n\n"
@@ -147,6 +161,21 @@ void RegisterIdentify(CLI::App& app) {
       "      --out fit.json --report report/");
   c->add_option("logs", args->logs, "Logs to fit together (shared physical parameters)")
       ->required();
+  c->add_option("--model", args->model, "Model to fit: " + ModelTags())->capture_default_str();
+  c->add_option("--initial-state", args->initial_state,
+                "State at each log's first sample: auto (chosen per log from the data; the fit\n"
+                "says which and why), rest (at rest in equilibrium with the first sample; h0\n"
+                "fitted), zero-history (at rest at 0 V with no hysteresis before the log, the\n"
+                "input jumping to its first value: logs recorded from a stage switched on at\n"
+                "the first sample), estimate (x0, v0, h0 fitted: a window cut from a longer run)")
+      ->capture_default_str();
+  c->add_option("--input-hold", args->input_hold,
+                "Input between samples: linear (a smooth input sampled fast enough) or zoh (a\n"
+                "DAC holding each sample until the next)")
+      ->capture_default_str();
+  c->add_option("--skip-samples", args->options.skip_samples,
+                "Simulate but do not fit the first N samples of every log (a transient)")
+      ->capture_default_str();
   c->add_option("--time-col", args->read.time_column,
                 "Time column, header name or 1-based index (default: t_s, time, ...)");
   c->add_option("--input-col", args->read.input_column,

@@ -1,9 +1,11 @@
-# pzt_identify: Ceres fits of the stage model to voltage/displacement logs (pzt identify).
+# pzt_identify: Ceres fits of a registered model (the piezo stage by default) to input/output
+# logs (pzt identify).
 pzt_add_library(pzt_identify pzt::identify
   SOURCES
     src/stage_log.cpp
     src/parameter_spec.cpp
-    src/default_start.cpp
+    src/model_registry.cpp
+    src/piezo_stage.cpp
     src/identify.cpp
     src/log_cost.cpp
     src/uncertainty.cpp

@@ -8,26 +8,37 @@ namespace pzt::identify {
 
 using nlohmann::json;
 
-json LogFitToJson(const LogFit& f) {
-  return {{"file", f.file},
-          {"samples", f.samples},
-          {"rmse_m", f.rmse_m},
-          {"max_abs_error_m", f.max_abs_error_m},
-          {"fit_percent", f.fit_percent},
-          {"offset_m", f.offset_m},
-          {"h0_m", f.h0_m},
-          {"delay_s", f.delay_s}};
+json LogFitToJson(const Model& model, const LogFit& f) {
+  json state = {{"kind", InitialStateKindName(f.initial_state)}};
+  if (!f.initial_state_reason.empty()) state["reason"] = f.initial_state_reason;
+  const auto& states = model.InitialStates();
+  for (size_t i = 0; i < states.size() && i < f.state0.size(); ++i)
+    state[states[i].name] = f.state0[i];
+  json j = {{"file", f.file},
+            {"samples", f.samples},
+            {"rmse_m", f.rmse_m},
+            {"max_abs_error_m", f.max_abs_error_m},
+            {"fit_percent", f.fit_percent},
+            {"offset_m", f.offset_m},
+            {"drift_m_per_s", f.drift_m_per_s},
+            {"delay_s", f.delay_s},
+            {"initial_state", state}};
+  return j;
 }
 
 json FitToJson(const IdentifyResult& r, const std::vector<LogFit>& validation,
                const IdentifyOptions& options) {
   json j;
-  j["model"] = "piezo-stage";
-  json parameters = StageToJson(r.parameters);
-  j["parameters"] = parameters;
-  j["units"] = {{"m", "kg"},     {"b", "N s/m"},  {"k", "N/m"},     {"d", "m/V"},
-                {"alpha", "-"},  {"beta", "1/V"}, {"gamma", "1/V"}, {"n", "-"},
-                {"offset", "m"}, {"h0", "m"},     {"delay", "s"}};
+  const Model& model = *r.model;
+  j["model"] = model.Tag();
+  j["parameters"] = model.ParametersJson(r.values);
+  json units = json::object();
+  for (const ParameterInfo& p : model.Parameters()) units[p.name] = p.unit;
+  units["offset"] = "m";
+  units["drift"] = "m/s";
+  units["delay"] = "s";
+  for (const ParameterInfo& p : model.InitialStates()) units[p.name] = p.unit;
+  j["units"] = units;
   const Uncertainty& u = r.uncertainty;
   json std_error = json::object(), ci95 = json::object(), correlation = json::array();
   if (u.available) {
@@ -45,24 +56,31 @@ json FitToJson(const IdentifyResult& r, const std::vector<LogFit>& validation,
   j["correlation_order"] = u.names;
   j["rank_deficient"] = !u.available;
   j["uncertainty_note"] = u.message;
-  j["identifiable"] = {{"m_over_k_s2", u.m_over_k_s2},
-                       {"b_over_k_s", u.b_over_k_s},
-                       {"m_over_k_std", u.available ? json(u.m_over_k_std) : json(nullptr)},
-                       {"b_over_k_std", u.available ? json(u.b_over_k_std) : json(nullptr)},
-                       {"note", r.identifiability_note}};
+  json identifiable = json::object();
+  for (const auto& c : u.combinations) {
+    identifiable[c.name] = c.value;
+    identifiable[c.name.substr(0, c.name.rfind('_')) + "_std"] =
+        u.available ? json(c.std_error) : json(nullptr);
+  }
+  identifiable["note"] = r.identifiability_note;
+  j["identifiable"] = identifiable;
   j["free"] = r.free;
   j["fixed"] = r.fixed;
   j["logs"] = json::array();
-  for (const LogFit& f : r.logs) j["logs"].push_back(LogFitToJson(f));
+  for (const LogFit& f : r.logs) j["logs"].push_back(LogFitToJson(model, f));
   j["validation"] = json::array();
-  for (const LogFit& f : validation) j["validation"].push_back(LogFitToJson(f));
+  for (const LogFit& f : validation) j["validation"].push_back(LogFitToJson(model, f));
   json linear = {{"model", "x = g u + offset (static, offset per log)"},
                  {"g_m_per_V", r.linear.gain_m_per_V},
                  {"logs", json::array()},
                  {"validation", json::array()}};
-  for (const LogFit& f : r.linear.logs) linear["logs"].push_back(LogFitToJson(f));
-  for (const LogFit& f : r.linear.validation) linear["validation"].push_back(LogFitToJson(f));
+  for (const LogFit& f : r.linear.logs) linear["logs"].push_back(LogFitToJson(model, f));
+  for (const LogFit& f : r.linear.validation)
+    linear["validation"].push_back(LogFitToJson(model, f));
   j["linear_baseline"] = linear;
+  j["initial_state"] = InitialStateChoiceName(options.initial_state);
+  j["input_hold"] = InputHoldName(options.model.input_hold);
+  j["skip_samples"] = options.skip_samples;
   j["loss"] = {{"kind", LossKindName(options.loss)}, {"scale_m", options.loss_scale_m}};
   j["termination"] = r.termination;
   j["converged"] = r.converged;

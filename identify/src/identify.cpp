@@ -5,12 +5,13 @@
 #include <memory>
 #include <ostream>
 #include <random>
+#include <sstream>
 
 #include <ceres/ceres.h>
 
 #include "pzt/core/errors.hpp"
-#include "pzt/identify/default_start.hpp"
 #include "pzt/identify/log_cost.hpp"
+#include "pzt/identify/model_cost.hpp"
 
 namespace pzt::identify {
 
@@ -24,8 +25,8 @@ double Seconds(Clock::time_point since) {
 
 // One start: the parameter blocks Ceres works on, and the problem that owns the costs.
 struct Run {
-  std::array<double, kPhysicalCount> physical;  // solver coordinates
-  std::vector<std::array<double, kNuisanceCount>> nuisance;
+  std::vector<double> physical;  // solver coordinates
+  std::vector<std::vector<double>> nuisance;
   std::unique_ptr<ceres::Problem> problem;
   ceres::Solver::Summary summary;
   bool usable() const {
@@ -67,29 +68,31 @@ std::shared_ptr<const ceres::LossFunction> MakeLoss(const IdentifyOptions& o) {
   return nullptr;
 }
 
-// Fixes, bounds and manifolds of one block. internal(i, v) maps a value to solver coordinates.
-template <size_t N, class Internal>
-void Constrain(ceres::Problem& problem, double* block,
-               const std::array<ParameterSetting, N>& settings, Internal internal) {
+// Fixes, bounds and manifolds of one block. free(i): whether slot i is estimated;
+// internal(i, v): a value in solver coordinates.
+template <class Free, class Internal>
+void Constrain(ceres::Problem& problem, std::vector<double>& block,
+               const std::vector<ParameterSetting>& settings, Free free, Internal internal) {
+  const int n = static_cast<int>(block.size());
   std::vector<int> fixed;
-  for (size_t i = 0; i < N; ++i) {
-    if (!settings[i].free) {
-      fixed.push_back(static_cast<int>(i));
+  for (int i = 0; i < n; ++i) {
+    if (!free(i)) {
+      fixed.push_back(i);
       continue;
     }
     const double lo = internal(i, settings[i].lower), hi = internal(i, settings[i].upper);
-    if (std::isfinite(lo)) problem.SetParameterLowerBound(block, static_cast<int>(i), lo);
-    if (std::isfinite(hi)) problem.SetParameterUpperBound(block, static_cast<int>(i), hi);
+    if (std::isfinite(lo)) problem.SetParameterLowerBound(block.data(), i, lo);
+    if (std::isfinite(hi)) problem.SetParameterUpperBound(block.data(), i, hi);
   }
-  if (fixed.size() == N)
-    problem.SetParameterBlockConstant(block);
+  if (static_cast<int>(fixed.size()) == n)
+    problem.SetParameterBlockConstant(block.data());
   else if (!fixed.empty())
-    problem.SetManifold(block, new ceres::SubsetManifold(static_cast<int>(N), fixed));
+    problem.SetManifold(block.data(), new ceres::SubsetManifold(n, fixed));
 }
 
-double PhysicalInternal(size_t i, double value) {
-  if (!IsLogParameter(static_cast<int>(i))) return value;
-  return value > 0 ? std::log(value) : -INFINITY;
+// SI value of nuisance slot i from solver coordinates, and back.
+double NuisanceUnit(const Model& model, size_t i) {
+  return i < kNuisanceBase ? kNuisanceUnit[i] : model.InitialStates()[i - kNuisanceBase].scale;
 }
 
 }  // namespace
@@ -113,13 +116,26 @@ std::string LossKindName(LossKind kind) {
   return "none";
 }
 
-void ModelOptions::Validate() const {
-  if (!(stability_fraction > 0 && stability_fraction <= 2.5))
-    ThrowViolation("ModelOptions::stability_fraction", stability_fraction,
-                   "0 < stability_fraction <= 2.5 (RK4 is unstable beyond |h lambda| = 2.78)");
-  if (max_substeps < 1) ThrowViolation("ModelOptions::max_substeps", max_substeps, ">= 1");
-  if (!(divergence_limit_m > 0))
-    ThrowViolation("ModelOptions::divergence_limit_m", divergence_limit_m, "> 0");
+InitialStateChoice ParseInitialStateChoice(const std::string& name) {
+  for (InitialStateChoice c : {InitialStateChoice::kAuto, InitialStateChoice::kRest,
+                               InitialStateChoice::kZeroHistory, InitialStateChoice::kEstimate})
+    if (InitialStateChoiceName(c) == name) return c;
+  throw InvalidArgument("unknown --initial-state '" + name +
+                        "'; valid: auto, rest, zero-history, estimate");
+}
+
+std::string InitialStateChoiceName(InitialStateChoice choice) {
+  switch (choice) {
+    case InitialStateChoice::kAuto:
+      return "auto";
+    case InitialStateChoice::kRest:
+      return InitialStateKindName(InitialStateKind::kRest);
+    case InitialStateChoice::kZeroHistory:
+      return InitialStateKindName(InitialStateKind::kZeroHistory);
+    case InitialStateChoice::kEstimate:
+      return InitialStateKindName(InitialStateKind::kEstimate);
+  }
+  return "?";
 }
 
 void IdentifyOptions::Validate() const {
@@ -139,39 +155,87 @@ void IdentifyOptions::Validate() const {
   model.Validate();
 }
 
-std::vector<double> PredictOutput(const StageParams& params, const StageLog& log, double offset_m,
-                                  double h0_m, double delay_s, const ModelOptions& model) {
+InitialStateKind ChooseInitialState(const StageLog& log, InitialStateChoice choice,
+                                    std::string* reason) {
+  auto say = [&](const std::string& why) {
+    if (reason) *reason = why;
+  };
+  switch (choice) {
+    case InitialStateChoice::kRest:
+      say("--initial-state rest");
+      return InitialStateKind::kRest;
+    case InitialStateChoice::kZeroHistory:
+      say("--initial-state zero-history");
+      return InitialStateKind::kZeroHistory;
+    case InitialStateChoice::kEstimate:
+      say("--initial-state estimate");
+      return InitialStateKind::kEstimate;
+    case InitialStateChoice::kAuto:
+      break;
+  }
+  const auto [lo, hi] = std::minmax_element(log.u_V.begin(), log.u_V.end());
+  const double range = std::max({*hi - *lo, std::abs(*hi), std::abs(*lo), 1e-300});
+  const double u0 = log.u_V.front();
+  std::ostringstream why;
+  why.precision(3);
+  if (std::abs(u0) > 0.02 * range) {
+    why << "auto: the log starts at u = " << u0 << " V, " << 100 * std::abs(u0) / range
+        << " % of the input range away from 0, so it is taken as a jump from rest at 0 V "
+           "(zero-history); use --initial-state estimate for a window cut from a longer run";
+    say(why.str());
+    return InitialStateKind::kZeroHistory;
+  }
+  why << "auto: the log starts at u = " << u0
+      << " V, within 2 % of the input range of 0: at rest in equilibrium (rest)";
+  say(why.str());
+  return InitialStateKind::kRest;
+}
+
+std::vector<double> PredictOutput(const Model& model, const std::vector<double>& values,
+                                  const StageLog& log, const std::vector<double>& nuisance,
+                                  InitialStateKind kind, const ModelOptions& options) {
   const SampledSignal input(log.t_s, log.u_V, log.file);
-  const double nuisance[kNuisanceCount] = {offset_m, h0_m, delay_s};
-  std::vector<double> prediction(log.size());
-  if (!PredictLog(params, input, nuisance, delay_s != 0.0, model,
-                  [&](size_t i, double p) { prediction[i] = p; }))
+  const SimulationInput in{&input, kind, &options};
+  std::vector<double> y, rate;
+  const double delay = nuisance[kDelay];
+  if (!model.Simulate(values, in, nuisance.data() + kNuisanceBase, &y,
+                      delay != 0.0 ? &rate : nullptr))
     throw InvalidArgument(log.file + ": the model diverges on this log's input");
+  std::vector<double> prediction(log.size());
+  for (size_t i = 0; i < log.size(); ++i) {
+    const double delayed =
+        delay != 0.0 ? InterpolateOutput(log.t_s, y, rate, log.t_s[i] - delay) : y[i];
+    prediction[i] = delayed + nuisance[kOffset] + nuisance[kDrift] * (log.t_s[i] - log.t_s[0]);
+  }
   return prediction;
 }
 
-LogFit ScoreFit(const StageLog& log, const std::vector<double>& prediction) {
+LogFit ScoreFit(const StageLog& log, const std::vector<double>& prediction, size_t skip) {
   LogFit fit;
   fit.file = log.file;
   fit.samples = log.size();
+  skip = std::min(skip, log.size() - 1);
+  const double n = double(log.size() - skip);
   double mean = 0;
-  for (double y : log.y_m) mean += y;
-  mean /= log.size();
+  for (size_t i = skip; i < log.size(); ++i) mean += log.y_m[i] / n;
   double sse = 0, sst = 0;
-  for (size_t i = 0; i < log.size(); ++i) {
+  for (size_t i = skip; i < log.size(); ++i) {
     const double e = log.y_m[i] - prediction[i];
     sse += e * e;
     sst += (log.y_m[i] - mean) * (log.y_m[i] - mean);
     fit.max_abs_error_m = std::max(fit.max_abs_error_m, std::abs(e));
   }
-  fit.rmse_m = std::sqrt(sse / log.size());
+  fit.rmse_m = std::sqrt(sse / n);
   fit.fit_percent = sst > 0 ? 100.0 * (1.0 - std::sqrt(sse / sst)) : 0.0;
   return fit;
 }
 
-LogFit EvaluateOnLog(const StageParams& params, const StageLog& log, double delay_s,
-                     const ModelOptions& model, std::vector<double>* prediction_m) {
-  std::vector<double> prediction = PredictOutput(params, log, 0.0, 0.0, delay_s, model);
+LogFit EvaluateOnLog(const Model& model, const std::vector<double>& values, const StageLog& log,
+                     double delay_s, InitialStateKind kind, const ModelOptions& options,
+                     std::vector<double>* prediction_m) {
+  std::vector<double> nuisance(kNuisanceBase + model.InitialStates().size(), 0.0);
+  nuisance[kDelay] = delay_s;
+  std::vector<double> prediction = PredictOutput(model, values, log, nuisance, kind, options);
   double offset = 0;
   for (size_t i = 0; i < log.size(); ++i) offset += log.y_m[i] - prediction[i];
   offset /= log.size();
@@ -179,6 +243,8 @@ LogFit EvaluateOnLog(const StageParams& params, const StageLog& log, double dela
   LogFit fit = ScoreFit(log, prediction);
   fit.offset_m = offset;
   fit.delay_s = delay_s;
+  fit.initial_state = kind;
+  fit.state0.assign(model.InitialStates().size(), 0.0);
   if (prediction_m) *prediction_m = std::move(prediction);
   return fit;
 }
@@ -224,51 +290,82 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
   if (logs.empty()) throw InvalidArgument("Identify: no logs to fit");
   for (const StageLog& log : logs) CheckStageLog(log, 3);
   const Clock::time_point t_start = Clock::now();
+  const Model& model = *spec.model;
+  const std::vector<ParameterInfo>& params = model.Parameters();
+  const size_t P = params.size(), Q = spec.nuisance.size();
+
+  IdentifyResult result;
+  result.model = spec.model;
+  std::vector<InitialStateKind> kinds;
+  std::vector<std::string> reasons(logs.size());
+  for (size_t l = 0; l < logs.size(); ++l)
+    kinds.push_back(ChooseInitialState(logs[l], options.initial_state, &reasons[l]));
 
   std::vector<SampledSignal> inputs;
   inputs.reserve(logs.size());
   for (const StageLog& log : logs) inputs.emplace_back(log.t_s, log.u_V, log.file);
-  const std::array<double, kPhysicalCount> start_values = DefaultStart(logs, spec, options.model);
+  std::vector<bool> given(P);
+  std::vector<double> values(P);
+  for (size_t i = 0; i < P; ++i) {
+    given[i] = spec.physical[i].HasValue();
+    values[i] = given[i] ? spec.physical[i].value : params[i].default_value;
+  }
+  std::vector<double> start_values =
+      model.DefaultStart(logs, given, values, kinds.front(), options.model);
+  for (size_t i = 0; i < P; ++i)
+    start_values[i] = std::clamp(start_values[i], spec.physical[i].lower, spec.physical[i].upper);
   const auto loss = MakeLoss(options);
-  const bool with_delay = spec.nuisance[2].free;
+  const bool with_delay = spec.nuisance[kDelay].free;
 
-  // The offset starts at the mean residual of the start model, h0 and delay at 0.
-  const StageParams start_stage = StageFromPhysical(start_values, spec.n);
+  // Nuisance values in SI: given ones as given, the offset at the mean residual of the start
+  // model, the rest 0.
   auto nuisance_start = [&](size_t l) {
-    double offset = 0;
-    std::vector<double> x = PredictOutput(start_stage, logs[l], 0.0, 0.0, 0.0, options.model);
-    for (size_t i = 0; i < x.size(); ++i) offset += (logs[l].y_m[i] - x[i]) / x.size();
-    const std::array<double, kNuisanceCount> automatic = {offset, 0.0, 0.0};
-    std::array<double, kNuisanceCount> v;
-    for (int i = 0; i < kNuisanceCount; ++i) {
-      const ParameterSetting& s = spec.nuisance[i];
-      const double value = std::clamp(s.HasValue() ? s.value : automatic[i], s.lower, s.upper);
-      v[i] = value / kNuisanceUnit[i];
+    std::vector<double> v(Q, 0.0);
+    for (size_t i = 0; i < Q; ++i)
+      if (spec.nuisance[i].HasValue()) v[i] = spec.nuisance[i].value;
+    if (!spec.nuisance[kOffset].HasValue()) {
+      std::vector<double> zero = v;
+      zero[kOffset] = 0.0;
+      std::vector<double> x;
+      try {
+        x = PredictOutput(model, start_values, logs[l], zero, kinds[l], options.model);
+      } catch (const InvalidArgument&) {
+        x.assign(logs[l].size(), 0.0);  // the solver reports a start it cannot evaluate
+      }
+      for (size_t i = options.skip_samples; i < x.size(); ++i)
+        v[kOffset] += (logs[l].y_m[i] - x[i]) / double(x.size() - options.skip_samples);
     }
+    for (size_t i = 0; i < Q; ++i)
+      v[i] =
+          std::clamp(v[i], spec.nuisance[i].lower, spec.nuisance[i].upper) / NuisanceUnit(model, i);
     return v;
   };
-  std::vector<std::array<double, kNuisanceCount>> nuisance_starts;
+  std::vector<std::vector<double>> nuisance_starts;
   for (size_t l = 0; l < logs.size(); ++l) nuisance_starts.push_back(nuisance_start(l));
 
-  auto solve = [&](const std::array<double, kPhysicalCount>& physical_values, int index,
-                   int starts) {
+  auto solve = [&](const std::vector<double>& physical_values, int index, int starts) {
     auto run = std::make_unique<Run>();
-    for (int i = 0; i < kPhysicalCount; ++i)
-      run->physical[i] = PhysicalInternal(i, physical_values[i]);
+    for (size_t i = 0; i < P; ++i) run->physical.push_back(ToSolver(params[i], physical_values[i]));
     run->nuisance = nuisance_starts;
     ceres::Problem::Options problem_options;
     run->problem = std::make_unique<ceres::Problem>(problem_options);
     ceres::Problem& problem = *run->problem;
     for (size_t l = 0; l < logs.size(); ++l) {
-      LogCostFunctor functor{&inputs[l], &logs[l].y_m, spec.n, with_delay, options.model};
-      ceres::CostFunction* cost = MakeLogCost(functor);
+      LogCostSpec cost_spec{&inputs[l], &logs[l].y_m,
+                            SimulationInput{&inputs[l], kinds[l], &options.model}, with_delay,
+                            options.skip_samples};
+      ceres::CostFunction* cost = model.MakeCost(cost_spec);
       if (loss) cost = new PerSampleLoss(cost, loss);
       problem.AddResidualBlock(cost, nullptr, run->physical.data(), run->nuisance[l].data());
     }
-    Constrain(problem, run->physical.data(), spec.physical, PhysicalInternal);
+    Constrain(
+        problem, run->physical, spec.physical, [&](int i) { return spec.physical[i].free; },
+        [&](int i, double v) { return ToSolver(params[i], v); });
     for (size_t l = 0; l < logs.size(); ++l)
-      Constrain(problem, run->nuisance[l].data(), spec.nuisance,
-                [](size_t i, double v) { return v / kNuisanceUnit[i]; });
+      Constrain(
+          problem, run->nuisance[l], spec.nuisance,
+          [&](int i) { return spec.NuisanceFree(i, kinds[l]); },
+          [&](int i, double v) { return v / NuisanceUnit(model, i); });
     ceres::Solver::Options solver;
     solver.linear_solver_type = ceres::DENSE_QR;
     solver.max_num_iterations = options.max_iterations;
@@ -287,22 +384,21 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
   std::mt19937_64 rng(options.seed);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   std::unique_ptr<Run> best;
-  IdentifyResult result;
   result.starts = starts;
   for (int s = 0; s < starts; ++s) {
-    std::array<double, kPhysicalCount> values = start_values;
+    std::vector<double> v = start_values;
     if (s > 0) {
       const double spread = std::log(options.multistart_spread);
-      for (int i = 0; i < kPhysicalCount; ++i) {
+      for (size_t i = 0; i < P; ++i) {
         if (!spec.physical[i].free) continue;
-        if (IsLogParameter(i))
-          values[i] *= std::exp(unit(rng) * spread * (i < 2 ? 2.0 : 1.0));
+        if (params[i].positive)
+          v[i] *= std::exp(unit(rng) * spread * params[i].start_spread);
         else
-          values[i] += unit(rng) * 0.5 * (values[5] + values[6]);
-        values[i] = std::clamp(values[i], spec.physical[i].lower, spec.physical[i].upper);
+          v[i] += unit(rng) * std::abs(v[i]);
+        v[i] = std::clamp(v[i], spec.physical[i].lower, spec.physical[i].upper);
       }
     }
-    std::unique_ptr<Run> run = solve(values, s, starts);
+    std::unique_ptr<Run> run = solve(v, s, starts);
     result.total_iterations += static_cast<int>(run->summary.iterations.size()) - 1;
     if (run->usable() && (!best || run->summary.final_cost < best->summary.final_cost)) {
       best = std::move(run);
@@ -312,40 +408,51 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
   if (!best)
     throw InvalidArgument(
         "identify: no start gave a usable fit (the model diverged or could not be evaluated "
-        "at every start); give start values with --spec, or bounds");
+        "at every start); give start values with --start or --spec, or bounds");
 
-  std::array<double, kPhysicalCount> physical;
-  for (int i = 0; i < kPhysicalCount; ++i) physical[i] = FromInternal(i, best->physical[i]);
-  result.parameters = StageFromPhysical(physical, spec.n);
+  for (size_t i = 0; i < P; ++i)  // fixed values exactly as given, not through exp(log(v))
+    result.values.push_back(spec.physical[i].free ? FromSolver(params[i], best->physical[i])
+                                                  : spec.physical[i].value);
   std::vector<FreeCoordinate> free;
-  for (int i = 0; i < kPhysicalCount; ++i) {
-    const std::string& name = PhysicalNames()[i];
+  for (size_t i = 0; i < P; ++i) {
+    const std::string& name = params[i].name;
     (spec.physical[i].free ? result.free : result.fixed).push_back(name);
     if (spec.physical[i].free)
-      free.push_back({best->physical.data(), i, name, physical[i], IsLogParameter(i), 1.0});
+      free.push_back({best->physical.data(), static_cast<int>(i), name, result.values[i],
+                      params[i].positive, params[i].scale});
   }
+  const std::vector<std::string> nuisance_names = spec.NuisanceNames();
   size_t samples = 0;
   for (size_t l = 0; l < logs.size(); ++l) {
-    const auto& nu = best->nuisance[l];
-    for (int i = 0; i < kNuisanceCount; ++i) {
-      const std::string name = NuisanceNames()[i] + "[" + std::to_string(l) + "]";
-      (spec.nuisance[i].free ? result.free : result.fixed).push_back(name);
-      if (spec.nuisance[i].free)
-        free.push_back({nu.data(), i, name, nu[i] * kNuisanceUnit[i], false, kNuisanceUnit[i]});
+    const std::vector<double>& nu = best->nuisance[l];
+    std::vector<double> si(Q);
+    for (size_t i = 0; i < Q; ++i) {
+      si[i] = nu[i] * NuisanceUnit(model, i);
+      const std::string name = nuisance_names[i] + "[" + std::to_string(l) + "]";
+      const bool is_free = spec.NuisanceFree(i, kinds[l]);
+      (is_free ? result.free : result.fixed).push_back(name);
+      if (is_free)
+        free.push_back(
+            {nu.data(), static_cast<int>(i), name, si[i], false, NuisanceUnit(model, i)});
     }
     const std::vector<double> prediction =
-        PredictOutput(result.parameters, logs[l], nu[0] * kNuisanceUnit[0],
-                      nu[1] * kNuisanceUnit[1], nu[2] * kNuisanceUnit[2], options.model);
-    LogFit fit = ScoreFit(logs[l], prediction);
-    fit.offset_m = nu[0] * kNuisanceUnit[0];
-    fit.h0_m = nu[1] * kNuisanceUnit[1];
-    fit.delay_s = nu[2] * kNuisanceUnit[2];
+        PredictOutput(model, result.values, logs[l], si, kinds[l], options.model);
+    LogFit fit = ScoreFit(logs[l], prediction, options.skip_samples);
+    fit.offset_m = si[kOffset];
+    fit.drift_m_per_s = si[kDrift];
+    fit.delay_s = si[kDelay];
+    fit.initial_state = kinds[l];
+    fit.initial_state_reason = reasons[l];
+    // States the kind does not use are null in the output, not a misleading 0.
+    for (size_t i = kNuisanceBase; i < Q; ++i)
+      fit.state0.push_back(
+          spec.NuisanceFree(i, kinds[l]) || spec.nuisance[i].HasValue() ? si[i] : std::nan(""));
     result.logs.push_back(fit);
-    samples += logs[l].size();
+    samples += logs[l].size() - std::min(options.skip_samples, logs[l].size());
   }
   result.identifiability_note = spec.IdentifiabilityNote();
   result.uncertainty = ComputeUncertainty(*best->problem, free, samples, best->summary.final_cost,
-                                          best->physical.data());
+                                          model, best->physical.data());
   result.termination = ceres::TerminationTypeToString(best->summary.termination_type);
   result.converged = best->summary.termination_type == ceres::CONVERGENCE;
   result.iterations = static_cast<int>(best->summary.iterations.size()) - 1;

@@ -4,12 +4,6 @@
 
 namespace pzt::identify {
 
-ceres::CostFunction* MakeLogCost(const LogCostFunctor& functor) {
-  const int residuals = static_cast<int>(functor.y_m->size());
-  return new ceres::AutoDiffCostFunction<LogCostFunctor, ceres::DYNAMIC, kPhysicalCount,
-                                         kNuisanceCount>(new LogCostFunctor(functor), residuals);
-}
-
 PerSampleLoss::PerSampleLoss(ceres::CostFunction* inner,
                              std::shared_ptr<const ceres::LossFunction> loss)
     : inner_(inner), loss_(std::move(loss)) {

@@ -11,23 +11,6 @@ namespace pzt::identify {
 
 namespace {
 
-constexpr const char* kIdentifiability =
-    "with only voltage and displacement measured, the response depends on m, b and k only "
-    "through m/k and b/k (the mechanics have unit DC gain), so a fit of all three has a flat "
-    "direction. Fix one of them, e.g. --fix k=3e5; the fit then estimates m/k and b/k";
-
-int PhysicalIndex(const std::string& name) {
-  const auto& names = PhysicalNames();
-  const auto it = std::find(names.begin(), names.end(), name);
-  return it == names.end() ? -1 : static_cast<int>(it - names.begin());
-}
-
-int NuisanceIndex(const std::string& name) {
-  const auto& names = NuisanceNames();
-  const auto it = std::find(names.begin(), names.end(), name);
-  return it == names.end() ? -1 : static_cast<int>(it - names.begin());
-}
-
 double ParseNumber(const std::string& text, const std::string& context) {
   char* end = nullptr;
   const double v = std::strtod(text.c_str(), &end);
@@ -38,32 +21,52 @@ double ParseNumber(const std::string& text, const std::string& context) {
 
 }  // namespace
 
-const std::array<std::string, kPhysicalCount>& PhysicalNames() {
-  static const std::array<std::string, kPhysicalCount> names = {"m",     "b",    "k",    "d",
-                                                                "alpha", "beta", "gamma"};
+ParameterSpec::ParameterSpec(ModelPtr m) : model(std::move(m)) {
+  for (const ParameterInfo& info : model->Parameters()) {
+    ParameterSetting s;
+    s.free = info.free_by_default;
+    if (!s.free) s.value = info.default_value;
+    physical.push_back(s);
+  }
+  nuisance.resize(kNuisanceBase + model->InitialStates().size());
+  for (int i : {kDrift, kDelay}) {
+    nuisance[i].free = false;
+    nuisance[i].value = 0.0;
+  }
+  nuisance[kDelay].lower = 0.0;  // an output cannot lead its input
+}
+
+std::vector<std::string> ParameterSpec::NuisanceNames() const {
+  std::vector<std::string> names(BaseNuisanceNames().begin(), BaseNuisanceNames().end());
+  for (const ParameterInfo& info : model->InitialStates()) names.push_back(info.name);
   return names;
 }
 
-const std::array<std::string, kNuisanceCount>& NuisanceNames() {
-  static const std::array<std::string, kNuisanceCount> names = {"offset", "h0", "delay"};
-  return names;
+bool ParameterSpec::IsNuisance(const std::string& name) const {
+  const auto names = NuisanceNames();
+  return std::find(names.begin(), names.end(), name) != names.end();
 }
 
-ParameterSpec::ParameterSpec() {
-  physical[2].free = false;
-  physical[2].value = StageParams{}.k_N_per_m;
-  nuisance[2].free = false;
-  nuisance[2].value = 0.0;
-  nuisance[2].lower = 0.0;  // an output cannot lead its input
+bool ParameterSpec::NuisanceFree(size_t i, InitialStateKind kind) const {
+  if (!nuisance[i].free) return false;
+  if (i < kNuisanceBase) return true;
+  if (kind == InitialStateKind::kZeroHistory) return false;
+  return kind == InitialStateKind::kEstimate ||
+         model->InitialStates()[i - kNuisanceBase].free_by_default;
 }
 
 ParameterSetting& ParameterSpec::Setting(const std::string& name) {
-  const int p = PhysicalIndex(name);
-  if (p >= 0) return physical[p];
-  const int q = NuisanceIndex(name);
-  if (q >= 0) return nuisance[q];
-  throw InvalidArgument("unknown parameter '" + name +
-                        "'; valid: m, b, k, d, alpha, beta, gamma, offset, h0, delay");
+  const auto& params = model->Parameters();
+  for (size_t i = 0; i < params.size(); ++i)
+    if (params[i].name == name) return physical[i];
+  const auto names = NuisanceNames();
+  for (size_t i = 0; i < names.size(); ++i)
+    if (names[i] == name) return nuisance[i];
+  std::string valid;
+  for (const auto& p : params) valid += (valid.empty() ? "" : ", ") + p.name;
+  for (const auto& n : names) valid += ", " + n;
+  throw InvalidArgument("unknown parameter '" + name + "' of model " + model->Tag() +
+                        "; valid: " + valid);
 }
 
 const ParameterSetting& ParameterSpec::Setting(const std::string& name) const {
@@ -73,10 +76,6 @@ const ParameterSetting& ParameterSpec::Setting(const std::string& name) const {
 void ParameterSpec::Free(const std::string& name) { Setting(name).free = true; }
 
 void ParameterSpec::Fix(const std::string& name, double value) {
-  if (name == "n") {
-    n = value;
-    return;
-  }
   ParameterSetting& s = Setting(name);
   s.free = false;
   s.value = value;
@@ -91,9 +90,6 @@ void ParameterSpec::SetBounds(const std::string& name, double lower, double uppe
 }
 
 void ParameterSpec::Validate() const {
-  if (physical[0].free && physical[1].free && physical[2].free)
-    throw InvalidArgument("m, b and k are all free: " + std::string(kIdentifiability));
-  if (!(n >= 1.0 && std::isfinite(n))) ThrowViolation("ParameterSpec::n", n, "n >= 1");
   bool any_free = false;
   auto check = [&](const std::string& name, const ParameterSetting& s, bool positive) {
     any_free = any_free || s.free;
@@ -111,28 +107,32 @@ void ParameterSpec::Validate() const {
           where + ".value", s.value,
           "within the bounds [" + std::to_string(s.lower) + ", " + std::to_string(s.upper) + "]");
   };
-  for (int i = 0; i < kPhysicalCount; ++i)
-    check(PhysicalNames()[i], physical[i], IsLogParameter(i));
-  for (int i = 0; i < kNuisanceCount; ++i) check(NuisanceNames()[i], nuisance[i], false);
-  if (nuisance[2].lower < 0)
-    ThrowViolation("ParameterSpec::delay.lower", nuisance[2].lower,
+  const auto& params = model->Parameters();
+  std::vector<bool> free;
+  std::vector<double> values;
+  for (size_t i = 0; i < params.size(); ++i) {
+    check(params[i].name, physical[i], params[i].positive);
+    free.push_back(physical[i].free);
+    values.push_back(physical[i].HasValue() ? physical[i].value : params[i].default_value);
+  }
+  model->CheckFreeSet(free, values);
+  const auto names = NuisanceNames();
+  for (size_t i = 0; i < names.size(); ++i) check(names[i], nuisance[i], false);
+  if (nuisance[kDelay].lower < 0)
+    ThrowViolation("ParameterSpec::delay.lower", nuisance[kDelay].lower,
                    "lower >= 0 (an output cannot lead its input)");
   if (!any_free) throw InvalidArgument("ParameterSpec: no parameter is free; nothing to fit");
 }
 
 std::string ParameterSpec::IdentifiabilityNote() const {
-  std::ostringstream out;
-  for (int i = 0; i < 3; ++i) {
-    if (physical[i].free) continue;
-    out << PhysicalNames()[i] << " is fixed at " << physical[i].value
-        << (i == 0   ? " kg"
-            : i == 1 ? " N s/m"
-                     : " N/m")
-        << ": from voltage and displacement only m/k and b/k are identifiable, so the other "
-           "two of m, b, k are estimated relative to it.";
-    break;
+  std::vector<bool> free;
+  std::vector<double> values;
+  for (size_t i = 0; i < physical.size(); ++i) {
+    free.push_back(physical[i].free);
+    values.push_back(physical[i].HasValue() ? physical[i].value
+                                            : model->Parameters()[i].default_value);
   }
-  return out.str();
+  return model->CheckFreeSet(free, values);
 }
 
 void ApplyAssignment(const std::string& text, const std::string& what, ParameterSpec* spec) {
@@ -201,19 +201,6 @@ void ApplySpecJson(const nlohmann::json& j, const std::string& file, ParameterSp
       throw InputError(file, 0, key, "unknown key; valid: free, fix, start, bounds");
     }
   }
-}
-
-StageParams StageFromPhysical(const std::array<double, kPhysicalCount>& v, double n) {
-  StageParams p;
-  for (int i = 0; i < kPhysicalCount; ++i) SetStageParameter(p, PhysicalNames()[i], v[i]);
-  p.n = n;
-  return p;
-}
-
-std::array<double, kPhysicalCount> PhysicalFromStage(const StageParams& p) {
-  std::array<double, kPhysicalCount> v;
-  for (int i = 0; i < kPhysicalCount; ++i) v[i] = GetStageParameter(p, PhysicalNames()[i]);
-  return v;
 }
 
 }  // namespace pzt::identify

@@ -7,15 +7,38 @@
 
 namespace pzt::identify {
 
+namespace {
+
+int ParameterIndex(const Model& model, const std::string& name) {
+  const auto& params = model.Parameters();
+  for (size_t i = 0; i < params.size(); ++i)
+    if (params[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+
+}  // namespace
+
+const Uncertainty::CombinationValue* Uncertainty::Combination(const std::string& name) const {
+  for (const CombinationValue& c : combinations)
+    if (c.name == name) return &c;
+  return nullptr;
+}
+
 Uncertainty ComputeUncertainty(ceres::Problem& problem, const std::vector<FreeCoordinate>& free,
-                               size_t samples, double cost, const double* physical_block) {
+                               size_t samples, double cost, const Model& model,
+                               const double* physical_block) {
   Uncertainty u;
   for (const FreeCoordinate& c : free) {
     u.names.push_back(c.name);
     u.value.push_back(c.value);
   }
-  u.m_over_k_s2 = std::exp(physical_block[0] - physical_block[2]);
-  u.b_over_k_s = std::exp(physical_block[1] - physical_block[2]);
+  // Products of powers of positive parameters: sums of logarithms in solver coordinates.
+  for (const Combination& c : model.Identifiable()) {
+    double log_value = 0;
+    for (const auto& [name, power] : c.powers)
+      log_value += power * physical_block[ParameterIndex(model, name)];
+    u.combinations.push_back({c.name, c.unit, std::exp(log_value), std::nan("")});
+  }
   const size_t p = free.size();
   if (samples <= p) {
     u.message = "no more samples than free parameters: no residual variance to scale by";
@@ -67,22 +90,22 @@ Uncertainty ComputeUncertainty(ceres::Problem& problem, const std::vector<FreeCo
     for (size_t j = 0; j < p; ++j)
       u.correlation(i, j) = c(i, j) / std::sqrt(std::max(c(i, i) * c(j, j), 1e-300));
   }
-  // m/k and b/k: differences of logarithms, whose variances need the m, b, k covariances.
+  // Combinations: the variance of sum_i power_i log p_i from the covariance of the free ones.
   auto index_of = [&](int physical) -> int {
     for (size_t i = 0; i < p; ++i)
       if (free[i].block == physical_block && free[i].index == physical) return static_cast<int>(i);
     return -1;
   };
-  auto var_of_difference = [&](int a, int b) {
-    const int ia = index_of(a), ib = index_of(b);
-    double v = 0;
-    if (ia >= 0) v += c(ia, ia);
-    if (ib >= 0) v += c(ib, ib);
-    if (ia >= 0 && ib >= 0) v -= 2 * c(ia, ib);
-    return std::max(v, 0.0);
-  };
-  u.m_over_k_std = u.m_over_k_s2 * std::sqrt(var_of_difference(0, 2));
-  u.b_over_k_std = u.b_over_k_s * std::sqrt(var_of_difference(1, 2));
+  for (size_t k = 0; k < model.Identifiable().size(); ++k) {
+    const auto& powers = model.Identifiable()[k].powers;
+    double variance = 0;
+    for (const auto& [a, pa] : powers)
+      for (const auto& [b, pb] : powers) {
+        const int ia = index_of(ParameterIndex(model, a)), ib = index_of(ParameterIndex(model, b));
+        if (ia >= 0 && ib >= 0) variance += pa * pb * c(ia, ib);
+      }
+    u.combinations[k].std_error = u.combinations[k].value * std::sqrt(std::max(variance, 0.0));
+  }
   u.available = true;
   u.message = "from the Jacobian at the solution, scaled by the residual variance";
   return u;

@@ -18,8 +18,11 @@ struct CommandResult {
 };
 
 CommandResult Pzt(const std::string& args) {
-  const std::string dir = ::testing::TempDir();
-  const std::string out = dir + "/pzt_identify_cli.out", err = dir + "/pzt_identify_cli.err";
+  // Per test: ctest runs the test cases of this file in parallel.
+  const std::string dir = ::testing::TempDir(),
+                    name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  const std::string out = dir + "/pzt_identify_cli_" + name + ".out",
+                    err = dir + "/pzt_identify_cli_" + name + ".err";
   const std::string command =
       std::string(PZT_BINARY_DIR) + "/pzt " + args + " > " + out + " 2> " + err;
   const int status = std::system(command.c_str());

@@ -11,6 +11,7 @@ namespace {
 
 using testing::ExpectIdentifiableNear;
 using testing::Generated;
+using testing::Stage;
 
 const StageParams kTruth;
 constexpr double kNoise_m = 1e-8;
@@ -22,9 +23,9 @@ TEST_P(identify_DefaultStart, RecoversIdentifiableParametersAtNoiseLevel) {
   ASSERT_EQ(log.size(), 10001u);
   const IdentifyResult r = Identify({log}, ParameterSpec{}, IdentifyOptions{});
   EXPECT_TRUE(r.converged) << r.termination;
-  ExpectIdentifiableNear(r.parameters, kTruth, 0.005);
+  ExpectIdentifiableNear(Stage(r), kTruth, 0.005);
   EXPECT_LE(r.logs[0].rmse_m, 1.05 * kNoise_m);
-  EXPECT_DOUBLE_EQ(r.parameters.k_N_per_m, kTruth.k_N_per_m);  // fixed by default
+  EXPECT_DOUBLE_EQ(Stage(r).k_N_per_m, kTruth.k_N_per_m);  // fixed by default
   // The standard errors are honest: the truth lies within 5 of them.
   ASSERT_TRUE(r.uncertainty.available) << r.uncertainty.message;
   for (size_t i = 0; i < r.uncertainty.names.size(); ++i) {
@@ -34,8 +35,9 @@ TEST_P(identify_DefaultStart, RecoversIdentifiableParametersAtNoiseLevel) {
               5 * r.uncertainty.std_error[i])
         << name;
   }
-  EXPECT_NEAR(r.uncertainty.b_over_k_s, kTruth.b_Ns_per_m / kTruth.k_N_per_m,
-              5 * r.uncertainty.b_over_k_std);
+  const auto* b_over_k = r.uncertainty.Combination("b_over_k_s");
+  ASSERT_NE(b_over_k, nullptr);
+  EXPECT_NEAR(b_over_k->value, kTruth.b_Ns_per_m / kTruth.k_N_per_m, 5 * b_over_k->std_error);
 }
 
 INSTANTIATE_TEST_SUITE_P(Excitations, identify_DefaultStart,
@@ -58,7 +60,7 @@ TEST_P(identify_FarStart, MultiStartRecoversFromEveryParameterScaled) {
   options.multistart = 6;
   options.seed = 3;
   const IdentifyResult r = Identify({log}, spec, options);
-  ExpectIdentifiableNear(r.parameters, kTruth, 0.005);
+  ExpectIdentifiableNear(Stage(r), kTruth, 0.005);
   EXPECT_LE(r.logs[0].rmse_m, 1.05 * kNoise_m);
   EXPECT_EQ(r.starts, 7);
 }
@@ -70,7 +72,8 @@ TEST(identify_Validation, FitOnOneLogPredictsAnotherAtNoiseLevel) {
   const StageLog fit_log = Generated(Excitation::kRandomTriangles, 0.6, 21);
   const StageLog other = Generated(Excitation::kMultisine, 0.6, 22, 3e-6);
   const IdentifyResult r = Identify({fit_log}, ParameterSpec{}, IdentifyOptions{});
-  const LogFit v = EvaluateOnLog(r.parameters, other, 0.0, ModelOptions{});
+  const LogFit v =
+      EvaluateOnLog(*r.model, r.values, other, 0.0, InitialStateKind::kRest, ModelOptions{});
   EXPECT_LE(v.rmse_m, 1.05 * kNoise_m);
   EXPECT_NEAR(v.offset_m, 3e-6, 2e-9);
   EXPECT_GT(v.fit_percent, 99.9);
@@ -83,7 +86,7 @@ TEST(identify_MultipleLogs, ShareParametersAndKeepTheirOwnOffsets) {
   const StageLog a = Generated(Excitation::kTriangle, 0.4, 31, 5e-6);
   const StageLog b = Generated(Excitation::kChirp, 0.4, 32, -2e-6);
   const IdentifyResult r = Identify({a, b}, ParameterSpec{}, IdentifyOptions{});
-  ExpectIdentifiableNear(r.parameters, kTruth, 0.005);
+  ExpectIdentifiableNear(Stage(r), kTruth, 0.005);
   ASSERT_EQ(r.logs.size(), 2u);
   EXPECT_NEAR(r.logs[0].offset_m, 5e-6, 3e-9);
   EXPECT_NEAR(r.logs[1].offset_m, -2e-6, 3e-9);
@@ -110,8 +113,8 @@ TEST(identify_Delay, IsRecoveredWhenFreeAndTradesOffAgainstTheFastPole) {
   EXPECT_NEAR(r.logs[0].delay_s, lag * 1e-4, 0.05 * lag * 1e-4);
   // A delay looks like the fast mechanical pole, so m/k is the parameter that pays for it.
   EXPECT_GT(std::abs(u.correlation(delay, m)), 0.9);
-  StageParams with_true_m = r.parameters;
-  with_true_m.m_kg = kTruth.m_kg / kTruth.k_N_per_m * r.parameters.k_N_per_m;
+  StageParams with_true_m = Stage(r);
+  with_true_m.m_kg = kTruth.m_kg / kTruth.k_N_per_m * Stage(r).k_N_per_m;
   ExpectIdentifiableNear(with_true_m, kTruth, 0.005);
 }
 
@@ -123,11 +126,11 @@ TEST(identify_RobustLoss, HuberIgnoresOutliersThatBiasLeastSquares) {
   robust.loss = LossKind::kHuber;
   robust.loss_scale_m = 3e-8;
   const IdentifyResult huber = Identify({log}, ParameterSpec{}, robust);
-  ExpectIdentifiableNear(huber.parameters, kTruth, 0.005);
+  ExpectIdentifiableNear(Stage(huber), kTruth, 0.005);
   const auto error = [](const StageParams& p) {
     return std::abs(p.gamma_per_V / kTruth.gamma_per_V - 1);
   };
-  EXPECT_LT(error(huber.parameters), error(plain.parameters));
+  EXPECT_LT(error(Stage(huber)), error(Stage(plain)));
 }
 
 TEST(identify_RankDeficiency, IsReportedNotPrinted) {
@@ -160,8 +163,8 @@ TEST(identify_Identifiability, FixingMInsteadOfKGivesTheSameRatios) {
   spec.Free("k");
   spec.Fix("m", 1.0);
   const IdentifyResult r = Identify({log}, spec, IdentifyOptions{});
-  EXPECT_DOUBLE_EQ(r.parameters.m_kg, 1.0);
-  ExpectIdentifiableNear(r.parameters, kTruth, 0.005);
+  EXPECT_DOUBLE_EQ(Stage(r).m_kg, 1.0);
+  ExpectIdentifiableNear(Stage(r), kTruth, 0.005);
   EXPECT_NE(r.identifiability_note.find("m is fixed"), std::string::npos);
 }
 

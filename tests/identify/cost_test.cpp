@@ -8,9 +8,27 @@
 #include "identify_test_util.hpp"
 #include "pzt/core/simulation.hpp"
 #include "pzt/identify/log_cost.hpp"
+#include "pzt/identify/model_cost.hpp"
 
 namespace pzt::identify {
 namespace {
+
+constexpr int kParams = PiezoStage::kParameters;
+constexpr int kNuisance = kNuisanceBase + PiezoStage::kStates;
+const ModelPtr kModel = FindModel("piezo-stage");
+const ModelOptions kOptions;
+
+// The cost of a log with the stage model.
+ceres::CostFunction* StageCost(const SampledSignal& input, const std::vector<double>& y,
+                               bool with_delay, const ModelOptions& options = kOptions) {
+  return kModel->MakeCost(
+      {&input, &y, SimulationInput{&input, InitialStateKind::kRest, &options}, with_delay, 0});
+}
+
+std::vector<double> Predict(const StageParams& p, const StageLog& log) {
+  return PredictOutput(*kModel, PiezoStage::Values(p), log, std::vector<double>(kNuisance, 0.0),
+                       InitialStateKind::kRest, kOptions);
+}
 
 struct Evaluated {
   std::vector<double> residuals, jacobian_physical, jacobian_nuisance;
@@ -18,18 +36,18 @@ struct Evaluated {
 
 Evaluated Evaluate(const ceres::CostFunction& cost, const double* physical, const double* nuisance,
                    size_t n, bool with_jacobian) {
-  Evaluated e{std::vector<double>(n), std::vector<double>(n * kPhysicalCount),
-              std::vector<double>(n * kNuisanceCount)};
+  Evaluated e{std::vector<double>(n), std::vector<double>(n * kParams),
+              std::vector<double>(n * kNuisance)};
   const double* parameters[] = {physical, nuisance};
   double* jacobians[] = {e.jacobian_physical.data(), e.jacobian_nuisance.data()};
   EXPECT_TRUE(cost.Evaluate(parameters, e.residuals.data(), with_jacobian ? jacobians : nullptr));
   return e;
 }
 
-std::array<double, kPhysicalCount> Internal(const StageParams& p) {
-  std::array<double, kPhysicalCount> theta;
-  const auto values = PhysicalFromStage(p);
-  for (int i = 0; i < kPhysicalCount; ++i) theta[i] = ToInternal(i, values[i]);
+std::array<double, kParams> Internal(const StageParams& p) {
+  std::array<double, kParams> theta;
+  const auto values = PiezoStage::Values(p);
+  for (int i = 0; i < kParams; ++i) theta[i] = ToSolver(kModel->Parameters()[i], values[i]);
   return theta;
 }
 
@@ -46,7 +64,7 @@ TEST(identify_StageOpenLoop, AgreesWithTheFullLoopInOpenLoop) {
   sim.output.interval_s = 1e-4;
   Trace trace;
   SimulateTrace(PrepareLoopSpec(spec), sim, &trace);
-  const std::vector<double> x = PredictOutput(p, log, 0.0, 0.0, 0.0, ModelOptions{});
+  const std::vector<double> x = Predict(p, log);
   ASSERT_EQ(trace.size(), x.size());
   double worst = 0;
   for (size_t i = 0; i < x.size(); ++i) worst = std::max(worst, std::abs(x[i] - trace.x_m[i]));
@@ -56,12 +74,12 @@ TEST(identify_StageOpenLoop, AgreesWithTheFullLoopInOpenLoop) {
 TEST(identify_LogCost, JacobianMatchesCentralDifferences) {
   const StageLog log = testing::Generated(Excitation::kRandomTriangles, 0.2, 2);
   const SampledSignal input(log.t_s, log.u_V);
-  std::unique_ptr<ceres::CostFunction> cost(
-      MakeLogCost({&input, &log.y_m, 1.0, /*with_delay=*/true, ModelOptions{}}));
+  std::unique_ptr<ceres::CostFunction> cost(StageCost(input, log.y_m, /*with_delay=*/true));
   StageParams p;
   p.alpha = 0.3;  // away from the data's truth, so residuals are not just noise
-  std::array<double, kPhysicalCount> theta = Internal(p);
-  std::array<double, kNuisanceCount> nuisance = {0.5, 0.2, 0.05};  // um, um, ms
+  std::array<double, kParams> theta = Internal(p);
+  // offset, drift, delay, x0, v0, h0 in solver units: um, um/s, ms, um, mm/s, um
+  std::array<double, kNuisance> nuisance = {0.5, 3.0, 0.05, 0.0, 0.0, 0.2};
   const Evaluated at = Evaluate(*cost, theta.data(), nuisance.data(), log.size(), true);
   auto check_column = [&](double* block, int block_size, int index, const std::vector<double>& jac,
                           const std::string& name) {
@@ -81,10 +99,12 @@ TEST(identify_LogCost, JacobianMatchesCentralDifferences) {
     EXPECT_GT(scale, 0.0) << name;
     EXPECT_LE(worst, 1e-5 * scale) << name;
   };
-  for (int i = 0; i < kPhysicalCount; ++i)
-    check_column(theta.data(), kPhysicalCount, i, at.jacobian_physical, PhysicalNames()[i]);
-  for (int i = 0; i < kNuisanceCount; ++i)
-    check_column(nuisance.data(), kNuisanceCount, i, at.jacobian_nuisance, NuisanceNames()[i]);
+  // n is fixed (its derivative is not propagated); x0 and v0 are unused at rest.
+  for (int i = 0; i < PiezoStage::kN; ++i)
+    check_column(theta.data(), kParams, i, at.jacobian_physical, kModel->Parameters()[i].name);
+  for (int i : {int(kOffset), int(kDrift), int(kDelay), kNuisanceBase + 2})
+    check_column(nuisance.data(), kNuisance, i, at.jacobian_nuisance,
+                 ParameterSpec(kModel).NuisanceNames()[i]);
 }
 
 TEST(identify_LogCost, ADivergingRunReturnsFalseInsteadOfNaN) {
@@ -92,11 +112,11 @@ TEST(identify_LogCost, ADivergingRunReturnsFalseInsteadOfNaN) {
   const SampledSignal input(log.t_s, log.u_V);
   ModelOptions model;
   model.divergence_limit_m = 1e-3;
-  std::unique_ptr<ceres::CostFunction> cost(MakeLogCost({&input, &log.y_m, 1.0, false, model}));
+  std::unique_ptr<ceres::CostFunction> cost(StageCost(input, log.y_m, false, model));
   StageParams p;
   p.gamma_per_V = -0.5;  // beta + gamma < 0: h runs away
-  const std::array<double, kPhysicalCount> theta = Internal(p);
-  const std::array<double, kNuisanceCount> nuisance = {0, 0, 0};
+  const std::array<double, kParams> theta = Internal(p);
+  const std::array<double, kNuisance> nuisance = {};
   const double* parameters[] = {theta.data(), nuisance.data()};
   std::vector<double> residuals(log.size());
   EXPECT_FALSE(cost->Evaluate(parameters, residuals.data(), nullptr));
@@ -105,15 +125,14 @@ TEST(identify_LogCost, ADivergingRunReturnsFalseInsteadOfNaN) {
 TEST(identify_PerSampleLoss, CostIsTheSumOfTheLossAndItsGradientExact) {
   const StageLog log = testing::Generated(Excitation::kTriangle, 0.1, 4);
   const SampledSignal input(log.t_s, log.u_V);
-  const LogCostFunctor functor{&input, &log.y_m, 1.0, false, ModelOptions{}};
   const double scale_um = 0.5;
   auto huber = std::make_shared<ceres::HuberLoss>(scale_um);
-  PerSampleLoss robust(MakeLogCost(functor), huber);
-  std::unique_ptr<ceres::CostFunction> plain(MakeLogCost(functor));
+  PerSampleLoss robust(StageCost(input, log.y_m, false), huber);
+  std::unique_ptr<ceres::CostFunction> plain(StageCost(input, log.y_m, false));
   StageParams p;
   p.d_m_per_V *= 1.02;  // residuals of a few um: many samples beyond the Huber scale
-  std::array<double, kPhysicalCount> theta = Internal(p);
-  const std::array<double, kNuisanceCount> nuisance = {0, 0, 0};
+  std::array<double, kParams> theta = Internal(p);
+  const std::array<double, kNuisance> nuisance = {};
   const Evaluated r = Evaluate(robust, theta.data(), nuisance.data(), log.size(), true);
   const Evaluated q = Evaluate(*plain, theta.data(), nuisance.data(), log.size(), true);
   double robust_sum = 0, loss_sum = 0, gradient = 0, loss_gradient = 0;
@@ -123,8 +142,8 @@ TEST(identify_PerSampleLoss, CostIsTheSumOfTheLossAndItsGradientExact) {
     robust_sum += r.residuals[i] * r.residuals[i];
     loss_sum += rho[0];
     // d/d(theta_d) of 1/2 sum rho(r^2) = sum rho' r dr/dtheta.
-    gradient += r.residuals[i] * r.jacobian_physical[i * kPhysicalCount + 3];
-    loss_gradient += rho[1] * q.residuals[i] * q.jacobian_physical[i * kPhysicalCount + 3];
+    gradient += r.residuals[i] * r.jacobian_physical[i * kParams + 3];
+    loss_gradient += rho[1] * q.residuals[i] * q.jacobian_physical[i * kParams + 3];
   }
   EXPECT_NEAR(robust_sum, loss_sum, 1e-9 * loss_sum);
   EXPECT_NEAR(gradient, loss_gradient, 1e-9 * std::abs(loss_gradient));

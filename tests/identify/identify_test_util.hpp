@@ -8,6 +8,7 @@
 
 #include "pzt/identify/generate.hpp"
 #include "pzt/identify/identify.hpp"
+#include "pzt/identify/piezo_stage.hpp"
 
 namespace pzt::identify::testing {
 
@@ -19,6 +20,9 @@ inline StageLog Generated(Excitation e, double duration_s, uint64_t seed, double
   o.offset_m = offset_m;
   return GenerateLog(StageParams{}, o);
 }
+
+// The fitted stage of a piezo-stage result.
+inline StageParams Stage(const IdentifyResult& r) { return PiezoStage::Stage(r.values.data()); }
 
 // m/k, b/k, d, alpha, beta, gamma of `fit` within `tolerance` (relative) of `truth`.
 inline void ExpectIdentifiableNear(const StageParams& fit, const StageParams& truth,

@@ -1,6 +1,7 @@
 #pragma once
-// The fit file of `pzt identify --out`. "parameters" holds exactly the stage's keys, so that
-// `pzt simulate --plant fit.json` reads it; nuisance parameters live under "logs".
+// The fit file of `pzt identify --out`. "model" is the model's tag and "parameters" holds
+// exactly its keys (for the stage, those `pzt simulate --plant fit.json` reads); nuisance
+// parameters and the initial state live under "logs".
 
 #include <nlohmann/json.hpp>
 
@@ -8,7 +9,7 @@
 
 namespace pzt::identify {
 
-nlohmann::json LogFitToJson(const LogFit& fit);
+nlohmann::json LogFitToJson(const Model& model, const LogFit& fit);
 
 // validation: EvaluateOnLog of the fitted model on other logs (may be empty).
 nlohmann::json FitToJson(const IdentifyResult& result, const std::vector<LogFit>& validation,

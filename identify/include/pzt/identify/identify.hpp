@@ -1,14 +1,14 @@
 #pragma once
-// Output-error identification of the stage model from voltage/displacement logs with Ceres:
-// the logged voltage drives the model (StageOpenLoop through Integrate, as in simulate) and the
-// simulated displacement is fitted to the measured one at every sample.
+// Output-error identification of a model (model.hpp, the piezo stage by default) from logs of
+// input and output with Ceres: the logged input drives the model and the simulated output is
+// fitted to the measured one at every sample.
 
 #include <cstdint>
 #include <iosfwd>
 #include <string>
 #include <vector>
 
-#include "pzt/identify/log_model.hpp"
+#include "pzt/identify/model.hpp"
 #include "pzt/identify/parameter_spec.hpp"
 #include "pzt/identify/stage_log.hpp"
 #include "pzt/identify/uncertainty.hpp"
@@ -19,13 +19,20 @@ enum class LossKind { kNone, kHuber, kCauchy };
 LossKind ParseLossKind(const std::string& name);  // none|huber|cauchy; others list the valid
 std::string LossKindName(LossKind kind);
 
+// How each log's initial state is chosen: auto decides per log from the data (see
+// ChooseInitialState), the others apply to every log.
+enum class InitialStateChoice { kAuto, kRest, kZeroHistory, kEstimate };
+InitialStateChoice ParseInitialStateChoice(const std::string& name);  // auto|rest|...
+std::string InitialStateChoiceName(InitialStateChoice choice);
+
 struct IdentifyOptions {
   LossKind loss = LossKind::kNone;
   // Residual [m] beyond which a robust loss down-weights a sample; ~3x the sensor noise.
   double loss_scale_m = 1e-7;
   // Starts besides the default one. Each multiplies the default's free positive parameters by
-  // exp(U(-ln s, ln s)) with s = multistart_spread (s^2 for m and b, whose plausible range is
-  // wider) and shifts gamma by U(-1, 1) (beta + gamma) / 2; the lowest final cost wins.
+  // exp(U(-ln s, ln s)) with s = multistart_spread (s^2 for the first two, the stage's m and b,
+  // whose plausible range is wider) and shifts the others by U(-1, 1) of their scale; the
+  // lowest final cost wins.
   int multistart = 0;
   double multistart_spread = 3.0;
   uint64_t seed = 1;         // of the multi-start draws
@@ -38,6 +45,9 @@ struct IdentifyOptions {
   double parameter_tolerance = 1e-8;
   double gradient_tolerance = 1e-10;
   int threads = 1;  // Ceres threads for residual and Jacobian evaluation
+  InitialStateChoice initial_state = InitialStateChoice::kAuto;
+  // The first skip_samples samples of every log are simulated but not fitted.
+  size_t skip_samples = 0;
   // Progress lines go to progress_stream (none if null) once a fit has run this long [s].
   double progress_after_s = 1.0;
   std::ostream* progress_stream = nullptr;
@@ -50,7 +60,10 @@ struct LogFit {
   size_t samples = 0;
   double rmse_m = 0.0, max_abs_error_m = 0.0;
   double fit_percent = 0.0;  // 100 (1 - ||y - yhat|| / ||y - mean(y)||)
-  double offset_m = 0.0, h0_m = 0.0, delay_s = 0.0;
+  double offset_m = 0.0, drift_m_per_s = 0.0, delay_s = 0.0;
+  InitialStateKind initial_state = InitialStateKind::kRest;
+  std::string initial_state_reason;
+  std::vector<double> state0;  // the model's InitialStates() values at the first sample
 };
 
 // The static linear model x = g u + offset, for comparison: g and offset by least squares on
@@ -61,7 +74,8 @@ struct LinearBaseline {
 };
 
 struct IdentifyResult {
-  StageParams parameters;
+  ModelPtr model;
+  std::vector<double> values;            // model->Parameters() order
   std::vector<std::string> free, fixed;  // fixed includes nuisance parameters held constant
   std::string identifiability_note;
   Uncertainty uncertainty;
@@ -82,15 +96,25 @@ struct IdentifyResult {
 IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& spec,
                         const IdentifyOptions& options);
 
-// The fitted model predicting a log from its input alone: h0 = 0, the given delay, and the
-// output offset (unknown for a sensor with arbitrary zero) by least squares.
-LogFit EvaluateOnLog(const StageParams& params, const StageLog& log, double delay_s,
-                     const ModelOptions& model, std::vector<double>* prediction_m = nullptr);
+// The initial-state kind for a log under `choice`, and why (for the output). auto: zero-history
+// when the first input is far from 0 relative to the input range (the log starts with a jump
+// from a stage at rest at 0 V), else rest.
+InitialStateKind ChooseInitialState(const StageLog& log, InitialStateChoice choice,
+                                    std::string* reason);
 
-// The prediction with known nuisance values, and the statistics of its residual.
-std::vector<double> PredictOutput(const StageParams& params, const StageLog& log, double offset_m,
-                                  double h0_m, double delay_s, const ModelOptions& model);
-LogFit ScoreFit(const StageLog& log, const std::vector<double>& prediction_m);
+// The fitted model predicting a log from its input alone: initial state `kind` with no memory
+// given (h0 = 0), the given delay, and the output offset (unknown for a sensor with arbitrary
+// zero) by least squares.
+LogFit EvaluateOnLog(const Model& model, const std::vector<double>& values, const StageLog& log,
+                     double delay_s, InitialStateKind kind, const ModelOptions& options,
+                     std::vector<double>* prediction_m = nullptr);
+
+// The prediction with known nuisance values (SI: offset, drift, delay, then the initial
+// states), and the statistics of its residual.
+std::vector<double> PredictOutput(const Model& model, const std::vector<double>& values,
+                                  const StageLog& log, const std::vector<double>& nuisance,
+                                  InitialStateKind kind, const ModelOptions& options);
+LogFit ScoreFit(const StageLog& log, const std::vector<double>& prediction_m, size_t skip = 0);
 
 LinearBaseline FitLinearBaseline(const std::vector<StageLog>& logs,
                                  const std::vector<StageLog>& validation);

@@ -1,14 +1,11 @@
 #pragma once
-// Which parameters a fit estimates, their start values, fixed values and bounds, and how they
-// map to the unconstrained vector Ceres sees.
-//
-// Physical parameters (shared by all logs): m, b, k, d, alpha, beta, gamma. m, b, k, d, alpha
-// and beta are positive and enter the solver as logarithms, so no step can make them zero or
-// negative; gamma may be negative (beta + gamma > 0 is what makes h saturate) and is linear.
-// Per-log nuisance parameters: offset [m] added to the output, h0 [m] the hysteresis at the
-// first sample, delay [s] by which the output lags the input.
+// Which parameters a fit estimates, their start values, fixed values and bounds, for one model
+// (model.hpp). Physical parameters are the model's and are shared by all logs; per-log
+// nuisance parameters are offset [m] added to the output, drift [m/s] a linear sensor drift,
+// delay [s] by which the output lags the input, then the model's initial states (x0, v0, h0
+// for the stage), which the initial-state kind uses: rest the memory state only, estimate all,
+// zero-history none.
 
-#include <array>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -16,19 +13,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "pzt/core/stage.hpp"
+#include "pzt/identify/model.hpp"
 
 namespace pzt::identify {
-
-constexpr int kPhysicalCount = 7;  // m, b, k, d, alpha, beta, gamma
-constexpr int kNuisanceCount = 3;  // offset, h0, delay
-const std::array<std::string, kPhysicalCount>& PhysicalNames();
-const std::array<std::string, kNuisanceCount>& NuisanceNames();
-inline bool IsLogParameter(int physical_index) { return physical_index < 6; }
-// The solver sees offset and h0 in um and delay in ms (SI = internal * factor), so that every
-// Jacobian column has a similar scale and the covariance's rank test is about information,
-// not units.
-constexpr std::array<double, kNuisanceCount> kNuisanceUnit = {1e-6, 1e-6, 1e-3};
 
 struct ParameterSetting {
   bool free = true;
@@ -40,28 +27,31 @@ struct ParameterSetting {
 };
 
 struct ParameterSpec {
-  // Default: k fixed at the thesis' 3e5 N/m, everything else physical free; offset and h0
-  // free; delay fixed at 0.
-  std::array<ParameterSetting, kPhysicalCount> physical;
-  std::array<ParameterSetting, kNuisanceCount> nuisance;
-  double n = 1.0;  // Bouc-Wen exponent; fixed (the exact update of hysteresis.hpp needs n = 1)
+  // Defaults from the model (its fixed-by-default parameters, k = 3e5 N/m for the stage);
+  // offset and the memory state free, drift and delay fixed at 0.
+  explicit ParameterSpec(ModelPtr model = FindModel(kDefaultModel));
+  ModelPtr model;
+  std::vector<ParameterSetting> physical;  // model->Parameters() order
+  std::vector<ParameterSetting> nuisance;  // NuisanceNames() order
+  std::vector<std::string> NuisanceNames() const;
 
-  ParameterSpec();
-
-  // By name: m, b, k, d, alpha, beta, gamma, offset, h0, delay (n only for Fix).
+  // By name: a model parameter or a nuisance name.
   void Free(const std::string& name);
   void Fix(const std::string& name, double value);
   void SetStart(const std::string& name, double value);
   void SetBounds(const std::string& name, double lower, double upper);
   ParameterSetting& Setting(const std::string& name);
   const ParameterSetting& Setting(const std::string& name) const;
+  bool IsNuisance(const std::string& name) const;
 
-  // Throws InvalidArgument naming the violated constraint: free all of m, b, k (with the
-  // identifiability explanation), nothing free, lower >= upper, a non-positive bound or value
-  // of a positive parameter, a fixed value or start outside its bounds.
+  // Throws InvalidArgument naming the violated constraint: a free set the model refuses (with
+  // its explanation), nothing free, lower >= upper, a non-positive bound or value of a positive
+  // parameter, a fixed value or start outside its bounds.
   void Validate() const;
-  // "k is fixed at 300000 N/m: ..." when one of m, b, k is fixed, for the output.
+  // The model's note on what is estimated relative to what, for the output ("" if none).
   std::string IdentifiabilityNote() const;
+  // Whether nuisance slot i is estimated for a log starting as `kind`.
+  bool NuisanceFree(size_t i, InitialStateKind kind) const;
 };
 
 // Applies a JSON spec {"free": [names], "fix": {name: value}, "start": {name: value},
@@ -69,31 +59,5 @@ struct ParameterSpec {
 void ApplySpecJson(const nlohmann::json& j, const std::string& file, ParameterSpec* spec);
 // Applies "name=value" (fix, start) or "name=lo:hi" (bounds) from the command line.
 void ApplyAssignment(const std::string& text, const std::string& what, ParameterSpec* spec);
-
-// Solver coordinates of a physical value and back.
-inline double ToInternal(int index, double value) {
-  return IsLogParameter(index) ? std::log(value) : value;
-}
-inline double FromInternal(int index, double internal) {
-  return IsLogParameter(index) ? std::exp(internal) : internal;
-}
-
-template <typename T>
-StageParameters<T> StageFromInternal(const T* theta, double n) {
-  using std::exp;
-  StageParameters<T> p;
-  p.m_kg = exp(theta[0]);
-  p.b_Ns_per_m = exp(theta[1]);
-  p.k_N_per_m = exp(theta[2]);
-  p.d_m_per_V = exp(theta[3]);
-  p.alpha = exp(theta[4]);
-  p.beta_per_V = exp(theta[5]);
-  p.gamma_per_V = theta[6];
-  p.n = n;
-  return p;
-}
-
-StageParams StageFromPhysical(const std::array<double, kPhysicalCount>& values, double n);
-std::array<double, kPhysicalCount> PhysicalFromStage(const StageParams& p);
 
 }  // namespace pzt::identify

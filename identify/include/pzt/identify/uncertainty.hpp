@@ -7,6 +7,8 @@
 
 #include <Eigen/Core>
 
+#include "pzt/identify/model.hpp"
+
 namespace ceres {
 class Problem;
 }
@@ -21,9 +23,14 @@ struct Uncertainty {
   std::vector<std::string> names;  // free parameters, in the order of the matrices
   std::vector<double> value, std_error, ci_low, ci_high;
   Eigen::MatrixXd correlation;
-  // m/k [s^2] and b/k [s], the identifiable mechanics, with their standard errors.
-  double m_over_k_s2 = 0.0, b_over_k_s = 0.0;
-  double m_over_k_std = 0.0, b_over_k_std = 0.0;
+  // The model's identifiable combinations (Model::Identifiable), with standard errors (NaN
+  // when the covariance is not available).
+  struct CombinationValue {
+    std::string name, unit;
+    double value = 0.0, std_error = 0.0;
+  };
+  std::vector<CombinationValue> combinations;
+  const CombinationValue* Combination(const std::string& name) const;
 };
 
 // One free parameter in solver coordinates: block, index, name, physical value, whether the
@@ -38,8 +45,10 @@ struct FreeCoordinate {
 };
 
 // samples: residual count; cost: Ceres' final cost. ci95 of a logarithmic parameter is
-// exp(theta +- 1.96 sigma): asymmetric and positive.
+// exp(theta +- 1.96 sigma): asymmetric and positive. physical_block: the model's parameters in
+// solver coordinates, for the combinations.
 Uncertainty ComputeUncertainty(ceres::Problem& problem, const std::vector<FreeCoordinate>& free,
-                               size_t samples, double cost, const double* physical_block);
+                               size_t samples, double cost, const Model& model,
+                               const double* physical_block);
 
 }  // namespace pzt::identify

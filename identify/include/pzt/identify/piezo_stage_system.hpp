@@ -1,6 +1,6 @@
 #pragma once
 // The stage alone, driven by a logged voltage: a lean System for the integrator
-// (integrator.hpp) that identification runs thousands of times.
+// (pzt/core/integrator.hpp) that identification runs thousands of times.
 //
 // Same plant as StageLoop in LoopMode::kOpenLoop (m x'' + b x' + k x = k (d u - h), h by the
 // exact update of hysteresis.hpp from an anchor), with two states instead of thirteen. The
@@ -15,11 +15,12 @@
 #include "pzt/core/scalar.hpp"
 #include "pzt/core/signals.hpp"
 #include "pzt/core/stage.hpp"
+#include "pzt/identify/model.hpp"
 
-namespace pzt {
+namespace pzt::identify {
 
 template <typename T>
-class StageOpenLoop {
+class PiezoStageSystem {
  public:
   using Scalar = T;
   enum StateIndex { kX, kV, kCount };
@@ -27,8 +28,8 @@ class StageOpenLoop {
   using State = std::array<T, kStates>;
 
   // `input` must outlive the system. h0_m is h at the first sample.
-  StageOpenLoop(const StageParameters<T>& plant, const SampledSignal& input, T h0_m = T(0.0),
-                double divergence_limit_m = 1.0)
+  PiezoStageSystem(const StageParameters<T>& plant, const SampledSignal& input, T h0_m = T(0.0),
+                   double divergence_limit_m = 1.0, InputHold hold = InputHold::kLinear)
       : plant_(plant),
         hyst_(HysteresisCoefficients<T>::FromStage(plant)),
         k_over_m_(plant.k_N_per_m / plant.m_kg),
@@ -36,15 +37,26 @@ class StageOpenLoop {
         t_(input.times()),
         u_(input.values()),
         h_anchor_(h0_m),
-        divergence_limit_m_(divergence_limit_m) {}
+        divergence_limit_m_(divergence_limit_m),
+        hold_(hold) {}
 
-  // At rest in equilibrium with the first sample: x = d u(t0) - h0, x' = 0. A log that starts
-  // in motion has a transient of a few mechanical time constants, which is all this costs.
+  // At rest in equilibrium with the first sample: x = d u(t0) - h0, x' = 0.
   State Initialize() {
-    segment_ = 0;
-    u_anchor_ = u_.front();
-    cache_valid_ = false;
+    Reset();
     return {plant_.d_m_per_V * u_anchor_ - h_anchor_, T(0.0)};
+  }
+  // At rest at 0 V with h = 0 before the log; the input jumps to u(t0) at t0, so h follows
+  // the jump (exactly, being rate independent) and the mechanics start from x = x' = 0.
+  State InitializeFromZeroHistory() {
+    const HysteresisCoefficients<T> c = hyst_;
+    h_anchor_ = AdvanceHysteresis(c, T(0.0), T(u_.front()));
+    Reset();
+    return {T(0.0), T(0.0)};
+  }
+  // Any state at t0: x, x' given, h0 as constructed.
+  State InitializeAt(const T& x0_m, const T& v0_m_per_s) {
+    Reset();
+    return {x0_m, v0_m_per_s};
   }
 
   double Derivatives(double t, Side side, const State& y, State& dy) const {
@@ -74,7 +86,14 @@ class StageOpenLoop {
   bool Diverged(const State& y) const { return std::abs(ScalarValue(y[kX])) > divergence_limit_m_; }
 
  private:
-  // Linear on the cursor's segment; the log's ends hold their values (as SampledSignal does).
+  void Reset() {
+    segment_ = 0;
+    u_anchor_ = u_.front();
+    cache_valid_ = false;
+  }
+
+  // Linear on the cursor's segment, or held at its left sample (a jump at every sample time,
+  // which is a breakpoint); the log's ends hold their values (as SampledSignal does).
   double Input(double t, Side side) const {
     size_t i = segment_;
     if (i + 1 >= t_.size() || t < t_[i] || t > t_[i + 1]) {
@@ -82,7 +101,11 @@ class StageOpenLoop {
       if (t >= t_.back()) return u_.back();
       i = static_cast<size_t>(std::upper_bound(t_.begin(), t_.end(), t) - t_.begin()) - 1;
     }
-    (void)side;  // the input is continuous: both limits agree
+    if (hold_ == InputHold::kZeroOrderHold) {
+      if (t >= t_[i + 1]) return side == Side::kLeft ? u_[i] : u_[i + 1];
+      if (t <= t_[i] && side == Side::kLeft && i > 0) return u_[i - 1];
+      return u_[i];
+    }
     const double slope = (u_[i + 1] - u_[i]) / (t_[i + 1] - t_[i]);
     return u_[i] + slope * (t - t_[i]);
   }
@@ -114,9 +137,10 @@ class StageOpenLoop {
   T h_anchor_;
   double u_anchor_ = 0.0;
   double divergence_limit_m_;
+  InputHold hold_;
   mutable bool cache_valid_ = false;
   mutable double cached_u_ = 0.0;
   mutable T cached_h_;
 };
 
-}  // namespace pzt
+}  // namespace pzt::identify

@@ -1,0 +1,224 @@
+#include "pzt/identify/piezo_stage.hpp"
+
+#include <limits>
+#include <sstream>
+
+#include "pzt/core/errors.hpp"
+#include "pzt/core/json_io.hpp"
+#include "pzt/identify/model_cost.hpp"
+
+namespace pzt::identify {
+
+namespace {
+
+constexpr const char* kIdentifiability =
+    "with only voltage and displacement measured, the response depends on m, b and k only "
+    "through m/k and b/k (the mechanics have unit DC gain), so a fit of all three has a flat "
+    "direction. Fix one of them, e.g. --fix k=3e5; the fit then estimates m/k and b/k";
+
+// The default start's grid scores a candidate with d and the offset at their least-squares
+// values (unless d is given): for fixed mechanics and loop shape the response is linear in d
+// (h scales with d: its equation is homogeneous in h and alpha d) and in the offset.
+struct Candidate {
+  std::vector<double> values;
+  double sse = std::numeric_limits<double>::infinity();
+};
+
+void Score(const SampledSignal& input, const std::vector<double>& y, bool d_free,
+           const SimulationInput& setup, Candidate* c) {
+  std::vector<double> p = c->values;
+  const double d_unit = 1e-6;  // a stage-sized response: |x| stays below the divergence limit
+  if (d_free) p[PiezoStage::kD] = d_unit;
+  const size_t n = y.size();
+  double sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;  // sums for y ~ g x1 + offset
+  const double state0[3] = {0.0, 0.0, 0.0};
+  SimulationInput in = setup;
+  in.input = &input;
+  const bool ok = PiezoStage::Simulate(p.data(), in, state0, [&](size_t i, double x, double) {
+    sx += x;
+    sy += y[i];
+    sxx += x * x;
+    sxy += x * y[i];
+    syy += y[i] * y[i];
+  });
+  if (!ok) return;
+  const double var_x = sxx - sx * sx / n, cov = sxy - sx * sy / n, var_y = syy - sy * sy / n;
+  const double g = d_free ? (var_x > 0 ? cov / var_x : 0.0) : 1.0;
+  if (!(g > 0)) return;
+  const double sse = var_y - 2 * g * cov + g * g * var_x;
+  if (sse < c->sse) {
+    c->sse = sse;
+    if (d_free) c->values[PiezoStage::kD] = g * d_unit;
+  }
+}
+
+}  // namespace
+
+const std::string& PiezoStage::Tag() const {
+  static const std::string tag = "piezo-stage";
+  return tag;
+}
+
+const std::string& PiezoStage::Summary() const {
+  static const std::string summary =
+      "piezo stage: m x'' + b x' + k x = k (d u - h), Bouc-Wen h driven by the voltage u";
+  return summary;
+}
+
+const std::vector<ParameterInfo>& PiezoStage::Parameters() const {
+  const StageParams thesis;
+  static const std::vector<ParameterInfo> params = {
+      {"m", "kg", true, 1.0, true, thesis.m_kg, 2.0},
+      {"b", "N s/m", true, 1.0, true, thesis.b_Ns_per_m, 2.0},
+      {"k", "N/m", true, 1.0, false, thesis.k_N_per_m},
+      {"d", "m/V", true, 1.0, true, thesis.d_m_per_V},
+      {"alpha", "-", true, 1.0, true, thesis.alpha},
+      {"beta", "1/V", true, 1.0, true, thesis.beta_per_V},
+      {"gamma", "1/V", false, 1.0, true, thesis.gamma_per_V},
+      {"n", "-", true, 1.0, false, 1.0},
+  };
+  return params;
+}
+
+const std::vector<ParameterInfo>& PiezoStage::InitialStates() const {
+  // Under rest only h0 is free: x0 = d u(t0) - h0 and v0 = 0 follow from it.
+  static const std::vector<ParameterInfo> states = {
+      {"x0", "m", false, 1e-6, false, 0.0},
+      {"v0", "m/s", false, 1e-3, false, 0.0},
+      {"h0", "m", false, 1e-6, true, 0.0},
+  };
+  return states;
+}
+
+const std::vector<Combination>& PiezoStage::Identifiable() const {
+  static const std::vector<Combination> combinations = {
+      {"m_over_k_s2", "s^2", {{"m", 1.0}, {"k", -1.0}}},
+      {"b_over_k_s", "s", {{"b", 1.0}, {"k", -1.0}}},
+  };
+  return combinations;
+}
+
+std::string PiezoStage::CheckFreeSet(const std::vector<bool>& free,
+                                     const std::vector<double>& values) const {
+  if (free[kM] && free[kB] && free[kK])
+    throw InvalidArgument("m, b and k are all free: " + std::string(kIdentifiability));
+  if (free[kN])
+    throw InvalidArgument(
+        "n cannot be fitted yet: the kernel's generalized-exponent update takes n as a plain "
+        "number, so the fit has no derivative for it; fix it (--fix n=1.5) and compare fits");
+  if (!(values[kN] >= 1.0)) ThrowViolation("piezo-stage n", values[kN], "n >= 1");
+  std::ostringstream note;
+  for (int i : {kM, kB, kK}) {
+    if (free[i]) continue;
+    note << Parameters()[i].name << " is fixed at " << values[i] << " " << Parameters()[i].unit
+         << ": from voltage and displacement only m/k and b/k are identifiable, so the other "
+            "two of m, b, k are estimated relative to it.";
+    break;
+  }
+  return note.str();
+}
+
+double PiezoStage::FastestPole_rad_per_s(const std::vector<double>& v) const {
+  return Pole(v[kM], v[kB], v[kK]);
+}
+
+std::vector<double> PiezoStage::Values(const StageParams& s) {
+  return {s.m_kg,  s.b_Ns_per_m, s.k_N_per_m,   s.d_m_per_V,
+          s.alpha, s.beta_per_V, s.gamma_per_V, s.n};
+}
+
+nlohmann::json PiezoStage::ParametersJson(const std::vector<double>& v) const {
+  return StageToJson(Stage(v.data()));
+}
+
+std::vector<double> PiezoStage::DefaultStart(const std::vector<StageLog>& logs,
+                                             const std::vector<bool>& given,
+                                             std::vector<double> values, InitialStateKind initial,
+                                             const ModelOptions& options) const {
+  if (logs.empty()) throw InvalidArgument("DefaultStart: no logs");
+  // Every parameter given: nothing to search (an explicit start is used as given).
+  if (std::all_of(given.begin(), given.end(), [](bool g) { return g; })) return values;
+  // Every k-th of the first 10000 samples of the first log, at most 2500: a start needs the
+  // loop and the lag, not every sample, and the grid runs ~40 simulations.
+  const StageLog& full = logs.front();
+  const size_t window = std::min<size_t>(full.size(), 10000);
+  const size_t stride = (window + 2499) / 2500;
+  std::vector<double> t, u, y;
+  for (size_t i = 0; i < window; i += stride) {
+    t.push_back(full.t_s[i]);
+    u.push_back(full.u_V[i]);
+    y.push_back(full.y_m[i]);
+  }
+  const SampledSignal input(t, u, full.file);
+  const auto [u_min, u_max] = std::minmax_element(u.begin(), u.end());
+  const double range_V = std::max(*u_max - *u_min, 1e-9);
+  const double dt = full.MedianInterval_s();
+  const double duration = t.back() - t.front();
+  SimulationInput setup{&input, initial, &options};
+
+  // The slow mechanical time constant b/k over 2 sample intervals to 1/20 of the log (the fast
+  // one 20 times shorter; the thesis stage has 27), then alpha and the saturation voltage
+  // 1/(beta + gamma) over the input range. The scale of m, b, k is whichever of them is given;
+  // k by default.
+  struct Shape {
+    double tau_slow, alpha, beta_plus_gamma, beta_share;
+  };
+  auto values_for = [&](const Shape& g, double d) {
+    const double tau_fast = g.tau_slow / 20;
+    const double b_over_k = g.tau_slow + tau_fast, m_over_k = g.tau_slow * tau_fast;
+    double k = values[kK];
+    if (!given[kK]) k = given[kM] ? values[kM] / m_over_k : given[kB] ? values[kB] / b_over_k : k;
+    std::vector<double> v = values;
+    const double guess[] = {m_over_k * k,
+                            b_over_k * k,
+                            k,
+                            d,
+                            g.alpha,
+                            g.beta_plus_gamma * g.beta_share,
+                            g.beta_plus_gamma * (1 - g.beta_share)};
+    for (int i = 0; i < kN; ++i)
+      if (!given[i]) v[i] = guess[i];
+    return v;
+  };
+  const double tau_lo = 2 * dt, tau_hi = std::max(0.05 * duration, 4 * dt);
+  Shape shape{std::sqrt(tau_lo * tau_hi), 0.3, 5.0 / range_V, 0.5};
+  Candidate best{values_for(shape, 1e-6)};
+  const bool d_free = !given[kD];
+  Score(input, y, d_free, setup, &best);
+  auto try_shape = [&](const Shape& g) {
+    Candidate c{values_for(g, best.values[kD])};
+    Score(input, y, d_free, setup, &c);
+    if (c.sse < best.sse) {
+      best = c;
+      shape = g;
+    }
+  };
+  // Coordinate search: the lag, then the loop (alpha, saturation voltage, beta's share), then
+  // the lag again for the new loop.
+  const bool lag_given = given[kM] && given[kB];
+  const int lag_steps = 8;
+  if (!lag_given)
+    for (int i = 0; i < lag_steps; ++i)
+      try_shape({tau_lo * std::pow(tau_hi / tau_lo, i / double(lag_steps - 1)), shape.alpha,
+                 shape.beta_plus_gamma, shape.beta_share});
+  const Shape base = shape;
+  for (double alpha : {0.1, 0.3, 0.6})
+    for (double saturations : {2.0, 5.0, 12.0})
+      for (double share : {0.25, 0.5, 0.75})
+        try_shape({base.tau_slow, alpha, saturations / range_V, share});
+  if (!lag_given) {
+    const Shape loop = shape;
+    for (double factor : {0.5, 0.7, 1.4, 2.0}) {
+      Shape g = loop;
+      g.tau_slow *= factor;
+      try_shape(g);
+    }
+  }
+  if (!std::isfinite(best.sse))
+    throw InvalidArgument(full.file + ": no default start simulates this log; give start values");
+  return best.values;
+}
+
+ModelPtr MakePiezoStageModel() { return std::make_shared<ModelFor<PiezoStage>>(); }
+
+}  // namespace pzt::identify
