@@ -6,6 +6,8 @@
 #include <cmath>
 #include <iostream>
 #include <limits>
+#include <map>
+#include <thread>
 
 #include "commands.hpp"
 #include "plot.hpp"
@@ -24,6 +26,9 @@ struct BenchArgs {
   std::vector<std::string> tuners = {"pso", "ga", "nlopt:GN_DIRECT_L", "nlopt:LN_BOBYQA", "ipopt"};
   std::vector<std::string> indices = {"iae", "ise", "itae", "itse", "itse+ae"};
   int seeds = 10;
+  int jobs = 0;                     // 0 = the core count
+  std::vector<std::string> params;  // TUNER:key=value
+  bool list_tuners = false;
   std::string shard = "1/1";
   bool fixed_starts = false;
   bool no_plots = false;
@@ -186,7 +191,50 @@ void Finish(const std::string& dir, const std::vector<sweep::RunRecord>& runs,
   std::cout << "\n";
 }
 
+// --param TUNER:key=value: TUNER is a tuner of the sweep ("nlopt:LN_BOBYQA") or a family
+// ("nlopt", every nlopt tuner of the sweep); the last ':' before '=' ends it.
+std::map<std::string, tune::Parameters> TunerParameters(const std::vector<std::string>& items,
+                                                        const std::vector<std::string>& tuners) {
+  std::map<std::string, tune::Parameters> out;
+  for (const std::string& item : items) {
+    const size_t eq = item.find('=');
+    const size_t colon = item.rfind(':', eq);
+    if (eq == std::string::npos || colon == std::string::npos || colon == 0 || colon + 1 == eq)
+      throw InvalidArgument("--param '" + item +
+                            "': expected TUNER:key=value, e.g. pso:swarm_size=40");
+    const std::string tuner = item.substr(0, colon);
+    const std::string key = item.substr(colon + 1, eq - colon - 1);
+    bool matched = false;
+    for (const std::string& t : tuners)
+      if (t == tuner || t.substr(0, t.find(':')) == tuner) {
+        out[t].Set(key, item.substr(eq + 1));
+        matched = true;
+      }
+    if (!matched)
+      throw InvalidArgument("--param '" + item + "': no tuner '" + tuner + "' among --tuners");
+  }
+  return out;
+}
+
+void ListTuners(long budget) {
+  std::cout << "Tuners (hyperparameters as a run of budget " << budget << " uses them):\n";
+  for (const auto& info : tune::TunerRegistry()) {
+    const std::string example =
+        info.conformance_names.size() > 1 ? info.conformance_names.front() : info.name;
+    std::cout << "\n"
+              << (info.conformance_names.size() > 1 ? info.name + ":ALGO" : info.name) << "  "
+              << info.summary << "\n  budget: " << info.budget_rule << "\n";
+    if (!info.concurrent_runs) std::cout << "  runs never overlap (process-wide state)\n";
+    std::cout << "  " << (example == info.name ? "" : example + ": ");
+    std::string line;
+    for (const auto& [key, value] : tune::TunerParameterValues(example, {}, budget))
+      line += (line.empty() ? "" : ", ") + key + "=" + value;
+    std::cout << line << "\n";
+  }
+}
+
 void RunBench(const BenchArgs& a, CLI::App* command) {
+  if (a.list_tuners) return ListTuners(a.objective.budget);
   if (a.out_dir.empty()) throw InvalidArgument("pzt bench: --out DIR is required");
   const LoopSpec<double> base = BuildLoopSpec(a.objective.loop, command);
   const tune::PidObjectiveOptions objective = BuildObjective(a.objective);
@@ -197,6 +245,9 @@ void RunBench(const BenchArgs& a, CLI::App* command) {
   for (const auto& name : a.indices) o.indices.push_back(ParseIndexKind(name));
   o.seeds = a.seeds;
   o.threads = a.objective.threads;
+  o.jobs =
+      a.jobs > 0 ? a.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  o.parameters = TunerParameters(a.params, a.tuners);
   o.shard = sweep::Shard::Parse(a.shard);
   o.settings.budget_evaluations = a.objective.budget;
   o.settings.base_seed = a.objective.seed;
@@ -211,7 +262,7 @@ void RunBench(const BenchArgs& a, CLI::App* command) {
       });
   std::cout << "ran " << outcome.ran << " runs, skipped " << outcome.skipped
             << " already recorded\n";
-  Finish(a.out_dir, outcome.runs, o.settings, a.no_plots);
+  Finish(a.out_dir, outcome.runs, outcome.settings, a.no_plots);
 }
 
 void RunMerge(const MergeArgs& a) {
@@ -235,7 +286,7 @@ void RegisterBench(CLI::App& app) {
       "target, median wall time), report.md, convergence.png and ecdf.png. Rerunning into the\n"
       "same directory skips the recorded runs; --shard K/N runs a slice, and\n"
       "'pzt bench merge' combines slices. Local tuners start at a point drawn from the run's\n"
-      "seed; population tuners use --threads inside each run; runs go one after another.");
+      "seed; population tuners use --threads inside each run; --jobs runs go at once.");
   const std::vector<CLI::Option*> sweep_options = {
       c->add_option("--tuners", args->tuners, "Tuners, comma-separated: " + TunerList())
           ->delimiter(','),
@@ -243,6 +294,15 @@ void RegisterBench(CLI::App& app) {
                     "Indices, comma-separated: iae, ise, itae, itse, itse+ae")
           ->delimiter(','),
       c->add_option("--seeds", args->seeds, "Runs per (tuner, index), seeds 1..N"),
+      c->add_option("--jobs", args->jobs,
+                    "Runs at once (0 = the core count); results do not depend on it"),
+      c->add_option("--param", args->params,
+                    "Hyperparameter of a tuner, TUNER:key=value (repeatable), e.g. "
+                    "pso:swarm_size=40 or nlopt:xtol_rel=1e-6 (every nlopt tuner); the rest "
+                    "are defaults, loop lengths sized to --budget (see --list-tuners)"),
+      c->add_flag("--list-tuners", args->list_tuners,
+                  "List the tuners, how each sizes itself to --budget, and their "
+                  "hyperparameters, then exit"),
       c->add_option("--shard", args->shard, "Run slice K of N of the sweep (1-based), e.g. 3/8"),
       c->add_flag("--fixed-starts", args->fixed_starts,
                   "Local tuners start at the centre of the bounds in every run (as 'pzt tune')"),

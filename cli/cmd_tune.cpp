@@ -101,7 +101,7 @@ void Run(const TuneArgs& a, CLI::App* command) {
   std::string joined;
   for (const auto& p : a.params) joined += (joined.empty() ? "" : ",") + p;
   const tune::Parameters params = tune::Parameters::Parse(joined);
-  const auto tuner = tune::CreateTuner(a.tuner, params);
+  const auto tuner = tune::CreateTuner(a.tuner, params, options.max_evaluations);
   const auto owned = BuildCallbacks(a.objective);
   const std::vector<tune::Callback*> callbacks = Pointers(owned);
   const tune::TuneResult r = tune::Minimize(*tuner, problem, options, callbacks);

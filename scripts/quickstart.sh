@@ -17,7 +17,7 @@ esac
 
 packages=(cmake g++ make pkg-config libeigen3-dev libceres-dev libnlopt-cxx-dev coinor-libipopt-dev
           libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev libyaml-cpp-dev
-          gnuplot-nox)
+          gnuplot-nox libpagmo-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -1,5 +1,7 @@
 # pzt_tune: tuners for the stage controller behind one interface (see docs/tune.md).
 find_package(NLopt REQUIRED)
+# Debian 12: libpagmo-dev 2.18 (CMA-ES, xNES, ... for the benchmarks; see pagmo_tuner.hpp).
+find_package(pagmo REQUIRED)
 find_package(PkgConfig REQUIRED)
 # Debian's Ipopt 3.11 ships no CMake package, only ipopt.pc.
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
@@ -17,7 +19,8 @@ pzt_add_library(pzt_tune pzt::tune
     src/ga.cpp
     src/nlopt_tuner.cpp
     src/ipopt_tuner.cpp
+    src/pagmo_tuner.cpp
     src/thesis_flow.cpp
   PUBLIC pzt::core Threads::Threads
-  PRIVATE NLopt::nlopt PkgConfig::IPOPT Ceres::ceres
+  PRIVATE NLopt::nlopt PkgConfig::IPOPT Ceres::ceres Pagmo::pagmo
 )

@@ -114,6 +114,8 @@ std::string SweepSettings::ToJsonText() const {
   j["base_seed"] = base_seed;
   j["random_starts"] = random_starts;
   j["problem"] = problem.empty() ? nlohmann::json() : nlohmann::json::parse(problem);
+  j["tuner_parameters"] =
+      tuner_parameters.empty() ? nlohmann::json::object() : nlohmann::json::parse(tuner_parameters);
   return j.dump(2) + "\n";
 }
 
@@ -125,6 +127,8 @@ SweepSettings SweepSettings::FromJsonText(const std::string& text, const std::st
     s.base_seed = j.at("base_seed").get<std::uint64_t>();
     s.random_starts = j.at("random_starts").get<bool>();
     s.problem = j.at("problem").is_null() ? "" : j.at("problem").dump();
+    // Directories of older versions have none: their tuners ran with the defaults.
+    s.tuner_parameters = j.value("tuner_parameters", nlohmann::json::object()).dump();
     return s;
   } catch (const nlohmann::json::exception& e) {
     throw InputError(file, 0, "", std::string("not a sweep.json: ") + e.what());
@@ -150,6 +154,11 @@ void SweepSettings::RequireSame(const SweepSettings& o, const std::string& where
     throw InvalidArgument(where +
                           " was swept on another objective (plant, loop, scenarios, "
                           "bounds: see its sweep.json); sweeps with other settings do not mix");
+  const nlohmann::json mine = parse(tuner_parameters), theirs = parse(o.tuner_parameters);
+  if (mine.is_object() && theirs.is_object())
+    for (const auto& [tuner, values] : mine.items())
+      if (theirs.contains(tuner) && theirs.at(tuner) != values)
+        fail(tuner + "'s hyperparameters", values.dump(), theirs.at(tuner).dump());
 }
 
 const std::vector<double>& TargetPrecisions() {

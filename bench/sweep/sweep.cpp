@@ -2,14 +2,19 @@
 
 #include <algorithm>
 #include <chrono>
+#include <condition_variable>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <mutex>
 #include <ostream>
 #include <random>
 #include <set>
 #include <sstream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
 
 #include "pzt/core/errors.hpp"
 #include "pzt/core/table.hpp"
@@ -30,6 +35,13 @@ std::uint64_t Mix(std::uint64_t z) {
   z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
   z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
   return z ^ (z >> 31);
+}
+
+// FNV-1a: std::hash differs between standard libraries.
+std::uint64_t Fnv1a(const std::string& text) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (unsigned char c : text) h = (h ^ c) * 0x100000001b3ULL;
+  return Mix(h);
 }
 
 std::string ReadText(const fs::path& path) {
@@ -57,8 +69,14 @@ std::string Duration(double s) {
   return text;
 }
 
+tune::Parameters ParametersOf(const SweepOptions& o, const std::string& tuner) {
+  const auto it = o.parameters.find(tuner);
+  return it == o.parameters.end() ? tune::Parameters{} : it->second;
+}
+
 RunRecord RunOne(const RunKey& key, const tune::Problem& problem, const SweepOptions& o) {
-  const auto tuner = tune::CreateTuner(key.tuner);
+  const auto tuner =
+      tune::CreateTuner(key.tuner, ParametersOf(o, key.tuner), o.settings.budget_evaluations);
   tune::TuneOptions t;
   t.seed = RunSeed(key, o.settings.base_seed);
   t.max_evaluations = o.settings.budget_evaluations;
@@ -128,9 +146,16 @@ void SweepOptions::Validate() const {
   for (const auto& name : tuners) tune::CreateTuner(name);  // unknown names list the valid ones
   if (seeds < 1) ThrowViolation("SweepOptions::seeds", seeds, "seeds >= 1");
   if (threads < 1) ThrowViolation("SweepOptions::threads", threads, "threads >= 1");
+  if (jobs < 1) ThrowViolation("SweepOptions::jobs", jobs, "jobs >= 1");
   if (settings.budget_evaluations < 1)
     ThrowViolation("SweepOptions::budget_evaluations", settings.budget_evaluations,
                    "budget_evaluations >= 1");
+  for (const auto& [tuner, params] : parameters) {
+    if (std::find(tuners.begin(), tuners.end(), tuner) == tuners.end())
+      throw InvalidArgument("hyperparameters given for '" + tuner +
+                            "', which is not among the sweep's tuners");
+    tune::CreateTuner(tuner, params, settings.budget_evaluations);  // names the bad key
+  }
   shard.Validate();
 }
 
@@ -152,12 +177,8 @@ std::vector<RunKey> ShardPlan(const SweepOptions& o) {
 }
 
 std::uint64_t RunSeed(const RunKey& key, std::uint64_t base_seed) {
-  // FNV-1a over the key's text: std::hash differs between standard libraries.
-  const std::string text = key.tuner + '\0' + IndexName(key.index) + '\0' +
-                           std::to_string(key.seed) + '\0' + std::to_string(base_seed);
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (unsigned char c : text) h = (h ^ c) * 0x100000001b3ULL;
-  return Mix(h);
+  return Fnv1a(key.tuner + '\0' + IndexName(key.index) + '\0' + std::to_string(key.seed) + '\0' +
+               std::to_string(base_seed));
 }
 
 std::vector<double> RandomStart(const tune::Bounds& bounds, std::uint64_t run_seed) {
@@ -171,16 +192,142 @@ std::vector<double> RandomStart(const tune::Bounds& bounds, std::uint64_t run_se
   return x;
 }
 
-SweepOutcome RunSweep(const std::string& dir_text, const SweepOptions& o,
+std::string TunerParametersJson(const SweepOptions& o) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& tuner : o.tuners)
+    j[tuner] =
+        tune::TunerParameterValues(tuner, ParametersOf(o, tuner), o.settings.budget_evaluations);
+  return j.dump();
+}
+
+std::string SweepId(const SweepOptions& o) {
+  SweepSettings settings = o.settings;
+  settings.tuner_parameters = TunerParametersJson(o);
+  nlohmann::json j = nlohmann::json::parse(settings.ToJsonText());
+  std::vector<std::string> tuners = o.tuners, indices;
+  std::sort(tuners.begin(), tuners.end());
+  std::vector<IndexKind> kinds = o.indices;
+  std::sort(kinds.begin(), kinds.end());
+  for (IndexKind k : kinds) indices.push_back(IndexName(k));
+  j["tuners"] = tuners;
+  j["indices"] = indices;
+  j["seeds"] = o.seeds;
+  char text[17];
+  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(Fnv1a(j.dump())));
+  return text;
+}
+
+namespace {
+
+// What sweep.json says about the sweep a directory belongs to, beside its settings.
+struct Identity {
+  std::string sweep_id;
+  std::vector<std::string> tuners;
+  std::vector<IndexKind> indices;
+  int seeds = 0;
+  Shard shard;
+  SweepOptions AsOptions(const SweepSettings& settings) const {
+    SweepOptions o;
+    o.tuners = tuners;
+    o.indices = indices;
+    o.seeds = seeds;
+    o.shard = shard;
+    o.settings = settings;
+    return o;
+  }
+};
+
+std::string SweepJsonText(const SweepOptions& o) {
+  nlohmann::json j = nlohmann::json::parse(o.settings.ToJsonText());
+  std::vector<std::string> indices;
+  for (IndexKind k : o.indices) indices.push_back(IndexName(k));
+  j["sweep"] = {{"sweep_id", SweepId(o)},
+                {"tuners", o.tuners},
+                {"indices", indices},
+                {"seeds", o.seeds},
+                {"shard", std::to_string(o.shard.index) + "/" + std::to_string(o.shard.count)}};
+  return j.dump(2) + "\n";
+}
+
+Identity ReadIdentity(const fs::path& dir) {
+  const fs::path file = dir / kSettingsFile;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(ReadText(file)).at("sweep");
+    Identity id;
+    id.sweep_id = j.at("sweep_id").get<std::string>();
+    id.tuners = j.at("tuners").get<std::vector<std::string>>();
+    for (const auto& name : j.at("indices").get<std::vector<std::string>>())
+      id.indices.push_back(ParseIndexKind(name));
+    id.seeds = j.at("seeds").get<int>();
+    id.shard = Shard::Parse(j.at("shard").get<std::string>());
+    return id;
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(file.string(), 0, "sweep",
+                     std::string("no readable sweep identity (written by a pzt without sweep "
+                                 "ids? rerun the shard): ") +
+                         e.what());
+  }
+}
+
+// Worker side of --jobs: hands out the runs in plan order, skipping runs whose tuner may not
+// overlap with one already running.
+class RunQueue {
+ public:
+  explicit RunQueue(std::vector<RunKey> todo) : todo_(std::move(todo)) {}
+  // The next run for a worker; false when none is left (or after Abort).
+  bool Next(RunKey* key) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    for (;;) {
+      if (todo_.empty()) return false;
+      for (auto it = todo_.begin(); it != todo_.end(); ++it) {
+        const std::string family = Exclusive(it->tuner);
+        if (!family.empty() && busy_.count(family)) continue;
+        if (!family.empty()) busy_.insert(family);
+        *key = *it;
+        todo_.erase(it);
+        return true;
+      }
+      changed_.wait(lock);
+    }
+  }
+  void Done(const RunKey& key) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    busy_.erase(Exclusive(key.tuner));
+    changed_.notify_all();
+  }
+  void Abort() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    todo_.clear();
+    changed_.notify_all();
+  }
+
+ private:
+  // The registry family of a tuner whose runs must not overlap, or "".
+  static std::string Exclusive(const std::string& tuner) {
+    const tune::TunerInfo& info = tune::FindTuner(tuner);
+    return info.concurrent_runs ? "" : info.name;
+  }
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::vector<RunKey> todo_;
+  std::set<std::string> busy_;
+};
+
+}  // namespace
+
+SweepOutcome RunSweep(const std::string& dir_text, const SweepOptions& options,
                       const ProblemFactory& make_problem) {
-  o.Validate();
+  options.Validate();
+  SweepOptions o = options;
+  o.settings.tuner_parameters = TunerParametersJson(o);
   const fs::path dir(dir_text);
   fs::create_directories(dir);
   SweepSettings recorded;
   if (ReadSettings(dir, &recorded)) o.settings.RequireSame(recorded, dir_text);
-  WriteFileAtomically((dir / kSettingsFile).string(), o.settings.ToJsonText());
+  WriteFileAtomically((dir / kSettingsFile).string(), SweepJsonText(o));
 
   SweepOutcome outcome;
+  outcome.settings = o.settings;
   outcome.runs = Canonical(ReadRunsCsv((dir / kRunsFile).string()));
   std::set<RunKey> done;
   for (const auto& r : outcome.runs) done.insert(r.key);
@@ -192,15 +339,42 @@ SweepOutcome RunSweep(const std::string& dir_text, const SweepOptions& o,
       todo.push_back(key);
   }
 
+  // Made up front, on this thread: the factory need not be thread-safe.
   std::map<IndexKind, std::unique_ptr<tune::Problem>> problems;
-  Progress progress(o.progress, static_cast<int>(todo.size()) + outcome.skipped, outcome.skipped);
+  bool all_thread_safe = true;
   for (const RunKey& key : todo) {
     auto& problem = problems[key.index];
     if (!problem) problem = make_problem(key.index);
-    outcome.runs.push_back(RunOne(key, *problem, o));
-    WriteFileAtomically((dir / kRunsFile).string(), RunsCsv(outcome.runs));
-    progress.Report(outcome.runs.back(), ++outcome.ran);
+    all_thread_safe = all_thread_safe && problem->thread_safe();
   }
+  Progress progress(o.progress, static_cast<int>(todo.size()) + outcome.skipped, outcome.skipped);
+  RunQueue queue(todo);
+  std::mutex record_mutex;
+  std::exception_ptr error;
+  auto work = [&] {
+    RunKey key;
+    while (queue.Next(&key)) {
+      try {
+        RunRecord record = RunOne(key, *problems.at(key.index), o);
+        queue.Done(key);
+        std::lock_guard<std::mutex> lock(record_mutex);
+        outcome.runs.push_back(std::move(record));
+        WriteFileAtomically((dir / kRunsFile).string(), RunsCsv(outcome.runs));
+        progress.Report(outcome.runs.back(), ++outcome.ran);
+      } catch (...) {
+        queue.Done(key);
+        queue.Abort();
+        std::lock_guard<std::mutex> lock(record_mutex);
+        if (!error) error = std::current_exception();
+      }
+    }
+  };
+  const size_t workers = std::min(todo.size(), static_cast<size_t>(all_thread_safe ? o.jobs : 1));
+  std::vector<std::thread> pool;
+  for (size_t w = 1; w < workers; ++w) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
   outcome.runs = Canonical(std::move(outcome.runs));
   if (todo.empty()) WriteFileAtomically((dir / kRunsFile).string(), RunsCsv(outcome.runs));
   return outcome;
@@ -210,19 +384,70 @@ std::vector<RunRecord> MergeSweeps(const std::vector<std::string>& dirs, const s
                                    SweepSettings* settings) {
   if (dirs.empty()) throw InvalidArgument("merge needs at least one sweep directory");
   std::vector<RunRecord> runs;
+  Identity first;
+  std::map<int, std::string> shard_dirs;  // shard index -> directory
   for (size_t i = 0; i < dirs.size(); ++i) {
     SweepSettings s;
     if (!ReadSettings(dirs[i], &s))
       throw InvalidArgument(dirs[i] + " holds no sweep.json: not a 'pzt bench' directory");
-    if (i == 0)
+    const Identity id = ReadIdentity(dirs[i]);
+    const std::string shard_text =
+        std::to_string(id.shard.index) + "/" + std::to_string(id.shard.count);
+    if (i == 0) {
       *settings = s;
-    else
+      first = id;
+    } else {
       settings->RequireSame(s, dirs[i]);
-    for (auto& r : ReadRunsCsv((fs::path(dirs[i]) / kRunsFile).string())) runs.push_back(r);
+      if (id.sweep_id != first.sweep_id)
+        throw InvalidArgument(dirs[i] + " is a shard of sweep " + id.sweep_id + ", " + dirs[0] +
+                              " of sweep " + first.sweep_id +
+                              " (other tuners, indices or seeds): shards of different sweeps "
+                              "do not merge");
+      if (id.shard.count != first.shard.count)
+        throw InvalidArgument(dirs[i] + " is shard " + shard_text + ", " + dirs[0] + " one of " +
+                              std::to_string(first.shard.count) +
+                              ": shards of different splits do not merge");
+    }
+    if (shard_dirs.count(id.shard.index))
+      throw InvalidArgument("shard " + shard_text + " given twice: " + shard_dirs[id.shard.index] +
+                            " and " + dirs[i]);
+    shard_dirs[id.shard.index] = dirs[i];
+    // The directory must hold exactly its shard's runs.
+    const std::vector<RunRecord> mine =
+        Canonical(ReadRunsCsv((fs::path(dirs[i]) / kRunsFile).string()));
+    std::set<RunKey> have;
+    for (const auto& r : mine) have.insert(r.key);
+    std::vector<RunKey> missing;
+    std::set<RunKey> planned;
+    for (const RunKey& key : ShardPlan(id.AsOptions(s))) {
+      planned.insert(key);
+      if (!have.count(key)) missing.push_back(key);
+    }
+    if (!missing.empty())
+      throw InvalidArgument(dirs[i] + " (shard " + shard_text + ") lacks " +
+                            std::to_string(missing.size()) + " of its runs, e.g. '" +
+                            missing.front().Label() +
+                            "': rerun its command to complete it, then merge");
+    for (const auto& r : mine)
+      if (!planned.count(r.key))
+        throw InvalidArgument(dirs[i] + " (shard " + shard_text + ") holds run '" + r.key.Label() +
+                              "', which is not in its shard of the sweep");
+    runs.insert(runs.end(), mine.begin(), mine.end());
   }
+  std::string absent;
+  for (int k = 1; k <= first.shard.count; ++k)
+    if (!shard_dirs.count(k))
+      absent += (absent.empty() ? "" : ", ") + std::to_string(k) + "/" +
+                std::to_string(first.shard.count);
+  if (!absent.empty())
+    throw InvalidArgument("sweep " + first.sweep_id + " is missing shard(s) " + absent +
+                          "; merge all of its shards");
   runs = Canonical(std::move(runs));
   fs::create_directories(out_dir);
-  WriteFileAtomically((fs::path(out_dir) / kSettingsFile).string(), settings->ToJsonText());
+  Identity whole = first;
+  whole.shard = Shard{};
+  WriteFileAtomically((fs::path(out_dir) / kSettingsFile).string(),
+                      SweepJsonText(whole.AsOptions(*settings)));
   WriteFileAtomically((fs::path(out_dir) / kRunsFile).string(), RunsCsv(runs));
   return runs;
 }

@@ -15,6 +15,7 @@
 #include "pzt/sweep/summary.hpp"
 #include "pzt/sweep/sweep.hpp"
 #include "pzt/tune/pid_problem.hpp"
+#include "pzt/tune/problem.hpp"
 
 namespace pzt::sweep {
 namespace {
@@ -197,6 +198,98 @@ TEST(bench_Sweep, ADirectorySweptWithOtherSettingsIsRefused) {
   EXPECT_THROW(RunSweep(dir, o, MakeProblem), InvalidArgument);
   SweepSettings merged;
   EXPECT_THROW(MergeSweeps({FreshDir("not_a_sweep")}, FreshDir("m"), &merged), InvalidArgument);
+}
+
+TEST(bench_Sweep, JobsRunAtOnceWithTheResultsOfOneJob) {
+  // Ipopt's runs may not overlap (TunerInfo::concurrent_runs), the others may.
+  SweepOptions o = SmallSweep();
+  o.tuners = {"pso", "nlopt:LN_BOBYQA", "ipopt"};
+  SweepOptions parallel = o;
+  parallel.jobs = 3;
+  const std::string one = FreshDir("jobs1"), three = FreshDir("jobs3");
+  EXPECT_EQ(Sweep(one, o).ran, 6);
+  EXPECT_EQ(Sweep(three, parallel).ran, 6);
+  EXPECT_EQ(Without(Read(three + "/runs.csv"), "wall_time_s"),
+            Without(Read(one + "/runs.csv"), "wall_time_s"));
+}
+
+TEST(bench_Sweep, EveryRunOfPsoAndGaUsesTheWholeBudget) {
+  // The regression of issue 11: PSO and GA ran their default lengths (1000 and 1902
+  // evaluations) whatever the budget. A cheap problem: only the counting matters.
+  for (long budget : {1500L, 2500L}) {
+    SweepOptions o = SmallSweep();
+    o.tuners = {"pso", "ga"};
+    o.seeds = 1;
+    o.settings.budget_evaluations = budget;
+    const SweepOutcome out =
+        RunSweep(FreshDir("budget" + std::to_string(budget)), o,
+                 [](IndexKind) { return std::make_unique<tune::RosenbrockProblem>(2); });
+    ASSERT_EQ(out.runs.size(), 2u);
+    for (const auto& r : out.runs) {
+      EXPECT_EQ(r.evaluations, budget) << r.key.Label();
+      EXPECT_EQ(r.termination, "budget") << r.key.Label();
+    }
+  }
+}
+
+TEST(bench_Sweep, HyperparametersReachTheRunsAndAreRecorded) {
+  SweepOptions o = SmallSweep();
+  o.parameters["pso"].Set("swarm_size", "5");
+  const std::string dir = FreshDir("params");
+  const SweepOutcome out = Sweep(dir, o);
+  EXPECT_NE(Read(dir + "/sweep.json").find("\"swarm_size\": \"5\""), std::string::npos);
+  // 30 evaluations, 5 particles: 6 iterations, recorded as sized.
+  EXPECT_NE(Read(dir + "/sweep.json").find("\"iterations\": \"6\""), std::string::npos);
+  EXPECT_NE(Without(Read(dir + "/runs.csv"), "wall_time_s"),
+            Without(Read(Reference() + "/runs.csv"), "wall_time_s"));
+  // Resuming with other hyperparameters for a recorded tuner is refused.
+  SweepOptions other = o;
+  other.parameters["pso"].Set("swarm_size", "6");
+  EXPECT_THROW(RunSweep(dir, other, MakeProblem), InvalidArgument);
+  SweepOptions unknown = SmallSweep();
+  unknown.parameters["ga"].Set("population", "10");  // ga is not swept
+  EXPECT_THROW(unknown.Validate(), InvalidArgument);
+}
+
+// The error message of a merge that must fail.
+std::string MergeError(const std::vector<std::string>& dirs) {
+  SweepSettings settings;
+  try {
+    MergeSweeps(dirs, FreshDir("refused"), &settings);
+  } catch (const InvalidArgument& e) {
+    return e.what();
+  }
+  return "merged";
+}
+
+TEST(bench_Sweep, MergeRefusesShardsOfOtherSweepsAndIncompleteOnes) {
+  SweepOptions first = SmallSweep(), second = SmallSweep();
+  first.shard = Shard::Parse("1/2");
+  second.shard = Shard::Parse("2/2");
+  const std::string a = FreshDir("m1"), b = FreshDir("m2");
+  Sweep(a, first);
+  Sweep(b, second);
+  // Another sweep: three seeds instead of two, same settings otherwise.
+  SweepOptions wider = second;
+  wider.seeds = 3;
+  const std::string c = FreshDir("m3");
+  Sweep(c, wider);
+  EXPECT_NE(MergeError({a, c}).find("different sweeps"), std::string::npos) << MergeError({a, c});
+  EXPECT_NE(MergeError({a}).find("missing shard(s) 2/2"), std::string::npos) << MergeError({a});
+  EXPECT_NE(MergeError({a, a}).find("given twice"), std::string::npos);
+  // A shard with a run deleted.
+  const std::string d = FreshDir("m4");
+  fs::create_directories(d);
+  fs::copy(b, d, fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+  std::vector<std::string> lines = Lines(Read(d + "/runs.csv"));
+  std::ofstream(d + "/runs.csv") << lines[0] << "\n" << lines[1] << "\n";
+  EXPECT_NE(MergeError({a, d}).find("lacks 1 of its runs"), std::string::npos)
+      << MergeError({a, d});
+  // A shard holding a run of the other shard.
+  std::ofstream(d + "/runs.csv") << Read(b + "/runs.csv") << Lines(Read(a + "/runs.csv"))[1]
+                                 << "\n";
+  EXPECT_NE(MergeError({a, d}).find("not in its shard"), std::string::npos) << MergeError({a, d});
+  EXPECT_EQ(MergeError({b, a}), "merged");
 }
 
 TEST(bench_Sweep, ShardsPartitionThePlan) {

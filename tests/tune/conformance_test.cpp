@@ -31,21 +31,6 @@ std::vector<std::string> AllConformanceNames() {
   return names;
 }
 
-// Population sizes that let the budget, not the iteration count, end a run.
-Parameters ForBudget(const std::string& name, long budget) {
-  Parameters p;
-  if (name == "pso") {
-    p.Set("swarm_size", "20");
-    p.Set("iterations", std::to_string(budget / 20));
-  } else if (name == "ga") {
-    p.Set("population", "40");
-    p.Set("generations", std::to_string(budget / 40));
-  } else if (name == "ipopt") {
-    p.Set("max_iterations", "1000");
-  }
-  return p;
-}
-
 class Conformance : public ::testing::TestWithParam<std::string> {
  protected:
   // The evolution strategies ISRES and ESCH converge slowly near an optimum; "within its
@@ -54,9 +39,7 @@ class Conformance : public ::testing::TestWithParam<std::string> {
     const std::string& name = GetParam();
     return name == "nlopt:GN_ISRES" || name == "nlopt:GN_ESCH" ? 5 * budget : budget;
   }
-  std::unique_ptr<Tuner> Make(long budget) const {
-    return CreateTuner(GetParam(), ForBudget(GetParam(), budget));
-  }
+  std::unique_ptr<Tuner> Make(long budget) const { return CreateTuner(GetParam(), {}, budget); }
   TuneResult Run(const Problem& problem, long budget, std::vector<double> start = {},
                  int threads = 1, std::uint64_t seed = 7) const {
     budget = BudgetFor(budget);

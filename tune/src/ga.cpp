@@ -157,12 +157,15 @@ TunerInfo GaInfo() {
   TunerInfo info;
   info.name = "ga";
   info.summary = "real-coded GA: tournament, SBX or BLX-alpha, polynomial or Gaussian mutation";
+  info.budget_rule =
+      "generations sized so that population + (generations - 1) (population - elite_count) "
+      ">= budget unless given; the budget ends the run part-way through the last generation; "
+      "no convergence test";
   info.conformance_names = {"ga"};
-  info.make = [](const std::string& variant, Parameters& p) -> std::unique_ptr<Tuner> {
+  info.make = [](const std::string& variant, Parameters& p, long budget) -> std::unique_ptr<Tuner> {
     if (!variant.empty()) throw InvalidArgument("ga takes no variant, got 'ga:" + variant + "'");
     GaOptions o;
     p.Read("population", &o.population);
-    p.Read("generations", &o.generations);
     p.Read("tournament_size", &o.tournament_size);
     p.Read("crossover", &o.crossover);
     p.Read("crossover_probability", &o.crossover_probability);
@@ -173,6 +176,11 @@ TunerInfo GaInfo() {
     p.Read("polynomial_eta", &o.polynomial_eta);
     p.Read("gaussian_sigma", &o.gaussian_sigma);
     p.Read("elite_count", &o.elite_count);
+    // Sized after population and elite_count are known; each generation after the first
+    // evaluates population - elite_count children.
+    if (budget > 0 && !p.Has("generations") && o.elite_count < o.population)
+      o.generations = 1 + RoundsForBudget(budget, o.population, o.population - o.elite_count);
+    p.Read("generations", &o.generations);
     p.CheckAllRead("ga");
     return std::make_unique<Ga>(o);
   };

@@ -233,12 +233,19 @@ TunerInfo IpoptInfo() {
   TunerInfo info;
   info.name = "ipopt";
   info.summary = "Ipopt interior point, gradients by autodiff (finite differences as fallback)";
+  info.budget_rule =
+      "max_iterations = the budget unless given (every iteration evaluates at least once), "
+      "so the budget or Ipopt's convergence test (tolerance: converged) ends the run";
+  // Ipopt 3.11's MUMPS linear solver keeps global state: one Ipopt solve at a time.
+  info.concurrent_runs = false;
   info.conformance_names = {"ipopt"};
-  info.make = [](const std::string& variant, Parameters& p) -> std::unique_ptr<Tuner> {
+  info.make = [](const std::string& variant, Parameters& p, long budget) -> std::unique_ptr<Tuner> {
     if (!variant.empty())
       throw InvalidArgument("ipopt takes no variant, got 'ipopt:" + variant + "'");
     IpoptOptions o;
     p.Read("tolerance", &o.tolerance);
+    if (budget > 0 && !p.Has("max_iterations"))
+      o.max_iterations = static_cast<int>(std::min<long>(budget, 1L << 30));
     p.Read("max_iterations", &o.max_iterations);
     p.Read("use_constraints", &o.use_constraints);
     p.Read("print_level", &o.print_level);

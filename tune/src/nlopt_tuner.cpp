@@ -173,7 +173,14 @@ TunerInfo NloptInfo() {
                             "nlopt:GN_ESCH",       "nlopt:LN_COBYLA",  "nlopt:LN_BOBYQA",
                             "nlopt:LN_NELDERMEAD", "nlopt:LN_SBPLX",   "nlopt:LD_LBFGS",
                             "nlopt:LD_SLSQP"};
-  info.make = [](const std::string& variant, Parameters& p) -> std::unique_ptr<Tuner> {
+  info.budget_rule =
+      "maxeval = the budget; local algorithms also stop on xtol_rel / ftol_rel (converged), "
+      "global ones only on the budget unless xtol_rel / ftol_rel are given";
+  // NLopt's random generator is thread-local (Debian builds it with TLS) and each run seeds
+  // it on its own thread, so runs may overlap.
+  info.concurrent_runs = true;
+  info.make = [](const std::string& variant, Parameters& p, long budget) -> std::unique_ptr<Tuner> {
+    (void)budget;  // Run() gives NLopt the wrapper's remaining evaluations as maxeval
     NloptOptions o;
     if (variant.empty())
       throw InvalidArgument("nlopt needs an algorithm: nlopt:ALGO, e.g. nlopt:LN_BOBYQA");

@@ -35,6 +35,14 @@ Parameters Parameters::Parse(const std::string& text) {
   return p;
 }
 
+template <typename T>
+void Parameters::Used(const std::string& key, const T& value) {
+  std::ostringstream text;
+  text.precision(12);
+  text << std::boolalpha << value;
+  used_[key] = text.str();
+}
+
 const std::string* Parameters::Find(const std::string& key) {
   known_.insert(key);
   auto it = values_.find(key);
@@ -43,21 +51,25 @@ const std::string* Parameters::Find(const std::string& key) {
 
 void Parameters::Read(const std::string& key, double* value) {
   const std::string* s = Find(key);
-  if (!s) return;
-  char* end = nullptr;
-  const double v = std::strtod(s->c_str(), &end);
-  if (s->empty() || end != s->c_str() + s->size() || std::isnan(v)) Bad(key, *s, "a number");
-  *value = v;
+  if (s) {
+    char* end = nullptr;
+    const double v = std::strtod(s->c_str(), &end);
+    if (s->empty() || end != s->c_str() + s->size() || std::isnan(v)) Bad(key, *s, "a number");
+    *value = v;
+  }
+  Used(key, *value);
 }
 
 void Parameters::Read(const std::string& key, long* value) {
   const std::string* s = Find(key);
-  if (!s) return;
-  char* end = nullptr;
-  errno = 0;
-  const long v = std::strtol(s->c_str(), &end, 10);
-  if (s->empty() || end != s->c_str() + s->size() || errno != 0) Bad(key, *s, "an integer");
-  *value = v;
+  if (s) {
+    char* end = nullptr;
+    errno = 0;
+    const long v = std::strtol(s->c_str(), &end, 10);
+    if (s->empty() || end != s->c_str() + s->size() || errno != 0) Bad(key, *s, "an integer");
+    *value = v;
+  }
+  Used(key, *value);
 }
 
 void Parameters::Read(const std::string& key, int* value) {
@@ -65,33 +77,37 @@ void Parameters::Read(const std::string& key, int* value) {
   Read(key, &v);
   if (v != static_cast<int>(v)) Bad(key, std::to_string(v), "an int");
   *value = static_cast<int>(v);
+  Used(key, *value);
 }
 
 void Parameters::Read(const std::string& key, bool* value) {
   const std::string* s = Find(key);
-  if (!s) return;
-  if (*s == "true" || *s == "1") {
-    *value = true;
-  } else if (*s == "false" || *s == "0") {
-    *value = false;
-  } else {
-    Bad(key, *s, "true or false");
+  if (s) {
+    if (*s == "true" || *s == "1") {
+      *value = true;
+    } else if (*s == "false" || *s == "0") {
+      *value = false;
+    } else {
+      Bad(key, *s, "true or false");
+    }
   }
+  Used(key, *value);
 }
 
 void Parameters::Read(const std::string& key, std::string* value) {
   if (const std::string* s = Find(key)) *value = *s;
+  Used(key, *value);
 }
 
 void Parameters::ReadChoice(const std::string& key, const std::vector<std::string>& choices,
                             std::string* value) {
   const std::string* s = Find(key);
-  if (!s) return;
+  if (!s) return Used(key, *value);
   std::string list;
   for (const auto& c : choices) {
     if (c == *s) {
       *value = *s;
-      return;
+      return Used(key, *value);
     }
     list += (list.empty() ? "" : ", ") + c;
   }

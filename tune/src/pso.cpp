@@ -110,13 +110,20 @@ TunerInfo PsoInfo() {
   TunerInfo info;
   info.name = "pso";
   info.summary = "particle swarm, the thesis variant (global best, inertia 0.9 -> 0.4)";
+  info.budget_rule =
+      "iterations = ceil(budget / swarm_size) unless given, so the budget ends the run "
+      "part-way through the last iteration; no convergence test (a given, shorter "
+      "iterations ends it as 'iterations')";
   info.conformance_names = {"pso"};
-  info.make = [](const std::string& variant, Parameters& p) -> std::unique_ptr<Tuner> {
+  info.make = [](const std::string& variant, Parameters& p, long budget) -> std::unique_ptr<Tuner> {
     if (!variant.empty()) throw InvalidArgument("pso takes no variant, got 'pso:" + variant + "'");
     bool thesis = false;
     p.Read("thesis", &thesis);
     PsoOptions o = thesis ? ThesisPsoOptions() : PsoOptions{};
     p.Read("swarm_size", &o.swarm_size);
+    // The initial swarm counts as the first iteration.
+    if (budget > 0 && !p.Has("iterations") && o.swarm_size >= 1)
+      o.iterations = 1 + RoundsForBudget(budget, o.swarm_size, o.swarm_size);
     p.Read("iterations", &o.iterations);
     p.Read("inertia_start", &o.inertia_start);
     p.Read("inertia_end", &o.inertia_end);

@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <limits>
 
 #include "pzt/core/errors.hpp"
 #include "pzt/tune/tuner.hpp"
@@ -8,10 +9,7 @@ namespace pzt::tune {
 const std::vector<TunerInfo>& TunerRegistry() {
   // One line per tuner.
   static const std::vector<TunerInfo> registry = {
-      PsoInfo(),
-      GaInfo(),
-      NloptInfo(),
-      IpoptInfo(),
+      PsoInfo(), GaInfo(), NloptInfo(), IpoptInfo(), PagmoInfo(),
   };
   return registry;
 }
@@ -23,27 +21,48 @@ std::vector<std::string> TunerNames() {
   return names;
 }
 
-std::unique_ptr<Tuner> CreateTuner(const std::string& name, const Parameters& params,
-                                   Parameters* read) {
-  const size_t colon = name.find(':');
-  const std::string family = name.substr(0, colon);
-  const std::string variant = colon == std::string::npos ? "" : name.substr(colon + 1);
-  for (const auto& info : TunerRegistry()) {
-    if (info.name != family) continue;
-    Parameters p = params;
-    auto tuner = info.make(variant, p);
-    if (read) *read = p;
-    return tuner;
-  }
+namespace {
+std::string FamilyOf(const std::string& name) { return name.substr(0, name.find(':')); }
+}  // namespace
+
+const TunerInfo& FindTuner(const std::string& name) {
+  for (const auto& info : TunerRegistry())
+    if (info.name == FamilyOf(name)) return info;
   std::string list;
   for (const auto& n : TunerNames()) list += (list.empty() ? "" : ", ") + n;
   throw InvalidArgument("unknown tuner '" + name + "'; valid: " + list);
 }
 
+std::unique_ptr<Tuner> CreateTuner(const std::string& name, const Parameters& params, long budget,
+                                   Parameters* read) {
+  if (budget < 0) ThrowViolation("CreateTuner budget", budget, ">= 0 (0 = defaults)");
+  const TunerInfo& info = FindTuner(name);
+  const size_t colon = name.find(':');
+  const std::string variant = colon == std::string::npos ? "" : name.substr(colon + 1);
+  Parameters p = params;
+  auto tuner = info.make(variant, p, budget);
+  if (read) *read = p;
+  return tuner;
+}
+
 std::vector<std::string> TunerParameterNames(const std::string& name) {
   Parameters probe;
-  CreateTuner(name, probe, &probe);
+  CreateTuner(name, {}, 0, &probe);
   return {probe.known().begin(), probe.known().end()};
+}
+
+std::map<std::string, std::string> TunerParameterValues(const std::string& name,
+                                                        const Parameters& params, long budget) {
+  Parameters read;
+  CreateTuner(name, params, budget, &read);
+  return read.used();
+}
+
+int RoundsForBudget(long budget, long first, long per_round) {
+  if (per_round < 1) ThrowViolation("RoundsForBudget per_round", per_round, ">= 1");
+  if (budget <= first) return 0;
+  const long rounds = (budget - first + per_round - 1) / per_round;
+  return static_cast<int>(std::min<long>(rounds, std::numeric_limits<int>::max() - 1));
 }
 
 TuneResult Minimize(const Tuner& tuner, const Problem& problem, const TuneOptions& options,

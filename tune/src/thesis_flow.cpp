@@ -58,11 +58,7 @@ ThesisFlowResult RunThesisFlow(const ThesisFlowOptions& options,
       TuneOptions o = common;
       o.max_evaluations = options.comparison_budget;
       o.initial_point = {g.kp, g.ki, g.kd};
-      // Population tuners: size their iteration count to the budget.
-      Parameters params;
-      if (name == "pso") params.Set("iterations", std::to_string(o.max_evaluations / 20));
-      if (name == "ga") params.Set("generations", std::to_string(o.max_evaluations / 40));
-      const auto sized = params.empty() ? CreateTuner(name) : CreateTuner(name, params);
+      const auto sized = CreateTuner(name, {}, o.max_evaluations);
       ComparisonEntry e;
       e.tuner = name;
       e.index = published.index;

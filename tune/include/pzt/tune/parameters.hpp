@@ -19,6 +19,8 @@ class Parameters {
 
   void Set(const std::string& key, const std::string& value) { values_[key] = value; }
   bool empty() const { return values_.empty(); }
+  // Whether the key was given (a factory sizes only what the user left open).
+  bool Has(const std::string& key) const { return values_.count(key) > 0; }
 
   // Each reader leaves *value unchanged when the key is absent; a value that does not parse
   // is an InvalidArgument naming the tuner and the key.
@@ -34,11 +36,17 @@ class Parameters {
   // Throws if a key was given that no Read asked for.
   void CheckAllRead(const std::string& tuner) const;
   const std::set<std::string>& known() const { return known_; }
+  // Every key a Read asked for, with the value it left (given, or the default): what the
+  // tuner really runs with, for reports.
+  const std::map<std::string, std::string>& used() const { return used_; }
 
  private:
   const std::string* Find(const std::string& key);
+  template <typename T>
+  void Used(const std::string& key, const T& value);
   std::map<std::string, std::string> values_;
   std::set<std::string> known_;
+  std::map<std::string, std::string> used_;
 };
 
 }  // namespace pzt::tune

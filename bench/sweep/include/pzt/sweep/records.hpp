@@ -41,6 +41,9 @@ struct SweepSettings {
   std::uint64_t base_seed = 1;    // mixed into every run seed
   bool random_starts = true;      // local tuners start at a seeded uniform point in the bounds
   std::string problem;            // the caller's description of the objective (JSON text)
+  // {"tuner": {"key": "value", ...}}: each tuner's hyperparameters (JSON text). Resume
+  // refuses a tuner already in the directory with other values; new tuners may join.
+  std::string tuner_parameters;
   std::string ToJsonText() const;
   static SweepSettings FromJsonText(const std::string& text, const std::string& file);
   // Throws InvalidArgument naming the first field that differs.
