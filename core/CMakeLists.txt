@@ -1,6 +1,9 @@
 pzt_add_library(pzt_core pzt::core
   SOURCES
+    src/band_limited_input.cpp
+    src/bouc_wen_oscillator.cpp
     src/controller.cpp
+    src/decimation_filter.cpp
     src/indices.cpp
     src/json_io.cpp
     src/observer.cpp

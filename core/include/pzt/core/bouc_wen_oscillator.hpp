@@ -1,0 +1,177 @@
+#pragma once
+// The classical Bouc-Wen oscillator (a mass on a spring, a dashpot and a hysteretic spring):
+//
+//   m y'' + c y' + k y + z = u
+//   z' = alpha y' - beta (gamma |y'| |z|^(nu-1) z + delta y' |z|^nu)
+//
+// u force [N], y displacement [m], z hysteretic restoring force [N]. It is the system of the
+// Noel-Schoukens hysteretic benchmark (2016), whose parameters are the defaults below.
+//
+// beta, gamma and delta enter only as the products beta gamma and beta delta [1/m], so those
+// are the parameters here: from any data, beta cannot be told apart from a rescaling of gamma
+// and delta (Brunot et al. 2017 found correlations of 0.998-1.00 between their estimates).
+//
+// Dividing z' by y' gives dz/dy = alpha - (beta gamma sgn(y') sgn(z) + beta delta) |z|^nu: the
+// hysteresis is rate independent in y. It is the kernel's Bouc-Wen update (hysteresis.hpp)
+// with y as its input, gain alpha, and (beta gamma, beta delta) in the places of the stage's
+// (beta, gamma); for nu = 1 it is exact over any monotone increment of y. y is a state here,
+// not an input, so the system reports y as its memory input and the adaptive integrator ends
+// steps at the reversals of y' (integrator.hpp).
+
+#include <array>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "pzt/core/band_limited_input.hpp"
+#include "pzt/core/hysteresis.hpp"
+#include "pzt/core/integrator.hpp"
+#include "pzt/core/scalar.hpp"
+#include "pzt/core/signals.hpp"
+
+namespace pzt {
+
+// Templated so that Ceres can differentiate with respect to them. Defaults: the benchmark's
+// truth (m 2, c 10, k 5e4, alpha 5e4, beta 1e3, gamma 0.8, delta -1.1, nu 1).
+template <typename T>
+struct OscillatorParameters {
+  T m_kg = T(2.0);                  // mass [kg]
+  T c_Ns_per_m = T(10.0);           // viscous damping [N s/m]
+  T k_N_per_m = T(5e4);             // linear stiffness [N/m]
+  T alpha_N_per_m = T(5e4);         // initial stiffness of the hysteretic force [N/m]
+  T beta_gamma_per_m = T(800.0);    // beta * gamma [1/m]
+  T beta_delta_per_m = T(-1100.0);  // beta * delta [1/m]
+  double nu = 1.0;                  // exponent [-]; only 1 (the exact update) is supported
+
+  template <typename U>
+  OscillatorParameters<U> Cast() const {
+    return {U(m_kg),
+            U(c_Ns_per_m),
+            U(k_N_per_m),
+            U(alpha_N_per_m),
+            U(beta_gamma_per_m),
+            U(beta_delta_per_m),
+            nu};
+  }
+};
+
+using OscillatorParams = OscillatorParameters<double>;
+
+// Throws InvalidArgument naming the first value that is not physical: all finite, m, k,
+// alpha > 0, c >= 0, nu = 1.
+void Validate(const OscillatorParams& params);
+
+// Names in the order of JSON files and parameter vectors: m, c, k, alpha, beta_gamma,
+// beta_delta (nu is fixed at 1 and not listed).
+const std::vector<std::string>& OscillatorParameterNames();
+double GetOscillatorParameter(const OscillatorParams& params, const std::string& name);
+void SetOscillatorParameter(OscillatorParams& params, const std::string& name, double value);
+
+// The oscillator as a System for Integrate() (integrator.hpp), driven by a band-limited force.
+template <typename T>
+class BoucWenOscillator {
+ public:
+  using Scalar = T;
+  enum StateIndex { kY, kV, kCount };
+  static constexpr int kStates = kCount;
+  using State = std::array<T, kStates>;
+
+  // `input` must outlive the system.
+  BoucWenOscillator(const OscillatorParameters<T>& p, const BandLimitedInput& input,
+                    double divergence_limit_m = 1.0)
+      : p_(p),
+        hyst_{p.alpha_N_per_m, p.beta_gamma_per_m, p.beta_delta_per_m, p.nu},
+        inv_m_(T(1.0) / p.m_kg),
+        input_(input),
+        divergence_limit_m_(divergence_limit_m) {}
+
+  // State {y0, v0} with hysteretic force z0 [N].
+  State Initialize(const T& y0_m = T(0.0), const T& v0_m_per_s = T(0.0), const T& z0_N = T(0.0)) {
+    y_anchor_ = y0_m;
+    z_anchor_ = z0_N;
+    return {y0_m, v0_m_per_s};
+  }
+
+  double Derivatives(double t, Side, const State& s, State& ds) const {
+    const double u = input_.Value(t);
+    ds[kY] = s[kV];
+    ds[kV] = (u - p_.c_Ns_per_m * s[kV] - p_.k_N_per_m * s[kY] - Hysteresis(s[kY])) * inv_m_;
+    return ScalarValue(s[kY]);
+  }
+
+  // z at displacement y, reached monotonically from the last accepted step.
+  T Hysteresis(const T& y) const {
+    if (ScalarValue(y) == ScalarValue(y_anchor_)) return z_anchor_;
+    return AdvanceHysteresis(hyst_, z_anchor_, T(y - y_anchor_));
+  }
+
+  double MemoryInput(double, Side, const State& s) const { return ScalarValue(s[kY]); }
+  int ActiveStates() const { return kStates; }
+  void AcceptStep(double, State& s) {
+    z_anchor_ = Hysteresis(s[kY]);
+    y_anchor_ = s[kY];
+  }
+  void Restart(double, State&) {}  // the input is smooth: no breakpoints
+  double NextBreakpoint(double) const { return kNoBreakpoint; }
+  // Typical magnitudes at the benchmark's 50 N RMS: ~1 mm and ~0.3 m/s.
+  double ErrorScale(int i) const { return i == kY ? 1e-3 : 0.3; }
+  bool Diverged(const State& s) const {
+    return !(std::abs(ScalarValue(s[kY])) <= divergence_limit_m_) || !IsFiniteScalar(z_anchor_);
+  }
+
+ private:
+  OscillatorParameters<T> p_;
+  HysteresisCoefficients<T> hyst_;
+  T inv_m_;
+  const BandLimitedInput& input_;
+  T y_anchor_ = T(0.0), z_anchor_ = T(0.0);
+  double divergence_limit_m_;
+};
+
+// How SimulateOscillator integrates. Dormand-Prince is the method that ends steps at the
+// reversals of y' (where the exact update of z has its kinks).
+struct OscillatorSimulationOptions {
+  IntegratorOptions integrator = DefaultIntegrator();
+  double divergence_limit_m = 1.0;  // |y| beyond this is a diverged run
+  void Validate() const;
+
+  // Dormand-Prince at relative and absolute tolerance 1e-8 (absolute against 1 mm and
+  // 0.3 m/s): ~1e-10 m from the 1e-12 solution on the benchmark's multisine.
+  static IntegratorOptions DefaultIntegrator() {
+    IntegratorOptions o;
+    o.method = IntegratorMethod::kDormandPrince45;
+    o.relative_tolerance = 1e-8;
+    o.absolute_tolerance = 1e-8;
+    return o;
+  }
+};
+
+struct OscillatorInitialState {
+  double y_m = 0.0, v_m_per_s = 0.0, z_N = 0.0;  // default: at rest, no hysteretic force
+};
+
+// Simulates from input.t0_s() over `samples` sample intervals of the input (more than the
+// input's length continues it by its extension) and calls on_sample(i, y, v, z) at every
+// sample time t0 + i interval. Returns the integrator's statistics; anything but kSuccess means
+// fewer than `samples` calls.
+template <typename T, class OnSample>
+IntegrationStats SimulateOscillator(const OscillatorParameters<T>& params,
+                                    const BandLimitedInput& input, size_t samples,
+                                    const OscillatorSimulationOptions& options,
+                                    const OscillatorInitialState& initial, OnSample&& on_sample) {
+  BoucWenOscillator<T> system(params, input, options.divergence_limit_m);
+  auto state = system.Initialize(T(initial.y_m), T(initial.v_m_per_s), T(initial.z_N));
+  OutputSchedule schedule;
+  schedule.interval_s = input.interval_s();
+  const double t0 = input.t0_s();
+  const double t1 = t0 + input.interval_s() * double(samples - 1);
+  size_t next = 0;
+  return Integrate(system, state, t0, t1, options.integrator, schedule,
+                   [&](double, Side, const typename BoucWenOscillator<T>::State& s) {
+                     if (next < samples)
+                       on_sample(next++, s[BoucWenOscillator<T>::kY], s[BoucWenOscillator<T>::kV],
+                                 system.Hysteresis(s[BoucWenOscillator<T>::kY]));
+                   });
+}
+
+}  // namespace pzt
