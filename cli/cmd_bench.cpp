@@ -260,8 +260,11 @@ void RunBench(const BenchArgs& a, CLI::App* command) {
         with_index.index = index;
         return std::make_unique<tune::PidProblem>(base, with_index, bounds);
       });
-  std::cout << "ran " << outcome.ran << " runs, skipped " << outcome.skipped
-            << " already recorded\n";
+  std::cout << "ran " << outcome.ran << " runs, skipped " << outcome.skipped << " already recorded";
+  if (!outcome.damaged.empty())
+    std::cout << "; dropped " << outcome.damaged.size()
+              << " damaged rows of runs.csv (their runs were redone)";
+  std::cout << "\n";
   Finish(a.out_dir, outcome.runs, outcome.settings, a.no_plots);
 }
 

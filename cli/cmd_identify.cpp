@@ -1,8 +1,6 @@
 // pzt identify: fit the stage model to voltage/displacement logs (identify/), write the fit,
 // validate it on other logs and plot it.
 
-#include <filesystem>
-
 #include <glog/logging.h>
 #include <iostream>
 #include <sstream>
@@ -11,8 +9,10 @@
 #include "plot.hpp"
 #include "pzt/core/errors.hpp"
 #include "pzt/core/json_io.hpp"
+#include "pzt/core/table.hpp"
 #include "pzt/identify/fit_json.hpp"
 #include "pzt/identify/identify.hpp"
+#include "pzt/identify/plausibility.hpp"
 
 namespace pzt::cli {
 
@@ -91,6 +91,7 @@ void Run(IdentifyArgs a) {
   for (const std::string& file : a.validate) validation.push_back(ReadStageLog(file, a.read));
   if (!a.report_dir.empty() && !GnuplotAvailable())
     throw InvalidArgument("--report needs gnuplot, which is not installed (gnuplot-nox)");
+  if (!a.report_dir.empty()) CreateOutputDirectory(a.report_dir, "--report");
 
   IdentifyResult result = Identify(logs, spec, a.options);
   const Model& model = *result.model;
@@ -120,8 +121,9 @@ void Run(IdentifyArgs a) {
                  "(a local minimum); try --multistart 10\n";
   if (!result.converged)
     std::cerr << "pzt: warning: the fit did not converge (" << result.termination << ")\n";
+  for (const std::string& w : ImplausibleUnitWarnings(result.parameters, logs))
+    std::cerr << "pzt: warning: " << w << "\n";
   if (!a.report_dir.empty()) {
-    std::filesystem::create_directories(a.report_dir);
     for (size_t l = 0; l < logs.size(); ++l) {
       const LogFit& f = result.logs[l];
       std::vector<double> nuisance = {f.offset_m, f.drift_m_per_s, f.delay_s};
@@ -144,7 +146,8 @@ void RegisterIdentify(CLI::App& app) {
   auto args = std::make_shared<IdentifyArgs>();
   CLI::App* c = app.add_subcommand(
       "identify",
-      "Fit a model (default the piezo stage: Bouc-Wen, docs/model.md) to logs of applied voltage "
+      "Fit a model (default the piezo stage: Bouc-Wen, docs/model.md#the-stage) to logs of applied "
+      "voltage "
       "and\n"
       "measured displacement by output-error least squares (Ceres, autodiff through the same\n"
       "kernel simulate runs). Prints the fit as JSON; --out writes it, and\n"

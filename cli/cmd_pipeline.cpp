@@ -16,11 +16,14 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "loop_options.hpp"
 #include "plot.hpp"
 #include "pzt/core/errors.hpp"
 #include "pzt/core/json_io.hpp"
 #include "pzt/core/table.hpp"
+#include "pzt/export/controller_export.hpp"
 #include "pzt/identify/stage_log.hpp"
+#include "pzt/tune/tuner.hpp"
 
 namespace pzt::cli {
 
@@ -61,6 +64,9 @@ void RunPzt(const std::string& title, const std::string& args, const std::string
   std::cerr << "pzt pipeline: " << title << ": pzt " << args << "\n";
   if (!stdout_file.empty()) cmd += " > " + Quote(stdout_file);
   const int status = std::system(cmd.c_str());
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 3)
+    throw UnusableResult("pipeline step '" + title + "': the result is unusable (see above): pzt " +
+                         args);
   if (status != 0)
     throw InvalidArgument("pipeline step '" + title + "' failed (exit status " +
                           std::to_string(WEXITSTATUS(status)) + "): pzt " + args);
@@ -168,10 +174,24 @@ std::string Report(const PipelineArgs& a, const json& fit, const json& gains,
   return r.str();
 }
 
-void Run(const PipelineArgs& a) {
+// Every option the later steps take, checked before the first step runs, so that a typo in
+// --formats does not surface after identify and tune have filled half the directory.
+void ValidateUpFront(const PipelineArgs& a) {
   if (a.logs.empty()) throw InvalidArgument("give the stage log to work on");
   if (a.out_dir.empty()) throw InvalidArgument("--out DIR is required");
-  fs::create_directories(a.out_dir);
+  std::stringstream formats(a.formats);
+  for (std::string format; std::getline(formats, format, ',');) ParseExportFormat(format);
+  if (a.formats.empty()) throw InvalidArgument("--formats is empty; e.g. json,c-header");
+  tune::CreateTuner(a.tuner);
+  ParseIndexKind(a.index);
+  if (!a.u_limit.empty()) ParseRange(a.u_limit, "--u-limit");
+  if (!a.scenario.empty()) ParseSignalSpec(a.scenario);
+  if (!(a.ts_s > 0)) ThrowViolation("--ts", a.ts_s, "> 0");
+}
+
+void Run(const PipelineArgs& a) {
+  ValidateUpFront(a);
+  CreateOutputDirectory(a.out_dir, "--out");
   const std::string d = a.out_dir;
   std::vector<Step> steps;
 

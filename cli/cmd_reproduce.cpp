@@ -1,13 +1,13 @@
-// pzt reproduce: the thesis experiments (MODEL.md section 6), thesis beside pzt.
+// pzt reproduce: the thesis experiments (docs/model.md#the-thesis-numbers), thesis beside pzt.
 
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <iostream>
 
 #include "commands.hpp"
 #include "plot.hpp"
 #include "pzt/core/json_io.hpp"
+#include "pzt/core/table.hpp"
 #include "pzt/core/thesis.hpp"
 
 namespace pzt::cli {
@@ -67,8 +67,8 @@ void PrintTable(const ThesisReproduction& r) {
                 s.indices.Get(IndexKind::kITSEPlusAE));
   }
   std::printf(
-      "The thesis rise times match 0-90 %% (MODEL.md); no reading reproduces every cell of\n"
-      "table 5.4. See docs/model.md for the interpretation choices.\n");
+      "The thesis rise times match 0-90 %%; no reading reproduces every cell of table 5.4.\n"
+      "See docs/model.md#the-thesis-numbers for the interpretation choices.\n");
 }
 
 nlohmann::json ToJson(const ThesisReproduction& r) {
@@ -121,8 +121,6 @@ Series Scaled(const std::string& title, const std::vector<double>& x, double sx,
 }
 
 void WritePlots(const ThesisReproduction& r, const std::string& dir) {
-  namespace fs = std::filesystem;
-  fs::create_directories(dir);
   const double d = StageParams{}.d_m_per_V;
   const std::pair<const char*, const TriangleResult*> modes[] = {
       {"open loop", &r.open_loop}, {"feedforward", &r.feedforward}, {"hybrid", &r.hybrid}};
@@ -192,6 +190,7 @@ void WritePlots(const ThesisReproduction& r, const std::string& dir) {
 void Run(const ReproduceArgs& a) {
   if (!a.out_dir.empty() && !GnuplotAvailable())
     throw InvalidArgument("--out needs gnuplot for the plots (apt-get install gnuplot-nox)");
+  if (!a.out_dir.empty()) CreateOutputDirectory(a.out_dir, "--out");
   ReproduceOptions options;
   options.integrator.relative_tolerance = options.integrator.absolute_tolerance = a.tolerance;
   options.integrator.Validate();

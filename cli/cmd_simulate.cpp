@@ -1,6 +1,7 @@
 // pzt simulate: one run of the stage loop; CSV trace and a JSON summary.
 
 #include <iostream>
+#include <sstream>
 
 #include "commands.hpp"
 #include "loop_options.hpp"
@@ -22,7 +23,22 @@ struct SimulateArgs {
   std::string index_unit = "V";
   double itse_weight = 1.0, iae_weight = 1.0;
   double rise_low = 0.1, rise_high = 0.9, settling_band = 0.02;
+  // 5e6 samples: ~280 MB of trace in memory and ~0.6 GB of CSV; beyond that a typo such as
+  // --sample-interval 1e-9 would fill the disk before the run ends.
+  double max_samples = 5e6;
 };
+
+// The trace holds t_end / interval + 1 samples (plus breakpoints); refuse before running.
+void RequireTraceSize(const SimulateArgs& a) {
+  const double samples = a.t_end_s / a.sample_interval_s + 1.0;
+  if (samples <= a.max_samples) return;
+  std::ostringstream m;
+  m << "--t-end " << a.t_end_s << " s at --sample-interval " << a.sample_interval_s << " s records "
+    << samples << " samples, more than --max-samples " << a.max_samples
+    << " (each ~56 bytes in memory, ~120 of CSV): raise the interval, shorten the run, or "
+       "raise --max-samples";
+  throw InvalidArgument(m.str());
+}
 
 void Run(const SimulateArgs& a, CLI::App* command) {
   LoopSpec<double> spec = BuildLoopSpec(a.loop, command);
@@ -33,6 +49,7 @@ void Run(const SimulateArgs& a, CLI::App* command) {
   sim.output.interval_s = a.sample_interval_s;
   sim.integrator = BuildIntegrator(a.loop);
   sim.Validate();
+  RequireTraceSize(a);
   const ErrorUnit unit = ParseErrorUnit(a.index_unit);
   CompositeWeights weights{a.itse_weight, a.iae_weight};
   weights.Validate();
@@ -74,19 +91,23 @@ void Run(const SimulateArgs& a, CLI::App* command) {
   }
   summary["integration"] = IntegrationToJson(result.stats);
 
+  // Both outputs or neither: a failed --json must not leave a trace behind.
+  std::vector<std::pair<std::string, std::string>> outputs;
   if (!a.out_csv.empty()) {
-    WriteCsvAtomically(a.out_csv, {"t_s", "u_ref_V", "u_V", "x_m", "h_m", "hhat_m", "e_V"},
-                       {&trace.t_s, &trace.u_ref_V, &trace.u_V, &trace.x_m, &trace.h_m,
-                        &trace.hhat_m, &trace.e_V});
+    outputs.emplace_back(a.out_csv,
+                         CsvText({"t_s", "u_ref_V", "u_V", "x_m", "h_m", "hhat_m", "e_V"},
+                                 {&trace.t_s, &trace.u_ref_V, &trace.u_V, &trace.x_m, &trace.h_m,
+                                  &trace.hhat_m, &trace.e_V}));
     summary["trace"] = a.out_csv;
   }
-  if (!a.json_file.empty()) WriteJsonFile(a.json_file, summary);
+  if (!a.json_file.empty()) outputs.emplace_back(a.json_file, summary.dump(2) + "\n");
+  WriteFilesAtomically(outputs);
   std::cout << summary.dump(2) << "\n";
   if (!result.ok()) {
-    std::cerr << "pzt: warning: the simulation stopped early ("
-              << IntegrationStatusName(result.stats.status) << " at t = " << result.stats.t_end_s
-              << " s)\n";
-    std::exit(3);
+    std::ostringstream m;
+    m << "the simulation stopped early (" << IntegrationStatusName(result.stats.status)
+      << " at t = " << result.stats.t_end_s << " s); the summary shows the run up to there";
+    throw UnusableResult(m.str());
   }
 }
 
@@ -105,6 +126,9 @@ void RegisterSimulate(CLI::App& app) {
       ->capture_default_str();
   c->add_option("--t-end", args->t_end_s, "Horizon [s]")->capture_default_str();
   c->add_option("--sample-interval", args->sample_interval_s, "Trace sample interval [s]")
+      ->capture_default_str();
+  c->add_option("--max-samples", args->max_samples,
+                "Refuse runs whose trace would hold more samples (t_end / interval + 1)")
       ->capture_default_str();
   c->add_option("--out", args->out_csv, "Write the trace to this CSV file");
   c->add_option("--json", args->json_file, "Also write the summary to this JSON file");

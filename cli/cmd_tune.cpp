@@ -39,7 +39,8 @@ nlohmann::json ConstraintsJson(const LoopSpec<double>& base, const tune::PidProb
   j["active"] = a.active;
   if (!c.Saturates())
     j["note"] =
-        "no voltage limit: every index falls as the gains grow (MODEL.md section 3), so an "
+        "no voltage limit: every index falls as the gains grow (docs/model.md#no-voltage-limit), "
+        "so an "
         "optimum on the upper gain bounds is expected; give --u-limit for a real amplifier";
   return j;
 }
@@ -115,8 +116,9 @@ void Run(const TuneArgs& a, CLI::App* command) {
                                               : j["constraints"]["active"].dump().c_str());
   std::printf("wrote %s\n", a.out_file.c_str());
   if (r.value >= tune::kDivergedCost)
-    std::cerr << "pzt: warning: the best gains found still diverge or are unstable (cost "
-              << r.value << " is a penalty)\n";
+    throw UnusableResult("the best gains found still diverge or are unstable (cost " +
+                         std::to_string(r.value) + " is the divergence penalty); " + a.out_file +
+                         " records them for inspection, not for use");
 }
 
 }  // namespace

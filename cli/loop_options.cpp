@@ -1,11 +1,13 @@
 #include "loop_options.hpp"
 
 #include <cmath>
+#include <iostream>
 #include <limits>
 #include <sstream>
 
 #include "pzt/core/errors.hpp"
 #include "pzt/core/json_io.hpp"
+#include "pzt/core/parse.hpp"
 
 namespace pzt::cli {
 
@@ -68,11 +70,7 @@ std::pair<double, double> ParseRange(const std::string& text, const std::string&
     throw InvalidArgument(what + " '" + text + "': expected LO:HI, e.g. -30:150");
   auto parse = [&](const std::string& s, double fallback) {
     if (s.empty()) return fallback;
-    char* end = nullptr;
-    const double v = std::strtod(s.c_str(), &end);
-    if (end != s.c_str() + s.size() || !std::isfinite(v))
-      throw InvalidArgument(what + " '" + text + "': '" + s + "' is not a finite number");
-    return v;
+    return ToDouble(s, what + " '" + Printable(text) + "'");
   };
   const double inf = std::numeric_limits<double>::infinity();
   const double lo = parse(text.substr(0, colon), -inf);
@@ -88,10 +86,7 @@ std::array<double, 3> ParsePoles(const std::string& text) {
   std::string item;
   int count = 0;
   while (std::getline(in, item, ',')) {
-    char* end = nullptr;
-    const double v = std::strtod(item.c_str(), &end);
-    if (item.empty() || end != item.c_str() + item.size())
-      throw InvalidArgument("--observer-poles: '" + item + "' is not a number");
+    const double v = ToDouble(item, "--observer-poles");
     if (count < 3) poles[count] = v;
     ++count;
   }
@@ -101,11 +96,28 @@ std::array<double, 3> ParsePoles(const std::string& text) {
 }
 }  // namespace
 
+// A plant file may give only the parameters that differ from the thesis stage; say which were
+// not given, so that a truncated or misspelt file does not pass for a complete one (n = 1 is
+// the model's usual exponent, not a thesis figure, and is not listed).
+StageParams ReadStageFile(const std::string& file) {
+  const nlohmann::json j = ReadJsonFile(file);
+  const StageParams p = StageFromJson(j, file);
+  const nlohmann::json& given = j.contains("parameters") ? j.at("parameters") : j;
+  std::ostringstream defaulted;
+  for (const std::string& name : StageParameterNames())
+    if (name != "n" && !given.contains(name))
+      defaulted << (defaulted.tellp() > 0 ? ", " : "") << name << " = "
+                << GetStageParameter(p, name);
+  if (defaulted.tellp() > 0)
+    std::cerr << "pzt: warning: " << file << " does not give " << defaulted.str()
+              << " (the thesis values, used)\n";
+  return p;
+}
+
 LoopSpec<double> BuildLoopSpec(const LoopArgs& a, CLI::App* command) {
   LoopSpec<double> spec;
-  if (!a.plant_file.empty()) spec.plant = StageFromJson(ReadJsonFile(a.plant_file), a.plant_file);
-  spec.model =
-      a.model_file.empty() ? spec.plant : StageFromJson(ReadJsonFile(a.model_file), a.model_file);
+  if (!a.plant_file.empty()) spec.plant = ReadStageFile(a.plant_file);
+  spec.model = a.model_file.empty() ? spec.plant : ReadStageFile(a.model_file);
   auto& c = spec.controller;
   c.mode = ParseLoopMode(a.mode);
   if (!a.gains_file.empty()) {

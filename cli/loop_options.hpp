@@ -30,6 +30,9 @@ void AddLoopOptions(CLI::App* command, LoopArgs* args);
 // The loop the options describe (reference still unset).
 LoopSpec<double> BuildLoopSpec(const LoopArgs& args, CLI::App* command);
 IntegratorOptions BuildIntegrator(const LoopArgs& args);
+// A plant file (--plant, --model: stage parameters or a fit.json); warns on stderr about the
+// parameters it leaves at the thesis values.
+StageParams ReadStageFile(const std::string& file);
 // "LO:HI" -> (lo, hi), each a finite number or empty for no limit.
 std::pair<double, double> ParseRange(const std::string& text, const std::string& what);
 

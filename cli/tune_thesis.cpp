@@ -102,7 +102,7 @@ void Run(const ThesisArgs& a, CLI::App* command) {
   if (!o.base.controller.Saturates())
     std::printf(
         "\nNo voltage limit (the thesis setting): every index falls as the gains grow "
-        "(MODEL.md section 3), so tuners that beat the thesis gains do it on the upper "
+        "(docs/model.md#no-voltage-limit), so tuners that beat the thesis gains do it on the upper "
         "bounds. Add --u-limit for a real amplifier.\n");
   if (a.json_file.empty()) return;
   nlohmann::json rows = nlohmann::json::array(), comparison = nlohmann::json::array();

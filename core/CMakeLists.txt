@@ -7,6 +7,7 @@ pzt_add_library(pzt_core pzt::core
     src/indices.cpp
     src/json_io.cpp
     src/observer.cpp
+    src/parse.cpp
     src/sampled_data.cpp
     src/signals.cpp
     src/simulation.cpp

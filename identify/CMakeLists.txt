@@ -3,6 +3,7 @@
 pzt_add_library(pzt_identify pzt::identify
   SOURCES
     src/stage_log.cpp
+    src/plausibility.cpp
     src/parameter_spec.cpp
     src/model_registry.cpp
     src/piezo_stage.cpp

@@ -16,12 +16,13 @@ pzt_add_test(core_tests
   SOURCES core/hysteresis_test.cpp core/signals_test.cpp core/mechanics_test.cpp
           core/integrator_test.cpp core/observer_test.cpp core/thesis_test.cpp
           core/jet_test.cpp core/metrics_test.cpp core/validation_test.cpp core/table_test.cpp
+          core/parse_test.cpp
   LIBS pzt::core Ceres::ceres)
 pzt_add_test(boucwen_tests SOURCES core/bouc_wen_oscillator_test.cpp LIBS pzt::core Ceres::ceres)
 pzt_add_test(cli_tests SOURCES cli/cli_test.cpp LIBS pzt::core)
 add_dependencies(cli_tests pzt)
 pzt_add_test(tune_tests SOURCES tune/budget_test.cpp tune/conformance_test.cpp tune/objective_test.cpp tune/pid_problem_test.cpp LIBS pzt::tune)
-pzt_add_test(identify_tests SOURCES identify/log_test.cpp identify/cost_test.cpp identify/accuracy_test.cpp cli/identify_cli_test.cpp LIBS pzt::identify)
+pzt_add_test(identify_tests SOURCES identify/log_test.cpp identify/cost_test.cpp identify/accuracy_test.cpp identify/plausibility_test.cpp cli/identify_cli_test.cpp LIBS pzt::identify)
 add_dependencies(identify_tests pzt)
 pzt_add_test(export_tests SOURCES export/discrete_test.cpp export/formats_test.cpp LIBS pzt::exporter)
 pzt_add_test(bench_tests SOURCES bench/stats_test.cpp bench/sweep_test.cpp bench/cli_bench_test.cpp LIBS pzt::sweep)

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "pzt/core/errors.hpp"
+#include "pzt/core/parse.hpp"
 #include "pzt/sweep/stats.hpp"
 
 namespace pzt::sweep {
@@ -45,6 +46,13 @@ std::vector<std::string> Split(const std::string& line, char delimiter) {
   return cells;
 }
 
+// A cell of a row, read whole; a damaged cell throws InvalidArgument naming the column.
+double CellDouble(const std::string& text, const char* column) { return ToDouble(text, column); }
+
+long CellLong(const std::string& text, const char* column, long min) {
+  return static_cast<long>(ToInteger(text, column, min, std::numeric_limits<long>::max()));
+}
+
 std::string HistoryText(const std::vector<tune::HistoryPoint>& history) {
   std::string text;
   for (const auto& h : history)
@@ -57,8 +65,10 @@ std::vector<tune::HistoryPoint> ParseHistory(const std::string& text) {
   for (const std::string& item : Split(text, ' ')) {
     if (item.empty()) continue;
     const size_t colon = item.find(':');
-    if (colon == std::string::npos) throw InvalidArgument("'" + item + "' is not EVALS:BEST");
-    history.push_back({std::stol(item.substr(0, colon)), std::stod(item.substr(colon + 1))});
+    if (colon == std::string::npos)
+      throw InvalidArgument("history: '" + Printable(item) + "' is not EVALS:BEST");
+    history.push_back({CellLong(item.substr(0, colon), "history", 1),
+                       CellDouble(item.substr(colon + 1), "history")});
   }
   return history;
 }
@@ -72,7 +82,7 @@ std::string GainsText(const std::vector<double>& gains) {
 std::vector<double> ParseGains(const std::string& text) {
   std::vector<double> gains;
   for (const std::string& item : Split(text, ' '))
-    if (!item.empty()) gains.push_back(std::stod(item));
+    if (!item.empty()) gains.push_back(CellDouble(item, "gains"));
   return gains;
 }
 
@@ -80,15 +90,26 @@ RunRecord ParseRow(const std::vector<std::string>& cells, const std::vector<size
   RunRecord r;
   r.key.tuner = cells[at[0]];
   r.key.index = ParseIndexKind(cells[at[1]]);
-  r.key.seed = std::stoi(cells[at[2]]);
-  r.run_seed = std::stoull(cells[at[3]]);
-  r.best_cost = std::stod(cells[at[4]]);
+  r.key.seed = static_cast<int>(ToInteger(cells[at[2]], "seed", 1, INT32_MAX));
+  if (const std::string problem = ParseUnsigned(cells[at[3]], &r.run_seed); !problem.empty())
+    throw InvalidArgument("run_seed: " + problem);
+  r.best_cost = CellDouble(cells[at[4]], "best_cost");
   r.gains = ParseGains(cells[at[5]]);
-  r.evaluations = std::stol(cells[at[6]]);
-  r.wall_time_s = std::stod(cells[at[7]]);
+  if (r.gains.empty()) throw InvalidArgument("gains: empty");
+  r.evaluations = CellLong(cells[at[6]], "evaluations", 0);
+  r.wall_time_s = CellDouble(cells[at[7]], "wall_time_s");
+  if (r.wall_time_s < 0) throw InvalidArgument("wall_time_s: negative");
   r.termination = cells[at[8]];
-  r.native_code = std::stoi(cells[at[9]]);
+  if (r.termination.empty()) throw InvalidArgument("termination: empty");
+  r.native_code = static_cast<int>(ToInteger(cells[at[9]], "native_code", INT32_MIN, INT32_MAX));
   r.history = ParseHistory(cells[at[10]]);
+  // A row cut inside its last cell can still parse; the history must then fail to add up.
+  for (size_t i = 1; i < r.history.size(); ++i)
+    if (!(r.history[i].evaluations > r.history[i - 1].evaluations))
+      throw InvalidArgument("history: evaluations do not increase");
+  if (r.history.empty() || r.history.back().best != r.best_cost ||
+      r.history.back().evaluations > r.evaluations)
+    throw InvalidArgument("history: does not end at best_cost within the evaluations");
   return r;
 }
 
@@ -212,7 +233,7 @@ std::string RunsCsv(std::vector<RunRecord> runs) {
   return out.str();
 }
 
-std::vector<RunRecord> ReadRunsCsv(const std::string& path) {
+std::vector<RunRecord> ReadRunsCsv(const std::string& path, std::vector<DamagedRow>* damaged) {
   std::ifstream in(path);
   if (!in) return {};
   std::string line;
@@ -228,15 +249,20 @@ std::vector<RunRecord> ReadRunsCsv(const std::string& path) {
   for (int number = 2; std::getline(in, line); ++number) {
     if (line.empty()) continue;
     const std::vector<std::string> cells = Split(line, ',');
-    if (cells.size() != header.size())
-      throw InputError(path, number, "",
-                       std::to_string(cells.size()) + " cells for " +
-                           std::to_string(header.size()) + " columns");
-    try {
-      runs.push_back(ParseRow(cells, at));
-    } catch (const std::exception& e) {
-      throw InputError(path, number, "", std::string("unreadable run: ") + e.what());
+    std::string problem;
+    if (cells.size() != header.size()) {
+      problem =
+          std::to_string(cells.size()) + " cells for " + std::to_string(header.size()) + " columns";
+    } else {
+      try {
+        runs.push_back(ParseRow(cells, at));
+        continue;
+      } catch (const std::exception& e) {
+        problem = std::string("unreadable run: ") + e.what();
+      }
     }
+    if (!damaged) throw InputError(path, number, "", problem);
+    damaged->push_back({number, problem});
   }
   return runs;
 }

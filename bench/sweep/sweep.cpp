@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "pzt/core/errors.hpp"
+#include "pzt/core/parse.hpp"
 #include "pzt/core/table.hpp"
 #include "pzt/sweep/summary.hpp"
 #include "pzt/tune/tuner.hpp"
@@ -122,10 +123,12 @@ class Progress {
 }  // namespace
 
 Shard Shard::Parse(const std::string& text) {
+  const size_t slash = text.find('/');
+  if (slash == std::string::npos)
+    throw InvalidArgument("--shard '" + Printable(text) + "' is not K/N, e.g. 2/8");
   Shard s;
-  char rest = 0;
-  if (std::sscanf(text.c_str(), "%d/%d%c", &s.index, &s.count, &rest) != 2)
-    throw InvalidArgument("--shard '" + text + "' is not K/N, e.g. 2/8");
+  s.index = static_cast<int>(ToInteger(text.substr(0, slash), "--shard K", 1, INT32_MAX));
+  s.count = static_cast<int>(ToInteger(text.substr(slash + 1), "--shard N", 1, INT32_MAX));
   s.Validate();
   return s;
 }
@@ -321,14 +324,19 @@ SweepOutcome RunSweep(const std::string& dir_text, const SweepOptions& options,
   SweepOptions o = options;
   o.settings.tuner_parameters = TunerParametersJson(o);
   const fs::path dir(dir_text);
-  fs::create_directories(dir);
+  CreateOutputDirectory(dir_text, "--out");
   SweepSettings recorded;
   if (ReadSettings(dir, &recorded)) o.settings.RequireSame(recorded, dir_text);
   WriteFileAtomically((dir / kSettingsFile).string(), SweepJsonText(o));
 
   SweepOutcome outcome;
   outcome.settings = o.settings;
-  outcome.runs = Canonical(ReadRunsCsv((dir / kRunsFile).string()));
+  const std::string runs_file = (dir / kRunsFile).string();
+  outcome.runs = Canonical(ReadRunsCsv(runs_file, &outcome.damaged));
+  for (const DamagedRow& d : outcome.damaged)
+    if (o.progress)
+      *o.progress << "pzt bench: warning: " << runs_file << ":" << d.line
+                  << ": damaged row dropped, its run is redone: " << d.problem << std::endl;
   std::set<RunKey> done;
   for (const auto& r : outcome.runs) done.insert(r.key);
   std::vector<RunKey> todo;
@@ -443,7 +451,7 @@ std::vector<RunRecord> MergeSweeps(const std::vector<std::string>& dirs, const s
     throw InvalidArgument("sweep " + first.sweep_id + " is missing shard(s) " + absent +
                           "; merge all of its shards");
   runs = Canonical(std::move(runs));
-  fs::create_directories(out_dir);
+  CreateOutputDirectory(out_dir, "--out");
   Identity whole = first;
   whole.shard = Shard{};
   WriteFileAtomically((fs::path(out_dir) / kSettingsFile).string(),

@@ -4,8 +4,10 @@
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "pzt/core/errors.hpp"
+#include "pzt/core/parse.hpp"
 #include "pzt/core/table.hpp"
 
 namespace pzt {
@@ -105,18 +107,103 @@ nlohmann::json IntegrationToJson(const IntegrationStats& s) {
           {"reversals", s.reversals}};
 }
 
+namespace {
+
+// Replays a document that failed to parse, keeping track of the key path, so that the error
+// names the field ("gains.Kp: number overflow") and not only a byte offset.
+class ErrorLocator : public nlohmann::json_sax<json> {
+ public:
+  bool null() override { return Value(); }
+  bool boolean(bool) override { return Value(); }
+  bool number_integer(number_integer_t) override { return Value(); }
+  bool number_unsigned(number_unsigned_t) override { return Value(); }
+  bool number_float(number_float_t, const string_t&) override { return Value(); }
+  bool string(string_t&) override { return Value(); }
+  bool binary(binary_t&) override { return Value(); }
+  bool start_object(std::size_t) override { return Open(false); }
+  bool key(string_t& k) override {
+    levels_.back().key = k;
+    return true;
+  }
+  bool end_object() override { return Close(); }
+  bool start_array(std::size_t) override { return Open(true); }
+  bool end_array() override { return Close(); }
+  bool parse_error(std::size_t position, const std::string& last_token,
+                   const nlohmann::detail::exception& e) override {
+    position_ = position;
+    failed_in_value_ = e.id == 406 || e.id == 101;  // number overflow, syntax error in a value
+    if (e.id == 406) {
+      reason_ = "'" + last_token + "' is beyond the range of a double (about +-1.8e308)";
+    } else {
+      // nlohmann's explanation without "[json.exception...] parse error at line 1, column 2: ".
+      reason_ = e.what();
+      const size_t colon = reason_.find(": ");
+      if (colon != std::string::npos) reason_ = reason_.substr(colon + 2);
+    }
+    return false;
+  }
+
+  // "parameters.m", "limits[1]"; "" at the top level.
+  std::string Path() const {
+    std::string path;
+    for (size_t i = 0; i < levels_.size(); ++i) {
+      const Level& l = levels_[i];
+      if (l.array) {
+        const long index = l.index + (i + 1 == levels_.size() && failed_in_value_ ? 1 : 0);
+        if (index >= 0) path += "[" + std::to_string(index) + "]";
+      } else if (!l.key.empty()) {
+        path += (path.empty() ? "" : ".") + l.key;
+      }
+    }
+    return path;
+  }
+  std::size_t position() const { return position_; }
+  const std::string& reason() const { return reason_; }
+
+ private:
+  struct Level {
+    bool array = false;
+    long index = -1;  // of the last value read in an array
+    std::string key;  // of the value being read in an object
+  };
+  bool Value() {
+    if (!levels_.empty() && levels_.back().array) ++levels_.back().index;
+    return true;
+  }
+  bool Open(bool array) {
+    Value();
+    levels_.push_back({array, -1, ""});
+    return true;
+  }
+  bool Close() {
+    levels_.pop_back();
+    return true;
+  }
+  std::vector<Level> levels_;
+  std::size_t position_ = 0;
+  bool failed_in_value_ = false;
+  std::string reason_;
+};
+
+}  // namespace
+
 json ReadJsonFile(const std::string& path) {
-  std::ifstream in(path);
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, 0, "", "cannot open the file for reading");
   std::stringstream buffer;
   buffer << in.rdbuf();
   const std::string text = buffer.str();
+  if (const std::string problem = NotTextProblem(text.substr(0, 4096)); !problem.empty())
+    throw InputError(path, 0, "", problem);
   try {
     return json::parse(text);
-  } catch (const json::parse_error& e) {
-    // Translate the byte offset into a line and column.
+  } catch (const json::exception&) {
+    // Parse again to find where and in which field; number overflow (1e400) is an
+    // out_of_range, not a parse_error, so both are caught.
+    ErrorLocator locator;
+    json::sax_parse(text, &locator);
     int line = 1, column = 1;
-    for (size_t i = 0; i + 1 < e.byte && i < text.size(); ++i) {
+    for (size_t i = 0; i + 1 < locator.position() && i < text.size(); ++i) {
       if (text[i] == '\n') {
         ++line;
         column = 1;
@@ -124,7 +211,9 @@ json ReadJsonFile(const std::string& path) {
         ++column;
       }
     }
-    throw InputError(path, line, "", "invalid JSON at column " + std::to_string(column));
+    throw InputError(path, line, Printable(locator.Path()),
+                     "invalid JSON at column " + std::to_string(column) + ": " +
+                         Printable(locator.reason(), 200));
   }
 }
 

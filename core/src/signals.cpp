@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "pzt/core/errors.hpp"
+#include "pzt/core/parse.hpp"
 #include "pzt/core/table.hpp"
 
 namespace pzt {
@@ -218,11 +219,9 @@ struct SpecArgs {
       if (required) throw InvalidArgument("signal '" + spec + "': missing '" + key + "='");
       return fallback;
     }
-    char* end = nullptr;
-    const double v = std::strtod(it->second.c_str(), &end);
-    if (it->second.empty() || end != it->second.c_str() + it->second.size() || !std::isfinite(v))
-      throw InvalidArgument("signal '" + spec + "': '" + key + "=" + it->second +
-                            "' is not a finite number");
+    double v = 0.0;
+    if (const std::string problem = ParseDouble(it->second, &v); !problem.empty())
+      throw InvalidArgument("signal '" + Printable(spec) + "': " + key + ": " + problem);
     values.erase(it);
     return v;
   }
@@ -233,11 +232,10 @@ struct SpecArgs {
     std::stringstream in(it->second);
     std::string item;
     while (std::getline(in, item, ';')) {
-      char* end = nullptr;
-      const double v = std::strtod(item.c_str(), &end);
-      if (item.empty() || end != item.c_str() + item.size() || !std::isfinite(v))
-        throw InvalidArgument("signal '" + spec + "': '" + key + "' item '" + item +
-                              "' is not a finite number (separate items with ';')");
+      double v = 0.0;
+      if (const std::string problem = ParseDouble(item, &v); !problem.empty())
+        throw InvalidArgument("signal '" + Printable(spec) + "': " + key + ": " + problem +
+                              " (separate items with ';')");
       out.push_back(v);
     }
     values.erase(it);

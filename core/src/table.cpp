@@ -3,8 +3,6 @@
 #include <unistd.h>
 #include <algorithm>
 #include <cctype>
-#include <cerrno>
-#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -12,6 +10,7 @@
 #include <sstream>
 
 #include "pzt/core/errors.hpp"
+#include "pzt/core/parse.hpp"
 
 namespace pzt {
 
@@ -46,17 +45,17 @@ char DetectDelimiter(const std::string& line) {
   return ' ';
 }
 
-bool ParseNumber(const std::string& cell, double* value) {
-  if (cell.empty()) return false;
-  errno = 0;
+// Whether a cell reads as a number at all (NaN, Inf and 1e400 included), to tell a header line
+// from a data line; the values themselves are read with ParseDouble.
+bool LooksNumeric(const std::string& cell) {
   char* end = nullptr;
-  *value = std::strtod(cell.c_str(), &end);
-  return end == cell.c_str() + cell.size() && errno != ERANGE;
+  std::strtod(cell.c_str(), &end);
+  return !cell.empty() && end == cell.c_str() + cell.size();
 }
 
 std::string ColumnLabel(const Table& t, size_t c) {
   std::string label = "column " + std::to_string(c + 1);
-  if (c < t.header.size() && !t.header[c].empty()) label += " (" + t.header[c] + ")";
+  if (c < t.header.size() && !t.header[c].empty()) label += " (" + Printable(t.header[c]) + ")";
   return label;
 }
 
@@ -65,6 +64,13 @@ std::string ColumnLabel(const Table& t, size_t c) {
 Table ReadTable(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw InputError(path, 0, "", "cannot open the file for reading");
+  std::string first_bytes(4096, '\0');
+  in.read(&first_bytes[0], static_cast<std::streamsize>(first_bytes.size()));
+  first_bytes.resize(static_cast<size_t>(in.gcount()));
+  if (const std::string problem = NotTextProblem(first_bytes); !problem.empty())
+    throw InputError(path, 0, "", problem);
+  in.clear();
+  in.seekg(0);
   Table t;
   t.file = path;
   std::string raw;
@@ -74,6 +80,10 @@ Table ReadTable(const std::string& path) {
   while (std::getline(in, raw)) {
     ++line_number;
     if (!raw.empty() && raw.back() == '\r') raw.pop_back();
+    // A UTF-8 byte-order mark (Excel, Notepad) would glue itself to the first header name.
+    if (line_number == 1 && raw.rfind("\xEF\xBB\xBF", 0) == 0) raw.erase(0, 3);
+    if (raw.find('\0') != std::string::npos)
+      throw InputError(path, line_number, "", "holds a NUL byte: not a text line");
     const std::string line = Trim(raw);
     if (line.empty() || line[0] == '#') continue;
     if (delimiter == 0) delimiter = DetectDelimiter(line);
@@ -82,9 +92,7 @@ Table ReadTable(const std::string& path) {
       width = cells.size();
       t.columns.assign(width, {});
       // A first line with any non-numeric cell is the header.
-      double v;
-      const bool numeric = std::all_of(cells.begin(), cells.end(),
-                                       [&](const std::string& c) { return ParseNumber(c, &v); });
+      const bool numeric = std::all_of(cells.begin(), cells.end(), LooksNumeric);
       if (!numeric) {
         t.header = cells;
         continue;
@@ -96,12 +104,9 @@ Table ReadTable(const std::string& path) {
                        "has " + std::to_string(cells.size()) + " fields where the first row has " +
                            std::to_string(width));
     for (size_t c = 0; c < width; ++c) {
-      double v;
-      if (!ParseNumber(cells[c], &v))
-        throw InputError(path, line_number, ColumnLabel(t, c),
-                         "'" + cells[c] + "' is not a number");
-      if (!std::isfinite(v))
-        throw InputError(path, line_number, ColumnLabel(t, c), "value is NaN or infinite");
+      double v = 0.0;
+      const std::string problem = ParseDouble(cells[c], &v);
+      if (!problem.empty()) throw InputError(path, line_number, ColumnLabel(t, c), problem);
       t.columns[c].push_back(v);
     }
     t.line_of_row.push_back(line_number);
@@ -127,36 +132,69 @@ int FindColumn(const Table& t, const std::string& key) {
     if (lower(t.header[c]) == lower(key)) return static_cast<int>(c);
   std::string available;
   for (size_t c = 0; c < width; ++c) available += (c ? ", " : "") + ColumnLabel(t, c);
-  throw InputError(t.file, 0, key, "no such column; available: " + available);
+  throw InputError(t.file, 0, Printable(key), "no such column; available: " + available);
 }
 
-void WriteFileAtomically(const std::string& path, const std::string& contents) {
+namespace {
+
+std::filesystem::path TemporaryBeside(const std::filesystem::path& target) {
+  const std::filesystem::path dir =
+      target.has_parent_path() ? target.parent_path() : std::filesystem::path(".");
+  return dir / ("." + target.filename().string() + ".tmp." + std::to_string(::getpid()));
+}
+
+}  // namespace
+
+void WriteFilesAtomically(const std::vector<std::pair<std::string, std::string>>& files) {
   namespace fs = std::filesystem;
-  const fs::path target(path);
-  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  const fs::path temp =
-      dir / ("." + target.filename().string() + ".tmp." + std::to_string(::getpid()));
-  {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path, 0, "", "cannot write (is the directory there and writable?)");
+  std::vector<fs::path> temps;
+  const auto remove_temps = [&] {
+    std::error_code ignored;
+    for (const auto& t : temps) fs::remove(t, ignored);
+  };
+  // Every file is written in full before any is moved into place.
+  for (const auto& [path, contents] : files) {
+    temps.push_back(TemporaryBeside(path));
+    std::ofstream out(temps.back(), std::ios::binary | std::ios::trunc);
+    if (!out) {
+      remove_temps();
+      throw InputError(path, 0, "", "cannot write (is the directory there and writable?)");
+    }
     out << contents;
     out.flush();
     if (!out) {
-      std::error_code ignored;
-      fs::remove(temp, ignored);
-      throw InputError(path, 0, "", "write failed");
+      out.close();
+      remove_temps();
+      throw InputError(path, 0, "", "write failed (disk full?)");
     }
   }
-  std::error_code ec;
-  fs::rename(temp, target, ec);
-  if (ec) {
-    fs::remove(temp, ec);
-    throw InputError(path, 0, "", "cannot move the finished file into place");
+  for (size_t i = 0; i < files.size(); ++i) {
+    std::error_code ec;
+    fs::rename(temps[i], files[i].first, ec);
+    if (ec) {
+      remove_temps();
+      throw InputError(files[i].first, 0, "", "cannot move the finished file into place");
+    }
   }
 }
 
-void WriteCsvAtomically(const std::string& path, const std::vector<std::string>& header,
-                        const std::vector<const std::vector<double>*>& columns) {
+void CreateOutputDirectory(const std::string& dir, const std::string& option) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
+    throw InvalidArgument(option + " '" + Printable(dir) + "' is a file, not a directory");
+  fs::create_directories(dir, ec);
+  if (ec)
+    throw InvalidArgument(option + " '" + Printable(dir) + "': cannot create the directory (" +
+                          ec.message() + ")");
+}
+
+void WriteFileAtomically(const std::string& path, const std::string& contents) {
+  WriteFilesAtomically({{path, contents}});
+}
+
+std::string CsvText(const std::vector<std::string>& header,
+                    const std::vector<const std::vector<double>*>& columns) {
   std::ostringstream out;
   out.precision(10);
   for (size_t c = 0; c < header.size(); ++c) out << (c ? "," : "") << header[c];
@@ -166,7 +204,12 @@ void WriteCsvAtomically(const std::string& path, const std::vector<std::string>&
     for (size_t c = 0; c < columns.size(); ++c) out << (c ? "," : "") << (*columns[c])[r];
     out << "\n";
   }
-  WriteFileAtomically(path, out.str());
+  return out.str();
+}
+
+void WriteCsvAtomically(const std::string& path, const std::vector<std::string>& header,
+                        const std::vector<const std::vector<double>*>& columns) {
+  WriteFileAtomically(path, CsvText(header, columns));
 }
 
 }  // namespace pzt

@@ -70,14 +70,19 @@ std::vector<std::string> Lines(const std::string& text) {
   return lines;
 }
 
+std::vector<std::string> Cells(const std::string& line) {
+  std::vector<std::string> cells;
+  std::istringstream in(line);
+  for (std::string c; std::getline(in, c, ',');) cells.push_back(c);
+  return cells;
+}
+
 // The CSV with the named column blanked: wall times are the only figures allowed to differ.
 std::string Without(const std::string& csv, const std::string& column) {
   std::string out;
   int at = -1;
   for (const std::string& line : Lines(csv)) {
-    std::vector<std::string> cells;
-    std::istringstream in(line);
-    for (std::string c; std::getline(in, c, ',');) cells.push_back(c);
+    std::vector<std::string> cells = Cells(line);
     if (at < 0)
       at = static_cast<int>(std::find(cells.begin(), cells.end(), column) - cells.begin());
     if (at < static_cast<int>(cells.size())) cells[at].clear();
@@ -167,6 +172,49 @@ TEST(bench_Sweep, ResumeSkipsRecordedRunsAndRerunsOnlyADeletedOne) {
   EXPECT_EQ(Without(Read(dir + "/runs.csv"), "wall_time_s"), Without(before, "wall_time_s"));
 }
 
+// The probe's case: a cell with junk appended, or a history cut mid-number, once passed
+// std::stod and was kept as "already recorded", changing success rates with exit 0.
+TEST(bench_Sweep, ResumeRedoesADamagedRowAndReportsIt) {
+  const std::string dir = FreshDir("damaged");
+  fs::create_directories(dir);
+  fs::copy(Reference(), dir, fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+  const std::vector<std::string> lines = Lines(Read(dir + "/runs.csv"));
+  std::vector<std::string> damaged = lines;
+  std::vector<std::string> cells = Cells(damaged[1]);
+  cells[4] += "x";  // best_cost "0.0123x"
+  damaged[1].clear();
+  for (const auto& c : cells) damaged[1] += (damaged[1].empty() ? "" : ",") + c;
+  damaged[3].resize(damaged[3].size() - 3);  // last history value cut
+  std::string text;
+  for (const auto& l : damaged) text += l + "\n";
+  std::ofstream(dir + "/runs.csv") << text;
+  std::ostringstream progress;
+  SweepOptions o = SmallSweep();
+  o.progress = &progress;
+  const SweepOutcome outcome = Sweep(dir, o);
+  EXPECT_EQ(outcome.ran, 2);
+  EXPECT_EQ(outcome.skipped, 2);
+  ASSERT_EQ(outcome.damaged.size(), 2u);
+  EXPECT_EQ(outcome.damaged[0].line, 2);
+  EXPECT_NE(outcome.damaged[0].problem.find("best_cost"), std::string::npos)
+      << outcome.damaged[0].problem;
+  EXPECT_EQ(outcome.damaged[1].line, 4);
+  EXPECT_NE(progress.str().find("runs.csv:2: damaged row dropped"), std::string::npos)
+      << progress.str();
+  // The redone runs are the runs of the reference, so the file is whole again.
+  EXPECT_EQ(Without(Read(dir + "/runs.csv"), "wall_time_s"),
+            Without(Read(Reference() + "/runs.csv"), "wall_time_s"));
+  // merge never drops rows: a damaged shard is an error naming the line.
+  std::ofstream(dir + "/runs.csv") << text;
+  SweepSettings settings;
+  try {
+    MergeSweeps({dir}, FreshDir("merge_damaged"), &settings);
+    FAIL() << "merged a damaged runs.csv";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("runs.csv:2"), std::string::npos) << e.what();
+  }
+}
+
 TEST(bench_Sweep, TwoShardsMergedGiveTheSummaryOfOneRun) {
   SweepOptions first = SmallSweep(), second = SmallSweep();
   first.shard = Shard::Parse("1/2");
@@ -214,7 +262,7 @@ TEST(bench_Sweep, JobsRunAtOnceWithTheResultsOfOneJob) {
 }
 
 TEST(bench_Sweep, EveryRunOfPsoAndGaUsesTheWholeBudget) {
-  // The regression of issue 11: PSO and GA ran their default lengths (1000 and 1902
+  // The regression: PSO and GA ran their default lengths (1000 and 1902
   // evaluations) whatever the budget. A cheap problem: only the counting matters.
   for (long budget : {1500L, 2500L}) {
     SweepOptions o = SmallSweep();
@@ -311,6 +359,14 @@ TEST(bench_Sweep, InvalidOptionsNameTheConstraint) {
   EXPECT_THROW(Shard::Parse("0/2"), InvalidArgument);
   EXPECT_THROW(Shard::Parse("1-2"), InvalidArgument);
   EXPECT_THROW(Shard::Parse("1/2x"), InvalidArgument);
+  try {  // once read by sscanf("%d") as K = -1
+    Shard::Parse("99999999999999999999/1");
+    FAIL() << "no error";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("--shard K: '99999999999999999999' is out of range"),
+              std::string::npos)
+        << e.what();
+  }
   SweepOptions o = SmallSweep();
   o.tuners = {"pso", "nosuch"};
   EXPECT_THROW(o.Validate(), InvalidArgument);

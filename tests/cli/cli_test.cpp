@@ -119,6 +119,50 @@ TEST_F(Cli, BadInputExitsWithTwoAndWritesNothing) {
   EXPECT_EQ(files, 0) << "temporary files left behind";
 }
 
+// Cases of a probe that once ended as "internal error" (exit 1), ran for minutes, or left files.
+TEST_F(Cli, UserErrorsExitTwoWithALocatedMessage) {
+  std::ofstream(Path("g.json")) << "{\"Kp\": 62.61,\n \"Ki\": 1e400, \"Kd\": 0}";
+  Result r = RunPzt("simulate --gains " + Path("g.json"));
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("g.json:2: field 'Ki': "), std::string::npos) << r.out;
+  for (const char* bad : {"--t-end nan", "--t-end 1e400", "--kp inf", "--tolerance 1e-7x"}) {
+    r = RunPzt(std::string("simulate ") + bad);
+    EXPECT_EQ(r.code, 2) << bad << ": " << r.out;
+  }
+  // 1e9 samples: refused before the run, not after 4 GB of trace.
+  r = RunPzt("simulate --sample-interval 1e-9 --out " + Path("t.csv"));
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--max-samples"), std::string::npos) << r.out;
+  // --json failing leaves no trace either.
+  r = RunPzt("simulate --t-end 0.01 --out " + Path("t.csv") + " --json " + Path("no/dir/s.json"));
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_FALSE(fs::exists(Path("t.csv")));
+  std::ofstream(Path("file")) << "x";
+  for (const std::string& command :
+       {"reproduce --out " + Path("file"),
+        "identify " + std::string(PZT_SOURCE_DIR) + "/datasets/generated/triangle.csv --report " +
+            Path("file"),
+        "bench --seeds 1 --budget 5 --t-end 0.01 --quiet --out " + Path("file")}) {
+    r = RunPzt(command);
+    EXPECT_EQ(r.code, 2) << command << ": " << r.out;
+    EXPECT_NE(r.out.find("is a file, not a directory"), std::string::npos) << r.out;
+  }
+}
+
+TEST_F(Cli, APlantFileThatLeavesParametersOutSaysWhich) {
+  std::ofstream(Path("p.json")) << R"({"d": 1e-6, "k": 3e5, "n": 1})";
+  Result r = RunPzt("simulate --t-end 0.01 --plant " + Path("p.json"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("p.json does not give m = 2.17, b = 4378.67, alpha = 0.38"),
+            std::string::npos)
+      << r.out;
+  std::ofstream(Path("full.json")) << R"({"m": 2, "b": 4000, "k": 3e5, "d": 1e-6, "alpha": 0.4,
+                                          "beta": 0.03, "gamma": 0.03})";
+  r = RunPzt("simulate --t-end 0.01 --plant " + Path("full.json"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(r.out.find("does not give"), std::string::npos) << r.out;
+}
+
 TEST_F(Cli, ExportWritesVerifiesAndChecks) {
   std::ofstream(Path("g.json")) << R"({"Kp": 62.61, "Ki": 80.0102, "Kd": 0.0})";
   Result r = RunPzt("export --gains " + Path("g.json") +

@@ -62,7 +62,8 @@ TEST(Hysteresis, SaturatesAtAlphaDOverBetaPlusGamma) {
   EXPECT_TRUE(RelativelyNear(AdvanceHysteresis(c, 0.0, 5000.0), h_sat, 1e-12));
   EXPECT_TRUE(RelativelyNear(AdvanceHysteresis(c, 0.0, -5000.0), -h_sat, 1e-12));
   EXPECT_TRUE(RelativelyNear(HysteresisSaturation_m(p), h_sat, 1e-15));
-  // MODEL.md: an exact 0 -> 80 V jump from h = 0 gives +5.40 um.
+  // docs/model.md#h-is-a-function-of-the-input-path-not-of-time: an exact 0 -> 80 V jump from h = 0
+  // gives +5.40 um.
   EXPECT_NEAR(AdvanceHysteresis(c, 0.0, 80.0) * 1e6, 5.40, 0.005);
 }
 

@@ -15,7 +15,8 @@ TEST(Observer, GainPlacesTheRequestedPoles) {
   EXPECT_NEAR(d.eigenvalues[1].real(), -11, 1e-4);
   EXPECT_NEAR(d.eigenvalues[2].real(), -12, 1e-4);
   for (const auto& e : d.eigenvalues) EXPECT_NEAR(e.imag(), 0.0, 1e-4);
-  // MODEL.md: L = place(A', C', [-10 -11 -12])' = [-1984.82, 3.86712e6, -0.009548].
+  // docs/model.md#observer-and-feedforward: L = place(A', C', [-10 -11 -12])' =
+  // [-1984.82, 3.86712e6, -0.009548].
   EXPECT_NEAR(d.L[0], -1984.82, 0.01);
   EXPECT_NEAR(d.L[1], 3.86712e6, 10.0);
   EXPECT_NEAR(d.L[2], -0.009548, 1e-6);
@@ -32,7 +33,8 @@ TEST(Observer, RejectsRepeatedPoles) {
 }
 
 TEST(Observer, DrivenByTheAppliedVoltageItTracksTheHysteresis) {
-  // MODEL.md: the estimate then equals h and the feedforward error is the mechanical lag only,
+  // docs/model.md#observer-and-feedforward: the estimate then equals h and the feedforward error is
+  // the mechanical lag only,
   // +-2.10 um on the 1 Hz triangle.
   LoopSpec<double> spec;
   spec.controller.mode = LoopMode::kFeedforward;

@@ -1,4 +1,4 @@
-// The thesis numbers, as verified by an independent simulation (MODEL.md section 6).
+// The thesis numbers, as verified by an independent simulation (docs/model.md#the-thesis-numbers).
 
 #include "pzt/core/thesis.hpp"
 
@@ -28,6 +28,13 @@ TEST(Thesis, FeedforwardTriangleErrorRangeWithinOnePercent) {
 }
 
 TEST(Thesis, HybridTriangleMinimumWithinThreePercent) {
+  const auto r = RunThesisTriangle(LoopMode::kHybrid, ThesisTriangleGains());
+  EXPECT_TRUE(RelativelyNear(r.errors.error_min_um, ThesisHybridTriangle().error_min_um, 0.03));
+}
+
+// Not the thesis' figure: its +0.071 um maximum appears only in later periods (pzt reproduce
+// prints both); in the first period an independent simulation peaks at +0.0451 um.
+TEST(HybridTriangle, FirstPeriodMaximumMatchesAnIndependentSimulation) {
   const auto r = RunThesisTriangle(LoopMode::kHybrid, ThesisTriangleGains());
   EXPECT_TRUE(RelativelyNear(r.errors.error_min_um, -0.0783, 0.03));
   EXPECT_TRUE(RelativelyNear(r.errors.error_max_um, 0.0451, 0.03));
@@ -71,7 +78,7 @@ TEST(Thesis, OvershootsAreOrderedAsInTable54) {
 }
 
 TEST(Thesis, IndicesFallAsTheGainsGrowWithoutAVoltageLimit) {
-  // MODEL.md section 3: doubling an index's thesis gains lowers IAE (IAE row) to x0.73 and
+  // docs/model.md#no-voltage-limit: doubling an index's thesis gains lowers IAE (IAE row) to x0.73 and
   // ITSE (ITSE row) to x0.50, so without a voltage limit no finite optimum exists.
   for (const auto& row : ThesisStepTable()) {
     if (row.index != IndexKind::kIAE && row.index != IndexKind::kITSE) continue;

@@ -117,7 +117,7 @@ TEST(tune_PidProblem, VoltageLimitSaturatesAndIsReportedActive) {
   EXPECT_GT(a.saturated_fraction, 0.0);
   EXPECT_LE(a.u_max_seen_V, 150.0 + 1e-9);
   EXPECT_NE(a.active.front().find("u-limit"), std::string::npos);
-  // Without the limit the same gains apply ~5000 V at t = 0 (MODEL.md section 3).
+  // Without the limit the same gains apply ~5000 V at t = 0 (docs/model.md#no-voltage-limit).
   EXPECT_GT(PidProblem(LoopSpec<double>{}, {}).Analyse({80.0, 80.0, 0.025}).u_max_seen_V, 1000);
 }
 

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "pzt/core/errors.hpp"
+#include "pzt/core/parse.hpp"
 
 namespace pzt::tune {
 
@@ -26,13 +27,10 @@ Bounds ParseGainBounds(const std::string& text) {
   std::string item;
   while (std::getline(in, item, ',')) {
     const size_t colon = item.find(':');
-    char* end = nullptr;
     const std::string lo = item.substr(0, colon);
     const std::string hi = colon == std::string::npos ? "" : item.substr(colon + 1);
-    const double l = std::strtod(lo.c_str(), &end);
-    const bool lo_ok = !lo.empty() && end == lo.c_str() + lo.size();
-    const double h = std::strtod(hi.c_str(), &end);
-    const bool hi_ok = !hi.empty() && end == hi.c_str() + hi.size();
+    double l = 0.0, h = 0.0;
+    const bool lo_ok = ParseDouble(lo, &l).empty(), hi_ok = ParseDouble(hi, &h).empty();
     if (colon == std::string::npos || !lo_ok || !hi_ok)
       throw InvalidArgument("--bounds '" + text +
                             "': expected KP_LO:KP_HI,KI_LO:KI_HI,KD_LO:KD_HI");

@@ -3,6 +3,7 @@
 // header line, '#' comment lines, and comma, semicolon, tab or space delimiters.
 
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace pzt {
@@ -29,5 +30,19 @@ void WriteCsvAtomically(const std::string& path, const std::vector<std::string>&
 
 // Writes text atomically (same scheme).
 void WriteFileAtomically(const std::string& path, const std::string& contents);
+
+// Writes several files all or nothing: every one to its temporary file first, then all renamed
+// into place; a failed write leaves none of them (use it for a command's outputs, e.g. a trace
+// and its JSON summary).
+void WriteFilesAtomically(const std::vector<std::pair<std::string, std::string>>& path_contents);
+
+// Creates dir and its parents for a command's outputs. A file in the way, or a directory that
+// cannot be made, is an InvalidArgument naming `option` ("--report 'out' is a file, not a
+// directory"). Commands call it before their long work, not after.
+void CreateOutputDirectory(const std::string& dir, const std::string& option);
+
+// The CSV text WriteCsvAtomically writes.
+std::string CsvText(const std::vector<std::string>& header,
+                    const std::vector<const std::vector<double>*>& columns);
 
 }  // namespace pzt

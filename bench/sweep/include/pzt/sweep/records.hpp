@@ -59,9 +59,19 @@ Targets ComputeTargets(const std::vector<RunRecord>& runs);
 // runs.csv text in canonical order, with the evaluations each run needed for each target
 // (empty when not reached). Floats round-trip exactly; only wall_time_s is not reproducible.
 std::string RunsCsv(std::vector<RunRecord> runs);
-// Rows of a runs.csv (the derived target columns are ignored); no file gives no rows. Throws
-// InputError naming the line and the field.
-std::vector<RunRecord> ReadRunsCsv(const std::string& path);
+// A row of runs.csv that does not read back whole: a cell cut mid-number, junk appended, a
+// missing cell. Never kept: a resumed sweep runs it again.
+struct DamagedRow {
+  int line = 0;         // 1-based line in the file
+  std::string problem;  // names the column, quotes the cell
+};
+
+// Rows of a runs.csv (the derived target columns are ignored); no file gives no rows. Every
+// cell is read whole (ParseDouble), so "0.3x" or a row cut short is damage, not 0.3. Damaged
+// rows throw InputError naming the line and the field, or, with `damaged`, are left out and
+// listed there. A header without the columns always throws.
+std::vector<RunRecord> ReadRunsCsv(const std::string& path,
+                                   std::vector<DamagedRow>* damaged = nullptr);
 
 // Sorted, with one record per key; a key recorded twice throws InvalidArgument naming it.
 std::vector<RunRecord> Canonical(std::vector<RunRecord> runs);

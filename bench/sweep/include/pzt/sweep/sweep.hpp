@@ -75,14 +75,17 @@ std::string SweepId(const SweepOptions& options);
 std::vector<double> RandomStart(const tune::Bounds& bounds, std::uint64_t run_seed);
 
 struct SweepOutcome {
-  int ran = 0;                  // runs made now
-  int skipped = 0;              // of this shard, found already recorded
-  std::vector<RunRecord> runs;  // every run recorded in the directory, canonical
-  SweepSettings settings;       // as written to sweep.json (with tuner_parameters)
+  int ran = 0;                      // runs made now
+  int skipped = 0;                  // of this shard, found already recorded
+  std::vector<RunRecord> runs;      // every run recorded in the directory, canonical
+  SweepSettings settings;           // as written to sweep.json (with tuner_parameters)
+  std::vector<DamagedRow> damaged;  // rows of runs.csv dropped as unreadable (their runs redone)
 };
 
 // Runs this shard's missing runs into dir, rewriting dir/runs.csv atomically after each run
-// (an interrupted sweep loses at most the run in progress). Writes dir/sweep.json; a
+// (an interrupted sweep loses at most the run in progress). Rows that do not read back whole
+// are dropped, listed in SweepOutcome::damaged and on the progress stream, and their runs
+// made again (when they belong to this shard). Writes dir/sweep.json; a
 // directory swept with other settings is an InvalidArgument.
 SweepOutcome RunSweep(const std::string& dir, const SweepOptions& options,
                       const ProblemFactory& make_problem);
