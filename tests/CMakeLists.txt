@@ -26,3 +26,14 @@ pzt_add_test(identify_tests SOURCES identify/log_test.cpp identify/cost_test.cpp
 add_dependencies(identify_tests pzt)
 pzt_add_test(export_tests SOURCES export/discrete_test.cpp export/formats_test.cpp LIBS pzt::exporter)
 pzt_add_test(bench_tests SOURCES bench/stats_test.cpp bench/sweep_test.cpp bench/cli_bench_test.cpp LIBS pzt::sweep)
+
+# The libFuzzer targets (tests/fuzz), built with clang by scripts/fuzz.sh into build/fuzz and run
+# for 10 s each; skipped (exit 77) when clang++ is not installed. scripts/fuzz.sh 600 fuzzes longer.
+add_test(NAME fuzz_build COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh 0)
+set_tests_properties(fuzz_build PROPERTIES FIXTURES_SETUP pzt_fuzz SKIP_RETURN_CODE 77
+  TIMEOUT 1500 ENVIRONMENT PZT_FUZZ_BUILD_DIR=${PROJECT_BINARY_DIR}/fuzz)
+foreach(target fuzz_log_reader fuzz_json_readers fuzz_runs_csv)
+  add_test(NAME ${target} COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh 10 ${target})
+  set_tests_properties(${target} PROPERTIES FIXTURES_REQUIRED pzt_fuzz SKIP_RETURN_CODE 77
+    TIMEOUT 300 ENVIRONMENT PZT_FUZZ_BUILD_DIR=${PROJECT_BINARY_DIR}/fuzz)
+endforeach()
