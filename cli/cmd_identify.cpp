@@ -12,6 +12,7 @@
 #include "pzt/core/table.hpp"
 #include "pzt/identify/fit_json.hpp"
 #include "pzt/identify/identify.hpp"
+#include "pzt/identify/piezo_stage.hpp"
 #include "pzt/identify/plausibility.hpp"
 
 namespace pzt::cli {
@@ -121,8 +122,11 @@ void Run(IdentifyArgs a) {
                  "(a local minimum); try --multistart 10\n";
   if (!result.converged)
     std::cerr << "pzt: warning: the fit did not converge (" << result.termination << ")\n";
-  for (const std::string& w : ImplausibleUnitWarnings(result.parameters, logs))
-    std::cerr << "pzt: warning: " << w << "\n";
+  if (dynamic_cast<const PiezoStage*>(result.model.get()) != nullptr) {
+    for (const std::string& w :
+         ImplausibleUnitWarnings(PiezoStage::Stage(result.values.data()), logs))
+      std::cerr << "pzt: warning: " << w << "\n";
+  }
   if (!a.report_dir.empty()) {
     for (size_t l = 0; l < logs.size(); ++l) {
       const LogFit& f = result.logs[l];
