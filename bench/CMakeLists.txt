@@ -4,5 +4,6 @@ add_executable(pzt_benchmarks
   identify_benchmarks.cpp
   tune_benchmarks.cpp
 )
-target_link_libraries(pzt_benchmarks PRIVATE pzt::core pzt::identify pzt::tune benchmark::benchmark
+target_link_libraries(pzt_benchmarks PRIVATE pzt::core pzt::identify pzt::tune pzt::exporter
+                                             benchmark::benchmark
                                              benchmark::benchmark_main pzt_warnings)

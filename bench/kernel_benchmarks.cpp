@@ -1,16 +1,19 @@
 // Kernel benchmarks: one derivative evaluation, one exact hysteresis update, and the 1-s
 // simulations of the foundation issue. Each simulation reports the relative error of its IAE
 // against a converged reference (counter iae_rel_error), so speed is never bought with accuracy
-// unnoticed. BM_HybridStep80V_1s_RK4_10us is the baseline: the fixed-step RK4 at dt = 1e-5 s
-// that a straightforward script uses, run in C++ in the same process.
+// unnoticed. Baselines in the same run: BM_HybridStep80V_1s_RK4_10us, the fixed-step RK4 at
+// dt = 1e-5 s a straightforward script uses, and the _DP45 / _Ros34 variants, each method on
+// its own whatever the default is.
 
 #include <ceres/jet.h>
 
 #include <benchmark/benchmark.h>
 
 #include "pzt/core/hysteresis.hpp"
+#include "pzt/core/sampled_data.hpp"
 #include "pzt/core/simulation.hpp"
 #include "pzt/core/thesis.hpp"
+#include "pzt/export/discrete.hpp"
 
 namespace pzt {
 namespace {
@@ -22,9 +25,9 @@ void Keep(const T& value) {
   benchmark::DoNotOptimize(value);
 }
 
-LoopSpec<double> HybridStep() {
+LoopSpec<double> HybridStep(const PidGains& gains = ThesisStepTable().back().gains) {
   LoopSpec<double> spec;
-  spec.gains = ThesisStepTable().back().gains;  // ITSE+AE row
+  spec.gains = gains;  // default: the ITSE+AE row
   spec.reference = std::make_shared<StepSignal>(80.0);
   return PrepareLoopSpec(spec);
 }
@@ -60,6 +63,59 @@ void BM_HybridStep80V_1s(benchmark::State& state) {
 }
 BENCHMARK(BM_HybridStep80V_1s)->Unit(benchmark::kMicrosecond);
 
+SimulationOptions WithMethod(IntegratorMethod method) {
+  SimulationOptions o;
+  o.integrator.method = method;
+  return o;
+}
+
+void BM_HybridStep80V_1s_DP45(benchmark::State& state) {
+  RunSimulation(state, HybridStep(), WithMethod(IntegratorMethod::kDormandPrince45));
+}
+BENCHMARK(BM_HybridStep80V_1s_DP45)->Unit(benchmark::kMicrosecond);
+
+void BM_HybridStep80V_1s_Ros34(benchmark::State& state) {
+  RunSimulation(state, HybridStep(), WithMethod(IntegratorMethod::kRosenbrock34));
+}
+BENCHMARK(BM_HybridStep80V_1s_Ros34)->Unit(benchmark::kMicrosecond);
+
+// Gains at the corner of the default box: the stiffest loop a tuner initialised across the box
+// evaluates.
+const PidGains kStiffGains{300.0, 300.0, 0.1};
+
+void BM_HybridStep80V_1s_StiffGains(benchmark::State& state) {
+  RunSimulation(state, HybridStep(kStiffGains), SimulationOptions{});
+}
+BENCHMARK(BM_HybridStep80V_1s_StiffGains)->Unit(benchmark::kMicrosecond);
+
+void BM_HybridStep80V_1s_StiffGains_Ros34(benchmark::State& state) {
+  RunSimulation(state, HybridStep(kStiffGains), WithMethod(IntegratorMethod::kRosenbrock34));
+}
+BENCHMARK(BM_HybridStep80V_1s_StiffGains_Ros34)->Unit(benchmark::kMicrosecond);
+
+// The exported hybrid controller (discretised PID, observer and feedforward) at 10 kHz on the
+// stage for 1 s, the thesis' ITSE+AE gains: the run of `pzt export --verify` and of tuning for
+// a deployment target.
+void BM_SampledDataHybrid10kHz_1s(benchmark::State& state) {
+  DiscretizationOptions discretization;
+  discretization.sample_time_s = 1e-4;
+  const DiscreteControllerDesign design = DesignDiscreteController(
+      ControllerOptions{}, ThesisStepTable().back().gains, StageParams{}, discretization);
+  const auto reference = std::make_shared<StepSignal>(80.0);
+  SampledDataResult r;
+  for (auto _ : state) {
+    DiscreteController controller(design);
+    r = SimulateSampledData(
+        StageParams{}, design.model.d_m_per_V, reference,
+        [&](double, double u_ref, double y) { return controller.Step(u_ref, y); },
+        discretization.sample_time_s, SimulationOptions{});
+    Keep(r.indices.iae);
+  }
+  state.counters["iae"] = r.indices.iae;
+  state.counters["samples"] = static_cast<double>(r.trace.size());
+}
+BENCHMARK(BM_SampledDataHybrid10kHz_1s)->Unit(benchmark::kMicrosecond);
+
 void BM_HybridStep80V_1s_RK4_10us(benchmark::State& state) {
   SimulationOptions o;
   o.integrator.method = IntegratorMethod::kRungeKutta4;
@@ -84,10 +140,12 @@ void BM_HybridStep80V_1s_GainGradient(benchmark::State& state) {
   spec.controller = d.controller;
   spec.reference = d.reference;
   spec.observer_gain = d.observer_gain;
+  SimulationResultT<J> r;
   for (auto _ : state) {
-    auto r = SimulateLoop(spec, SimulationOptions{});
+    r = SimulateLoop(spec, SimulationOptions{});
     Keep(r.indices.iae.v);
   }
+  state.counters["steps"] = static_cast<double>(r.stats.steps);
 }
 BENCHMARK(BM_HybridStep80V_1s_GainGradient)->Unit(benchmark::kMicrosecond);
 

@@ -55,10 +55,11 @@ void AddLoopOptions(CLI::App* c, LoopArgs* a) {
       ->capture_default_str()
       ->group("Controller");
   c->add_option("--integrator", a->integrator,
-                "dp45 (adaptive Dormand-Prince, --tolerance) or rk4 (fixed --step)")
+                "dp45 (adaptive Dormand-Prince, --tolerance), ros34 (adaptive Rosenbrock-W, "
+                "linearly implicit, --tolerance) or rk4 (fixed --step)")
       ->capture_default_str()
       ->group("Integrator");
-  c->add_option("--tolerance", a->tolerance, "Relative and absolute tolerance of dp45")
+  c->add_option("--tolerance", a->tolerance, "Relative and absolute tolerance of dp45 and ros34")
       ->capture_default_str()
       ->group("Integrator");
   c->add_option("--step", a->step_s, "Step of rk4 [s]")->capture_default_str()->group("Integrator");
@@ -141,13 +142,7 @@ LoopSpec<double> BuildLoopSpec(const LoopArgs& a, CLI::App* command) {
 
 IntegratorOptions BuildIntegrator(const LoopArgs& a) {
   IntegratorOptions o;
-  if (a.integrator == "dp45") {
-    o.method = IntegratorMethod::kDormandPrince45;
-  } else if (a.integrator == "rk4") {
-    o.method = IntegratorMethod::kRungeKutta4;
-  } else {
-    throw InvalidArgument("unknown --integrator '" + a.integrator + "'; valid: dp45, rk4");
-  }
+  o.method = ParseIntegratorMethod(a.integrator);
   o.relative_tolerance = o.absolute_tolerance = a.tolerance;
   o.fixed_step_s = a.step_s;
   o.Validate();

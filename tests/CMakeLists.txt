@@ -15,8 +15,8 @@ endfunction()
 pzt_add_test(core_tests
   SOURCES core/hysteresis_test.cpp core/signals_test.cpp core/mechanics_test.cpp
           core/integrator_test.cpp core/observer_test.cpp core/thesis_test.cpp
-          core/jet_test.cpp core/metrics_test.cpp core/validation_test.cpp core/table_test.cpp
-          core/parse_test.cpp
+          core/jet_test.cpp core/metrics_test.cpp core/sampled_data_test.cpp core/validation_test.cpp
+          core/table_test.cpp core/parse_test.cpp
   LIBS pzt::core Ceres::ceres)
 pzt_add_test(boucwen_tests SOURCES core/bouc_wen_oscillator_test.cpp LIBS pzt::core Ceres::ceres)
 pzt_add_test(cli_tests SOURCES cli/cli_test.cpp LIBS pzt::core)

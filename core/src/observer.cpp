@@ -11,8 +11,14 @@
 namespace pzt {
 
 Eigen::Matrix3d StageStateMatrix(const StageParams& p) {
-  Eigen::Matrix3d A;
-  A << 0, 1, 0, -p.k_N_per_m / p.m_kg, -p.b_Ns_per_m / p.m_kg, -p.k_N_per_m / p.m_kg, 0, 0, 0;
+  // The equation of motion is linear in [x, x', h]: its coefficients are its values at the
+  // unit vectors.
+  const StageMotion<double> motion(p);
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  A(0, 1) = 1.0;
+  A(1, 0) = motion.Acceleration(1.0, 0.0, 0.0, 0.0);
+  A(1, 1) = motion.Acceleration(0.0, 1.0, 0.0, 0.0);
+  A(1, 2) = motion.Acceleration(0.0, 0.0, 0.0, 1.0);
   return A;
 }
 

@@ -1,10 +1,167 @@
 #include "pzt/core/sampled_data.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
+
+#include <Eigen/Eigenvalues>
+#include <unsupported/Eigen/MatrixFunctions>
 
 #include "pzt/core/errors.hpp"
+#include "pzt/core/hysteresis.hpp"
 
 namespace pzt {
+
+namespace {
+
+// Gauss-Legendre nodes and weights on [0, 1], three points: exact for polynomials of degree 5.
+constexpr int kNodes = 3;
+constexpr double kNode[kNodes] = {0.5 - 0.3872983346207417, 0.5, 0.5 + 0.3872983346207417};
+constexpr double kWeight[kNodes] = {5.0 / 18, 8.0 / 18, 5.0 / 18};
+// Pieces of a sample are at most this long against the fastest pole (|lambda| tau), so that
+// Gauss-Legendre and the Taylor series below are accurate to rounding.
+constexpr double kPieceLength = 0.25;
+
+// The plant [x, x'] under a held drive: x'' = a_x x + a_v x' + c, with c the acceleration of
+// the held voltage and hysteresis at rest, constant over a sample.
+struct HeldPlant {
+  Eigen::Matrix2d a;
+  double fastest_rad_per_s;
+
+  int PiecesFor(double length_s) const {
+    return std::max(1, static_cast<int>(std::ceil(length_s * fastest_rad_per_s / kPieceLength)));
+  }
+  // [x, x'] after s (|lambda| s <= kPieceLength) by the Taylor series of the solution: the
+  // derivatives follow d_{k+2} = a_x d_k + a_v d_{k+1} (+ c for k = 0).
+  Eigen::Vector2d Taylor(const Eigen::Vector2d& x0, double c, double s) const {
+    double d0 = x0[0], d1 = x0[1], term = 1.0;
+    Eigen::Vector2d out(d0, d1);
+    for (int k = 0; k < 20; ++k) {
+      const double d2 = a(1, 0) * d0 + a(1, 1) * d1 + (k == 0 ? c : 0.0);
+      term *= s / (k + 1);
+      out[0] += term * d1;
+      out[1] += term * d2;
+      d0 = d1;
+      d1 = d2;
+    }
+    return out;
+  }
+};
+
+// Over tau: Phi(tau) [x, x'](0) + Gamma(tau) c, from the exponential of [[A, e2], [0, 0]] tau.
+struct Flow {
+  Eigen::Matrix2d phi;
+  Eigen::Vector2d gamma;
+  Flow(const Eigen::Matrix2d& a, double tau_s) {
+    Eigen::Matrix3d aug = Eigen::Matrix3d::Zero();
+    aug.topLeftCorner<2, 2>() = a * tau_s;
+    aug(1, 2) = tau_s;
+    const Eigen::Matrix3d e = aug.exp();
+    phi = e.topLeftCorner<2, 2>();
+    gamma = e.block<2, 1>(0, 2);
+  }
+  Eigen::Vector2d operator()(const Eigen::Vector2d& x, double c) const {
+    return phi * x + gamma * c;
+  }
+};
+
+struct ErrorIntegrand {
+  const Signal& reference;
+  double inv_d;
+  double operator()(double t, double x_m) const { return reference.Value(t) - x_m * inv_d; }
+};
+
+void AddNode(double t, double e, double weight, Indices& out) {
+  out.iae += weight * std::abs(e);
+  out.ise += weight * e * e;
+  out.itae += weight * t * std::abs(e);
+  out.itse += weight * t * e * e;
+}
+
+// Any interval [t0, t1] on which the drive is held: pieces of at most kPieceLength, split at
+// the reference's breakpoints and at the zero crossings of e (|e| has a kink there, which
+// Gauss-Legendre would integrate to first order only). Returns the state at t1.
+Eigen::Vector2d AddGeneral(const HeldPlant& plant, const ErrorIntegrand& e, double t0, double t1,
+                           Eigen::Vector2d x, double c, Indices& out) {
+  auto gauss = [&](double a, double b, const Eigen::Vector2d& xa) {
+    for (int j = 0; j < kNodes; ++j) {
+      const double t = a + (b - a) * kNode[j];
+      AddNode(t, e(t, plant.Taylor(xa, c, t - a)[0]), (b - a) * kWeight[j], out);
+    }
+  };
+  double a = t0;
+  while (a < t1) {
+    const double segment_end = std::min(t1, e.reference.NextBreakpoint(a));
+    const int pieces = plant.PiecesFor(segment_end - a);
+    const double length = (segment_end - a) / pieces;
+    for (int p = 0; p < pieces; ++p) {
+      const double p0 = a + p * length, p1 = p + 1 == pieces ? segment_end : p0 + length;
+      // Zero crossings among samples at the piece's ends and nodes, each refined by bisection.
+      double start = p0;
+      double e_prev = e(p0, x[0]), t_prev = p0;
+      for (int j = 0; j <= kNodes; ++j) {
+        const double t = j < kNodes ? p0 + (p1 - p0) * kNode[j] : p1;
+        const double e_t = e(t, plant.Taylor(x, c, t - p0)[0]);
+        if ((e_prev < 0) != (e_t < 0) && e_prev != 0 && e_t != 0) {
+          double lo = t_prev, hi = t;
+          for (int it = 0; it < 50 && hi - lo > 1e-15 * std::max(1.0, hi); ++it) {
+            const double mid = 0.5 * (lo + hi);
+            ((e(mid, plant.Taylor(x, c, mid - p0)[0]) < 0) == (e_prev < 0) ? lo : hi) = mid;
+          }
+          const double root = 0.5 * (lo + hi);
+          gauss(start, root, plant.Taylor(x, c, start - p0));
+          start = root;
+        }
+        e_prev = e_t;
+        t_prev = t;
+      }
+      gauss(start, p1, plant.Taylor(x, c, start - p0));
+      x = plant.Taylor(x, c, p1 - p0);
+    }
+    a = segment_end;
+  }
+  return x;
+}
+
+// A regular sample (length Ts, no breakpoint inside) with the flows to its nodes precomputed:
+// the path almost every sample takes. Returns false, adding nothing, when e changes sign at
+// the nodes (AddGeneral then splits at the crossing).
+class RegularSample {
+ public:
+  RegularSample(const HeldPlant& plant, double ts) : ts_(ts), pieces_(plant.PiecesFor(ts)) {
+    for (int p = 0; p < pieces_; ++p)
+      for (int j = 0; j < kNodes; ++j) node_.emplace_back(plant.a, ts * (p + kNode[j]) / pieces_);
+    end_.emplace_back(plant.a, ts);
+    e_.resize(node_.size());
+  }
+
+  bool Add(const ErrorIntegrand& e, double t0, const Eigen::Vector2d& x0, double c,
+           Eigen::Vector2d* x1, Indices& out) {
+    *x1 = end_[0](x0, c);
+    const bool negative = e(t0, x0[0]) < 0;
+    bool crossing = (e(t0 + ts_, (*x1)[0]) < 0) != negative;
+    for (size_t i = 0; i < node_.size(); ++i) {
+      e_[i] = e(Time(t0, i), node_[i].phi.row(0).dot(x0) + node_[i].gamma[0] * c);
+      crossing = crossing || (e_[i] < 0) != negative;
+    }
+    if (crossing) return false;
+    const double w = ts_ / pieces_;
+    for (size_t i = 0; i < node_.size(); ++i)
+      AddNode(Time(t0, i), e_[i], w * kWeight[i % kNodes], out);
+    return true;
+  }
+
+ private:
+  double Time(double t0, size_t i) const {
+    return t0 + ts_ * (static_cast<double>(i / kNodes) + kNode[i % kNodes]) / pieces_;
+  }
+  double ts_;
+  int pieces_;
+  std::vector<Flow> node_, end_;
+  std::vector<double> e_;
+};
+
+}  // namespace
 
 SampledDataResult SimulateSampledData(const StageParams& plant, double model_d_m_per_V,
                                       SignalPtr reference, const SampledController& controller,
@@ -12,26 +169,51 @@ SampledDataResult SimulateSampledData(const StageParams& plant, double model_d_m
   Validate(plant);
   options.Validate();
   if (!(ts > 0 && std::isfinite(ts))) ThrowViolation("sample time", ts, "finite and > 0");
-  HeldInputStage stage(plant, model_d_m_per_V, reference);
-  HeldInputStage::State y{};
+  if (!reference) throw InvalidArgument("SimulateSampledData: the reference is not set");
+  const StageMotion<double> motion(plant);
+  const auto hysteresis = HysteresisCoefficients<double>::FromStage(plant);
+  HeldPlant held;
+  held.a << 0.0, 1.0, motion.Acceleration(1.0, 0.0, 0.0, 0.0),
+      motion.Acceleration(0.0, 1.0, 0.0, 0.0);
+  held.fastest_rad_per_s = held.a.eigenvalues().cwiseAbs().maxCoeff();
+  RegularSample regular(held, ts);
+  const ErrorIntegrand e{*reference, 1.0 / model_d_m_per_V};
+
   SampledDataResult out;
   const long samples = static_cast<long>(std::ceil(options.t_end_s / ts - 1e-9));
+  out.trace.Reserve(static_cast<size_t>(samples));
+  Eigen::Vector2d x = Eigen::Vector2d::Zero(), x_next;  // [x, x'] of the plant
+  double h = 0.0, u_held = 0.0;
+  double breakpoint = reference->NextBreakpoint(0.0);
   for (long k = 0; k < samples; ++k) {
     const double t0 = k * ts, t1 = std::min(options.t_end_s, (k + 1) * ts);
     const double u_ref = reference->Value(t0, Side::kRight);
-    const double u = controller(t0, u_ref, y[HeldInputStage::kX]);
-    stage.Hold(u);
-    out.trace.Append({t0, u_ref, u, y[HeldInputStage::kX], stage.h_m(), 0.0,
-                      u_ref - y[HeldInputStage::kX] / model_d_m_per_V});
-    const IntegrationStats stats =
-        Integrate(stage, y, t0, t1, options.integrator, {}, [](double, Side, const auto&) {});
-    if (stats.status != IntegrationStatus::kSuccess) {
-      out.status = stats.status;
+    const double u = controller(t0, u_ref, x[0]);
+    // The held voltage steps at the sample: the hysteresis takes the step exactly. The first
+    // sample starts the path (h = 0 there), as the continuous loop's does.
+    if (k > 0) h = AdvanceHysteresis(hysteresis, h, u - u_held);
+    u_held = u;
+    out.trace.Append({t0, u_ref, u, x[0], h, 0.0, u_ref - x[0] * e.inv_d});
+    const double c = motion.Acceleration(0.0, 0.0, u, h);  // the held drive of x''
+    while (breakpoint <= t0) breakpoint = reference->NextBreakpoint(breakpoint);
+    const double t_eps = 1e-12 * std::max(1.0, t1);
+    Indices sample;
+    const bool is_regular = breakpoint >= t1 - t_eps && std::abs((t1 - t0) - ts) <= t_eps;
+    if (!is_regular || !regular.Add(e, t0, x, c, &x_next, sample)) {
+      sample = {};
+      x_next = AddGeneral(held, e, t0, t1, x, c, sample);
+    }
+    x = x_next;
+    if (!x.allFinite() || std::abs(x[0]) > options.divergence_limit_m ||
+        !std::isfinite(sample.itse + sample.itae)) {
+      out.status = IntegrationStatus::kDiverged;  // the indices up to the last finite sample
       break;
     }
+    out.indices.iae += sample.iae;
+    out.indices.ise += sample.ise;
+    out.indices.itae += sample.itae;
+    out.indices.itse += sample.itse;
   }
-  out.indices = {y[HeldInputStage::kIae], y[HeldInputStage::kIse], y[HeldInputStage::kItae],
-                 y[HeldInputStage::kItse]};
   return out;
 }
 

@@ -23,6 +23,25 @@ void IntegratorOptions::Validate() const {
   if (max_steps <= 0) ThrowViolation("IntegratorOptions::max_steps", max_steps, "> 0");
 }
 
+std::string IntegratorMethodName(IntegratorMethod method) {
+  switch (method) {
+    case IntegratorMethod::kDormandPrince45:
+      return "dp45";
+    case IntegratorMethod::kRosenbrock34:
+      return "ros34";
+    case IntegratorMethod::kRungeKutta4:
+      return "rk4";
+  }
+  return "?";
+}
+
+IntegratorMethod ParseIntegratorMethod(const std::string& name) {
+  for (IntegratorMethod m : {IntegratorMethod::kDormandPrince45, IntegratorMethod::kRosenbrock34,
+                             IntegratorMethod::kRungeKutta4})
+    if (name == IntegratorMethodName(m)) return m;
+  throw InvalidArgument("unknown integrator '" + name + "'; valid: dp45, ros34, rk4");
+}
+
 std::string IntegrationStatusName(IntegrationStatus s) {
   switch (s) {
     case IntegrationStatus::kSuccess:
@@ -55,6 +74,10 @@ LoopSpec<double> PrepareLoopSpec(LoopSpec<double> spec) {
   if (!spec.reference) throw InvalidArgument("LoopSpec::reference is not set");
   spec.observer_gain = DesignObserver(spec.model, spec.controller.observer_poles_rad_per_s).L;
   return spec;
+}
+
+void Trace::Reserve(size_t samples) {
+  for (auto* column : {&t_s, &u_ref_V, &u_V, &x_m, &h_m, &hhat_m, &e_V}) column->reserve(samples);
 }
 
 void Trace::Append(const LoopSample<double>& s) {

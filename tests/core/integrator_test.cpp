@@ -13,10 +13,28 @@ namespace {
 
 using testing::RelativelyNear;
 
+// The parts of the System concept a plain ODE without memory or breakpoints does not use.
+struct PlainOde {
+  using Scalar = double;
+  template <class State>
+  double MemoryInput(double, Side, const State&) const {
+    return 0.0;
+  }
+  template <class State>
+  void AcceptStep(double, State&) {}
+  template <class State>
+  void Restart(double, State&) {}
+  double NextBreakpoint(double) const { return kNoBreakpoint; }
+  double ErrorScale(int) const { return 1.0; }
+  template <class State>
+  bool Diverged(const State&) const {
+    return false;
+  }
+};
+
 // y'' = -w^2 y, y(0) = 1: y = cos(w t). No memory, no breakpoints. Errors are measured at
 // t = 0.8, away from the extrema where the phase error would vanish to first order.
-struct Oscillator {
-  using Scalar = double;
+struct Oscillator : PlainOde {
   static constexpr int kStates = 2;
   using State = std::array<double, 2>;
   double w = 2 * M_PI;
@@ -25,13 +43,7 @@ struct Oscillator {
     dy[1] = -w * w * y[0];
     return 0.0;
   }
-  double MemoryInput(double, Side, const State&) const { return 0.0; }
   int ActiveStates() const { return kStates; }
-  void AcceptStep(double, State&) {}
-  void Restart(double, State&) {}
-  double NextBreakpoint(double) const { return kNoBreakpoint; }
-  double ErrorScale(int) const { return 1.0; }
-  bool Diverged(const State&) const { return false; }
 };
 
 double OscillatorError(const IntegratorOptions& opt) {
@@ -51,8 +63,10 @@ TEST(Integrator, RungeKutta4ConvergesAtFourthOrder) {
   EXPECT_NEAR(e1 / e2, 16.0, 1.0);
 }
 
-TEST(Integrator, DormandPrinceErrorFollowsTheTolerance) {
+// The oscillator's error stays within 100x the tolerance and falls with it.
+void ExpectErrorFollowsTheTolerance(IntegratorMethod method) {
   IntegratorOptions opt;
+  opt.method = method;
   double previous = 1.0;
   for (double tol : {1e-4, 1e-6, 1e-8, 1e-10}) {
     opt.relative_tolerance = opt.absolute_tolerance = tol;
@@ -61,6 +75,40 @@ TEST(Integrator, DormandPrinceErrorFollowsTheTolerance) {
     EXPECT_LT(e, previous) << tol;
     previous = e;
   }
+}
+
+TEST(Integrator, DormandPrinceErrorFollowsTheTolerance) {
+  ExpectErrorFollowsTheTolerance(IntegratorMethod::kDormandPrince45);
+}
+
+TEST(Integrator, RosenbrockErrorFollowsTheTolerance) {
+  ExpectErrorFollowsTheTolerance(IntegratorMethod::kRosenbrock34);
+}
+
+// Prothero-Robinson: y' = lambda (y - g) + g' with g = sin(t) has the solution y = g from
+// y(0) = 0, and for lambda = -1e6 an explicit method needs ~1e6 steps per second to stay
+// stable. A method not limited by stiffness follows g with steps set by g alone.
+struct ProtheroRobinson : PlainOde {
+  static constexpr int kStates = 1;
+  using State = std::array<double, 1>;
+  double lambda = -1e6;
+  double Derivatives(double t, Side, const State& y, State& dy) const {
+    dy[0] = lambda * (y[0] - std::sin(t)) + std::cos(t);
+    return 0.0;
+  }
+  int ActiveStates() const { return kStates; }
+};
+
+TEST(Integrator, RosenbrockIsNotLimitedByStiffness) {
+  ProtheroRobinson system;
+  ProtheroRobinson::State y{0.0};
+  IntegratorOptions opt;
+  opt.method = IntegratorMethod::kRosenbrock34;
+  opt.relative_tolerance = opt.absolute_tolerance = 1e-6;
+  const auto stats = Integrate(system, y, 0.0, 2.0, opt, {}, [](double, Side, const auto&) {});
+  EXPECT_EQ(stats.status, IntegrationStatus::kSuccess);
+  EXPECT_LT(stats.steps, 300);
+  EXPECT_NEAR(y[0], std::sin(2.0), 1e-6);
 }
 
 TEST(Integrator, DenseOutputAgreesWithTheSolution) {
@@ -101,6 +149,29 @@ TEST(Integrator, HybridStepIndicesConverge) {
   tight.integrator.relative_tolerance = tight.integrator.absolute_tolerance = 1e-10;
   const auto t = SimulateLoop(spec, tight);
   EXPECT_TRUE(RelativelyNear(t.indices.iae, r1.indices.iae, 1e-6));
+}
+
+// The Rosenbrock method on the hybrid step converges to the tolerance-1e-12 reference of the
+// explicit method (an independent integration), and lands on the corners of a triangle.
+TEST(Integrator, RosenbrockHybridStepConvergesToTheReference) {
+  const auto spec = testing::ThesisLoop(LoopMode::kHybrid, std::make_shared<StepSignal>(80.0));
+  SimulationOptions reference;
+  reference.integrator.method = IntegratorMethod::kDormandPrince45;
+  reference.integrator.relative_tolerance = reference.integrator.absolute_tolerance = 1e-12;
+  const auto r = SimulateLoop(spec, reference);
+  double previous = 1.0;
+  for (double tol : {1e-6, 1e-8}) {
+    SimulationOptions o;
+    o.integrator.method = IntegratorMethod::kRosenbrock34;
+    o.integrator.relative_tolerance = o.integrator.absolute_tolerance = tol;
+    const auto ros = SimulateLoop(spec, o);
+    ASSERT_TRUE(ros.ok());
+    const double error = std::abs(ros.indices.iae - r.indices.iae) / r.indices.iae;
+    EXPECT_LT(error, 100 * tol) << tol;
+    EXPECT_LT(error, previous) << tol;
+    previous = error;
+    EXPECT_TRUE(RelativelyNear(ros.indices.itse, r.indices.itse, 100 * tol));
+  }
 }
 
 TEST(Integrator, LandsOnBreakpoints) {

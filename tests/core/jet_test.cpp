@@ -92,6 +92,22 @@ TEST(Jet, GradientStaysAccurateForLargeGains) {
         << "gain " << i;
 }
 
+TEST(Jet, RosenbrockDifferentiatesTheGains) {
+  // The W-method solves the derivative parts with the values' Jacobian; with their error
+  // controlled they converge to the derivative of the exact solution as the values do.
+  const PidGains g{62.61, 80.0102, 0.0301};
+  const auto spec = testing::ThesisLoop(LoopMode::kHybrid, std::make_shared<StepSignal>(80.0), g);
+  SimulationOptions o;
+  o.integrator.method = IntegratorMethod::kRosenbrock34;
+  o.integrator.relative_tolerance = o.integrator.absolute_tolerance = 1e-6;
+  const auto jet = SimulateLoop(JetSpec(spec, g), o);
+  ASSERT_TRUE(jet.ok());
+  const auto fd = CentralDifferences(spec, g);
+  for (int i = 0; i < 3; ++i)
+    EXPECT_NEAR(jet.indices.iae.v[i], fd[i], 2e-3 * GradientScale(fd[i], jet.indices.iae.a, g, i))
+        << "gain " << i;
+}
+
 TEST(Jet, HysteresisUpdateDifferentiatesTheParameters) {
   using J1 = ceres::Jet<double, 1>;
   for (double du : {80.0, -30.0, 5.0}) {

@@ -24,6 +24,7 @@
 #include "pzt/core/dormand_prince45.hpp"
 #include "pzt/core/errors.hpp"
 #include "pzt/core/integrator_base.hpp"
+#include "pzt/core/rosenbrock34.hpp"
 #include "pzt/core/runge_kutta4.hpp"
 
 namespace pzt {
@@ -37,6 +38,8 @@ IntegrationStats Integrate(System& sys, typename System::State& y, double t0, do
   switch (opt.method) {
     case IntegratorMethod::kRungeKutta4:
       return RungeKutta4<System>::Integrate(sys, y, t0, t1, opt, schedule, on_output);
+    case IntegratorMethod::kRosenbrock34:
+      return Rosenbrock34<System>::Integrate(sys, y, t0, t1, opt, schedule, on_output);
     case IntegratorMethod::kDormandPrince45:
       break;
   }

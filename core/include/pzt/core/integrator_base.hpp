@@ -2,8 +2,8 @@
 // What every integration method shares: options, statistics, the output schedule, the scaled
 // error norm (values and Jet derivative parts), and StepSequence, the bookkeeping of a run
 // (landing on breakpoints and outputs, the step-end sequence, divergence, restarts).
-// The methods themselves are one class each (runge_kutta4.hpp, dormand_prince45.hpp);
-// integrator.hpp documents the System concept and dispatches.
+// The methods themselves are one class each (runge_kutta4.hpp, dormand_prince45.hpp,
+// rosenbrock34.hpp); integrator.hpp documents the System concept and dispatches.
 
 #include <algorithm>
 #include <array>
@@ -19,8 +19,13 @@ namespace pzt {
 
 enum class IntegratorMethod {
   kDormandPrince45,  // adaptive, explicit, order 5(4); steps limited by the loop's fast poles
+  kRosenbrock34,     // adaptive, linearly implicit (not limited by stiffness), order 3(2)
   kRungeKutta4,      // fixed step fixed_step_s, shortened to land on breakpoints and outputs
 };
+
+// "dp45", "ros34", "rk4"; Parse throws InvalidArgument naming the valid values.
+std::string IntegratorMethodName(IntegratorMethod method);
+IntegratorMethod ParseIntegratorMethod(const std::string& name);
 
 struct IntegratorOptions {
   IntegratorMethod method = IntegratorMethod::kDormandPrince45;
@@ -50,6 +55,7 @@ struct IntegrationStats {
   long steps = 0;
   long rejected_steps = 0;
   long derivative_evaluations = 0;
+  long jacobians = 0;  // Jacobian evaluations (Rosenbrock)
   long reversals = 0;  // steps shortened to end at a reversal of the memory input
 };
 

@@ -57,6 +57,7 @@ SimulationResultT<T> SimulateLoop(const LoopSpec<T>& spec, const SimulationOptio
 struct Trace {
   std::vector<double> t_s, u_ref_V, u_V, x_m, h_m, hhat_m, e_V;
   void Append(const LoopSample<double>& s);
+  void Reserve(size_t samples);
   size_t size() const { return t_s.size(); }
 };
 

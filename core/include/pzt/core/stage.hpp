@@ -41,6 +41,23 @@ struct StageParameters {
 
 using StageParams = StageParameters<double>;
 
+// The equation of motion m x'' + b x' + k x = k (d u - h), solved for x'': its one definition,
+// which the loop's plant and observer, the open-loop and sampled-data systems and the state
+// matrix (StageStateMatrix, observer.hpp) all use. Mixed scalars are allowed (a logged double
+// voltage with a Jet hysteresis term).
+template <typename T>
+struct StageMotion {
+  T k_over_m, b_over_m, d_m_per_V;
+
+  explicit StageMotion(const StageParameters<T>& p)
+      : k_over_m(p.k_N_per_m / p.m_kg), b_over_m(p.b_Ns_per_m / p.m_kg), d_m_per_V(p.d_m_per_V) {}
+
+  template <typename X, typename V, typename U, typename H>
+  auto Acceleration(const X& x_m, const V& v_m_per_s, const U& u_V, const H& h_m) const {
+    return k_over_m * (d_m_per_V * u_V - h_m - x_m) - b_over_m * v_m_per_s;
+  }
+};
+
 // Throws InvalidArgument naming the first value that is not physical: m, b... must be finite,
 // m, k, d, alpha > 0, b >= 0, n >= 1, and beta + gamma > 0 so that h saturates.
 void Validate(const StageParams& params);

@@ -75,10 +75,8 @@ class StageLoop {
         plant_hyst_(HysteresisCoefficients<T>::FromStage(spec.plant)),
         model_hyst_(HysteresisCoefficients<T>::FromStage(spec.model)),
         inv_d_(T(1.0) / spec.model.d_m_per_V),
-        plant_k_over_m_(spec.plant.k_N_per_m / spec.plant.m_kg),
-        plant_b_over_m_(spec.plant.b_Ns_per_m / spec.plant.m_kg),
-        model_k_over_m_(spec.model.k_N_per_m / spec.model.m_kg),
-        model_b_over_m_(spec.model.b_Ns_per_m / spec.model.m_kg),
+        plant_motion_(spec.plant),
+        model_motion_(spec.model),
         divergence_limit_m_(divergence_limit_m) {}
 
   // All states zero and every signal at its t = 0 value; the hysteresis paths start at the
@@ -102,16 +100,14 @@ class StageLoop {
   // Returns the applied voltage, the input of the plant's hysteresis.
   double Derivatives(double t, Side side, const State& y, State& dy) const {
     const Evaluation ev = Evaluate(t, side, y);
-    const auto& p = spec_.plant;
-    const auto& m = spec_.model;
     const auto& c = spec_.controller;
     const Eigen::Vector3d& L = spec_.observer_gain;
     dy[kX] = y[kV];
-    dy[kV] = plant_k_over_m_ * (p.d_m_per_V * ev.u - ev.h - y[kX]) - plant_b_over_m_ * y[kV];
+    dy[kV] = plant_motion_.Acceleration(y[kX], y[kV], ev.u, ev.h);
     const T innovation = y[kX] - y[kXhat];
     dy[kXhat] = y[kVhat] + L[0] * innovation;
-    dy[kVhat] = model_k_over_m_ * (m.d_m_per_V * ev.u_obs - ev.hhat - y[kXhat]) -
-                model_b_over_m_ * y[kVhat] + L[1] * innovation;
+    dy[kVhat] =
+        model_motion_.Acceleration(y[kXhat], y[kVhat], ev.u_obs, ev.hhat) + L[1] * innovation;
     dy[kObserverHysteresis] = T(0.0);
     dy[kObserverCorrection] = T(0.0);
     if (c.observer_drive == ObserverDrive::kReference) {
@@ -317,7 +313,7 @@ class StageLoop {
   LoopSpec<T> spec_;
   HysteresisCoefficients<T> plant_hyst_, model_hyst_;
   T inv_d_;
-  T plant_k_over_m_, plant_b_over_m_, model_k_over_m_, model_b_over_m_;
+  StageMotion<T> plant_motion_, model_motion_;
   double divergence_limit_m_;
   bool freeze_memory_ = false;
   T h_anchor_ = T(0.0), u_anchor_ = T(0.0), hhat_anchor_ = T(0.0), u_obs_anchor_ = T(0.0);

@@ -32,8 +32,7 @@ class PiezoStageSystem {
                    double divergence_limit_m = 1.0, InputHold hold = InputHold::kLinear)
       : plant_(plant),
         hyst_(HysteresisCoefficients<T>::FromStage(plant)),
-        k_over_m_(plant.k_N_per_m / plant.m_kg),
-        b_over_m_(plant.b_Ns_per_m / plant.m_kg),
+        motion_(plant),
         t_(input.times()),
         u_(input.values()),
         h_anchor_(h0_m),
@@ -63,7 +62,7 @@ class PiezoStageSystem {
     const double u = Input(t, side);
     const T h = Hysteresis(u);
     dy[kX] = y[kV];
-    dy[kV] = k_over_m_ * (plant_.d_m_per_V * u - h - y[kX]) - b_over_m_ * y[kV];
+    dy[kV] = motion_.Acceleration(y[kX], y[kV], u, h);
     return u;
   }
 
@@ -130,7 +129,7 @@ class PiezoStageSystem {
 
   StageParameters<T> plant_;
   HysteresisCoefficients<T> hyst_;
-  T k_over_m_, b_over_m_;
+  StageMotion<T> motion_;
   const std::vector<double>& t_;
   const std::vector<double>& u_;
   size_t segment_ = 0;
