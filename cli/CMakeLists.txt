@@ -5,6 +5,7 @@ add_executable(pzt
   loop_options.cpp
   plot.cpp
   cmd_simulate.cpp
+  simulate_oscillator.cpp
   cmd_reproduce.cpp
   cmd_identify.cpp
   cmd_tune.cpp

@@ -12,6 +12,7 @@
 #include "pzt/core/table.hpp"
 #include "pzt/identify/fit_json.hpp"
 #include "pzt/identify/identify.hpp"
+#include "pzt/identify/periodic_validation.hpp"
 #include "pzt/identify/piezo_stage.hpp"
 #include "pzt/identify/plausibility.hpp"
 
@@ -22,7 +23,7 @@ namespace {
 using namespace pzt::identify;
 
 struct IdentifyArgs {
-  std::vector<std::string> logs, validate;
+  std::vector<std::string> logs, validate, validate_periodic;
   LogReadOptions read;
   std::vector<std::string> free, fix, bounds, start;
   std::string spec_file;
@@ -90,6 +91,9 @@ void Run(IdentifyArgs a) {
   std::vector<StageLog> logs, validation;
   for (const std::string& file : a.logs) logs.push_back(ReadStageLog(file, a.read));
   for (const std::string& file : a.validate) validation.push_back(ReadStageLog(file, a.read));
+  std::vector<StageLog> periodic_logs;
+  for (const std::string& file : a.validate_periodic)
+    periodic_logs.push_back(ReadStageLog(file, a.read));
   if (!a.report_dir.empty() && !GnuplotAvailable())
     throw InvalidArgument("--report needs gnuplot, which is not installed (gnuplot-nox)");
   if (!a.report_dir.empty()) CreateOutputDirectory(a.report_dir, "--report");
@@ -111,7 +115,20 @@ void Run(IdentifyArgs a) {
                                             a.options.model, &validation_predictions[v]));
     validation_fits.back().initial_state_reason = reason;
   }
-  const nlohmann::json fit = FitToJson(result, validation_fits, a.options);
+  nlohmann::json fit = FitToJson(result, validation_fits, a.options);
+  fit["validation_periodic"] = nlohmann::json::array();
+  for (const StageLog& log : periodic_logs) {
+    const PeriodicLogFit p = EvaluatePeriodicOnLog(model, result.values, log, a.options.model);
+    nlohmann::json entry = LogFitToJson(model, p.fit);
+    entry["warmup_periods"] = p.warmup_periods;
+    entry["period_change_m"] = p.period_change_m;
+    entry["periodic_converged"] = p.converged;
+    fit["validation_periodic"].push_back(entry);
+    if (!p.converged)
+      std::cerr << "pzt: warning: " << log.file << ": no periodic steady state after "
+                << p.warmup_periods << " warm-up periods (the last two differ by "
+                << p.period_change_m << " m RMS); its RMSE includes a transient\n";
+  }
 
   if (!result.identifiability_note.empty())
     std::cerr << "pzt: note: " << result.identifiability_note << "\n";
@@ -227,6 +244,11 @@ void RegisterIdentify(CLI::App& app) {
                 "Simulate the fitted model on this log from its input alone (repeatable); its "
                 "offset is fitted, h0 = 0")
       ->allow_extra_args(false);
+  c->add_option("--validate-periodic", args->validate_periodic,
+                "Logs holding one period of a periodic steady state (e.g. the Bouc-Wen "
+                "benchmark's multisine test), predicted as that steady state: the input repeated, "
+                "warm-up periods from rest until two periods agree; fit.json "
+                "\"validation_periodic\"");
   c->add_option("--out", args->out_json, "Write the fit to this JSON file");
   c->add_option("--report", args->report_dir,
                 "Write PNG plots (measured vs model, residual, loops) to this directory");

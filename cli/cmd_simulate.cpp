@@ -5,10 +5,12 @@
 
 #include "commands.hpp"
 #include "loop_options.hpp"
+#include "pzt/core/bouc_wen_oscillator.hpp"
 #include "pzt/core/errors.hpp"
 #include "pzt/core/json_io.hpp"
 #include "pzt/core/step_metrics.hpp"
 #include "pzt/core/table.hpp"
+#include "simulate_oscillator.hpp"
 
 namespace pzt::cli {
 
@@ -26,6 +28,7 @@ struct SimulateArgs {
   // 5e6 samples: ~280 MB of trace in memory and ~0.6 GB of CSV; beyond that a typo such as
   // --sample-interval 1e-9 would fill the disk before the run ends.
   double max_samples = 5e6;
+  OscillatorSimulateArgs oscillator;
 };
 
 // The trace holds t_end / interval + 1 samples (plus breakpoints); refuse before running.
@@ -38,6 +41,26 @@ void RequireTraceSize(const SimulateArgs& a) {
     << " (each ~56 bytes in memory, ~120 of CSV): raise the interval, shorten the run, or "
        "raise --max-samples";
   throw InvalidArgument(m.str());
+}
+
+void Run(const SimulateArgs& a, CLI::App* command);
+
+// The stage loop's options mean nothing to the oscillator: refused with it.
+void RunModel(const SimulateArgs& a, CLI::App* command) {
+  // --model names the stage's observer-model file, or the other model to simulate.
+  if (a.loop.model_file != kOscillatorModelTag) return Run(a, command);
+  for (const CLI::Option* option : command->get_options()) {
+    const std::string name = option->get_name();
+    const bool shared = name == "--plant" || name == "--signal" || name == "--t-end" ||
+                        name == "--sample-interval" || name == "--out" || name == "--json" ||
+                        name == "--model" || name == "--max-samples" || name == "--help";
+    if (option->count() > 0 && !shared && option->get_description().rfind("bouc-wen", 0) != 0)
+      throw InvalidArgument(name + " applies to --model piezo-stage only");
+  }
+  SharedSimulateArgs shared{
+      a.loop.plant_file, a.signal,           a.out_csv, a.json_file, command->count("--signal") > 0,
+      a.t_end_s,         a.sample_interval_s};
+  RunOscillatorSimulation(a.oscillator, shared);
 }
 
 void Run(const SimulateArgs& a, CLI::App* command) {
@@ -119,8 +142,15 @@ void RegisterSimulate(CLI::App& app) {
       "simulate",
       "Simulate the stage in open loop, feedforward, PID or hybrid control. Prints a JSON\n"
       "summary (indices, step metrics, tracking error); --out writes the trace as CSV with\n"
-      "columns t_s, u_ref_V, u_V, x_m, h_m, hhat_m, e_V. Exit code 3 if the run diverged.");
+      "columns t_s, u_ref_V, u_V, x_m, h_m, hhat_m, e_V. Exit code 3 if the run diverged.\n"
+      "--model bouc-wen-oscillator simulates the classical Bouc-Wen oscillator instead\n"
+      "(docs/boucwen.md): force from --input-log or --signal [N], parameters from --plant\n"
+      "(default: the Noel-Schoukens benchmark's), trace columns t_s, u_N, y_m, v_m_per_s, z_N.");
   AddLoopOptions(c, &args->loop);
+  c->get_option("--model")->description(
+      "bouc-wen-oscillator: simulate that model instead of the stage; otherwise a JSON file "
+      "of the parameters the observer and feedforward assume (default: the plant's)");
+  AddOscillatorSimulateOptions(c, &args->oscillator);
   c->add_option("--signal", args->signal,
                 "Reference voltage, kind:key=value,...\n" + SignalSpecHelp())
       ->capture_default_str();
@@ -143,7 +173,7 @@ void RegisterSimulate(CLI::App& app) {
   c->add_option("--rise-high", args->rise_high, "... to this fraction")->capture_default_str();
   c->add_option("--settling-band", args->settling_band, "Settling band, fraction of the step")
       ->capture_default_str();
-  SetAction(c, [args, c] { Run(*args, c); });
+  SetAction(c, [args, c] { RunModel(*args, c); });
 }
 
 }  // namespace pzt::cli

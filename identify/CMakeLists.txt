@@ -7,6 +7,8 @@ pzt_add_library(pzt_identify pzt::identify
     src/parameter_spec.cpp
     src/model_registry.cpp
     src/piezo_stage.cpp
+    src/bouc_wen_oscillator_model.cpp
+    src/periodic_validation.cpp
     src/identify.cpp
     src/log_cost.cpp
     src/uncertainty.cpp

@@ -88,6 +88,15 @@ BandLimitedInput::BandLimitedInput(double t0_s, double interval_s, std::vector<d
   }
 }
 
+size_t BandLimitedInput::FirstNonUniformSample(const std::vector<double>& t,
+                                               double relative_tolerance) {
+  if (t.size() < 2) return t.size();
+  const double mean = (t.back() - t.front()) / double(t.size() - 1);
+  for (size_t i = 1; i < t.size(); ++i)
+    if (!(std::abs(t[i] - t[i - 1] - mean) <= relative_tolerance * mean)) return i;
+  return t.size();
+}
+
 double BandLimitedInput::SampleAt(long i) const {
   const long n = static_cast<long>(samples_.size());
   if (extension_ == Extension::kPeriodic) return samples_[((i % n) + n) % n];

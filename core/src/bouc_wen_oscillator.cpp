@@ -1,9 +1,11 @@
 #include "pzt/core/bouc_wen_oscillator.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
 #include "pzt/core/errors.hpp"
+#include "pzt/core/json_io.hpp"
 
 namespace pzt {
 
@@ -57,6 +59,40 @@ double GetOscillatorParameter(const OscillatorParams& p, const std::string& name
 
 void SetOscillatorParameter(OscillatorParams& p, const std::string& name, double value) {
   Field(p, name) = value;
+}
+
+nlohmann::json OscillatorToJson(const OscillatorParams& p) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const std::string& name : OscillatorParameterNames())
+    j[name] = GetOscillatorParameter(p, name);
+  return j;
+}
+
+OscillatorParams OscillatorFromJson(const nlohmann::json& j_in, const std::string& file) {
+  if (!j_in.is_object())
+    throw InputError(file, 0, "", "expected a JSON object of oscillator parameters");
+  const bool fit_file = j_in.contains("parameters");
+  const nlohmann::json& j = fit_file ? j_in.at("parameters") : j_in;
+  if (!j.is_object()) throw InputError(file, 0, "parameters", "expected an object");
+  if (j_in.contains("model") && j_in.at("model") != kOscillatorModelTag)
+    throw InputError(file, 0, "model",
+                     "is " + j_in.at("model").dump() + "; expected \"" + kOscillatorModelTag +
+                         "\" (the file describes another model)");
+  OscillatorParams p;
+  const auto& names = OscillatorParameterNames();
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    if (std::find(names.begin(), names.end(), it.key()) == names.end())
+      throw InputError(file, 0, (fit_file ? "parameters." : "") + it.key(),
+                       "unknown oscillator parameter; valid: m, c, k, alpha, beta_gamma, "
+                       "beta_delta");
+    SetOscillatorParameter(p, it.key(), RequireNumber(j, it.key(), file));
+  }
+  try {
+    Validate(p);
+  } catch (const InvalidArgument& e) {
+    throw InputError(file, 0, "", e.what());
+  }
+  return p;
 }
 
 void OscillatorSimulationOptions::Validate() const {

@@ -1,6 +1,7 @@
 #include <algorithm>
 
 #include "pzt/core/errors.hpp"
+#include "pzt/identify/bouc_wen_oscillator_model.hpp"
 #include "pzt/identify/model_cost.hpp"
 #include "pzt/identify/piezo_stage.hpp"
 
@@ -10,6 +11,7 @@ const std::vector<ModelPtr>& ModelRegistry() {
   // One line per model; the first is the default.
   static const std::vector<ModelPtr> registry = {
       MakePiezoStageModel(),
+      MakeBoucWenOscillatorModel(),
   };
   return registry;
 }

@@ -35,6 +35,12 @@ class BandLimitedInput {
   const std::vector<double>& sample_values() const { return samples_; }
   Extension extension() const { return extension_; }
 
+  // Index of the first sample whose interval to the previous one differs from the mean
+  // interval by more than relative_tolerance of it (times rounded to 9 digits pass), or
+  // times.size() when the times are uniform. The reconstruction needs a uniform rate.
+  static size_t FirstNonUniformSample(const std::vector<double>& times_s,
+                                      double relative_tolerance = 1e-5);
+
   // Value at time t_s: O(1), the grid is uniform.
   double Value(double t_s) const;
 

@@ -23,6 +23,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "pzt/core/band_limited_input.hpp"
 #include "pzt/core/hysteresis.hpp"
 #include "pzt/core/integrator.hpp"
@@ -66,6 +68,16 @@ void Validate(const OscillatorParams& params);
 const std::vector<std::string>& OscillatorParameterNames();
 double GetOscillatorParameter(const OscillatorParams& params, const std::string& name);
 void SetOscillatorParameter(OscillatorParams& params, const std::string& name, double value);
+
+// The model's tag in result files ("model": "bouc-wen-oscillator").
+inline const char* kOscillatorModelTag = "bouc-wen-oscillator";
+// {"m": .., "c": .., "k": .., "alpha": .., "beta_gamma": .., "beta_delta": ..} in SI units
+// (kg, N s/m, N/m, N/m, 1/m, 1/m).
+nlohmann::json OscillatorToJson(const OscillatorParams& params);
+// Reads such an object or a fit file ({"model": "bouc-wen-oscillator", "parameters": {...}}).
+// Missing parameters keep the benchmark's values; unknown keys, non-numbers, unphysical values
+// and another model's tag are InputErrors naming the file and field.
+OscillatorParams OscillatorFromJson(const nlohmann::json& j, const std::string& file);
 
 // The oscillator as a System for Integrate() (integrator.hpp), driven by a band-limited force.
 template <typename T>

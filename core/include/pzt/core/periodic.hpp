@@ -7,8 +7,10 @@
 // would add the start-up transient (4.6e-5 m on that benchmark, 350 times the model error).
 // So the input is continued periodically, the model is simulated from rest over warm-up
 // periods and then one more, and the last period is the prediction. The warm-up is doubled
-// until the last two periods agree to within `tolerance` (RMS of their difference), which also
-// covers memory (hysteresis) that a decaying transient leaves behind.
+// until the last two periods agree to within `relative_tolerance` of the output's RMS (RMS of
+// their difference), which also covers memory (hysteresis) that a decaying transient leaves
+// behind. The tolerance must sit above the simulation's own accuracy: 1e-5 is ~3 times the
+// Bouc-Wen oscillator's at its fit tolerance.
 
 #include <cmath>
 #include <cstddef>
@@ -20,16 +22,18 @@
 namespace pzt {
 
 struct PeriodicOptions {
-  int warmup_periods = 1;       // first try
-  int max_warmup_periods = 16;  // give up (converged = false) beyond this
-  double tolerance = 1e-9;      // RMS change between the last two periods [output unit]
+  int warmup_periods = 1;            // first try
+  int max_warmup_periods = 16;       // give up (converged = false) beyond this
+  double relative_tolerance = 1e-5;  // RMS change between the last two periods / output RMS
   void Validate() const {
     if (warmup_periods < 1)
       ThrowViolation("PeriodicOptions::warmup_periods", warmup_periods, "warmup_periods >= 1");
     if (max_warmup_periods < warmup_periods)
       ThrowViolation("PeriodicOptions::max_warmup_periods", max_warmup_periods,
                      "max_warmup_periods >= warmup_periods");
-    if (!(tolerance > 0)) ThrowViolation("PeriodicOptions::tolerance", tolerance, "tolerance > 0");
+    if (!(relative_tolerance > 0))
+      ThrowViolation("PeriodicOptions::relative_tolerance", relative_tolerance,
+                     "relative_tolerance > 0");
   }
 };
 
@@ -38,7 +42,8 @@ struct PeriodicPrediction {
   std::vector<T> output;       // one period, aligned with the input period
   int warmup_periods = 0;      // used
   double period_change = 0.0;  // RMS difference between the last two periods
-  bool converged = false;      // period_change <= tolerance
+  double output_rms = 0.0;     // RMS of the last period
+  bool converged = false;      // period_change <= relative_tolerance * output_rms
   bool simulated = false;      // false when the simulation failed
 };
 
@@ -56,14 +61,16 @@ PeriodicPrediction<T> PredictPeriodic(size_t period_samples, const PeriodicOptio
     out.assign(total, T(0.0));
     result.warmup_periods = warmup;
     if (!simulate(total, out)) return result;
-    double sum = 0.0;
+    double sum = 0.0, sum_sq = 0.0;
     for (size_t i = 0; i < period_samples; ++i) {
-      const double d = ScalarValue(out[total - period_samples + i]) -
-                       ScalarValue(out[total - 2 * period_samples + i]);
+      const double last = ScalarValue(out[total - period_samples + i]);
+      const double d = last - ScalarValue(out[total - 2 * period_samples + i]);
       sum += d * d;
+      sum_sq += last * last;
     }
     result.period_change = std::sqrt(sum / double(period_samples));
-    result.converged = result.period_change <= options.tolerance;
+    result.output_rms = std::sqrt(sum_sq / double(period_samples));
+    result.converged = result.period_change <= options.relative_tolerance * result.output_rms;
     if (result.converged || warmup * 2 > options.max_warmup_periods) break;
   }
   result.simulated = true;
