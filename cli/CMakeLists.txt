@@ -12,8 +12,11 @@ add_executable(pzt
   cmd_export.cpp
   cmd_pipeline.cpp
   cmd_bench.cpp
+  bench_suite.cpp
   tune_options.cpp
   tune_thesis.cpp
 )
 target_link_libraries(pzt PRIVATE pzt::core pzt::tune pzt::identify pzt::exporter CLI11::CLI11 pzt_warnings)
 target_link_libraries(pzt PRIVATE pzt::sweep)  # bench/sweep, for pzt bench
+# pzt bench --suite NAME finds datasets/suites/NAME.json in the source tree from a build tree.
+target_compile_definitions(pzt PRIVATE PZT_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")

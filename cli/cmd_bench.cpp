@@ -9,31 +9,19 @@
 #include <map>
 #include <thread>
 
+#include "bench.hpp"
 #include "commands.hpp"
 #include "plot.hpp"
 #include "pzt/core/errors.hpp"
 #include "pzt/core/json_io.hpp"
 #include "pzt/sweep/summary.hpp"
 #include "pzt/sweep/sweep.hpp"
+#include "pzt/tune/observer_pid_problem.hpp"
 #include "tune_options.hpp"
 
 namespace pzt::cli {
 
 namespace {
-
-struct BenchArgs {
-  ObjectiveArgs objective;
-  std::vector<std::string> tuners = {"pso", "ga", "nlopt:GN_DIRECT_L", "nlopt:LN_BOBYQA", "ipopt"};
-  std::vector<std::string> indices = {"iae", "ise", "itae", "itse", "itse+ae"};
-  int seeds = 10;
-  int jobs = 0;                     // 0 = the core count
-  std::vector<std::string> params;  // TUNER:key=value
-  bool list_tuners = false;
-  std::string shard = "1/1";
-  bool fixed_starts = false;
-  bool no_plots = false;
-  std::string out_dir;
-};
 
 struct MergeArgs {
   std::vector<std::string> dirs;
@@ -43,8 +31,10 @@ struct MergeArgs {
 
 // What makes two sweeps comparable, for sweep.json: everything of the objective but the index.
 nlohmann::json ProblemJson(const ObjectiveArgs& a, const LoopSpec<double>& base,
-                           const tune::PidObjectiveOptions& o, const tune::Bounds& bounds) {
+                           const tune::PidObjectiveOptions& o, const tune::Bounds& bounds,
+                           const std::string& observer_pole_range) {
   nlohmann::json j;
+  if (!observer_pole_range.empty()) j["tuned_observer_pole_range_rad_per_s"] = observer_pole_range;
   j["plant"] = StageToJson(base.plant);
   j["model"] = StageToJson(base.model);
   j["controller"] = ControllerToJson(base.controller);
@@ -68,8 +58,10 @@ const char* Colour(size_t i) {
   return colours[i % (sizeof colours / sizeof colours[0])];
 }
 
-double BestCost(const std::vector<sweep::RunRecord>& runs, IndexKind index) {
-  double best = std::numeric_limits<double>::infinity();
+double BestCost(const std::vector<sweep::RunRecord>& runs, IndexKind index,
+                const sweep::BestKnown& best_known) {
+  const auto known = best_known.find(index);
+  double best = known == best_known.end() ? std::numeric_limits<double>::infinity() : known->second;
   for (const auto& r : runs)
     if (r.key.index == index) best = std::min(best, r.best_cost);
   return best;
@@ -123,20 +115,22 @@ void AddBand(Panel* panel, const std::string& tuner, const sweep::ConvergenceBan
 }
 
 std::vector<std::string> WritePlots(const std::string& dir,
-                                    const std::vector<sweep::RunRecord>& runs, long budget) {
+                                    const std::vector<sweep::RunRecord>& runs,
+                                    const sweep::SweepSettings& settings) {
+  const long budget = settings.budget_evaluations;
   if (!GnuplotAvailable()) {
     std::cerr << "pzt: warning: gnuplot is not installed, no plots (apt-get install "
                  "gnuplot-nox)\n";
     return {};
   }
   const auto groups = sweep::GroupRuns(runs);
-  const sweep::Targets targets = sweep::ComputeTargets(runs);
+  const sweep::Targets targets = sweep::ComputeTargets(runs, settings.best_known);
   const std::vector<std::string> tuners = TunersOf(runs);
   std::vector<Panel> convergence, ecdf;
   std::vector<double> evaluations;
   for (long e = 1; e <= budget; ++e) evaluations.push_back(static_cast<double>(e));
   for (const auto& [index, values] : targets) {
-    const double best = BestCost(runs, index);
+    const double best = BestCost(runs, index, settings.best_known);
     Panel c{IndexName(index) + ": median and quartiles over seeds",
             "evaluations",
             "log10 (best so far - best of all runs) / best",
@@ -180,7 +174,7 @@ void Finish(const std::string& dir, const std::vector<sweep::RunRecord>& runs,
             const sweep::SweepSettings& settings, bool no_plots) {
   std::vector<std::string> plots;
   try {
-    if (!no_plots && !runs.empty()) plots = WritePlots(dir, runs, settings.budget_evaluations);
+    if (!no_plots && !runs.empty()) plots = WritePlots(dir, runs, settings);
   } catch (const InvalidArgument& e) {
     // The runs are safe in runs.csv; a failed picture should not hide the tables.
     std::cerr << "pzt: warning: no plots: " << e.what() << "\n";
@@ -235,37 +229,14 @@ void ListTuners(long budget) {
 
 void RunBench(const BenchArgs& a, CLI::App* command) {
   if (a.list_tuners) return ListTuners(a.objective.budget);
+  if (a.list_suites) return ListSuites();
+  if (!a.suite.empty()) return RunSuite(a, command);
   if (a.out_dir.empty()) throw InvalidArgument("pzt bench: --out DIR is required");
-  const LoopSpec<double> base = BuildLoopSpec(a.objective.loop, command);
-  const tune::PidObjectiveOptions objective = BuildObjective(a.objective);
-  const tune::Bounds bounds = BuildBounds(a.objective);
-  sweep::SweepOptions o;
-  o.tuners = a.tuners;
-  o.indices.clear();
-  for (const auto& name : a.indices) o.indices.push_back(ParseIndexKind(name));
-  o.seeds = a.seeds;
-  o.threads = a.objective.threads;
-  o.jobs =
-      a.jobs > 0 ? a.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  o.parameters = TunerParameters(a.params, a.tuners);
-  o.shard = sweep::Shard::Parse(a.shard);
-  o.settings.budget_evaluations = a.objective.budget;
-  o.settings.base_seed = a.objective.seed;
-  o.settings.random_starts = !a.fixed_starts;
-  o.settings.problem = ProblemJson(a.objective, base, objective, bounds).dump();
-  o.progress = a.objective.quiet ? nullptr : &std::cerr;
-  const sweep::SweepOutcome outcome =
-      sweep::RunSweep(a.out_dir, o, [&](IndexKind index) -> std::unique_ptr<tune::Problem> {
-        tune::PidObjectiveOptions with_index = objective;
-        with_index.index = index;
-        return std::make_unique<tune::PidProblem>(base, with_index, bounds);
-      });
-  std::cout << "ran " << outcome.ran << " runs, skipped " << outcome.skipped << " already recorded";
-  if (!outcome.damaged.empty())
-    std::cout << "; dropped " << outcome.damaged.size()
-              << " damaged rows of runs.csv (their runs were redone)";
-  std::cout << "\n";
-  Finish(a.out_dir, outcome.runs, outcome.settings, a.no_plots);
+  std::vector<IndexKind> indices;
+  for (const auto& name : a.indices) indices.push_back(ParseIndexKind(name));
+  size_t dimension = 0;
+  SweepObjective(a, a.objective, a.observer_pole_range, command, indices, {}, a.out_dir,
+                 &dimension);
 }
 
 void RunMerge(const MergeArgs& a) {
@@ -275,6 +246,68 @@ void RunMerge(const MergeArgs& a) {
 }
 
 }  // namespace
+
+std::vector<sweep::RunRecord> SweepObjective(const BenchArgs& a, const ObjectiveArgs& args,
+                                             const std::string& observer_pole_range,
+                                             CLI::App* command,
+                                             const std::vector<IndexKind>& indices,
+                                             const sweep::BestKnown& best_known,
+                                             const std::string& out_dir, size_t* dimension) {
+  const LoopSpec<double> base = BuildLoopSpec(args.loop, command);
+  const tune::PidObjectiveOptions objective = BuildObjective(args);
+  const tune::Bounds bounds = BuildBounds(args);
+  double pole_lo = 0.0, pole_hi = 0.0;
+  if (!observer_pole_range.empty())
+    std::tie(pole_lo, pole_hi) = ParseRange(observer_pole_range, "--tune-observer-poles");
+  sweep::SweepOptions o;
+  o.tuners = a.tuners;
+  o.indices = indices;
+  o.seeds = a.seeds;
+  o.threads = args.threads;
+  o.jobs =
+      a.jobs > 0 ? a.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  o.parameters = TunerParameters(a.params, a.tuners);
+  o.shard = sweep::Shard::Parse(a.shard);
+  o.settings.budget_evaluations = args.budget;
+  o.settings.base_seed = args.seed;
+  o.settings.random_starts = !a.fixed_starts;
+  o.settings.problem = ProblemJson(args, base, objective, bounds, observer_pole_range).dump();
+  o.settings.best_known = best_known;
+  o.progress = args.quiet ? nullptr : &std::cerr;
+  const auto make_problem = [&](IndexKind index) -> std::unique_ptr<tune::Problem> {
+    tune::PidObjectiveOptions with_index = objective;
+    with_index.index = index;
+    if (observer_pole_range.empty())
+      return std::make_unique<tune::PidProblem>(base, with_index, bounds);
+    return std::make_unique<tune::ObserverPidProblem>(base, with_index, bounds, pole_lo, pole_hi);
+  };
+  *dimension = make_problem(indices.at(0))->dimension();
+  const sweep::SweepOutcome outcome = sweep::RunSweep(out_dir, o, make_problem);
+  std::cout << "ran " << outcome.ran << " runs, skipped " << outcome.skipped << " already recorded";
+  if (!outcome.damaged.empty())
+    std::cout << "; dropped " << outcome.damaged.size()
+              << " damaged rows of runs.csv (their runs were redone)";
+  std::cout << "\n";
+  Finish(out_dir, outcome.runs, outcome.settings, a.no_plots);
+  return outcome.runs;
+}
+
+void AddBenchObjectiveOptions(CLI::App* c, ObjectiveArgs* objective,
+                              std::string* observer_pole_range) {
+  AddObjectiveOptions(c, objective, false);
+  // The tuners choose the gains, and early stops would make the budgets unequal, which is
+  // what the comparison rests on.
+  for (const char* name : {"--kp", "--ki", "--kd", "--gains", "--time-limit", "--patience"})
+    c->remove_option(c->get_option(name));
+  c->get_option("--budget")->description("Evaluations of the objective per run");
+  c->get_option("--seed")->description("Base seed, mixed into the seed of every run");
+  c->get_option("--quiet")->description("No progress lines on stderr");
+  c->add_option("--tune-observer-poles", *observer_pole_range,
+                "Tune the three observer poles too, each in LO:HI [rad/s] (e.g. -300:-1): a "
+                "six-dimensional problem (Kp, Ki, Kd, p1, p2, p3); --observer-poles is then "
+                "ignored")
+      ->group("Objective");
+}
 
 void RegisterBench(CLI::App& app) {
   auto args = std::make_shared<BenchArgs>();
@@ -312,15 +345,15 @@ void RegisterBench(CLI::App& app) {
       c->add_flag("--no-plots", args->no_plots, "Skip the PNG plots"),
       c->add_option("--out", args->out_dir,
                     "Output directory (created; resumed if it holds runs)")};
+  c->add_option("--suite", args->suite,
+                "Sweep every problem of a suite (a name from --list-suites, or a suite file) "
+                "into --out/PROBLEM, then --out/suite.md; --budget, --seeds and --tuners "
+                "override the suite's defaults (pagmo:cmaes and pagmo:xnes always join)")
+      ->group("Suite");
+  c->add_flag("--list-suites", args->list_suites, "List the suites and their problems, then exit")
+      ->group("Suite");
   for (CLI::Option* option : sweep_options) option->capture_default_str()->group("Sweep");
-  AddObjectiveOptions(c, &args->objective, false);
-  // The tuners choose the gains, and early stops would make the budgets unequal, which is
-  // what the comparison rests on.
-  for (const char* name : {"--kp", "--ki", "--kd", "--gains", "--time-limit", "--patience"})
-    c->remove_option(c->get_option(name));
-  c->get_option("--budget")->description("Evaluations of the objective per run");
-  c->get_option("--seed")->description("Base seed, mixed into the seed of every run");
-  c->get_option("--quiet")->description("No progress lines on stderr");
+  AddBenchObjectiveOptions(c, &args->objective, &args->observer_pole_range);
 
   CLI::App* m = c->add_subcommand(
       "merge",

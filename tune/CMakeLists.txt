@@ -20,6 +20,7 @@ pzt_add_library(pzt_tune pzt::tune
     src/nlopt_tuner.cpp
     src/ipopt_tuner.cpp
     src/pagmo_tuner.cpp
+    src/observer_pid_problem.cpp
     src/thesis_flow.cpp
   PUBLIC pzt::core Threads::Threads
   PRIVATE NLopt::nlopt PkgConfig::IPOPT Ceres::ceres Pagmo::pagmo

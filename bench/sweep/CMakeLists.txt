@@ -5,5 +5,6 @@ pzt_add_library(pzt_sweep pzt::sweep
     records.cpp
     summary.cpp
     sweep.cpp
+    suite.cpp
   PUBLIC pzt::tune pzt::core
 )

@@ -135,6 +135,9 @@ std::string SweepSettings::ToJsonText() const {
   j["base_seed"] = base_seed;
   j["random_starts"] = random_starts;
   j["problem"] = problem.empty() ? nlohmann::json() : nlohmann::json::parse(problem);
+  nlohmann::json best = nlohmann::json::object();
+  for (const auto& [index, cost] : best_known) best[IndexName(index)] = cost;
+  j["best_known"] = best;
   j["tuner_parameters"] =
       tuner_parameters.empty() ? nlohmann::json::object() : nlohmann::json::parse(tuner_parameters);
   return j.dump(2) + "\n";
@@ -150,6 +153,8 @@ SweepSettings SweepSettings::FromJsonText(const std::string& text, const std::st
     s.problem = j.at("problem").is_null() ? "" : j.at("problem").dump();
     // Directories of older versions have none: their tuners ran with the defaults.
     s.tuner_parameters = j.value("tuner_parameters", nlohmann::json::object()).dump();
+    for (const auto& [index, cost] : j.value("best_known", nlohmann::json::object()).items())
+      s.best_known[ParseIndexKind(index)] = cost.get<double>();
     return s;
   } catch (const nlohmann::json::exception& e) {
     throw InputError(file, 0, "", std::string("not a sweep.json: ") + e.what());
@@ -175,6 +180,10 @@ void SweepSettings::RequireSame(const SweepSettings& o, const std::string& where
     throw InvalidArgument(where +
                           " was swept on another objective (plant, loop, scenarios, "
                           "bounds: see its sweep.json); sweeps with other settings do not mix");
+  if (best_known != o.best_known)
+    throw InvalidArgument(where +
+                          " was swept against other best-known costs (another suite "
+                          "version?); sweeps with other settings do not mix");
   const nlohmann::json mine = parse(tuner_parameters), theirs = parse(o.tuner_parameters);
   if (mine.is_object() && theirs.is_object())
     for (const auto& [tuner, values] : mine.items())
@@ -187,11 +196,15 @@ const std::vector<double>& TargetPrecisions() {
   return eps;
 }
 
-Targets ComputeTargets(const std::vector<RunRecord>& runs) {
+Targets ComputeTargets(const std::vector<RunRecord>& runs, const BestKnown& best_known) {
   std::map<IndexKind, double> best;
   for (const auto& r : runs) {
     auto it = best.find(r.key.index);
     if (it == best.end() || r.best_cost < it->second) best[r.key.index] = r.best_cost;
+  }
+  for (auto& [index, value] : best) {
+    const auto known = best_known.find(index);
+    if (known != best_known.end()) value = std::min(value, known->second);
   }
   Targets targets;
   for (const auto& [index, value] : best)
@@ -209,9 +222,9 @@ std::vector<RunRecord> Canonical(std::vector<RunRecord> runs) {
   return runs;
 }
 
-std::string RunsCsv(std::vector<RunRecord> runs) {
+std::string RunsCsv(std::vector<RunRecord> runs, const BestKnown& best_known) {
   runs = Canonical(std::move(runs));
-  const Targets targets = ComputeTargets(runs);
+  const Targets targets = ComputeTargets(runs, best_known);
   std::ostringstream out;
   const auto& c = RawColumns();
   for (size_t i = 0; i + 1 < c.size(); ++i) out << c[i] << ",";

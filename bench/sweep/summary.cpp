@@ -51,18 +51,21 @@ SummaryRow SummarizeGroup(const GroupKey& key, const std::vector<const RunRecord
 }
 
 void TargetsTable(std::ostringstream& md, const std::vector<RunRecord>& runs,
-                  const Targets& targets) {
-  md << "| index | best cost | found by |";
+                  const Targets& targets, const BestKnown& best_known) {
+  md << "| index | best known | best of these runs | found by |";
   for (double eps : TargetPrecisions()) md << " target " << EpsName(eps) << " |";
-  md << "\n|---|---|---|";
+  md << "\n|---|---|---|---|";
   for (size_t i = 0; i < TargetPrecisions().size(); ++i) md << "---|";
   md << "\n";
   for (const auto& [index, values] : targets) {
     const RunRecord* best = nullptr;
     for (const auto& r : runs)
       if (r.key.index == index && (!best || r.best_cost < best->best_cost)) best = &r;
-    md << "| " << IndexName(index) << " | " << Number(best->best_cost, "%.8g") << " | "
-       << best->key.tuner << " seed " << best->key.seed << " |";
+    const auto known = best_known.find(index);
+    md << "| " << IndexName(index) << " | "
+       << (known == best_known.end() ? "-" : Number(known->second, "%.8g")) << " | "
+       << Number(best->best_cost, "%.8g") << " | " << best->key.tuner << " seed " << best->key.seed
+       << " |";
     for (double v : values) md << " " << Number(v, "%.8g") << " |";
     md << "\n";
   }
@@ -94,8 +97,8 @@ std::map<GroupKey, std::vector<const RunRecord*>> GroupRuns(const std::vector<Ru
   return groups;
 }
 
-std::vector<SummaryRow> Summarize(const std::vector<RunRecord>& runs) {
-  const Targets targets = ComputeTargets(runs);
+std::vector<SummaryRow> Summarize(const std::vector<RunRecord>& runs, const BestKnown& best_known) {
+  const Targets targets = ComputeTargets(runs, best_known);
   std::vector<SummaryRow> rows;
   for (const auto& [key, group] : GroupRuns(runs))
     rows.push_back(SummarizeGroup(key, group, targets.at(key.second)));
@@ -129,13 +132,22 @@ std::string ReportMarkdown(const std::vector<RunRecord>& runs, const SweepSettin
      << settings.base_seed << ", local tuners start "
      << (settings.random_starts ? "at a seeded uniform point in the bounds"
                                 : "at the centre of the bounds")
-     << ".\n\n## Targets\n\nPer index: the best cost of any run, times (1 + eps).\n\n";
-  TargetsTable(md, runs, ComputeTargets(runs));
+     << ".\n\n## Targets\n\nPer index: the best known cost (when the suite records one) or "
+        "the best cost of any run, whichever is lower, times (1 + eps).\n\n";
+  TargetsTable(md, runs, ComputeTargets(runs, settings.best_known), settings.best_known);
+  for (const auto& [index, known] : settings.best_known)
+    for (const auto& r : runs)
+      if (r.key.index == index && r.best_cost < known - 1e-12 * std::fabs(known)) {
+        md << "\n**New best:** " << r.key.Label() << " reached " << Number(r.best_cost, "%.10g")
+           << " < best known " << Number(known, "%.10g")
+           << ": update best_known in the suite file (and its version).\n";
+        break;
+      }
   md << "\n## Results\n\nCost: final best cost per run (median and interquartile range). "
         "Success: share of the runs that reached the target within the budget. ERT "
         "(expected running time, COCO): evaluations of all runs, each counted until it reached "
         "the target or in full, divided by the number of successes; '-' without success.\n\n";
-  ComparisonTable(md, Summarize(runs));
+  ComparisonTable(md, Summarize(runs, settings.best_known));
   if (!plot_files.empty()) md << "\n## Plots\n\n";
   for (const auto& f : plot_files) md << "![" << f << "](" << f << ")\n\n";
   md << "\nSettings: sweep.json. Every run: runs.csv (its history gives the best-so-far cost "

@@ -367,7 +367,8 @@ SweepOutcome RunSweep(const std::string& dir_text, const SweepOptions& options,
         queue.Done(key);
         std::lock_guard<std::mutex> lock(record_mutex);
         outcome.runs.push_back(std::move(record));
-        WriteFileAtomically((dir / kRunsFile).string(), RunsCsv(outcome.runs));
+        WriteFileAtomically((dir / kRunsFile).string(),
+                            RunsCsv(outcome.runs, o.settings.best_known));
         progress.Report(outcome.runs.back(), ++outcome.ran);
       } catch (...) {
         queue.Done(key);
@@ -384,7 +385,8 @@ SweepOutcome RunSweep(const std::string& dir_text, const SweepOptions& options,
   for (auto& t : pool) t.join();
   if (error) std::rethrow_exception(error);
   outcome.runs = Canonical(std::move(outcome.runs));
-  if (todo.empty()) WriteFileAtomically((dir / kRunsFile).string(), RunsCsv(outcome.runs));
+  if (todo.empty())
+    WriteFileAtomically((dir / kRunsFile).string(), RunsCsv(outcome.runs, o.settings.best_known));
   return outcome;
 }
 
@@ -456,14 +458,16 @@ std::vector<RunRecord> MergeSweeps(const std::vector<std::string>& dirs, const s
   whole.shard = Shard{};
   WriteFileAtomically((fs::path(out_dir) / kSettingsFile).string(),
                       SweepJsonText(whole.AsOptions(*settings)));
-  WriteFileAtomically((fs::path(out_dir) / kRunsFile).string(), RunsCsv(runs));
+  WriteFileAtomically((fs::path(out_dir) / kRunsFile).string(),
+                      RunsCsv(runs, settings->best_known));
   return runs;
 }
 
 void WriteResults(const std::string& dir, const std::vector<RunRecord>& runs,
                   const SweepSettings& settings, const std::vector<std::string>& plot_files) {
   const fs::path d(dir);
-  WriteFileAtomically((d / "summary.csv").string(), SummaryCsv(Summarize(runs)));
+  WriteFileAtomically((d / "summary.csv").string(),
+                      SummaryCsv(Summarize(runs, settings.best_known)));
   WriteFileAtomically((d / "report.md").string(), ReportMarkdown(runs, settings, plot_files));
 }
 

@@ -6,6 +6,8 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -57,6 +59,47 @@ TEST_F(bench_Cli, BadInputExitsWithCodeTwo) {
   ASSERT_EQ(Exit(kSmall + " --no-plots --out " + Dir("y")), 0);
   EXPECT_EQ(Exit(kSmall + " --budget 21 --no-plots --out " + Dir("y")), 2);  // other settings
   EXPECT_EQ(Exit("bench merge " + Dir("x") + " --out " + Dir("z")), 2);
+}
+
+// A suite of two tiny problems (3-D and 6-D), one tuner plus the references CMA-ES and xNES.
+TEST_F(bench_Cli, ASuiteSweepsEveryProblemAndWritesTheSuiteReport) {
+  fs::create_directories(dir_);
+  const std::string suite = Dir("tiny.json");
+  std::ofstream(suite) << R"({"suite": "tiny", "version": 2, "description": "two tiny problems",
+    "tuners": ["pso"], "budget": 20, "seeds": 1, "problems": [
+    {"name": "step", "hard": "short", "args": ["--t-end", "0.02"], "index": "IAE",
+     "best_known": {"cost": 1e-9, "found_by": "made up, below any run"}},
+    {"name": "poles", "hard": "six-dimensional",
+     "args": ["--t-end", "0.02", "--tune-observer-poles", "-300:-1"], "index": "ITAE"}]})";
+  ASSERT_EQ(Exit("bench --suite " + suite + " --quiet --no-plots --jobs 2 --out " + Dir("s")), 0);
+  std::ifstream in(Dir("s") + "/suite.md");
+  const std::string report((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (const char* text : {"# Suite tiny v2", "| step | 3 | IAE | 1e-09 |", "| poles | 6 | ITAE |",
+                           "| step | pagmo:cmaes |", "| poles | pagmo:xnes |", "| poles | pso |"})
+    EXPECT_NE(report.find(text), std::string::npos) << text << "\n" << report;
+  for (const char* problem : {"step", "poles"})
+    EXPECT_TRUE(fs::exists(Dir("s") + "/" + problem + "/runs.csv")) << problem;
+  std::ifstream settings(Dir("s") + "/step/sweep.json");
+  const std::string json((std::istreambuf_iterator<char>(settings)),
+                         std::istreambuf_iterator<char>());
+  EXPECT_NE(json.find("\"best_known\""), std::string::npos) << json;
+  // Bad suite files and bad problem options: exit code 2.
+  std::ofstream(Dir("bad.json")) << R"({"suite": "bad"})";
+  EXPECT_EQ(Exit("bench --suite " + Dir("bad.json") + " --out " + Dir("b")), 2);
+  std::ofstream(Dir("badargs.json")) << R"({"suite": "t", "version": 1, "description": "d",
+    "tuners": ["pso"], "budget": 20, "seeds": 1, "problems": [
+    {"name": "x", "hard": "h", "args": ["--no-such-option"], "index": "IAE"}]})";
+  EXPECT_EQ(Exit("bench --suite " + Dir("badargs.json") + " --out " + Dir("b")), 2);
+  EXPECT_EQ(Exit("bench --suite no-such-suite --out " + Dir("b")), 2);
+  EXPECT_EQ(Exit("bench --list-suites"), 0);
+}
+
+TEST_F(bench_Cli, TunerParametersAreCheckedByName) {
+  EXPECT_EQ(Exit(kSmall + " --param pso:swarm_size=5 --no-plots --out " + Dir("p")), 0);
+  EXPECT_EQ(Exit(kSmall + " --param pso:no_such=1 --out " + Dir("q")), 2);
+  EXPECT_EQ(Exit(kSmall + " --param ga:population=10 --out " + Dir("q")), 2);  // ga not swept
+  EXPECT_EQ(Exit(kSmall + " --param swarm_size=5 --out " + Dir("q")), 2);
+  EXPECT_EQ(Exit("bench --list-tuners --budget 1500"), 0);
 }
 
 }  // namespace

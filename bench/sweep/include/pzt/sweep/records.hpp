@@ -35,6 +35,10 @@ struct RunRecord {
   std::vector<tune::HistoryPoint> history;  // one point per improvement
 };
 
+// Best cost known per index (a suite's record, datasets/suites): targets are measured from
+// it, or from the best run when a run beats it, so that they do not depend on one sweep.
+using BestKnown = std::map<IndexKind, double>;
+
 // What every run of one directory shares; resume and merge refuse directories that differ.
 struct SweepSettings {
   long budget_evaluations = 400;  // per run, > 0
@@ -44,6 +48,7 @@ struct SweepSettings {
   // {"tuner": {"key": "value", ...}}: each tuner's hyperparameters (JSON text). Resume
   // refuses a tuner already in the directory with other values; new tuners may join.
   std::string tuner_parameters;
+  BestKnown best_known;  // empty: targets from the runs alone
   std::string ToJsonText() const;
   static SweepSettings FromJsonText(const std::string& text, const std::string& file);
   // Throws InvalidArgument naming the first field that differs.
@@ -52,13 +57,14 @@ struct SweepSettings {
 
 // Precisions eps of the targets best (1 + eps): 1e-1, 1e-2, 1e-3.
 const std::vector<double>& TargetPrecisions();
-// Per index: the target values for TargetPrecisions(), from the best cost of any run.
+// Per index: the target values for TargetPrecisions(), from the best cost of any run or the
+// best known cost, whichever is lower.
 using Targets = std::map<IndexKind, std::vector<double>>;
-Targets ComputeTargets(const std::vector<RunRecord>& runs);
+Targets ComputeTargets(const std::vector<RunRecord>& runs, const BestKnown& best_known = {});
 
 // runs.csv text in canonical order, with the evaluations each run needed for each target
 // (empty when not reached). Floats round-trip exactly; only wall_time_s is not reproducible.
-std::string RunsCsv(std::vector<RunRecord> runs);
+std::string RunsCsv(std::vector<RunRecord> runs, const BestKnown& best_known = {});
 // A row of runs.csv that does not read back whole: a cell cut mid-number, junk appended, a
 // missing cell. Never kept: a resumed sweep runs it again.
 struct DamagedRow {

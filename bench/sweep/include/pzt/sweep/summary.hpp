@@ -28,7 +28,8 @@ using GroupKey = std::pair<std::string, IndexKind>;  // (tuner, index)
 std::map<GroupKey, std::vector<const RunRecord*>> GroupRuns(const std::vector<RunRecord>& runs);
 
 // One row per (tuner, index), in canonical order.
-std::vector<SummaryRow> Summarize(const std::vector<RunRecord>& runs);
+std::vector<SummaryRow> Summarize(const std::vector<RunRecord>& runs,
+                                  const BestKnown& best_known = {});
 
 std::string SummaryCsv(const std::vector<SummaryRow>& rows);
 // report.md: settings, targets, the comparison table and the plots (when written).

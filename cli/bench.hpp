@@ -1,0 +1,49 @@
+#pragma once
+// Shared by cmd_bench.cpp (pzt bench, pzt bench merge) and bench_suite.cpp (pzt bench --suite).
+
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "pzt/sweep/records.hpp"
+#include "tune_options.hpp"
+
+namespace pzt::cli {
+
+struct BenchArgs {
+  ObjectiveArgs objective;
+  std::string observer_pole_range;  // "LO:HI" [rad/s]: tune the observer poles too
+  std::vector<std::string> tuners = {"pso", "ga", "nlopt:GN_DIRECT_L", "nlopt:LN_BOBYQA", "ipopt"};
+  std::vector<std::string> indices = {"iae", "ise", "itae", "itse", "itse+ae"};
+  int seeds = 10;
+  int jobs = 0;                     // 0 = the core count
+  std::vector<std::string> params;  // TUNER:key=value
+  bool list_tuners = false;
+  std::string suite;  // name or file
+  bool list_suites = false;
+  std::string shard = "1/1";
+  bool fixed_starts = false;
+  bool no_plots = false;
+  std::string out_dir;
+};
+
+// The objective options of `pzt bench`, which are also those of a suite problem's args.
+void AddBenchObjectiveOptions(CLI::App* command, ObjectiveArgs* objective,
+                              std::string* observer_pole_range);
+
+// One sweep of the objective (its options parsed by `command`) over indices into out_dir,
+// with summary, report and plots; the sweep's settings (tuners, seeds, jobs, shard...) come
+// from a. *dimension receives the number of tuned variables.
+std::vector<sweep::RunRecord> SweepObjective(const BenchArgs& a, const ObjectiveArgs& objective,
+                                             const std::string& observer_pole_range,
+                                             CLI::App* command,
+                                             const std::vector<IndexKind>& indices,
+                                             const sweep::BestKnown& best_known,
+                                             const std::string& out_dir, size_t* dimension);
+
+// pzt bench --suite NAME (command: the bench command, to tell given options from defaults).
+void RunSuite(const BenchArgs& a, CLI::App* command);
+void ListSuites();
+
+}  // namespace pzt::cli
