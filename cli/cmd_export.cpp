@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <iostream>
+#include <limits>
 
 #include "commands.hpp"
 #include "loop_options.hpp"
@@ -9,6 +10,7 @@
 #include "pzt/core/json_io.hpp"
 #include "pzt/core/table.hpp"
 #include "pzt/export/controller_export.hpp"
+#include "pzt/export/export_job.hpp"
 #include "pzt/export/verify.hpp"
 
 namespace pzt::cli {
@@ -20,10 +22,11 @@ struct ExportArgs {
   double ts_s = DiscretizationOptions{}.sample_time_s;
   std::string integral_method = "tustin", derivative_method = "backward-euler";
   double tf_s = 0.0;  // 0: the documented default
-  std::string unit = "um", dof = "stage_x", mode = "hybrid", observer_drive = "reference";
-  std::string u_limit;
+  std::string unit = "um", dof = "stage_x", mode, observer_drive, anti_windup, u_limit;
+  std::string ros_distro = RosDistroName(kDefaultRosDistro);
+  bool error_previous_target = false, computation_delay = false;
   bool force = false, verify = false;
-  std::string scenario = "step:amplitude=80", index = "IAE";
+  std::string scenario, index = "IAE";
   double t_end_s = 1.0;
 };
 
@@ -37,7 +40,28 @@ void Check(const std::string& path) {
   std::cout << j.dump(2) << "\n";
 }
 
-void Run(const ExportArgs& a) {
+ExportSettings BuildSettings(const ExportArgs& a, CLI::App* command) {
+  ExportSettings s;
+  s.sample_time_s = a.ts_s;
+  s.integral_method = ParseDiscreteMethod(a.integral_method);
+  s.derivative_method = ParseDiscreteMethod(a.derivative_method);
+  if (a.tf_s < 0) ThrowViolation("--tf", a.tf_s, ">= 0");
+  s.derivative_filter_s = a.tf_s;
+  s.unit = ParseLengthUnit(a.unit);
+  s.dof = a.dof;
+  s.ros_distro = ParseRosDistro(a.ros_distro);
+  s.linuxcnc_error_previous_target = a.error_previous_target;
+  if (command->count("--mode")) s.mode = ParseLoopMode(a.mode);
+  if (command->count("--observer-drive")) s.observer_drive = ParseObserverDrive(a.observer_drive);
+  if (command->count("--anti-windup")) s.anti_windup = ParseAntiWindup(a.anti_windup);
+  if (command->count("--u-limit")) s.u_limit_V = ParseRange(a.u_limit, "--u-limit");
+  if (!a.plant_file.empty()) s.plant = StageFromJson(ReadJsonFile(a.plant_file), a.plant_file);
+  if (!a.scenario.empty()) s.reference = ParseSignalSpec(a.scenario);
+  s.t_end_s = a.t_end_s;
+  return s;
+}
+
+void Run(const ExportArgs& a, CLI::App* command) {
   if (!a.check_file.empty()) return Check(a.check_file);
   if (a.gains_file.empty()) throw InvalidArgument("--gains is required (or --check FILE)");
   if (a.format.empty())
@@ -46,57 +70,29 @@ void Run(const ExportArgs& a) {
   const ExportFormat format = ParseExportFormat(a.format);
   if (std::filesystem::exists(a.out) && !a.force)
     throw InvalidArgument(a.out + " exists; pass --force to replace it");
-
   const GainsFile gains = ReadGainsFile(a.gains_file);
-  StageParams plant = gains.has_plant ? gains.plant : StageParams{};
-  if (!a.plant_file.empty()) plant = StageFromJson(ReadJsonFile(a.plant_file), a.plant_file);
-  ControllerOptions controller;
-  controller.mode = ParseLoopMode(a.mode);
-  controller.observer_drive = ParseObserverDrive(a.observer_drive);
-  if (!a.u_limit.empty())
-    std::tie(controller.u_min_V, controller.u_max_V) = ParseRange(a.u_limit, "--u-limit");
-  DiscretizationOptions disc;
-  disc.sample_time_s = a.ts_s;
-  disc.integral_method = ParseDiscreteMethod(a.integral_method);
-  disc.derivative_method = ParseDiscreteMethod(a.derivative_method);
-  if (a.tf_s < 0) ThrowViolation("--tf", a.tf_s, ">= 0");
-  if (a.tf_s > 0) disc.derivative_filter_s = a.tf_s;
-
-  ExportSpec spec;
-  spec.design = DesignDiscreteController(controller, gains.gains, plant, disc);
-  spec.unit = ParseErrorUnit(a.unit);
-  if (spec.unit == ErrorUnit::kVolt)
-    throw InvalidArgument("--unit is the controller's displacement unit: m or um");
-  spec.dof = a.dof;
-  spec.source = a.gains_file;
-  spec.tuning = gains.tuning;
-  if (a.tf_s == 0 && gains.gains.kd != 0)
-    std::cerr << "pzt: warning: the discrete derivative needs a filter; using the default Tf = "
-              << spec.design.derivative_filter_s << " s (one sample); set --tf to choose\n";
+  ExportPlan plan = PlanExport(gains, a.gains_file, BuildSettings(a, command));
+  if (gains.target.is_object() && gains.target.contains("format") &&
+      gains.target["format"] != ExportFormatName(format))
+    plan.warnings.push_back("the gains were tuned for the " +
+                            gains.target["format"].get<std::string>() + " law, not " +
+                            ExportFormatName(format) + "'s");
+  for (const auto& w : plan.warnings) std::cerr << "pzt: warning: " << w << "\n";
 
   if (a.verify) {
     VerifyOptions v;
-    v.scenario = ParseSignalSpec(a.scenario);
+    v.scenario = plan.reference;
     v.t_end_s = a.t_end_s;
     v.index = ParseIndexKind(a.index);
-    const VerifyResult r = VerifyDiscreteDesign(spec.design, plant, v);
-    nlohmann::json j;
-    j["sample_time_s"] = a.ts_s;
-    j["index"] = IndexName(v.index);
-    j["continuous"] = IndicesToJson(r.continuous);
-    j["discrete"] = IndicesToJson(r.discrete);
-    j["degradation_pct"] = 100 * r.degradation;
-    j["stable"] = r.stable;
-    if (r.has_step_info) {
-      j["continuous_step_metrics"] = StepInfoToJson(r.continuous_step);
-      j["discrete_step_metrics"] = StepInfoToJson(r.discrete_step);
-    }
-    if (r.suggested_sample_time_s > 0) j["suggested_sample_time_s"] = r.suggested_sample_time_s;
-    spec.tuning["verification"] = j;
+    v.target = ExportFormatName(format);
+    v.computation_delay = a.computation_delay;
+    const VerifyResult r = VerifyExport(plan.spec, plan.plant, v);
+    const nlohmann::json j = VerificationToJson(r, v, a.ts_s);
+    plan.spec.tuning["verification"] = j;
     std::cout << j.dump(2) << "\n";
     for (const auto& w : r.warnings) std::cerr << "pzt: warning: " << w << "\n";
   }
-  WriteFileAtomically(a.out, RenderExport(format, spec));
+  WriteFileAtomically(a.out, RenderExport(format, plan.spec));
   std::cerr << "pzt: wrote " << a.out << " (" << ExportFormatName(format) << ")\n";
 }
 
@@ -109,7 +105,10 @@ void RegisterExport(CLI::App& app) {
       "Export tuned gains (gains.json of 'pzt tune') into a controller's config file, converted\n"
       "to the controller's displacement unit and discretised at its sample time. --verify runs\n"
       "the continuous plant under the exported discrete controller and compares it with the\n"
-      "continuous design. --check FILE reads an exported file back and prints its gains.");
+      "continuous design. --check FILE reads an exported file back and prints its gains.\n"
+      "The limits, anti-windup and observer come from the gains file; flags replace them.\n"
+      "--verify runs the target's own law: ros2 = control_toolbox Pid + pid_controller, linuxcnc\n"
+      "= pid.c, the others = pzt's discrete controller.");
   c->add_option("--gains", a->gains_file, "Gains JSON with Kp, Ki, Kd (on the error in volts)");
   c->add_option("--format", a->format, "json, yaml, ros2, linuxcnc, matlab or c-header");
   c->add_option("--out", a->out, "Output file (written atomically)");
@@ -124,20 +123,35 @@ void RegisterExport(CLI::App& app) {
       ->capture_default_str();
   c->add_option("--tf", a->tf_s,
                 "Derivative filter time constant [s]; 0 = default Tf = Ts, with a warning");
-  c->add_option("--unit", a->unit, "Controller's displacement unit: m or um")
+  c->add_option("--unit", a->unit,
+                "Controller's displacement unit: m, um, mm or inch (LinuxCNC machine units)")
       ->capture_default_str();
+  c->add_option("--ros-distro", a->ros_distro,
+                "ROS 2 distribution of the ros2 file: humble, jazzy or kilted")
+      ->capture_default_str();
+  c->add_flag("--error-previous-target", a->error_previous_target,
+              "linuxcnc: set pid.N.error-previous-target (error against the previous command, "
+              "as motion's following error; one sample late)");
+  c->add_flag("--computation-delay", a->computation_delay,
+              "--verify: the command of a sample is applied one sample later");
   c->add_option("--dof", a->dof, "Joint / dof name in the ros2 file")->capture_default_str();
   c->add_option("--plant", a->plant_file,
                 "Stage parameters or fit.json (default: the gains file's plant, else the thesis')");
-  c->add_option("--mode", a->mode, "Controller: feedforward, pid or hybrid")->capture_default_str();
-  c->add_option("--observer-drive", a->observer_drive, "reference or applied")
-      ->capture_default_str();
-  c->add_option("--u-limit", a->u_limit, "Output limits LO:HI [V]");
+  c->add_option("--mode", a->mode,
+                "Controller: feedforward, pid or hybrid (default: the gains file's)");
+  c->add_option("--observer-drive", a->observer_drive,
+                "reference or applied (default: the gains file's)");
+  c->add_option("--u-limit", a->u_limit,
+                "Output limits LO:HI [V] (default: the limits the gains were tuned with)");
+  c->add_option("--anti-windup", a->anti_windup,
+                "none, clamping or back-calculation (default: the gains file's)");
   c->add_flag("--verify", a->verify, "Simulate the exported discrete controller on the plant");
-  c->add_option("--scenario", a->scenario, "Verification reference signal")->capture_default_str();
+  c->add_option("--scenario", a->scenario,
+                "Verification reference (default: the gains file's tuning scenario, else an 80 V "
+                "step); also the reference range the ros2 clamps hold for");
   c->add_option("--t-end", a->t_end_s, "Verification horizon [s]")->capture_default_str();
   c->add_option("--index", a->index, "Index compared by --verify")->capture_default_str();
-  SetAction(c, [a] { Run(*a); });
+  SetAction(c, [a, c] { Run(*a, c); });
 }
 
 }  // namespace pzt::cli

@@ -22,6 +22,7 @@
 #include "pzt/core/json_io.hpp"
 #include "pzt/core/table.hpp"
 #include "pzt/export/controller_export.hpp"
+#include "pzt/export/gains_file.hpp"
 #include "pzt/identify/stage_log.hpp"
 #include "pzt/tune/tuner.hpp"
 
@@ -96,7 +97,30 @@ void WriteStepPlot(const std::string& csv, const std::string& png) {
                  {"Applied voltage", "t [ms]", "u [V]", {u}}});
 }
 
-std::string Report(const PipelineArgs& a, const json& fit, const json& gains,
+// Gains within 1 % of their range from a bound: the optimum lies on (or against) the bound, and
+// a wider bound may do better.
+std::vector<std::string> GainsOnBounds(const GainsFile& g) {
+  std::vector<std::string> out;
+  const json& t = g.tuning;
+  if (!t.contains("constraints") || !t["constraints"].contains("bounds")) return out;
+  const json& b = t["constraints"]["bounds"];
+  const std::pair<const char*, double> gains[] = {
+      {"Kp", g.gains.kp}, {"Ki", g.gains.ki}, {"Kd", g.gains.kd}};
+  for (const auto& [name, v] : gains) {
+    if (!b.contains(name) || !b[name].is_array() || b[name].size() != 2) continue;
+    const double lo = b[name][0].get<double>(), hi = b[name][1].get<double>();
+    const double tol = 0.01 * (hi - lo);
+    if (v >= hi - tol)
+      out.push_back(std::string(name) + " = " + Fmt(v, "%.4g") + " is at its upper bound " +
+                    Fmt(hi, "%.4g"));
+    if (v <= lo + tol && lo != 0.0)
+      out.push_back(std::string(name) + " = " + Fmt(v, "%.4g") + " is at its lower bound " +
+                    Fmt(lo, "%.4g"));
+  }
+  return out;
+}
+
+std::string Report(const PipelineArgs& a, const json& fit, const GainsFile& gains_file,
                    const json& verification, const std::vector<Step>& steps,
                    const std::vector<std::string>& exported) {
   std::ostringstream r;
@@ -134,14 +158,18 @@ std::string Report(const PipelineArgs& a, const json& fit, const json& gains,
       if (e.path().extension() == ".png") plots.push_back(e.path().filename().string());
   std::sort(plots.begin(), plots.end());
   for (const auto& p : plots) r << "![" << p << "](identify/" << p << ")\n\n";
+  const json& gains = gains_file.tuning;
   r << "## 2. The tuned controller\n\n";
   r << "Tuner `" << gains.value("tuner", a.tuner) << "`, index " << gains.value("index", a.index)
     << ", cost " << Fmt(Number(gains, "cost"), "%.6g") << " after "
     << gains.value("evaluations", 0L) << " evaluations ("
     << gains.value("termination", std::string("?")) << ").\n\n";
-  r << "| Kp [V/V] | Ki [1/s] | Kd [s] |\n|---|---|---|\n| " << Fmt(Number(gains, "Kp"), "%.6g")
-    << " | " << Fmt(Number(gains, "Ki"), "%.6g") << " | " << Fmt(Number(gains, "Kd"), "%.6g")
+  r << "| Kp [V/V] | Ki [1/s] | Kd [s] |\n|---|---|---|\n| " << Fmt(gains_file.gains.kp, "%.6g")
+    << " | " << Fmt(gains_file.gains.ki, "%.6g") << " | " << Fmt(gains_file.gains.kd, "%.6g")
     << " |\n\n";
+  for (const auto& b : GainsOnBounds(gains_file))
+    r << "**" << b << "**: the optimum presses against the bound; widen --bounds to see "
+      << "whether it moves.\n\n";
   if (gains.contains("step_metrics") && gains["step_metrics"].is_object()) {
     const json& s = gains["step_metrics"];
     r << "Step response: rise time " << Fmt(Number(s, "rise_time_ms")) << " ms, overshoot "
@@ -263,7 +291,7 @@ void Run(const PipelineArgs& a) {
   const json verification =
       fs::exists(d + "/verification.json") ? ReadJsonFile(d + "/verification.json") : json();
   WriteFileAtomically(d + "/report.md",
-                      Report(a, ReadJsonFile(d + "/fit.json"), ReadJsonFile(d + "/gains.json"),
+                      Report(a, ReadJsonFile(d + "/fit.json"), ReadGainsFile(d + "/gains.json"),
                              verification, steps, exported));
   std::cout << "pzt pipeline: report in " << d << "/report.md\n";
 }

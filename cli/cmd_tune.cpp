@@ -8,6 +8,7 @@
 #include "commands.hpp"
 #include "pzt/core/errors.hpp"
 #include "pzt/core/json_io.hpp"
+#include "pzt/export/gains_file.hpp"
 #include "tune_options.hpp"
 
 namespace pzt::cli {
@@ -75,9 +76,6 @@ nlohmann::json ResultJson(const TuneArgs& a, const LoopSpec<double>& base,
   for (const auto& h : r.history)
     history.push_back({{"evaluations", h.evaluations}, {"best", h.best}});
   j["history"] = history;
-  j["plant"] = StageToJson(base.plant);
-  j["model"] = StageToJson(base.model);
-  j["controller"] = ControllerToJson(base.controller);
   nlohmann::json scenarios = nlohmann::json::array();
   for (const auto& s : problem.options().scenarios) scenarios.push_back(s.ToJson());
   j["scenario"] = {{"error_unit", ErrorUnitName(problem.options().error_unit)},
@@ -107,7 +105,15 @@ void Run(const TuneArgs& a, CLI::App* command) {
   const std::vector<tune::Callback*> callbacks = Pointers(owned);
   const tune::TuneResult r = tune::Minimize(*tuner, problem, options, callbacks);
   const nlohmann::json j = ResultJson(a, base, problem, r);
-  WriteJsonFile(a.out_file, j);
+  GainsFile gains_file;
+  gains_file.gains = {r.x[0], r.x[1], r.x[2]};
+  gains_file.controller = base.controller;
+  gains_file.has_plant = gains_file.has_observer_model = true;
+  gains_file.plant = base.plant;
+  gains_file.observer_model = base.model;
+  gains_file.tuning = j;
+  gains_file.initial_state = "first-command";  // the continuous loop starts h = 0 there
+  WriteGainsFile(a.out_file, gains_file);
   std::printf("%s %s: Kp %.6g Ki %.6g Kd %.6g, cost %.8g\n", a.tuner.c_str(),
               j["index"].get<std::string>().c_str(), r.x[0], r.x[1], r.x[2], r.value);
   std::printf("%s\n", r.BriefReport().c_str());

@@ -8,6 +8,7 @@ pzt_add_library(pzt_core pzt::core
     src/json_io.cpp
     src/observer.cpp
     src/parse.cpp
+    src/ringing.cpp
     src/sampled_data.cpp
     src/signals.cpp
     src/simulation.cpp

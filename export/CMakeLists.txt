@@ -5,7 +5,10 @@ pzt_add_library(pzt_export pzt::exporter
     src/c_header.cpp
     src/controller_export.cpp
     src/discrete.cpp
+    src/export_job.cpp
+    src/gains_file.cpp
     src/render.cpp
+    src/targets.cpp
     src/verify.cpp
   PUBLIC pzt::core
   PRIVATE yaml-cpp

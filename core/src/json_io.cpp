@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <vector>
 
@@ -93,9 +94,70 @@ nlohmann::json ControllerToJson(const ControllerOptions& c) {
           {"u_min_V", num(c.u_min_V)},
           {"u_max_V", num(c.u_max_V)},
           {"anti_windup", AntiWindupName(c.anti_windup)},
+          {"tracking_time_s", c.tracking_time_s},
           {"slew_rate_V_per_s", num(c.slew_rate_V_per_s)},
           {"observer_drive", ObserverDriveName(c.observer_drive)},
           {"observer_poles_rad_per_s", c.observer_poles_rad_per_s}};
+}
+
+ControllerOptions ControllerFromJson(const json& j, const std::string& file,
+                                     const std::string& where) {
+  if (!j.is_object()) throw InputError(file, 0, where, "expected an object of controller options");
+  ControllerOptions c;
+  const double inf = std::numeric_limits<double>::infinity();
+  auto number_or = [&](const std::string& key, double if_null) {
+    if (j.at(key).is_null()) return if_null;
+    return RequireNumber(j, key, file);
+  };
+  auto text = [&](const std::string& key) {
+    if (!j.at(key).is_string()) throw InputError(file, 0, where + "." + key, "expected a string");
+    return j.at(key).get<std::string>();
+  };
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    const std::string& key = it.key();
+    try {
+      if (key == "mode") {
+        c.mode = ParseLoopMode(text(key));
+      } else if (key == "derivative_on") {
+        c.derivative_on = ParseDerivativeOn(text(key));
+      } else if (key == "derivative_filter_s") {
+        c.derivative_filter_s = number_or(key, 0.0);
+      } else if (key == "u_min_V") {
+        c.u_min_V = number_or(key, -inf);
+      } else if (key == "u_max_V") {
+        c.u_max_V = number_or(key, inf);
+      } else if (key == "anti_windup") {
+        c.anti_windup = ParseAntiWindup(text(key));
+      } else if (key == "tracking_time_s") {
+        c.tracking_time_s = number_or(key, 0.0);
+      } else if (key == "slew_rate_V_per_s") {
+        c.slew_rate_V_per_s = number_or(key, inf);
+      } else if (key == "observer_drive") {
+        c.observer_drive = ParseObserverDrive(text(key));
+      } else if (key == "observer_poles_rad_per_s") {
+        const json& poles = it.value();
+        if (!poles.is_array() || poles.size() != 3)
+          throw InvalidArgument("expected three poles [rad/s]");
+        for (int i = 0; i < 3; ++i) {
+          if (!poles[i].is_number()) throw InvalidArgument("expected three numbers");
+          c.observer_poles_rad_per_s[i] = poles[i].get<double>();
+        }
+      } else {
+        throw InvalidArgument(
+            "unknown controller option; valid: mode, derivative_on, derivative_filter_s, "
+            "u_min_V, u_max_V, anti_windup, tracking_time_s, slew_rate_V_per_s, observer_drive, "
+            "observer_poles_rad_per_s");
+      }
+    } catch (const InvalidArgument& e) {
+      throw InputError(file, 0, where + "." + key, e.what());
+    }
+  }
+  try {
+    c.Validate();
+  } catch (const InvalidArgument& e) {
+    throw InputError(file, 0, where, e.what());
+  }
+  return c;
 }
 
 nlohmann::json IntegrationToJson(const IntegrationStats& s) {

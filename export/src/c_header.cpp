@@ -16,7 +16,11 @@ std::string CHeader(const ExportSpec& s) {
         "the c-header export implements the exact hysteresis update of n = 1 only");
   const double f = ErrorFactor(s);
   const std::string u = UnitName(s);
-  const double unit_per_m = s.unit == ErrorUnit::kMetre ? 1.0 : 1e6;
+  const double unit_per_m = LengthUnitPerMetre(s.unit);
+  // C99 <math.h> HUGE_VAL is +infinity: no limit.
+  auto limit = [](double v) {
+    return std::isinf(v) ? std::string(v > 0 ? "HUGE_VAL" : "-HUGE_VAL") : Num(v);
+  };
   const auto& c = d.controller;
   std::ostringstream o;
   o << "/* " << Marker(s, "c-header") << " */\n"
@@ -35,8 +39,8 @@ std::string CHeader(const ExportSpec& s) {
     << "#define PZT_KI (" << Num(d.gains.ki / f) << ")  /* V/(" << u << " s) */\n"
     << "#define PZT_KD (" << Num(d.gains.kd / f) << ")  /* V s/" << u << " */\n"
     << "#define PZT_TF_S (" << Num(d.derivative_filter_s) << ")  /* s, derivative filter */\n"
-    << "#define PZT_U_MIN_V (" << Num(c.u_min_V) << ")\n"
-    << "#define PZT_U_MAX_V (" << Num(c.u_max_V) << ")\n\n"
+    << "#define PZT_U_MIN_V (" << limit(c.u_min_V) << ")\n"
+    << "#define PZT_U_MAX_V (" << limit(c.u_max_V) << ")\n\n"
     << "typedef struct {\n  int started;\n  double integral, derivative, e_prev, s_prev, "
        "u_obs_prev;\n"
     << "  double z[3]; /* observer: xhat [m], vhat [m/s], hhat [m] */\n} pzt_state;\n\n"

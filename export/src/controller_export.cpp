@@ -46,37 +46,10 @@ ExportFormat ParseExportFormat(const std::string& name) {
                         "'; valid: json, yaml, ros2, linuxcnc, matlab, c-header");
 }
 
-GainsFile ReadGainsFile(const std::string& path) {
-  const json j = ReadJsonFile(path);
-  if (!j.is_object()) throw InputError(path, 0, "", "expected a JSON object with Kp, Ki, Kd");
-  if (j.contains("model") && j["model"].is_string() && j["model"] != "piezo-stage")
-    throw InputError(path, 0, "model",
-                     "is " + j["model"].dump() + ": these gains are not for the piezo-stage model");
-  if (j.contains("format") && j["format"] == "pzt-controller")
-    throw InputError(path, 0, "format",
-                     "this is an exported controller, not a gains file; pass the gains.json of "
-                     "'pzt tune' (or check it with 'pzt export --check')");
-  GainsFile g;
-  g.gains = GainsFromJson(j, path);
-  try {
-    Validate(g.gains);
-  } catch (const InvalidArgument& e) {
-    throw InputError(path, 0, "", e.what());
-  }
-  if (j.contains("plant")) {
-    g.has_plant = true;
-    g.plant = StageFromJson(j["plant"], path);
-  }
-  for (const char* key : {"index", "cost", "tuner", "seed", "evaluations", "termination",
-                          "scenario", "constraints", "step_metrics"})
-    if (j.contains(key)) g.tuning[key] = j[key];
-  return g;
-}
-
 double ErrorFactor(const ExportSpec& s) {
-  return ErrorUnitFactor(s.unit, s.design.model.d_m_per_V);
+  return LengthUnitPerMetre(s.unit) * s.design.model.d_m_per_V;
 }
-std::string UnitName(const ExportSpec& s) { return s.unit == ErrorUnit::kMetre ? "m" : "um"; }
+std::string UnitName(const ExportSpec& s) { return LengthUnitName(s.unit); }
 
 json ExportDocument(const ExportSpec& s) {
   const auto& d = s.design;

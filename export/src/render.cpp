@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <limits>
 #include <regex>
 #include <sstream>
 
@@ -17,8 +19,20 @@ using nlohmann::json;
 std::string Num(double v) {
   if (std::isinf(v)) return v > 0 ? "1e308" : "-1e308";
   char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
+  // The shortest form that reads back to the same double.
+  for (int digits = 15; digits <= 17; ++digits) {
+    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
   return buf;
+}
+
+std::string YamlFloat(double v) {
+  if (std::isinf(v)) return v > 0 ? ".inf" : "-.inf";
+  if (std::isnan(v)) return ".nan";
+  std::string s = Num(v);
+  if (s.find_first_of(".eE") == std::string::npos) s += ".0";
+  return s;
 }
 
 std::string Marker(const ExportSpec& s, const std::string& format) {
@@ -41,7 +55,7 @@ void EmitYaml(YAML::Emitter& out, const json& j) {
     for (const auto& v : j) EmitYaml(out, v);
     out << YAML::EndSeq;
   } else if (j.is_number_float()) {
-    out << YAML::Value << Num(j.get<double>());
+    out << YAML::Value << YamlFloat(j.get<double>());
   } else if (j.is_number()) {
     out << j.get<long long>();
   } else if (j.is_boolean()) {
@@ -66,25 +80,17 @@ json YamlToJson(const YAML::Node& n) {
   }
   if (n.IsNull()) return nullptr;
   const std::string s = n.as<std::string>();
-  if (n.Tag() != "!") {  // plain scalars may be numbers; quoted ones stay strings
-    char* end = nullptr;
-    const double v = std::strtod(s.c_str(), &end);
-    if (!s.empty() && end == s.c_str() + s.size()) return v;
+  if (n.Tag() != "!") {  // plain scalars are typed by the YAML 1.2 core schema
+    static const std::regex integer("[-+]?[0-9]+");
+    static const std::regex real("[-+]?(\\.[0-9]+|[0-9]+(\\.[0-9]*)?)([eE][-+]?[0-9]+)?");
+    if (std::regex_match(s, integer)) return std::stoll(s);
+    if (std::regex_match(s, real)) return std::strtod(s.c_str(), nullptr);
+    if (s == ".inf" || s == "+.inf") return std::numeric_limits<double>::infinity();
+    if (s == "-.inf") return -std::numeric_limits<double>::infinity();
     if (s == "true" || s == "false") return s == "true";
+    if (s == "null" || s == "~") return nullptr;
   }
   return s;
-}
-
-const char* AntiWindupRos(AntiWindup a) {
-  switch (a) {
-    case AntiWindup::kNone:
-      return "none";
-    case AntiWindup::kClamping:
-      return "conditional_integration";
-    case AntiWindup::kBackCalculation:
-      return "back_calculation";
-  }
-  return "none";
 }
 
 double RegexNumber(const std::string& text, const std::string& pattern, const std::string& path,
@@ -119,63 +125,134 @@ json ParseYaml(const std::string& text, const std::string& path) {
 
 std::string Ros2(const ExportSpec& s) {
   const auto& d = s.design;
-  const double f = ErrorFactor(s);
   const std::string u = UnitName(s);
+  const Ros2Parameters p = Ros2ParametersFor(s);
+  const std::string distro = RosDistroName(p.distro);
+  const bool humble = p.distro == RosDistro::kHumble;
+  const double ts = d.discretization.sample_time_s;
+  const long rate_Hz = std::lround(1.0 / ts);
+  const double f = ErrorFactor(s);
   std::ostringstream o;
-  o << "# " << Marker(s, "ros2") << "\n"
-    << "# ros2_control pid_controller (control_toolbox) gains from " << s.source << ".\n"
-    << "# Error and measurement in " << u << ", command in V: p [V/" << u << "], i [V/(" << u
-    << " s)], d [V s/" << u << "];\n"
-    << "# clamps in V. feedforward_gain [V/" << u << "] multiplies the reference (u_ref = r/d).\n"
-    << "# Not representable here, and to be run beside it: the hysteresis observer and its\n"
-    << "# feedforward hhat/d (see the json or c-header export).\n"
+  o << "# " << Marker(s, "ros2") << " ros_distro=" << distro << "\n"
+    << "# ros2_control pid_controller (ros2_controllers " << distro
+    << ", control_toolbox Pid) parameters from " << s.source << ".\n"
+    << "# Error, reference and state in " << u << ", command in V: p [V/" << u << "], i [V/(" << u
+    << " s)], d [V s/" << u << "],\n"
+    << "# clamps [V], feedforward_gain [V/" << u << "] times the reference (u_ref = r/d).\n"
+    << "# What runs (" << distro
+    << "): u = feedforward_gain r + pid, pid = p e + i_term + d (e_k - "
+       "e_k-1)/Ts"
+    << (humble ? ", i_term = clamp(i sum e Ts, i_clamp)"
+               : ", clamped to [u_clamp_min, u_clamp_max]")
+    << ".\n";
+  if (d.controller.Saturates()) {
+    if (p.total_within_limits)
+      o << "# The clamps leave room for the feedforward: the total stays inside ["
+        << Num(d.controller.u_min_V) << ", " << Num(d.controller.u_max_V)
+        << "] V for references from " << Num(p.reference_min_V * f) << " to "
+        << Num(p.reference_max_V * f) << " " << u << ".\n";
+    else
+      o << "# These parameters CANNOT keep the total voltage inside the limits ["
+        << Num(d.controller.u_min_V) << ", " << Num(d.controller.u_max_V) << "] V"
+        << (humble ? ": humble's Pid has no output clamp" : "") << "; the amplifier must.\n";
+  }
+  if (humble && p.feedforward_gain != 0)
+    o << "# humble applies feedforward_gain only after: ros2 service call "
+         "/pid_controller/set_feedforward_control std_srvs/srv/SetBool \"{data: true}\"\n";
+  for (const auto& n : NotCarried("ros2", s)) o << "# Not carried: " << n << ".\n";
+  if (std::abs(rate_Hz * ts - 1.0) > 1e-9)
+    o << "# update_rate is an integer [Hz]: " << rate_Hz << " Hz is not exactly 1/Ts.\n";
+  o << "controller_manager:\n"
+    << "  ros__parameters:\n"
+    << "    update_rate: " << rate_Hz << "  # Hz, 1/Ts\n"
+    << "    pid_controller:\n"
+    << "      type: pid_controller/PidController\n"
+    << "\n"
     << "pid_controller:\n"
     << "  ros__parameters:\n"
     << "    dof_names: [" << s.dof << "]\n"
-    << "    gains:\n"
+    << "    command_interface: \"effort\"  # your hardware's voltage command interface\n"
+    << "    reference_and_state_interfaces: [\"position\"]  # displacement in " << u << "\n";
+  if (p.distro == RosDistro::kJazzy)
+    o << "    enable_feedforward: " << (p.feedforward_gain != 0 ? "true" : "false") << "\n";
+  o << "    gains:\n"
     << "      " << s.dof << ":\n"
-    << "        p: " << Num(d.gains.kp / f) << "\n"
-    << "        i: " << Num(d.gains.ki / f) << "\n"
-    << "        d: " << Num(d.gains.kd / f) << "\n"
-    << "        i_clamp_max: " << Num(d.controller.u_max_V) << "\n"
-    << "        i_clamp_min: " << Num(d.controller.u_min_V) << "\n"
-    << "        u_clamp_max: " << Num(d.controller.u_max_V) << "\n"
-    << "        u_clamp_min: " << Num(d.controller.u_min_V) << "\n"
-    << "        antiwindup_strategy: \"" << AntiWindupRos(d.controller.anti_windup) << "\"\n"
-    << "        feedforward_gain: " << Num(d.controller.mode == LoopMode::kPid ? 0.0 : 1.0 / f)
-    << "\n"
-    << "        error_deadband: 0.0\n";
+    << "        p: " << YamlFloat(p.p) << "\n"
+    << "        i: " << YamlFloat(p.i) << "\n"
+    << "        d: " << YamlFloat(p.d) << "\n";
+  if (!humble)
+    o << "        u_clamp_max: " << YamlFloat(p.u_clamp_max) << "\n"
+      << "        u_clamp_min: " << YamlFloat(p.u_clamp_min) << "\n";
+  o << "        i_clamp_max: " << YamlFloat(p.i_clamp_max) << "\n"
+    << "        i_clamp_min: " << YamlFloat(p.i_clamp_min) << "\n";
+  if (humble) {
+    o << "        antiwindup: " << (p.antiwindup ? "true" : "false") << "\n";
+  } else {
+    o << "        antiwindup_strategy: \"" << p.antiwindup_strategy << "\"\n"
+      << "        tracking_time_constant: " << YamlFloat(p.tracking_time_constant_s) << "\n"
+      << "        error_deadband: 0.0\n";
+  }
+  o << "        feedforward_gain: " << YamlFloat(p.feedforward_gain) << "\n";
   return o.str();
 }
 
 std::string LinuxCnc(const ExportSpec& s) {
   const auto& d = s.design;
-  const double f = ErrorFactor(s);
   const std::string u = UnitName(s);
-  const double max_output =
-      std::isfinite(d.controller.u_max_V) && std::isfinite(d.controller.u_min_V)
-          ? std::max(std::abs(d.controller.u_max_V), std::abs(d.controller.u_min_V))
-          : 0.0;
+  const LinuxCncParameters p = LinuxCncParametersFor(s);
+  const long period_ns = std::lround(d.discretization.sample_time_s * 1e9);
   std::ostringstream o;
   o << "# " << Marker(s, "linuxcnc") << "\n"
-    << "# LinuxCNC pid component gains from " << s.source << "; error in " << u
-    << ", output in V.\n"
+    << "# LinuxCNC pid component (hal/components/pid.c) gains from " << s.source
+    << "; machine unit " << u << ", output in V.\n"
     << "# P [V/" << u << "], I [V/(" << u << " s)], D [V s/" << u << "], FF0 [V/" << u
-    << "] (u_ref = command / d), MAX_OUTPUT [V] (0 = no limit).\n"
-    << "# The pid component samples at the servo thread period; design Ts = "
-    << Num(d.discretization.sample_time_s) << " s.\n"
-    << "# Not representable here: the hysteresis observer and its feedforward hhat/d.\n"
-    << "# HAL: setp pid.0.Pgain [PZT_PID]P, setp pid.0.Igain [PZT_PID]I, setp pid.0.Dgain "
-       "[PZT_PID]D,\n"
-    << "#      setp pid.0.FF0 [PZT_PID]FF0, setp pid.0.maxoutput [PZT_PID]MAX_OUTPUT, ...\n"
-    << "[PZT_PID]\n"
-    << "P = " << Num(d.gains.kp / f) << "\n"
-    << "I = " << Num(d.gains.ki / f) << "\n"
-    << "D = " << Num(d.gains.kd / f) << "\n"
-    << "FF0 = " << Num(d.controller.mode == LoopMode::kPid ? 0.0 : 1.0 / f) << "\n"
-    << "FF1 = 0.0\nFF2 = 0.0\nBIAS = 0.0\nDEADBAND = 0.0\n"
-    << "MAX_OUTPUT = " << Num(max_output) << "\n"
-    << "MAX_ERROR = 0.0\nMAX_ERROR_I = 0.0\nMAX_ERROR_D = 0.0\n";
+    << "] (u_ref = command / d), BIAS, MAX_OUTPUT, OFFSET [V].\n"
+    << "# What runs: e = " << (p.error_previous_target ? "previous command" : "command")
+    << " - feedback; error_i += e Ts unless the output\n"
+    << "# sat at a limit in e's direction; out = BIAS + P e + I error_i + D ((cmd - cmd_prev) -\n"
+    << "# (fb - fb_prev)) / Ts + FF0 cmd, clamped to +-MAX_OUTPUT (0 = no limit); then sum2 adds "
+       "OFFSET.\n";
+  if (p.offset_V != 0.0)
+    o << "# The limits [" << Num(d.controller.u_min_V) << ", " << Num(d.controller.u_max_V)
+      << "] V are asymmetric and maxoutput is symmetric: pid clamps to +-" << Num(p.max_output_V)
+      << " V\n# around BIAS = -OFFSET and sum2 adds OFFSET back, so the output is clamped to the "
+         "limits and\n# pid's anti-windup acts at both of them.\n";
+  for (const auto& n : NotCarried("linuxcnc", s)) o << "# Not carried: " << n << ".\n";
+  o << "# HAL (the servo thread period must be SERVO_PERIOD):\n"
+    << "#   loadrt pid names=pzt-pid\n";
+  if (p.offset_V != 0.0) o << "#   loadrt sum2 names=pzt-offset\n";
+  o << "#   addf pzt-pid.do-pid-calcs servo-thread\n";
+  if (p.offset_V != 0.0) o << "#   addf pzt-offset servo-thread\n";
+  for (const char* pin : {"Pgain P", "Igain I", "Dgain D", "FF0 FF0", "FF1 FF1", "FF2 FF2",
+                          "bias BIAS", "deadband DEADBAND", "maxoutput MAX_OUTPUT",
+                          "maxerror MAX_ERROR", "maxerrorI MAX_ERROR_I", "maxerrorD MAX_ERROR_D"}) {
+    const std::string t = pin;
+    const size_t sp = t.find(' ');
+    o << "#   setp pzt-pid." << t.substr(0, sp) << " [PZT_PID]" << t.substr(sp + 1) << "\n";
+  }
+  o << "#   setp pzt-pid.error-previous-target " << (p.error_previous_target ? "true" : "false")
+    << "\n"
+    << "#   net pzt-command <your setpoint in " << u << "> => pzt-pid.command\n"
+    << "#   net pzt-feedback <your displacement sensor in " << u << "> => pzt-pid.feedback\n"
+    << "#   net pzt-enable <your enable signal> => pzt-pid.enable\n";
+  if (p.offset_V != 0.0)
+    o << "#   setp pzt-offset.offset [PZT_PID]OFFSET\n"
+      << "#   net pzt-pid-out pzt-pid.output => pzt-offset.in0\n"
+      << "#   net pzt-voltage pzt-offset.out => <your amplifier input, V>\n";
+  else
+    o << "#   net pzt-voltage pzt-pid.output => <your amplifier input, V>\n";
+  o << "[PZT_PID]\n"
+    << "P = " << Num(p.p) << "\n"
+    << "I = " << Num(p.i) << "\n"
+    << "D = " << Num(p.d) << "\n"
+    << "FF0 = " << Num(p.ff0) << "\n"
+    << "FF1 = 0.0\nFF2 = 0.0\n"
+    << "BIAS = " << Num(p.bias_V) << "\n"
+    << "DEADBAND = 0.0\n"
+    << "MAX_OUTPUT = " << Num(p.max_output_V) << "\n"
+    << "MAX_ERROR = 0.0\nMAX_ERROR_I = 0.0\nMAX_ERROR_D = 0.0\n"
+    << "OFFSET = " << Num(p.offset_V) << "\n"
+    << "SERVO_PERIOD = " << period_ns << "\n";
   return o.str();
 }
 
@@ -192,20 +269,45 @@ std::string Matlab(const ExportSpec& s) {
   auto col = [](const Eigen::Vector3d& v) {
     return "[" + Num(v[0]) + "; " + Num(v[1]) + "; " + Num(v[2]) + "]";
   };
+  const bool on_error = d.controller.derivative_on == DerivativeOn::kError;
+  const std::string iformula = DiscreteMethodName(d.discretization.integral_method);
+  const std::string dformula = DiscreteMethodName(d.discretization.derivative_method);
   std::ostringstream o;
   o << "% " << Marker(s, "matlab") << "\n"
     << "% Discrete hybrid controller from " << s.source << ". Error in " << u << ", output in V.\n"
+    << "% Runs unmodified in MATLAB (Control System Toolbox) and GNU Octave (control package).\n"
+    << "if exist('OCTAVE_VERSION', 'builtin'), pkg load control; end\n"
     << "d = " << Num(d.model.d_m_per_V) << ";  % m/V, the d used for the unit conversion\n"
     << "Ts = " << Num(d.discretization.sample_time_s) << ";  % s\n"
     << "Kp = " << Num(d.gains.kp / f) << ";  % V/" << u << "\n"
     << "Ki = " << Num(d.gains.ki / f) << ";  % V/(" << u << " s)\n"
     << "Kd = " << Num(d.gains.kd / f) << ";  % V s/" << u << "\n"
     << "Tf = " << Num(d.derivative_filter_s) << ";  % s, derivative filter\n"
-    << "C = pid(Kp, Ki, Kd, Tf, Ts);\n"
-    << "C.IFormula = '" << DiscreteMethodName(d.discretization.integral_method) << "';\n"
-    << "C.DFormula = '" << DiscreteMethodName(d.discretization.derivative_method) << "';\n"
+    << "% The discrete PID pzt runs (IFormula " << iformula << ", DFormula " << dformula
+    << "), built as explicit\n"
+    << "% transfer functions in z so that MATLAB and Octave give the same numbers (Octave's\n"
+    << "% pid() knows no IFormula/DFormula and puts continuous coefficients into z):\n"
+    << "%   u_pid = C_pi e + C_d s, s = " << (on_error ? "e" : "-y (derivative on the measurement)")
+    << "\n"
+    << "% From zero states C equals pzt's controller whenever the error is zero at the first\n"
+    << "% sample (a stage at rest); pzt starts its states at the first error instead (no kick).\n"
+    << "kp_z = " << Num(d.pid.kp / f) << ";\n"
+    << "C_pi = kp_z + tf([" << Num(d.pid.i_c0 / f) << " " << Num(d.pid.i_c1 / f)
+    << "], [1 -1], Ts);  % V/" << u << "\n"
+    << "C_d = tf([" << Num(d.pid.d_b0 / f) << " " << Num(d.pid.d_b1 / f) << "], [1 "
+    << Num(-d.pid.d_a1) << "], Ts);  % V/" << u << "\n";
+  if (on_error)
+    o << "C = C_pi + C_d;  % u_pid = C e\n";
+  else
+    o << "% Derivative on the measurement: u_pid = C_pi e - C_d y; C below is the error-only "
+         "part.\nC = C_pi;\n";
+  o << "if ~exist('OCTAVE_VERSION', 'builtin')\n"
+    << "  % The same controller as MATLAB's pid object (identical coefficients):\n"
+    << "  C_pid = pid(Kp, Ki, Kd, Tf, Ts, 'IFormula', '" << iformula << "', 'DFormula', '"
+    << dformula << "');\n"
+    << "end\n"
     << "u_limits = [" << Num(d.controller.u_min_V) << " " << Num(d.controller.u_max_V)
-    << "];  % V\n"
+    << "];  % V, the total command is clamped here\n"
     << "% Hysteresis observer, state [xhat (m); vhat (m/s); hhat (m)], input u_obs (V, the "
     << ObserverDriveName(d.controller.observer_drive) << "), output y (m)\n"
     << "A = " << mat(StageStateMatrix(d.model)) << ";\n"
@@ -220,7 +322,8 @@ std::string Matlab(const ExportSpec& s) {
     << "bouc_wen = struct('alpha_d', " << Num(d.observer.hysteresis.gain_m_per_V) << ", 'beta', "
     << Num(d.observer.hysteresis.beta_per_V) << ", 'gamma', "
     << Num(d.observer.hysteresis.gamma_per_V) << ");  % m/V, 1/V, 1/V\n"
-    << "% Feedforward: u = u_ref + hhat / d + C(e), u_ref = r / d (r in m)\n";
+    << "% Feedforward: u = " << (d.controller.mode == LoopMode::kPid ? "" : "u_ref + ")
+    << (d.controller.UsesFeedforward() ? "hhat / d + " : "") << "u_pid, u_ref = r / d (r in m)\n";
   return o.str();
 }
 
@@ -231,9 +334,9 @@ ReadBack ReadMarkers(const std::string& text, const std::string& path, ExportFor
   r.d_m_per_V = RegexNumber(text, "d_m_per_V=" + num, path, "d_m_per_V");
   r.sample_time_s = RegexNumber(text, "Ts_s=" + num, path, "Ts_s");
   std::smatch m;
-  if (!std::regex_search(text, m, std::regex("error_unit=(m|um)")))
+  if (!std::regex_search(text, m, std::regex("error_unit=(m|um|mm|inch)\\b")))
     throw InputError(path, 1, "error_unit", "missing from the 'pzt export:' line");
-  const double f = r.d_m_per_V * (m[1] == "um" ? 1e6 : 1.0);
+  const double f = r.d_m_per_V * LengthUnitPerMetre(ParseLengthUnit(m[1]));
   double kp = 0, ki = 0, kd = 0;
   switch (format) {
     case ExportFormat::kRos2: {

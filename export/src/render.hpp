@@ -20,8 +20,10 @@ std::string CHeader(const ExportSpec& spec);
 // and d, the unit and Ts from its "pzt export:" marker line.
 ReadBack ReadMarkers(const std::string& text, const std::string& path, ExportFormat format);
 
-// %.17g: every double survives the round trip; infinities become +-1e308.
+// The shortest %g form that reads back to the same double; infinities become +-1e308.
 std::string Num(double v);
+// A YAML 1.2 float that every loader types as one: always a '.' or an exponent, .inf for none.
+std::string YamlFloat(double v);
 // The first line of every non-JSON file; ReadMarkers parses d, the unit and Ts back from it.
 std::string Marker(const ExportSpec& spec, const std::string& format);
 

@@ -1,8 +1,10 @@
 #include "pzt/export/verify.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
+#include "pzt/core/errors.hpp"
 #include "pzt/core/sampled_data.hpp"
 #include "pzt/core/simulation.hpp"
 
@@ -14,47 +16,86 @@ struct DiscreteRun {
   Indices indices;
   bool stable;
   Trace trace;
+  CommandRecord commanded;
 };
 
-DiscreteRun RunDiscrete(const DiscreteControllerDesign& design, const StageParams& plant,
-                        const VerifyOptions& o) {
-  DiscreteController controller(design);
+DiscreteRun RunDiscrete(const ExportSpec& spec, const StageParams& plant, const VerifyOptions& o) {
+  auto record = std::make_shared<CommandRecord>();
   SimulationOptions sim;
   sim.t_end_s = o.t_end_s;
-  const SampledDataResult r = SimulateSampledData(
-      plant, design.model.d_m_per_V, o.scenario,
-      [&](double, double u_ref, double y) { return controller.Step(u_ref, y); },
-      design.discretization.sample_time_s, sim);
-  // A diverged run is unstable; VerifyDiscreteDesign also checks the final error.
+  const SampledDataResult r =
+      SimulateSampledData(plant, spec.design.model.d_m_per_V, o.scenario,
+                          DeployedLaw(o.target, spec, o.computation_delay, record),
+                          spec.design.discretization.sample_time_s, sim);
+  // A diverged run is unstable; VerifyExport also checks the final error.
   const bool stable = r.status == IntegrationStatus::kSuccess && std::isfinite(r.indices.iae);
-  return {r.indices, stable, r.trace};
+  return {r.indices, stable, r.trace, *record};
+}
+
+void CheckFinite(const DiscreteControllerDesign& d) {
+  const double values[] = {d.pid.kp,
+                           d.pid.i_c0,
+                           d.pid.i_c1,
+                           d.pid.d_a1,
+                           d.pid.d_b0,
+                           d.pid.d_b1,
+                           d.observer.phi.sum(),
+                           d.observer.gamma_u.sum(),
+                           d.observer.gamma_y.sum()};
+  for (double v : values)
+    if (!std::isfinite(v))
+      throw InvalidArgument(
+          "the discrete controller has non-finite coefficients (Ts = " +
+          std::to_string(d.discretization.sample_time_s) +
+          " s against the observer poles and the derivative filter); choose a smaller --ts");
+}
+
+Ringing RingingAfterArrival(const Trace& t, double final_m) {
+  return MeasureRinging(t.t_s, t.u_V, ArrivalTime(t.t_s, t.x_m, final_m));
 }
 
 }  // namespace
 
-VerifyResult VerifyDiscreteDesign(const DiscreteControllerDesign& design, const StageParams& plant,
-                                  const VerifyOptions& options) {
+VerifyResult VerifyExport(const ExportSpec& spec, const StageParams& plant,
+                          const VerifyOptions& options) {
   VerifyOptions o = options;
   if (!o.scenario) o.scenario = std::make_shared<StepSignal>(80.0);
+  const auto& design = spec.design;
+  const double ts = design.discretization.sample_time_s;
+  if (!(o.t_end_s > ts))
+    throw InvalidArgument("the verification horizon " + std::to_string(o.t_end_s) +
+                          " s does not exceed one sample (Ts = " + std::to_string(ts) +
+                          " s); give a longer --t-end or a smaller --ts");
+  if (o.t_end_s / ts > 1e7)
+    throw InvalidArgument("the verification would take " + std::to_string(o.t_end_s / ts) +
+                          " samples (horizon / Ts); at most 1e7: shorten --t-end or raise --ts");
+  CheckFinite(design);
   VerifyResult out;
+  out.not_carried = NotCarried(o.target, spec);
 
-  LoopSpec<double> spec;
-  spec.plant = plant;
-  spec.model = design.model;
-  spec.gains = design.gains;
-  spec.controller = design.controller;
-  spec.reference = o.scenario;
-  spec = PrepareLoopSpec(spec);
+  LoopSpec<double> loop;
+  loop.plant = plant;
+  loop.model = design.model;
+  loop.gains = design.gains;
+  loop.controller = design.controller;
+  loop.reference = o.scenario;
+  loop = PrepareLoopSpec(loop);
   SimulationOptions sim;
   sim.t_end_s = o.t_end_s;
-  sim.output.interval_s = std::min(1e-5, design.discretization.sample_time_s);
+  sim.output.interval_s = std::min(1e-5, ts);
   Trace continuous_trace;
-  const SimulationResult c = SimulateTrace(spec, sim, &continuous_trace);
+  const SimulationResult c = SimulateTrace(loop, sim, &continuous_trace);
   out.continuous = c.indices;
 
-  const DiscreteRun d = RunDiscrete(design, plant, o);
+  const DiscreteRun d = RunDiscrete(spec, plant, o);
   out.discrete = d.indices;
+  out.commanded = d.commanded;
   out.stable = d.stable && c.ok();
+  if (!d.trace.u_V.empty()) {
+    const auto [lo, hi] = std::minmax_element(d.trace.u_V.begin(), d.trace.u_V.end());
+    out.applied_min_V = *lo;
+    out.applied_max_V = *hi;
+  }
   // A final error 100x the continuous one also counts as unstable: a limit cycle or a slow
   // divergence that has not reached the divergence limit within the horizon.
   if (out.stable && !d.trace.e_V.empty() && !continuous_trace.e_V.empty()) {
@@ -65,8 +106,12 @@ VerifyResult VerifyDiscreteDesign(const DiscreteControllerDesign& design, const 
   const double jc = c.indices.Get(o.index), jd = d.indices.Get(o.index);
   out.degradation = (jd - jc) / jc;
 
+  const double final_m = design.model.d_m_per_V * o.scenario->Value(o.t_end_s);
+  if (out.stable) {
+    out.continuous_ringing = RingingAfterArrival(continuous_trace, final_m);
+    out.discrete_ringing = RingingAfterArrival(d.trace, final_m);
+  }
   if (o.scenario->ToJson().at("kind") == "step" && out.stable) {
-    const double final_m = design.model.d_m_per_V * o.scenario->Value(o.t_end_s);
     try {
       out.continuous_step =
           ComputeStepInfo(continuous_trace.t_s, continuous_trace.x_m, {}, final_m);
@@ -76,10 +121,16 @@ VerifyResult VerifyDiscreteDesign(const DiscreteControllerDesign& design, const 
       out.has_step_info = false;
     }
   }
+  if (out.commanded.beyond_limits > 0) {
+    std::ostringstream w;
+    w << "the " << o.target << " law commands outside the limits in " << out.commanded.beyond_limits
+      << " of " << out.commanded.samples << " samples (" << out.commanded.min_V << " to "
+      << out.commanded.max_V << " V); the verified run assumes the amplifier clamps them";
+    out.warnings.push_back(w.str());
+  }
 
   if (!out.stable || out.degradation > o.allowed_degradation) {
     std::ostringstream w;
-    const double ts = design.discretization.sample_time_s;
     if (!out.stable)
       w << "the loop is unstable at Ts = " << ts << " s";
     else
@@ -90,7 +141,8 @@ VerifyResult VerifyDiscreteDesign(const DiscreteControllerDesign& design, const 
       DiscretizationOptions trial = design.discretization;
       trial.sample_time_s = ts / std::pow(2.0, k);
       // A default filter follows the sample time; a chosen one stays.
-      const auto candidate =
+      ExportSpec candidate = spec;
+      candidate.design =
           DesignDiscreteController(design.controller, design.gains, design.model, trial);
       const DiscreteRun r = RunDiscrete(candidate, plant, o);
       if (r.stable && (r.indices.Get(o.index) - jc) / jc <= o.allowed_degradation) {
@@ -101,10 +153,20 @@ VerifyResult VerifyDiscreteDesign(const DiscreteControllerDesign& design, const 
     if (out.suggested_sample_time_s > 0)
       w << "; Ts = " << out.suggested_sample_time_s << " s holds the design";
     else
-      w << "; no smaller Ts tried holds it: check the derivative filter (--tf) and the limits";
+      w << "; no smaller Ts tried holds it: retune for the target (pzt tune --target " << o.target
+        << " --ts " << ts << "), or check the derivative filter (--tf) and the limits";
     out.warnings.push_back(w.str());
   }
   return out;
+}
+
+VerifyResult VerifyDiscreteDesign(const DiscreteControllerDesign& design, const StageParams& plant,
+                                  const VerifyOptions& options) {
+  ExportSpec spec;
+  spec.design = design;
+  VerifyOptions o = options;
+  o.target = "pzt";
+  return VerifyExport(spec, plant, o);
 }
 
 }  // namespace pzt

@@ -30,7 +30,7 @@ class ExportTest : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir_); }
   std::string Path(const std::string& name) const { return (dir_ / name).string(); }
 
-  ExportSpec Spec(ErrorUnit unit, ControllerOptions c = {}) const {
+  ExportSpec Spec(LengthUnit unit, ControllerOptions c = {}) const {
     ExportSpec s;
     DiscretizationOptions o;
     o.sample_time_s = 5e-5;
@@ -45,7 +45,8 @@ class ExportTest : public ::testing::Test {
 };
 
 TEST_F(ExportTest, EveryFormatReadsBackToTheSameGains) {
-  for (ErrorUnit unit : {ErrorUnit::kMetre, ErrorUnit::kMicrometre}) {
+  for (LengthUnit unit :
+       {LengthUnit::kMetre, LengthUnit::kMicrometre, LengthUnit::kMillimetre, LengthUnit::kInch}) {
     const ExportSpec spec = Spec(unit);
     for (ExportFormat f : AllExportFormats()) {
       const std::string path = Path("ctl." + ExportFormatName(f));
@@ -62,22 +63,24 @@ TEST_F(ExportTest, EveryFormatReadsBackToTheSameGains) {
 }
 
 TEST_F(ExportTest, GainsAreConvertedToTheControllersUnit) {
-  const ExportSpec spec = Spec(ErrorUnit::kMicrometre);
+  const ExportSpec spec = Spec(LengthUnit::kMicrometre);
   const std::string ros2 = RenderExport(ExportFormat::kRos2, spec);
   // Kp per um = Kp / (d 1e6) = 62.61 / 0.9013.
-  char expected[64];
-  std::snprintf(expected, sizeof expected, "p: %.17g", 62.61 / (9.013e-7 * 1e6));
-  EXPECT_NE(ros2.find(expected), std::string::npos) << ros2;
-  for (const char* field : {"i_clamp_max", "i_clamp_min", "u_clamp_max: 150", "u_clamp_min: -30",
+  const size_t p = ros2.find("        p: ");
+  ASSERT_NE(p, std::string::npos) << ros2;
+  EXPECT_EQ(std::strtod(ros2.c_str() + p + 11, nullptr), 62.61 / (9.013e-7 * 1e6)) << ros2;
+  // The default reference range is the limits' [0, 150] V: the feedforward takes it all.
+  for (const char* field : {"i_clamp_max", "i_clamp_min", "u_clamp_max: 0.0", "u_clamp_min: -30.0",
                             "antiwindup_strategy", "dof_names: [stage_x]"})
     EXPECT_NE(ros2.find(field), std::string::npos) << field;
   const std::string ini = RenderExport(ExportFormat::kLinuxCnc, spec);
-  for (const char* field : {"\nP = ", "\nI = ", "\nD = ", "\nFF0 = ", "\nFF1 = ", "\nBIAS = ",
-                            "\nDEADBAND = ", "\nMAX_OUTPUT = 150"})
+  for (const char* field : {"\nP = ", "\nI = ", "\nD = ", "\nFF0 = ", "\nFF1 = ", "\nBIAS = -60\n",
+                            "\nDEADBAND = ", "\nMAX_OUTPUT = 90\n", "\nOFFSET = 60\n",
+                            "setp pzt-offset.offset [PZT_PID]OFFSET"})
     EXPECT_NE(ini.find(field), std::string::npos) << field;
   const std::string m = RenderExport(ExportFormat::kMatlab, spec);
-  for (const char* field : {"C = pid(Kp, Ki, Kd, Tf, Ts);", "C.IFormula = 'Trapezoidal';",
-                            "C.DFormula = 'BackwardEuler';", "Phi = [", "L = ["})
+  for (const char* field : {"'IFormula', 'Trapezoidal', 'DFormula', 'BackwardEuler'",
+                            "C = C_pi + C_d;", "pkg load control", "Phi = [", "L = ["})
     EXPECT_NE(m.find(field), std::string::npos) << field;
 }
 
@@ -95,7 +98,7 @@ TEST_F(ExportTest, BadFilesAreRejectedWithTheField) {
   EXPECT_THROW(ReadGainsFile(Path("t.json")), InputError);
   std::ofstream(Path("x.txt")) << "hello\n";
   EXPECT_THROW(ReadExportFile(Path("x.txt")), InputError);
-  WriteFileAtomically(Path("c.ros2"), RenderExport(ExportFormat::kRos2, Spec(ErrorUnit::kMetre)));
+  WriteFileAtomically(Path("c.ros2"), RenderExport(ExportFormat::kRos2, Spec(LengthUnit::kMetre)));
   std::string text;
   {
     std::ifstream in(Path("c.ros2"));
@@ -115,7 +118,7 @@ TEST_F(ExportTest, CHeaderCompilesAndMatchesTheLibrary) {
   for (const auto& drive : {ObserverDrive::kReference, ObserverDrive::kAppliedVoltage}) {
     ControllerOptions c;
     c.observer_drive = drive;
-    const ExportSpec spec = Spec(ErrorUnit::kMicrometre, c);
+    const ExportSpec spec = Spec(LengthUnit::kMicrometre, c);
     WriteFileAtomically(Path("pzt_controller.h"), RenderExport(ExportFormat::kCHeader, spec));
     // A scripted run: a triangle setpoint and a lagging, slightly noisy measurement.
     const int n = 400;

@@ -27,7 +27,12 @@ PidGains GainsFromJson(const nlohmann::json& j, const std::string& file);
 nlohmann::json IndicesToJson(const Indices& indices, const CompositeWeights& weights = {});
 // Step metrics with times in ms; steady-state error given separately in nm by the caller.
 nlohmann::json StepInfoToJson(const StepInfo& info);
+// Infinite limits and rates are written as null.
 nlohmann::json ControllerToJson(const ControllerOptions& options);
+// Reads ControllerToJson's form; absent keys keep the defaults, null limits mean none, unknown
+// keys and wrong types are errors naming the file and field (prefixed by `where`).
+ControllerOptions ControllerFromJson(const nlohmann::json& j, const std::string& file,
+                                     const std::string& where = "controller");
 nlohmann::json IntegrationToJson(const IntegrationStats& stats);
 
 // Parses a JSON file; syntax errors name the file, line and column.

@@ -6,6 +6,7 @@
 // (f = d for metres, 1e6 d for micrometres), Kp_unit = Kp / f and so on; the d used is recorded
 // in every file, and every quantity is labelled with its unit.
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -13,6 +14,8 @@
 
 #include "pzt/core/indices.hpp"
 #include "pzt/export/discrete.hpp"
+#include "pzt/export/gains_file.hpp"
+#include "pzt/export/targets.hpp"
 
 namespace pzt {
 
@@ -23,24 +26,21 @@ ExportFormat ParseExportFormat(const std::string& name);
 
 struct ExportSpec {
   DiscreteControllerDesign design;
-  ErrorUnit unit = ErrorUnit::kMicrometre;  // of the controller's error and measurement
-  std::string dof = "stage_x";              // ros2 joint / dof name
-  std::string source;                       // the gains file
-  nlohmann::json tuning;                    // what the gains file said of its run
+  LengthUnit unit = LengthUnit::kMicrometre;  // of the controller's error and measurement
+  std::string dof = "stage_x";                // ros2 joint / dof name
+  RosDistro ros_distro = kDefaultRosDistro;
+  // The range of u_ref [V] the deployed loop will see (the tuning scenario's); the ros2 clamps
+  // keep the total voltage inside the limits over it. NaN: the limits themselves.
+  double reference_min_V = std::numeric_limits<double>::quiet_NaN();
+  double reference_max_V = std::numeric_limits<double>::quiet_NaN();
+  bool linuxcnc_error_previous_target = false;  // written into the HAL lines
+  std::string source;                           // the gains file
+  nlohmann::json tuning;                        // what the gains file said of its run
 };
-
-// Reads a gains file of `pzt tune` (or any JSON with Kp, Ki, Kd). Errors name the field.
-struct GainsFile {
-  PidGains gains;
-  bool has_plant = false;
-  StageParams plant;
-  nlohmann::json tuning;  // index, cost, tuner, scenario, constraints, ... as given
-};
-GainsFile ReadGainsFile(const std::string& path);
 
 // The unit conversion factor f: e_unit = f e_V.
 double ErrorFactor(const ExportSpec& spec);
-std::string UnitName(const ExportSpec& spec);  // "m" or "um"
+std::string UnitName(const ExportSpec& spec);  // "m", "um", "mm" or "inch"
 
 // The whole file in the given format.
 std::string RenderExport(ExportFormat format, const ExportSpec& spec);

@@ -1,14 +1,16 @@
 #pragma once
-// Does the design still hold once discretised? The continuous plant under the exported discrete
-// controller (zero-order hold at Ts) against the continuous design, on the tuning scenario.
+// Does the design still hold once deployed? The continuous plant under the target's own
+// discrete law (zero-order hold at Ts, optionally one sample of computation delay, the
+// amplifier clamping to the limits) against the continuous design, on the tuning scenario.
 
 #include <string>
 #include <vector>
 
 #include "pzt/core/indices.hpp"
+#include "pzt/core/ringing.hpp"
 #include "pzt/core/signals.hpp"
 #include "pzt/core/step_metrics.hpp"
-#include "pzt/export/discrete.hpp"
+#include "pzt/export/controller_export.hpp"
 
 namespace pzt {
 
@@ -17,18 +19,29 @@ struct VerifyOptions {
   double t_end_s = 1.0;  // horizon [s]
   IndexKind index = IndexKind::kIAE;
   double allowed_degradation = 0.10;  // warn above (J_discrete - J_continuous) / J_continuous
+  std::string target = "pzt";         // whose law runs (MakeTargetLaw's names)
+  bool computation_delay = false;     // the command of sample k applied at k + 1
 };
 
 struct VerifyResult {
-  Indices continuous, discrete;  // of e in volts
+  Indices continuous, discrete;  // of e in volts; discrete = under the target's law
   bool has_step_info = false;
   StepInfo continuous_step, discrete_step;
   bool stable = true;
   double degradation = 0.0;              // relative change of the chosen index
   double suggested_sample_time_s = 0.0;  // when degraded or unstable: the largest Ts/2^k that holds
+  CommandRecord commanded;               // the target's commands before the amplifier clamp
+  double applied_min_V = 0.0, applied_max_V = 0.0;  // of the held voltage
+  Ringing continuous_ringing, discrete_ringing;     // of the applied voltage after arrival
+  std::vector<std::string> not_carried;             // of the design, by the target's file
   std::vector<std::string> warnings;
 };
 
+// Throws InvalidArgument for a sample time the horizon cannot hold (Ts >= t_end, or more than
+// 1e7 samples) and for non-finite discrete coefficients.
+VerifyResult VerifyExport(const ExportSpec& spec, const StageParams& plant,
+                          const VerifyOptions& options);
+// The pzt law of a design alone (VerifyExport with target "pzt", micrometres).
 VerifyResult VerifyDiscreteDesign(const DiscreteControllerDesign& design, const StageParams& plant,
                                   const VerifyOptions& options);
 
