@@ -14,6 +14,7 @@ add_executable(pzt
   cmd_bench.cpp
   bench_suite.cpp
   tune_options.cpp
+  tune_target.cpp
   tune_thesis.cpp
 )
 target_link_libraries(pzt PRIVATE pzt::core pzt::tune pzt::identify pzt::exporter CLI11::CLI11 pzt_warnings)

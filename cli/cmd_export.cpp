@@ -55,7 +55,7 @@ ExportSettings BuildSettings(const ExportArgs& a, CLI::App* command) {
   if (command->count("--observer-drive")) s.observer_drive = ParseObserverDrive(a.observer_drive);
   if (command->count("--anti-windup")) s.anti_windup = ParseAntiWindup(a.anti_windup);
   if (command->count("--u-limit")) s.u_limit_V = ParseRange(a.u_limit, "--u-limit");
-  if (!a.plant_file.empty()) s.plant = StageFromJson(ReadJsonFile(a.plant_file), a.plant_file);
+  if (!a.plant_file.empty()) s.plant = ReadStageFile(a.plant_file);
   if (!a.scenario.empty()) s.reference = ParseSignalSpec(a.scenario);
   s.t_end_s = a.t_end_s;
   return s;

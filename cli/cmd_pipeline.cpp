@@ -23,6 +23,7 @@
 #include "pzt/core/table.hpp"
 #include "pzt/export/controller_export.hpp"
 #include "pzt/export/gains_file.hpp"
+#include "pzt/export/targets.hpp"
 #include "pzt/identify/stage_log.hpp"
 #include "pzt/tune/tuner.hpp"
 
@@ -43,6 +44,7 @@ struct PipelineArgs {
   long budget = 400;
   unsigned long seed = 1;
   double ts_s = 1e-4;
+  std::string target;  // empty: tune the continuous loop
   std::string out_dir;
 };
 
@@ -189,13 +191,29 @@ std::string Report(const PipelineArgs& a, const json& fit, const GainsFile& gain
       << " (continuous) against "
       << Fmt(Number(verification["discrete"], verification.value("index", std::string("IAE"))),
              "%.5g")
-      << " (discrete, zero-order hold), a change of "
+      << " (the " << verification.value("target", std::string("pzt"))
+      << " law, zero-order hold), a change of "
       << Fmt(Number(verification, "degradation_pct"), "%.1f") << " %; "
       << (verification.value("stable", false) ? "stable" : "UNSTABLE") << ".";
     if (verification.contains("suggested_sample_time_s"))
       r << " **More than 10 % lost: Ts = " << Fmt(Number(verification, "suggested_sample_time_s"))
-        << " s holds the design** (or retune with the controller's limits).";
+        << " s holds the design** (or retune for the target: --target).";
     r << "\n";
+    const json& u = verification["applied_voltage_V"];
+    if (u.is_array() && u.size() == 2)
+      r << "\nApplied voltage " << Fmt(u[0].get<double>()) << " to " << Fmt(u[1].get<double>())
+        << " V";
+    const json& ring = verification["ringing_after_arrival"]["discrete"];
+    if (ring.is_object())
+      r << "; after arrival it varies by " << Fmt(Number(ring, "total_variation_V"))
+        << " V in total (" << Fmt(Number(ring, "peak_to_peak_V")) << " V peak to peak, RMS du/dt "
+        << Fmt(Number(ring, "du_rms_V_per_s")) << " V/s)";
+    r << ".\n";
+    if (verification.contains("not_carried") && !verification["not_carried"].empty()) {
+      r << "\nThe " << verification.value("target", std::string("pzt"))
+        << " file cannot carry:\n\n";
+      for (const auto& n : verification["not_carried"]) r << "- " << n.get<std::string>() << "\n";
+    }
   }
   r << "\n## How this was made\n\nEach step is a pzt command you can run yourself:\n\n";
   for (const auto& s : steps) r << "1. " << s.title << ":\n\n       " << s.command << "\n\n";
@@ -215,6 +233,7 @@ void ValidateUpFront(const PipelineArgs& a) {
   if (!a.u_limit.empty()) ParseRange(a.u_limit, "--u-limit");
   if (!a.scenario.empty()) ParseSignalSpec(a.scenario);
   if (!(a.ts_s > 0)) ThrowViolation("--ts", a.ts_s, "> 0");
+  if (!a.target.empty()) CheckTargetName(a.target);
 }
 
 void Run(const PipelineArgs& a) {
@@ -258,11 +277,15 @@ void Run(const PipelineArgs& a) {
   RunPzt("identify the stage from its log", identify, "", &steps);
 
   const std::string limit = a.u_limit.empty() ? "" : " --u-limit " + Quote(a.u_limit);
-  RunPzt("tune the hybrid controller on the fitted stage",
+  // With --target the tuners see the loop that target will run, at --ts.
+  const std::string target =
+      a.target.empty() ? "" : " --target " + Quote(a.target) + " --ts " + Fmt(a.ts_s, "%.17g");
+  RunPzt(a.target.empty() ? "tune the hybrid controller on the fitted stage"
+                          : "tune the hybrid controller for the " + a.target + " law at Ts",
          "tune --tuner " + Quote(a.tuner) + " --index " + Quote(a.index) + " --plant " +
-             Quote(d + "/fit.json") + limit + " --scenario " + Quote(scenario) + " --budget " +
-             std::to_string(a.budget) + " --seed " + std::to_string(a.seed) + " --quiet --out " +
-             Quote(d + "/gains.json"),
+             Quote(d + "/fit.json") + limit + target + " --scenario " + Quote(scenario) +
+             " --budget " + std::to_string(a.budget) + " --seed " + std::to_string(a.seed) +
+             " --quiet --out " + Quote(d + "/gains.json"),
          "", &steps);
 
   RunPzt("replay the tuned loop",
@@ -270,16 +293,25 @@ void Run(const PipelineArgs& a) {
              limit + " --signal " + Quote(scenario) + " --out " + Quote(d + "/step_response.csv"),
          d + "/simulate.json", &steps);
 
+  // The first format is verified; with --target, the target's format goes first.
+  std::vector<std::string> format_list;
+  {
+    std::stringstream formats(a.formats);
+    for (std::string f; std::getline(formats, f, ',');) format_list.push_back(f);
+    const std::string verified = a.target == "pzt" ? "" : a.target;
+    const auto it = std::find(format_list.begin(), format_list.end(), verified);
+    if (!verified.empty() && it == format_list.end())
+      format_list.insert(format_list.begin(), verified);
+    if (it != format_list.end()) std::rotate(format_list.begin(), it, it + 1);
+  }
   std::vector<std::string> exported;
-  std::stringstream formats(a.formats);
-  std::string format;
   bool first = true;
-  while (std::getline(formats, format, ',')) {
+  for (const std::string& format : format_list) {
     const std::string ext = format == "c-header" ? "h" : (format == "ros2" ? "ros2.yaml" : format);
     const std::string file = d + "/controller." + ext;
     RunPzt(first ? "export, and verify the discrete controller" : "export as " + format,
            "export --gains " + Quote(d + "/gains.json") + " --plant " + Quote(d + "/fit.json") +
-               " --format " + Quote(format) + " --ts " + Fmt(a.ts_s, "%.17g") + limit +
+               " --format " + Quote(format) + " --ts " + Fmt(a.ts_s, "%.17g") +
                (first ? " --verify --scenario " + Quote(scenario) : "") + " --force --out " +
                Quote(file),
            first ? d + "/verification.json" : "", &steps);
@@ -323,6 +355,9 @@ void RegisterPipeline(CLI::App& app) {
   c->add_option("--budget", a->budget, "Tuning evaluations")->capture_default_str();
   c->add_option("--seed", a->seed, "Tuning seed")->capture_default_str();
   c->add_option("--ts", a->ts_s, "Controller sample period [s]")->capture_default_str();
+  c->add_option("--target", a->target,
+                "Tune for the law this export target runs at --ts (pzt, ros2, linuxcnc, ...; "
+                "see pzt tune --target) and verify that format first");
   c->add_option("--formats", a->formats, "Export formats, comma-separated")->capture_default_str();
   c->add_option("--out", a->out_dir, "Output directory")->required();
   SetAction(c, [a] { Run(*a); });

@@ -10,6 +10,7 @@
 #include "pzt/core/json_io.hpp"
 #include "pzt/export/gains_file.hpp"
 #include "tune_options.hpp"
+#include "tune_target.hpp"
 
 namespace pzt::cli {
 
@@ -20,6 +21,7 @@ struct TuneArgs {
   std::string tuner;
   std::vector<std::string> params;  // key=value
   std::string out_file;
+  TargetArgs target;
 };
 
 nlohmann::json ConstraintsJson(const LoopSpec<double>& base, const tune::PidProblem& problem,
@@ -103,8 +105,17 @@ void Run(const TuneArgs& a, CLI::App* command) {
   const auto tuner = tune::CreateTuner(a.tuner, params, options.max_evaluations);
   const auto owned = BuildCallbacks(a.objective);
   const std::vector<tune::Callback*> callbacks = Pointers(owned);
-  const tune::TuneResult r = tune::Minimize(*tuner, problem, options, callbacks);
-  const nlohmann::json j = ResultJson(a, base, problem, r);
+  // With --target the tuners minimise the sampled-data loop the target runs; the continuous
+  // problem still describes the design (constraints, step metrics) in the record.
+  const auto target_problem =
+      a.target.active() ? BuildTargetProblem(a.target, base, problem.options(), problem.bounds())
+                        : nullptr;
+  const tune::TuneResult r = tune::Minimize(
+      *tuner, target_problem ? static_cast<const tune::Problem&>(*target_problem) : problem,
+      options, callbacks);
+  nlohmann::json j = ResultJson(a, base, problem, r);
+  if (target_problem)
+    j["target_run"] = TargetAnalysisJson(*target_problem, {r.x[0], r.x[1], r.x[2]});
   GainsFile gains_file;
   gains_file.gains = {r.x[0], r.x[1], r.x[2]};
   gains_file.controller = base.controller;
@@ -112,7 +123,8 @@ void Run(const TuneArgs& a, CLI::App* command) {
   gains_file.plant = base.plant;
   gains_file.observer_model = base.model;
   gains_file.tuning = j;
-  gains_file.initial_state = "first-command";  // the continuous loop starts h = 0 there
+  gains_file.initial_state = "first-command";  // both loops start h = 0 there
+  gains_file.target = TargetToJson(a.target);
   WriteGainsFile(a.out_file, gains_file);
   std::printf("%s %s: Kp %.6g Ki %.6g Kd %.6g, cost %.8g\n", a.tuner.c_str(),
               j["index"].get<std::string>().c_str(), r.x[0], r.x[1], r.x[2], r.value);
@@ -145,6 +157,7 @@ void RegisterTune(CLI::App& app) {
       ->group("Tuner");
   c->add_option("--out", args->out_file, "Result file gains.json")->required();
   AddObjectiveOptions(c, &args->objective, true);
+  AddTargetOptions(c, &args->target);
   SetAction(c, [args, c] { Run(*args, c); });
   RegisterTuneThesis(app);
 }

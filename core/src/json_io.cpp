@@ -160,6 +160,14 @@ ControllerOptions ControllerFromJson(const json& j, const std::string& file,
   return c;
 }
 
+nlohmann::json RingingToJson(const Ringing& g) {
+  return {{"from_s", g.from_s},
+          {"total_variation_V", g.total_variation_V},
+          {"du_rms_V_per_s", g.du_rms_V_per_s},
+          {"peak_to_peak_V", g.peak_to_peak_V},
+          {"frequency_Hz", g.frequency_Hz}};
+}
+
 nlohmann::json IntegrationToJson(const IntegrationStats& s) {
   return {{"status", IntegrationStatusName(s.status)},
           {"t_end_s", s.t_end_s},

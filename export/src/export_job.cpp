@@ -113,13 +113,6 @@ ExportPlan PlanExport(const GainsFile& gains, const std::string& path, const Exp
 }
 
 json VerificationToJson(const VerifyResult& r, const VerifyOptions& v, double sample_time_s) {
-  auto ringing = [](const Ringing& g) {
-    return json{{"from_s", g.from_s},
-                {"total_variation_V", g.total_variation_V},
-                {"du_rms_V_per_s", g.du_rms_V_per_s},
-                {"peak_to_peak_V", g.peak_to_peak_V},
-                {"frequency_Hz", g.frequency_Hz}};
-  };
   json j;
   j["target"] = v.target;
   j["sample_time_s"] = sample_time_s;
@@ -136,8 +129,8 @@ json VerificationToJson(const VerifyResult& r, const VerifyOptions& v, double sa
   j["applied_voltage_V"] = {r.applied_min_V, r.applied_max_V};
   j["commanded_voltage_V"] = {r.commanded.min_V, r.commanded.max_V};
   j["samples_commanded_beyond_limits"] = r.commanded.beyond_limits;
-  j["ringing_after_arrival"] = {{"continuous", ringing(r.continuous_ringing)},
-                                {"discrete", ringing(r.discrete_ringing)}};
+  j["ringing_after_arrival"] = {{"continuous", RingingToJson(r.continuous_ringing)},
+                                {"discrete", RingingToJson(r.discrete_ringing)}};
   j["not_carried"] = r.not_carried;
   if (r.suggested_sample_time_s > 0) j["suggested_sample_time_s"] = r.suggested_sample_time_s;
   j["warnings"] = r.warnings;

@@ -217,7 +217,21 @@ double LinuxCncLaw::Step(double u_ref_V, double y_m) {
   return out + p_.offset_V;  // sum2
 }
 
+const std::vector<std::string>& TargetNames() {
+  static const std::vector<std::string> names = {"pzt",      "json",   "yaml",    "ros2",
+                                                 "linuxcnc", "matlab", "c-header"};
+  return names;
+}
+
+void CheckTargetName(const std::string& name) {
+  const auto& n = TargetNames();
+  if (std::find(n.begin(), n.end(), name) == n.end())
+    throw InvalidArgument("unknown target '" + name +
+                          "'; valid: pzt, json, yaml, ros2, linuxcnc, matlab, c-header");
+}
+
 std::unique_ptr<TargetLaw> MakeTargetLaw(const std::string& format, const ExportSpec& s) {
+  CheckTargetName(format);
   const double unit_per_m = LengthUnitPerMetre(s.unit);
   const double unit_per_V = ErrorFactor(s);
   const double ts = s.design.discretization.sample_time_s;
@@ -225,11 +239,7 @@ std::unique_ptr<TargetLaw> MakeTargetLaw(const std::string& format, const Export
     return std::make_unique<Ros2Law>(Ros2ParametersFor(s), unit_per_V, unit_per_m, ts);
   if (format == "linuxcnc")
     return std::make_unique<LinuxCncLaw>(LinuxCncParametersFor(s), unit_per_V, unit_per_m, ts);
-  if (format == "pzt" || format == "json" || format == "yaml" || format == "matlab" ||
-      format == "c-header")
-    return std::make_unique<PztLaw>(s.design);
-  throw InvalidArgument("unknown target '" + format +
-                        "'; valid: pzt, json, yaml, ros2, linuxcnc, matlab, c-header");
+  return std::make_unique<PztLaw>(s.design);
 }
 
 SampledController DeployedLaw(const std::string& target, const ExportSpec& spec,

@@ -8,6 +8,7 @@
 #include "pzt/core/controller.hpp"
 #include "pzt/core/indices.hpp"
 #include "pzt/core/integrator.hpp"
+#include "pzt/core/ringing.hpp"
 #include "pzt/core/stage.hpp"
 #include "pzt/core/step_metrics.hpp"
 
@@ -33,6 +34,7 @@ nlohmann::json ControllerToJson(const ControllerOptions& options);
 // keys and wrong types are errors naming the file and field (prefixed by `where`).
 ControllerOptions ControllerFromJson(const nlohmann::json& j, const std::string& file,
                                      const std::string& where = "controller");
+nlohmann::json RingingToJson(const Ringing& ringing);
 nlohmann::json IntegrationToJson(const IntegrationStats& stats);
 
 // Parses a JSON file; syntax errors name the file, line and column.

@@ -103,6 +103,11 @@ class LinuxCncLaw : public TargetLaw {
   double error_i_ = 0, prev_cmd_ = 0, prev_fb_ = 0, limit_state_ = 0;
 };
 
+// pzt, json, yaml, ros2, linuxcnc, matlab, c-header.
+const std::vector<std::string>& TargetNames();
+// Throws InvalidArgument naming the valid targets unless `name` is one.
+void CheckTargetName(const std::string& name);
+
 // The law of the target that reads `format` ("pzt" = the discrete controller).
 std::unique_ptr<TargetLaw> MakeTargetLaw(const std::string& format, const ExportSpec& spec);
 

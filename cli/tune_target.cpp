@@ -1,0 +1,104 @@
+#include "tune_target.hpp"
+
+#include <cmath>
+
+#include "pzt/core/errors.hpp"
+#include "pzt/core/json_io.hpp"
+#include "pzt/export/export_job.hpp"
+
+namespace pzt::cli {
+
+void AddTargetOptions(CLI::App* c, TargetArgs* a) {
+  const char* group = "Target (tune what will be deployed)";
+  c->add_option("--target", a->target,
+                "Tune the loop this export target runs: pzt (= json, yaml, matlab, c-header), "
+                "ros2 or linuxcnc; the stage under its discrete law at --ts with a zero-order "
+                "hold. Default: the continuous loop")
+      ->group(group);
+  c->add_option("--ts", a->ts_s, "Target sample period [s]")->capture_default_str()->group(group);
+  c->add_flag("--computation-delay", a->computation_delay,
+              "The command of a sample is applied one sample later")
+      ->group(group);
+  c->add_option("--ros-distro", a->ros_distro, "ros2 target: humble, jazzy or kilted")
+      ->capture_default_str()
+      ->group(group);
+  c->add_flag("--error-previous-target", a->error_previous_target,
+              "linuxcnc target: pid's error against the previous command")
+      ->group(group);
+  c->add_option("--tf", a->tf_s,
+                "pzt target: discrete derivative filter Tf [s]; 0 = the loop's "
+                "--derivative-filter, else Ts")
+      ->capture_default_str()
+      ->group(group);
+  c->add_option("--max-du-rms", a->max_du_rms_V_per_s,
+                "Ringing limit: RMS of du/dt of the applied voltage after arrival [V/s]; "
+                "above it the cost grows by --ringing-penalty x the relative excess")
+      ->group(group);
+  c->add_option("--ringing-penalty", a->ringing_penalty, "Weight of the ringing penalty")
+      ->capture_default_str()
+      ->group(group);
+}
+
+std::unique_ptr<tune::SampledPidProblem> BuildTargetProblem(
+    const TargetArgs& a, const LoopSpec<double>& base, const tune::PidObjectiveOptions& objective,
+    const tune::Bounds& bounds) {
+  CheckTargetName(a.target);
+  GainsFile start;
+  start.gains = base.gains;
+  start.controller = base.controller;
+  start.has_plant = start.has_observer_model = true;
+  start.plant = base.plant;
+  start.observer_model = base.model;
+  ExportSettings s;
+  s.sample_time_s = a.ts_s;
+  if (a.tf_s < 0) ThrowViolation("--tf", a.tf_s, ">= 0");
+  s.derivative_filter_s = a.tf_s;
+  s.ros_distro = ParseRosDistro(a.ros_distro);
+  s.linuxcnc_error_previous_target = a.error_previous_target;
+  s.reference = ParseSignalSpec(objective.scenarios.front().spec);
+  s.t_end_s = objective.scenarios.front().t_end_s;
+  const ExportSpec prototype = PlanExport(start, "", s).spec;
+  const std::string target = a.target;
+  const bool delay = a.computation_delay;
+  tune::SampledLawFactory factory = [prototype, target, delay](const PidGains& g) {
+    ExportSpec spec = prototype;
+    spec.design = DesignDiscreteController(prototype.design.controller, g, prototype.design.model,
+                                           prototype.design.discretization);
+    return DeployedLaw(target, spec, delay);
+  };
+  tune::SampledObjectiveOptions o;
+  o.objective = objective;
+  o.sample_time_s = a.ts_s;
+  o.max_du_rms_V_per_s = a.max_du_rms_V_per_s;
+  o.ringing_penalty = a.ringing_penalty;
+  return std::make_unique<tune::SampledPidProblem>(base.plant, base.model.d_m_per_V,
+                                                   std::move(factory), o, bounds);
+}
+
+nlohmann::json TargetToJson(const TargetArgs& a) {
+  if (!a.active()) return nullptr;
+  nlohmann::json j = {
+      {"format", a.target}, {"sample_time_s", a.ts_s}, {"computation_delay", a.computation_delay}};
+  if (a.target == "ros2") j["ros_distro"] = a.ros_distro;
+  if (a.target == "linuxcnc") j["error_previous_target"] = a.error_previous_target;
+  if (a.tf_s > 0) j["derivative_filter_s"] = a.tf_s;
+  if (std::isfinite(a.max_du_rms_V_per_s)) j["max_du_rms_V_per_s"] = a.max_du_rms_V_per_s;
+  return j;
+}
+
+nlohmann::json TargetAnalysisJson(const tune::SampledPidProblem& problem, const PidGains& gains) {
+  const tune::SampledAnalysis a = problem.Analyse(gains);
+  nlohmann::json j;
+  j["cost"] = a.cost;
+  j["raw_cost"] = a.raw_cost;
+  j["diverged"] = a.diverged;
+  if (!a.indices.empty())
+    j["indices"] = IndicesToJson(a.indices.front(), problem.options().objective.weights);
+  j["overshoot_pct"] =
+      std::isnan(a.overshoot_pct) ? nlohmann::json() : nlohmann::json(a.overshoot_pct);
+  j["applied_voltage_range_V"] = {a.u_min_seen_V, a.u_max_seen_V};
+  j["ringing_after_arrival"] = RingingToJson(a.ringing);
+  return j;
+}
+
+}  // namespace pzt::cli

@@ -1,0 +1,40 @@
+#pragma once
+// `pzt tune --target FORMAT --ts TS`: tune the sampled-data loop the target will run (its own
+// discrete law at Ts, zero-order hold, optional computation delay) instead of the continuous
+// design.
+
+#include <limits>
+#include <memory>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "pzt/core/simulation.hpp"
+#include "pzt/tune/sampled_pid_problem.hpp"
+
+namespace pzt::cli {
+
+struct TargetArgs {
+  std::string target;  // empty: the continuous loop
+  double ts_s = 1e-4;
+  bool computation_delay = false;
+  std::string ros_distro = "jazzy";
+  bool error_previous_target = false;
+  double tf_s = 0.0;  // pzt's discrete derivative filter; 0: the loop's, else Tf = Ts
+  double max_du_rms_V_per_s = std::numeric_limits<double>::infinity();
+  double ringing_penalty = tune::SampledObjectiveOptions{}.ringing_penalty;
+  bool active() const { return !target.empty(); }
+};
+
+void AddTargetOptions(CLI::App* command, TargetArgs* args);
+// The sampled-data problem of the target for the base loop and objective.
+std::unique_ptr<tune::SampledPidProblem> BuildTargetProblem(
+    const TargetArgs& args, const LoopSpec<double>& base,
+    const tune::PidObjectiveOptions& objective, const tune::Bounds& bounds);
+// gains.json's "target": what the gains were tuned for.
+nlohmann::json TargetToJson(const TargetArgs& args);
+// The target run of these gains, for the tuning record.
+nlohmann::json TargetAnalysisJson(const tune::SampledPidProblem& problem, const PidGains& gains);
+
+}  // namespace pzt::cli

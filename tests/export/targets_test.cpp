@@ -1,0 +1,166 @@
+// The targets' laws against hand-worked samples of their sources (control_toolbox Pid +
+// pid_controller per distribution, LinuxCNC pid.c), their limits, and the verification that
+// runs them.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "pzt/core/errors.hpp"
+#include "pzt/export/controller_export.hpp"
+#include "pzt/export/targets.hpp"
+#include "pzt/export/verify.hpp"
+
+namespace pzt {
+namespace {
+
+constexpr double kD = 9.013e-7;  // the thesis' d [m/V]
+constexpr double kTs = 1e-4;
+
+ExportSpec Spec(LoopMode mode, double u_min, double u_max, AntiWindup aw = AntiWindup::kClamping) {
+  ControllerOptions c;
+  c.mode = mode;
+  c.u_min_V = u_min;
+  c.u_max_V = u_max;
+  c.anti_windup = aw;
+  DiscretizationOptions o;
+  o.sample_time_s = kTs;
+  ExportSpec s;
+  s.design = DesignDiscreteController(c, {62.61, 80.0102, 0.0301}, StageParams{}, o);
+  s.unit = LengthUnit::kMicrometre;
+  s.reference_min_V = 0;
+  s.reference_max_V = 80;
+  return s;
+}
+
+TEST(Ros2Law, JazzyIntegratesAfterTheOutputAndAddsTheFeedforwardAfterTheClamp) {
+  ExportSpec s = Spec(LoopMode::kHybrid, -1e3, 1e3, AntiWindup::kNone);
+  const Ros2Parameters p = Ros2ParametersFor(s);
+  EXPECT_DOUBLE_EQ(p.p, 62.61 / (kD * 1e6));
+  EXPECT_DOUBLE_EQ(p.u_clamp_max, 1e3 - 80);  // room for the feedforward of the range
+  EXPECT_DOUBLE_EQ(p.u_clamp_min, -1e3);
+  Ros2Law law(p, kD * 1e6, 1e6, kTs);
+  // Sample 0: reference 1 V = 0.9013 um, stage at 0.5 um; the Pid's last error is 0 (kick).
+  const double r0 = 1 * kD * 1e6, e0 = r0 - 0.5;
+  EXPECT_NEAR(law.Step(1, 0.5e-6), p.feedforward_gain * r0 + p.p * e0 + p.d * e0 / kTs, 1e-9);
+  // Sample 1: forward Euler, the i term holds the previous sample's error.
+  const double e1 = r0 - 0.6;
+  EXPECT_NEAR(law.Step(1, 0.6e-6),
+              p.feedforward_gain * r0 + p.p * e1 + p.i * kTs * e0 + p.d * (e1 - e0) / kTs, 1e-9);
+}
+
+TEST(Ros2Law, HumbleIntegratesFirstAndClampsOnlyTheIntegral) {
+  ExportSpec s = Spec(LoopMode::kPid, -30, 150, AntiWindup::kNone);
+  s.ros_distro = RosDistro::kHumble;
+  const Ros2Parameters p = Ros2ParametersFor(s);
+  EXPECT_TRUE(std::isinf(p.u_clamp_max));
+  EXPECT_FALSE(p.total_within_limits);
+  EXPECT_FALSE(p.antiwindup);
+  Ros2Law law(p, kD * 1e6, 1e6, kTs);
+  const double e0 = 5.0;  // um
+  const double u0 = law.Step(5.0 / (kD * 1e6), 0.0);
+  EXPECT_NEAR(u0, p.p * e0 + p.i * kTs * e0 + p.d * e0 / kTs, 1e-9 * std::abs(u0));
+  EXPECT_GT(u0, 150.0);  // humble cannot hold the limit
+}
+
+TEST(Ros2Law, ClampsKeepTheTotalInsideTheLimitsOverTheReferenceRange) {
+  for (RosDistro distro : {RosDistro::kJazzy, RosDistro::kKilted}) {
+    ExportSpec s = Spec(LoopMode::kHybrid, -30, 150);
+    s.ros_distro = distro;
+    const Ros2Parameters p = Ros2ParametersFor(s);
+    EXPECT_TRUE(p.total_within_limits);
+    Ros2Law law(p, kD * 1e6, 1e6, kTs);
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> ref(0, 80), y(-20e-6, 200e-6);
+    for (int k = 0; k < 2000; ++k) {
+      const double u = law.Step(ref(rng), y(rng));
+      EXPECT_GE(u, -30 - 1e-9);
+      EXPECT_LE(u, 150 + 1e-9);
+    }
+  }
+  // No room left for the PID: refused with the reason.
+  ExportSpec s = Spec(LoopMode::kHybrid, 0, 80);
+  EXPECT_THROW(Ros2ParametersFor(s), InvalidArgument);
+}
+
+TEST(LinuxCncLaw, FollowsPidCAndHoldsAsymmetricLimitsExactly) {
+  ExportSpec s = Spec(LoopMode::kHybrid, -30, 150);
+  s.unit = LengthUnit::kMillimetre;
+  const LinuxCncParameters p = LinuxCncParametersFor(s);
+  EXPECT_DOUBLE_EQ(p.p, 62.61 / (kD * 1e3));  // per mm
+  EXPECT_DOUBLE_EQ(p.offset_V, 60);
+  EXPECT_DOUBLE_EQ(p.max_output_V, 90);
+  EXPECT_DOUBLE_EQ(p.bias_V, -60);
+  {
+    LinuxCncLaw law(p, kD * 1e3, 1e3, kTs);
+    // command 1e-4 mm, feedback 0.4e-4 mm; prev_cmd = prev_fb = 0.
+    const double cmd = 1e-4, fb = 0.4e-4, e = cmd - fb;
+    const double expected =
+        -60 + p.p * e + p.i * e * kTs + p.d * (cmd - fb) / kTs + p.ff0 * cmd;  // < 90: no clamp
+    ASSERT_LT(std::abs(expected), 90);
+    EXPECT_NEAR(law.Step(cmd / (kD * 1e3), fb * 1e-3), expected + 60, 1e-9);
+  }
+  {
+    s.linuxcnc_error_previous_target = true;
+    LinuxCncLaw law(LinuxCncParametersFor(s), kD * 1e3, 1e3, kTs);
+    const double cmd = 1e-4, fb = 0.4e-4, e = 0.0 - fb;  // against the previous command, 0
+    EXPECT_NEAR(law.Step(cmd / (kD * 1e3), fb * 1e-3),
+                p.p * e + p.i * e * kTs + p.d * (cmd - fb) / kTs + p.ff0 * cmd, 1e-9);
+  }
+  LinuxCncLaw law(p, kD * 1e3, 1e3, kTs);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> ref(-50, 200), y(-100e-6, 300e-6);
+  double lo = 1e9, hi = -1e9;
+  for (int k = 0; k < 2000; ++k) {
+    const double u = law.Step(ref(rng), y(rng));
+    lo = std::min(lo, u);
+    hi = std::max(hi, u);
+  }
+  EXPECT_DOUBLE_EQ(lo, -30);  // both limits reached, neither passed
+  EXPECT_DOUBLE_EQ(hi, 150);
+  ExportSpec one_sided = Spec(LoopMode::kHybrid, -std::numeric_limits<double>::infinity(), 150);
+  EXPECT_THROW(LinuxCncParametersFor(one_sided), InvalidArgument);
+}
+
+TEST(VerifyExport, EveryTargetsAppliedVoltageStaysInsideTheLimits) {
+  for (const char* target : {"pzt", "ros2", "linuxcnc"}) {
+    ExportSpec s = Spec(LoopMode::kHybrid, -30, 150);
+    VerifyOptions v;
+    v.t_end_s = 0.05;
+    v.target = target;
+    const VerifyResult r = VerifyExport(s, StageParams{}, v);
+    EXPECT_TRUE(r.stable) << target;
+    EXPECT_GE(r.applied_min_V, -30) << target;
+    EXPECT_LE(r.applied_max_V, 150) << target;
+    EXPECT_GT(r.discrete.iae, 0) << target;
+    EXPECT_EQ(r.not_carried.empty(), std::string(target) == "pzt") << target;
+  }
+}
+
+TEST(VerifyExport, RefusesHorizonsTheSampleTimeCannotHold) {
+  ExportSpec s = Spec(LoopMode::kHybrid, -30, 150);
+  VerifyOptions v;
+  v.t_end_s = kTs / 2;
+  EXPECT_THROW(VerifyExport(s, StageParams{}, v), InvalidArgument);
+  v.t_end_s = 2e3;  // 2e7 samples
+  EXPECT_THROW(VerifyExport(s, StageParams{}, v), InvalidArgument);
+}
+
+TEST(Ringing, MeasuresAnAlternatingVoltage) {
+  std::vector<double> t, u;
+  for (int k = 0; k < 101; ++k) {
+    t.push_back(k * 1e-3);
+    u.push_back(k < 50 ? 80.0 : (k % 2 ? 150.0 : -30.0));
+  }
+  const Ringing r = MeasureRinging(t, u, 0.05);
+  EXPECT_DOUBLE_EQ(r.peak_to_peak_V, 180);
+  EXPECT_DOUBLE_EQ(r.total_variation_V, 50 * 180);
+  EXPECT_NEAR(r.frequency_Hz, 0.5 * 49 / 0.05, 1e-9);  // 500 Hz, a period of two samples
+  EXPECT_NEAR(r.du_rms_V_per_s, 180 / 1e-3, 1e-6);
+  const std::vector<double> x = {0, 0.5, 0.99, 1.01, 1.0};
+  EXPECT_DOUBLE_EQ(ArrivalTime({0, 1, 2, 3, 4}, x, 1.0), 2);
+}
+
+}  // namespace
+}  // namespace pzt
