@@ -73,7 +73,7 @@ void AddOscillatorSimulateOptions(CLI::App* c, OscillatorSimulateArgs* a) {
       ->capture_default_str();
   c->add_flag("--periodic", a->periodic,
               "bouc-wen-oscillator: the input is one period of a periodic force; output the "
-              "periodic steady state (warm-up periods until two periods agree to 1e-8 of the RMS)");
+              "periodic steady state (warm-up periods until two periods agree to 1e-5 of the RMS)");
   c->add_option("--output-filter", a->output_filter,
                 "bouc-wen-oscillator: filter the output as the acquisition did: none or "
                 "benchmark-decimation (the Noel-Schoukens simulator's 2-2-5 FIR decimation)")
@@ -124,8 +124,7 @@ void RunOscillatorSimulation(const OscillatorSimulateArgs& a, const SharedSimula
   summary["sample_interval_s"] = force.interval_s;
   bool ok = true;
   if (a.periodic) {
-    PeriodicOptions periodic;
-    periodic.relative_tolerance = 1e-8;
+    const PeriodicOptions periodic{};  // two periods agree to 1e-5 of the RMS
     const auto prediction =
         PredictPeriodic<double>(n, periodic, [&](size_t samples, std::vector<double>& out) {
           const bool run_ok = simulate(samples);
