@@ -139,11 +139,8 @@ void Run(IdentifyArgs a) {
                  "(a local minimum); try --multistart 10\n";
   if (!result.converged)
     std::cerr << "pzt: warning: the fit did not converge (" << result.termination << ")\n";
-  if (dynamic_cast<const PiezoStage*>(result.model.get()) != nullptr) {
-    for (const std::string& w :
-         ImplausibleUnitWarnings(PiezoStage::Stage(result.values.data()), logs))
-      std::cerr << "pzt: warning: " << w << "\n";
-  }
+  for (const std::string& w : ImplausibleUnitWarnings(*result.model, result.values, logs))
+    std::cerr << "pzt: warning: " << w << "\n";
   if (!a.report_dir.empty()) {
     for (size_t l = 0; l < logs.size(); ++l) {
       const LogFit& f = result.logs[l];

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "pzt/identify/piezo_stage.hpp"
+
 namespace pzt::identify {
 
 namespace {
@@ -59,6 +61,14 @@ std::vector<std::string> ImplausibleUnitWarnings(const StageParams& p,
         << " (or the voltage in mV or kV: --input-unit)";
     });
   return warnings;
+}
+
+std::vector<std::string> ImplausibleUnitWarnings(const Model& model,
+                                                 const std::vector<double>& values,
+                                                 const std::vector<StageLog>& logs) {
+  if (!dynamic_cast<const PiezoStage*>(&model) || values.size() != model.Parameters().size())
+    return {};
+  return ImplausibleUnitWarnings(PiezoStage::Stage(values.data()), logs);
 }
 
 }  // namespace pzt::identify

@@ -12,11 +12,17 @@
 #include <vector>
 
 #include "pzt/core/stage.hpp"
+#include "pzt/identify/model.hpp"
 #include "pzt/identify/stage_log.hpp"
 
 namespace pzt::identify {
 
 std::vector<std::string> ImplausibleUnitWarnings(const StageParams& fitted,
+                                                 const std::vector<StageLog>& logs);
+// The same for a fit of any model (values in model.Parameters() order): the rules are the
+// piezo stage's, other models get none.
+std::vector<std::string> ImplausibleUnitWarnings(const Model& model,
+                                                 const std::vector<double>& values,
                                                  const std::vector<StageLog>& logs);
 
 }  // namespace pzt::identify
