@@ -6,6 +6,7 @@
 #include <map>
 
 #include "pzt/core/errors.hpp"
+#include "pzt/core/parse.hpp"
 #include "pzt/core/table.hpp"
 
 namespace pzt::identify {
@@ -68,7 +69,7 @@ double ColumnFactor(const Table& table, const std::string& kind, int column,
 std::string Label(const Table& table, int column) {
   std::string label = "column " + std::to_string(column + 1);
   if (column < static_cast<int>(table.header.size()) && !table.header[column].empty())
-    label += " (" + table.header[column] + ")";
+    label += " (" + Printable(table.header[column]) + ")";
   return label;
 }
 
