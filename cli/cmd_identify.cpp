@@ -115,6 +115,15 @@ void Run(IdentifyArgs a) {
                                             a.options.model, &validation_predictions[v]));
     validation_fits.back().initial_state_reason = reason;
   }
+  std::vector<std::string>& warnings = result.diagnostics.warnings;
+  for (const std::string& w : ValidationWarnings(result, spec, validation_fits))
+    warnings.push_back(w);
+  if (result.logs.front().rmse_m > result.linear.logs.front().rmse_m)
+    warnings.push_back(
+        "the fit is worse than the static linear model x = g u + offset (a local minimum); try "
+        "--multistart 10");
+  for (const std::string& w : ImplausibleUnitWarnings(*result.model, result.values, logs))
+    warnings.push_back(w);
   nlohmann::json fit = FitToJson(result, validation_fits, a.options);
   fit["validation_periodic"] = nlohmann::json::array();
   for (const StageLog& log : periodic_logs) {
@@ -132,15 +141,12 @@ void Run(IdentifyArgs a) {
 
   if (!result.identifiability_note.empty())
     std::cerr << "pzt: note: " << result.identifiability_note << "\n";
-  if (!result.uncertainty.available)
-    std::cerr << "pzt: warning: " << result.uncertainty.message << "\n";
-  if (result.logs.front().rmse_m > result.linear.logs.front().rmse_m)
-    std::cerr << "pzt: warning: the fit is worse than the static linear model x = g u + offset "
-                 "(a local minimum); try --multistart 10\n";
-  if (!result.converged)
-    std::cerr << "pzt: warning: the fit did not converge (" << result.termination << ")\n";
-  for (const std::string& w : ImplausibleUnitWarnings(*result.model, result.values, logs))
-    std::cerr << "pzt: warning: " << w << "\n";
+  for (const LogFit& f : result.logs)
+    std::cerr << "pzt: note: " << f.file << ": initial state "
+              << InitialStateKindName(f.initial_state) << " (" << f.initial_state_reason << ")\n";
+  std::cerr << "pzt: note: RMSE / noise = " << result.diagnostics.rmse_over_noise << " (noise "
+            << result.diagnostics.noise_m << " m, estimated from the residual)\n";
+  for (const std::string& w : warnings) std::cerr << "pzt: warning: " << w << "\n";
   if (!a.report_dir.empty()) {
     for (size_t l = 0; l < logs.size(); ++l) {
       const LogFit& f = result.logs[l];

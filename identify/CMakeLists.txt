@@ -12,6 +12,7 @@ pzt_add_library(pzt_identify pzt::identify
     src/identify.cpp
     src/log_cost.cpp
     src/uncertainty.cpp
+    src/diagnostics.cpp
     src/fit_json.cpp
     src/generate.cpp
   PUBLIC pzt::core Ceres::ceres

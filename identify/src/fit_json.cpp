@@ -23,6 +23,10 @@ json LogFitToJson(const Model& model, const LogFit& f) {
             {"drift_m_per_s", f.drift_m_per_s},
             {"delay_s", f.delay_s},
             {"initial_state", state}};
+  if (f.noise_m > 0) {
+    j["noise_m"] = f.noise_m;
+    j["residual_lag1"] = f.residual_lag1;
+  }
   return j;
 }
 
@@ -78,6 +82,10 @@ json FitToJson(const IdentifyResult& r, const std::vector<LogFit>& validation,
   for (const LogFit& f : r.linear.validation)
     linear["validation"].push_back(LogFitToJson(model, f));
   j["linear_baseline"] = linear;
+  json diagnostics = {{"noise_m", r.diagnostics.noise_m},
+                      {"rmse_over_noise", r.diagnostics.rmse_over_noise},
+                      {"warnings", r.diagnostics.warnings}};
+  j["diagnostics"] = diagnostics;
   j["initial_state"] = InitialStateChoiceName(options.initial_state);
   j["input_hold"] = InputHoldName(options.model.input_hold);
   j["skip_samples"] = options.skip_samples;

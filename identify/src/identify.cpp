@@ -68,6 +68,31 @@ std::shared_ptr<const ceres::LossFunction> MakeLoss(const IdentifyOptions& o) {
   return nullptr;
 }
 
+// Stops a start that is not heading for a better minimum than the best one so far: after
+// `patience` iterations, a start whose cost is above `margin` times the best final cost and
+// fell by less than 1 % in its last iteration has stalled in a worse basin. Hopeless starts
+// then cost a few iterations instead of a full descent; descending ones go on.
+class EarlyAbandonment : public ceres::IterationCallback {
+ public:
+  EarlyAbandonment(double best_cost, int patience, double margin)
+      : best_(best_cost), patience_(patience), margin_(margin) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
+    const bool stalled = s.step_is_successful ? s.cost_change < 0.01 * s.cost : true;
+    if (s.iteration >= patience_ && s.cost > margin_ * best_ && stalled) {
+      abandoned_ = true;
+      return ceres::SOLVER_ABORT;
+    }
+    return ceres::SOLVER_CONTINUE;
+  }
+  bool abandoned() const { return abandoned_; }
+
+ private:
+  double best_;
+  int patience_;
+  double margin_;
+  bool abandoned_ = false;
+};
+
 // Fixes, bounds and manifolds of one block. free(i): whether slot i is estimated;
 // internal(i, v): a value in solver coordinates.
 template <class Free, class Internal>
@@ -142,6 +167,8 @@ void IdentifyOptions::Validate() const {
   if (!(loss_scale_m > 0 && std::isfinite(loss_scale_m)))
     ThrowViolation("IdentifyOptions::loss_scale_m", loss_scale_m, "loss_scale_m > 0");
   if (multistart < 0) ThrowViolation("IdentifyOptions::multistart", multistart, ">= 0");
+  if (abandon_after_iterations < 0)
+    ThrowViolation("IdentifyOptions::abandon_after_iterations", abandon_after_iterations, ">= 0");
   if (!(multistart_spread > 1))
     ThrowViolation("IdentifyOptions::multistart_spread", multistart_spread, "> 1");
   if (max_iterations < 0) ThrowViolation("IdentifyOptions::max_iterations", max_iterations, ">= 0");
@@ -343,7 +370,9 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
   std::vector<std::vector<double>> nuisance_starts;
   for (size_t l = 0; l < logs.size(); ++l) nuisance_starts.push_back(nuisance_start(l));
 
-  auto solve = [&](const std::vector<double>& physical_values, int index, int starts) {
+  // best_cost: the best final cost of the earlier starts (infinity for the first).
+  auto solve = [&](const std::vector<double>& physical_values, int index, int starts,
+                   double best_cost) {
     auto run = std::make_unique<Run>();
     for (size_t i = 0; i < P; ++i) run->physical.push_back(ToSolver(params[i], physical_values[i]));
     run->nuisance = nuisance_starts;
@@ -376,18 +405,27 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
     solver.logging_type = ceres::SILENT;
     ProgressPrinter progress(options, t_start, index, starts);
     solver.callbacks.push_back(&progress);
+    EarlyAbandonment abandon(best_cost, options.abandon_after_iterations, 1.5);
+    if (std::isfinite(best_cost) && options.abandon_after_iterations > 0)
+      solver.callbacks.push_back(&abandon);
     ceres::Solve(solver, &problem, &run->summary);
     return run;
   };
 
   const int starts = 1 + options.multistart;
+  double nyquist_rad_per_s = INFINITY;
+  for (const StageLog& log : logs)
+    nyquist_rad_per_s = std::min(nyquist_rad_per_s, M_PI / log.MedianInterval_s());
   std::mt19937_64 rng(options.seed);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   std::unique_ptr<Run> best;
   result.starts = starts;
   for (int s = 0; s < starts; ++s) {
     std::vector<double> v = start_values;
-    if (s > 0) {
+    // A draw whose fastest pole is beyond the samples' Nyquist frequency is drawn again (up
+    // to 20 times): the log cannot resolve such a start, and simulating it costs many steps.
+    for (int draw = 0; s > 0 && draw < 20; ++draw) {
+      v = start_values;
       const double spread = std::log(options.multistart_spread);
       for (size_t i = 0; i < P; ++i) {
         if (!spec.physical[i].free) continue;
@@ -397,8 +435,9 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
           v[i] += unit(rng) * std::abs(v[i]);
         v[i] = std::clamp(v[i], spec.physical[i].lower, spec.physical[i].upper);
       }
+      if (model.FastestPole_rad_per_s(v) <= nyquist_rad_per_s) break;
     }
-    std::unique_ptr<Run> run = solve(v, s, starts);
+    std::unique_ptr<Run> run = solve(v, s, starts, best ? best->summary.final_cost : INFINITY);
     result.total_iterations += static_cast<int>(run->summary.iterations.size()) - 1;
     if (run->usable() && (!best || run->summary.final_cost < best->summary.final_cost)) {
       best = std::move(run);
@@ -438,6 +477,12 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
     const std::vector<double> prediction =
         PredictOutput(model, result.values, logs[l], si, kinds[l], options.model);
     LogFit fit = ScoreFit(logs[l], prediction, options.skip_samples);
+    std::vector<double> residual;
+    for (size_t i = options.skip_samples; i < logs[l].size(); ++i)
+      residual.push_back(logs[l].y_m[i] - prediction[i]);
+    fit.noise_m = EstimateNoise_m(residual);
+    fit.residual_lag1 = LagOneCorrelation(residual);
+    fit.sample_interval_s = logs[l].MedianInterval_s();
     fit.offset_m = si[kOffset];
     fit.drift_m_per_s = si[kDrift];
     fit.delay_s = si[kDelay];
@@ -458,6 +503,7 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
   result.iterations = static_cast<int>(best->summary.iterations.size()) - 1;
   result.final_cost = best->summary.final_cost;
   result.solver_report = best->summary.BriefReport();
+  result.diagnostics = Diagnose(result, spec, options.model);
   result.wall_time_s = Seconds(t_start);
   return result;
 }

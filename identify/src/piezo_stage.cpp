@@ -122,6 +122,30 @@ double PiezoStage::FastestPole_rad_per_s(const std::vector<double>& v) const {
   return Pole(v[kM], v[kB], v[kK]);
 }
 
+std::vector<std::string> PiezoStage::Warnings(const std::vector<double>& v,
+                                              const std::vector<bool>& free,
+                                              double sample_interval_s) const {
+  std::vector<std::string> warnings;
+  std::ostringstream w;
+  if (free[kAlpha] && v[kAlpha] < 1e-3) {
+    w << "alpha = " << v[kAlpha]
+      << ": the hysteresis is switched off (a degenerate minimum, or a log without loops); "
+         "beta and gamma mean nothing here";
+    warnings.push_back(w.str());
+    w.str("");
+  }
+  const double pole = Pole(v[kM], v[kB], v[kK]);
+  const double nyquist = M_PI / sample_interval_s;
+  if ((free[kM] || free[kB]) && pole > nyquist) {
+    w << "the fastest mechanical pole (" << pole << " rad/s) is beyond the Nyquist frequency of "
+      << "the samples (" << nyquist
+      << " rad/s): the log does not determine m/k, which absorbs whatever happens within a "
+         "sample interval (a delay, the input between samples)";
+    warnings.push_back(w.str());
+  }
+  return warnings;
+}
+
 std::vector<double> PiezoStage::Values(const StageParams& s) {
   return {s.m_kg,  s.b_Ns_per_m, s.k_N_per_m,   s.d_m_per_V,
           s.alpha, s.beta_per_V, s.gamma_per_V, s.n};

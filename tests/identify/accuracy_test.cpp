@@ -59,6 +59,9 @@ TEST_P(identify_FarStart, MultiStartRecoversFromEveryParameterScaled) {
   IdentifyOptions options;
   options.multistart = 6;
   options.seed = 3;
+  // Far starts wander through poles far beyond the 10 kHz samples; 8 steps per sample interval
+  // (poles up to 1.6e5 rad/s) keep this test fast without changing its answer.
+  options.model.max_substeps = 8;
   const IdentifyResult r = Identify({log}, spec, options);
   ExpectIdentifiableNear(Stage(r), kTruth, 0.005);
   EXPECT_LE(r.logs[0].rmse_m, 1.05 * kNoise_m);
@@ -166,6 +169,36 @@ TEST(identify_Identifiability, FixingMInsteadOfKGivesTheSameRatios) {
   EXPECT_DOUBLE_EQ(Stage(r).m_kg, 1.0);
   ExpectIdentifiableNear(Stage(r), kTruth, 0.005);
   EXPECT_NE(r.identifiability_note.find("m is fixed"), std::string::npos);
+}
+
+TEST(identify_ExplicitStart, IsUsedAsGivenWithoutTheDefaultGrid) {
+  const StageLog log = Generated(Excitation::kTriangle, 0.1, 95);
+  ParameterSpec spec;
+  for (const char* name : {"m", "b", "d", "alpha", "beta", "gamma"})
+    spec.SetStart(name, GetStageParameter(kTruth, name) * 1.3);
+  IdentifyOptions options;
+  options.max_iterations = 0;  // the result is the start itself
+  const IdentifyResult r = Identify({log}, spec, options);
+  for (const char* name : {"m", "b", "d", "alpha", "beta", "gamma"})
+    EXPECT_NEAR(GetStageParameter(Stage(r), name) / GetStageParameter(kTruth, name), 1.3, 1e-9)
+        << name;
+}
+
+TEST(identify_Diagnostics, ReportTheNoiseAndWarnOnAFitFarAboveIt) {
+  const StageLog log = Generated(Excitation::kRandomTriangles, 0.3, 96);
+  const IdentifyResult good = Identify({log}, ParameterSpec{}, IdentifyOptions{});
+  EXPECT_NEAR(good.diagnostics.noise_m, kNoise_m, 0.1 * kNoise_m);
+  EXPECT_LT(good.diagnostics.rmse_over_noise, 1.05);
+  ParameterSpec wrong;
+  wrong.Fix("alpha", 0.1);  // far from the truth's 0.38: the fit cannot reach the noise
+  IdentifyOptions few;
+  few.max_iterations = 10;  // enough to see it stay far above the noise
+  const IdentifyResult bad = Identify({log}, wrong, few);
+  EXPECT_GT(bad.diagnostics.rmse_over_noise, 1.5);
+  bool warned = false;
+  for (const std::string& w : bad.diagnostics.warnings)
+    warned = warned || w.find("times the noise") != std::string::npos;
+  EXPECT_TRUE(warned);
 }
 
 TEST(identify_Divergence, AStartThatBlowsUpIsAnErrorNotANaN) {

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "pzt/identify/diagnostics.hpp"
 #include "pzt/identify/model.hpp"
 #include "pzt/identify/parameter_spec.hpp"
 #include "pzt/identify/stage_log.hpp"
@@ -35,7 +36,11 @@ struct IdentifyOptions {
   // lowest final cost wins.
   int multistart = 0;
   double multistart_spread = 3.0;
-  uint64_t seed = 1;         // of the multi-start draws
+  uint64_t seed = 1;  // of the multi-start draws
+  // A start after the first is abandoned when, after this many iterations, its cost is still
+  // above 1.5 times the best final cost so far and no longer falling by 1 % per iteration
+  // (0: never).
+  int abandon_after_iterations = 0;
   int max_iterations = 200;  // Levenberg-Marquardt iterations per start
   // Ceres: stop when |delta cost| / cost < function_tolerance, or
   // |delta x| < parameter_tolerance (|x| + parameter_tolerance), or max |gradient| <
@@ -64,6 +69,9 @@ struct LogFit {
   InitialStateKind initial_state = InitialStateKind::kRest;
   std::string initial_state_reason;
   std::vector<double> state0;  // the model's InitialStates() values at the first sample
+  // Of the residual (fit logs only): white-noise level from its third differences, lag-1
+  // autocorrelation; and the median sample interval.
+  double noise_m = 0.0, residual_lag1 = 0.0, sample_interval_s = 0.0;
 };
 
 // The static linear model x = g u + offset, for comparison: g and offset by least squares on
@@ -89,6 +97,7 @@ struct IdentifyResult {
   double final_cost = 0.0;          // 1/2 sum of squared residuals in um^2
   double wall_time_s = 0.0;
   std::string solver_report;  // Ceres' brief report of the winning start
+  Diagnostics diagnostics;
 };
 
 // Throws InvalidArgument for invalid options or spec (identifiability included) and when no

@@ -67,7 +67,7 @@ struct ModelOptions {
   double stability_fraction = 0.5;
   // Steps per sample interval beyond which a run is refused (the cost functor returns false and
   // Ceres shrinks its step): such poles are far beyond what the sample rate resolves.
-  int max_substeps = 8;
+  int max_substeps = 64;
   double divergence_limit_m = 1.0;  // |output| beyond this is a diverged run
   InputHold input_hold = InputHold::kLinear;
   void Validate() const;
@@ -118,6 +118,14 @@ class Model {
                         std::vector<double>* output_rate) const = 0;
   // The autodiff cost of one log (model_cost.hpp builds it for every ModelFor).
   virtual ceres::CostFunction* MakeCost(const struct LogCostSpec& spec) const = 0;
+  // Warnings about a fitted parameter set that only the model can recognise (a term switched
+  // off, a pole beyond what the sample interval resolves), one sentence each.
+  virtual std::vector<std::string> Warnings(const std::vector<double>& values,
+                                            const std::vector<bool>& free,
+                                            double sample_interval_s) const {
+    (void)values, (void)free, (void)sample_interval_s;
+    return {};
+  }
   // fit.json "parameters" (what `pzt simulate --plant` reads for this model).
   virtual nlohmann::json ParametersJson(const std::vector<double>& values) const;
 };

@@ -36,6 +36,9 @@ class PiezoStage : public Model {
                                    const ModelOptions& options) const override;
   double FastestPole_rad_per_s(const std::vector<double>& values) const override;
   nlohmann::json ParametersJson(const std::vector<double>& values) const override;
+  std::vector<std::string> Warnings(const std::vector<double>& values,
+                                    const std::vector<bool>& free,
+                                    double sample_interval_s) const override;
 
   template <typename T>
   static StageParameters<T> Stage(const T* p) {

@@ -1,0 +1,40 @@
+#pragma once
+// What a fit cannot say about itself through its RMSE: the noise level of the logs (estimated
+// from the residual's high-frequency part), the RMSE over that noise, and the warnings a user
+// must see before trusting the parameters (walls, bounds, switched-off terms, undetermined
+// parameters, a residual that is not white). Reported in fit.json "diagnostics" and on stderr.
+
+#include <string>
+#include <vector>
+
+#include "pzt/identify/model.hpp"
+
+namespace pzt::identify {
+
+struct IdentifyResult;
+struct LogFit;
+struct ParameterSpec;
+
+struct Diagnostics {
+  double noise_m = 0.0;          // pooled estimate over the fit logs
+  double rmse_over_noise = 0.0;  // pooled RMSE / noise: ~1 when the model explains the data
+  std::vector<std::string> warnings;
+};
+
+// Standard deviation of white noise in `residual` from its third differences (which remove
+// any model error smooth over 3 samples): 1.4826 MAD / sqrt(20), robust to outliers.
+double EstimateNoise_m(const std::vector<double>& residual);
+
+// Lag-1 autocorrelation of the residual minus its mean (0 for white noise).
+double LagOneCorrelation(const std::vector<double>& residual);
+
+// The diagnostics of a finished fit (Identify fills result.logs' noise and correlation first).
+Diagnostics Diagnose(const IdentifyResult& result, const ParameterSpec& spec,
+                     const ModelOptions& options);
+
+// Warnings that need the validation logs: a free h0 that fits the training log but does not
+// carry over, a validation RMSE far above the training one.
+std::vector<std::string> ValidationWarnings(const IdentifyResult& result, const ParameterSpec& spec,
+                                            const std::vector<LogFit>& validation);
+
+}  // namespace pzt::identify

@@ -1,0 +1,132 @@
+#include "pzt/identify/diagnostics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "pzt/identify/identify.hpp"
+
+namespace pzt::identify {
+
+namespace {
+
+std::string Format(double v) {
+  std::ostringstream out;
+  out.precision(3);
+  out << v;
+  return out.str();
+}
+
+}  // namespace
+
+double EstimateNoise_m(const std::vector<double>& r) {
+  if (r.size() < 8) return 0.0;
+  std::vector<double> d3(r.size() - 3);
+  for (size_t i = 0; i + 3 < r.size(); ++i)
+    d3[i] = std::abs(r[i + 3] - 3 * r[i + 2] + 3 * r[i + 1] - r[i]);
+  std::nth_element(d3.begin(), d3.begin() + d3.size() / 2, d3.end());
+  return 1.4826 * d3[d3.size() / 2] / std::sqrt(20.0);
+}
+
+double LagOneCorrelation(const std::vector<double>& r) {
+  if (r.size() < 3) return 0.0;
+  double mean = 0;
+  for (double v : r) mean += v / r.size();
+  double c0 = 0, c1 = 0;
+  for (size_t i = 0; i < r.size(); ++i) {
+    c0 += (r[i] - mean) * (r[i] - mean);
+    if (i > 0) c1 += (r[i] - mean) * (r[i - 1] - mean);
+  }
+  return c0 > 0 ? c1 / c0 : 0.0;
+}
+
+Diagnostics Diagnose(const IdentifyResult& r, const ParameterSpec& spec,
+                     const ModelOptions& options) {
+  Diagnostics d;
+  const Model& model = *r.model;
+  double sse = 0, noise2 = 0, n = 0, dt = INFINITY, lag1 = 0;
+  for (const LogFit& f : r.logs) {
+    sse += f.rmse_m * f.rmse_m * f.samples;
+    noise2 += f.noise_m * f.noise_m * f.samples;
+    n += f.samples;
+    dt = std::min(dt, f.sample_interval_s);
+    lag1 = std::max(lag1, f.residual_lag1);
+  }
+  d.noise_m = std::sqrt(noise2 / n);
+  d.rmse_over_noise = d.noise_m > 0 ? std::sqrt(sse / n) / d.noise_m : INFINITY;
+  auto warn = [&](const std::string& w) { d.warnings.push_back(w); };
+
+  if (!r.converged) warn("the fit did not converge (" + r.termination + ")");
+  // Bounds: a parameter on its bound is the bound's answer, not the log's.
+  const auto& params = model.Parameters();
+  for (size_t i = 0; i < params.size(); ++i) {
+    const ParameterSetting& s = spec.physical[i];
+    if (!s.free) continue;
+    for (double bound : {s.lower, s.upper})
+      if (std::isfinite(bound) &&
+          std::abs(r.values[i] - bound) <= 1e-6 * std::max(std::abs(bound), 1e-300))
+        warn(params[i].name + " = " + Format(r.values[i]) +
+             " is at its bound: the estimate is the bound's, not the log's");
+  }
+  // The integration wall: steps per sample interval are capped, and the solver cannot cross
+  // the cap, so an estimate that needs (nearly) all of them may be pinned there.
+  const double steps = model.FastestPole_rad_per_s(r.values) * dt / options.stability_fraction;
+  if (std::isfinite(steps) && steps > 0.8 * options.max_substeps)
+    warn("the estimate is at the integration wall: its fastest pole needs " + Format(steps) +
+         " of the at most " + std::to_string(options.max_substeps) +
+         " integration steps per sample interval, beyond which the model is not evaluated; the "
+         "minimum may lie beyond it (raise ModelOptions::max_substeps, or see the pole warning)");
+  std::vector<bool> free;
+  for (const ParameterSetting& s : spec.physical) free.push_back(s.free);
+  for (const std::string& w : model.Warnings(r.values, free, dt)) warn(w);
+
+  // A residual well above the noise, or far from white, is model error or a local minimum.
+  if (d.rmse_over_noise > 1.5)
+    warn("the RMSE is " + Format(d.rmse_over_noise) + " times the noise estimated from the " +
+         "residual (" + Format(d.noise_m) +
+         " m): a local minimum or a model that does not describe the log; the intervals assume "
+         "the model is right and are too narrow");
+  else if (lag1 > 0.5 && d.rmse_over_noise > 1.1)
+    warn("the residual is far from white (lag-1 correlation " + Format(lag1) +
+         "): model error remains at low frequency");
+  // Intervals: where the log does not determine a parameter, say so.
+  const Uncertainty& u = r.uncertainty;
+  if (!u.available) {
+    warn("no intervals: " + u.message);
+  } else {
+    for (size_t i = 0; i < u.names.size(); ++i) {
+      const double half = 0.5 * (u.ci_high[i] - u.ci_low[i]);
+      if (u.names[i].find('[') == std::string::npos && half > std::abs(u.value[i]))
+        warn(u.names[i] + " is not determined by the log(s): its 95 % interval [" +
+             Format(u.ci_low[i]) + ", " + Format(u.ci_high[i]) + "] is wider than its value");
+    }
+  }
+  return d;
+}
+
+std::vector<std::string> ValidationWarnings(const IdentifyResult& r, const ParameterSpec& spec,
+                                            const std::vector<LogFit>& validation) {
+  std::vector<std::string> warnings;
+  if (validation.empty() || r.logs.empty()) return warnings;
+  double train = 0;
+  for (const LogFit& f : r.logs) train = std::max(train, f.rmse_m);
+  for (const LogFit& v : validation) {
+    if (!(v.rmse_m > 1.5 * train)) continue;
+    std::string w = v.file + ": validation RMSE " + Format(v.rmse_m) + " m is " +
+                    Format(v.rmse_m / train) + " times the training RMSE";
+    const auto names = spec.NuisanceNames();
+    bool memory_free = false;
+    for (size_t i = kNuisanceBase; i < names.size(); ++i)
+      memory_free = memory_free || (spec.nuisance[i].free &&
+                                    r.model->InitialStates()[i - kNuisanceBase].free_by_default &&
+                                    r.logs.front().initial_state == InitialStateKind::kRest);
+    w += memory_free ? ": the free initial memory state (h0) may be absorbing slow effects (creep, "
+                       "drift) that do not carry over to other logs; compare with --fix h0=0 or "
+                       "--initial-state zero-history, and choose by validation, not training RMSE"
+                     : ": the model does not carry over to this log";
+    warnings.push_back(w);
+  }
+  return warnings;
+}
+
+}  // namespace pzt::identify
