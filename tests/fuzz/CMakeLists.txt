@@ -13,6 +13,9 @@ get_filename_component(PZT_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUTE)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
+# identify's parameter spec names its model through the registry, which builds the models' Ceres
+# costs: those sources come along, plainly built.
+find_package(Ceres 2.0 REQUIRED)
 
 # Coverage for libFuzzer, and the sanitizers that turn silent corruption into a finding.
 set(PZT_FUZZ_FLAGS -g -O1 -fno-omit-frame-pointer -fsanitize=address,undefined
@@ -30,7 +33,8 @@ set(PZT_READER_SOURCES
   ${PZT_ROOT}/identify/src/parameter_spec.cpp
   ${PZT_ROOT}/bench/sweep/records.cpp
   ${PZT_ROOT}/bench/sweep/stats.cpp)
-file(GLOB PZT_CORE_SOURCES CONFIGURE_DEPENDS "${PZT_ROOT}/core/src/*.cpp")
+file(GLOB PZT_CORE_SOURCES CONFIGURE_DEPENDS "${PZT_ROOT}/core/src/*.cpp"
+     "${PZT_ROOT}/identify/src/*.cpp")
 list(REMOVE_ITEM PZT_CORE_SOURCES ${PZT_READER_SOURCES})
 set(PZT_INCLUDES ${PZT_ROOT}/core/include ${PZT_ROOT}/identify/include ${PZT_ROOT}/tune/include
                  ${PZT_ROOT}/bench/sweep/include)
@@ -38,7 +42,7 @@ set(PZT_INCLUDES ${PZT_ROOT}/core/include ${PZT_ROOT}/identify/include ${PZT_ROO
 add_library(pzt_fuzz_kernel STATIC ${PZT_CORE_SOURCES})
 target_compile_options(pzt_fuzz_kernel PRIVATE -O0 -g0)
 target_include_directories(pzt_fuzz_kernel PUBLIC ${PZT_INCLUDES})
-target_link_libraries(pzt_fuzz_kernel PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+target_link_libraries(pzt_fuzz_kernel PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Ceres::ceres)
 
 add_library(pzt_fuzz_readers STATIC ${PZT_READER_SOURCES})
 target_compile_options(pzt_fuzz_readers PUBLIC ${PZT_FUZZ_FLAGS} PRIVATE -fsanitize=fuzzer-no-link)
@@ -47,6 +51,8 @@ target_link_libraries(pzt_fuzz_readers PUBLIC pzt_fuzz_kernel)
 
 foreach(target fuzz_log_reader fuzz_json_readers fuzz_runs_csv)
   add_executable(${target} ${target}.cpp)
-  target_link_libraries(${target} PRIVATE pzt_fuzz_readers)
+  # The models in the kernel call back into the log reader: the two archives form a cycle.
+  target_link_libraries(${target} PRIVATE pzt_fuzz_readers pzt_fuzz_kernel
+                                          $<TARGET_FILE:pzt_fuzz_readers>)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)
 endforeach()
