@@ -153,7 +153,9 @@ SweepSettings SweepSettings::FromJsonText(const std::string& text, const std::st
     s.problem = j.at("problem").is_null() ? "" : j.at("problem").dump();
     // Directories of older versions have none: their tuners ran with the defaults.
     s.tuner_parameters = j.value("tuner_parameters", nlohmann::json::object()).dump();
-    for (const auto& [index, cost] : j.value("best_known", nlohmann::json::object()).items())
+    // A named copy: items() of the temporary that value() returns would dangle in the loop.
+    const nlohmann::json best_known = j.value("best_known", nlohmann::json::object());
+    for (const auto& [index, cost] : best_known.items())
       s.best_known[ParseIndexKind(index)] = cost.get<double>();
     return s;
   } catch (const nlohmann::json::exception& e) {
