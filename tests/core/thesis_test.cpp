@@ -78,8 +78,8 @@ TEST(Thesis, OvershootsAreOrderedAsInTable54) {
 }
 
 TEST(Thesis, IndicesFallAsTheGainsGrowWithoutAVoltageLimit) {
-  // docs/model.md#no-voltage-limit: doubling an index's thesis gains lowers IAE (IAE row) to x0.73 and
-  // ITSE (ITSE row) to x0.50, so without a voltage limit no finite optimum exists.
+  // docs/model.md#no-voltage-limit: doubling an index's thesis gains lowers IAE (IAE row) to x0.73
+  // and ITSE (ITSE row) to x0.50, so without a voltage limit no finite optimum exists.
   for (const auto& row : ThesisStepTable()) {
     if (row.index != IndexKind::kIAE && row.index != IndexKind::kITSE) continue;
     const PidGains g = row.gains;

@@ -1,11 +1,11 @@
 #pragma once
 // The PID gains (Kp, Ki, Kd) of the stage loop as a Problem.
 //
-// Cost: the chosen index (IAE, ISE, ITAE, ITSE, ITSE+AE; docs/model.md#indices-and-step-metrics) of the error in
-// V, m or um, summed over the scenarios with their weights. The default scenario is the
-// thesis' hybrid 80 V step over [0, 1] s without voltage limit, so costs compare with
-// `pzt reproduce`. The loop's own options (mode, u-limits with anti-windup, slew rate, ...)
-// come from the base LoopSpec.
+// Cost: the chosen index (IAE, ISE, ITAE, ITSE, ITSE+AE; docs/model.md#indices-and-step-metrics) of
+// the error in V, m or um, summed over the scenarios with their weights. The default scenario is
+// the thesis' hybrid 80 V step over [0, 1] s without voltage limit, so costs compare with `pzt
+// reproduce`. The loop's own options (mode, u-limits with anti-windup, slew rate, ...) come from
+// the base LoopSpec.
 //
 // Constraints and penalties (all finite, never NaN):
 //  - voltage limits are not a constraint on the gains but saturation inside the loop;
