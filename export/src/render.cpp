@@ -11,6 +11,7 @@
 
 #include "pzt/core/errors.hpp"
 #include "pzt/core/observer.hpp"
+#include "pzt/core/parse.hpp"
 
 namespace pzt::render {
 
@@ -83,8 +84,13 @@ json YamlToJson(const YAML::Node& n) {
   if (n.Tag() != "!") {  // plain scalars are typed by the YAML 1.2 core schema
     static const std::regex integer("[-+]?[0-9]+");
     static const std::regex real("[-+]?(\\.[0-9]+|[0-9]+(\\.[0-9]*)?)([eE][-+]?[0-9]+)?");
-    if (std::regex_match(s, integer)) return std::stoll(s);
-    if (std::regex_match(s, real)) return std::strtod(s.c_str(), nullptr);
+    // Typed like a YAML loader would, but strictly: an integer beyond 64 bits or a real beyond a
+    // double is a problem the caller reports, not a silently clipped value.
+    long long integer_value = 0;
+    double real_value = 0.0;
+    if (std::regex_match(s, integer) && ParseInteger(s, &integer_value).empty())
+      return integer_value;
+    if (std::regex_match(s, real) && ParseDouble(s, &real_value).empty()) return real_value;
     if (s == ".inf" || s == "+.inf") return std::numeric_limits<double>::infinity();
     if (s == "-.inf") return -std::numeric_limits<double>::infinity();
     if (s == "true" || s == "false") return s == "true";
@@ -97,11 +103,9 @@ double RegexNumber(const std::string& text, const std::string& pattern, const st
                    const std::string& field) {
   std::smatch m;
   if (!std::regex_search(text, m, std::regex(pattern))) throw InputError(path, 0, field, "missing");
-  char* end = nullptr;
-  const std::string s = m[1].str();
-  const double v = std::strtod(s.c_str(), &end);
-  if (end != s.c_str() + s.size() || !std::isfinite(v))
-    throw InputError(path, 0, field, "'" + s + "' is not a finite number");
+  double v = 0.0;
+  const std::string problem = ParseDouble(m[1].str(), &v);
+  if (!problem.empty()) throw InputError(path, 0, field, problem);
   return v;
 }
 

@@ -1,25 +1,13 @@
 #include "pzt/identify/parameter_spec.hpp"
 
 #include <algorithm>
-#include <cstdlib>
 #include <sstream>
 
 #include "pzt/core/errors.hpp"
 #include "pzt/core/json_io.hpp"
+#include "pzt/core/parse.hpp"
 
 namespace pzt::identify {
-
-namespace {
-
-double ParseNumber(const std::string& text, const std::string& context) {
-  char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(v))
-    throw InvalidArgument(context + ": '" + text + "' is not a finite number");
-  return v;
-}
-
-}  // namespace
 
 ParameterSpec::ParameterSpec(ModelPtr m) : model(std::move(m)) {
   for (const ParameterInfo& info : model->Parameters()) {
@@ -147,12 +135,12 @@ void ApplyAssignment(const std::string& text, const std::string& what, Parameter
     if (colon == std::string::npos)
       throw InvalidArgument(context + ": expected lo:hi, got '" + value + "'");
     const std::string lo = value.substr(0, colon), hi = value.substr(colon + 1);
-    spec->SetBounds(name, lo.empty() ? -INFINITY : ParseNumber(lo, context),
-                    hi.empty() ? INFINITY : ParseNumber(hi, context));
+    spec->SetBounds(name, lo.empty() ? -INFINITY : ToDouble(lo, context),
+                    hi.empty() ? INFINITY : ToDouble(hi, context));
   } else if (what == "--start") {
-    spec->SetStart(name, ParseNumber(value, context));
+    spec->SetStart(name, ToDouble(value, context));
   } else {
-    spec->Fix(name, ParseNumber(value, context));
+    spec->Fix(name, ToDouble(value, context));
   }
 }
 

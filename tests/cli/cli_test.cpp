@@ -1,7 +1,6 @@
 // The pzt program end to end: outputs a script can parse, exit codes, no partial files.
 
 #include <sys/wait.h>
-#include <unistd.h>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -10,6 +9,8 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+
+#include "support/scratch_dir.hpp"
 
 namespace {
 
@@ -31,18 +32,7 @@ Result RunPzt(const std::string& args) {
   return {WEXITSTATUS(status), out};
 }
 
-class Cli : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("pzt_cli_test_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
-  fs::path dir_;
-};
+using Cli = pzt::test_support::ScratchDirTest;
 
 TEST_F(Cli, ReproduceWritesTheDocumentedJson) {
   const Result r = RunPzt("reproduce --json " + Path("r.json"));

@@ -1,6 +1,5 @@
 #include "pzt/core/parse.hpp"
 
-#include <unistd.h>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -11,6 +10,7 @@
 #include "pzt/core/errors.hpp"
 #include "pzt/core/json_io.hpp"
 #include "pzt/core/table.hpp"
+#include "support/scratch_dir.hpp"
 
 namespace pzt {
 namespace {
@@ -83,13 +83,8 @@ TEST(core_Parse, PrintableEscapesWhatATerminalWouldInterpret) {
   EXPECT_NE(NotTextProblem("t\0_\0s\0"s).find("NUL"), std::string::npos);
 }
 
-class ReaderMessages : public ::testing::Test {
+class ReaderMessages : public test_support::ScratchDirTest {
  protected:
-  std::string Write(const std::string& name, const std::string& text) {
-    const std::string path = dir_ + "/" + name;
-    std::ofstream(path, std::ios::binary) << text;
-    return path;
-  }
   template <typename F>
   std::string ErrorOf(F read) {
     try {
@@ -99,13 +94,6 @@ class ReaderMessages : public ::testing::Test {
     }
     return "";
   }
-  void SetUp() override {
-    dir_ =
-        std::filesystem::temp_directory_path() / ("pzt_parse_test_" + std::to_string(::getpid()));
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-  std::string dir_;
 };
 
 TEST_F(ReaderMessages, TableReadsBomAndSubnormalsAndRefusesUtf16) {

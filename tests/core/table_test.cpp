@@ -1,23 +1,18 @@
 #include "pzt/core/table.hpp"
 
-#include <unistd.h>
 #include <filesystem>
 #include <fstream>
 
 #include <gtest/gtest.h>
 
 #include "pzt/core/errors.hpp"
+#include "support/scratch_dir.hpp"
 
 namespace pzt {
 namespace {
 
-class TableTest : public ::testing::Test {
+class TableTest : public test_support::ScratchDirTest {
  protected:
-  std::string Write(const std::string& name, const std::string& text) {
-    const std::string path = dir_ + "/" + name;
-    std::ofstream(path) << text;
-    return path;
-  }
   std::string ErrorOf(const std::string& path) {
     try {
       ReadTable(path);
@@ -26,13 +21,6 @@ class TableTest : public ::testing::Test {
     }
     return "";
   }
-  void SetUp() override {
-    dir_ =
-        std::filesystem::temp_directory_path() / ("pzt_table_test_" + std::to_string(::getpid()));
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-  std::string dir_;
 };
 
 TEST_F(TableTest, ReadsHeaderedCsvAndHeaderlessWhitespace) {
@@ -60,14 +48,14 @@ TEST_F(TableTest, ErrorsNameFileLineAndColumn) {
   EXPECT_NE(msg.find("ragged.csv:2"), std::string::npos) << msg;
   msg = ErrorOf(Write("empty.csv", "# nothing\n"));
   EXPECT_NE(msg.find("no data"), std::string::npos) << msg;
-  EXPECT_NE(ErrorOf(dir_ + "/missing.csv").find("cannot open"), std::string::npos);
+  EXPECT_NE(ErrorOf(Path("missing.csv")).find("cannot open"), std::string::npos);
   const Table t = ReadTable(Write("ok.csv", "t,u\n0,1\n"));
   EXPECT_THROW(FindColumn(t, "voltage"), InputError);
   EXPECT_THROW(FindColumn(t, "3"), InputError);
 }
 
 TEST_F(TableTest, AtomicWriteLeavesNoTemporaryFiles) {
-  const std::string path = dir_ + "/out.csv";
+  const std::string path = Path("out.csv");
   std::vector<double> a{1, 2}, b{3, 4};
   WriteCsvAtomically(path, {"a", "b"}, {&a, &b});
   const Table t = ReadTable(path);
@@ -75,7 +63,7 @@ TEST_F(TableTest, AtomicWriteLeavesNoTemporaryFiles) {
   int files = 0;
   for (const auto& e : std::filesystem::directory_iterator(dir_)) files += e.is_regular_file();
   EXPECT_EQ(files, 1);
-  EXPECT_THROW(WriteFileAtomically(dir_ + "/no/such/dir/x", "x"), InputError);
+  EXPECT_THROW(WriteFileAtomically(Path("no/such/dir/x"), "x"), InputError);
 }
 
 }  // namespace

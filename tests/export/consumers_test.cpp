@@ -1,7 +1,6 @@
 // The exported files in the programs that read them: the MATLAB file in GNU Octave with the
 // control package (installed by scripts/quickstart.sh), against pzt's discrete controller.
 
-#include <unistd.h>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -14,24 +13,14 @@
 #include "pzt/core/errors.hpp"
 #include "pzt/core/table.hpp"
 #include "pzt/export/controller_export.hpp"
+#include "support/scratch_dir.hpp"
 
 namespace pzt {
 namespace {
 
 namespace fs = std::filesystem;
 
-class ConsumerTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("pzt_consumer_test_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
-  fs::path dir_;
-};
+using ConsumerTest = test_support::ScratchDirTest;
 
 // The error sequence starts at zero (a stage at rest), where pzt's start rule and zero initial
 // states agree; it then exercises every coefficient: a ramp, a step and a sine.

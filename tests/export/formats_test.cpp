@@ -1,7 +1,6 @@
 // Every export format reads back to the same gains; the C header compiles as C99 and C++17 and
 // computes what DiscreteController computes.
 
-#include <unistd.h>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -13,23 +12,15 @@
 #include "pzt/core/errors.hpp"
 #include "pzt/core/table.hpp"
 #include "pzt/export/controller_export.hpp"
+#include "support/scratch_dir.hpp"
 
 namespace pzt {
 namespace {
 
 namespace fs = std::filesystem;
 
-class ExportTest : public ::testing::Test {
+class ExportTest : public test_support::ScratchDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("pzt_export_test_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
-
   ExportSpec Spec(LengthUnit unit, ControllerOptions c = {}) const {
     ExportSpec s;
     DiscretizationOptions o;
@@ -41,7 +32,6 @@ class ExportTest : public ::testing::Test {
     s.source = "gains.json";
     return s;
   }
-  fs::path dir_;
 };
 
 TEST_F(ExportTest, EveryFormatReadsBackToTheSameGains) {

@@ -151,7 +151,9 @@ TEST(Ros2Schema, EveryFieldExistsEveryDoubleIsAFloatRequiredFieldsPresent) {
         EXPECT_EQ(gains["u_clamp_min"].Scalar(), std::isinf(lo) ? "-.inf" : "-30.0") << name;
       }
       // jazzy only applies the feedforward with enable_feedforward.
-      if (distro == RosDistro::kJazzy) EXPECT_EQ(params["enable_feedforward"].Scalar(), "true");
+      if (distro == RosDistro::kJazzy) {
+        EXPECT_EQ(params["enable_feedforward"].Scalar(), "true");
+      }
     }
   }
 }

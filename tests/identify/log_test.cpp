@@ -115,6 +115,17 @@ TEST(identify_ParameterSpec, InvalidSettingsNameTheConstraint) {
   }
   EXPECT_THROW(ParameterSpec{}.Free("zeta"), InvalidArgument);
   EXPECT_THROW(ApplyAssignment("d=abc", "--fix", &spec), InvalidArgument);
+  // The whole value or an error naming the option: no numeric prefix, no overflow to inf.
+  for (const char* bad : {"d=1e-6x", "d=1e400", "d= 1e-6", "d=nan"}) {
+    try {
+      ApplyAssignment(bad, "--start", &spec);
+      ADD_FAILURE() << bad;
+    } catch (const InvalidArgument& e) {
+      EXPECT_EQ(std::string(e.what()).rfind("--start d: '", 0), 0u) << e.what();
+    }
+  }
+  ApplyAssignment("d=1e-320", "--start", &spec);  // subnormal, still a number
+  EXPECT_EQ(spec.Setting("d").value, 1e-320);
 }
 
 TEST(identify_ParameterSpec, JsonSpecAndAssignments) {

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include "pzt/core/errors.hpp"
 #include "pzt/tune/tuner.hpp"
 
 namespace pzt::tune {
@@ -68,6 +69,17 @@ TEST(tune_Budget, EveryTunerDocumentsItsBudgetRule) {
     EXPECT_FALSE(info.budget_rule.empty()) << info.name;
     EXPECT_FALSE(info.summary.empty()) << info.name;
   }
+}
+
+// Hyperparameters are read whole, like every number pzt takes: "40x" was swarm 40 and "1e400"
+// an infinite inertia before the strict readers.
+TEST(tune_Parameters, ValuesAreWholeFiniteNumbers) {
+  for (const char* bad : {"swarm_size=40x", "swarm_size=99999999999999999999",
+                          "inertia_start=1e400", "inertia_start=nan", "inertia_start= 0.9"}) {
+    Parameters p = Parameters::Parse(bad);
+    EXPECT_THROW(CreateTuner("pso", p, 1000), InvalidArgument) << bad;
+  }
+  EXPECT_NO_THROW(CreateTuner("pso", Parameters::Parse("swarm_size=40,inertia_start=0.9"), 1000));
 }
 
 }  // namespace

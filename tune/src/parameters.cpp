@@ -1,11 +1,11 @@
 #include "pzt/tune/parameters.hpp"
 
-#include <cerrno>
+#include <climits>
 #include <cmath>
-#include <cstdlib>
 #include <sstream>
 
 #include "pzt/core/errors.hpp"
+#include "pzt/core/parse.hpp"
 
 namespace pzt::tune {
 
@@ -52,9 +52,8 @@ const std::string* Parameters::Find(const std::string& key) {
 void Parameters::Read(const std::string& key, double* value) {
   const std::string* s = Find(key);
   if (s) {
-    char* end = nullptr;
-    const double v = std::strtod(s->c_str(), &end);
-    if (s->empty() || end != s->c_str() + s->size() || std::isnan(v)) Bad(key, *s, "a number");
+    double v = 0.0;
+    if (!ParseDouble(*s, &v).empty()) Bad(key, *s, "a finite number");
     *value = v;
   }
   Used(key, *value);
@@ -63,11 +62,9 @@ void Parameters::Read(const std::string& key, double* value) {
 void Parameters::Read(const std::string& key, long* value) {
   const std::string* s = Find(key);
   if (s) {
-    char* end = nullptr;
-    errno = 0;
-    const long v = std::strtol(s->c_str(), &end, 10);
-    if (s->empty() || end != s->c_str() + s->size() || errno != 0) Bad(key, *s, "an integer");
-    *value = v;
+    long long v = 0;
+    if (!ParseInteger(*s, &v, LONG_MIN, LONG_MAX).empty()) Bad(key, *s, "an integer");
+    *value = static_cast<long>(v);
   }
   Used(key, *value);
 }
