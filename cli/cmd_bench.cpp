@@ -4,9 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <iomanip>
 #include <iostream>
 #include <limits>
 #include <map>
+#include <sstream>
 #include <thread>
 
 #include "bench.hpp"
@@ -14,6 +17,7 @@
 #include "plot.hpp"
 #include "pzt/core/errors.hpp"
 #include "pzt/core/json_io.hpp"
+#include "pzt/core/table.hpp"
 #include "pzt/sweep/summary.hpp"
 #include "pzt/sweep/sweep.hpp"
 #include "pzt/tune/observer_pid_problem.hpp"
@@ -164,6 +168,36 @@ std::vector<std::string> WritePlots(const std::string& dir,
   return {"convergence.png", "ecdf.png"};
 }
 
+// designs.csv: what a controls engineer reads beside the index, for every run's best point:
+// the raw index, the overshoot and the stability margins of the continuous loop linearised at
+// the final state (docs/tune.md#stability-margins).
+void WriteDesigns(
+    const std::string& dir, const std::vector<sweep::RunRecord>& runs,
+    const std::function<tune::PidAnalysis(IndexKind, const std::vector<double>&)>& analyse) {
+  std::ostringstream csv;
+  csv << "tuner,index,seed,best_cost,raw_cost,overshoot_pct,phase_margin_deg,gain_margin_dB,"
+         "sensitivity_peak,bandwidth_rad_per_s,closed_loop_stable,saturated_at_end\n";
+  csv << std::setprecision(10);
+  const auto cell = [](double v) {
+    std::ostringstream out;
+    if (std::isfinite(v)) out << std::setprecision(10) << v;
+    return out.str();  // empty: not finite (no crossing, or none)
+  };
+  for (const auto& r : runs) {
+    const tune::PidAnalysis a = analyse(r.key.index, r.gains);
+    const tune::LoopMargins& m = a.margins;
+    csv << r.key.tuner << "," << IndexName(r.key.index) << "," << r.key.seed << ","
+        << cell(r.best_cost) << "," << cell(a.raw_cost) << "," << cell(a.overshoot_pct) << ","
+        << (a.has_margins
+                ? cell(m.phase_margin_deg) + "," + cell(m.gain_margin_dB()) + "," +
+                      cell(m.sensitivity_peak) + "," + cell(m.bandwidth_rad_per_s) + "," +
+                      (m.closed_loop_stable ? "yes" : "no") + "," + (m.saturated ? "yes" : "no")
+                : std::string(",,,,,"))
+        << "\n";
+  }
+  WriteFileAtomically(dir + "/designs.csv", csv.str());
+}
+
 std::string TunerList() {
   std::string names;
   for (const auto& n : tune::TunerNames()) names += (names.empty() ? "" : ", ") + n;
@@ -289,6 +323,18 @@ std::vector<sweep::RunRecord> SweepObjective(const BenchArgs& a, const Objective
               << " damaged rows of runs.csv (their runs were redone)";
   std::cout << "\n";
   Finish(out_dir, outcome.runs, outcome.settings, a.no_plots);
+  WriteDesigns(out_dir, outcome.runs, [&](IndexKind index, const std::vector<double>& x) {
+    tune::PidObjectiveOptions with_index = objective;
+    with_index.index = index;
+    const PidGains gains{x.at(0), x.at(1), x.at(2)};
+    if (observer_pole_range.empty())
+      return tune::PidProblem(base, with_index, bounds).Analyse(gains);
+    return tune::ObserverPidProblem(base, with_index, bounds, pole_lo, pole_hi)
+        .At(x)
+        .Analyse(gains);
+  });
+  std::cout << "designs (index, overshoot, margins of every run's best point): " << out_dir
+            << "/designs.csv\n";
   return outcome.runs;
 }
 

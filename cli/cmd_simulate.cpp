@@ -11,6 +11,7 @@
 #include "pzt/core/step_metrics.hpp"
 #include "pzt/core/table.hpp"
 #include "simulate_oscillator.hpp"
+#include "tune_options.hpp"
 
 namespace pzt::cli {
 
@@ -113,6 +114,13 @@ void Run(const SimulateArgs& a, CLI::App* command) {
     }
   }
   summary["integration"] = IntegrationToJson(result.stats);
+  if (result.ok() && trace.size() > 0) {
+    // The loop linearised where the run ends (docs/tune.md#stability-margins).
+    std::vector<tune::LoopMargins> branches;
+    const tune::LoopMargins worst =
+        tune::MarginsAt(spec, {trace.h_m.back(), trace.hhat_m.back(), trace.u_V.back()}, &branches);
+    summary["margins"] = MarginsJson(worst, branches);
+  }
 
   // Both outputs or neither: a failed --json must not leave a trace behind.
   std::vector<std::pair<std::string, std::string>> outputs;

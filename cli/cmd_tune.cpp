@@ -33,6 +33,12 @@ nlohmann::json ConstraintsJson(const LoopSpec<double>& base, const tune::PidProb
   j["anti_windup"] = AntiWindupName(c.anti_windup);
   const double max_os = problem.options().max_overshoot_pct;
   j["max_overshoot_pct"] = std::isfinite(max_os) ? nlohmann::json(max_os) : nlohmann::json();
+  const auto& o = problem.options();
+  j["min_phase_margin_deg"] = std::isfinite(o.min_phase_margin_deg)
+                                  ? nlohmann::json(o.min_phase_margin_deg)
+                                  : nlohmann::json();
+  j["max_sensitivity"] =
+      std::isfinite(o.max_sensitivity) ? nlohmann::json(o.max_sensitivity) : nlohmann::json();
   j["overshoot_pct"] =
       std::isnan(a.overshoot_pct) ? nlohmann::json() : nlohmann::json(a.overshoot_pct);
   j["saturated_fraction"] = a.saturated_fraction;
@@ -49,9 +55,9 @@ nlohmann::json ConstraintsJson(const LoopSpec<double>& base, const tune::PidProb
 }
 
 nlohmann::json ResultJson(const TuneArgs& a, const LoopSpec<double>& base,
-                          const tune::PidProblem& problem, const tune::TuneResult& r) {
+                          const tune::PidProblem& problem, const tune::TuneResult& r,
+                          const tune::PidAnalysis& analysis) {
   const PidGains gains{r.x[0], r.x[1], r.x[2]};
-  const tune::PidAnalysis analysis = problem.Analyse(gains);
   nlohmann::json j = GainsToJson(gains);
   j["index"] = IndexName(problem.options().index);
   j["cost"] = r.value;
@@ -85,6 +91,7 @@ nlohmann::json ResultJson(const TuneArgs& a, const LoopSpec<double>& base,
   if (!analysis.indices.empty())
     j["indices"] = IndicesToJson(analysis.indices.front(), problem.options().weights);
   j["constraints"] = ConstraintsJson(base, problem, analysis);
+  j["margins"] = MarginsJson(analysis);
   return j;
 }
 
@@ -113,7 +120,8 @@ void Run(const TuneArgs& a, CLI::App* command) {
   const tune::TuneResult r = tune::Minimize(
       *tuner, target_problem ? static_cast<const tune::Problem&>(*target_problem) : problem,
       options, callbacks);
-  nlohmann::json j = ResultJson(a, base, problem, r);
+  const tune::PidAnalysis analysis = problem.Analyse({r.x[0], r.x[1], r.x[2]});
+  nlohmann::json j = ResultJson(a, base, problem, r, analysis);
   if (target_problem)
     j["target_run"] = TargetAnalysisJson(*target_problem, {r.x[0], r.x[1], r.x[2]});
   GainsFile gains_file;
@@ -129,6 +137,7 @@ void Run(const TuneArgs& a, CLI::App* command) {
   std::printf("%s %s: Kp %.6g Ki %.6g Kd %.6g, cost %.8g\n", a.tuner.c_str(),
               j["index"].get<std::string>().c_str(), r.x[0], r.x[1], r.x[2], r.value);
   std::printf("%s\n", r.BriefReport().c_str());
+  std::printf("%s\n", MarginsLine(analysis).c_str());
   std::printf("active constraints: %s\n", j["constraints"]["active"].empty()
                                               ? "none"
                                               : j["constraints"]["active"].dump().c_str());

@@ -46,6 +46,19 @@ void AddObjectiveOptions(CLI::App* c, ObjectiveArgs* a, bool with_index) {
                 "Penalised form: cost x (1 + this x excess overshoot in %)")
       ->capture_default_str()
       ->group("Objective");
+  c->add_option("--min-phase-margin", a->min_phase_margin_deg,
+                "Phase margin at least this [deg] (0..180), of the loop linearised at the final "
+                "state of every scenario, both hysteresis branches; a constraint for ipopt, a "
+                "penalty for the other tuners")
+      ->group("Objective");
+  c->add_option("--max-sensitivity", a->max_sensitivity,
+                "Peak sensitivity Ms = max |1/(1+L)| at most this (> 1; 1.4..2 is usual), as "
+                "--min-phase-margin")
+      ->group("Objective");
+  c->add_option("--margin-penalty", a->margin_penalty_per_pct,
+                "Penalised form: cost x (1 + this x margin violation in % of its limit)")
+      ->capture_default_str()
+      ->group("Objective");
   c->add_option("--budget", a->budget, "Evaluations of the objective allowed")
       ->capture_default_str()
       ->group("Tuner");
@@ -87,6 +100,13 @@ tune::PidObjectiveOptions BuildObjective(const ObjectiveArgs& a) {
   }
   o.max_overshoot_pct = a.max_overshoot_pct;
   o.overshoot_penalty_per_pct = a.overshoot_penalty_per_pct;
+  o.min_phase_margin_deg = a.min_phase_margin_deg;
+  o.max_sensitivity = a.max_sensitivity;
+  o.margin_penalty_per_pct = a.margin_penalty_per_pct;
+  if (!(o.min_phase_margin_deg == -std::numeric_limits<double>::infinity() ||
+        (o.min_phase_margin_deg > 0 && o.min_phase_margin_deg < 180)))
+    ThrowViolation("--min-phase-margin", o.min_phase_margin_deg, "in (0, 180) deg");
+  if (!(o.max_sensitivity > 1)) ThrowViolation("--max-sensitivity", o.max_sensitivity, "> 1");
   o.integrator = BuildIntegrator(a.loop);
   o.Validate();
   return o;
@@ -125,6 +145,68 @@ nlohmann::json BoundsToJson(const tune::Bounds& b) {
   return {{"Kp", {b.lower[0], b.upper[0]}},
           {"Ki", {b.lower[1], b.upper[1]}},
           {"Kd", {b.lower[2], b.upper[2]}}};
+}
+
+}  // namespace pzt::cli
+
+namespace pzt::cli {
+
+namespace {
+nlohmann::json FiniteOrNull(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+}
+
+nlohmann::json OneMargins(const tune::LoopMargins& m) {
+  return {{"gain_margin", FiniteOrNull(m.gain_margin)},
+          {"gain_margin_dB", FiniteOrNull(m.gain_margin_dB())},
+          {"phase_crossover_rad_per_s", FiniteOrNull(m.phase_crossover_rad_per_s)},
+          {"phase_margin_deg", FiniteOrNull(m.phase_margin_deg)},
+          {"gain_crossover_rad_per_s", FiniteOrNull(m.gain_crossover_rad_per_s)},
+          {"sensitivity_peak_Ms", FiniteOrNull(m.sensitivity_peak)},
+          {"sensitivity_peak_rad_per_s", FiniteOrNull(m.sensitivity_peak_rad_per_s)},
+          {"bandwidth_rad_per_s", FiniteOrNull(m.bandwidth_rad_per_s)},
+          {"closed_loop_stable", m.closed_loop_stable},
+          {"saturated", m.saturated},
+          {"branch", m.branch}};
+}
+}  // namespace
+
+nlohmann::json MarginsJson(const tune::PidAnalysis& a) {
+  return a.has_margins ? MarginsJson(a.margins, a.margin_branches) : nlohmann::json();
+}
+
+nlohmann::json MarginsJson(const tune::LoopMargins& worst,
+                           const std::vector<tune::LoopMargins>& branch_margins) {
+  nlohmann::json j = OneMargins(worst);
+  nlohmann::json branches = nlohmann::json::array();
+  for (const auto& b : branch_margins) {
+    nlohmann::json one = OneMargins(b);
+    one["plant_hysteresis_slope_m_per_V"] = b.plant_slope;
+    branches.push_back(one);
+  }
+  j["branches_first_scenario"] = branches;
+  j["null_means"] =
+      "no crossing: the phase never reaches -180 deg (gain margin) or |L| never crosses 1 "
+      "(phase margin); Ms null: the linearised closed loop is unstable";
+  j["linearisation"] =
+      "loop broken at the plant input (applied voltage), linearised at the final state of "
+      "every scenario; hysteresis as its local slope dh/du on the rising and the falling "
+      "branch; the worst over scenarios and branches";
+  return j;
+}
+
+std::string MarginsLine(const tune::PidAnalysis& a) {
+  if (!a.has_margins) return "margins: none (the run diverged or the loop is unstable)";
+  const tune::LoopMargins& m = a.margins;
+  char text[256];
+  const auto gm = std::isfinite(m.gain_margin) ? std::to_string(m.gain_margin_dB()) + " dB"
+                                               : std::string("inf");
+  std::snprintf(text, sizeof text,
+                "margins: GM %s, PM %.4g deg, Ms %.4g, bandwidth %.4g rad/s (%s%s%s)", gm.c_str(),
+                m.phase_margin_deg, m.sensitivity_peak, m.bandwidth_rad_per_s, m.branch.c_str(),
+                m.closed_loop_stable ? "" : "; linearised closed loop UNSTABLE",
+                m.saturated ? "; saturated at the final state" : "");
+  return text;
 }
 
 }  // namespace pzt::cli

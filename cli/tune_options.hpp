@@ -26,6 +26,9 @@ struct ObjectiveArgs {
   std::string bounds;  // "KP_LO:KP_HI,KI_LO:KI_HI,KD_LO:KD_HI"
   double max_overshoot_pct = std::numeric_limits<double>::infinity();  // [%], inf = none
   double overshoot_penalty_per_pct = tune::PidObjectiveOptions{}.overshoot_penalty_per_pct;
+  double min_phase_margin_deg = tune::PidObjectiveOptions{}.min_phase_margin_deg;
+  double max_sensitivity = tune::PidObjectiveOptions{}.max_sensitivity;
+  double margin_penalty_per_pct = tune::PidObjectiveOptions{}.margin_penalty_per_pct;
   long budget = tune::TuneOptions{}.max_evaluations;
   std::uint64_t seed = tune::TuneOptions{}.seed;
   int threads = 1;
@@ -45,5 +48,11 @@ std::vector<tune::Callback*> Pointers(const std::vector<std::unique_ptr<tune::Ca
 void RegisterTuneThesis(CLI::App& app);
 // {"Kp": [lo, hi], ...}
 nlohmann::json BoundsToJson(const tune::Bounds& bounds);
+// The stability margins of an analysed design (null when it has none), and one line for
+// stdout: "margins: GM 12.3 dB, PM 61.2 deg, Ms 1.31, bandwidth 1.2e3 rad/s (...)".
+nlohmann::json MarginsJson(const tune::LoopMargins& worst,
+                           const std::vector<tune::LoopMargins>& branches);
+nlohmann::json MarginsJson(const tune::PidAnalysis& analysis);
+std::string MarginsLine(const tune::PidAnalysis& analysis);
 
 }  // namespace pzt::cli

@@ -13,6 +13,7 @@ pzt_add_library(pzt_tune pzt::tune
     src/options.cpp
     src/parameters.cpp
     src/pid_problem.cpp
+    src/loop_margins.cpp
     src/sampled_pid_problem.cpp
     src/problem.cpp
     src/registry.cpp

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <iomanip>
 #include <sstream>
+#include <type_traits>
 
 #include "pzt/core/errors.hpp"
 #include "pzt/core/parse.hpp"
@@ -58,8 +59,27 @@ void PidObjectiveOptions::Validate() const {
   if (!(overshoot_penalty_per_pct > 0 && std::isfinite(overshoot_penalty_per_pct)))
     ThrowViolation("PidObjectiveOptions::overshoot_penalty_per_pct", overshoot_penalty_per_pct,
                    "finite and > 0");
+  if (!(min_phase_margin_deg == -std::numeric_limits<double>::infinity() ||
+        (min_phase_margin_deg > 0 && min_phase_margin_deg < 180)))
+    ThrowViolation("PidObjectiveOptions::min_phase_margin_deg", min_phase_margin_deg,
+                   "in (0, 180) deg");
+  if (!(max_sensitivity > 1))
+    ThrowViolation("PidObjectiveOptions::max_sensitivity", max_sensitivity, "> 1 (Ms >= 1 always)");
+  if (!(margin_penalty_per_pct > 0 && std::isfinite(margin_penalty_per_pct)))
+    ThrowViolation("PidObjectiveOptions::margin_penalty_per_pct", margin_penalty_per_pct,
+                   "finite and > 0");
   integrator.Validate();
 }
+
+bool PidObjectiveOptions::HasMarginConstraints() const {
+  return std::isfinite(min_phase_margin_deg) || std::isfinite(max_sensitivity);
+}
+
+namespace {
+// Caps of the margins in constraint values, which must stay finite: no gain crossover counts
+// as 180 deg, an unstable linearisation as -180 deg and Ms = kSensitivityCap.
+constexpr double kSensitivityCap = 1e3;
+}  // namespace
 
 PidProblem::PidProblem(const LoopSpec<double>& base, PidObjectiveOptions options, Bounds bounds)
     : base_(base), options_(std::move(options)), bounds_(std::move(bounds)) {
@@ -76,11 +96,47 @@ PidProblem::PidProblem(const LoopSpec<double>& base, PidObjectiveOptions options
   }
   const bool any_step = std::find(is_step_.begin(), is_step_.end(), true) != is_step_.end();
   has_overshoot_constraint_ = any_step && std::isfinite(options_.max_overshoot_pct);
+  if (has_overshoot_constraint_) constraints_.push_back(Constraint::kOvershoot);
+  if (std::isfinite(options_.min_phase_margin_deg))
+    constraints_.push_back(Constraint::kPhaseMargin);
+  if (std::isfinite(options_.max_sensitivity)) constraints_.push_back(Constraint::kSensitivity);
 }
 
 std::vector<std::string> PidProblem::constraint_names() const {
-  if (!has_overshoot_constraint_) return {};
-  return {"overshoot_pct - max_overshoot_pct"};
+  std::vector<std::string> names;
+  for (Constraint c : constraints_)
+    names.push_back(c == Constraint::kOvershoot     ? "overshoot_pct - max_overshoot_pct"
+                    : c == Constraint::kPhaseMargin ? "min_phase_margin_deg - phase_margin_deg"
+                                                    : "Ms - max_sensitivity");
+  return names;
+}
+
+void PidProblem::WorstMargins(const PidGains& gains,
+                              const std::vector<OperatingPoint>& final_states,
+                              double* phase_margin_deg, double* sensitivity_peak) const {
+  *phase_margin_deg = 180.0;
+  *sensitivity_peak = 1.0;
+  for (size_t i = 0; i < final_states.size(); ++i) {
+    const LoopMargins m = MarginsAt(Spec(i, gains), final_states[i]);
+    const double pm = m.closed_loop_stable ? std::min(m.phase_margin_deg, 180.0) : -180.0;
+    const double ms =
+        m.closed_loop_stable ? std::min(m.sensitivity_peak, kSensitivityCap) : kSensitivityCap;
+    *phase_margin_deg = std::min(*phase_margin_deg, pm);
+    *sensitivity_peak = std::max(*sensitivity_peak, ms);
+  }
+}
+
+std::vector<double> PidProblem::ConstraintValues(
+    const PidGains& gains, double overshoot_pct,
+    const std::vector<OperatingPoint>& final_states) const {
+  double pm = 180.0, ms = 1.0;
+  if (options_.HasMarginConstraints()) WorstMargins(gains, final_states, &pm, &ms);
+  std::vector<double> g;
+  for (Constraint c : constraints_)
+    g.push_back(c == Constraint::kOvershoot     ? overshoot_pct - options_.max_overshoot_pct
+                : c == Constraint::kPhaseMargin ? options_.min_phase_margin_deg - pm
+                                                : ms - options_.max_sensitivity);
+  return g;
 }
 
 bool PidProblem::LinearlyStable(double kp, double ki, double kd) const {
@@ -95,8 +151,11 @@ bool PidProblem::LinearlyStable(double kp, double ki, double kd) const {
 
 template <typename T>
 T PidProblem::Cost(const PidGainsT<T>& gains, const IntegratorOptions& integrator, T* overshoot_pct,
-                   PidAnalysis* analysis) const {
+                   PidAnalysis* analysis, std::vector<OperatingPoint>* final_states,
+                   std::vector<Eigen::Matrix<double, 2, 3>>* final_state_gradients) const {
   *overshoot_pct = T(0.0);
+  if (final_states) final_states->clear();
+  if (final_state_gradients) final_state_gradients->clear();
   if (!LinearlyStable(ScalarValue(gains.kp), ScalarValue(gains.ki), ScalarValue(gains.kd))) {
     if (analysis) analysis->stable = false;
     return T(kUnstableCost);
@@ -120,11 +179,16 @@ T PidProblem::Cost(const PidGainsT<T>& gains, const IntegratorOptions& integrato
     sim.t_end_s = s.t_end_s;
     sim.integrator = integrator;
     const bool track_peak = is_step_[i] && (has_overshoot_constraint_ || analysis);
-    sim.output.every_step = track_peak || analysis;
+    sim.output.every_step = track_peak || analysis || final_states;
     T peak(-std::numeric_limits<double>::infinity());
     double last_t = 0.0;
+    OperatingPoint last;
+    T last_h(0.0), last_hhat(0.0);
     auto on_sample = [&](const LoopSample<T>& sample) {
       if (ScalarValue(sample.x_m) > ScalarValue(peak)) peak = sample.x_m;
+      last = {ScalarValue(sample.h_m), ScalarValue(sample.hhat_m), ScalarValue(sample.u_V)};
+      last_h = sample.h_m;
+      last_hhat = sample.hhat_m;
       if (!analysis) return;
       const double u = ScalarValue(sample.u_V);
       analysis->u_min_seen_V = std::min(analysis->u_min_seen_V, u);
@@ -139,6 +203,13 @@ T PidProblem::Cost(const PidGainsT<T>& gains, const IntegratorOptions& integrato
     if (!result.ok()) {
       if (analysis) analysis->diverged = true;
       return T(kDivergedCost * (2.0 - std::clamp(result.stats.t_end_s / s.t_end_s, 0.0, 1.0)));
+    }
+    if (final_states) final_states->push_back(last);
+    if (final_state_gradients) {
+      Eigen::Matrix<double, 2, 3> rows = Eigen::Matrix<double, 2, 3>::Zero();
+      if constexpr (!std::is_same_v<T, double>)
+        rows << last_h.v.transpose(), last_hhat.v.transpose();
+      final_state_gradients->push_back(rows);
     }
     const IndicesT<T> indices = result.indices.Scaled(factor);
     if (analysis) {
@@ -162,47 +233,128 @@ T PidProblem::Cost(const PidGainsT<T>& gains, const IntegratorOptions& integrato
 
 double PidProblem::Penalised(double f, const double* g, const std::vector<double>& x) const {
   (void)x;
-  if (!has_overshoot_constraint_ || f >= kDivergedCost) return f;
-  return f * (1.0 + options_.overshoot_penalty_per_pct * std::max(0.0, g[0]));
+  if (f >= kDivergedCost) return f;
+  for (size_t i = 0; i < constraints_.size(); ++i) {
+    const double excess = std::max(0.0, g[i]);
+    switch (constraints_[i]) {
+      case Constraint::kOvershoot:
+        f *= 1.0 + options_.overshoot_penalty_per_pct * excess;
+        break;
+      case Constraint::kPhaseMargin:
+        f *= 1.0 + options_.margin_penalty_per_pct * 100.0 * excess / options_.min_phase_margin_deg;
+        break;
+      case Constraint::kSensitivity:
+        f *= 1.0 + options_.margin_penalty_per_pct * 100.0 * excess / options_.max_sensitivity;
+        break;
+    }
+  }
+  return f;
 }
 
 double PidProblem::Evaluate(const std::vector<double>& x, const EvaluationRequest& request) const {
   using J = ceres::Jet<double, 3>;
-  const double limit = options_.max_overshoot_pct;
+  const bool margins = options_.HasMarginConstraints();
+  std::vector<OperatingPoint> final_states;
+  std::vector<OperatingPoint>* states = margins ? &final_states : nullptr;
+  const PidGains at{x[0], x[1], x[2]};
+  const size_t m = constraints_.size();
   if (request.gradient || request.constraint_jacobian) {
     const PidGainsT<J> gains{J(x[0], 0), J(x[1], 1), J(x[2], 2)};
     J os;
     // The integrator controls the error of the Jets' derivative parts as well as the values
     // (integrator.hpp), so the gradient is that of an accurate solution.
-    J f = Cost(gains, options_.integrator, &os, nullptr);
+    std::vector<Eigen::Matrix<double, 2, 3>> state_gradients;
+    const J f = Cost(gains, options_.integrator, &os, nullptr, states, &state_gradients);
     const bool penalty = f.a >= kDivergedCost;
-    if (!request.constraints && has_overshoot_constraint_ && !penalty && os.a > limit)
-      f = f * (1.0 + options_.overshoot_penalty_per_pct * (os - limit));
-    if (request.gradient)
-      for (int i = 0; i < 3; ++i) request.gradient[i] = f.v[i];
-    if (request.constraints && has_overshoot_constraint_) {
-      request.constraints[0] = os.a - limit;
-      if (request.constraint_jacobian)
-        for (int i = 0; i < 3; ++i) request.constraint_jacobian[i] = penalty ? 0.0 : os.v[i];
+    // Constraint rows: the overshoot's from its Jet; the margins' by the chain rule: central
+    // differences (margins are cheap linear algebra) in the gains with the final states held,
+    // plus those in the final states times the states' Jet derivatives.
+    std::vector<double> g = ConstraintValues(at, os.a, final_states);
+    std::vector<Eigen::Vector3d> rows(m, Eigen::Vector3d::Zero());
+    for (size_t k = 0; k < m && !penalty; ++k)
+      if (constraints_[k] == Constraint::kOvershoot) rows[k] = Eigen::Vector3d(os.v);
+    if (margins && !penalty) {
+      for (int i = 0; i < 3; ++i) {
+        const double h = 1e-6 * (bounds_.upper[i] - bounds_.lower[i]);
+        std::vector<double> hi = x, lo = x;
+        hi[i] += h;
+        lo[i] = std::max(bounds_.lower[i], x[i] - h);
+        const auto g_hi = ConstraintValues({hi[0], hi[1], hi[2]}, os.a, final_states);
+        const auto g_lo = ConstraintValues({lo[0], lo[1], lo[2]}, os.a, final_states);
+        for (size_t k = 0; k < m; ++k)
+          if (constraints_[k] != Constraint::kOvershoot)
+            rows[k][i] = (g_hi[k] - g_lo[k]) / (hi[i] - lo[i]);
+      }
+      for (size_t p = 0; p < final_states.size(); ++p) {
+        for (int s = 0; s < 2; ++s) {
+          std::vector<OperatingPoint> up = final_states, down = final_states;
+          double& v_up = s == 0 ? up[p].h_m : up[p].hhat_m;
+          double& v_down = s == 0 ? down[p].h_m : down[p].hhat_m;
+          const double h = 1e-7 * std::max(std::abs(v_up), 1e-7);
+          v_up += h;
+          v_down -= h;
+          const auto g_up = ConstraintValues(at, os.a, up),
+                     g_down = ConstraintValues(at, os.a, down);
+          for (size_t k = 0; k < m; ++k)
+            if (constraints_[k] != Constraint::kOvershoot)
+              rows[k] += (g_up[k] - g_down[k]) / (2 * h) * state_gradients[p].row(s).transpose();
+        }
+      }
     }
-    return f.a;
+    J penalised = f;
+    if (!request.constraints && !penalty) {
+      // d/dx of f * prod (1 + w_k max(0, g_k)) with the rows above.
+      const double product = Penalised(1.0, g.data(), x);
+      const double value = f.a * product;
+      Eigen::Vector3d grad = Eigen::Vector3d(f.v) * product;
+      for (size_t k = 0; k < m; ++k) {
+        if (g[k] <= 0) continue;
+        std::vector<double> one(m, 0.0);
+        one[k] = g[k];
+        const double factor = Penalised(1.0, one.data(), x);  // 1 + w_k g_k
+        grad +=
+            value / factor * (factor - 1.0) / g[k] * rows[k];  // f prod w_k g_k' / (1 + w_k g_k)
+      }
+      penalised = J(value);
+      for (int i = 0; i < 3; ++i) penalised.v[i] = grad[i];
+    }
+    if (request.gradient)
+      for (int i = 0; i < 3; ++i) request.gradient[i] = penalised.v[i];
+    if (request.constraints) {
+      for (size_t k = 0; k < m; ++k) request.constraints[k] = g[k];
+      if (request.constraint_jacobian)
+        for (size_t k = 0; k < m; ++k)
+          for (int i = 0; i < 3; ++i) request.constraint_jacobian[k * 3 + i] = rows[k][i];
+    }
+    return penalised.a;
   }
   double os = 0.0;
-  const double f = Cost(PidGains{x[0], x[1], x[2]}, options_.integrator, &os, nullptr);
-  const double g = os - limit;
-  if (request.constraints && has_overshoot_constraint_) {
-    request.constraints[0] = g;
+  const double f = Cost(at, options_.integrator, &os, nullptr, states);
+  if (m == 0) return f;
+  const std::vector<double> g =
+      f >= kDivergedCost ? std::vector<double>(m, 0.0) : ConstraintValues(at, os, final_states);
+  if (request.constraints) {
+    for (size_t k = 0; k < m; ++k) request.constraints[k] = g[k];
     return f;
   }
-  return has_overshoot_constraint_ ? Penalised(f, &g, x) : f;
+  return Penalised(f, g.data(), x);
 }
 
 PidAnalysis PidProblem::Analyse(const PidGains& gains) const {
   PidAnalysis a;
   double os = 0.0;
-  a.raw_cost = Cost(gains, options_.integrator, &os, &a);
-  const double g = os - options_.max_overshoot_pct;
-  a.cost = has_overshoot_constraint_ ? Penalised(a.raw_cost, &g, {}) : a.raw_cost;
+  std::vector<OperatingPoint> final_states;
+  a.raw_cost = Cost(gains, options_.integrator, &os, &a, &final_states);
+  const bool finished = a.raw_cost < kDivergedCost;
+  const std::vector<double> g = finished ? ConstraintValues(gains, os, final_states)
+                                         : std::vector<double>(constraints_.size(), 0.0);
+  a.cost = Penalised(a.raw_cost, g.data(), {});
+  if (finished && !final_states.empty()) {
+    a.has_margins = true;
+    a.margins = MarginsAt(Spec(0, gains), final_states[0], &a.margin_branches);
+    for (size_t i = 1; i < final_states.size(); ++i)
+      a.margins = Worse(a.margins, MarginsAt(Spec(i, gains), final_states[i]));
+  }
   const char* names[3] = {"Kp", "Ki", "Kd"};
   const double x[3] = {gains.kp, gains.ki, gains.kd};
   for (int i = 0; i < 3; ++i) {
@@ -223,6 +375,14 @@ PidAnalysis PidProblem::Analyse(const PidGains& gains) const {
     a.active.push_back(a.overshoot_pct > options_.max_overshoot_pct + 1e-6
                            ? "max overshoot (violated)"
                            : "max overshoot");
+  for (size_t k = 0; finished && k < constraints_.size(); ++k) {
+    if (constraints_[k] == Constraint::kOvershoot || g[k] < -1e-3) continue;
+    const bool pm = constraints_[k] == Constraint::kPhaseMargin;
+    a.active.push_back(std::string(pm ? "min phase margin" : "max sensitivity") +
+                       (g[k] > 1e-6 ? " (violated)" : ""));
+  }
+  if (a.has_margins && a.margins.saturated)
+    a.active.push_back("saturated at the final state: margins of the unsaturated linearisation");
   if (!a.stable) a.active.push_back("unstable linear loop (penalty)");
   if (a.diverged) a.active.push_back("diverged (penalty)");
   return a;

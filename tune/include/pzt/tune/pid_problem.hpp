@@ -12,6 +12,10 @@
 //  - maximum overshoot (step scenarios, peak of x over the accepted steps against d u_final):
 //    g = overshoot_pct - max_overshoot_pct <= 0; in the penalised form the cost is multiplied
 //    by 1 + overshoot_penalty_per_pct * excess_pct (continuous at the limit, unit-free);
+//  - stability margins of the loop linearised at the final state of every scenario, both
+//    hysteresis branches (loop_margins.hpp): g = min_phase_margin_deg - PM <= 0 and
+//    g = Ms - max_sensitivity <= 0; in the penalised form the cost is multiplied by
+//    1 + margin_penalty_per_pct * (violation in % of the limit) for each;
 //  - closed-loop stability: gains whose linear loop m s^3 + (b + k Kd) s^2 + k (1 + Kp) s + k Ki
 //    fails Routh-Hurwitz cost kUnstableCost without simulating;
 //  - a run that diverges (|x| > 1 m) or stops early costs kDivergedCost (2 - t_reached / t_end),
@@ -24,6 +28,7 @@
 
 #include "pzt/core/simulation.hpp"
 #include "pzt/core/step_metrics.hpp"
+#include "pzt/tune/loop_margins.hpp"
 #include "pzt/tune/problem.hpp"
 
 namespace pzt::tune {
@@ -51,6 +56,12 @@ struct PidObjectiveOptions {
   std::vector<Scenario> scenarios = {Scenario{}};
   double max_overshoot_pct = std::numeric_limits<double>::infinity();  // [%], >= 0
   double overshoot_penalty_per_pct = 1.0;  // relative cost increase per % of excess, > 0
+  // Phase margin at least this [deg], in (0, 180); -infinity = no constraint.
+  double min_phase_margin_deg = -std::numeric_limits<double>::infinity();
+  // Peak sensitivity Ms at most this, > 1; infinity = no constraint.
+  double max_sensitivity = std::numeric_limits<double>::infinity();
+  double margin_penalty_per_pct = 1.0;  // relative cost increase per % of violation, > 0
+  bool HasMarginConstraints() const;
   IntegratorOptions integrator;
   void Validate() const;
 };
@@ -66,6 +77,11 @@ struct PidAnalysis {
   double u_min_seen_V = 0.0, u_max_seen_V = 0.0;
   std::vector<Indices> indices;     // per scenario, in the error unit
   std::vector<std::string> active;  // "Kp at upper bound 300", "u-limit", "max overshoot"
+  // Of the loop linearised at the final state, the worst over the scenarios and the two
+  // hysteresis branches; margin_branches: both branches at the first scenario's final state.
+  bool has_margins = false;
+  LoopMargins margins;
+  std::vector<LoopMargins> margin_branches;
 };
 
 class PidProblem : public Problem {
@@ -77,7 +93,7 @@ class PidProblem : public Problem {
   const Bounds& bounds() const override { return bounds_; }
   double Evaluate(const std::vector<double>& x, const EvaluationRequest& request) const override;
   bool provides_gradient() const override { return true; }
-  int constraint_count() const override { return has_overshoot_constraint_ ? 1 : 0; }
+  int constraint_count() const override { return static_cast<int>(constraints_.size()); }
   std::vector<std::string> constraint_names() const override;
   double Penalised(double f, const double* g, const std::vector<double>& x) const override;
 
@@ -94,9 +110,18 @@ class PidProblem : public Problem {
   bool LinearlyStable(double kp, double ki, double kd) const;
 
  private:
+  enum class Constraint { kOvershoot, kPhaseMargin, kSensitivity };
   template <typename T>
   T Cost(const PidGainsT<T>& gains, const IntegratorOptions& integrator, T* overshoot_pct,
-         PidAnalysis* analysis) const;
+         PidAnalysis* analysis, std::vector<OperatingPoint>* final_states,
+         std::vector<Eigen::Matrix<double, 2, 3>>* final_state_gradients = nullptr) const;
+  // The constraint values g (constraints_ order) of gains whose overshoot and final states
+  // are given.
+  std::vector<double> ConstraintValues(const PidGains& gains, double overshoot_pct,
+                                       const std::vector<OperatingPoint>& final_states) const;
+  // Phase margin and Ms, the worst over the final states, capped to finite values.
+  void WorstMargins(const PidGains& gains, const std::vector<OperatingPoint>& final_states,
+                    double* phase_margin_deg, double* sensitivity_peak) const;
 
   LoopSpec<double> base_;
   PidObjectiveOptions options_;
@@ -105,6 +130,7 @@ class PidProblem : public Problem {
   std::vector<bool> is_step_;
   Eigen::Vector3d observer_gain_;
   bool has_overshoot_constraint_ = false;
+  std::vector<Constraint> constraints_;
 };
 
 }  // namespace pzt::tune
