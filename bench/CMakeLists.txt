@@ -2,8 +2,11 @@
 add_executable(pzt_benchmarks
   kernel_benchmarks.cpp
   identify_benchmarks.cpp
+  boucwen_benchmarks.cpp
   tune_benchmarks.cpp
 )
 target_link_libraries(pzt_benchmarks PRIVATE pzt::core pzt::identify pzt::tune pzt::exporter
                                              benchmark::benchmark
                                              benchmark::benchmark_main pzt_warnings)
+# The Bouc-Wen benchmarks read the shipped benchmark data.
+target_compile_definitions(pzt_benchmarks PRIVATE PZT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

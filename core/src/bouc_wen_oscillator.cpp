@@ -100,6 +100,9 @@ void OscillatorSimulationOptions::Validate() const {
   if (!(divergence_limit_m > 0))
     ThrowViolation("OscillatorSimulationOptions::divergence_limit_m", divergence_limit_m,
                    "divergence_limit_m > 0");
+  if (fixed_substeps < 0)
+    ThrowViolation("OscillatorSimulationOptions::fixed_substeps", fixed_substeps,
+                   ">= 0 (0: the adaptive method)");
 }
 
 }  // namespace pzt

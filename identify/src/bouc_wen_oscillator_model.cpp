@@ -114,8 +114,7 @@ std::string Model_::CheckFreeSet(const std::vector<bool>&, const std::vector<dou
 }
 
 double Model_::FastestPole_rad_per_s(const std::vector<double>& v) const {
-  // Small-motion stiffness k + alpha (z ~ alpha y), plus the damping's real part.
-  return std::sqrt(std::max(0.0, v[kK] + v[kAlpha]) / v[kM]) + v[kC] / (2 * v[kM]);
+  return Pole(v[kM], v[kC], v[kK], v[kAlpha]);
 }
 
 nlohmann::json Model_::ParametersJson(const std::vector<double>& v) const {
@@ -139,11 +138,11 @@ const BandLimitedInput& Model_::BandLimited(const SampledSignal& signal) {
   return *cached;
 }
 
-IntegratorOptions Model_::Integrator(size_t samples) {
-  IntegratorOptions o = OscillatorSimulationOptions::DefaultIntegrator();
-  o.relative_tolerance = o.absolute_tolerance = 1e-8;
-  o.max_steps = static_cast<long>(samples) * 100 + 1000;  // ~7 per sample on the benchmark
-  return o;
+int Model_::Substeps(double dt, double pole, const ModelOptions& options) {
+  if (!std::isfinite(pole) || !(pole > 0)) return 0;
+  const double needed = std::ceil(dt * pole / options.stability_fraction);
+  if (!(needed <= options.max_substeps)) return 0;
+  return std::max(kSubsteps, static_cast<int>(needed));
 }
 
 std::vector<double> Model_::DefaultStart(const std::vector<StageLog>& logs,

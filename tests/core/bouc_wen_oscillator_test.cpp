@@ -110,6 +110,26 @@ TEST(BoucWenOscillatorTest, MatchesAFineTimeDomainSolution) {
   EXPECT_GT(Rms(Simulate(linear, input, samples), reference), 1e-4);
 }
 
+TEST(BoucWenOscillatorTest, FixedStepsEndingAtReversalsConvergeAtFourthOrder) {
+  const size_t samples = 1500;
+  std::vector<double> u(samples);
+  for (size_t i = 0; i < samples; ++i) u[i] = TestForce_N(i / kRate_Hz);
+  const BandLimitedInput input(0.0, 1 / kRate_Hz, u);
+  const OscillatorParams truth;
+  OscillatorSimulationOptions fine;
+  fine.integrator.relative_tolerance = fine.integrator.absolute_tolerance = 1e-12;
+  const std::vector<double> reference = Simulate(truth, input, samples, fine);
+  auto error = [&](int substeps) {
+    OscillatorSimulationOptions fixed;
+    fixed.fixed_substeps = substeps;
+    return Rms(Simulate(truth, input, samples, fixed), reference);
+  };
+  const double e2 = error(2), e4 = error(4);
+  // Halving the step divides the error by 2^4 = 16 (steps across the kinks of z would give 4).
+  EXPECT_GT(e2 / e4, 10.0) << e2 << " " << e4;
+  EXPECT_LT(e4, 5e-9);
+}
+
 TEST(BoucWenOscillatorTest, JetDerivativesMatchCentralDifferences) {
   using Jet = ceres::Jet<double, 6>;
   std::vector<double> u(300);

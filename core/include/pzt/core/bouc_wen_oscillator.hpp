@@ -140,10 +140,83 @@ class BoucWenOscillator {
   double divergence_limit_m_;
 };
 
+// Runge-Kutta 4 from state s at t0 over samples - 1 sample intervals, `substeps` equal steps
+// each, calling on_sample(i, s) at t0 + i interval. A step over which y' changes sign is taken
+// again to end at the reversal (located on the cubic Hermite of y through the step's ends), so
+// the exact update of z never spans a kink and the method keeps its fourth order. Unlike the
+// adaptive Dormand-Prince, the steps do not depend on the parameters: the output is a smooth
+// function of them, and Jets follow the same steps as values, which is what a least-squares
+// fit needs. The Jets do not see that the cut times move with the parameters: their
+// derivatives are within ~3e-4 (4 steps per sample) of the output's on the benchmark's force.
+template <typename T, class OnSample>
+IntegrationStats IntegrateOscillatorFixedStep(BoucWenOscillator<T>& system,
+                                              typename BoucWenOscillator<T>::State& s, double t0,
+                                              double interval_s, size_t samples, int substeps,
+                                              OnSample&& on_sample) {
+  using System = BoucWenOscillator<T>;
+  using State = typename System::State;
+  IntegrationStats stats;
+  State k1, k2, k3, k4, tmp, next;
+  auto rk4 = [&](double t, double h) {
+    system.Derivatives(t, Side::kRight, s, k1);
+    for (int i = 0; i < System::kStates; ++i) tmp[i] = s[i] + (0.5 * h) * k1[i];
+    system.Derivatives(t + 0.5 * h, Side::kRight, tmp, k2);
+    for (int i = 0; i < System::kStates; ++i) tmp[i] = s[i] + (0.5 * h) * k2[i];
+    system.Derivatives(t + 0.5 * h, Side::kRight, tmp, k3);
+    for (int i = 0; i < System::kStates; ++i) tmp[i] = s[i] + h * k3[i];
+    system.Derivatives(t + h, Side::kRight, tmp, k4);
+    for (int i = 0; i < System::kStates; ++i)
+      next[i] = s[i] + (h / 6.0) * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+    stats.derivative_evaluations += 4;
+  };
+  const auto finish = [&](IntegrationStatus status, double t) {
+    stats.status = status;
+    stats.t_end_s = t;
+    return stats;
+  };
+  if (samples == 0) return finish(IntegrationStatus::kSuccess, t0);
+  on_sample(size_t{0}, s);
+  bool after_reversal = false;  // y' ~ 0 there, its sign meaningless
+  for (size_t i = 1; i < samples; ++i) {
+    const double start = t0 + interval_s * double(i - 1);
+    double t = start;
+    for (int j = 1; j <= substeps; ++j) {
+      const double end = j == substeps ? t0 + interval_s * double(i)
+                                       : start + interval_s * double(j) / double(substeps);
+      while (t < end) {
+        double h = end - t;
+        rk4(t, h);
+        const double v0 = ScalarValue(s[System::kV]), v1 = ScalarValue(next[System::kV]);
+        bool cut = false;
+        if (!after_reversal && v0 * v1 < 0) {
+          const double th = detail::ReversalFraction(ScalarValue(s[System::kY]),
+                                                     ScalarValue(next[System::kY]), v0, v1, h);
+          if (th > 1e-3 && th < 1.0 - 1e-3) {
+            h *= th;
+            rk4(t, h);
+            cut = true;
+            ++stats.reversals;
+          }
+        }
+        after_reversal = cut;
+        s = next;
+        t = cut ? t + h : end;
+        ++stats.steps;
+        system.AcceptStep(t, s);
+        if (system.Diverged(s)) return finish(IntegrationStatus::kDiverged, t);
+      }
+    }
+    on_sample(i, s);
+  }
+  return finish(IntegrationStatus::kSuccess, t0 + interval_s * double(samples - 1));
+}
+
 // How SimulateOscillator integrates. Dormand-Prince is the method that ends steps at the
-// reversals of y' (where the exact update of z has its kinks).
+// reversals of y' (where the exact update of z has its kinks); fixed_substeps > 0 selects
+// IntegrateOscillatorFixedStep instead (what the fits use).
 struct OscillatorSimulationOptions {
   IntegratorOptions integrator = DefaultIntegrator();
+  int fixed_substeps = 0;  // Runge-Kutta 4 steps per sample interval; 0: the adaptive method
   double divergence_limit_m = 1.0;  // |y| beyond this is a diverged run
   void Validate() const;
 
@@ -177,6 +250,13 @@ IntegrationStats SimulateOscillator(const OscillatorParameters<T>& params,
   schedule.interval_s = input.interval_s();
   const double t0 = input.t0_s();
   const double t1 = t0 + input.interval_s() * double(samples - 1);
+  if (options.fixed_substeps > 0)
+    return IntegrateOscillatorFixedStep(
+        system, state, t0, input.interval_s(), samples, options.fixed_substeps,
+        [&](size_t i, const typename BoucWenOscillator<T>::State& s) {
+          on_sample(i, s[BoucWenOscillator<T>::kY], s[BoucWenOscillator<T>::kV],
+                    system.Hysteresis(s[BoucWenOscillator<T>::kY]));
+        });
   size_t next = 0;
   return Integrate(system, state, t0, t1, options.integrator, schedule,
                    [&](double, Side, const typename BoucWenOscillator<T>::State& s) {

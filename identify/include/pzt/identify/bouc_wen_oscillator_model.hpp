@@ -9,6 +9,7 @@
 // band-limited signal between its samples (band_limited_input.hpp), so logs must be uniformly
 // sampled. Initial states y0, v0, z0: zero-history is the benchmark's start (at rest, z = 0).
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -23,6 +24,13 @@ class BoucWenOscillatorModel : public Model {
  public:
   static constexpr int kParameters = 6;  // m, c, k, alpha, beta_gamma, beta_delta
   static constexpr int kStates = 3;      // y0, v0, z0
+  // Runge-Kutta 4 steps per sample interval (IntegrateOscillatorFixedStep, fourth order with its
+  // steps ending at the reversals of y'): 3.7e-9 m RMS from a 1e-12 Dormand-Prince solution on
+  // the benchmark's multisine, 5.5e-8 m at 2 steps. Fixed steps make the cost a smooth function
+  // of the parameters (and Jets take the same steps as values). The adaptive method's steps
+  // change between nearby parameters, so its cost jumps by ~1e-6 of itself at tolerance 1e-6,
+  // and Levenberg-Marquardt took 10-38 iterations instead of 8 on the benchmark.
+  static constexpr int kSubsteps = 4;
   enum Index { kM, kC, kK, kAlpha, kBetaGamma, kBetaDelta };
 
   const std::string& Tag() const override;
@@ -48,11 +56,16 @@ class BoucWenOscillatorModel : public Model {
   // pass costs about as much as one simulation). Throws InvalidArgument for a non-uniform log.
   static const BandLimitedInput& BandLimited(const SampledSignal& input);
 
-  // Dormand-Prince at 1e-8 (against 1 mm and 0.3 m/s), the steps ending at the reversals of
-  // y'. Looser tolerances are accurate enough (3e-9 m at 1e-6) but make the cost jump by ~1e-6
-  // of itself between nearby parameters as the step pattern changes, which keeps
-  // Levenberg-Marquardt taking noise steps (28 iterations instead of 9 on the benchmark).
-  static IntegratorOptions Integrator(size_t samples);
+  // Fastest pole [rad/s]: the small-motion stiffness k + alpha (z ~ alpha y), plus the damping's
+  // real part.
+  static double Pole(double m, double c, double k, double alpha) {
+    return std::sqrt(std::max(0.0, k + alpha) / m) + std::abs(c) / (2 * m);
+  }
+
+  // Runge-Kutta 4 steps per sample interval: kSubsteps, more when the fastest pole needs them
+  // (|h lambda| <= options.stability_fraction), 0 beyond options.max_substeps (a refused run).
+  static int Substeps(double sample_interval_s, double fastest_pole_rad_per_s,
+                      const ModelOptions& options);
 
   template <typename T, class OnSample>
   static bool Simulate(const T* p, const SimulationInput& in, const T* state0,
@@ -72,16 +85,15 @@ class BoucWenOscillatorModel : public Model {
       z0 = state0[2];
     }
     auto state = system.Initialize(y0, v0, z0);
+    const double pole = Pole(ScalarValue(params.m_kg), ScalarValue(params.c_Ns_per_m),
+                             ScalarValue(params.k_N_per_m), ScalarValue(params.alpha_N_per_m));
+    const int substeps = Substeps(input.interval_s(), pole, *in.options);
+    if (substeps == 0) return false;
     const size_t n = input.samples();
-    OutputSchedule schedule;
-    schedule.interval_s = input.interval_s();
-    size_t next = 0;
-    const IntegrationStats stats = Integrate(
-        system, state, input.t0_s(), input.t0_s() + input.interval_s() * double(n - 1),
-        Integrator(n), schedule, [&](double, Side, const typename BoucWenOscillator<T>::State& s) {
-          if (next < n) on_sample(next++, s[0], s[1]);
-        });
-    return stats.status == IntegrationStatus::kSuccess && next == n;
+    const IntegrationStats stats = IntegrateOscillatorFixedStep(
+        system, state, input.t0_s(), input.interval_s(), n, substeps,
+        [&](size_t i, const typename BoucWenOscillator<T>::State& s) { on_sample(i, s[0], s[1]); });
+    return stats.status == IntegrationStatus::kSuccess;
   }
 };
 

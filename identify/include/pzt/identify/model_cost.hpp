@@ -73,70 +73,129 @@ T InterpolateOutput(const std::vector<double>& t, const std::vector<T>& x, const
          (-2.0 * s3 + 3.0 * s2) * x[i + 1] + (s3 - s2) * h * v[i + 1];
 }
 
-// out(i, prediction) at every sample: y(t_i - delay) + offset + drift (t_i - t_0).
-// nuisance: the SI values of {offset, drift, delay}.
-template <class Equations, typename T, class Out>
-bool PredictWithNuisance(const T* p, const SimulationInput& in, const T* state0, const T* nuisance,
-                         bool with_delay, Out&& out) {
-  const std::vector<double>& t = in.input->times();
-  bool finite = true;
-  auto emit = [&](size_t i, const T& y) {
-    const T prediction = y + nuisance[kOffset] + nuisance[kDrift] * (t[i] - t.front());
-    finite = finite && IsFiniteScalar(prediction);
-    out(i, prediction);
-  };
-  if (!with_delay && ScalarValue(nuisance[kDelay]) == 0.0) {
-    const bool ok =
-        Equations::Simulate(p, in, state0, [&](size_t i, const T& y, const T&) { emit(i, y); });
-    return ok && finite;
-  }
-  // Reused between calls: a fresh 10k-sample Jet buffer per evaluation costs page faults.
-  thread_local std::vector<T> y, rate;
-  y.resize(t.size());
-  rate.resize(t.size());
-  const bool ok = Equations::Simulate(p, in, state0, [&](size_t i, const T& yi, const T& vi) {
-    y[i] = yi;
-    rate[i] = vi;
-  });
-  if (!ok) return false;
-  for (size_t i = 0; i < t.size(); ++i)
-    emit(i, InterpolateOutput(t, y, rate, T(t[i] - nuisance[kDelay])));
-  return finite;
+// Derivative slot `slot` of a scalar, and seeding it: nothing for double.
+template <typename T>
+double Derivative(const T&, int) {
+  return 0.0;
+}
+template <int N>
+double Derivative(const ceres::Jet<double, N>& x, int slot) {
+  return slot < N ? x.v[slot] : 0.0;
+}
+template <typename T>
+void Seed(T&, int, double) {}
+template <int N>
+void Seed(ceres::Jet<double, N>& x, int slot, double derivative) {
+  if (slot < N) x.v[slot] = derivative;
 }
 
-template <class Equations>
-class ModelFor;
+// d/dtime of InterpolateOutput's value (0 where it holds the first or last sample).
+template <typename T>
+double InterpolatedSlope(const std::vector<double>& t, const std::vector<T>& x,
+                         const std::vector<T>& v, double time) {
+  if (time <= t.front() || time >= t.back()) return 0.0;
+  const size_t i = static_cast<size_t>(std::upper_bound(t.begin(), t.end(), time) - t.begin()) - 1;
+  const double h = t[i + 1] - t[i], s = (time - t[i]) / h, s2 = s * s;
+  return ((6.0 * s2 - 6.0 * s) * (ScalarValue(x[i]) - ScalarValue(x[i + 1])) / h +
+          (3.0 * s2 - 4.0 * s + 1.0) * ScalarValue(v[i]) +
+          (3.0 * s2 - 2.0 * s) * ScalarValue(v[i + 1]));
+}
 
-// Parameter blocks: the model's parameters (solver coordinates) and the log's nuisance block
-// (kNuisanceBase, then the initial states in solver coordinates). A run that diverges returns
-// false, which Ceres treats as an infeasible step, so no NaN reaches the solver.
+// The cost of one log for Ceres, parameter blocks: the model's parameters (solver coordinates)
+// and the log's nuisance block (kNuisanceBase, then the initial states in solver coordinates).
+// Only what the simulation depends on is differentiated through it, with Jets of the model's
+// parameters plus, unless the log starts from zero history, its initial states; offset, drift
+// and delay act on the simulated output and get their derivatives in closed form. (Jets over
+// both whole blocks would carry the three nuisance slots through every integration step.) A run
+// that diverges returns false, which Ceres treats as an infeasible step, so no NaN reaches the
+// solver.
 template <class Equations>
-struct ModelCostFunctor {
-  static constexpr int kNuisance = kNuisanceBase + Equations::kStates;
-  const Model* model;
-  LogCostSpec spec;
+class ModelCost final : public ceres::CostFunction {
+ public:
+  static constexpr int kParameters = Equations::kParameters, kStates = Equations::kStates;
+  static constexpr int kNuisance = kNuisanceBase + kStates;
 
-  template <typename T>
-  void Physical(const T* internal, const T* nuisance, T* p, T* state0, T* base) const {
-    const auto& params = model->Parameters();
-    const auto& states = model->InitialStates();
-    for (int i = 0; i < Equations::kParameters; ++i) p[i] = FromSolver(params[i], internal[i]);
-    for (int i = 0; i < Equations::kStates; ++i)
-      state0[i] = nuisance[kNuisanceBase + i] * states[i].scale;
-    for (int i = 0; i < kNuisanceBase; ++i) base[i] = nuisance[i] * kNuisanceUnit[i];
+  ModelCost(const Model* model, const LogCostSpec& spec) : model_(model), spec_(spec) {
+    set_num_residuals(static_cast<int>(spec.y_m->size()));
+    mutable_parameter_block_sizes()->push_back(kParameters);
+    mutable_parameter_block_sizes()->push_back(kNuisance);
   }
 
-  template <typename T>
-  bool operator()(const T* internal, const T* nuisance, T* residuals) const {
-    T p[Equations::kParameters], state0[Equations::kStates], base[kNuisanceBase];
-    Physical(internal, nuisance, p, state0, base);
-    const std::vector<double>& y = *spec.y_m;
-    const size_t skip = spec.skip_samples;
-    return PredictWithNuisance<Equations>(
-        p, spec.simulation, state0, base, spec.with_delay, [&](size_t i, const T& prediction) {
-          residuals[i] = i < skip ? T(0.0) : (y[i] - prediction) * kResidualPerMetre;
-        });
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    if (!jacobians) return Residuals<double>(parameters, residuals, nullptr);
+    if (spec_.simulation.initial == InitialStateKind::kZeroHistory)
+      return Residuals<ceres::Jet<double, kParameters>>(parameters, residuals, jacobians);
+    return Residuals<ceres::Jet<double, kParameters + kStates>>(parameters, residuals, jacobians);
   }
+
+ private:
+  template <typename T>
+  bool Residuals(double const* const* parameters, double* residuals, double** jacobians) const {
+    const auto& params = model_->Parameters();
+    const auto& states = model_->InitialStates();
+    T p[kParameters], state0[kStates];
+    for (int i = 0; i < kParameters; ++i) {
+      T internal(parameters[0][i]);
+      Seed(internal, i, 1.0);
+      p[i] = FromSolver(params[i], internal);
+    }
+    for (int i = 0; i < kStates; ++i) {
+      state0[i] = T(parameters[1][kNuisanceBase + i] * states[i].scale);
+      Seed(state0[i], kParameters + i, states[i].scale);
+    }
+    double base[kNuisanceBase];
+    for (int i = 0; i < kNuisanceBase; ++i) base[i] = parameters[1][i] * kNuisanceUnit[i];
+
+    const std::vector<double>& t = spec_.input->times();
+    const std::vector<double>& y = *spec_.y_m;
+    double* j_params = jacobians ? jacobians[0] : nullptr;
+    double* j_nuisance = jacobians ? jacobians[1] : nullptr;
+    bool finite = true;
+    // Residual i from the modelled output at t_i - delay and its slope there.
+    auto emit = [&](size_t i, const T& modelled, double slope) {
+      const double drift_time = t[i] - t.front();
+      const double prediction = ScalarValue(modelled) + base[kOffset] + base[kDrift] * drift_time;
+      finite = finite && std::isfinite(prediction);
+      const bool fitted = i >= spec_.skip_samples;
+      residuals[i] = fitted ? (y[i] - prediction) * kResidualPerMetre : 0.0;
+      const double d = fitted ? -kResidualPerMetre : 0.0;  // d residual / d prediction
+      if (j_params)
+        for (int k = 0; k < kParameters; ++k)
+          j_params[i * kParameters + k] = d * Derivative(modelled, k);
+      if (j_nuisance) {
+        double* row = j_nuisance + i * kNuisance;
+        row[kOffset] = d * kNuisanceUnit[kOffset];
+        row[kDrift] = d * kNuisanceUnit[kDrift] * drift_time;
+        row[kDelay] = -d * kNuisanceUnit[kDelay] * slope;
+        for (int k = 0; k < kStates; ++k)
+          row[kNuisanceBase + k] = d * Derivative(modelled, kParameters + k);
+      }
+    };
+    const SimulationInput& in = spec_.simulation;
+    if (!spec_.with_delay && base[kDelay] == 0.0) {
+      const bool ok = Equations::Simulate(
+          p, in, state0, [&](size_t i, const T& yi, const T& vi) { emit(i, yi, ScalarValue(vi)); });
+      return ok && finite;
+    }
+    // Reused between calls: a fresh 10k-sample Jet buffer per evaluation costs page faults.
+    thread_local std::vector<T> x, rate;
+    x.resize(t.size());
+    rate.resize(t.size());
+    const bool ok = Equations::Simulate(p, in, state0, [&](size_t i, const T& yi, const T& vi) {
+      x[i] = yi;
+      rate[i] = vi;
+    });
+    if (!ok) return false;
+    for (size_t i = 0; i < t.size(); ++i) {
+      const double time = t[i] - base[kDelay];
+      emit(i, InterpolateOutput(t, x, rate, time), InterpolatedSlope(t, x, rate, time));
+    }
+    return finite;
+  }
+
+  const Model* model_;
+  LogCostSpec spec_;
 };
 
 // A Model from equations: the descriptive part is Equations' own (it derives from Model), the
@@ -156,10 +215,7 @@ class ModelFor final : public Equations {
   }
 
   ceres::CostFunction* MakeCost(const LogCostSpec& spec) const override {
-    using Functor = ModelCostFunctor<Equations>;
-    return new ceres::AutoDiffCostFunction<Functor, ceres::DYNAMIC, Equations::kParameters,
-                                           Functor::kNuisance>(new Functor{this, spec},
-                                                               static_cast<int>(spec.y_m->size()));
+    return new ModelCost<Equations>(this, spec);
   }
 };
 
