@@ -8,12 +8,14 @@
 
 #include "pzt/sweep/records.hpp"
 #include "tune_options.hpp"
+#include "tune_target.hpp"
 
 namespace pzt::cli {
 
 struct BenchArgs {
   ObjectiveArgs objective;
   std::string observer_pole_range;  // "LO:HI" [rad/s]: tune the observer poles too
+  TargetArgs target;                // --target: the sampled-data loop of a deployment law
   std::vector<std::string> tuners = {"pso", "ga", "nlopt:GN_DIRECT_L", "nlopt:LN_BOBYQA", "ipopt"};
   std::vector<std::string> indices = {"iae", "ise", "itae", "itse", "itse+ae"};
   int seeds = 10;
@@ -30,14 +32,14 @@ struct BenchArgs {
 
 // The objective options of `pzt bench`, which are also those of a suite problem's args.
 void AddBenchObjectiveOptions(CLI::App* command, ObjectiveArgs* objective,
-                              std::string* observer_pole_range);
+                              std::string* observer_pole_range, TargetArgs* target);
 
 // One sweep of the objective (its options parsed by `command`) over indices into out_dir,
 // with summary, report and plots; the sweep's settings (tuners, seeds, jobs, shard...) come
 // from a. *dimension receives the number of tuned variables.
 std::vector<sweep::RunRecord> SweepObjective(const BenchArgs& a, const ObjectiveArgs& objective,
                                              const std::string& observer_pole_range,
-                                             CLI::App* command,
+                                             const TargetArgs& target, CLI::App* command,
                                              const std::vector<IndexKind>& indices,
                                              const sweep::BestKnown& best_known,
                                              const std::string& out_dir, size_t* dimension);

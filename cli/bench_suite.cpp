@@ -69,7 +69,8 @@ void RunSuite(const BenchArgs& given, CLI::App* command) {
     CLI::App problem_command{"suite problem " + p.name};
     ObjectiveArgs objective;
     std::string poles;
-    AddBenchObjectiveOptions(&problem_command, &objective, &poles);
+    TargetArgs target;
+    AddBenchObjectiveOptions(&problem_command, &objective, &poles, &target);
     try {
       problem_command.parse(std::vector<std::string>(p.args.rbegin(), p.args.rend()));
     } catch (const CLI::ParseError& e) {
@@ -85,7 +86,7 @@ void RunSuite(const BenchArgs& given, CLI::App* command) {
       std::cerr << "pzt bench: suite " << suite.name << " problem " << i + 1 << "/"
                 << suite.problems.size() << ": " << p.name << "\n";
     size_t dimension = 0;
-    runs.push_back(SweepObjective(a, objective, poles, &problem_command, {p.index}, known,
+    runs.push_back(SweepObjective(a, objective, poles, target, &problem_command, {p.index}, known,
                                   (fs::path(a.out_dir) / p.name).string(), &dimension));
     dimensions.push_back(dimension);
   }

@@ -36,8 +36,9 @@ struct MergeArgs {
 // What makes two sweeps comparable, for sweep.json: everything of the objective but the index.
 nlohmann::json ProblemJson(const ObjectiveArgs& a, const LoopSpec<double>& base,
                            const tune::PidObjectiveOptions& o, const tune::Bounds& bounds,
-                           const std::string& observer_pole_range) {
+                           const std::string& observer_pole_range, const TargetArgs& target) {
   nlohmann::json j;
+  if (target.active()) j["target"] = TargetToJson(target);
   if (!observer_pole_range.empty()) j["tuned_observer_pole_range_rad_per_s"] = observer_pole_range;
   j["plant"] = StageToJson(base.plant);
   j["model"] = StageToJson(base.model);
@@ -51,6 +52,7 @@ nlohmann::json ProblemJson(const ObjectiveArgs& a, const LoopSpec<double>& base,
   j["max_overshoot_pct"] =
       std::isfinite(o.max_overshoot_pct) ? nlohmann::json(o.max_overshoot_pct) : nlohmann::json();
   j["overshoot_penalty_per_pct"] = o.overshoot_penalty_per_pct;
+  j["robust"] = RobustJson(a);
   j["integrator"] = {
       {"method", a.loop.integrator}, {"tolerance", a.loop.tolerance}, {"step_s", a.loop.step_s}};
   return j;
@@ -269,7 +271,7 @@ void RunBench(const BenchArgs& a, CLI::App* command) {
   std::vector<IndexKind> indices;
   for (const auto& name : a.indices) indices.push_back(ParseIndexKind(name));
   size_t dimension = 0;
-  SweepObjective(a, a.objective, a.observer_pole_range, command, indices, {}, a.out_dir,
+  SweepObjective(a, a.objective, a.observer_pole_range, a.target, command, indices, {}, a.out_dir,
                  &dimension);
 }
 
@@ -283,7 +285,7 @@ void RunMerge(const MergeArgs& a) {
 
 std::vector<sweep::RunRecord> SweepObjective(const BenchArgs& a, const ObjectiveArgs& args,
                                              const std::string& observer_pole_range,
-                                             CLI::App* command,
+                                             const TargetArgs& target, CLI::App* command,
                                              const std::vector<IndexKind>& indices,
                                              const sweep::BestKnown& best_known,
                                              const std::string& out_dir, size_t* dimension) {
@@ -305,15 +307,27 @@ std::vector<sweep::RunRecord> SweepObjective(const BenchArgs& a, const Objective
   o.settings.budget_evaluations = args.budget;
   o.settings.base_seed = args.seed;
   o.settings.random_starts = !a.fixed_starts;
-  o.settings.problem = ProblemJson(args, base, objective, bounds, observer_pole_range).dump();
+  if (target.active() && !observer_pole_range.empty())
+    throw InvalidArgument(
+        "--tune-observer-poles and --target do not combine (the target laws "
+        "have their observer designed once)");
+  o.settings.problem =
+      ProblemJson(args, base, objective, bounds, observer_pole_range, target).dump();
   o.settings.best_known = best_known;
   o.progress = args.quiet ? nullptr : &std::cerr;
   const auto make_problem = [&](IndexKind index) -> std::unique_ptr<tune::Problem> {
     tune::PidObjectiveOptions with_index = objective;
     with_index.index = index;
-    if (observer_pole_range.empty())
-      return std::make_unique<tune::PidProblem>(base, with_index, bounds);
-    return std::make_unique<tune::ObserverPidProblem>(base, with_index, bounds, pole_lo, pole_hi);
+    const auto for_plant = [&](const StageParams& plant) -> std::unique_ptr<tune::Problem> {
+      LoopSpec<double> spec = base;
+      spec.plant = plant;
+      if (target.active()) return BuildTargetProblem(target, spec, with_index, bounds);
+      if (observer_pole_range.empty())
+        return std::make_unique<tune::PidProblem>(spec, with_index, bounds);
+      return std::make_unique<tune::ObserverPidProblem>(spec, with_index, bounds, pole_lo, pole_hi);
+    };
+    if (auto robust = BuildRobustProblem(args, for_plant)) return robust;
+    return for_plant(base.plant);
   };
   *dimension = make_problem(indices.at(0))->dimension();
   const sweep::SweepOutcome outcome = sweep::RunSweep(out_dir, o, make_problem);
@@ -339,7 +353,7 @@ std::vector<sweep::RunRecord> SweepObjective(const BenchArgs& a, const Objective
 }
 
 void AddBenchObjectiveOptions(CLI::App* c, ObjectiveArgs* objective,
-                              std::string* observer_pole_range) {
+                              std::string* observer_pole_range, TargetArgs* target) {
   AddObjectiveOptions(c, objective, false);
   // The tuners choose the gains, and early stops would make the budgets unequal, which is
   // what the comparison rests on.
@@ -353,6 +367,7 @@ void AddBenchObjectiveOptions(CLI::App* c, ObjectiveArgs* objective,
                 "six-dimensional problem (Kp, Ki, Kd, p1, p2, p3); --observer-poles is then "
                 "ignored")
       ->group("Objective");
+  AddTargetOptions(c, target);
 }
 
 void RegisterBench(CLI::App& app) {
@@ -399,7 +414,7 @@ void RegisterBench(CLI::App& app) {
   c->add_flag("--list-suites", args->list_suites, "List the suites and their problems, then exit")
       ->group("Suite");
   for (CLI::Option* option : sweep_options) option->capture_default_str()->group("Sweep");
-  AddBenchObjectiveOptions(c, &args->objective, &args->observer_pole_range);
+  AddBenchObjectiveOptions(c, &args->objective, &args->observer_pole_range, &args->target);
 
   CLI::App* m = c->add_subcommand(
       "merge",

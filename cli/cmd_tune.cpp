@@ -117,13 +117,29 @@ void Run(const TuneArgs& a, CLI::App* command) {
   const auto target_problem =
       a.target.active() ? BuildTargetProblem(a.target, base, problem.options(), problem.bounds())
                         : nullptr;
-  const tune::TuneResult r = tune::Minimize(
-      *tuner, target_problem ? static_cast<const tune::Problem&>(*target_problem) : problem,
-      options, callbacks);
+  // With --robust the same problem is built for every drawn plant (the observer and the
+  // feedforward keep the nominal model) and a statistic of their costs is minimised.
+  const auto robust = BuildRobustProblem(
+      a.objective, [&](const StageParams& plant) -> std::unique_ptr<tune::Problem> {
+        LoopSpec<double> spec = base;
+        spec.plant = plant;
+        if (a.target.active())
+          return BuildTargetProblem(a.target, spec, problem.options(), problem.bounds());
+        return std::make_unique<tune::PidProblem>(spec, problem.options(), problem.bounds());
+      });
+  const tune::Problem* minimised = &problem;
+  if (target_problem) minimised = target_problem.get();
+  if (robust) minimised = robust.get();
+  const tune::TuneResult r = tune::Minimize(*tuner, *minimised, options, callbacks);
   const tune::PidAnalysis analysis = problem.Analyse({r.x[0], r.x[1], r.x[2]});
   nlohmann::json j = ResultJson(a, base, problem, r, analysis);
   if (target_problem)
     j["target_run"] = TargetAnalysisJson(*target_problem, {r.x[0], r.x[1], r.x[2]});
+  if (robust) {
+    j["robust"] = RobustJson(a.objective);
+    j["robust"]["check"] = RobustCheckJson(a.objective, base, problem.options(), problem.bounds(),
+                                           {r.x[0], r.x[1], r.x[2]});
+  }
   GainsFile gains_file;
   gains_file.gains = {r.x[0], r.x[1], r.x[2]};
   gains_file.controller = base.controller;
@@ -141,6 +157,16 @@ void Run(const TuneArgs& a, CLI::App* command) {
   std::printf("active constraints: %s\n", j["constraints"]["active"].empty()
                                               ? "none"
                                               : j["constraints"]["active"].dump().c_str());
+  if (robust) {
+    const nlohmann::json& check = j["robust"]["check"];
+    std::printf(
+        "robust (%d plants, %s): on a fresh draw of %d the cost is median %.6g, q90 "
+        "%.6g, max %.6g (nominal %.6g); %d diverged or unstable\n",
+        a.objective.robust_plants, j["robust"]["statistic"].get<std::string>().c_str(),
+        check["plants"].get<int>(), check["cost"]["median"].get<double>(),
+        check["cost"]["q90"].get<double>(), check["cost"]["max"].get<double>(),
+        check["nominal_cost"].get<double>(), check["diverged_or_unstable"].get<int>());
+  }
   std::printf("wrote %s\n", a.out_file.c_str());
   if (r.value >= tune::kDivergedCost)
     throw UnusableResult("the best gains found still diverge or are unstable (cost " +

@@ -5,6 +5,8 @@
 #include <limits>
 
 #include "pzt/core/errors.hpp"
+#include "pzt/core/json_io.hpp"
+#include "pzt/core/step_metrics.hpp"
 
 namespace pzt::cli {
 
@@ -77,6 +79,24 @@ void AddObjectiveOptions(CLI::App* c, ObjectiveArgs* a, bool with_index) {
       ->capture_default_str()
       ->group("Tuner");
   c->add_flag("--quiet", a->quiet, "No progress bar on stderr")->group("Tuner");
+  c->add_option("--robust", a->robust_plants,
+                "Tune over N plants drawn from the uncertainty of the --plant fit (fit.json of "
+                "'pzt identify': std_error and correlation, positive parameters lognormal); 0 = "
+                "the nominal plant only")
+      ->capture_default_str()
+      ->group("Robust");
+  c->add_option("--robust-stat", a->robust_stat,
+                "What is minimised over the N plants: mean, worst, cvar:ALPHA (mean of the worst "
+                "ALPHA fraction) or nominal (the baseline: nominal plant, spread reported)")
+      ->capture_default_str()
+      ->group("Robust");
+  c->add_option("--robust-seed", a->robust_seed, "Seed of the plant draw (apart from --seed)")
+      ->capture_default_str()
+      ->group("Robust");
+  c->add_option("--robust-check", a->robust_check,
+                "Plants of the fresh draw (another seed) the result is checked on")
+      ->capture_default_str()
+      ->group("Robust");
 }
 
 tune::PidObjectiveOptions BuildObjective(const ObjectiveArgs& a) {
@@ -139,6 +159,82 @@ std::vector<tune::Callback*> Pointers(const std::vector<std::unique_ptr<tune::Ca
   std::vector<tune::Callback*> out;
   for (const auto& p : c) out.push_back(p.get());
   return out;
+}
+
+namespace {
+// The fresh draw the result is checked on: its own seed, never the tuning draw's.
+constexpr std::uint64_t kCheckSeedOffset = 0x9E3779B97F4A7C15ull;
+
+tune::PlantDistribution RobustDistribution(const ObjectiveArgs& a) {
+  if (a.loop.plant_file.empty())
+    throw InvalidArgument("--robust needs --plant fit.json (a fit with its uncertainty)");
+  return tune::PlantDistribution::FromFitJson(ReadJsonFile(a.loop.plant_file), a.loop.plant_file);
+}
+
+tune::RobustOptions RobustOptionsOf(const ObjectiveArgs& a) {
+  tune::RobustOptions o;
+  o.plants = a.robust_plants;
+  o.statistic = tune::RobustStatistic::Parse(a.robust_stat);
+  o.seed = a.robust_seed;
+  o.Validate();
+  return o;
+}
+}  // namespace
+
+std::unique_ptr<tune::RobustProblem> BuildRobustProblem(const ObjectiveArgs& a,
+                                                        const tune::PlantProblemFactory& factory) {
+  if (a.robust_plants < 0) ThrowViolation("--robust", a.robust_plants, ">= 0");
+  if (a.robust_plants == 0) {
+    if (a.robust_stat != "mean") throw InvalidArgument("--robust-stat needs --robust N");
+    return nullptr;
+  }
+  return std::make_unique<tune::RobustProblem>(RobustDistribution(a), RobustOptionsOf(a), factory);
+}
+
+nlohmann::json RobustJson(const ObjectiveArgs& a) {
+  if (a.robust_plants == 0) return nullptr;
+  return {{"plants", a.robust_plants},
+          {"statistic", RobustOptionsOf(a).statistic.Name()},
+          {"seed", a.robust_seed}};
+}
+
+nlohmann::json RobustCheckJson(const ObjectiveArgs& a, const LoopSpec<double>& base,
+                               const tune::PidObjectiveOptions& objective,
+                               const tune::Bounds& bounds, const PidGains& gains) {
+  if (a.robust_check < 1) ThrowViolation("--robust-check", a.robust_check, ">= 1");
+  const std::vector<StageParams> plants =
+      RobustDistribution(a).Draw(a.robust_check, a.robust_seed + kCheckSeedOffset);
+  std::vector<double> cost, raw, overshoot, settling_ms, phase_margin, ms;
+  int diverged = 0;
+  for (const StageParams& plant : plants) {
+    LoopSpec<double> spec = base;
+    spec.plant = plant;
+    const tune::PidProblem problem(spec, objective, bounds);
+    const tune::PidAnalysis analysis = problem.Analyse(gains);
+    diverged += analysis.diverged || !analysis.stable;
+    cost.push_back(analysis.cost);
+    raw.push_back(analysis.raw_cost);
+    overshoot.push_back(analysis.overshoot_pct);
+    phase_margin.push_back(analysis.has_margins ? analysis.margins.phase_margin_deg : NAN);
+    ms.push_back(analysis.has_margins ? analysis.margins.sensitivity_peak : NAN);
+    StepInfo info;
+    settling_ms.push_back(problem.StepMetrics(gains, &info) ? 1e3 * info.settling_time_s : NAN);
+  }
+  const tune::PidAnalysis nominal = tune::PidProblem(base, objective, bounds).Analyse(gains);
+  return {{"plants", plants.size()},
+          {"seed", a.robust_seed + kCheckSeedOffset},
+          {"diverged_or_unstable", diverged},
+          {"nominal_cost", nominal.cost},
+          {"cost", tune::SpreadJson(cost)},
+          {"raw_index", tune::SpreadJson(raw)},
+          {"overshoot_pct", tune::SpreadJson(overshoot)},
+          {"settling_time_ms", tune::SpreadJson(settling_ms)},
+          {"phase_margin_deg", tune::SpreadJson(phase_margin)},
+          {"sensitivity_peak_Ms", tune::SpreadJson(ms)},
+          {"note",
+           "the continuous loop with these gains on a fresh draw from the fit's "
+           "uncertainty (its own seed), the observer and feedforward on the nominal "
+           "model"}};
 }
 
 nlohmann::json BoundsToJson(const tune::Bounds& b) {

@@ -11,6 +11,7 @@
 
 #include "loop_options.hpp"
 #include "pzt/tune/pid_problem.hpp"
+#include "pzt/tune/robust_problem.hpp"
 #include "pzt/tune/tuner.hpp"
 
 namespace pzt::cli {
@@ -34,6 +35,10 @@ struct ObjectiveArgs {
   int threads = 1;
   double time_limit_s = 0.0;  // 0 = none
   long patience = 0;          // evaluations without improvement before stopping; 0 = off
+  int robust_plants = 0;      // --robust N: plants drawn from the --plant fit; 0 = nominal only
+  std::string robust_stat = "mean";
+  std::uint64_t robust_seed = tune::RobustOptions{}.seed;
+  int robust_check = 20;  // plants of the fresh draw the result is checked on
   bool quiet = false;
 };
 
@@ -44,6 +49,17 @@ tune::TuneOptions BuildTuneOptions(const ObjectiveArgs& args);
 // Progress bar (unless --quiet) and early stopping (--patience).
 std::vector<std::unique_ptr<tune::Callback>> BuildCallbacks(const ObjectiveArgs& args);
 std::vector<tune::Callback*> Pointers(const std::vector<std::unique_ptr<tune::Callback>>& c);
+// --robust N: the problem of factory(plant) over N plants drawn from the --plant fit's
+// uncertainty; nullptr without --robust.
+std::unique_ptr<tune::RobustProblem> BuildRobustProblem(const ObjectiveArgs& args,
+                                                        const tune::PlantProblemFactory& factory);
+// What --robust reports: the spread of the index, the step metrics and the margins of these
+// gains over a fresh draw (--robust-check plants, its own seed) of the continuous loop.
+nlohmann::json RobustCheckJson(const ObjectiveArgs& args, const LoopSpec<double>& base,
+                               const tune::PidObjectiveOptions& objective,
+                               const tune::Bounds& bounds, const PidGains& gains);
+// The robust options for a sweep's description (null without --robust).
+nlohmann::json RobustJson(const ObjectiveArgs& args);
 // `pzt tune-thesis` (tune_thesis.cpp), registered by RegisterTune.
 void RegisterTuneThesis(CLI::App& app);
 // {"Kp": [lo, hi], ...}

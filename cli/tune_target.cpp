@@ -37,6 +37,18 @@ void AddTargetOptions(CLI::App* c, TargetArgs* a) {
   c->add_option("--ringing-penalty", a->ringing_penalty, "Weight of the ringing penalty")
       ->capture_default_str()
       ->group(group);
+  c->add_option("--sensor-noise", a->sensor_noise_m,
+                "White measurement noise the law sees, RMS [m] per sample (the indices are of "
+                "the true x); the same sequence for every candidate")
+      ->capture_default_str()
+      ->group(group);
+  c->add_option("--sensor-quantum", a->sensor_quantum_m,
+                "Quantisation step of the measurement [m] (ADC or encoder); 0 = none")
+      ->capture_default_str()
+      ->group(group);
+  c->add_option("--sensor-seed", a->sensor_seed, "Seed of the measurement noise")
+      ->capture_default_str()
+      ->group(group);
 }
 
 std::unique_ptr<tune::SampledPidProblem> BuildTargetProblem(
@@ -71,6 +83,7 @@ std::unique_ptr<tune::SampledPidProblem> BuildTargetProblem(
   o.sample_time_s = a.ts_s;
   o.max_du_rms_V_per_s = a.max_du_rms_V_per_s;
   o.ringing_penalty = a.ringing_penalty;
+  o.sensor = {a.sensor_noise_m, a.sensor_quantum_m, a.sensor_seed};
   return std::make_unique<tune::SampledPidProblem>(base.plant, base.model.d_m_per_V,
                                                    std::move(factory), o, bounds);
 }
@@ -83,6 +96,10 @@ nlohmann::json TargetToJson(const TargetArgs& a) {
   if (a.target == "linuxcnc") j["error_previous_target"] = a.error_previous_target;
   if (a.tf_s > 0) j["derivative_filter_s"] = a.tf_s;
   if (std::isfinite(a.max_du_rms_V_per_s)) j["max_du_rms_V_per_s"] = a.max_du_rms_V_per_s;
+  if (a.sensor_noise_m > 0 || a.sensor_quantum_m > 0)
+    j["sensor"] = {{"noise_rms_m", a.sensor_noise_m},
+                   {"quantum_m", a.sensor_quantum_m},
+                   {"seed", a.sensor_seed}};
   return j;
 }
 

@@ -24,6 +24,9 @@ struct TargetArgs {
   double tf_s = 0.0;  // pzt's discrete derivative filter; 0: the loop's, else Tf = Ts
   double max_du_rms_V_per_s = std::numeric_limits<double>::infinity();
   double ringing_penalty = tune::SampledObjectiveOptions{}.ringing_penalty;
+  double sensor_noise_m = 0.0;    // RMS of the measurement noise [m]
+  double sensor_quantum_m = 0.0;  // quantisation step of the measurement [m]
+  std::uint64_t sensor_seed = 1;
   bool active() const { return !target.empty(); }
 };
 

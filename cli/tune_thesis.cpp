@@ -157,6 +157,8 @@ void RegisterTuneThesis(CLI::App& app) {
       ->capture_default_str();
   c->add_option("--json", args->json_file, "Also write the results to this JSON file");
   AddObjectiveOptions(c, &args->objective, false);
+  for (const char* name : {"--robust", "--robust-stat", "--robust-seed", "--robust-check"})
+    c->remove_option(c->get_option(name));
   SetAction(c, [args, c] { Run(*args, c); });
 }
 

@@ -3,12 +3,35 @@
 #include <algorithm>
 #include <cmath>
 
+#include <memory>
+#include <random>
+
 #include "pzt/core/errors.hpp"
+#include "pzt/tune/robust_problem.hpp"
 
 namespace pzt::tune {
 
+void SensorOptions::Validate() const {
+  if (!(noise_rms_m >= 0 && std::isfinite(noise_rms_m)))
+    ThrowViolation("SensorOptions::noise_rms_m", noise_rms_m, "finite and >= 0");
+  if (!(quantum_m >= 0 && std::isfinite(quantum_m)))
+    ThrowViolation("SensorOptions::quantum_m", quantum_m, "finite and >= 0");
+}
+
+SampledController WithSensor(SampledController law, const SensorOptions& sensor,
+                             std::uint64_t seed) {
+  if (!sensor.active()) return law;
+  auto rng = std::make_shared<std::mt19937_64>(seed);
+  return [law = std::move(law), sensor, rng](double t_s, double u_ref_V, double x_m) {
+    double y = x_m + (sensor.noise_rms_m > 0 ? sensor.noise_rms_m * StandardNormal(*rng) : 0.0);
+    if (sensor.quantum_m > 0) y = sensor.quantum_m * std::round(y / sensor.quantum_m);
+    return law(t_s, u_ref_V, y);
+  };
+}
+
 void SampledObjectiveOptions::Validate() const {
   objective.Validate();
+  sensor.Validate();
   if (!(sample_time_s > 0 && std::isfinite(sample_time_s)))
     ThrowViolation("SampledObjectiveOptions::sample_time_s", sample_time_s, "finite and > 0");
   if (!(max_du_rms_V_per_s > 0))
@@ -52,8 +75,11 @@ SampledAnalysis SampledPidProblem::Analyse(const PidGains& gains) const {
     SimulationOptions sim;
     sim.t_end_s = s.t_end_s;
     sim.integrator = o.integrator;
-    const SampledDataResult r = SimulateSampledData(plant_, model_d_m_per_V_, references_[i],
-                                                    factory_(gains), options_.sample_time_s, sim);
+    // Each scenario has its own noise sequence, the same for every candidate.
+    const SampledController law = WithSensor(factory_(gains), options_.sensor,
+                                             options_.sensor.seed + 0x9E3779B97F4A7C15ull * i);
+    const SampledDataResult r = SimulateSampledData(plant_, model_d_m_per_V_, references_[i], law,
+                                                    options_.sample_time_s, sim);
     const double reached = r.trace.t_s.empty() ? 0.0 : r.trace.t_s.back() + options_.sample_time_s;
     if (r.status != IntegrationStatus::kSuccess || !std::isfinite(r.indices.iae)) {
       a.diverged = true;

@@ -10,8 +10,13 @@
 // cost by 1 + overshoot_penalty_per_pct x excess (as PidProblem); ringing of the applied
 // voltage after arrival (step scenarios) with an RMS of du/dt above max_du_rms_V_per_s
 // multiplies it by 1 + ringing_penalty x (du_rms / max - 1).
+// The sensor (SensorOptions): the law sees x + n plus quantisation, n white Gaussian noise
+// drawn from the sensor's own seed afresh for every run, so that every candidate sees the same
+// noise sequence (common random numbers: comparisons are not blurred by the draw); the
+// indices are of the true x.
 // No gradients: the laws clamp and switch; tuners use finite differences or none.
 
+#include <cstdint>
 #include <functional>
 #include <limits>
 #include <vector>
@@ -22,11 +27,26 @@
 
 namespace pzt::tune {
 
+// What the controller measures: y = Q(x + n), n ~ N(0, noise_rms_m^2) per sample, Q rounds to
+// a multiple of quantum_m (an ADC or an encoder step); 0 = none.
+struct SensorOptions {
+  double noise_rms_m = 0.0;  // >= 0
+  double quantum_m = 0.0;    // >= 0
+  std::uint64_t seed = 1;    // of the noise sequence
+  bool active() const { return noise_rms_m > 0 || quantum_m > 0; }
+  void Validate() const;
+};
+
+// The law behind the sensor: measures y from x as SensorOptions says, the noise from seed.
+SampledController WithSensor(SampledController law, const SensorOptions& sensor,
+                             std::uint64_t seed);
+
 struct SampledObjectiveOptions {
   PidObjectiveOptions objective;  // index, weights, error unit, scenarios, overshoot, integrator
   double sample_time_s = 1e-4;    // Ts [s]
   double max_du_rms_V_per_s = std::numeric_limits<double>::infinity();  // inf = no limit
   double ringing_penalty = 1.0;                                         // > 0
+  SensorOptions sensor;
   void Validate() const;
 };
 
