@@ -57,7 +57,7 @@ ParameterSpec BuildSpec(const IdentifyArgs& a) {
 
 // Measured against simulated, the residual, and the measured loop against the model's.
 void PlotLog(const std::string& path, const std::string& title, const StageLog& log,
-             const std::vector<double>& prediction_m) {
+             const std::vector<double>& prediction_m, const std::string& input_unit) {
   auto um = [](const std::vector<double>& v) {
     std::vector<double> out(v.size());
     for (size_t i = 0; i < v.size(); ++i) out[i] = v[i] * 1e6;
@@ -72,8 +72,10 @@ void PlotLog(const std::string& path, const std::string& title, const StageLog& 
                  {{"measured", log.t_s, y}, {"model", log.t_s, yhat}}};
   Panel error{
       "residual (measured - model)", "t [s]", "[um]", {{"residual", log.t_s, um(residual)}}};
-  Panel loop{
-      "hysteresis loop", "u [V]", "x [um]", {{"measured", log.u_V, y}, {"model", log.u_V, yhat}}};
+  Panel loop{"hysteresis loop",
+             "u [" + input_unit + "]",
+             "x [um]",
+             {{"measured", log.u_V, y}, {"model", log.u_V, yhat}}};
   WritePng(path, {response, error, loop});
 }
 
@@ -94,6 +96,7 @@ void Run(IdentifyArgs a) {
   std::vector<StageLog> periodic_logs;
   for (const std::string& file : a.validate_periodic)
     periodic_logs.push_back(ReadStageLog(file, a.read));
+  for (const auto* set : {&logs, &validation, &periodic_logs}) CheckInputUnits(*spec.model, *set);
   if (!a.report_dir.empty() && !GnuplotAvailable())
     throw InvalidArgument("--report needs gnuplot, which is not installed (gnuplot-nox)");
   if (!a.report_dir.empty()) CreateOutputDirectory(a.report_dir, "--report");
@@ -154,11 +157,13 @@ void Run(IdentifyArgs a) {
       nuisance.insert(nuisance.end(), f.state0.begin(), f.state0.end());
       PlotLog(
           a.report_dir + "/fit_" + std::to_string(l + 1) + ".png", "fit " + logs[l].file, logs[l],
-          PredictOutput(model, result.values, logs[l], nuisance, f.initial_state, a.options.model));
+          PredictOutput(model, result.values, logs[l], nuisance, f.initial_state, a.options.model),
+          model.InputUnit());
     }
     for (size_t v = 0; v < validation.size(); ++v)
       PlotLog(a.report_dir + "/validation_" + std::to_string(v + 1) + ".png",
-              "validation " + validation[v].file, validation[v], validation_predictions[v]);
+              "validation " + validation[v].file, validation[v], validation_predictions[v],
+              model.InputUnit());
   }
   if (!a.out_json.empty()) WriteJsonFile(a.out_json, fit);
   std::cout << fit.dump(2) << "\n";
@@ -213,7 +218,9 @@ void RegisterIdentify(CLI::App& app) {
   c->add_option("--time-unit", args->read.time_unit,
                 "s, ms or us (default: header suffix, else s)");
   c->add_option("--input-unit", args->read.input_unit,
-                "V, mV or kV (default: header suffix, else V)");
+                "V, mV or kV (a voltage: piezo-stage) or N, mN or kN (a force:\n"
+                "bouc-wen-oscillator); default: the header suffix (u_V, u_N), else the model's;\n"
+                "a log of the other quantity than the model's input is refused");
   c->add_option("--output-unit", args->read.output_unit,
                 "m, mm, um or nm (default: header suffix, else m)");
   c->add_option("--free", args->free,

@@ -82,6 +82,11 @@ const std::string& Model_::Summary() const {
   return summary;
 }
 
+const std::string& Model_::InputUnit() const {
+  static const std::string unit = "N";
+  return unit;
+}
+
 const std::vector<ParameterInfo>& Model_::Parameters() const {
   // All free by default (the force is logged, so every parameter is identifiable); the values
   // are placeholders for a parameter fixed without a value, the start comes from the logs.

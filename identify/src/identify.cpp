@@ -203,17 +203,18 @@ InitialStateKind ChooseInitialState(const StageLog& log, InitialStateChoice choi
   const auto [lo, hi] = std::minmax_element(log.u_V.begin(), log.u_V.end());
   const double range = std::max({*hi - *lo, std::abs(*hi), std::abs(*lo), 1e-300});
   const double u0 = log.u_V.front();
+  const std::string unit = log.input_unit.empty() ? "" : " " + log.input_unit;
   std::ostringstream why;
   why.precision(3);
   if (std::abs(u0) > 0.02 * range) {
-    why << "auto: the log starts at u = " << u0 << " V, " << 100 * std::abs(u0) / range
-        << " % of the input range away from 0, so it is taken as a jump from rest at 0 V "
-           "(zero-history); use --initial-state estimate for a window cut from a longer run";
+    why << "auto: the log starts at u = " << u0 << unit << ", " << 100 * std::abs(u0) / range
+        << " % of the input range away from 0, so it is taken as a jump from rest at 0" << unit
+        << " (zero-history); use --initial-state estimate for a window cut from a longer run";
     say(why.str());
     return InitialStateKind::kZeroHistory;
   }
-  why << "auto: the log starts at u = " << u0
-      << " V, within 2 % of the input range of 0: at rest in equilibrium (rest)";
+  why << "auto: the log starts at u = " << u0 << unit
+      << ", within 2 % of the input range of 0: at rest in equilibrium (rest)";
   say(why.str());
   return InitialStateKind::kRest;
 }

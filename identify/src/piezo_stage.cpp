@@ -65,6 +65,11 @@ const std::string& PiezoStage::Summary() const {
   return summary;
 }
 
+const std::string& PiezoStage::InputUnit() const {
+  static const std::string unit = "V";
+  return unit;
+}
+
 const std::vector<ParameterInfo>& PiezoStage::Parameters() const {
   const StageParams thesis;
   static const std::vector<ParameterInfo> params = {

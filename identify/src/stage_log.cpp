@@ -18,12 +18,34 @@ std::string Lower(std::string s) {
   return s;
 }
 
-const std::map<std::string, std::map<std::string, double>>& Units() {
-  static const std::map<std::string, std::map<std::string, double>> units = {
-      {"time", {{"s", 1.0}, {"ms", 1e-3}, {"us", 1e-6}}},
-      {"input", {{"v", 1.0}, {"mv", 1e-3}, {"kv", 1e3}}},
-      {"output", {{"m", 1.0}, {"mm", 1e-3}, {"um", 1e-6}, {"nm", 1e-9}}}};
+struct Unit {
+  double factor;   // to SI
+  const char* si;  // the SI unit it converts to: which quantity the column holds
+};
+
+// Inputs are voltages (the piezo stage) or forces (the Bouc-Wen oscillator).
+const std::map<std::string, std::map<std::string, Unit>>& Units() {
+  static const std::map<std::string, std::map<std::string, Unit>> units = {
+      {"time", {{"s", {1.0, "s"}}, {"ms", {1e-3, "s"}}, {"us", {1e-6, "s"}}}},
+      {"input",
+       {{"v", {1.0, "V"}},
+        {"mv", {1e-3, "V"}},
+        {"kv", {1e3, "V"}},
+        {"n", {1.0, "N"}},
+        {"mn", {1e-3, "N"}},
+        {"kn", {1e3, "N"}}}},
+      {"output",
+       {{"m", {1.0, "m"}}, {"mm", {1e-3, "m"}}, {"um", {1e-6, "m"}}, {"nm", {1e-9, "m"}}}}};
   return units;
+}
+
+const Unit& FindUnit(const std::string& kind, const std::string& unit) {
+  const auto& table = Units().at(kind);
+  auto it = table.find(Lower(unit));
+  if (it != table.end()) return it->second;
+  std::string valid;
+  for (const auto& entry : table) valid += (valid.empty() ? "" : ", ") + entry.first;
+  throw InvalidArgument("unknown " + kind + " unit '" + unit + "'; valid: " + valid);
 }
 
 // "displacement_um" -> ("displacement", "um"); no known suffix -> (name, "").
@@ -56,14 +78,21 @@ int LocateColumn(const Table& table, const std::string& kind, const std::string&
   return -1;
 }
 
-double ColumnFactor(const Table& table, const std::string& kind, int column,
-                    const std::string& override_unit) {
-  if (!override_unit.empty()) return UnitFactor(kind, override_unit);
+// The column's unit: the override, else the header's suffix; nullptr when neither gives one.
+const Unit* ColumnUnit(const Table& table, const std::string& kind, int column,
+                       const std::string& override_unit) {
+  if (!override_unit.empty()) return &FindUnit(kind, override_unit);
   if (column < static_cast<int>(table.header.size())) {
     const std::string suffix = SplitUnit(kind, table.header[column]).second;
-    if (!suffix.empty()) return Units().at(kind).at(suffix);
+    if (!suffix.empty()) return &Units().at(kind).at(suffix);
   }
-  return 1.0;
+  return nullptr;
+}
+
+double ColumnFactor(const Table& table, const std::string& kind, int column,
+                    const std::string& override_unit) {
+  const Unit* unit = ColumnUnit(table, kind, column, override_unit);
+  return unit ? unit->factor : 1.0;
 }
 
 std::string Label(const Table& table, int column) {
@@ -84,12 +113,7 @@ double StageLog::MedianInterval_s() const {
 }
 
 double UnitFactor(const std::string& kind, const std::string& unit) {
-  const auto& table = Units().at(kind);
-  auto it = table.find(Lower(unit));
-  if (it != table.end()) return it->second;
-  std::string valid;
-  for (const auto& [name, factor] : table) valid += (valid.empty() ? "" : ", ") + name;
-  throw InvalidArgument("unknown " + kind + " unit '" + unit + "'; valid: " + valid);
+  return FindUnit(kind, unit).factor;
 }
 
 void LogReadOptions::Validate() const {
@@ -140,7 +164,10 @@ StageLog ReadStageLog(const std::string& path, const LogReadOptions& options) {
   StageLog log;
   log.file = path;
   log.line = table.line_of_row;
-  const double u_factor = ColumnFactor(table, "input", in, options.input_unit);
+  const Unit* input_unit = ColumnUnit(table, "input", in, options.input_unit);
+  const double u_factor = input_unit ? input_unit->factor : 1.0;
+  log.input_unit = input_unit ? input_unit->si : "";
+  log.input_label = Label(table, in);
   const double y_factor = ColumnFactor(table, "output", out, options.output_unit);
   for (double u : table.columns[in]) log.u_V.push_back(u * u_factor);
   for (double y : table.columns[out]) log.y_m.push_back(y * y_factor);

@@ -56,6 +56,19 @@ TEST(identify_ReadStageLog, UnitsComeFromHeaderSuffixes) {
   EXPECT_EQ(log.line[0], 3);
 }
 
+TEST(identify_ReadStageLog, ForceColumnsAreReadAsForcesAndSaySo) {
+  const StageLog log = ReadStageLog(WriteFile("force.csv", "t_s,u_kN,y_mm\n" + Rows(30)));
+  EXPECT_DOUBLE_EQ(log.u_V[2], 1e3);  // 1 kN
+  EXPECT_DOUBLE_EQ(log.y_m[2], 4e-3);
+  EXPECT_EQ(log.input_unit, "N");
+  EXPECT_EQ(log.input_label, "column 2 (u_kN)");
+  EXPECT_EQ(ReadStageLog(WriteFile("millivolts.csv", "t_s,u_mV,y_m\n" + Rows(30))).input_unit, "V");
+  EXPECT_EQ(ReadStageLog(WriteFile("bare.csv", "t,u,y\n" + Rows(30))).input_unit, "");
+  LogReadOptions newtons;
+  newtons.input_unit = "N";
+  EXPECT_EQ(ReadStageLog(WriteFile("bare.csv", "t,u,y\n" + Rows(30)), newtons).input_unit, "N");
+}
+
 TEST(identify_ReadStageLog, NoHeaderNeedsColumnsRateAndUnits) {
   std::string text;
   for (int i = 0; i < 25; ++i)

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include "pzt/core/bouc_wen_oscillator.hpp"
+#include "pzt/core/errors.hpp"
+
 namespace pzt::identify {
 namespace {
 
@@ -41,6 +44,41 @@ TEST(identify_Plausibility, DisplacementInMicrometresLabelledMetresIsNamed) {
   const auto w = ImplausibleUnitWarnings(p, {Log(1e-4, 20.0)});
   ASSERT_EQ(w.size(), 2u);
   EXPECT_NE(w[0].find("peak displacement 20 m"), std::string::npos) << w[0];
+  EXPECT_NE(w[1].find("--output-unit"), std::string::npos) << w[1];
+}
+
+TEST(identify_Plausibility, AnInputOfTheOtherQuantityIsRefused) {
+  StageLog force = Log(1e-3, 1e-3);
+  force.input_unit = "N";
+  force.input_label = "column 2 (u_N)";
+  EXPECT_NO_THROW(CheckInputUnits(*FindModel("bouc-wen-oscillator"), {force}));
+  try {
+    CheckInputUnits(*FindModel("piezo-stage"), {force});
+    FAIL() << "a force log for the piezo stage";
+  } catch (const InputError& e) {
+    const std::string message = e.what();
+    for (const char* part :
+         {"log.csv", "column 2 (u_N) is a force [N]", "a voltage [V]", "--model"})
+      EXPECT_NE(message.find(part), std::string::npos) << message;
+  }
+  StageLog undeclared = force;
+  undeclared.input_unit = "";
+  EXPECT_NO_THROW(CheckInputUnits(*FindModel("piezo-stage"), {undeclared}));
+}
+
+// The benchmark's oscillator at 750 Hz with a 1.5 mm stroke, then the same log with its time in
+// ms and its displacement in um, both labelled in SI.
+TEST(identify_Plausibility, TheOscillatorsRulesNameTheRateAndTheStroke) {
+  const ModelPtr oscillator = FindModel("bouc-wen-oscillator");
+  const OscillatorParams p;
+  const std::vector<double> values = {p.m_kg,          p.c_Ns_per_m,       p.k_N_per_m,
+                                      p.alpha_N_per_m, p.beta_gamma_per_m, p.beta_delta_per_m};
+  EXPECT_TRUE(ImplausibleUnitWarnings(*oscillator, values, {Log(1 / 750.0, 1.5e-3)}).empty());
+  const auto w = ImplausibleUnitWarnings(*oscillator, values, {Log(1 / 0.75, 1.5e3)});
+  ASSERT_EQ(w.size(), 2u);
+  EXPECT_NE(w[0].find("sample rate 0.75 Hz"), std::string::npos) << w[0];
+  EXPECT_NE(w[0].find("Bouc-Wen oscillator"), std::string::npos) << w[0];
+  EXPECT_NE(w[1].find("peak displacement 1.5e+03 m"), std::string::npos) << w[1];
   EXPECT_NE(w[1].find("--output-unit"), std::string::npos) << w[1];
 }
 

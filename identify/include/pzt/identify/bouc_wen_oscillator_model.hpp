@@ -35,6 +35,7 @@ class BoucWenOscillatorModel : public Model {
 
   const std::string& Tag() const override;
   const std::string& Summary() const override;
+  const std::string& InputUnit() const override;
   const std::vector<ParameterInfo>& Parameters() const override;
   const std::vector<ParameterInfo>& InitialStates() const override;
   const std::vector<Combination>& Identifiable() const override;

@@ -92,6 +92,9 @@ class Model {
   virtual ~Model() = default;
   virtual const std::string& Tag() const = 0;      // "piezo-stage"; fit.json "model"
   virtual const std::string& Summary() const = 0;  // one line for --help
+  // SI unit of the logged input that drives the model: "V" (a voltage), "N" (a force). Logs
+  // whose input column declares the other quantity are refused (CheckInputUnits).
+  virtual const std::string& InputUnit() const = 0;
   virtual const std::vector<ParameterInfo>& Parameters() const = 0;
   // The states at the first sample that kEstimate estimates ("x0", "v0", "h0"), in SI units
   // of the model; `scale` is their solver scale. Under kRest only those with

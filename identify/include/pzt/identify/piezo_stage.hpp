@@ -25,6 +25,7 @@ class PiezoStage : public Model {
 
   const std::string& Tag() const override;
   const std::string& Summary() const override;
+  const std::string& InputUnit() const override;
   const std::vector<ParameterInfo>& Parameters() const override;
   const std::vector<ParameterInfo>& InitialStates() const override;
   const std::vector<Combination>& Identifiable() const override;

@@ -1,5 +1,5 @@
 #pragma once
-// Is a fit plausible for a piezo stage in the units its logs declared? A time column in ms
+// Is a fit plausible for its model in the units its logs declared? A time column in ms
 // labelled t_s fits as well as the right one, with a mass 1e6 times too large; a displacement
 // in um labelled m gives d 1e6 times too large. The residual cannot tell; these rules can.
 // Each failed rule is one warning naming the value, the rule and the likely unit mistake:
@@ -17,10 +17,16 @@
 
 namespace pzt::identify {
 
+// Refuses (InputError) a log whose input column declares the other quantity than the model's
+// input, e.g. u_N (a force) for the piezo stage, which is driven by a voltage.
+void CheckInputUnits(const Model& model, const std::vector<StageLog>& logs);
+
 std::vector<std::string> ImplausibleUnitWarnings(const StageParams& fitted,
                                                  const std::vector<StageLog>& logs);
-// The same for a fit of any model (values in model.Parameters() order): the rules are the
-// piezo stage's, other models get none.
+// The Bouc-Wen oscillator's rules (structures, dampers, bearings: strokes up to tens of cm):
+// the sample rate of every log >= 1 Hz and its peak |displacement| <= 1 m.
+std::vector<std::string> ImplausibleOscillatorUnitWarnings(const std::vector<StageLog>& logs);
+// The rules of the fit's model (values in model.Parameters() order); other models get none.
 std::vector<std::string> ImplausibleUnitWarnings(const Model& model,
                                                  const std::vector<double>& values,
                                                  const std::vector<StageLog>& logs);

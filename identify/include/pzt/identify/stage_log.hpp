@@ -1,7 +1,7 @@
 #pragma once
-// Logs of applied voltage and measured displacement, read from the text files instruments and
-// `pzt simulate` write, converted to SI units. Nothing is resampled or dropped: a problem in
-// the file is an InputError naming the file, line and column.
+// Logs of an input (a stage's voltage, an oscillator's force) and measured displacement, read
+// from the text files instruments and `pzt simulate` write, converted to SI units. Nothing is
+// resampled or dropped: a problem in the file is an InputError naming the file, line and column.
 
 #include <string>
 #include <vector>
@@ -11,7 +11,11 @@ namespace pzt::identify {
 struct StageLog {
   std::string file;
   std::vector<double> t_s;  // strictly increasing [s]
-  std::vector<double> u_V;  // applied voltage [V]
+  // The input in SI: the applied voltage [V] for the piezo stage, the force [N] for the
+  // Bouc-Wen oscillator. input_unit: what the file declared ("V" or "N", from the column's
+  // suffix or --input-unit), "" when it declared nothing; input_label: "column 2 (u_N)".
+  std::vector<double> u_V;
+  std::string input_unit, input_label;
   std::vector<double> y_m;  // measured displacement [m]
   std::vector<int> line;    // 1-based file line of every sample (0 for generated logs)
   size_t size() const { return t_s.size(); }
@@ -24,8 +28,9 @@ struct LogReadOptions {
   std::string time_column, input_column, output_column;
   // Sample rate [Hz] of a log without a time column; t = i / rate_Hz. 0: a time column is needed.
   double rate_Hz = 0.0;
-  // Units overriding the header suffix: time s|ms|us, input V|mV|kV, output m|mm|um|nm. Empty:
-  // the suffix of the column name (t_ms, displacement_um), else s, V and m.
+  // Units overriding the header suffix: time s|ms|us, input V|mV|kV (a voltage) or N|mN|kN (a
+  // force), output m|mm|um|nm. Empty: the suffix of the column name (t_ms, u_N,
+  // displacement_um), else s, the model's input unit and m.
   std::string time_unit, input_unit, output_unit;
   size_t min_samples = 20;  // fewer samples than this is an error
   void Validate() const;
