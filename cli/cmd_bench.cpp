@@ -171,13 +171,15 @@ std::vector<std::string> WritePlots(const std::string& dir,
 }
 
 // designs.csv: what a controls engineer reads beside the index, for every run's best point:
-// the raw index, the overshoot and the stability margins of the continuous loop linearised at
-// the final state (docs/tune.md#stability-margins).
+// the raw index, the overshoot and the stability margins of the continuous loop with those
+// gains on the nominal plant, linearised at the final state (docs/tune.md#stability-margins);
+// for --target and --robust problems that is the continuous design the run's cost stands for.
 void WriteDesigns(
     const std::string& dir, const std::vector<sweep::RunRecord>& runs,
     const std::function<tune::PidAnalysis(IndexKind, const std::vector<double>&)>& analyse) {
   std::ostringstream csv;
-  csv << "tuner,index,seed,best_cost,raw_cost,overshoot_pct,phase_margin_deg,gain_margin_dB,"
+  csv << "tuner,index,seed,best_cost,continuous_raw_cost,continuous_overshoot_pct,phase_margin_deg,"
+         "gain_margin_dB,"
          "sensitivity_peak,bandwidth_rad_per_s,closed_loop_stable,saturated_at_end\n";
   csv << std::setprecision(10);
   const auto cell = [](double v) {
@@ -380,7 +382,8 @@ void RegisterBench(CLI::App& app) {
       "gets the same budget of objective evaluations; targets per index are the best cost of\n"
       "any run x (1 + 1e-1, 1e-2, 1e-3). Writes into --out: runs.csv (one row per run with\n"
       "its history), summary.csv (median and IQR of the final cost, success rate and ERT per\n"
-      "target, median wall time), report.md, convergence.png and ecdf.png. Rerunning into the\n"
+      "target, median wall time), report.md, designs.csv (margins, Ms, bandwidth and overshoot of\n"
+      "every run's best point), convergence.png and ecdf.png. Rerunning into the\n"
       "same directory skips the recorded runs; --shard K/N runs a slice, and\n"
       "'pzt bench merge' combines slices. Local tuners start at a point drawn from the run's\n"
       "seed; population tuners use --threads inside each run; --jobs runs go at once.");

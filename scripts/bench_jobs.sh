@@ -22,6 +22,7 @@ strip() {  # CSV $1 without column named $2
   awk -F, -v name="$2" 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == name) c = i }
                          { $c = ""; print }' OFS=, "$1"
 }
+load0=$(cut -d' ' -f1-3 /proc/loadavg)
 t1=$(wall "$out/jobs1" 1)
 tn=$(wall "$out/jobs$jobs" "$jobs")
 same=yes
@@ -30,6 +31,8 @@ cmp -s <(strip "$out/jobs1/summary.csv" median_wall_time_s) \
        <(strip "$out/jobs$jobs/summary.csv" median_wall_time_s) || same=no
 printf 'machine: %s cores, %s\n' "$(nproc)" "$(lscpu | sed -n 's/^Model name: *//p' | head -1)"
 printf 'runs: %s\n' "$(($(wc -l < "$out/jobs1/runs.csv") - 1))"
+printf 'load average before / after: %s / %s (a speed-up needs idle cores)\n' "$load0" \
+  "$(cut -d' ' -f1-3 /proc/loadavg)"
 printf -- '--jobs 1: %.2f s, --jobs %s: %.2f s, speed-up %.2fx, identical results: %s\n' \
-  "$t1" "$jobs" "$tn" "$(echo "$t1 / $tn" | bc -l)" "$jobs" "$same"
+  "$t1" "$jobs" "$tn" "$(echo "$t1 / $tn" | bc -l)" "$same"
 [ "$same" = yes ]

@@ -203,4 +203,32 @@ TEST_F(Cli, HelpExplainsTheCommands) {
   EXPECT_NE(s.out.find("--u-limit"), std::string::npos);
 }
 
+// pzt tune --robust on the PI fit (with its uncertainty) and a phase-margin constraint: the
+// record holds the margins and the fresh-draw check; misuse exits 2.
+TEST_F(Cli, TuneRobustlyRecordsMarginsAndTheFreshDrawCheck) {
+  const std::string fit = std::string(PZT_SOURCE_DIR) + "/datasets/piezo-pi-p885/fit.json";
+  const std::string base =
+      "tune --tuner nlopt:LN_BOBYQA --index ITAE --quiet --budget 12 "
+      "--u-limit 0:10 --scenario step:amplitude=5 --t-end 0.02 --plant " +
+      fit;
+  const Result r = RunPzt(base +
+                          " --robust 2 --robust-check 3 --robust-stat worst "
+                          "--min-phase-margin 45 --out " +
+                          Path("g.json"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("margins: "), std::string::npos) << r.out;
+  std::ifstream in(Path("g.json"));
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["robust"]["statistic"], "worst");
+  EXPECT_EQ(j["robust"]["check"]["plants"], 3);
+  EXPECT_TRUE(j["margins"]["phase_margin_deg"].is_number());
+  EXPECT_EQ(j["constraints"]["min_phase_margin_deg"], 45.0);
+  for (const char* bad : {" --robust 2 --robust-stat median", " --robust-stat worst",
+                          " --min-phase-margin 200", " --max-sensitivity 0.5"})
+    EXPECT_EQ(RunPzt(base + bad + " --out " + Path("x.json")).code, 2) << bad;
+  EXPECT_EQ(RunPzt("tune --tuner pso --index IAE --robust 2 --out " + Path("x.json")).code, 2)
+      << "--robust without a --plant fit";
+  EXPECT_FALSE(fs::exists(Path("x.json")));
+}
+
 }  // namespace
