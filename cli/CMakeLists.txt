@@ -1,6 +1,7 @@
-# The pzt command-line program; one file per subcommand, registered in main.cpp.
-add_executable(pzt
-  main.cpp
+# The pzt command-line program: one file per subcommand, registered in actions.cpp. The
+# commands are a library (pzt::commands) so that the pipeline runs them in-process and tests
+# call them; the program is main.cpp alone.
+set(PZT_COMMAND_SOURCES
   actions.cpp
   loop_options.cpp
   plot.cpp
@@ -11,13 +12,23 @@ add_executable(pzt
   cmd_tune.cpp
   cmd_export.cpp
   cmd_pipeline.cpp
+  pipeline.cpp
+  pipeline_report.cpp
   cmd_bench.cpp
   bench_suite.cpp
   tune_options.cpp
   tune_target.cpp
   tune_thesis.cpp
 )
-target_link_libraries(pzt PRIVATE pzt::core pzt::tune pzt::identify pzt::exporter CLI11::CLI11 pzt_warnings)
-target_link_libraries(pzt PRIVATE pzt::sweep)  # bench/sweep, for pzt bench
+add_library(pzt_commands STATIC ${PZT_COMMAND_SOURCES})
+add_library(pzt::commands ALIAS pzt_commands)
+target_include_directories(pzt_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pzt_commands
+  PUBLIC pzt::core pzt::tune pzt::identify pzt::exporter CLI11::CLI11
+  PRIVATE pzt_warnings)
+target_link_libraries(pzt_commands PUBLIC pzt::sweep)  # bench/sweep, for pzt bench
 # pzt bench --suite NAME finds datasets/suites/NAME.json in the source tree from a build tree.
-target_compile_definitions(pzt PRIVATE PZT_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")
+target_compile_definitions(pzt_commands PRIVATE PZT_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")
+
+add_executable(pzt main.cpp)
+target_link_libraries(pzt PRIVATE pzt::commands pzt_warnings)

@@ -1,14 +1,61 @@
+#include <algorithm>
+#include <cctype>
+#include <iostream>
 #include <map>
 
 #include "commands.hpp"
+#include "pzt/core/errors.hpp"
+#include "pzt/core/parse.hpp"
 
 namespace pzt::cli {
 
 namespace {
+
 std::map<const CLI::App*, std::function<void()>>& Actions() {
   static std::map<const CLI::App*, std::function<void()>> actions;
   return actions;
 }
+
+// CLI11 reads "nan", "inf" and 1e400 (as inf) into a double option; no pzt option means them.
+void RequireFiniteNumbers(CLI::App* app) {
+  const CLI::Validator finite(
+      [](std::string& text) {
+        double v = 0.0;
+        return ParseDouble(text, &v);
+      },
+      "", "finite");
+  for (CLI::Option* option : app->get_options())
+    if (option->get_type_name().rfind("FLOAT", 0) == 0) option->check(finite);
+  for (CLI::App* sub : app->get_subcommands({})) RequireFiniteNumbers(sub);
+}
+
+// Points std::cout at `target` while alive (nullptr: leaves it alone).
+class RedirectCout {
+ public:
+  explicit RedirectCout(std::ostream* target)
+      : saved_(target ? std::cout.rdbuf(target->rdbuf()) : nullptr) {}
+  ~RedirectCout() {
+    if (saved_) std::cout.rdbuf(saved_);
+  }
+  RedirectCout(const RedirectCout&) = delete;
+  RedirectCout& operator=(const RedirectCout&) = delete;
+
+ private:
+  std::streambuf* saved_;
+};
+
+// A command line as a shell would take it back: values quoted where a shell would split them.
+std::string ShellWord(const std::string& word) {
+  const bool plain = !word.empty() && std::all_of(word.begin(), word.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) ||
+           std::string("_./:=,+-@%").find(c) != std::string::npos;
+  });
+  if (plain) return word;
+  std::string q = "'";
+  for (char c : word) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
 }  // namespace
 
 void SetAction(CLI::App* command, std::function<void()> action) {
@@ -20,6 +67,43 @@ void RunSelected(CLI::App& app) {
     auto it = Actions().find(sub);
     if (it != Actions().end()) it->second();
   }
+}
+
+void RegisterCommands(CLI::App& app) {
+  app.require_subcommand(1);
+  RegisterSimulate(app);
+  RegisterReproduce(app);
+  RegisterIdentify(app);
+  RegisterTune(app);
+  RegisterExport(app);
+  RegisterPipeline(app);
+  RegisterBench(app);
+  RequireFiniteNumbers(&app);
+}
+
+std::string CommandLineText(const std::vector<std::string>& args) {
+  std::string text = "pzt";
+  for (const std::string& a : args) text += " " + ShellWord(a);
+  return text;
+}
+
+void RunCommandLine(const std::vector<std::string>& args, std::ostream* out) {
+  CLI::App app{"pzt"};
+  RegisterCommands(app);
+  struct Forget {  // the actions registered above die with `app`
+    CLI::App& app;
+    ~Forget() {
+      for (CLI::App* sub : app.get_subcommands({})) Actions().erase(sub);
+    }
+  } forget{app};
+  std::vector<std::string> reversed(args.rbegin(), args.rend());  // as CLI11 consumes them
+  try {
+    app.parse(reversed);
+  } catch (const CLI::ParseError& e) {
+    throw InvalidArgument(CommandLineText(args) + ": " + e.what());
+  }
+  RedirectCout redirect(out);
+  RunSelected(app);
 }
 
 }  // namespace pzt::cli

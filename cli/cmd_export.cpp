@@ -12,6 +12,7 @@
 #include "pzt/export/controller_export.hpp"
 #include "pzt/export/export_job.hpp"
 #include "pzt/export/verify.hpp"
+#include "tune_target.hpp"
 
 namespace pzt::cli {
 
@@ -26,7 +27,9 @@ struct ExportArgs {
   std::string ros_distro = RosDistroName(kDefaultRosDistro);
   bool error_previous_target = false, computation_delay = false;
   bool force = false, verify = false;
+  std::string verification_file;
   std::string scenario, index = "IAE";
+  std::string initial_state = SampledStartName(VerifyOptions{}.initial_state);
   double t_end_s = 1.0;
 };
 
@@ -67,6 +70,8 @@ void Run(const ExportArgs& a, CLI::App* command) {
   if (a.format.empty())
     throw InvalidArgument("--format is required: json, yaml, ros2, linuxcnc, matlab, c-header");
   if (a.out.empty()) throw InvalidArgument("--out is required");
+  if (!a.verification_file.empty() && !a.verify)
+    throw InvalidArgument("--verification FILE records a verification: add --verify");
   const ExportFormat format = ParseExportFormat(a.format);
   if (std::filesystem::exists(a.out) && !a.force)
     throw InvalidArgument(a.out + " exists; pass --force to replace it");
@@ -79,6 +84,7 @@ void Run(const ExportArgs& a, CLI::App* command) {
                             ExportFormatName(format) + "'s");
   for (const auto& w : plan.warnings) std::cerr << "pzt: warning: " << w << "\n";
 
+  std::vector<std::pair<std::string, std::string>> outputs;
   if (a.verify) {
     VerifyOptions v;
     v.scenario = plan.reference;
@@ -86,13 +92,16 @@ void Run(const ExportArgs& a, CLI::App* command) {
     v.index = ParseIndexKind(a.index);
     v.target = ExportFormatName(format);
     v.computation_delay = a.computation_delay;
+    v.initial_state = ParseSampledStart(a.initial_state);
     const VerifyResult r = VerifyExport(plan.spec, plan.plant, v);
     const nlohmann::json j = VerificationToJson(r, v, a.ts_s);
     plan.spec.tuning["verification"] = j;
     std::cout << j.dump(2) << "\n";
     for (const auto& w : r.warnings) std::cerr << "pzt: warning: " << w << "\n";
+    if (!a.verification_file.empty()) outputs.emplace_back(a.verification_file, j.dump(2) + "\n");
   }
-  WriteFileAtomically(a.out, RenderExport(format, plan.spec));
+  outputs.emplace_back(a.out, RenderExport(format, plan.spec));
+  WriteFilesAtomically(outputs);
   std::cerr << "pzt: wrote " << a.out << " (" << ExportFormatName(format) << ")\n";
 }
 
@@ -146,11 +155,15 @@ void RegisterExport(CLI::App& app) {
   c->add_option("--anti-windup", a->anti_windup,
                 "none, clamping or back-calculation (default: the gains file's)");
   c->add_flag("--verify", a->verify, "Simulate the exported discrete controller on the plant");
+  c->add_option("--verification", a->verification_file,
+                "With --verify: also write the verification record (printed on stdout) to this "
+                "JSON file");
   c->add_option("--scenario", a->scenario,
                 "Verification reference (default: the gains file's tuning scenario, else an 80 V "
                 "step); also the reference range the ros2 clamps hold for");
   c->add_option("--t-end", a->t_end_s, "Verification horizon [s]")->capture_default_str();
   c->add_option("--index", a->index, "Index compared by --verify")->capture_default_str();
+  AddInitialStateOption(c, &a->initial_state, "");
   SetAction(c, [a, c] { Run(*a, c); });
 }
 

@@ -147,7 +147,8 @@ void Run(const TuneArgs& a, CLI::App* command) {
   gains_file.plant = base.plant;
   gains_file.observer_model = base.model;
   gains_file.tuning = j;
-  gains_file.initial_state = "first-command";  // both loops start h = 0 there
+  // The continuous loop starts h = 0 at its first command; a target loop as asked.
+  gains_file.initial_state = a.target.active() ? a.target.initial_state : "first-command";
   gains_file.target = TargetToJson(a.target);
   WriteGainsFile(a.out_file, gains_file);
   std::printf("%s %s: Kp %.6g Ki %.6g Kd %.6g, cost %.8g\n", a.tuner.c_str(),

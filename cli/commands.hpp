@@ -2,7 +2,10 @@
 // Each subcommand lives in its own cmd_*.cpp and registers itself with one line in main.cpp.
 
 #include <functional>
+#include <ostream>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -28,5 +31,15 @@ class UnusableResult : public std::runtime_error {
 // that exceptions reach main's single handler.
 void SetAction(CLI::App* command, std::function<void()> action);
 void RunSelected(CLI::App& app);
+
+// Every subcommand, as `pzt` offers them (CLI11 double options refuse nan, inf, 1e400).
+void RegisterCommands(CLI::App& app);
+// One pzt command line run in this process, `args` as after "pzt" ({"tune", "--tuner",
+// "pso", ...}): parsed by the commands' own parsers, so it does exactly what the same line
+// does in a shell. A parse error throws InvalidArgument; the command's errors propagate as
+// they reach main. The command's std::cout goes to `out` when given.
+void RunCommandLine(const std::vector<std::string>& args, std::ostream* out = nullptr);
+// "pzt ARGS" with the values a shell would split quoted, to show or rerun.
+std::string CommandLineText(const std::vector<std::string>& args);
 
 }  // namespace pzt::cli

@@ -8,6 +8,7 @@
 #include "pzt/core/errors.hpp"
 #include "pzt/core/json_io.hpp"
 #include "pzt/core/parse.hpp"
+#include "pzt/export/gains_file.hpp"
 
 namespace pzt::cli {
 
@@ -23,7 +24,9 @@ void AddLoopOptions(CLI::App* c, LoopArgs* a) {
       ->capture_default_str()
       ->group("Controller");
   c->add_option("--gains", a->gains_file,
-                "Gains JSON with Kp, Ki, Kd (e.g. gains.json of 'pzt tune')")
+                "Gains JSON with Kp, Ki, Kd; a gains.json of 'pzt tune' also gives the "
+                "controller it was tuned with (limits, anti-windup, derivative, observer), "
+                "which the options here replace one by one")
       ->group("Controller");
   c->add_option("--kp", a->kp, "Proportional gain [V/V] on e = u_ref - x/d")
       ->capture_default_str()
@@ -120,23 +123,36 @@ LoopSpec<double> BuildLoopSpec(const LoopArgs& a, CLI::App* command) {
   if (!a.plant_file.empty()) spec.plant = ReadStageFile(a.plant_file);
   spec.model = a.model_file.empty() ? spec.plant : ReadStageFile(a.model_file);
   auto& c = spec.controller;
-  c.mode = ParseLoopMode(a.mode);
+  // A gains file of `pzt tune` carries the controller the gains were tuned with (limits,
+  // anti-windup, derivative, observer): its options stand unless given on the command line.
+  bool from_file = false;
   if (!a.gains_file.empty()) {
     const bool explicit_gain =
         command->count("--kp") || command->count("--ki") || command->count("--kd");
     if (explicit_gain) throw InvalidArgument("give either --gains or --kp/--ki/--kd, not both");
-    spec.gains = GainsFromJson(ReadJsonFile(a.gains_file), a.gains_file);
+    const GainsFile g = ReadGainsFile(a.gains_file);
+    spec.gains = g.gains;
+    from_file = g.missing.empty();
+    if (from_file) c = g.controller;
+    if (g.has_plant && a.plant_file.empty() && StageToJson(g.plant) != StageToJson(spec.plant))
+      std::cerr << "pzt: warning: " << a.gains_file
+                << " was tuned on another plant than the thesis stage simulated here; pass "
+                   "--plant (e.g. the fit.json it was tuned on)\n";
   } else {
     spec.gains = {a.kp, a.ki, a.kd};
   }
-  c.derivative_on = ParseDerivativeOn(a.derivative_on);
-  c.derivative_filter_s = a.derivative_filter_s;
+  auto given = [&](const char* name) { return !from_file || command->count(name) > 0; };
+  if (given("--mode")) c.mode = ParseLoopMode(a.mode);
+  if (given("--derivative-on")) c.derivative_on = ParseDerivativeOn(a.derivative_on);
+  if (given("--derivative-filter")) c.derivative_filter_s = a.derivative_filter_s;
   if (!a.u_limit.empty()) std::tie(c.u_min_V, c.u_max_V) = ParseRange(a.u_limit, "--u-limit");
-  c.anti_windup = ParseAntiWindup(a.anti_windup);
+  if (given("--anti-windup")) c.anti_windup = ParseAntiWindup(a.anti_windup);
   if (a.slew_rate_V_per_s < 0) ThrowViolation("--slew-rate", a.slew_rate_V_per_s, ">= 0");
-  if (a.slew_rate_V_per_s > 0) c.slew_rate_V_per_s = a.slew_rate_V_per_s;
-  c.observer_drive = ParseObserverDrive(a.observer_drive);
-  c.observer_poles_rad_per_s = ParsePoles(a.observer_poles);
+  if (given("--slew-rate"))
+    c.slew_rate_V_per_s =
+        a.slew_rate_V_per_s > 0 ? a.slew_rate_V_per_s : ControllerOptions{}.slew_rate_V_per_s;
+  if (given("--observer-drive")) c.observer_drive = ParseObserverDrive(a.observer_drive);
+  if (given("--observer-poles")) c.observer_poles_rad_per_s = ParsePoles(a.observer_poles);
   return spec;
 }
 

@@ -13,39 +13,13 @@
 
 #include "commands.hpp"
 #include "pzt/core/errors.hpp"
-#include "pzt/core/parse.hpp"
-
-namespace {
-
-// CLI11 reads "nan", "inf" and 1e400 (as inf) into a double option; no pzt option means them.
-void RequireFiniteNumbers(CLI::App* app) {
-  const CLI::Validator finite(
-      [](std::string& text) {
-        double v = 0.0;
-        return pzt::ParseDouble(text, &v);
-      },
-      "", "finite");
-  for (CLI::Option* option : app->get_options())
-    if (option->get_type_name().rfind("FLOAT", 0) == 0) option->check(finite);
-  for (CLI::App* sub : app->get_subcommands({})) RequireFiniteNumbers(sub);
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{
       "pzt: Bouc-Wen models and hybrid controllers for piezoelectric stages.\n"
       "Run 'pzt COMMAND --help' for the options of a command."};
-  app.require_subcommand(1);
   app.set_version_flag("--version", "pzt 0.1.0");
-  pzt::cli::RegisterSimulate(app);
-  pzt::cli::RegisterReproduce(app);
-  pzt::cli::RegisterIdentify(app);
-  pzt::cli::RegisterTune(app);
-  pzt::cli::RegisterExport(app);
-  pzt::cli::RegisterPipeline(app);
-  pzt::cli::RegisterBench(app);
-  RequireFiniteNumbers(&app);
+  pzt::cli::RegisterCommands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

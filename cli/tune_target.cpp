@@ -49,6 +49,18 @@ void AddTargetOptions(CLI::App* c, TargetArgs* a) {
   c->add_option("--sensor-seed", a->sensor_seed, "Seed of the measurement noise")
       ->capture_default_str()
       ->group(group);
+  AddInitialStateOption(c, &a->initial_state, group);
+}
+
+void AddInitialStateOption(CLI::App* c, std::string* initial_state, const std::string& group) {
+  CLI::Option* o =
+      c->add_option("--initial-state", *initial_state,
+                    "The stage when the first command arrives: rest (at rest at 0 V, so the first "
+                    "held voltage is a step from 0 V that the hysteresis takes) or first-command "
+                    "(h = 0 at the first command, as the continuous design starts)")
+          ->capture_default_str()
+          ->check(CLI::IsMember({"rest", "first-command"}));
+  if (!group.empty()) o->group(group);  // "" would hide it
 }
 
 std::unique_ptr<tune::SampledPidProblem> BuildTargetProblem(
@@ -84,6 +96,7 @@ std::unique_ptr<tune::SampledPidProblem> BuildTargetProblem(
   o.max_du_rms_V_per_s = a.max_du_rms_V_per_s;
   o.ringing_penalty = a.ringing_penalty;
   o.sensor = {a.sensor_noise_m, a.sensor_quantum_m, a.sensor_seed};
+  o.initial_state = ParseSampledStart(a.initial_state);
   return std::make_unique<tune::SampledPidProblem>(base.plant, base.model.d_m_per_V,
                                                    std::move(factory), o, bounds);
 }
@@ -95,6 +108,7 @@ nlohmann::json TargetToJson(const TargetArgs& a) {
   if (a.target == "ros2") j["ros_distro"] = a.ros_distro;
   if (a.target == "linuxcnc") j["error_previous_target"] = a.error_previous_target;
   if (a.tf_s > 0) j["derivative_filter_s"] = a.tf_s;
+  j["initial_state"] = a.initial_state;
   if (std::isfinite(a.max_du_rms_V_per_s)) j["max_du_rms_V_per_s"] = a.max_du_rms_V_per_s;
   if (a.sensor_noise_m > 0 || a.sensor_quantum_m > 0)
     j["sensor"] = {{"noise_rms_m", a.sensor_noise_m},

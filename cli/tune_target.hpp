@@ -27,10 +27,13 @@ struct TargetArgs {
   double sensor_noise_m = 0.0;    // RMS of the measurement noise [m]
   double sensor_quantum_m = 0.0;  // quantisation step of the measurement [m]
   std::uint64_t sensor_seed = 1;
+  std::string initial_state = SampledStartName(tune::SampledObjectiveOptions{}.initial_state);
   bool active() const { return !target.empty(); }
 };
 
 void AddTargetOptions(CLI::App* command, TargetArgs* args);
+// --initial-state, shared with `pzt export --verify`; group "" = the command's default.
+void AddInitialStateOption(CLI::App* command, std::string* initial_state, const std::string& group);
 // The sampled-data problem of the target for the base loop and objective.
 std::unique_ptr<tune::SampledPidProblem> BuildTargetProblem(
     const TargetArgs& args, const LoopSpec<double>& base,

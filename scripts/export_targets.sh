@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # For each export target: the IAE under the target's own law of (a) the continuous design
 # exported to it and (b) gains tuned for it (pzt tune --target), on the thesis stage, an 80 V
-# step over 1 s, amplifier limits -30:150 V, Ts = 1e-4 s. Prints the table of docs/export.md.
+# step over 1 s, amplifier limits -30:150 V, Ts = 1e-4 s, the stage at rest at 0 V before the
+# first command (and, for (a), from the first command as the continuous design starts).
+# Prints the table of docs/export.md.
 # Usage: bash scripts/export_targets.sh [BUDGET] [SEED]   (needs build/pzt; ~minutes of CPU)
 set -euo pipefail
 budget=${1:-300}; seed=${2:-1}
@@ -9,9 +11,9 @@ pzt=$(cd "$(dirname "$0")/.." && pwd)/build/pzt
 dir=$(mktemp -d); trap 'rm -rf "$dir"' EXIT
 common=(--tuner pso --index IAE --u-limit -30:150 --budget "$budget" --seed "$seed" --quiet)
 "$pzt" tune "${common[@]}" --out "$dir/continuous.json" > /dev/null
-iae() { python3 -c "import json,sys; j=json.load(open(sys.argv[1])); print('%.5g %.5g %s %s' % (j['continuous']['IAE'], j['discrete']['IAE'], j['applied_voltage_V'], round(j['ringing_after_arrival']['discrete']['du_rms_V_per_s'])))" "$1"; }
-echo "| target | law | continuous loop IAE | continuous design under the law: IAE, u range [V], ringing du_rms [V/s] | tuned for the target: IAE, u range, ringing |"
-echo "|---|---|---|---|---|"
+iae() { python3 -c "import json,sys; j=json.load(open(sys.argv[1])); c=j['continuous']['IAE']; print('%.5g %.5g %.5g %s %s' % (c, c * (1 + j['sampling_degradation_pct'] / 100), j['discrete']['IAE'], j['applied_voltage_V'], round(j['ringing_after_arrival']['discrete']['du_rms_V_per_s'])))" "$1"; }
+echo "| target | law | continuous loop IAE | continuous design under the law, from the first command: IAE | ... from rest: IAE, u range [V], ringing du_rms [V/s] | tuned for the target (from rest): IAE, u range, ringing |"
+echo "|---|---|---|---|---|---|"
 for target in pzt ros2 linuxcnc; do
   format=$target; [ "$target" = pzt ] && format=c-header
   "$pzt" export --gains "$dir/continuous.json" --format "$format" --ts 1e-4 --verify --force \
@@ -19,7 +21,7 @@ for target in pzt ros2 linuxcnc; do
   "$pzt" tune "${common[@]}" --target "$target" --ts 1e-4 --out "$dir/$target.json" > /dev/null
   "$pzt" export --gains "$dir/$target.json" --format "$format" --ts 1e-4 --verify --force \
     --out "$dir/t.$target" > "$dir/t.$target.json" 2> /dev/null
-  read -r jc jd ud rd <<< "$(iae "$dir/c.$target.json" | sed 's/, /,/')"
-  read -r _ jt ut rt <<< "$(iae "$dir/t.$target.json" | sed 's/, /,/')"
-  echo "| $target | $format | $jc | $jd, $ud, $rd | $jt, $ut, $rt |"
+  read -r jc jf jd ud rd <<< "$(iae "$dir/c.$target.json" | sed 's/, /,/')"
+  read -r _ _ jt ut rt <<< "$(iae "$dir/t.$target.json" | sed 's/, /,/')"
+  echo "| $target | $format | $jc | $jf | $jd, $ud, $rd | $jt, $ut, $rt |"
 done

@@ -163,9 +163,22 @@ class RegularSample {
 
 }  // namespace
 
+std::string SampledStartName(SampledStart start) {
+  return start == SampledStart::kRestAtZero ? "rest" : "first-command";
+}
+
+SampledStart ParseSampledStart(const std::string& name) {
+  if (name == "rest") return SampledStart::kRestAtZero;
+  if (name == "first-command") return SampledStart::kFirstCommand;
+  throw InvalidArgument("unknown initial state '" + name +
+                        "'; valid: rest (at rest at 0 V before the first command), "
+                        "first-command (h = 0 at the first command, as the continuous loop)");
+}
+
 SampledDataResult SimulateSampledData(const StageParams& plant, double model_d_m_per_V,
                                       SignalPtr reference, const SampledController& controller,
-                                      double ts, const SimulationOptions& options) {
+                                      double ts, const SimulationOptions& options,
+                                      SampledStart start) {
   Validate(plant);
   options.Validate();
   if (!(ts > 0 && std::isfinite(ts))) ThrowViolation("sample time", ts, "finite and > 0");
@@ -189,9 +202,11 @@ SampledDataResult SimulateSampledData(const StageParams& plant, double model_d_m
     const double t0 = k * ts, t1 = std::min(options.t_end_s, (k + 1) * ts);
     const double u_ref = reference->Value(t0, Side::kRight);
     const double u = controller(t0, u_ref, x[0]);
-    // The held voltage steps at the sample: the hysteresis takes the step exactly. The first
-    // sample starts the path (h = 0 there), as the continuous loop's does.
-    if (k > 0) h = AdvanceHysteresis(hysteresis, h, u - u_held);
+    // The held voltage steps at the sample: the hysteresis takes the step exactly. From rest
+    // the first step is the one from 0 V; from the first command the path starts there
+    // (h = 0), as the continuous loop's does.
+    if (k > 0 || start == SampledStart::kRestAtZero)
+      h = AdvanceHysteresis(hysteresis, h, u - u_held);
     u_held = u;
     out.trace.Append({t0, u_ref, u, x[0], h, 0.0, u_ref - x[0] * e.inv_d});
     const double c = motion.Acceleration(0.0, 0.0, u, h);  // the held drive of x''

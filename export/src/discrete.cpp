@@ -90,13 +90,17 @@ DiscretePid DiscretizePid(const PidGains& g, const DiscretizationOptions& o) {
   return p;
 }
 
+Eigen::Vector3d StageInputVector(const StageParams& model) {
+  return {0.0, StageMotion<double>(model).Acceleration(0.0, 0.0, 1.0, 0.0), 0.0};
+}
+
 DiscreteObserver DiscretizeObserver(const StageParams& model, const Eigen::Vector3d& L, double ts) {
   // exp([[M, G], [0, 0]] Ts) = [[Phi, Gamma], [0, I]] with M = A - L C, G = [B_u, L].
   Eigen::Matrix<double, 5, 5> aug = Eigen::Matrix<double, 5, 5>::Zero();
   Eigen::Matrix3d m = StageStateMatrix(model);
   m.col(0) -= L;
   aug.topLeftCorner<3, 3>() = m;
-  aug(1, 3) = model.k_N_per_m * model.d_m_per_V / model.m_kg;
+  aug.block<3, 1>(0, 3) = StageInputVector(model);
   aug.block<3, 1>(0, 4) = L;
   const Eigen::Matrix<double, 5, 5> e = (aug * ts).exp();
   DiscreteObserver o;

@@ -120,7 +120,9 @@ json VerificationToJson(const VerifyResult& r, const VerifyOptions& v, double sa
   j["index"] = IndexName(v.index);
   j["continuous"] = IndicesToJson(r.continuous);
   j["discrete"] = IndicesToJson(r.discrete);
+  j["initial_state"] = SampledStartName(v.initial_state);
   j["degradation_pct"] = 100 * r.degradation;
+  j["sampling_degradation_pct"] = 100 * r.sampling_degradation;
   j["stable"] = r.stable;
   if (r.has_step_info) {
     j["continuous_step_metrics"] = StepInfoToJson(r.continuous_step);

@@ -315,7 +315,7 @@ std::string Matlab(const ExportSpec& s) {
     << "% Hysteresis observer, state [xhat (m); vhat (m/s); hhat (m)], input u_obs (V, the "
     << ObserverDriveName(d.controller.observer_drive) << "), output y (m)\n"
     << "A = " << mat(StageStateMatrix(d.model)) << ";\n"
-    << "B = [0; " << Num(d.model.k_N_per_m * d.model.d_m_per_V / d.model.m_kg) << "; 0];\n"
+    << "B = " << col(StageInputVector(d.model)) << ";\n"
     << "C_obs = [1 0 0];\n"
     << "L = " << col(d.observer_gain) << ";\n"
     << "% Exact zero-order-hold discretisation of the linear part (hhat jumps with u_obs by the\n"

@@ -19,14 +19,15 @@ struct DiscreteRun {
   CommandRecord commanded;
 };
 
-DiscreteRun RunDiscrete(const ExportSpec& spec, const StageParams& plant, const VerifyOptions& o) {
+DiscreteRun RunDiscrete(const ExportSpec& spec, const StageParams& plant, const VerifyOptions& o,
+                        SampledStart start) {
   auto record = std::make_shared<CommandRecord>();
   SimulationOptions sim;
   sim.t_end_s = o.t_end_s;
   const SampledDataResult r =
       SimulateSampledData(plant, spec.design.model.d_m_per_V, o.scenario,
                           DeployedLaw(o.target, spec, o.computation_delay, record),
-                          spec.design.discretization.sample_time_s, sim);
+                          spec.design.discretization.sample_time_s, sim, start);
   // A diverged run is unstable; VerifyExport also checks the final error.
   const bool stable = r.status == IntegrationStatus::kSuccess && std::isfinite(r.indices.iae);
   return {r.indices, stable, r.trace, *record};
@@ -87,7 +88,7 @@ VerifyResult VerifyExport(const ExportSpec& spec, const StageParams& plant,
   const SimulationResult c = SimulateTrace(loop, sim, &continuous_trace);
   out.continuous = c.indices;
 
-  const DiscreteRun d = RunDiscrete(spec, plant, o);
+  const DiscreteRun d = RunDiscrete(spec, plant, o, o.initial_state);
   out.discrete = d.indices;
   out.commanded = d.commanded;
   out.stable = d.stable && c.ok();
@@ -105,6 +106,11 @@ VerifyResult VerifyExport(const ExportSpec& spec, const StageParams& plant,
   }
   const double jc = c.indices.Get(o.index), jd = d.indices.Get(o.index);
   out.degradation = (jd - jc) / jc;
+  out.sampling_degradation =
+      o.initial_state == SampledStart::kFirstCommand
+          ? out.degradation
+          : (RunDiscrete(spec, plant, o, SampledStart::kFirstCommand).indices.Get(o.index) - jc) /
+                jc;
 
   const double final_m = design.model.d_m_per_V * o.scenario->Value(o.t_end_s);
   if (out.stable) {
@@ -129,13 +135,24 @@ VerifyResult VerifyExport(const ExportSpec& spec, const StageParams& plant,
     out.warnings.push_back(w.str());
   }
 
-  if (!out.stable || out.degradation > o.allowed_degradation) {
+  if (out.stable && out.degradation > o.allowed_degradation &&
+      out.sampling_degradation <= o.allowed_degradation) {
+    std::ostringstream w;
+    w << IndexName(o.index) << " degrades by " << 100 * out.degradation << " % at Ts = " << ts
+      << " s (allowed " << 100 * o.allowed_degradation << " %), of which sampling costs only "
+      << 100 * out.sampling_degradation
+      << " %: the rest is the start at rest at 0 V, which the continuous design does not see "
+         "(it starts h = 0 at the first command); tune for it with pzt tune --target "
+      << o.target << " --ts " << ts;
+    out.warnings.push_back(w.str());
+  } else if (!out.stable || out.degradation > o.allowed_degradation) {
     std::ostringstream w;
     if (!out.stable)
       w << "the loop is unstable at Ts = " << ts << " s";
     else
       w << IndexName(o.index) << " degrades by " << 100 * out.degradation << " % at Ts = " << ts
-        << " s (allowed " << 100 * o.allowed_degradation << " %)";
+        << " s (allowed " << 100 * o.allowed_degradation << " %; sampling alone "
+        << 100 * out.sampling_degradation << " %)";
     // The largest Ts / 2^k that holds, down to Ts / 1024 or a million samples per horizon.
     for (int k = 1; k <= 10 && o.t_end_s / (ts / std::pow(2.0, k)) <= 1e6; ++k) {
       DiscretizationOptions trial = design.discretization;
@@ -144,7 +161,8 @@ VerifyResult VerifyExport(const ExportSpec& spec, const StageParams& plant,
       ExportSpec candidate = spec;
       candidate.design =
           DesignDiscreteController(design.controller, design.gains, design.model, trial);
-      const DiscreteRun r = RunDiscrete(candidate, plant, o);
+      // Like for like: a smaller Ts mends the sampling, not the start at rest.
+      const DiscreteRun r = RunDiscrete(candidate, plant, o, SampledStart::kFirstCommand);
       if (r.stable && (r.indices.Get(o.index) - jc) / jc <= o.allowed_degradation) {
         out.suggested_sample_time_s = trial.sample_time_s;
         break;

@@ -1,6 +1,7 @@
 // The pzt program end to end: outputs a script can parse, exit codes, no partial files.
 
 #include <sys/wait.h>
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -192,6 +193,72 @@ TEST_F(Cli, PipelineIdentifiesTunesExportsAndReports) {
   EXPECT_NEAR(j["parameters"]["d"].get<double>(), 9.013e-7, 0.005 * 9.013e-7);
   const Result bad = RunPzt("pipeline " + Path("missing.csv") + " --out " + Path("run2"));
   EXPECT_EQ(bad.code, 2) << bad.out;
+}
+
+TEST_F(Cli, SimulateReplaysTheLimitsTheGainsWereTunedWith) {
+  Result r = RunPzt(
+      "tune --tuner pso --index IAE --budget 20 --t-end 0.05 --u-limit -30:150 --quiet --out " +
+      Path("g.json"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  auto max_applied = [&](const std::string& csv) {
+    std::ifstream in(csv);
+    std::string line;
+    std::getline(in, line);
+    double hi = -1e300;
+    while (std::getline(in, line)) {
+      std::stringstream row(line);
+      std::string cell;
+      for (int c = 0; c < 3; ++c) std::getline(row, cell, ',');  // t_s, u_ref_V, u_V
+      hi = std::max(hi, std::stod(cell));
+    }
+    return hi;
+  };
+  r = RunPzt("simulate --gains " + Path("g.json") + " --t-end 0.05 --out " + Path("t.csv") +
+             " --json " + Path("s.json"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream in(Path("s.json"));
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["controller"]["u_min_V"], -30.0);
+  EXPECT_EQ(j["controller"]["u_max_V"], 150.0);
+  // Unlimited, the tuned gains command thousands of volts at the step.
+  EXPECT_NEAR(max_applied(Path("t.csv")), 150.0, 1e-9);
+  // A flag replaces the file's value.
+  r = RunPzt("simulate --gains " + Path("g.json") + " --t-end 0.05 --u-limit -10:100 --out " +
+             Path("t2.csv"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NEAR(max_applied(Path("t2.csv")), 100.0, 1e-9);
+}
+
+TEST_F(Cli, PipelineTunesForTheTargetAndVerifiesItsLawFirst) {
+  const std::string log = std::string(PZT_SOURCE_DIR) + "/datasets/generated/triangle.csv";
+  const Result r = RunPzt("pipeline " + log + " --multistart 1 --budget 20 --u-limit -30:150 " +
+                          "--target ros2 --formats json --out " + Path("run"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream gains_in(Path("run/gains.json"));
+  const auto gains = nlohmann::json::parse(gains_in);
+  EXPECT_EQ(gains["target"]["format"], "ros2");
+  EXPECT_EQ(gains["initial_state"], "rest");
+  EXPECT_EQ(gains["controller"]["u_max_V"], 150.0);
+  std::ifstream verification_in(Path("run/verification.json"));
+  const auto v = nlohmann::json::parse(verification_in);
+  EXPECT_EQ(v["target"], "ros2");
+  EXPECT_EQ(v["initial_state"], "rest");
+  EXPECT_GE(v["applied_voltage_V"][0].get<double>(), -30.0);
+  EXPECT_LE(v["applied_voltage_V"][1].get<double>(), 150.0);
+  EXPECT_TRUE(fs::exists(Path("run/controller.ros2.yaml")));
+  EXPECT_TRUE(fs::exists(Path("run/controller.json")));
+  std::ifstream in(Path("run/report.md"));
+  std::stringstream text;
+  text << in.rdbuf();
+  for (const char* part : {"Tuned for the ros2 law", "--target ros2", "the ros2 law",
+                           "controller.ros2.yaml (ros2)", "cannot carry"})
+    EXPECT_NE(text.str().find(part), std::string::npos) << part << "\n" << text.str();
+  // The export of the ros2 file is listed first, with the verification.
+  EXPECT_LT(text.str().find("--format ros2"), text.str().find("--format json"));
+  // A bad target is refused before anything is written.
+  const Result bad = RunPzt("pipeline " + log + " --target excel --out " + Path("run2"));
+  EXPECT_EQ(bad.code, 2) << bad.out;
+  EXPECT_FALSE(fs::exists(Path("run2")));
 }
 
 TEST_F(Cli, HelpExplainsTheCommands) {

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "pzt/core/errors.hpp"
 #include "pzt/core/hysteresis.hpp"
 #include "test_util.hpp"
 
@@ -121,6 +122,29 @@ TEST(SampledData, ReportsDivergence) {
                                      unstable, 1e-3, o);
   EXPECT_EQ(r.status, IntegrationStatus::kDiverged);
   EXPECT_TRUE(std::isfinite(r.indices.iae));
+}
+
+TEST(SampledData, FromRestTheFirstHeldVoltageIsAStepFromZero) {
+  // 80 V held in open loop. From rest the hysteresis takes the 0 -> 80 V step (5.40 um on the
+  // thesis stage, docs/model.md) and the stage settles at d u - h; from the first command the
+  // path starts at 80 V (h = 0) and the stage settles at d u.
+  const StageParams plant;
+  SimulationOptions o;
+  o.t_end_s = 0.5;
+  const auto hold = [](double, double u_ref, double) { return u_ref; };
+  const auto reference = std::make_shared<StepSignal>(80.0);
+  const auto rest = SimulateSampledData(plant, plant.d_m_per_V, reference, hold, 1e-4, o,
+                                        SampledStart::kRestAtZero);
+  const auto first = SimulateSampledData(plant, plant.d_m_per_V, reference, hold, 1e-4, o,
+                                         SampledStart::kFirstCommand);
+  EXPECT_NEAR(rest.trace.h_m.front() * 1e6, 5.40, 0.005);
+  EXPECT_EQ(first.trace.h_m.front(), 0.0);
+  EXPECT_TRUE(RelativelyNear(first.trace.x_m.back(), plant.d_m_per_V * 80, 1e-6));
+  EXPECT_TRUE(
+      RelativelyNear(rest.trace.x_m.back(), plant.d_m_per_V * 80 - rest.trace.h_m.front(), 1e-6));
+  EXPECT_EQ(ParseSampledStart(SampledStartName(SampledStart::kRestAtZero)),
+            SampledStart::kRestAtZero);
+  EXPECT_THROW(ParseSampledStart("at-rest"), InvalidArgument);
 }
 
 }  // namespace

@@ -110,6 +110,7 @@ VerifyResult Verify(const PidGains& g, double ts, double allowed = 0.10) {
   VerifyOptions v;
   v.allowed_degradation = allowed;
   v.t_end_s = 0.2;
+  v.initial_state = SampledStart::kFirstCommand;  // like for like: only the sampling differs
   return VerifyDiscreteDesign(DesignDiscreteController({}, g, StageParams{}, o), StageParams{}, v);
 }
 

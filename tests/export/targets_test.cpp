@@ -138,6 +138,22 @@ TEST(VerifyExport, EveryTargetsAppliedVoltageStaysInsideTheLimits) {
   }
 }
 
+TEST(VerifyExport, SeparatesTheStartAtRestFromTheSampling) {
+  // The design starts h = 0 at its first command; the stage at rest at 0 V sees the 0 -> 80 V
+  // step's hysteresis first. The sampling part is the like-for-like comparison.
+  ExportSpec s = Spec(LoopMode::kHybrid, -30, 150);
+  VerifyOptions v;
+  v.t_end_s = 0.2;
+  v.initial_state = SampledStart::kFirstCommand;
+  const VerifyResult first = VerifyExport(s, StageParams{}, v);
+  v.initial_state = SampledStart::kRestAtZero;
+  const VerifyResult rest = VerifyExport(s, StageParams{}, v);
+  EXPECT_DOUBLE_EQ(first.sampling_degradation, first.degradation);
+  EXPECT_DOUBLE_EQ(rest.sampling_degradation, first.degradation);
+  EXPECT_GT(rest.discrete.iae, first.discrete.iae);
+  EXPECT_DOUBLE_EQ(rest.continuous.iae, first.continuous.iae);
+}
+
 TEST(VerifyExport, RefusesHorizonsTheSampleTimeCannotHold) {
   ExportSpec s = Spec(LoopMode::kHybrid, -30, 150);
   VerifyOptions v;

@@ -78,8 +78,9 @@ SampledAnalysis SampledPidProblem::Analyse(const PidGains& gains) const {
     // Each scenario has its own noise sequence, the same for every candidate.
     const SampledController law = WithSensor(factory_(gains), options_.sensor,
                                              options_.sensor.seed + 0x9E3779B97F4A7C15ull * i);
-    const SampledDataResult r = SimulateSampledData(plant_, model_d_m_per_V_, references_[i], law,
-                                                    options_.sample_time_s, sim);
+    const SampledDataResult r =
+        SimulateSampledData(plant_, model_d_m_per_V_, references_[i], law, options_.sample_time_s,
+                            sim, options_.initial_state);
     const double reached = r.trace.t_s.empty() ? 0.0 : r.trace.t_s.back() + options_.sample_time_s;
     if (r.status != IntegrationStatus::kSuccess || !std::isfinite(r.indices.iae)) {
       a.diverged = true;

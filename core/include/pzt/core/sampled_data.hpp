@@ -11,6 +11,7 @@
 // sample short against the plant's fastest pole, split at the reference's breakpoints.
 
 #include <functional>
+#include <string>
 
 #include "pzt/core/simulation.hpp"
 
@@ -18,6 +19,18 @@ namespace pzt {
 
 // controller(t_k, u_ref(t_k), x(t_k)) -> u held over [t_k, t_k + Ts).
 using SampledController = std::function<double(double t_s, double u_ref_V, double y_m)>;
+
+// The stage's state when the first command arrives.
+enum class SampledStart {
+  // At rest at 0 V: the hysteresis path starts at u = 0, h = 0, and the first held voltage is
+  // a step from 0 V (a stage switched on and left at 0 V; the physically usual start).
+  kRestAtZero,
+  // h = 0 at the first held voltage, the path starting there (the continuous loop's start, so
+  // that the two compare like for like).
+  kFirstCommand,
+};
+std::string SampledStartName(SampledStart start);  // "rest", "first-command"
+SampledStart ParseSampledStart(const std::string& name);
 
 struct SampledDataResult {
   Indices indices;  // of e in volts over [0, t_end] (up to the stop of a diverged run)
@@ -29,6 +42,7 @@ struct SampledDataResult {
 // is integrated).
 SampledDataResult SimulateSampledData(const StageParams& plant, double model_d_m_per_V,
                                       SignalPtr reference, const SampledController& controller,
-                                      double sample_time_s, const SimulationOptions& options);
+                                      double sample_time_s, const SimulationOptions& options,
+                                      SampledStart start = SampledStart::kFirstCommand);
 
 }  // namespace pzt

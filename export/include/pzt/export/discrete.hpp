@@ -33,6 +33,10 @@ struct DiscretizationOptions {
   void Validate() const;
 };
 
+// B of the observer's linear part, [x, x', h] driven by the voltage: [0, dx''/du, 0] from the
+// stage's one equation of motion (StageMotion); A is StageStateMatrix (observer.hpp).
+Eigen::Vector3d StageInputVector(const StageParams& model);
+
 // Tf of these options (resolves the NaN default).
 double DerivativeFilterTime(const DiscretizationOptions& options);
 

@@ -10,7 +10,9 @@
 //   "plant"             stage parameters the gains were tuned on (StageToJson)
 //   "observer_model"    what the observer and feedforward assume (StageToJson)
 //   "target"            null, or the deployed law the gains were tuned for (TargetToJson)
-//   "initial_state"     the stage's state at the first command ("rest" or "first-command")
+//   "initial_state"     the stage's state at the first command the tuned loop assumed ("rest"
+//                       or "first-command", SampledStart in core/sampled_data.hpp; the
+//                       continuous loop always starts at its first command)
 //   anything else       the tuning run's record (index, cost, tuner, seed, constraints, ...),
 //                       kept as given in `tuning`
 // Version 1 files (no "format" key; "model" an object of parameters, or a tag) still read;
@@ -34,7 +36,7 @@ struct GainsFile {
   bool has_plant = false, has_observer_model = false;
   StageParams plant, observer_model;
   nlohmann::json target;                             // null: tuned on the continuous loop
-  std::string initial_state = "rest";                // see InitialState in target_law.hpp
+  std::string initial_state = "rest";                // SampledStartName()
   nlohmann::json tuning = nlohmann::json::object();  // the run's record, as given
   int version = kGainsFileVersion;
   std::vector<std::string> missing;  // fields a version 1 file did not carry

@@ -21,6 +21,10 @@ struct VerifyOptions {
   double allowed_degradation = 0.10;  // warn above (J_discrete - J_continuous) / J_continuous
   std::string target = "pzt";         // whose law runs (MakeTargetLaw's names)
   bool computation_delay = false;     // the command of sample k applied at k + 1
+  // The stage when the first command arrives. The continuous design starts h = 0 at its first
+  // command; from rest the first held voltage is a step from 0 V, which the hysteresis takes
+  // (5.4 um for 0 -> 80 V on the thesis stage), so the deployed loop starts off the design.
+  SampledStart initial_state = SampledStart::kRestAtZero;
 };
 
 struct VerifyResult {
@@ -28,7 +32,10 @@ struct VerifyResult {
   bool has_step_info = false;
   StepInfo continuous_step, discrete_step;
   bool stable = true;
-  double degradation = 0.0;              // relative change of the chosen index
+  double degradation = 0.0;  // relative change of the chosen index, from options.initial_state
+  // The part of it that sampling costs: the target's law started as the design is (h = 0 at
+  // the first command), like for like; a smaller Ts can only mend this part.
+  double sampling_degradation = 0.0;
   double suggested_sample_time_s = 0.0;  // when degraded or unstable: the largest Ts/2^k that holds
   CommandRecord commanded;               // the target's commands before the amplifier clamp
   double applied_min_V = 0.0, applied_max_V = 0.0;  // of the held voltage

@@ -47,6 +47,8 @@ struct SampledObjectiveOptions {
   double max_du_rms_V_per_s = std::numeric_limits<double>::infinity();  // inf = no limit
   double ringing_penalty = 1.0;                                         // > 0
   SensorOptions sensor;
+  // The stage when the first command arrives (SampledStart): at rest at 0 V by default.
+  SampledStart initial_state = SampledStart::kRestAtZero;
   void Validate() const;
 };
 
