@@ -188,7 +188,7 @@ void RegisterIdentify(CLI::App& app) {
       "delay.\n\n"
       "Example (the PI P-885.91 data shipped in datasets/):\n"
       "  pzt identify datasets/piezo-pi-p885/Model_Vi_Do.dat --input-col 1 --output-col 5\n"
-      "      --output-unit um --rate 200 --multistart 10\n"
+      "      --output-unit um --rate 200\n"
       "      --validate datasets/piezo-pi-p885/Test_Vi_Do_Di.cols1-5.dat\n"
       "      --out fit.json --report report/");
   c->add_option("logs", args->logs, "Logs to fit together (shared physical parameters)")
@@ -242,10 +242,18 @@ void RegisterIdentify(CLI::App& app) {
   c->add_option("--loss-scale", args->options.loss_scale_m,
                 "Residual [m] beyond which the robust loss down-weights a sample")
       ->capture_default_str();
-  c->add_option("--multistart", args->options.multistart,
-                "Extra random starts around the default start; the best fit wins")
+  c->add_option("--screening-starts", args->options.screening_starts,
+                "Global search: this many seeded random starts besides the default one are\n"
+                "screened by a short fit on a decimated copy of the logs (under every initial\n"
+                "state --initial-state auto considers); the best two get the full fit. 0: the\n"
+                "default start only")
       ->capture_default_str();
-  c->add_option("--seed", args->options.seed, "Seed of the multi-start draws")
+  c->add_option("--multistart", args->options.multistart,
+                "Extra full fits from random starts around the default start (after the\n"
+                "screened ones); the best fit wins. For hard cases; the screening is cheaper")
+      ->capture_default_str();
+  c->add_option("--seed", args->options.seed,
+                "Seed of the screening and multi-start draws (same seed, same fit)")
       ->capture_default_str();
   c->add_option("--max-iterations", args->options.max_iterations, "Iterations per start")
       ->capture_default_str();

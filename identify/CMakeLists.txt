@@ -15,9 +15,14 @@ pzt_add_library(pzt_identify pzt::identify
     src/diagnostics.cpp
     src/fit_json.cpp
     src/generate.cpp
+    src/truth_suite.cpp
   PUBLIC pzt::core Ceres::ceres
 )
 
 # Writes the generated logs under datasets/generated (see datasets/generated/README.md).
 add_executable(pzt_make_identify_logs tools/make_identify_logs.cpp)
 target_link_libraries(pzt_make_identify_logs PRIVATE pzt::identify pzt_warnings)
+
+# The generated-truth acceptance suite (truth_suite.hpp; scripts/identify_suite.sh).
+add_executable(pzt_identify_suite tools/identify_suite.cpp)
+target_link_libraries(pzt_identify_suite PRIVATE pzt::identify pzt_warnings)

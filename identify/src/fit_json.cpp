@@ -60,6 +60,7 @@ json FitToJson(const IdentifyResult& r, const std::vector<LogFit>& validation,
   j["correlation_order"] = u.names;
   j["rank_deficient"] = !u.available;
   j["uncertainty_note"] = u.message;
+  j["std_error_factor"] = u.std_error_factor;
   json identifiable = json::object();
   for (const auto& c : u.combinations) {
     identifiable[c.name] = c.value;
@@ -95,6 +96,7 @@ json FitToJson(const IdentifyResult& r, const std::vector<LogFit>& validation,
   j["iterations"] = r.iterations;
   j["total_iterations"] = r.total_iterations;
   j["starts"] = r.starts;
+  j["screened_starts"] = r.screened;
   j["best_start"] = r.best_start;
   j["seed"] = options.seed;
   j["final_cost_um2"] = r.final_cost;

@@ -1,5 +1,6 @@
 #include "pzt/identify/identify.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -93,6 +94,14 @@ class EarlyAbandonment : public ceres::IterationCallback {
   bool abandoned_ = false;
 };
 
+// Full fits after the screening of starts: the best screened starts of the chosen initial-state
+// kind (the second often lies in another basin when the first is a local minimum).
+constexpr size_t kScreenedFits = 2;
+// The screening: iterations per start, and how many of the best screened starts are screened
+// again with the state at the first sample estimated (under --initial-state auto).
+constexpr int kScreeningIterations = 8;
+constexpr size_t kEstimatedFromScreened = 3;
+
 // Fixes, bounds and manifolds of one block. free(i): whether slot i is estimated;
 // internal(i, v): a value in solver coordinates.
 template <class Free, class Internal>
@@ -167,6 +176,8 @@ void IdentifyOptions::Validate() const {
   if (!(loss_scale_m > 0 && std::isfinite(loss_scale_m)))
     ThrowViolation("IdentifyOptions::loss_scale_m", loss_scale_m, "loss_scale_m > 0");
   if (multistart < 0) ThrowViolation("IdentifyOptions::multistart", multistart, ">= 0");
+  if (screening_starts < 0)
+    ThrowViolation("IdentifyOptions::screening_starts", screening_starts, ">= 0");
   if (abandon_after_iterations < 0)
     ThrowViolation("IdentifyOptions::abandon_after_iterations", abandon_after_iterations, ">= 0");
   if (!(multistart_spread > 1))
@@ -329,9 +340,6 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
   for (size_t l = 0; l < logs.size(); ++l)
     kinds.push_back(ChooseInitialState(logs[l], options.initial_state, &reasons[l]));
 
-  std::vector<SampledSignal> inputs;
-  inputs.reserve(logs.size());
-  for (const StageLog& log : logs) inputs.emplace_back(log.t_s, log.u_V, log.file);
   std::vector<bool> given(P);
   std::vector<double> values(P);
   for (size_t i = 0; i < P; ++i) {
@@ -345,45 +353,86 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
   const auto loss = MakeLoss(options);
   const bool with_delay = spec.nuisance[kDelay].free;
 
-  // Nuisance values in SI: given ones as given, the offset at the mean residual of the start
-  // model, the rest 0.
-  auto nuisance_start = [&](size_t l) {
-    std::vector<double> v(Q, 0.0);
-    for (size_t i = 0; i < Q; ++i)
-      if (spec.nuisance[i].HasValue()) v[i] = spec.nuisance[i].value;
-    if (!spec.nuisance[kOffset].HasValue()) {
-      std::vector<double> zero = v;
-      zero[kOffset] = 0.0;
-      std::vector<double> x;
-      try {
-        x = PredictOutput(model, start_values, logs[l], zero, kinds[l], options.model);
-      } catch (const InvalidArgument&) {
-        x.assign(logs[l].size(), 0.0);  // the solver reports a start it cannot evaluate
-      }
-      for (size_t i = options.skip_samples; i < x.size(); ++i)
-        v[kOffset] += (logs[l].y_m[i] - x[i]) / double(x.size() - options.skip_samples);
-    }
-    for (size_t i = 0; i < Q; ++i)
-      v[i] =
-          std::clamp(v[i], spec.nuisance[i].lower, spec.nuisance[i].upper) / NuisanceUnit(model, i);
-    return v;
+  // The logs a start is solved on: the logs themselves, or every stride-th sample of them for
+  // the screening of starts (docs/identify.md, "Global search").
+  struct LogSet {
+    std::vector<StageLog> logs;
+    std::vector<SampledSignal> inputs;
+    size_t skip = 0;
   };
-  std::vector<std::vector<double>> nuisance_starts;
-  for (size_t l = 0; l < logs.size(); ++l) nuisance_starts.push_back(nuisance_start(l));
+  auto make_set = [&](size_t stride, double fraction) {
+    LogSet set;
+    for (const StageLog& log : logs) {
+      StageLog d;
+      d.file = log.file;
+      const size_t end =
+          std::max<size_t>(std::min<size_t>(log.size(), 16 * stride),
+                           static_cast<size_t>(std::ceil(fraction * double(log.size()))));
+      for (size_t i = 0; i < end; i += stride) {
+        d.t_s.push_back(log.t_s[i]);
+        d.u_V.push_back(log.u_V[i]);
+        d.y_m.push_back(log.y_m[i]);
+      }
+      set.logs.push_back(std::move(d));
+    }
+    set.inputs.reserve(set.logs.size());
+    for (const StageLog& log : set.logs) set.inputs.emplace_back(log.t_s, log.u_V, log.file);
+    set.skip = (options.skip_samples + stride - 1) / stride;
+    return set;
+  };
+  const LogSet full = make_set(1, 1.0);
 
-  // best_cost: the best final cost of the earlier starts (infinity for the first).
-  auto solve = [&](const std::vector<double>& physical_values, int index, int starts,
-                   double best_cost) {
+  // Nuisance values in solver units: given ones as given, the offset at the mean residual of
+  // the start model, the rest 0 (an estimated x0, v0 enter the response linearly).
+  auto nuisance_start = [&](const std::vector<InitialStateKind>& kind) {
+    std::vector<std::vector<double>> starts;
+    for (size_t l = 0; l < logs.size(); ++l) {
+      std::vector<double> v(Q, 0.0);
+      for (size_t i = 0; i < Q; ++i)
+        if (spec.nuisance[i].HasValue()) v[i] = spec.nuisance[i].value;
+      if (!spec.nuisance[kOffset].HasValue()) {
+        std::vector<double> zero = v;
+        zero[kOffset] = 0.0;
+        std::vector<double> x;
+        try {
+          x = PredictOutput(model, start_values, logs[l], zero, kind[l], options.model);
+        } catch (const InvalidArgument&) {
+          x.assign(logs[l].size(), 0.0);  // the solver reports a start it cannot evaluate
+        }
+        for (size_t i = options.skip_samples; i < x.size(); ++i)
+          v[kOffset] += (logs[l].y_m[i] - x[i]) / double(x.size() - options.skip_samples);
+      }
+      for (size_t i = 0; i < Q; ++i)
+        v[i] = std::clamp(v[i], spec.nuisance[i].lower, spec.nuisance[i].upper) /
+               NuisanceUnit(model, i);
+      starts.push_back(v);
+    }
+    return starts;
+  };
+
+  struct Settings {
+    int max_iterations;
+    double function_tolerance;
+    int abandon_after;
+  };
+  const Settings full_settings{options.max_iterations, options.function_tolerance,
+                               options.abandon_after_iterations};
+  // physical: values; nuisance: solver units. best_cost: the best final cost of the earlier
+  // starts (infinity for the first).
+  auto solve = [&](const LogSet& set, const std::vector<InitialStateKind>& kind,
+                   const std::vector<double>& physical_values,
+                   const std::vector<std::vector<double>>& nuisance, const Settings& settings,
+                   int index, int starts, double best_cost) {
     auto run = std::make_unique<Run>();
     for (size_t i = 0; i < P; ++i) run->physical.push_back(ToSolver(params[i], physical_values[i]));
-    run->nuisance = nuisance_starts;
+    run->nuisance = nuisance;
     ceres::Problem::Options problem_options;
     run->problem = std::make_unique<ceres::Problem>(problem_options);
     ceres::Problem& problem = *run->problem;
-    for (size_t l = 0; l < logs.size(); ++l) {
-      LogCostSpec cost_spec{&inputs[l], &logs[l].y_m,
-                            SimulationInput{&inputs[l], kinds[l], &options.model}, with_delay,
-                            options.skip_samples};
+    for (size_t l = 0; l < set.logs.size(); ++l) {
+      LogCostSpec cost_spec{&set.inputs[l], &set.logs[l].y_m,
+                            SimulationInput{&set.inputs[l], kind[l], &options.model}, with_delay,
+                            set.skip};
       ceres::CostFunction* cost = model.MakeCost(cost_spec);
       if (loss) cost = new PerSampleLoss(cost, loss);
       problem.AddResidualBlock(cost, nullptr, run->physical.data(), run->nuisance[l].data());
@@ -391,41 +440,43 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
     Constrain(
         problem, run->physical, spec.physical, [&](int i) { return spec.physical[i].free; },
         [&](int i, double v) { return ToSolver(params[i], v); });
-    for (size_t l = 0; l < logs.size(); ++l)
+    for (size_t l = 0; l < set.logs.size(); ++l)
       Constrain(
           problem, run->nuisance[l], spec.nuisance,
-          [&](int i) { return spec.NuisanceFree(i, kinds[l]); },
+          [&](int i) { return spec.NuisanceFree(i, kind[l]); },
           [&](int i, double v) { return v / NuisanceUnit(model, i); });
     ceres::Solver::Options solver;
     solver.linear_solver_type = ceres::DENSE_QR;
-    solver.max_num_iterations = options.max_iterations;
-    solver.function_tolerance = options.function_tolerance;
+    solver.max_num_iterations = settings.max_iterations;
+    solver.function_tolerance = settings.function_tolerance;
     solver.parameter_tolerance = options.parameter_tolerance;
     solver.gradient_tolerance = options.gradient_tolerance;
     solver.num_threads = options.threads;
     solver.logging_type = ceres::SILENT;
     ProgressPrinter progress(options, t_start, index, starts);
     solver.callbacks.push_back(&progress);
-    EarlyAbandonment abandon(best_cost, options.abandon_after_iterations, 1.5);
-    if (std::isfinite(best_cost) && options.abandon_after_iterations > 0)
+    EarlyAbandonment abandon(best_cost, settings.abandon_after, 1.5);
+    if (std::isfinite(best_cost) && settings.abandon_after > 0)
       solver.callbacks.push_back(&abandon);
     ceres::Solve(solver, &problem, &run->summary);
     return run;
   };
+  auto physical_of = [&](const Run& run) {
+    std::vector<double> v(P);
+    for (size_t i = 0; i < P; ++i) v[i] = FromSolver(params[i], run.physical[i]);
+    return v;
+  };
 
-  const int starts = 1 + options.multistart;
   double nyquist_rad_per_s = INFINITY;
   for (const StageLog& log : logs)
     nyquist_rad_per_s = std::min(nyquist_rad_per_s, M_PI / log.MedianInterval_s());
-  std::mt19937_64 rng(options.seed);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  std::unique_ptr<Run> best;
-  result.starts = starts;
-  for (int s = 0; s < starts; ++s) {
+  // A start drawn around the default one. A draw whose fastest pole is beyond the samples'
+  // Nyquist frequency is drawn again (up to 20 times): the log cannot resolve such a start,
+  // and simulating it costs many steps.
+  auto draw = [&](std::mt19937_64& rng, double max_pole_rad_per_s) {
     std::vector<double> v = start_values;
-    // A draw whose fastest pole is beyond the samples' Nyquist frequency is drawn again (up
-    // to 20 times): the log cannot resolve such a start, and simulating it costs many steps.
-    for (int draw = 0; s > 0 && draw < 20; ++draw) {
+    for (int attempt = 0; attempt < 20; ++attempt) {
       v = start_values;
       const double spread = std::log(options.multistart_spread);
       for (size_t i = 0; i < P; ++i) {
@@ -436,9 +487,115 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
           v[i] += unit(rng) * std::abs(v[i]);
         v[i] = std::clamp(v[i], spec.physical[i].lower, spec.physical[i].upper);
       }
-      if (model.FastestPole_rad_per_s(v) <= nyquist_rad_per_s) break;
+      if (model.FastestPole_rad_per_s(v) <= max_pole_rad_per_s) break;
     }
-    std::unique_ptr<Run> run = solve(v, s, starts, best ? best->summary.final_cost : INFINITY);
+    return v;
+  };
+
+  // The full fits' starts: physical values and nuisance in solver units.
+  struct Start {
+    std::vector<double> physical;
+    std::vector<std::vector<double>> nuisance;
+  };
+  std::vector<Start> full_starts;
+  const bool any_free = std::any_of(spec.physical.begin(), spec.physical.end(),
+                                    [](const ParameterSetting& s) { return s.free; });
+  const bool all_given = std::all_of(given.begin(), given.end(), [](bool g) { return g; });
+  if (options.screening_starts > 0 && any_free && !all_given) {
+    // Global search: the default start and screening_starts draws, each solved briefly on a
+    // decimated copy of the logs (at most ~2000 samples each); under auto, the default start
+    // and the kEstimatedFromScreened best of them again with the state at the first sample
+    // estimated. The best kind, then its best kScreenedFits starts get the full fit.
+    size_t longest = 0;
+    for (const StageLog& log : logs) longest = std::max(longest, log.size());
+    const size_t stride = std::max<size_t>(1, longest / 2000);
+    const LogSet coarse = make_set(stride, 1.0);
+    const Settings screen_settings{kScreeningIterations, 1e-5, 0};
+    std::mt19937_64 rng(options.seed ^ 0x5ca1ab1e5eedull);
+    std::vector<std::vector<double>> candidates = {start_values};
+    for (int s = 0; s < options.screening_starts; ++s)
+      candidates.push_back(draw(rng, nyquist_rad_per_s / double(stride)));
+    std::vector<std::vector<InitialStateKind>> kind_sets = {kinds};
+    if (options.initial_state == InitialStateChoice::kAuto)
+      kind_sets.push_back(std::vector<InitialStateKind>(logs.size(), InitialStateKind::kEstimate));
+    struct Screened {
+      double cost;
+      size_t kind_set, candidate;
+      Start start;
+    };
+    std::vector<Screened> screened;
+    std::vector<double> best_of_set(kind_sets.size(), INFINITY);
+    auto screen = [&](size_t k, size_t c, const std::vector<std::vector<double>>& nuisance) {
+      const auto run = solve(coarse, kind_sets[k], candidates[c], nuisance, screen_settings, int(c),
+                             int(candidates.size()), INFINITY);
+      result.screening_iterations += static_cast<int>(run->summary.iterations.size()) - 1;
+      ++result.screened;
+      if (!run->usable()) return;
+      screened.push_back({run->summary.final_cost, k, c, {physical_of(*run), run->nuisance}});
+      best_of_set[k] = std::min(best_of_set[k], run->summary.final_cost);
+    };
+    // A free delay trades off against the fast pole (a local minimum in m/k from a start at
+    // delay 0), so the draws also start the delay at 0-4 sample intervals.
+    std::vector<std::vector<std::vector<double>>> nuisance(candidates.size(),
+                                                           nuisance_start(kinds));
+    std::uniform_real_distribution<double> samples(0.0, 4.0);
+    for (size_t c = 1; c < candidates.size() && with_delay && !spec.nuisance[kDelay].HasValue();
+         ++c)
+      for (size_t l = 0; l < logs.size(); ++l)
+        nuisance[c][l][kDelay] = samples(rng) * logs[l].MedianInterval_s() / kNuisanceUnit[kDelay];
+    for (size_t c = 0; c < candidates.size(); ++c) screen(0, c, nuisance[c]);
+    if (kind_sets.size() > 1) {
+      std::vector<Screened> ranked = screened;
+      std::stable_sort(ranked.begin(), ranked.end(),
+                       [](const Screened& a, const Screened& b) { return a.cost < b.cost; });
+      std::vector<size_t> again = {0};
+      for (const Screened& s : ranked)
+        if (again.size() < 1 + kEstimatedFromScreened &&
+            std::find(again.begin(), again.end(), s.candidate) == again.end())
+          again.push_back(s.candidate);
+      for (size_t c : again) {
+        auto estimated = nuisance_start(kind_sets[1]);
+        for (size_t l = 0; l < logs.size(); ++l) estimated[l][kDelay] = nuisance[c][l][kDelay];
+        screen(1, c, estimated);
+      }
+    }
+    // Estimating the state at the first sample always fits at least as well; it is chosen
+    // only when it explains the log clearly better (RMSE lower by a fifth), as for a window cut
+    // mid-motion from a longer run.
+    size_t chosen = 0;
+    if (kind_sets.size() > 1 && best_of_set[1] < 0.64 * best_of_set[0]) {
+      chosen = 1;
+      kinds = kind_sets[1];
+    }
+    if (kind_sets.size() > 1) {
+      std::ostringstream why;
+      why.precision(3);
+      why << "; the screening fits with the state at the first sample estimated reach "
+          << std::sqrt(best_of_set[1] / best_of_set[0]) << " times the RMSE of "
+          << InitialStateKindName(kind_sets[0].front())
+          << (chosen ? ", so it is estimated (a window cut from a longer run)"
+                     : ", no clear gain, so it is not estimated");
+      for (size_t l = 0; l < logs.size(); ++l) reasons[l] += why.str();
+    }
+    std::stable_sort(screened.begin(), screened.end(),
+                     [](const Screened& a, const Screened& b) { return a.cost < b.cost; });
+    for (const Screened& s : screened)
+      if (s.kind_set == chosen && full_starts.size() < kScreenedFits)
+        full_starts.push_back(s.start);
+  }
+  if (full_starts.empty()) full_starts.push_back({start_values, nuisance_start(kinds)});
+  // Explicit multi-start: further full fits from draws around the default start.
+  std::mt19937_64 rng(options.seed);
+  for (int s = 0; s < options.multistart; ++s)
+    full_starts.push_back({draw(rng, nyquist_rad_per_s), nuisance_start(kinds)});
+
+  std::unique_ptr<Run> best;
+  const int starts = static_cast<int>(full_starts.size());
+  result.starts = starts;
+  for (int s = 0; s < starts; ++s) {
+    std::unique_ptr<Run> run =
+        solve(full, kinds, full_starts[s].physical, full_starts[s].nuisance, full_settings, s,
+              starts, best ? best->summary.final_cost : INFINITY);
     result.total_iterations += static_cast<int>(run->summary.iterations.size()) - 1;
     if (run->usable() && (!best || run->summary.final_cost < best->summary.final_cost)) {
       best = std::move(run);
@@ -497,8 +654,10 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
     samples += logs[l].size() - std::min(options.skip_samples, logs[l].size());
   }
   result.identifiability_note = spec.IdentifiabilityNote();
+  double lag1 = 0.0;
+  for (const LogFit& f : result.logs) lag1 = std::max(lag1, f.residual_lag1);
   result.uncertainty = ComputeUncertainty(*best->problem, free, samples, best->summary.final_cost,
-                                          model, best->physical.data());
+                                          model, best->physical.data(), lag1);
   result.termination = ceres::TerminationTypeToString(best->summary.termination_type);
   result.converged = best->summary.termination_type == ceres::CONVERGENCE;
   result.iterations = static_cast<int>(best->summary.iterations.size()) - 1;

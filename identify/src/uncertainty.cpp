@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include <ceres/ceres.h>
 
@@ -26,7 +27,7 @@ const Uncertainty::CombinationValue* Uncertainty::Combination(const std::string&
 
 Uncertainty ComputeUncertainty(ceres::Problem& problem, const std::vector<FreeCoordinate>& free,
                                size_t samples, double cost, const Model& model,
-                               const double* physical_block) {
+                               const double* physical_block, double residual_lag1) {
   Uncertainty u;
   for (const FreeCoordinate& c : free) {
     u.names.push_back(c.name);
@@ -61,8 +62,12 @@ Uncertainty ComputeUncertainty(ceres::Problem& problem, const std::vector<FreeCo
         "of them";
     return u;
   }
-  // Internal covariance of the free coordinates, times the residual variance.
-  const double sigma2 = 2.0 * cost / double(samples - p);
+  // Internal covariance of the free coordinates, times the residual variance and the widening
+  // for a correlated residual (rho capped at 0.998: at most about 31 times wider).
+  const double rho = std::clamp(residual_lag1, 0.0, 0.998);
+  const double inflation = (1 + rho) / (1 - rho);
+  u.std_error_factor = std::sqrt(inflation);
+  const double sigma2 = inflation * 2.0 * cost / double(samples - p);
   Eigen::MatrixXd c(p, p);
   for (size_t i = 0; i < p; ++i) {
     for (size_t j = 0; j < p; ++j) {
@@ -108,6 +113,14 @@ Uncertainty ComputeUncertainty(ceres::Problem& problem, const std::vector<FreeCo
   }
   u.available = true;
   u.message = "from the Jacobian at the solution, scaled by the residual variance";
+  if (u.std_error_factor > 1.05) {
+    char widened[200];
+    std::snprintf(widened, sizeof widened,
+                  " and widened %.3g times for a residual correlated from sample to sample "
+                  "(lag-1 correlation %.3g)",
+                  u.std_error_factor, rho);
+    u.message += widened;
+  }
   return u;
 }
 

@@ -9,6 +9,7 @@
 
 #include "pzt/core/signals.hpp"
 #include "pzt/core/stage.hpp"
+#include "pzt/identify/model.hpp"
 #include "pzt/identify/stage_log.hpp"
 
 namespace pzt::identify {
@@ -17,6 +18,16 @@ enum class Excitation { kTriangle, kRandomTriangles, kMultisine, kChirp };
 Excitation ParseExcitation(const std::string& name);  // triangle|random-triangles|multisine|chirp
 std::string ExcitationName(Excitation kind);
 
+// How the generated log begins (docs/identify.md, "Initial state"):
+// rest: the excitation faded in from 0 V over 50 ms, so the first sample is at rest at 0 V;
+// zero-history: the stage at rest at 0 V with h = 0 until the first sample, where the input
+//   jumps to the excitation's value (at least 20 % of max_voltage_V): a DAC switched on at t0;
+// window: a window cut from a longer run, the log starting window_lead_s after the faded-in
+//   excitation began, mid-motion with hysteresis memory.
+enum class GeneratedStart { kRest, kZeroHistory, kWindow };
+GeneratedStart ParseGeneratedStart(const std::string& name);  // rest|zero-history|window
+std::string GeneratedStartName(GeneratedStart start);
+
 struct GenerateOptions {
   Excitation excitation = Excitation::kTriangle;
   double rate_Hz = 10000.0;     // sample rate [Hz]
@@ -24,6 +35,12 @@ struct GenerateOptions {
   double max_voltage_V = 80.0;  // excitations stay within [0, max_voltage_V]
   double noise_m = 1e-8;        // standard deviation of the Gaussian output noise [m]
   double offset_m = 0.0;        // sensor zero added to the output [m]
+  GeneratedStart start = GeneratedStart::kRest;
+  double window_lead_s = 0.25;  // of the run before a window's first sample [s]
+  // The voltage the truth sees between samples: linear, or held at each sample (a DAC).
+  InputHold hold = InputHold::kLinear;
+  int delay_samples = 0;       // the sensor reports y(t_i) at t_{i + delay_samples}
+  double drift_m_per_s = 0.0;  // a linear sensor drift added to the output [m/s]
   // Seeds the noise and, for random triangles and multisines, the amplitudes and phases.
   // std::normal_distribution is implementation-defined: logs repeat exactly with libstdc++.
   uint64_t seed = 1;
@@ -33,8 +50,8 @@ struct GenerateOptions {
 // The continuous excitation voltage of the options (random draws from the seed).
 SignalPtr MakeExcitation(const GenerateOptions& options);
 
-// Samples the excitation, faded in from 0 V over 50 ms, simulates the stage from rest (h = 0)
-// and adds noise.
+// Samples the excitation (started as options.start says), simulates the stage from rest at 0 V
+// (h = 0) with the input held as options.hold says, and adds drift, delay and noise.
 StageLog GenerateLog(const StageParams& truth, const GenerateOptions& options);
 
 }  // namespace pzt::identify

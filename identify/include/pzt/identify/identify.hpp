@@ -41,6 +41,10 @@ struct IdentifyOptions {
   // above 1.5 times the best final cost so far and no longer falling by 1 % per iteration
   // (0: never).
   int abandon_after_iterations = 0;
+  // Global search (docs/identify.md, "Global search"): besides the default start, this many
+  // seeded draws (spread as for multistart) are screened by a short fit on a decimated copy of
+  // the logs, and the best screened starts get the full fit (0: the default start only).
+  int screening_starts = 8;
   int max_iterations = 200;  // Levenberg-Marquardt iterations per start
   // Ceres: stop when |delta cost| / cost < function_tolerance, or
   // |delta x| < parameter_tolerance (|x| + parameter_tolerance), or max |gradient| <
@@ -93,8 +97,10 @@ struct IdentifyResult {
   bool converged = false;
   int iterations = 0;  // of the winning start
   int total_iterations = 0;
-  int starts = 0, best_start = -1;  // start 0 is the default start
-  double final_cost = 0.0;          // 1/2 sum of squared residuals in um^2
+  int starts = 0, best_start = -1;  // full fits; start 0 is the best screened or default start
+  int screened = 0;                 // screening fits (starts x initial-state kinds tried)
+  int screening_iterations = 0;
+  double final_cost = 0.0;  // 1/2 sum of squared residuals in um^2
   double wall_time_s = 0.0;
   std::string solver_report;  // Ceres' brief report of the winning start
   Diagnostics diagnostics;

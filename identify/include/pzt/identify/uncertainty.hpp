@@ -1,6 +1,11 @@
 #pragma once
 // Standard errors, 95 % intervals and correlations of the free parameters from the Jacobian at
-// the solution (ceres::Covariance), scaled by the residual variance 2 cost / (N - p).
+// the solution (ceres::Covariance), scaled by the residual variance 2 cost / (N - p), and
+// widened where the residual is not white: N samples of a residual whose lag-1 correlation is
+// rho carry the information of about N (1 - rho) / (1 + rho) independent ones (an AR(1)
+// residual), so the variances are multiplied by (1 + rho) / (1 - rho). Without this, a fit
+// with model error left in its residual (a local minimum, an unmodelled effect) prints
+// intervals far too tight around a wrong value.
 
 #include <string>
 #include <vector>
@@ -21,6 +26,7 @@ struct Uncertainty {
   bool available = false;
   std::string message;
   std::vector<std::string> names;  // free parameters, in the order of the matrices
+  double std_error_factor = 1.0;   // the widening for a correlated residual (>= 1)
   std::vector<double> value, std_error, ci_low, ci_high;
   Eigen::MatrixXd correlation;
   // The model's identifiable combinations (Model::Identifiable), with standard errors (NaN
@@ -46,9 +52,10 @@ struct FreeCoordinate {
 
 // samples: residual count; cost: Ceres' final cost. ci95 of a logarithmic parameter is
 // exp(theta +- 1.96 sigma): asymmetric and positive. physical_block: the model's parameters in
-// solver coordinates, for the combinations.
+// solver coordinates, for the combinations. residual_lag1: the largest lag-1 correlation of
+// the logs' residuals (<= 0: no widening).
 Uncertainty ComputeUncertainty(ceres::Problem& problem, const std::vector<FreeCoordinate>& free,
                                size_t samples, double cost, const Model& model,
-                               const double* physical_block);
+                               const double* physical_block, double residual_lag1 = 0.0);
 
 }  // namespace pzt::identify

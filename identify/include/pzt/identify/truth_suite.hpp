@@ -1,0 +1,68 @@
+#pragma once
+// The generated-truth acceptance suite of `pzt identify`: logs from random stage parameters
+// under conditions the fit does not assume (starts of every kind, held input, delay, drift,
+// sensor offsets, two sample rates), each fitted by the default command and judged against the
+// truth. A fit is right when all six identifiable parameters (m/k, b/k, d, alpha, beta, gamma)
+// are within 0.5 %, or, for a parameter the log cannot determine that well (a fit started at
+// the truth is itself more than 0.5 % off: the noise floor), its 95 % interval contains the
+// truth. A fit is confidently wrong when some parameter is more than 0.5 % off and the truth
+// lies more than 5 interval half-widths away. The suite passes when at least 95 % of the fits
+// are right, none is confidently wrong, and every right fit has RMSE <= 1.05 x the noise.
+// Run by pzt_identify_suite (scripts/identify_suite.sh) and, on a few cases, by the tests.
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "pzt/identify/generate.hpp"
+#include "pzt/identify/identify.hpp"
+
+namespace pzt::identify {
+
+struct SuiteCase {
+  int index = 0;
+  StageParams truth;
+  GenerateOptions generate;
+  // What a user knows of the setup and tells the fit: the DAC's hold (--input-hold), and a
+  // delay or drift term to estimate (--free delay, --free drift).
+  bool free_delay = false, free_drift = false;
+  std::string Label() const;  // "7 multisine zero-history 2 kHz zoh delay=2"
+};
+
+// Case i of the suite of `seed`: excitation i % 4, start kind (i / 4) % 3, 10 kHz or 2 kHz by
+// (i / 12) % 2; every stage parameter but n multiplied by 2^U(-1.5, 1.5); 1 s, 10 nm noise, a
+// sensor offset U(-20, 20) um; a held input for one case in four, a 1-3 sample delay for one in
+// six, a drift U(-2, 2) um/s for one in six (independent draws).
+SuiteCase MakeSuiteCase(int index, uint64_t seed);
+
+constexpr int kIdentifiable = 6;
+const std::array<std::string, kIdentifiable>& IdentifiableNames();  // m/k, b/k, d, ...
+
+struct CaseVerdict {
+  std::string label;
+  bool right = false, confidently_wrong = false, rmse_ok = false;
+  std::array<double, kIdentifiable> error{};        // relative error of the default fit
+  std::array<double, kIdentifiable> floor_error{};  // of the fit started at the truth
+  std::array<double, kIdentifiable> half_widths{};  // |error| in 95 % half-widths (NaN: none)
+  double rmse_over_noise = 0.0;                     // RMSE / the generated noise
+  double seconds = 0.0;                             // wall time of the default fit
+  int warnings = 0;
+  std::string chosen_initial_state;
+  std::string failed;  // the parameters that make the fit wrong, comma-separated
+};
+
+// Fits the case's log with `options` (the default command's unless changed; the case's hold
+// and free terms are applied) and a fit started at the truth, and judges it.
+CaseVerdict JudgeCase(const SuiteCase& c, const IdentifyOptions& options);
+
+struct SuiteSummary {
+  int cases = 0, right = 0, confidently_wrong = 0, rmse_failures = 0;
+  double seconds = 0.0;
+  bool Passed() const {
+    return cases > 0 && right >= 0.95 * cases && confidently_wrong == 0 && rmse_failures == 0;
+  }
+};
+SuiteSummary Summarize(const std::vector<CaseVerdict>& verdicts);
+
+}  // namespace pzt::identify

@@ -1,0 +1,167 @@
+#include "pzt/identify/truth_suite.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <random>
+#include <sstream>
+
+#include "pzt/identify/piezo_stage.hpp"
+
+namespace pzt::identify {
+
+std::string SuiteCase::Label() const {
+  std::ostringstream out;
+  out << index << " " << ExcitationName(generate.excitation) << " "
+      << GeneratedStartName(generate.start) << " " << generate.rate_Hz / 1000 << " kHz";
+  if (generate.hold == InputHold::kZeroOrderHold) out << " zoh";
+  if (generate.delay_samples > 0) out << " delay=" << generate.delay_samples;
+  if (generate.drift_m_per_s != 0) out << " drift=" << generate.drift_m_per_s * 1e6 << "um/s";
+  return out.str();
+}
+
+SuiteCase MakeSuiteCase(int index, uint64_t seed) {
+  SuiteCase c;
+  c.index = index;
+  std::mt19937_64 rng(seed * 0x9e3779b97f4a7c15ull + uint64_t(index));
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  auto factor = [&] { return std::exp2(3.0 * unit(rng) - 1.5); };
+  StageParams& s = c.truth;
+  s.m_kg *= factor();
+  s.b_Ns_per_m *= factor();
+  s.k_N_per_m *= factor();
+  s.d_m_per_V *= factor();
+  s.alpha *= factor();
+  s.beta_per_V *= factor();
+  s.gamma_per_V *= factor();
+  GenerateOptions& g = c.generate;
+  g.excitation = static_cast<Excitation>(index % 4);
+  g.start = static_cast<GeneratedStart>((index / 4) % 3);
+  g.rate_Hz = (index / 12) % 2 ? 2000.0 : 10000.0;
+  g.duration_s = 1.0;
+  g.noise_m = 1e-8;
+  g.offset_m = 40e-6 * (unit(rng) - 0.5);
+  g.seed = seed * 1000 + uint64_t(index);
+  if (unit(rng) < 0.25) g.hold = InputHold::kZeroOrderHold;
+  if (unit(rng) < 1.0 / 6) {
+    g.delay_samples = 1 + static_cast<int>(3 * unit(rng));
+    c.free_delay = true;
+  }
+  if (unit(rng) < 1.0 / 6) {
+    g.drift_m_per_s = 4e-6 * (unit(rng) - 0.5);
+    c.free_drift = true;
+  }
+  return c;
+}
+
+const std::array<std::string, kIdentifiable>& IdentifiableNames() {
+  static const std::array<std::string, kIdentifiable> names = {"m/k",   "b/k",  "d",
+                                                               "alpha", "beta", "gamma"};
+  return names;
+}
+
+namespace {
+
+std::array<double, kIdentifiable> Identifiable(const StageParams& s) {
+  return {s.m_kg / s.k_N_per_m, s.b_Ns_per_m / s.k_N_per_m, s.d_m_per_V, s.alpha, s.beta_per_V,
+          s.gamma_per_V};
+}
+
+// 95 % interval of identifiable parameter i from the result, or false when it has none.
+bool Interval(const IdentifyResult& r, int i, double* low, double* high) {
+  const Uncertainty& u = r.uncertainty;
+  if (!u.available) return false;
+  if (i < 2) {
+    const auto* c = u.Combination(i == 0 ? "m_over_k_s2" : "b_over_k_s");
+    if (!c || !std::isfinite(c->std_error)) return false;
+    const double s = c->std_error / c->value;  // of the logarithm
+    *low = c->value * std::exp(-1.96 * s);
+    *high = c->value * std::exp(1.96 * s);
+    return true;
+  }
+  const std::string name = i == 2 ? "d" : i == 3 ? "alpha" : i == 4 ? "beta" : "gamma";
+  for (size_t j = 0; j < u.names.size(); ++j)
+    if (u.names[j] == name) {
+      *low = u.ci_low[j];
+      *high = u.ci_high[j];
+      return std::isfinite(*low) && std::isfinite(*high);
+    }
+  return false;
+}
+
+}  // namespace
+
+CaseVerdict JudgeCase(const SuiteCase& c, const IdentifyOptions& base) {
+  const StageLog log = GenerateLog(c.truth, c.generate);
+  IdentifyOptions options = base;
+  options.model.input_hold = c.generate.hold;
+  ParameterSpec spec;
+  if (c.free_delay) spec.Free("delay");
+  if (c.free_drift) spec.Free("drift");
+  const auto t0 = std::chrono::steady_clock::now();
+  const IdentifyResult fit = Identify({log}, spec, options);
+  CaseVerdict v;
+  v.label = c.Label();
+  v.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  v.warnings = static_cast<int>(fit.diagnostics.warnings.size());
+  v.chosen_initial_state = InitialStateKindName(fit.logs.front().initial_state);
+  v.rmse_over_noise = fit.logs.front().rmse_m / c.generate.noise_m;
+
+  // The noise floor: the same fit started at the truth (k fixed where the default fixes it).
+  ParameterSpec at_truth = spec;
+  const double k = spec.Setting("k").value;
+  const double scale = k / c.truth.k_N_per_m;
+  at_truth.SetStart("m", c.truth.m_kg * scale);
+  at_truth.SetStart("b", c.truth.b_Ns_per_m * scale);
+  for (const char* name : {"d", "alpha", "beta", "gamma"})
+    at_truth.SetStart(name, GetStageParameter(c.truth, name));
+  IdentifyOptions local = options;
+  local.multistart = 0;
+  local.screening_starts = 0;
+  // ... in the initial-state kind the log was generated with.
+  local.initial_state = c.generate.start == GeneratedStart::kWindow ? InitialStateChoice::kEstimate
+                        : c.generate.start == GeneratedStart::kZeroHistory
+                            ? InitialStateChoice::kZeroHistory
+                            : InitialStateChoice::kRest;
+  const IdentifyResult floor = Identify({log}, at_truth, local);
+
+  const auto truth = Identifiable(c.truth);
+  const auto fitted = Identifiable(PiezoStage::Stage(fit.values.data()));
+  const auto floor_fit = Identifiable(PiezoStage::Stage(floor.values.data()));
+  v.right = true;
+  for (int i = 0; i < kIdentifiable; ++i) {
+    v.error[i] = fitted[i] / truth[i] - 1.0;
+    v.floor_error[i] = floor_fit[i] / truth[i] - 1.0;
+    double low = NAN, high = NAN, floor_low = NAN, floor_high = NAN;
+    const bool has_interval = Interval(fit, i, &low, &high);
+    const double half = 0.5 * (high - low);
+    v.half_widths[i] = has_interval && half > 0 ? std::abs(fitted[i] - truth[i]) / half : NAN;
+    const bool within = std::abs(v.error[i]) <= 0.005;
+    const bool covered = has_interval && low <= truth[i] && truth[i] <= high;
+    // The log cannot determine the parameter to 0.5 % when the fit from the truth is further
+    // off, or its own 95 % interval is wider than that (or it has none).
+    const bool floor_interval = Interval(floor, i, &floor_low, &floor_high);
+    const bool undeterminable = std::abs(v.floor_error[i]) > 0.005 || !floor_interval ||
+                                0.5 * (floor_high - floor_low) > 0.005 * std::abs(truth[i]);
+    if (!within && !(undeterminable && covered)) {
+      v.right = false;
+      v.failed += (v.failed.empty() ? "" : ", ") + IdentifiableNames()[i];
+    }
+    if (!within && has_interval && v.half_widths[i] > 5) v.confidently_wrong = true;
+  }
+  v.rmse_ok = !v.right || v.rmse_over_noise <= 1.05;
+  return v;
+}
+
+SuiteSummary Summarize(const std::vector<CaseVerdict>& verdicts) {
+  SuiteSummary s;
+  for (const CaseVerdict& v : verdicts) {
+    ++s.cases;
+    s.right += v.right;
+    s.confidently_wrong += v.confidently_wrong;
+    s.rmse_failures += !v.rmse_ok;
+    s.seconds += v.seconds;
+  }
+  return s;
+}
+
+}  // namespace pzt::identify

@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# The generated-truth acceptance suite of `pzt identify` (identify/include/pzt/identify/
+# truth_suite.hpp; docs/identify.md, "Acceptance on generated truth"): random stage parameters,
+# four excitations, starts at rest / zero-history / a window cut mid-motion, 10 kHz and 2 kHz,
+# held (ZOH) inputs, delays, drifts and sensor offsets, each fitted by the default command and
+# judged against the truth. Prints one line per case and the verdict; exits 0 when at least
+# 95 % of the fits are right and none is confidently wrong.
+#
+#   scripts/identify_suite.sh [CASES] [SEED] [-- extra pzt_identify_suite options]
+#
+# CASES defaults to 48, SEED to 1. Example, the same cases from the default start only:
+#   scripts/identify_suite.sh 48 1 -- --screening-starts 0
+# Needs build/pzt_identify_suite (bash scripts/quickstart.sh build).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cases="${1:-48}"
+seed="${2:-1}"
+shift $(( $# >= 2 ? 2 : $# ))
+[[ "${1:-}" == "--" ]] && shift
+suite="${PZT_IDENTIFY_SUITE:-./build/pzt_identify_suite}"
+[[ -x "$suite" ]] || { echo "identify_suite.sh: $suite not built (cmake --build build --target pzt_identify_suite)" >&2; exit 2; }
+echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)"
+"$suite" --cases "$cases" --seed "$seed" "$@"

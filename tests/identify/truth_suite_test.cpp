@@ -1,0 +1,78 @@
+// A few seeded cases of the generated-truth acceptance suite (truth_suite.hpp), fitted by the
+// default options and held to the suite's criterion; the whole suite is
+// scripts/identify_suite.sh. Also checks the generator's start kinds and held input, and that
+// the criterion does reject a wrong fit.
+
+#include <gtest/gtest.h>
+
+#include "pzt/identify/truth_suite.hpp"
+
+namespace pzt::identify {
+namespace {
+
+constexpr uint64_t kSuiteSeed = 1;
+
+class identify_TruthSuite : public ::testing::TestWithParam<int> {};
+
+TEST_P(identify_TruthSuite, DefaultFitIsRightAndNeverConfidentlyWrong) {
+  const SuiteCase c = MakeSuiteCase(GetParam(), kSuiteSeed);
+  const CaseVerdict v = JudgeCase(c, IdentifyOptions{});
+  std::string errors;
+  for (int i = 0; i < kIdentifiable; ++i)
+    errors += IdentifiableNames()[i] + " " + std::to_string(100 * v.error[i]) + " % (floor " +
+              std::to_string(100 * v.floor_error[i]) + " %) ";
+  EXPECT_TRUE(v.right) << v.label << ": " << errors;
+  EXPECT_FALSE(v.confidently_wrong) << v.label << ": " << errors;
+  EXPECT_LE(v.rmse_over_noise, 1.05) << v.label;
+}
+
+// Cases 1 (random triangles from rest, held input: a local minimum from the default start
+// alone), 9 (a window cut mid-motion: the initial state must be estimated), 17 (2 kHz,
+// zero-history, held input, a 2-sample delay).
+INSTANTIATE_TEST_SUITE_P(Seeded, identify_TruthSuite, ::testing::Values(1, 9, 17),
+                         [](const auto& info) { return "case" + std::to_string(info.param); });
+
+TEST(identify_TruthSuite, CriterionRejectsAFitLeftAtTheDefaultStart) {
+  IdentifyOptions unfitted;
+  unfitted.screening_starts = 0;
+  unfitted.max_iterations = 0;  // the default start's grid values, not a fit
+  const CaseVerdict v = JudgeCase(MakeSuiteCase(2, kSuiteSeed), unfitted);
+  EXPECT_FALSE(v.right) << v.label;
+  EXPECT_GT(v.rmse_over_noise, 2.0);
+}
+
+TEST(identify_Generate, StartsAndHoldAreWhatTheyClaim) {
+  GenerateOptions o;
+  o.excitation = Excitation::kTriangle;
+  o.duration_s = 0.2;
+  o.noise_m = 0.0;
+  const StageParams truth;
+  const StageLog rest = GenerateLog(truth, o);
+  EXPECT_EQ(rest.u_V.front(), 0.0);
+  EXPECT_EQ(rest.y_m.front(), 0.0);
+  o.start = GeneratedStart::kZeroHistory;
+  const StageLog jump = GenerateLog(truth, o);
+  EXPECT_GE(jump.u_V.front(), 0.2 * o.max_voltage_V);
+  EXPECT_NEAR(jump.y_m.front(), 0.0, 1e-9);  // the mechanics have not moved yet
+  EXPECT_GT(jump.y_m[10], 1e-7);
+  o.start = GeneratedStart::kWindow;
+  const StageLog window = GenerateLog(truth, o);
+  EXPECT_GT(std::abs(window.y_m[1] - window.y_m[0]), 1e-8);  // mid-motion
+  // A held input: the truth sees each sample until the next, so it lags the linear one.
+  o.start = GeneratedStart::kRest;
+  o.hold = InputHold::kZeroOrderHold;
+  const StageLog held = GenerateLog(truth, o);
+  EXPECT_EQ(held.u_V, rest.u_V);
+  double lag = 0;
+  for (size_t i = 0; i < 500; ++i) lag += rest.y_m[i] - held.y_m[i];
+  EXPECT_GT(lag / 500, 1e-9);  // a rising input: the held one is behind
+  // Delay and drift.
+  o.hold = InputHold::kLinear;
+  o.delay_samples = 3;
+  o.drift_m_per_s = 1e-6;
+  const StageLog late = GenerateLog(truth, o);
+  EXPECT_NEAR(late.y_m[100], rest.y_m[97] + 1e-6 * late.t_s[100], 1e-15);
+}
+
+}  // namespace
+}  // namespace pzt::identify
