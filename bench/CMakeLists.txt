@@ -10,3 +10,5 @@ target_link_libraries(pzt_benchmarks PRIVATE pzt::core pzt::identify pzt::tune p
                                              benchmark::benchmark_main pzt_warnings)
 # The Bouc-Wen benchmarks read the shipped benchmark data.
 target_compile_definitions(pzt_benchmarks PRIVATE PZT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The identify benchmarks read the shipped PI P-885.91 log.
+target_compile_definitions(pzt_benchmarks PRIVATE PZT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -10,6 +10,7 @@
 #include "pzt/identify/identify.hpp"
 #include "pzt/identify/model_cost.hpp"
 #include "pzt/identify/piezo_stage.hpp"
+#include "pzt/identify/stage_log.hpp"
 
 namespace {
 
@@ -27,8 +28,34 @@ const StageLog& TriangleLog(int samples) {
   return it->second;
 }
 
+// How the fit searches: the default (seeded starts screened on a decimated log, the best two
+// fully fitted), the default start alone (--screening-starts 0), and the default start plus ten
+// random full fits (--screening-starts 0 --multistart 10, the previous way to a global fit).
+enum Search { kDefaultSearch, kDefaultStartOnly, kMultistart10 };
+IdentifyOptions SearchOptions(int64_t search) {
+  IdentifyOptions options;
+  if (search != kDefaultSearch) options.screening_starts = 0;
+  if (search == kMultistart10) options.multistart = 10;
+  return options;
+}
+
+void Fit(benchmark::State& state, const StageLog& log, const ParameterSpec& spec,
+         const IdentifyOptions& options) {
+  int iterations = 0;
+  double rmse = 0;
+  for (auto _ : state) {
+    const IdentifyResult r = Identify({log}, spec, options);
+    iterations = r.total_iterations + r.screening_iterations;
+    rmse = r.logs[0].rmse_m;
+    benchmark::DoNotOptimize(r.values);
+  }
+  state.counters["lm_iterations"] = iterations;
+  state.counters["rmse_nm"] = rmse * 1e9;
+}
+
 // The fit pzt identify runs by default: m, b, d, alpha, beta, gamma free with k fixed, plus the
-// log's offset and h0 (8 free), or with offset and h0 fixed at their true 0 (6 free).
+// log's offset and h0 (8 free), or with offset and h0 fixed at their true 0 (6 free); searched
+// as range(2) says.
 void BM_IdentifyDefaultStart(benchmark::State& state) {
   const StageLog& log = TriangleLog(static_cast<int>(state.range(0)));
   ParameterSpec spec;
@@ -36,22 +63,34 @@ void BM_IdentifyDefaultStart(benchmark::State& state) {
     spec.Fix("offset", 0.0);
     spec.Fix("h0", 0.0);
   }
-  IdentifyOptions options;
-  int iterations = 0;
-  double rmse = 0;
-  for (auto _ : state) {
-    const IdentifyResult r = Identify({log}, spec, options);
-    iterations = r.iterations;
-    rmse = r.logs[0].rmse_m;
-    benchmark::DoNotOptimize(r.values);
-  }
-  state.counters["lm_iterations"] = iterations;
-  state.counters["rmse_nm"] = rmse * 1e9;
+  Fit(state, log, spec, SearchOptions(state.range(2)));
 }
 BENCHMARK(BM_IdentifyDefaultStart)
-    ->Args({10001, 8})
-    ->Args({10001, 6})
-    ->Args({100001, 8})
+    ->ArgNames({"samples", "free", "search"})
+    ->Args({10001, 8, kDefaultSearch})
+    ->Args({10001, 8, kDefaultStartOnly})
+    ->Args({10001, 8, kMultistart10})
+    ->Args({10001, 6, kDefaultSearch})
+    ->Args({100001, 8, kDefaultSearch})
+    ->Unit(benchmark::kMillisecond);
+
+// The PI P-885.91 training log (8,027 samples at 200 Hz) as the documented command reads it.
+void BM_IdentifyPi(benchmark::State& state) {
+  static const StageLog log = [] {
+    LogReadOptions read;
+    read.input_column = "1";
+    read.output_column = "5";
+    read.output_unit = "um";
+    read.rate_Hz = 200.0;
+    return ReadStageLog(PZT_SOURCE_DIR "/datasets/piezo-pi-p885/Model_Vi_Do.dat", read);
+  }();
+  Fit(state, log, ParameterSpec{}, SearchOptions(state.range(0)));
+}
+BENCHMARK(BM_IdentifyPi)
+    ->ArgNames({"search"})
+    ->Arg(kDefaultSearch)
+    ->Arg(kDefaultStartOnly)
+    ->Arg(kMultistart10)
     ->Unit(benchmark::kMillisecond);
 
 void EvaluateCost(benchmark::State& state, bool jacobian) {

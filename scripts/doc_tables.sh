@@ -5,8 +5,8 @@
 # them as ratios against the baseline of the same run, as the docs do.
 #   scripts/doc_tables.sh --list         the tables: name, page and section, command
 #   scripts/doc_tables.sh [NAME...]      run them (default: all; the sweeps take minutes)
-# Not here: docs/identify.md's accuracy table, whose bounds tests/identify/accuracy_test.cpp
-# asserts without printing the figures. Needs a Release build in build/ (bash scripts/quickstart.sh build). Scratch files go to
+# Not here: docs/identify.md's accuracy table of the thesis stage, whose bounds
+# tests/identify/accuracy_test.cpp asserts without printing the figures. Needs a Release build in build/ (bash scripts/quickstart.sh build). Scratch files go to
 # build/doc-tables/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -20,8 +20,9 @@ tables=(
   "reproduce|docs/usage.md#pzt-reproduce|$pzt reproduce"
   "kernel|docs/benchmarks.md#kernel|bash scripts/kernel_benchmarks.sh"
   "tuners|docs/benchmarks.md (latest comparison)|$pzt bench --tuners pso,ga,nlopt:GN_DIRECT_L,nlopt:LN_BOBYQA,ipopt --indices iae,ise,itae,itse,itse+ae --seeds 10 --budget 400 --no-plots --quiet --out $out/bench-tuners && cat $out/bench-tuners/report.md"
-  "identify-speed|docs/identify.md#speed-benchidentify_benchmarkscpp|$bm --benchmark_filter='Identify|Cost' --benchmark_repetitions=3 --benchmark_report_aggregates_only=true"
-  "identify-pi|docs/identify.md#measured-data-pi-p-88591-datasetspiezo-pi-p885-mit-aye--ang-2018|$pzt identify $pi/Model_Vi_Do.dat --input-col 1 --output-col 5 --output-unit um --rate 200 --multistart 10 --validate $pi/Test_Vi_Do_Di.cols1-5.dat --out $out/pi-fit.json"
+  "identify-speed|docs/identify.md#speed-benchidentify_benchmarkscpp|$bm --benchmark_filter='Identify|Cost'"
+  "identify-pi|docs/identify.md#measured-data-pi-p-88591-datasetspiezo-pi-p885-mit-aye--ang-2018|$pzt identify $pi/Model_Vi_Do.dat --input-col 1 --output-col 5 --output-unit um --rate 200 --validate $pi/Test_Vi_Do_Di.cols1-5.dat --out $out/pi-fit.json"
+  "identify-suite|docs/identify.md#acceptance-on-generated-truth-scriptsidentify_suitesh|bash scripts/identify_suite.sh 48 1"
   "tune-thesis|docs/tune.md (tune-thesis, no voltage limit)|$pzt tune-thesis --threads 2 --quiet"
   "tune-thesis-limited|docs/tune.md (tune-thesis, real amplifier)|$pzt tune-thesis --threads 2 --quiet --u-limit=-30:150"
   "tune-speed|docs/tune.md#benchmarks-benchtune_benchmarkscpp|$bm --benchmark_filter=Pso --benchmark_repetitions=5 --benchmark_report_aggregates_only=true"

@@ -114,6 +114,8 @@ CaseVerdict JudgeCase(const SuiteCase& c, const IdentifyOptions& base) {
   at_truth.SetStart("b", c.truth.b_Ns_per_m * scale);
   for (const char* name : {"d", "alpha", "beta", "gamma"})
     at_truth.SetStart(name, GetStageParameter(c.truth, name));
+  if (c.free_delay) at_truth.SetStart("delay", c.generate.delay_samples / c.generate.rate_Hz);
+  if (c.free_drift) at_truth.SetStart("drift", c.generate.drift_m_per_s);
   IdentifyOptions local = options;
   local.multistart = 0;
   local.screening_starts = 0;
