@@ -46,6 +46,8 @@ TEST_P(MonotoneSegment, ExactUpdateMatchesFineIntegration) {
   const double fine = FineIntegration(p, h0, GetParam().du_V);
   EXPECT_NEAR(exact, fine, 1e-15 + 1e-10 * std::abs(fine))
       << "h0 " << h0 << " du " << GetParam().du_V;
+  const HysteresisFromAnchor<double> from_anchor(c, h0);
+  EXPECT_NEAR(from_anchor(GetParam().du_V), fine, 1e-15 + 1e-10 * std::abs(fine));
 }
 
 // Rising and falling, from both signs of h, including runs through h = 0 and into saturation.
@@ -54,6 +56,18 @@ INSTANTIATE_TEST_SUITE_P(Segments, MonotoneSegment,
                                            Segment{-2, 30}, Segment{-4, 200}, Segment{4, -200},
                                            Segment{3, -5}, Segment{-1, 0.5}, Segment{1.5, 1e-4},
                                            Segment{0, 5000}));
+
+// The stages of a step evaluate one anchor in both directions, through h = 0 and not.
+TEST(Hysteresis, OneAnchorServesIncrementsInBothDirections) {
+  const StageParams p;
+  const auto c = HysteresisCoefficients<double>::FromStage(p);
+  const double h0 = 2e-6;
+  const HysteresisFromAnchor<double> from_anchor(c, h0);
+  for (double du : {-40.0, 3.0, -1.0, 30.0, -3.0, 1e-9, -1e-9, 0.0}) {
+    const double fine = du == 0.0 ? h0 : FineIntegration(p, h0, du);
+    EXPECT_NEAR(from_anchor(du), fine, 1e-15 + 1e-10 * std::abs(fine)) << "du " << du;
+  }
+}
 
 TEST(Hysteresis, SaturatesAtAlphaDOverBetaPlusGamma) {
   const StageParams p;

@@ -81,12 +81,10 @@ OscillatorParams OscillatorFromJson(const nlohmann::json& j, const std::string& 
 
 // The oscillator as a System for Integrate() (integrator.hpp), driven by a band-limited force.
 template <typename T>
-class BoucWenOscillator {
+class BoucWenOscillator : public SystemTypes<T, 2> {
  public:
-  using Scalar = T;
   enum StateIndex { kY, kV, kCount };
-  static constexpr int kStates = kCount;
-  using State = std::array<T, kStates>;
+  using typename SystemTypes<T, 2>::State;
 
   // `input` must outlive the system.
   BoucWenOscillator(const OscillatorParameters<T>& p, const BandLimitedInput& input,
@@ -100,7 +98,7 @@ class BoucWenOscillator {
   // State {y0, v0} with hysteretic force z0 [N].
   State Initialize(const T& y0_m = T(0.0), const T& v0_m_per_s = T(0.0), const T& z0_N = T(0.0)) {
     y_anchor_ = y0_m;
-    z_anchor_ = z0_N;
+    z_path_ = HysteresisFromAnchor<T>(hyst_, z0_N);
     return {y0_m, v0_m_per_s};
   }
 
@@ -113,14 +111,14 @@ class BoucWenOscillator {
 
   // z at displacement y, reached monotonically from the last accepted step.
   T Hysteresis(const T& y) const {
-    if (ScalarValue(y) == ScalarValue(y_anchor_)) return z_anchor_;
-    return AdvanceHysteresis(hyst_, z_anchor_, T(y - y_anchor_));
+    if (ScalarValue(y) == ScalarValue(y_anchor_)) return z_path_.anchor();
+    return z_path_(T(y - y_anchor_));
   }
 
   double MemoryInput(double, Side, const State& s) const { return ScalarValue(s[kY]); }
-  int ActiveStates() const { return kStates; }
+  int ActiveStates() const { return kCount; }
   void AcceptStep(double, State& s) {
-    z_anchor_ = Hysteresis(s[kY]);
+    z_path_ = HysteresisFromAnchor<T>(hyst_, Hysteresis(s[kY]));
     y_anchor_ = s[kY];
   }
   void Restart(double, State&) {}  // the input is smooth: no breakpoints
@@ -128,7 +126,7 @@ class BoucWenOscillator {
   // Typical magnitudes at the benchmark's 50 N RMS: ~1 mm and ~0.3 m/s.
   double ErrorScale(int i) const { return i == kY ? 1e-3 : 0.3; }
   bool Diverged(const State& s) const {
-    return !(std::abs(ScalarValue(s[kY])) <= divergence_limit_m_) || !IsFiniteScalar(z_anchor_);
+    return !(std::abs(ScalarValue(s[kY])) <= divergence_limit_m_) || !IsFiniteScalar(z_path_.anchor());
   }
 
  private:
@@ -136,7 +134,8 @@ class BoucWenOscillator {
   HysteresisCoefficients<T> hyst_;
   T inv_m_;
   const BandLimitedInput& input_;
-  T y_anchor_ = T(0.0), z_anchor_ = T(0.0);
+  T y_anchor_ = T(0.0);
+  HysteresisFromAnchor<T> z_path_;  // z from its value at the last accepted step's y
   double divergence_limit_m_;
 };
 

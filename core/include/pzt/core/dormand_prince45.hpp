@@ -7,15 +7,9 @@
 
 namespace pzt {
 
-template <class System>
-class DormandPrince45 {
- public:
-  using State = typename System::State;
-
-  template <class OutputFn>
-  static IntegrationStats Integrate(System& sys, State& y, double t0, double t1,
-                                    const IntegratorOptions& opt, const OutputSchedule& schedule,
-                                    OutputFn& on_output) {
+struct DormandPrince45 {
+  template <class Run>
+  static IntegrationStats Integrate(Run& run, const IntegratorOptions& opt) {
     constexpr double c2 = 1.0 / 5, c3 = 3.0 / 10, c4 = 4.0 / 5, c5 = 8.0 / 9;
     constexpr double a21 = 1.0 / 5;
     constexpr double a31 = 3.0 / 40, a32 = 9.0 / 40;
@@ -31,20 +25,20 @@ class DormandPrince45 {
     constexpr double d1 = -12715105075.0 / 11282082432, d3 = 87487479700.0 / 32700410799,
                      d4 = -10690763975.0 / 1880347072, d5 = 701980252875.0 / 199316789632,
                      d6 = -1453857185.0 / 822651844, d7 = 69997945.0 / 29380423;
-    using Sequence = StepSequence<System, OutputFn>;
-
+    using State = typename Run::State;
+    auto& sys = run.system();
+    const State& y = run.state();
     const int n = sys.ActiveStates();
-    Sequence run(sys, y, t0, t1, schedule, on_output);
     IntegrationStats& stats = run.stats();
     State k1, k2, k3, k4, k5, k6, k7, ytmp = y, ynew = y, err = y;
     State r1, r2, r3, r4, r5, ydense = y;
-    std::array<double, System::kStates> atol{};
+    std::array<double, Run::SystemType::kStates> atol{};
     for (int i = 0; i < n; ++i) atol[i] = opt.absolute_tolerance * sys.ErrorScale(i);
 
     std::array<double, 7> stage_input;  // memory input at the stages, in time order
-    stage_input[0] = sys.Derivatives(t0, Side::kRight, y, k1);
+    stage_input[0] = sys.Derivatives(run.t(), Side::kRight, y, k1);
     stats.derivative_evaluations += 1;
-    double h = detail::InitialStep(sys, y, k1, t1 - t0, opt);
+    double h = detail::InitialStep(sys, y, k1, run.span_s(), opt);
     double fac_old = 1e-4;
     bool last_rejected = false;
     bool shortened_at_reversal = false;
@@ -129,12 +123,12 @@ class DormandPrince45 {
         return ydense;
       };
       const auto end = run.Accept(h, ynew, dense);
-      if (end == Sequence::StepEnd::kDiverged) return run.Finish(IntegrationStatus::kDiverged);
+      if (end == Run::StepEnd::kDiverged) return run.Finish(IntegrationStatus::kDiverged);
       k1 = k7;
       stage_input[0] = stage_input[6];
       // After a step that ended at an extremum the rate is ~0 and its sign meaningless.
       input_rate_start = shortened_at_reversal ? 0.0 : input_rate_end;
-      if (end == Sequence::StepEnd::kRestarted) {
+      if (end == Run::StepEnd::kRestarted) {
         stage_input[0] = sys.Derivatives(run.t(), Side::kRight, y, k1);  // inputs may jump
         ++stats.derivative_evaluations;
         input_rate_start = input_rate_at_start();

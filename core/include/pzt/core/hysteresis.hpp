@@ -102,6 +102,78 @@ T AdvanceHysteresis(const HysteresisCoefficients<T>& c, T h, T du) {
   return h;
 }
 
+// AdvanceHysteresis from one anchor h0 for many increments: the stages of an integration step
+// share their anchor, so what depends on h0 alone (the slope at h0 and where h runs through
+// zero against the motion, a log1p) is computed once per direction of motion, leaving one
+// expm1 per increment. Agrees with AdvanceHysteresis(c, h0, du) to rounding.
+template <typename T>
+class HysteresisFromAnchor {
+ public:
+  HysteresisFromAnchor() = default;
+  HysteresisFromAnchor(const HysteresisCoefficients<T>& c, const T& h0) : c_(c), h0_(h0) {}
+
+  const T& anchor() const { return h0_; }
+
+  T operator()(const T& du) const {
+    const double du_value = ScalarValue(du);
+    if (du_value == 0.0) return h0_;
+    if (c_.n != 1.0) return detail::AdvanceGeneralExponent(c_, h0_, du);
+    const Direction& d = direction(du_value > 0 ? 1 : 0);
+    if (!d.crosses_zero || std::abs(ScalarValue(d.du_zero)) >= std::abs(du_value))
+      return d.first.At(h0_, du);
+    return d.second.At(T(0.0), T(du - d.du_zero));
+  }
+
+ private:
+  // dh/du = gain - rate h on one sign region of h: h + (gain - rate h) (1 - exp(-rate du)) / rate.
+  struct Region {
+    T rate, inv_rate, slope_at_start;
+    Region() = default;
+    Region(const HysteresisCoefficients<T>& c, double s, double sigma, const T& h_start)
+        : rate(s * c.beta_per_V + sigma * c.gamma_per_V),
+          inv_rate(ScalarValue(rate) != 0.0 ? T(T(1.0) / rate) : T(0.0)),
+          slope_at_start(c.gain_m_per_V - rate * h_start) {}
+    T At(const T& h_start, const T& du) const {
+      using std::expm1;
+      const T x = rate * du;
+      const T factor = std::abs(ScalarValue(x)) < 1e-8 ? T(du * (T(1.0) - T(0.5) * x))
+                                                       : T(-expm1(-x) * inv_rate);
+      return h_start + slope_at_start * factor;
+    }
+  };
+  struct Direction {
+    bool ready = false, crosses_zero = false;
+    Region first, second;  // second: from h = 0 on, after du_zero
+    T du_zero = T(0.0);
+  };
+
+  // The regions for motion up (1) or down (0), as AdvanceHysteresis walks them.
+  const Direction& direction(int up) const {
+    Direction& d = directions_[up];
+    if (d.ready) return d;
+    using std::log1p;
+    const double s = up ? 1.0 : -1.0;
+    const double h_value = ScalarValue(h0_);
+    const double sigma = h_value > 0 ? 1.0 : (h_value < 0 ? -1.0 : s);
+    d.first = Region(c_, s, sigma, h0_);
+    if (sigma != s) {
+      const T x = d.first.rate * h0_ / c_.gain_m_per_V;
+      if (ScalarValue(x) < 1.0) {
+        d.crosses_zero = true;
+        d.du_zero = std::abs(ScalarValue(d.first.rate)) < 1e-12 ? T(-h0_ / c_.gain_m_per_V)
+                                                                : T(log1p(-x) / d.first.rate);
+        d.second = Region(c_, s, s, T(0.0));
+      }
+    }
+    d.ready = true;
+    return d;
+  }
+
+  HysteresisCoefficients<T> c_{T(0.0), T(0.0), T(0.0), 1.0};
+  T h0_ = T(0.0);
+  mutable Direction directions_[2];
+};
+
 // dh/du at hysteresis h for motion in the direction of du_sign: the local slope of the loop.
 template <typename T>
 T HysteresisSlope(const HysteresisCoefficients<T>& c, const T& h, double du_sign) {

@@ -4,6 +4,7 @@
 //
 // A System provides:
 //   using Scalar; static constexpr int kStates; using State = std::array<Scalar, kStates>;
+//                                            // (SystemTypes<Scalar, kStates> declares them)
 //   int ActiveStates() const;                // states [0, active) evolve; the rest stay put
 //   double Derivatives(double t, Side side, const State& y, State& dy) const;
 //                                            // returns the memory input (see below)
@@ -35,15 +36,16 @@ template <class System, class OutputFn>
 IntegrationStats Integrate(System& sys, typename System::State& y, double t0, double t1,
                            const IntegratorOptions& opt, const OutputSchedule& schedule,
                            OutputFn&& on_output) {
+  StepSequence<System, std::remove_reference_t<OutputFn>> run(sys, y, t0, t1, schedule, on_output);
   switch (opt.method) {
     case IntegratorMethod::kRungeKutta4:
-      return RungeKutta4<System>::Integrate(sys, y, t0, t1, opt, schedule, on_output);
+      return RungeKutta4::Integrate(run, opt);
     case IntegratorMethod::kRosenbrock34:
-      return Rosenbrock34<System>::Integrate(sys, y, t0, t1, opt, schedule, on_output);
+      return Rosenbrock34::Integrate(run, opt);
     case IntegratorMethod::kDormandPrince45:
       break;
   }
-  return DormandPrince45<System>::Integrate(sys, y, t0, t1, opt, schedule, on_output);
+  return DormandPrince45::Integrate(run, opt);
 }
 
 }  // namespace pzt

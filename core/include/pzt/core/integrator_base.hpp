@@ -3,7 +3,8 @@
 // error norm (values and Jet derivative parts), and StepSequence, the bookkeeping of a run
 // (landing on breakpoints and outputs, the step-end sequence, divergence, restarts).
 // The methods themselves are one class each (runge_kutta4.hpp, dormand_prince45.hpp,
-// rosenbrock34.hpp); integrator.hpp documents the System concept and dispatches.
+// rosenbrock34.hpp) with Integrate(run, options) taking the StepSequence `run` that
+// integrator.hpp creates; integrator.hpp documents the System concept and dispatches.
 
 #include <algorithm>
 #include <array>
@@ -161,6 +162,15 @@ inline double ReversalFraction(double u0, double u1, double rate0, double rate1,
 
 }  // namespace detail
 
+// The type members of the System concept (integrator.hpp) for a system of `count` states of
+// scalar T; a system derives from it and names its states in an enum.
+template <typename T, int count>
+struct SystemTypes {
+  using Scalar = T;
+  static constexpr int kStates = count;
+  using State = std::array<T, count>;
+};
+
 // The bookkeeping every method shares. It reports t0, clips steps to the next breakpoint and
 // the final time, and ends each accepted step the same way: snap onto breakpoints and t1, dense
 // outputs inside the step, the output at its end, the system's AcceptStep (before which the
@@ -169,6 +179,7 @@ inline double ReversalFraction(double u0, double u1, double rate0, double rate1,
 template <class System, class OutputFn>
 class StepSequence {
  public:
+  using SystemType = System;
   using State = typename System::State;
   enum class StepEnd { kContinue, kRestarted, kDiverged };
 
@@ -187,7 +198,10 @@ class StepSequence {
     on_output_(t_, Side::kRight, y_);
   }
 
+  System& system() { return sys_; }
+  State& state() { return y_; }  // the state at t(); Accept overwrites it
   double t() const { return t_; }
+  double span_s() const { return t1_ - t0_; }
   bool Done() const { return t_ >= t1_; }
   IntegrationStats& stats() { return stats_; }
 

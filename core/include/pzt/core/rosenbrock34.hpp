@@ -45,10 +45,9 @@ struct ScalarParts<T, std::void_t<decltype(T::DIMENSION)>> {
   }
 };
 
-}  // namespace detail
-
+// The method's matrices and stage vectors for one run.
 template <class System>
-class Rosenbrock34 {
+class Rosenbrock34Stepper {
  public:
   using State = typename System::State;
   using Scalar = typename System::Scalar;
@@ -56,88 +55,22 @@ class Rosenbrock34 {
   static constexpr int kParts = detail::ScalarParts<Scalar>::kCount;
   static constexpr int kJacobianRefreshSteps = 16;
 
-  template <class OutputFn>
-  static IntegrationStats Integrate(System& sys, State& y, double t0, double t1,
-                                    const IntegratorOptions& opt, const OutputSchedule& schedule,
-                                    OutputFn& on_output) {
-    Rosenbrock34 method(sys, opt);
-    return method.Run(y, t0, t1, schedule, on_output);
-  }
-
- private:
-  // States by rows, scalar parts by columns. Fixed sizes: the rows of inactive states stay
-  // zero (their Jacobian rows and columns too), so they do not move.
-  using Parts = Eigen::Matrix<double, kStates, kParts>;
-  using Matrix = Eigen::Matrix<double, kStates, kStates>;
-
-  // Coefficients in the form (I - h gamma J) k_i = h f(t + c_i h, y + sum a_ij k_j)
-  // + h J sum g_ij k_j, y1 = y + sum b_i k_i (Hairer & Wanner, Solving ODEs II, IV.7).
-  static constexpr double kGamma = 4.3586652150845900e-01;
-  static constexpr double a21 = 8.7173304301691801e-01;
-  static constexpr double a31 = 8.4457060015369423e-01, a32 = -1.1299064236484185e-01;
-  static constexpr double c2 = a21, c3 = a31 + a32;  // a4 = (0, 0, 1), c4 = 1
-  static constexpr double g21 = -8.7173304301691801e-01;
-  static constexpr double g31 = -9.0338057013044082e-01, g32 = 5.4180672388095326e-02;
-  static constexpr double g41 = 2.4212380706095346e-01, g42 = -1.2232505839045147e+00,
-                          g43 = 5.4526025533510214e-01;
-  static constexpr double b1 = 2.4212380706095346e-01, b2 = -1.2232505839045147e+00,
-                          b3 = 1.5452602553351020e+00, b4 = kGamma;
-  static constexpr double bhat1 = 3.7810903145819369e-01, bhat2 = -9.6042292212423178e-02,
-                          bhat3 = 0.5, bhat4 = 2.1793326075422950e-01;
-
-  Rosenbrock34(System& sys, const IntegratorOptions& opt)
+  Rosenbrock34Stepper(System& sys, const IntegratorOptions& opt)
       : sys_(sys), opt_(opt), n_(sys.ActiveStates()) {
     for (int i = 0; i < n_; ++i) atol_[i] = opt.absolute_tolerance * sys.ErrorScale(i);
     J_.setZero();
     for (Parts* p : {&f_, &k1_, &k2_, &k3_, &k4_, &rhs_}) p->setZero();
   }
 
-  static void ToParts(const State& s, int n, Parts& out) {
-    for (int i = 0; i < n; ++i)
-      for (int p = 0; p < kParts; ++p) out(i, p) = detail::ScalarParts<Scalar>::Get(s[i], p);
-  }
-  // out = base + increment, part by part.
-  static void AddParts(const State& base, const Parts& increment, int n, State& out) {
-    for (int i = 0; i < n; ++i)
-      for (int p = 0; p < kParts; ++p)
-        detail::ScalarParts<Scalar>::Set(
-            out[i], p, detail::ScalarParts<Scalar>::Get(base[i], p) + increment(i, p));
-  }
-
-  // Forward differences of the values at (t, y), where the derivatives are dy.
-  void EvaluateJacobian(double t, const State& y, const State& dy, IntegrationStats& stats) {
-    State y_shift = y, dy_shift;
-    for (int j = 0; j < n_; ++j) {
-      const double delta = 1e-8 * std::max(std::abs(ScalarValue(y[j])), sys_.ErrorScale(j));
-      y_shift[j] = y[j] + delta;
-      sys_.Derivatives(t, Side::kRight, y_shift, dy_shift);
-      for (int i = 0; i < n_; ++i)
-        J_(i, j) = (ScalarValue(dy_shift[i]) - ScalarValue(dy[i])) / delta;
-      y_shift[j] = y[j];
-    }
-    stats.derivative_evaluations += n_;
-    ++stats.jacobians;
-    steps_with_jacobian_ = 0;
-  }
-
-  // k = (I - h gamma J)^-1 (h f + h J g), the stage equation for increments f and g.
-  void SolveStage(double h, const State& f, const Parts* g, Parts& k) {
-    ToParts(f, n_, f_);
-    rhs_ = h * f_;
-    if (g) rhs_.noalias() += h * (J_ * *g);
-    k = lu_.solve(rhs_);
-  }
-
-  template <class OutputFn>
-  IntegrationStats Run(State& y, double t0, double t1, const OutputSchedule& schedule,
-                       OutputFn& on_output) {
-    using Sequence = StepSequence<System, OutputFn>;
-    Sequence run(sys_, y, t0, t1, schedule, on_output);
+  template <class Run>
+  IntegrationStats Integrate(Run& run) {
+    State& y = run.state();
+    const double t0 = run.t();
     IntegrationStats& stats = run.stats();
     State f0, f1, fs, ys = y, ynew = y, err = y, ydense = y, scratch = y;
     double u0 = sys_.Derivatives(t0, Side::kRight, y, f0);
     ++stats.derivative_evaluations;
-    double h = detail::InitialStep(sys_, y, f0, t1 - t0, opt_);
+    double h = detail::InitialStep(sys_, y, f0, run.span_s(), opt_);
     double input_rate_start =
         detail::MemoryInputRate(sys_, t0, y, f0, u0, 1e-4 * std::max(h, 1e-12), scratch);
     bool need_jacobian = true, shortened_at_reversal = false, last_rejected = false;
@@ -215,11 +148,11 @@ class Rosenbrock34 {
         return ydense;
       };
       const auto end = run.Accept(h, ynew, dense);
-      if (end == Sequence::StepEnd::kDiverged) return run.Finish(IntegrationStatus::kDiverged);
+      if (end == Run::StepEnd::kDiverged) return run.Finish(IntegrationStatus::kDiverged);
       f0 = f1;
       u0 = u1;
       input_rate_start = shortened_at_reversal ? 0.0 : input_rate_end;
-      if (end == Sequence::StepEnd::kRestarted) {
+      if (end == Run::StepEnd::kRestarted) {
         u0 = sys_.Derivatives(run.t(), Side::kRight, y, f0);  // inputs may jump
         ++stats.derivative_evaluations;
         input_rate_start =
@@ -233,6 +166,63 @@ class Rosenbrock34 {
     return run.Finish(IntegrationStatus::kSuccess);
   }
 
+ private:
+  // States by rows, scalar parts by columns. Fixed sizes: the rows of inactive states stay
+  // zero (their Jacobian rows and columns too), so they do not move.
+  using Parts = Eigen::Matrix<double, kStates, kParts>;
+  using Matrix = Eigen::Matrix<double, kStates, kStates>;
+
+  // Coefficients in the form (I - h gamma J) k_i = h f(t + c_i h, y + sum a_ij k_j)
+  // + h J sum g_ij k_j, y1 = y + sum b_i k_i (Hairer & Wanner, Solving ODEs II, IV.7).
+  static constexpr double kGamma = 4.3586652150845900e-01;
+  static constexpr double a21 = 8.7173304301691801e-01;
+  static constexpr double a31 = 8.4457060015369423e-01, a32 = -1.1299064236484185e-01;
+  static constexpr double c2 = a21, c3 = a31 + a32;  // a4 = (0, 0, 1), c4 = 1
+  static constexpr double g21 = -8.7173304301691801e-01;
+  static constexpr double g31 = -9.0338057013044082e-01, g32 = 5.4180672388095326e-02;
+  static constexpr double g41 = 2.4212380706095346e-01, g42 = -1.2232505839045147e+00,
+                          g43 = 5.4526025533510214e-01;
+  static constexpr double b1 = 2.4212380706095346e-01, b2 = -1.2232505839045147e+00,
+                          b3 = 1.5452602553351020e+00, b4 = kGamma;
+  static constexpr double bhat1 = 3.7810903145819369e-01, bhat2 = -9.6042292212423178e-02,
+                          bhat3 = 0.5, bhat4 = 2.1793326075422950e-01;
+
+  static void ToParts(const State& s, int n, Parts& out) {
+    for (int i = 0; i < n; ++i)
+      for (int p = 0; p < kParts; ++p) out(i, p) = detail::ScalarParts<Scalar>::Get(s[i], p);
+  }
+  // out = base + increment, part by part.
+  static void AddParts(const State& base, const Parts& increment, int n, State& out) {
+    for (int i = 0; i < n; ++i)
+      for (int p = 0; p < kParts; ++p)
+        detail::ScalarParts<Scalar>::Set(
+            out[i], p, detail::ScalarParts<Scalar>::Get(base[i], p) + increment(i, p));
+  }
+
+  // Forward differences of the values at (t, y), where the derivatives are dy.
+  void EvaluateJacobian(double t, const State& y, const State& dy, IntegrationStats& stats) {
+    State y_shift = y, dy_shift;
+    for (int j = 0; j < n_; ++j) {
+      const double delta = 1e-8 * std::max(std::abs(ScalarValue(y[j])), sys_.ErrorScale(j));
+      y_shift[j] = y[j] + delta;
+      sys_.Derivatives(t, Side::kRight, y_shift, dy_shift);
+      for (int i = 0; i < n_; ++i)
+        J_(i, j) = (ScalarValue(dy_shift[i]) - ScalarValue(dy[i])) / delta;
+      y_shift[j] = y[j];
+    }
+    stats.derivative_evaluations += n_;
+    ++stats.jacobians;
+    steps_with_jacobian_ = 0;
+  }
+
+  // k = (I - h gamma J)^-1 (h f + h J g), the stage equation for increments f and g.
+  void SolveStage(double h, const State& f, const Parts* g, Parts& k) {
+    ToParts(f, n_, f_);
+    rhs_ = h * f_;
+    if (g) rhs_.noalias() += h * (J_ * *g);
+    k = lu_.solve(rhs_);
+  }
+
   System& sys_;
   const IntegratorOptions& opt_;
   int n_;
@@ -241,6 +231,16 @@ class Rosenbrock34 {
   Eigen::PartialPivLU<Matrix> lu_;
   Parts f_, k1_, k2_, k3_, k4_, rhs_;
   int steps_with_jacobian_ = 0;
+};
+
+}  // namespace detail
+
+struct Rosenbrock34 {
+  template <class Run>
+  static IntegrationStats Integrate(Run& run, const IntegratorOptions& opt) {
+    detail::Rosenbrock34Stepper<typename Run::SystemType> stepper(run.system(), opt);
+    return stepper.Integrate(run);
+  }
 };
 
 }  // namespace pzt

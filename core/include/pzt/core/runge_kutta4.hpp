@@ -6,19 +6,14 @@
 
 namespace pzt {
 
-template <class System>
-class RungeKutta4 {
- public:
-  using State = typename System::State;
-
-  template <class OutputFn>
-  static IntegrationStats Integrate(System& sys, State& y, double t0, double t1,
-                                    const IntegratorOptions& opt, const OutputSchedule& schedule,
-                                    OutputFn& on_output) {
+struct RungeKutta4 {
+  template <class Run>
+  static IntegrationStats Integrate(Run& run, const IntegratorOptions& opt) {
+    auto& sys = run.system();
+    const auto& y = run.state();
     const int n = sys.ActiveStates();
-    StepSequence<System, OutputFn> run(sys, y, t0, t1, schedule, on_output);
     IntegrationStats& stats = run.stats();
-    State k1, k2, k3, k4, ytmp = y, ynew = y;
+    typename Run::State k1, k2, k3, k4, ytmp = y, ynew = y;
     while (!run.Done()) {
       if (stats.steps >= opt.max_steps) return run.Finish(IntegrationStatus::kStepLimit);
       bool at_breakpoint;
@@ -35,8 +30,7 @@ class RungeKutta4 {
         ynew[i] = y[i] + (h / 6.0) * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
       stats.derivative_evaluations += 4;
       const auto end = run.Accept(h, ynew, [&](double) { return ynew; });
-      if (end == StepSequence<System, OutputFn>::StepEnd::kDiverged)
-        return run.Finish(IntegrationStatus::kDiverged);
+      if (end == Run::StepEnd::kDiverged) return run.Finish(IntegrationStatus::kDiverged);
     }
     return run.Finish(IntegrationStatus::kSuccess);
   }

@@ -90,8 +90,8 @@ class StageLoop {
     y[kDerivativeFilter] = ev0.derivative_input;
     const Evaluation ev = Evaluate(0.0, Side::kRight, y);
     freeze_memory_ = false;
-    h_anchor_ = T(0.0);
-    hhat_anchor_ = T(0.0);
+    h_path_ = HysteresisFromAnchor<T>(plant_hyst_, T(0.0));
+    hhat_path_ = HysteresisFromAnchor<T>(model_hyst_, T(0.0));
     u_anchor_ = ev.u;
     u_obs_anchor_ = ev.u_obs;
     return y;
@@ -211,8 +211,8 @@ class StageLoop {
     T r, r_slope, e, derivative_input, hhat, u_cmd, u_sat, u, u_obs, h;
   };
 
-  T Hysteresis(const HysteresisCoefficients<T>& c, const T& anchor, const T& du) const {
-    return freeze_memory_ ? anchor : AdvanceHysteresis(c, anchor, du);
+  T Hysteresis(const HysteresisFromAnchor<T>& path, const T& du) const {
+    return freeze_memory_ ? path.anchor() : path(du);
   }
 
   double TrackingTime() const {
@@ -263,7 +263,7 @@ class StageLoop {
       if (c.SlewLimited()) {
         ev.u = y[kAmplifier];
         ev.u_obs = ev.u;
-        ev.hhat = Hysteresis(model_hyst_, hhat_anchor_, T(ev.u_obs - u_obs_anchor_)) + correction;
+        ev.hhat = Hysteresis(hhat_path_, T(ev.u_obs - u_obs_anchor_)) + correction;
         ev.u_cmd = command_for(ev.hhat);
         ev.u_sat = Clamp(ev.u_cmd, c.u_min_V, c.u_max_V);
       } else {
@@ -271,18 +271,18 @@ class StageLoop {
         ev.u_sat = Clamp(ev.u_cmd, c.u_min_V, c.u_max_V);
         ev.u = ev.u_sat;
         ev.u_obs = ev.u;
-        ev.hhat = Hysteresis(model_hyst_, hhat_anchor_, T(ev.u_obs - u_obs_anchor_)) + correction;
+        ev.hhat = Hysteresis(hhat_path_, T(ev.u_obs - u_obs_anchor_)) + correction;
       }
     } else {
       // hhat depends on the applied voltage, which contains hhat / d: solve
       // q = H(anchor, u(q) - u_anchor) + correction by Newton's method. The contraction factor
       // is about alpha < 1, so a few iterations reach machine precision.
-      T q = hhat_anchor_ + correction;
+      T q = hhat_path_.anchor() + correction;
       for (int iteration = 0; iteration < 6; ++iteration) {
         const T u_cmd = command_for(q);
         const T u_sat = Clamp(u_cmd, c.u_min_V, c.u_max_V);
         const T du = u_sat - u_obs_anchor_;
-        const T h_new = Hysteresis(model_hyst_, hhat_anchor_, du);
+        const T h_new = Hysteresis(hhat_path_, du);
         const bool saturated = ScalarValue(u_sat) != ScalarValue(u_cmd);
         const T slope =
             freeze_memory_ ? T(0.0) : HysteresisSlope(model_hyst_, h_new, ScalarValue(du));
@@ -297,15 +297,15 @@ class StageLoop {
       ev.u = ev.u_sat;
       ev.u_obs = ev.u;
     }
-    if (with_plant_hysteresis) ev.h = Hysteresis(plant_hyst_, h_anchor_, T(ev.u - u_anchor_));
+    if (with_plant_hysteresis) ev.h = Hysteresis(h_path_, T(ev.u - u_anchor_));
     return ev;
   }
 
   void Anchor(double t, Side side, State& y) {
     const Evaluation ev = Evaluate(t, side, y);
-    h_anchor_ = ev.h;
+    h_path_ = HysteresisFromAnchor<T>(plant_hyst_, ev.h);
     u_anchor_ = ev.u;
-    hhat_anchor_ = ev.hhat;
+    hhat_path_ = HysteresisFromAnchor<T>(model_hyst_, ev.hhat);
     u_obs_anchor_ = ev.u_obs;
     y[kObserverCorrection] = T(0.0);
   }
@@ -316,7 +316,9 @@ class StageLoop {
   StageMotion<T> plant_motion_, model_motion_;
   double divergence_limit_m_;
   bool freeze_memory_ = false;
-  T h_anchor_ = T(0.0), u_anchor_ = T(0.0), hhat_anchor_ = T(0.0), u_obs_anchor_ = T(0.0);
+  // The hysteresis paths from their anchors (the values at the last accepted step's inputs).
+  HysteresisFromAnchor<T> h_path_, hhat_path_;
+  T u_anchor_ = T(0.0), u_obs_anchor_ = T(0.0);
 };
 
 }  // namespace pzt

@@ -12,6 +12,7 @@
 #include <cmath>
 
 #include "pzt/core/hysteresis.hpp"
+#include "pzt/core/integrator_base.hpp"
 #include "pzt/core/scalar.hpp"
 #include "pzt/core/signals.hpp"
 #include "pzt/core/stage.hpp"
@@ -20,12 +21,10 @@
 namespace pzt::identify {
 
 template <typename T>
-class PiezoStageSystem {
+class PiezoStageSystem : public SystemTypes<T, 2> {
  public:
-  using Scalar = T;
   enum StateIndex { kX, kV, kCount };
-  static constexpr int kStates = kCount;
-  using State = std::array<T, kStates>;
+  using typename SystemTypes<T, 2>::State;
 
   // `input` must outlive the system. h0_m is h at the first sample.
   PiezoStageSystem(const StageParameters<T>& plant, const SampledSignal& input, T h0_m = T(0.0),
@@ -67,7 +66,7 @@ class PiezoStageSystem {
   }
 
   double MemoryInput(double t, Side side, const State&) const { return Input(t, side); }
-  int ActiveStates() const { return kStates; }
+  int ActiveStates() const { return kCount; }
 
   void AcceptStep(double t, State&) { Anchor(t, Side::kLeft); }
   void Restart(double t, State&) {
