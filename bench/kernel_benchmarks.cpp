@@ -1,5 +1,5 @@
 // Kernel benchmarks: one derivative evaluation, one exact hysteresis update, and the 1-s
-// simulations of the foundation issue. Each simulation reports the relative error of its IAE
+// simulations of a thesis step response. Each simulation reports the relative error of its IAE
 // against a converged reference (counter iae_rel_error), so speed is never bought with accuracy
 // unnoticed. Baselines in the same run: BM_HybridStep80V_1s_RK4_10us, the fixed-step RK4 at
 // dt = 1e-5 s a straightforward script uses, and the _DP45 / _Ros34 variants, each method on

@@ -184,7 +184,7 @@ BenchmarkLog ReadBenchmark(const std::string& name) {
   return {table.columns[FindColumn(table, "u_N")], table.columns[FindColumn(table, "y_m")]};
 }
 
-// The reference figures (the true parameters through an RK4 simulator, with the
+// Reference figures (the true parameters through an RK4 simulator, with the
 // benchmark's decimation filter): multisine ~1.2e-7 m, sine sweep ~2.35e-6 m.
 TEST(BoucWenBenchmarkTest, TrueParametersPredictTheMultisineTestSet) {
   const BenchmarkLog log = ReadBenchmark("test_multisine.csv");
