@@ -126,7 +126,8 @@ class BoucWenOscillator : public SystemTypes<T, 2> {
   // Typical magnitudes at the benchmark's 50 N RMS: ~1 mm and ~0.3 m/s.
   double ErrorScale(int i) const { return i == kY ? 1e-3 : 0.3; }
   bool Diverged(const State& s) const {
-    return !(std::abs(ScalarValue(s[kY])) <= divergence_limit_m_) || !IsFiniteScalar(z_path_.anchor());
+    return !(std::abs(ScalarValue(s[kY])) <= divergence_limit_m_) ||
+           !IsFiniteScalar(z_path_.anchor());
   }
 
  private:
