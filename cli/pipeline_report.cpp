@@ -141,6 +141,20 @@ std::string PipelineReport(const PipelineOptions& a, const PipelineResult& resul
       << Fmt(Number(s, "overshoot_pct")) << " %, settling time "
       << Fmt(Number(s, "settling_time_ms")) << " ms.\n\n";
   }
+  if (gains.contains("margins") && gains["margins"].is_object()) {
+    const json& m = gains["margins"];
+    const bool no_phase_crossing = !m.contains("gain_margin_dB") || m["gain_margin_dB"].is_null();
+    r << "Margins of the loop linearised at its final state (hysteresis as its local slope, the "
+      << "worse of the rising and the falling branch): gain margin "
+      << (no_phase_crossing ? std::string("infinite (the phase never reaches -180 deg)")
+                            : Fmt(Number(m, "gain_margin_dB")) + " dB")
+      << ", phase margin " << Fmt(Number(m, "phase_margin_deg")) << " deg, peak sensitivity Ms "
+      << Fmt(Number(m, "sensitivity_peak_Ms")) << ", closed-loop bandwidth "
+      << Fmt(Number(m, "bandwidth_rad_per_s")) << " rad/s"
+      << (m.value("saturated", false) ? "; the amplifier is saturated there" : "")
+      << (m.value("closed_loop_stable", true) ? "" : "; the linearised closed loop is UNSTABLE")
+      << ".\n\n";
+  }
   if (gains.contains("constraints"))
     r << "Constraints: `" << gains["constraints"].dump() << "`\n\n";
   r << "![step response](step_response.png)\n\n";

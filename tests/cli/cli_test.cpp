@@ -185,8 +185,10 @@ TEST_F(Cli, PipelineIdentifiesTunesExportsAndReports) {
   text << in.rdbuf();
   for (const char* section :
        {"## 1. The fitted stage", "## 2. The tuned controller", "## 3. The exported controller",
-        "pzt identify", "pzt tune", "pzt export", "Verification at Ts"})
+        "pzt identify", "pzt tune", "pzt export", "Verification at Ts", "phase margin",
+        "peak sensitivity Ms", "closed-loop bandwidth"})
     EXPECT_NE(text.str().find(section), std::string::npos) << section;
+  EXPECT_EQ(text.str().find("phase margin n/a"), std::string::npos) << text.str();
   // The fit recovers the generated stage's d (truth 9.013e-7 m/V).
   std::ifstream fit(Path("run/fit.json"));
   const auto j = nlohmann::json::parse(fit);
