@@ -84,8 +84,9 @@ json YamlToJson(const YAML::Node& n) {
   if (n.Tag() != "!") {  // plain scalars are typed by the YAML 1.2 core schema
     static const std::regex integer("[-+]?[0-9]+");
     static const std::regex real("[-+]?(\\.[0-9]+|[0-9]+(\\.[0-9]*)?)([eE][-+]?[0-9]+)?");
-    // Typed like a YAML loader would, but strictly: an integer beyond 64 bits or a real beyond a
-    // double is a problem the caller reports, not a silently clipped value.
+    // Typed like a YAML loader would, but whole-text strict: an integer beyond 64 bits reads as
+    // the real it also is; a real beyond a double stays text, which the typed check then refuses
+    // (never an exception from std::stoll, never a silent infinity).
     long long integer_value = 0;
     double real_value = 0.0;
     if (std::regex_match(s, integer) && ParseInteger(s, &integer_value).empty())
