@@ -93,10 +93,15 @@ std::string PipelineReport(const PipelineOptions& a, const PipelineResult& resul
       const double se =
           fit.contains("std_error") ? Number(fit["std_error"], it.key()) : std::nan("");
       const double v = it.value().get<double>();
+      const bool free =
+          fit.contains("free") && fit["free"].is_array() &&
+          std::find(fit["free"].begin(), fit["free"].end(), it.key()) != fit["free"].end();
       r << "| " << it.key() << " | " << Fmt(v, "%.6g") << " | "
         << (std::isfinite(se)
                 ? Fmt(se, "%.3g") + (se > std::abs(v) ? " (not resolved by this log)" : "")
-                : "fixed")
+            : !free                                  ? "fixed"
+            : fit.value("intervals_withheld", false) ? "withheld (the fit does not explain the log)"
+                                                     : "none (rank-deficient fit)")
         << " |\n";
     }
   }

@@ -168,7 +168,14 @@ constexpr std::uint64_t kCheckSeedOffset = 0x9E3779B97F4A7C15ull;
 tune::PlantDistribution RobustDistribution(const ObjectiveArgs& a) {
   if (a.loop.plant_file.empty())
     throw InvalidArgument("--robust needs --plant fit.json (a fit with its uncertainty)");
-  return tune::PlantDistribution::FromFitJson(ReadJsonFile(a.loop.plant_file), a.loop.plant_file);
+  tune::PlantDistribution d =
+      tune::PlantDistribution::FromFitJson(ReadJsonFile(a.loop.plant_file), a.loop.plant_file);
+  if (d.conditional)
+    std::cerr << "pzt: warning: " << a.loop.plant_file
+              << ": the fit does not explain its log (see its diagnostics), so it withholds its "
+                 "intervals; the robust draw uses its conditional_uncertainty, which holds only "
+                 "if the model is right\n";
+  return d;
 }
 
 tune::RobustOptions RobustOptionsOf(const ObjectiveArgs& a) {

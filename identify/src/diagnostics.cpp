@@ -19,6 +19,27 @@ std::string Format(double v) {
 
 }  // namespace
 
+double RmseOverNoise(const std::vector<LogFit>& fits) {
+  double sse = 0, noise2 = 0;
+  for (const LogFit& f : fits) {
+    const double n = double(f.fitted_samples ? f.fitted_samples : f.samples);
+    sse += f.rmse_m * f.rmse_m * n;
+    noise2 += f.noise_m * f.noise_m * n;
+  }
+  return noise2 > 0 ? std::sqrt(sse / noise2) : INFINITY;
+}
+
+void WithholdUntrustedIntervals(IdentifyResult* r) {
+  Uncertainty& u = r->uncertainty;
+  if (!u.available || !(r->diagnostics.rmse_over_noise > kTrustedRmseOverNoise)) return;
+  u.withheld = true;
+  u.message = "withheld: the fit does not explain the log(s) (RMSE " +
+              Format(r->diagnostics.rmse_over_noise) +
+              " times the noise), so intervals that assume the model right and the minimum "
+              "global would claim what the fit does not know; the conditional ones (" +
+              u.message + ") are kept apart";
+}
+
 double EstimateNoise_m(const std::vector<double>& r) {
   if (r.size() < 8) return 0.0;
   std::vector<double> d3(r.size() - 3);
@@ -44,16 +65,16 @@ Diagnostics Diagnose(const IdentifyResult& r, const ParameterSpec& spec,
                      const ModelOptions& options) {
   Diagnostics d;
   const Model& model = *r.model;
-  double sse = 0, noise2 = 0, n = 0, dt = INFINITY, lag1 = 0;
+  double noise2 = 0, n = 0, dt = INFINITY, lag1 = 0;
   for (const LogFit& f : r.logs) {
-    sse += f.rmse_m * f.rmse_m * f.samples;
-    noise2 += f.noise_m * f.noise_m * f.samples;
-    n += f.samples;
+    const double fitted = double(f.fitted_samples ? f.fitted_samples : f.samples);
+    noise2 += f.noise_m * f.noise_m * fitted;
+    n += fitted;
     dt = std::min(dt, f.sample_interval_s);
     lag1 = std::max(lag1, f.residual_lag1);
   }
   d.noise_m = std::sqrt(noise2 / n);
-  d.rmse_over_noise = d.noise_m > 0 ? std::sqrt(sse / n) / d.noise_m : INFINITY;
+  d.rmse_over_noise = RmseOverNoise(r.logs);
   auto warn = [&](const std::string& w) { d.warnings.push_back(w); };
 
   if (!r.converged) warn("the fit did not converge (" + r.termination + ")");
@@ -81,17 +102,21 @@ Diagnostics Diagnose(const IdentifyResult& r, const ParameterSpec& spec,
   for (const std::string& w : model.Warnings(r.values, free, dt)) warn(w);
 
   // A residual well above the noise, or far from white, is model error or a local minimum.
-  if (d.rmse_over_noise > 1.5)
+  if (d.rmse_over_noise > kTrustedRmseOverNoise)
     warn("the RMSE is " + Format(d.rmse_over_noise) + " times the noise estimated from the " +
          "residual (" + Format(d.noise_m) +
-         " m): a local minimum or a model that does not describe the log; the intervals assume "
-         "the model is right and are too narrow");
+         " m): a local minimum or a model that does not describe the log, so the parameters "
+         "are not trustworthy and no intervals are reported (fit.json keeps the ones that "
+         "assume the model right under conditional_uncertainty); try --multistart 10, other "
+         "terms (--free delay, --free drift, --initial-state) or a longer log");
   else if (lag1 > 0.5 && d.rmse_over_noise > 1.1)
     warn("the residual is far from white (lag-1 correlation " + Format(lag1) +
          "): model error remains at low frequency");
   // Intervals: where the log does not determine a parameter, say so.
   const Uncertainty& u = r.uncertainty;
-  if (!u.available) {
+  if (d.rmse_over_noise > kTrustedRmseOverNoise) {
+    // the warning above says why there are no intervals
+  } else if (!u.available) {
     warn("no intervals: " + u.message);
   } else {
     for (size_t i = 0; i < u.names.size(); ++i) {

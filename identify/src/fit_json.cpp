@@ -54,19 +54,31 @@ json FitToJson(const IdentifyResult& r, const std::vector<LogFit>& validation,
       correlation.push_back(row);
     }
   }
-  j["std_error"] = u.available ? std_error : json(nullptr);
-  j["ci95"] = u.available ? ci95 : json(nullptr);
-  j["correlation"] = u.available ? correlation : json(nullptr);
+  const bool reported = u.Reported();
+  j["std_error"] = reported ? std_error : json(nullptr);
+  j["ci95"] = reported ? ci95 : json(nullptr);
+  j["correlation"] = reported ? correlation : json(nullptr);
   j["correlation_order"] = u.names;
   j["rank_deficient"] = !u.available;
+  j["intervals_withheld"] = u.withheld;
   j["uncertainty_note"] = u.message;
   j["std_error_factor"] = u.std_error_factor;
-  json identifiable = json::object();
+  json identifiable = json::object(), conditional_combinations = json::object();
   for (const auto& c : u.combinations) {
     identifiable[c.name] = c.value;
-    identifiable[c.name.substr(0, c.name.rfind('_')) + "_std"] =
-        u.available ? json(c.std_error) : json(nullptr);
+    const std::string std_name = c.name.substr(0, c.name.rfind('_')) + "_std";
+    identifiable[std_name] = reported ? json(c.std_error) : json(nullptr);
+    conditional_combinations[std_name] = c.std_error;
   }
+  if (u.withheld)
+    j["conditional_uncertainty"] = {
+        {"note",
+         "valid only if the model describes the log(s) and the minimum is global, which the "
+         "fit's RMSE over its noise estimate contradicts (diagnostics)"},
+        {"std_error", std_error},
+        {"ci95", ci95},
+        {"correlation", correlation},
+        {"identifiable", conditional_combinations}};
   identifiable["note"] = r.identifiability_note;
   j["identifiable"] = identifiable;
   j["free"] = r.free;

@@ -101,6 +101,11 @@ constexpr size_t kScreenedFits = 2;
 // again with the state at the first sample estimated (under --initial-state auto).
 constexpr int kScreeningIterations = 8;
 constexpr size_t kEstimatedFromScreened = 3;
+// The escalation after a fit that does not explain the log: at most this many further full
+// fits from the screening's reserve, each abandoned after this many iterations when it heads
+// for no better minimum.
+constexpr size_t kEscalationFits = 4;
+constexpr int kEscalationPatience = 6;
 
 // Fixes, bounds and manifolds of one block. free(i): whether slot i is estimated;
 // internal(i, v): a value in solver coordinates.
@@ -492,12 +497,14 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
     return v;
   };
 
-  // The full fits' starts: physical values and nuisance in solver units.
+  // The full fits' starts: physical values, nuisance in solver units, initial-state kinds.
   struct Start {
     std::vector<double> physical;
     std::vector<std::vector<double>> nuisance;
+    std::vector<InitialStateKind> kinds;
   };
   std::vector<Start> full_starts;
+  std::vector<Start> reserve;  // screened starts without a full fit, best first
   const bool any_free = std::any_of(spec.physical.begin(), spec.physical.end(),
                                     [](const ParameterSetting& s) { return s.free; });
   const bool all_given = std::all_of(given.begin(), given.end(), [](bool g) { return g; });
@@ -531,7 +538,8 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
       result.screening_iterations += static_cast<int>(run->summary.iterations.size()) - 1;
       ++result.screened;
       if (!run->usable()) return;
-      screened.push_back({run->summary.final_cost, k, c, {physical_of(*run), run->nuisance}});
+      screened.push_back(
+          {run->summary.final_cost, k, c, {physical_of(*run), run->nuisance, kind_sets[k]}});
       best_of_set[k] = std::min(best_of_set[k], run->summary.final_cost);
     };
     // A free delay trades off against the fast pole (a local minimum in m/k from a start at
@@ -544,21 +552,12 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
       for (size_t l = 0; l < logs.size(); ++l)
         nuisance[c][l][kDelay] = samples(rng) * logs[l].MedianInterval_s() / kNuisanceUnit[kDelay];
     for (size_t c = 0; c < candidates.size(); ++c) screen(0, c, nuisance[c]);
-    if (kind_sets.size() > 1) {
-      std::vector<Screened> ranked = screened;
-      std::stable_sort(ranked.begin(), ranked.end(),
-                       [](const Screened& a, const Screened& b) { return a.cost < b.cost; });
-      std::vector<size_t> again = {0};
-      for (const Screened& s : ranked)
-        if (again.size() < 1 + kEstimatedFromScreened &&
-            std::find(again.begin(), again.end(), s.candidate) == again.end())
-          again.push_back(s.candidate);
-      for (size_t c : again) {
+    if (kind_sets.size() > 1)
+      for (size_t c = 0; c < candidates.size(); ++c) {
         auto estimated = nuisance_start(kind_sets[1]);
         for (size_t l = 0; l < logs.size(); ++l) estimated[l][kDelay] = nuisance[c][l][kDelay];
         screen(1, c, estimated);
       }
-    }
     // Estimating the state at the first sample always fits at least as well; it is chosen
     // only when it explains the log clearly better (RMSE lower by a fifth), as for a window cut
     // mid-motion from a longer run.
@@ -580,36 +579,125 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
     std::stable_sort(screened.begin(), screened.end(),
                      [](const Screened& a, const Screened& b) { return a.cost < b.cost; });
     for (const Screened& s : screened)
-      if (s.kind_set == chosen && full_starts.size() < kScreenedFits)
-        full_starts.push_back(s.start);
+      (s.kind_set == chosen && full_starts.size() < kScreenedFits ? full_starts : reserve)
+          .push_back(s.start);
   }
-  if (full_starts.empty()) full_starts.push_back({start_values, nuisance_start(kinds)});
+  if (full_starts.empty()) full_starts.push_back({start_values, nuisance_start(kinds), kinds});
   // Explicit multi-start: further full fits from draws around the default start.
   std::mt19937_64 rng(options.seed);
   for (int s = 0; s < options.multistart; ++s)
-    full_starts.push_back({draw(rng, nyquist_rad_per_s), nuisance_start(kinds)});
+    full_starts.push_back({draw(rng, nyquist_rad_per_s), nuisance_start(kinds), kinds});
+
+  // Per log, the fit's statistics at the run's solution (score_logs), pooled RMSE over the
+  // noise estimated from the residual (explained).
+  const std::vector<std::string> nuisance_names = spec.NuisanceNames();
+  auto physical_values = [&](const Run& run) {
+    std::vector<double> v;
+    for (size_t i = 0; i < P; ++i)  // fixed values exactly as given, not through exp(log(v))
+      v.push_back(spec.physical[i].free ? FromSolver(params[i], run.physical[i])
+                                        : spec.physical[i].value);
+    return v;
+  };
+  auto score_logs = [&](const Run& run, const std::vector<InitialStateKind>& kind) {
+    const std::vector<double> values = physical_values(run);
+    std::vector<LogFit> fits;
+    for (size_t l = 0; l < logs.size(); ++l) {
+      std::vector<double> si(Q);
+      for (size_t i = 0; i < Q; ++i) si[i] = run.nuisance[l][i] * NuisanceUnit(model, i);
+      const std::vector<double> prediction =
+          PredictOutput(model, values, logs[l], si, kind[l], options.model);
+      // Samples the cost did not fit: skipped, or (a window with a delay) output from before
+      // the log's first input.
+      size_t skip = options.skip_samples;
+      while (skip < logs[l].size() &&
+             DelayedSampleWeight(logs[l].t_s, logs[l].t_s[skip] - si[kDelay], kind[l]) < 1.0)
+        ++skip;
+      LogFit fit = ScoreFit(logs[l], prediction, skip);
+      std::vector<double> residual;
+      for (size_t i = skip; i < logs[l].size(); ++i)
+        residual.push_back(logs[l].y_m[i] - prediction[i]);
+      fit.fitted_samples = residual.size();
+      fit.noise_m = EstimateNoise_m(residual);
+      fit.residual_lag1 = LagOneCorrelation(residual);
+      fit.sample_interval_s = logs[l].MedianInterval_s();
+      fit.offset_m = si[kOffset];
+      fit.drift_m_per_s = si[kDrift];
+      fit.delay_s = si[kDelay];
+      fit.initial_state = kind[l];
+      fit.initial_state_reason = reasons[l];
+      // States the kind does not use are null in the output, not a misleading 0.
+      for (size_t i = kNuisanceBase; i < Q; ++i)
+        fit.state0.push_back(
+            spec.NuisanceFree(i, kind[l]) || spec.nuisance[i].HasValue() ? si[i] : std::nan(""));
+      fits.push_back(fit);
+    }
+    return fits;
+  };
+  auto explained = [&](const Run& run, const std::vector<InitialStateKind>& kind) {
+    try {
+      return RmseOverNoise(score_logs(run, kind));
+    } catch (const InvalidArgument&) {
+      return double(INFINITY);
+    }
+  };
 
   std::unique_ptr<Run> best;
-  const int starts = static_cast<int>(full_starts.size());
-  result.starts = starts;
-  for (int s = 0; s < starts; ++s) {
-    std::unique_ptr<Run> run =
-        solve(full, kinds, full_starts[s].physical, full_starts[s].nuisance, full_settings, s,
-              starts, best ? best->summary.final_cost : INFINITY);
+  std::vector<InitialStateKind> best_kinds;
+  // Estimating the state at the first sample always fits at least as well, so such a run
+  // replaces one of another kind only when its cost is clearly lower (as in the screening).
+  auto better = [&](const Run& run, const std::vector<InitialStateKind>& kind) {
+    if (!run.usable()) return false;
+    if (!best) return true;
+    const bool estimates = kind.front() == InitialStateKind::kEstimate;
+    const bool best_estimates = best_kinds.front() == InitialStateKind::kEstimate;
+    const double factor = estimates == best_estimates ? 1.0 : estimates ? 0.64 : 1.0 / 0.64;
+    return run.summary.final_cost < factor * best->summary.final_cost;
+  };
+  int starts = static_cast<int>(full_starts.size());
+  auto fit_start = [&](const Start& start, int s, const Settings& settings) {
+    std::unique_ptr<Run> run = solve(full, start.kinds, start.physical, start.nuisance, settings, s,
+                                     starts, best ? best->summary.final_cost : INFINITY);
     result.total_iterations += static_cast<int>(run->summary.iterations.size()) - 1;
-    if (run->usable() && (!best || run->summary.final_cost < best->summary.final_cost)) {
+    if (better(*run, start.kinds)) {
       best = std::move(run);
+      best_kinds = start.kinds;
       result.best_start = s;
     }
+  };
+  for (int s = 0; s < starts; ++s) fit_start(full_starts[s], s, full_settings);
+  // Escalation (docs/identify.md, "Global search"): a best fit whose RMSE is well above the
+  // noise it estimates from its own residual is a local minimum or a model that does not
+  // describe the log. The next screened starts, of either initial-state kind, then get full
+  // fits too (abandoned when they head for no better minimum), until one explains the log or
+  // kEscalationFits more have run.
+  if (best && !reserve.empty() && explained(*best, best_kinds) > kTrustedRmseOverNoise) {
+    const Settings escalation{options.max_iterations, options.function_tolerance,
+                              options.abandon_after_iterations > 0
+                                  ? options.abandon_after_iterations
+                                  : kEscalationPatience};
+    const size_t extra = std::min(reserve.size(), kEscalationFits);
+    starts += static_cast<int>(extra);
+    result.escalated = static_cast<int>(extra);
+    for (size_t e = 0; e < extra; ++e) {
+      fit_start(reserve[e], starts - int(extra) + int(e), escalation);
+      if (result.best_start == starts - int(extra) + int(e) &&
+          explained(*best, best_kinds) <= kTrustedRmseOverNoise)
+        break;
+    }
   }
+  result.starts = starts;
   if (!best)
     throw InvalidArgument(
         "identify: no start gave a usable fit (the model diverged or could not be evaluated "
         "at every start); give start values with --start or --spec, or bounds");
+  if (best_kinds != kinds) {
+    for (size_t l = 0; l < logs.size(); ++l)
+      reasons[l] += "; the escalation's full fits reached a clearly lower cost with " +
+                    InitialStateKindName(best_kinds[l]) + ", which is used";
+    kinds = best_kinds;
+  }
 
-  for (size_t i = 0; i < P; ++i)  // fixed values exactly as given, not through exp(log(v))
-    result.values.push_back(spec.physical[i].free ? FromSolver(params[i], best->physical[i])
-                                                  : spec.physical[i].value);
+  result.values = physical_values(*best);
   std::vector<FreeCoordinate> free;
   for (size_t i = 0; i < P; ++i) {
     const std::string& name = params[i].name;
@@ -618,41 +706,20 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
       free.push_back({best->physical.data(), static_cast<int>(i), name, result.values[i],
                       params[i].positive, params[i].scale});
   }
-  const std::vector<std::string> nuisance_names = spec.NuisanceNames();
-  size_t samples = 0;
   for (size_t l = 0; l < logs.size(); ++l) {
-    const std::vector<double>& nu = best->nuisance[l];
-    std::vector<double> si(Q);
+    std::vector<double>& nu = best->nuisance[l];
     for (size_t i = 0; i < Q; ++i) {
-      si[i] = nu[i] * NuisanceUnit(model, i);
       const std::string name = nuisance_names[i] + "[" + std::to_string(l) + "]";
       const bool is_free = spec.NuisanceFree(i, kinds[l]);
       (is_free ? result.free : result.fixed).push_back(name);
       if (is_free)
-        free.push_back(
-            {nu.data(), static_cast<int>(i), name, si[i], false, NuisanceUnit(model, i)});
+        free.push_back({nu.data(), static_cast<int>(i), name, nu[i] * NuisanceUnit(model, i), false,
+                        NuisanceUnit(model, i)});
     }
-    const std::vector<double> prediction =
-        PredictOutput(model, result.values, logs[l], si, kinds[l], options.model);
-    LogFit fit = ScoreFit(logs[l], prediction, options.skip_samples);
-    std::vector<double> residual;
-    for (size_t i = options.skip_samples; i < logs[l].size(); ++i)
-      residual.push_back(logs[l].y_m[i] - prediction[i]);
-    fit.noise_m = EstimateNoise_m(residual);
-    fit.residual_lag1 = LagOneCorrelation(residual);
-    fit.sample_interval_s = logs[l].MedianInterval_s();
-    fit.offset_m = si[kOffset];
-    fit.drift_m_per_s = si[kDrift];
-    fit.delay_s = si[kDelay];
-    fit.initial_state = kinds[l];
-    fit.initial_state_reason = reasons[l];
-    // States the kind does not use are null in the output, not a misleading 0.
-    for (size_t i = kNuisanceBase; i < Q; ++i)
-      fit.state0.push_back(
-          spec.NuisanceFree(i, kinds[l]) || spec.nuisance[i].HasValue() ? si[i] : std::nan(""));
-    result.logs.push_back(fit);
-    samples += logs[l].size() - std::min(options.skip_samples, logs[l].size());
   }
+  result.logs = score_logs(*best, kinds);
+  size_t samples = 0;
+  for (const LogFit& f : result.logs) samples += f.fitted_samples;
   result.identifiability_note = spec.IdentifiabilityNote();
   double lag1 = 0.0;
   for (const LogFit& f : result.logs) lag1 = std::max(lag1, f.residual_lag1);
@@ -664,6 +731,7 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
   result.final_cost = best->summary.final_cost;
   result.solver_report = best->summary.BriefReport();
   result.diagnostics = Diagnose(result, spec, options.model);
+  WithholdUntrustedIntervals(&result);
   result.wall_time_s = Seconds(t_start);
   return result;
 }

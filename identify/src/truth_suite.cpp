@@ -69,7 +69,7 @@ std::array<double, kIdentifiable> Identifiable(const StageParams& s) {
 // 95 % interval of identifiable parameter i from the result, or false when it has none.
 bool Interval(const IdentifyResult& r, int i, double* low, double* high) {
   const Uncertainty& u = r.uncertainty;
-  if (!u.available) return false;
+  if (!u.Reported()) return false;
   if (i < 2) {
     const auto* c = u.Combination(i == 0 ? "m_over_k_s2" : "b_over_k_s");
     if (!c || !std::isfinite(c->std_error)) return false;
@@ -105,6 +105,9 @@ CaseVerdict JudgeCase(const SuiteCase& c, const IdentifyOptions& base) {
   v.warnings = static_cast<int>(fit.diagnostics.warnings.size());
   v.chosen_initial_state = InitialStateKindName(fit.logs.front().initial_state);
   v.rmse_over_noise = fit.logs.front().rmse_m / c.generate.noise_m;
+  v.rmse_over_estimated_noise = fit.diagnostics.rmse_over_noise;
+  v.residual_lag1 = fit.logs.front().residual_lag1;
+  v.intervals = fit.uncertainty.Reported();
 
   // The noise floor: the same fit started at the truth (k fixed where the default fixes it).
   ParameterSpec at_truth = spec;

@@ -1,6 +1,6 @@
 // The generated-truth acceptance suite of pzt identify (truth_suite.hpp), case by case:
-//   pzt_identify_suite [--cases N] [--first I] [--seed S] [--multistart K] [--screening-starts K]
-//                      [--markdown]
+//   pzt_identify_suite [--cases N] [--first I] [--only I,J,...] [--seed S] [--multistart K]
+//                      [--screening-starts K] [--markdown]
 // prints one line per case and the summary; exit 0 when the suite passes, 1 when it does not,
 // 2 on bad arguments. --multistart / --screening-starts replace the default command's values
 // (to compare search strategies on the same cases).
@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include "pzt/core/errors.hpp"
 #include "pzt/core/parse.hpp"
@@ -17,8 +18,8 @@
 namespace {
 
 void Usage() {
-  std::cerr << "usage: pzt_identify_suite [--cases N] [--first I] [--seed S] [--multistart K] "
-               "[--screening-starts K] [--markdown]\n";
+  std::cerr << "usage: pzt_identify_suite [--cases N] [--first I] [--only I,J,...] [--seed S] "
+               "[--multistart K] [--screening-starts K] [--markdown]\n";
 }
 
 }  // namespace
@@ -26,6 +27,7 @@ void Usage() {
 int main(int argc, char** argv) {
   using namespace pzt::identify;
   int cases = 48, first = 0;
+  std::vector<int> only;  // case indices instead of first .. first + cases - 1
   uint64_t seed = 1;
   bool markdown = false;
   IdentifyOptions options;
@@ -47,7 +49,15 @@ int main(int argc, char** argv) {
             static_cast<int>(pzt::ToInteger(next(), "--screening-starts", 0, 1000));
       else if (a == "--first")
         first = static_cast<int>(pzt::ToInteger(next(), "--first", 0, 100000));
-      else if (a == "--markdown")
+      else if (a == "--only") {
+        std::string list = next();
+        for (size_t pos = 0; pos <= list.size();) {
+          const size_t comma = std::min(list.find(',', pos), list.size());
+          only.push_back(
+              static_cast<int>(pzt::ToInteger(list.substr(pos, comma - pos), "--only", 0, 100000)));
+          pos = comma + 1;
+        }
+      } else if (a == "--markdown")
         markdown = true;
       else
         throw pzt::InvalidArgument("unknown argument '" + a + "'");
@@ -60,9 +70,12 @@ int main(int argc, char** argv) {
   }
   std::vector<CaseVerdict> verdicts;
   if (markdown)
-    std::cout << "| case | verdict | worst error | worst in half-widths | RMSE/noise | initial "
-                 "state | warnings | s |\n|---|---|---|---|---|---|---|---|\n";
-  for (int i = first; i < first + cases; ++i) {
+    std::cout << "| case | verdict | worst error | worst in half-widths | RMSE/noise | RMSE/"
+                 "estimated noise | initial state | warnings | s |\n"
+                 "|---|---|---|---|---|---|---|---|---|\n";
+  if (only.empty())
+    for (int i = first; i < first + cases; ++i) only.push_back(i);
+  for (int i : only) {
     CaseVerdict v;
     try {
       v = JudgeCase(MakeSuiteCase(i, seed), options);
@@ -80,14 +93,16 @@ int main(int argc, char** argv) {
                                 : !v.rmse_ok        ? "right, RMSE high"
                                                     : "right";
     char line[512];
-    std::snprintf(line, sizeof line,
-                  markdown ? "| %s | %s | %s %+.3f %% (floor %+.3f %%) | %.1f | %.3f | %s | %d | "
-                             "%.2f |\n"
-                           : "%-44s %-22s worst %-5s %+8.3f %% (floor %+.3f %%, %.1f half-widths)"
-                             "  RMSE/noise %.3f  %s  warnings %d  %.2f s\n",
-                  v.label.c_str(), verdict.c_str(), IdentifiableNames()[worst].c_str(),
-                  100 * v.error[worst], 100 * v.floor_error[worst], v.half_widths[worst],
-                  v.rmse_over_noise, v.chosen_initial_state.c_str(), v.warnings, v.seconds);
+    std::snprintf(
+        line, sizeof line,
+        markdown ? "| %s | %s | %s %+.3f %% (floor %+.3f %%) | %.1f | %.3f | %.3f%s | %s | "
+                   "%d | %.2f |\n"
+                 : "%-44s %-22s worst %-5s %+8.3f %% (floor %+.3f %%, %.1f half-widths)"
+                   "  RMSE/noise %.3f (estimated %.3f%s)  %s  warnings %d  %.2f s\n",
+        v.label.c_str(), verdict.c_str(), IdentifiableNames()[worst].c_str(), 100 * v.error[worst],
+        100 * v.floor_error[worst], v.half_widths[worst], v.rmse_over_noise,
+        v.rmse_over_estimated_noise, v.intervals ? "" : ", no intervals",
+        v.chosen_initial_state.c_str(), v.warnings, v.seconds);
     std::cout << line << std::flush;
     verdicts.push_back(v);
   }

@@ -16,6 +16,18 @@ using testing::Stage;
 const StageParams kTruth;
 constexpr double kNoise_m = 1e-8;
 
+// The stage parameters with a standard error other than m and b (not identifiable alone)
+// within `errors` of them from the truth.
+void ExpectTruthWithinStdErrors(const IdentifyResult& r, double errors) {
+  for (size_t i = 0; i < r.uncertainty.names.size(); ++i) {
+    const std::string& name = r.uncertainty.names[i];
+    if (name == "m" || name == "b" || name.find('[') != std::string::npos) continue;
+    EXPECT_LE(std::abs(r.uncertainty.value[i] - GetStageParameter(kTruth, name)),
+              errors * r.uncertainty.std_error[i])
+        << name;
+  }
+}
+
 class identify_DefaultStart : public ::testing::TestWithParam<Excitation> {};
 
 TEST_P(identify_DefaultStart, RecoversIdentifiableParametersAtNoiseLevel) {
@@ -28,13 +40,7 @@ TEST_P(identify_DefaultStart, RecoversIdentifiableParametersAtNoiseLevel) {
   EXPECT_DOUBLE_EQ(Stage(r).k_N_per_m, kTruth.k_N_per_m);  // fixed by default
   // The standard errors are honest: the truth lies within 5 of them.
   ASSERT_TRUE(r.uncertainty.available) << r.uncertainty.message;
-  for (size_t i = 0; i < r.uncertainty.names.size(); ++i) {
-    const std::string& name = r.uncertainty.names[i];
-    if (name == "m" || name == "b" || name.find('[') != std::string::npos) continue;
-    EXPECT_LE(std::abs(r.uncertainty.value[i] - GetStageParameter(kTruth, name)),
-              5 * r.uncertainty.std_error[i])
-        << name;
-  }
+  ExpectTruthWithinStdErrors(r, 5);
   const auto* b_over_k = r.uncertainty.Combination("b_over_k_s");
   ASSERT_NE(b_over_k, nullptr);
   EXPECT_NEAR(b_over_k->value, kTruth.b_Ns_per_m / kTruth.k_N_per_m, 5 * b_over_k->std_error);
@@ -119,6 +125,58 @@ TEST(identify_Delay, IsRecoveredWhenFreeAndTradesOffAgainstTheFastPole) {
   StageParams with_true_m = Stage(r);
   with_true_m.m_kg = kTruth.m_kg / kTruth.k_N_per_m * Stage(r).k_N_per_m;
   ExpectIdentifiableNear(with_true_m, kTruth, 0.005);
+}
+
+TEST(identify_Delay, AWindowIsNotFittedBeforeItsFirstInput) {
+  // A window cut mid-motion from a longer run, its sensor 10 samples late: the first 10 samples
+  // show motion from before the log's first input, which the model cannot know. Fitted, they
+  // distort the fit (on the suite's 2 kHz triangle window m/k was 3x off with a tight
+  // interval); the cost leaves them out, and so does the RMSE.
+  GenerateOptions o;
+  o.excitation = Excitation::kRandomTriangles;
+  o.duration_s = 0.3;
+  o.seed = 42;
+  o.start = GeneratedStart::kWindow;
+  o.delay_samples = 10;
+  const StageLog log = GenerateLog(kTruth, o);
+  ParameterSpec spec;
+  spec.Fix("delay", 1e-3);  // known: free, it would trade off against the fast pole
+  for (const char* name : {"m", "b", "d", "alpha", "beta", "gamma"})
+    spec.SetStart(name, GetStageParameter(kTruth, name));
+  IdentifyOptions options;
+  options.initial_state = InitialStateChoice::kEstimate;
+  options.screening_starts = 0;
+  const IdentifyResult r = Identify({log}, spec, options);
+  // The RMSE of a fit that includes those samples is 7 % above the noise; the parameters are
+  // within their intervals (0.3 s determine gamma to about 4 %).
+  EXPECT_LE(r.logs[0].rmse_m, 1.05 * kNoise_m);
+  ASSERT_TRUE(r.uncertainty.Reported()) << r.uncertainty.message;
+  ExpectTruthWithinStdErrors(r, 4);
+  const auto* m_over_k = r.uncertainty.Combination("m_over_k_s2");
+  EXPECT_NEAR(m_over_k->value, kTruth.m_kg / kTruth.k_N_per_m, 4 * m_over_k->std_error);
+  EXPECT_NEAR(double(r.logs[0].fitted_samples), double(log.size() - 10), 1.0);
+}
+
+TEST(identify_Diagnostics, AFitThatDoesNotExplainTheLogWithholdsItsIntervals) {
+  const StageLog log = Generated(Excitation::kRandomTriangles, 0.3, 96);
+  ParameterSpec wrong;
+  wrong.Fix("alpha", 0.1);  // far from the truth's 0.38: the fit cannot reach the noise
+  const IdentifyResult r = Identify({log}, wrong, IdentifyOptions{});
+  ASSERT_GT(r.diagnostics.rmse_over_noise, kTrustedRmseOverNoise);
+  EXPECT_TRUE(r.uncertainty.available);
+  EXPECT_TRUE(r.uncertainty.withheld);
+  EXPECT_FALSE(r.uncertainty.Reported());
+  const nlohmann::json j = FitToJson(r, {}, IdentifyOptions{});
+  EXPECT_TRUE(j.at("std_error").is_null());
+  EXPECT_TRUE(j.at("ci95").is_null());
+  EXPECT_TRUE(j.at("intervals_withheld").get<bool>());
+  EXPECT_FALSE(j.at("rank_deficient").get<bool>());
+  EXPECT_TRUE(j.at("conditional_uncertainty").at("std_error").contains("beta"));
+  // The right model on the same log explains it and reports its intervals.
+  const IdentifyResult right = Identify({log}, ParameterSpec{}, IdentifyOptions{});
+  EXPECT_LE(right.diagnostics.rmse_over_noise, kTrustedRmseOverNoise);
+  EXPECT_TRUE(right.uncertainty.Reported());
+  EXPECT_FALSE(FitToJson(right, {}, IdentifyOptions{}).contains("conditional_uncertainty"));
 }
 
 TEST(identify_RobustLoss, HuberIgnoresOutliersThatBiasLeastSquares) {

@@ -143,6 +143,22 @@ TEST(tune_Robust, FitWithoutUncertaintyIsRefusedNamingTheFile) {
   const PlantDistribution d = PlantDistribution::FromFitJson(fit, "fit.json");
   EXPECT_EQ(d.names, std::vector<std::string>{"m"});  // nuisances are not the plant's
   EXPECT_EQ(d.nominal.m_kg, 2.0);
+  EXPECT_FALSE(d.conditional);
+}
+
+TEST(tune_Robust, WithheldIntervalsAreDrawnFromTheConditionalOnesAndSaySo) {
+  // A fit that does not explain its log reports no intervals and keeps the ones that assume
+  // the model right apart (identify's fit.json); the draw uses those and is marked.
+  nlohmann::json fit = {{"parameters", {{"m", 2.0}}},
+                        {"std_error", nullptr},
+                        {"correlation", nullptr},
+                        {"correlation_order", {"m"}},
+                        {"intervals_withheld", true}};
+  fit["conditional_uncertainty"] = {{"std_error", {{"m", 0.25}}}, {"correlation", {{1.0}}}};
+  const PlantDistribution d = PlantDistribution::FromFitJson(fit, "fit.json");
+  EXPECT_TRUE(d.conditional);
+  ASSERT_EQ(d.std_error.size(), 1u);
+  EXPECT_EQ(d.std_error[0], 0.25);
 }
 
 // The sensor in front of a sampled law: quantised to multiples of the step, noise of the

@@ -48,11 +48,20 @@ PlantDistribution PlantDistribution::FromFitJson(const nlohmann::json& fit,
                       "correlation_order of `pzt identify`'s fit.json); " +
                           what + " is missing or null");
   };
-  for (const char* key : {"std_error", "correlation", "correlation_order"})
-    if (!fit.contains(key) || fit.at(key).is_null()) throw missing(key);
+  // A fit that does not explain its log withholds its intervals and keeps the ones that assume
+  // the model right apart; the draw then uses those, and says so (conditional).
+  const bool withheld = fit.contains("std_error") && fit.at("std_error").is_null() &&
+                        fit.contains("conditional_uncertainty") &&
+                        fit.at("conditional_uncertainty").is_object();
+  const nlohmann::json& source = withheld ? fit.at("conditional_uncertainty") : fit;
+  d.conditional = withheld;
+  for (const char* key : {"std_error", "correlation"})
+    if (!source.contains(key) || source.at(key).is_null()) throw missing(key);
+  if (!fit.contains("correlation_order") || fit.at("correlation_order").is_null())
+    throw missing("correlation_order");
   const nlohmann::json& order = fit.at("correlation_order");
-  const nlohmann::json& rows = fit.at("correlation");
-  const nlohmann::json& errors = fit.at("std_error");
+  const nlohmann::json& rows = source.at("correlation");
+  const nlohmann::json& errors = source.at("std_error");
   if (!order.is_array() || !rows.is_array() || rows.size() != order.size())
     throw InputError(file, 0, "correlation", "must be a square matrix over correlation_order");
   std::vector<size_t> kept;

@@ -21,6 +21,19 @@ struct Diagnostics {
   std::vector<std::string> warnings;
 };
 
+// A fit explains its logs when its pooled RMSE is at most this many times the noise estimated
+// from its residual. A fit that does not is a local minimum or a model that does not describe
+// the log: its intervals, which assume the model right and the minimum global, are withheld.
+constexpr double kTrustedRmseOverNoise = 1.1;
+
+// Pooled RMSE over pooled noise estimate of fit logs (LogFit::noise_m filled); infinity when
+// the noise estimate is 0.
+double RmseOverNoise(const std::vector<LogFit>& fits);
+
+// Moves the result's intervals out of the reported ones (Uncertainty::withheld) when the fit
+// does not explain its logs (diagnostics.rmse_over_noise > kTrustedRmseOverNoise).
+void WithholdUntrustedIntervals(IdentifyResult* result);
+
 // Standard deviation of white noise in `residual` from its third differences (which remove
 // any model error smooth over 3 samples): 1.4826 MAD / sqrt(20), robust to outliers.
 double EstimateNoise_m(const std::vector<double>& residual);

@@ -67,6 +67,7 @@ struct IdentifyOptions {
 struct LogFit {
   std::string file;
   size_t samples = 0;
+  size_t fitted_samples = 0;  // fit logs: those the cost fitted (not skipped)
   double rmse_m = 0.0, max_abs_error_m = 0.0;
   double fit_percent = 0.0;  // 100 (1 - ||y - yhat|| / ||y - mean(y)||)
   double offset_m = 0.0, drift_m_per_s = 0.0, delay_s = 0.0;
@@ -100,6 +101,7 @@ struct IdentifyResult {
   int starts = 0, best_start = -1;  // full fits; start 0 is the best screened or default start
   int screened = 0;                 // screening fits (starts x initial-state kinds tried)
   int screening_iterations = 0;
+  int escalated = 0;        // full fits added because the best one did not explain the log
   double final_cost = 0.0;  // 1/2 sum of squared residuals in um^2
   double wall_time_s = 0.0;
   std::string solver_report;  // Ceres' brief report of the winning start

@@ -73,6 +73,17 @@ T InterpolateOutput(const std::vector<double>& t, const std::vector<T>& x, const
          (-2.0 * s3 + 3.0 * s2) * x[i + 1] + (s3 - s2) * h * v[i + 1];
 }
 
+// The weight of a sample whose output the model gives at `time` (its time minus the delay).
+// Before the first sample the model holds the first sample's output: right for a log that starts
+// at rest (rest, zero-history), unknown for one cut from a longer run (estimate), whose samples
+// that early are not fitted. The weight falls linearly to 0 over one sample interval before the
+// first sample, so that the cost stays continuous in the delay.
+inline double DelayedSampleWeight(const std::vector<double>& t, double time,
+                                  InitialStateKind initial) {
+  if (initial != InitialStateKind::kEstimate || time >= t.front() || t.size() < 2) return 1.0;
+  return std::max(0.0, 1.0 + (time - t.front()) / (t[1] - t[0]));
+}
+
 // Derivative slot `slot` of a scalar, and seeding it: nothing for double.
 template <typename T>
 double Derivative(const T&, int) {
@@ -152,14 +163,17 @@ class ModelCost final : public ceres::CostFunction {
     double* j_params = jacobians ? jacobians[0] : nullptr;
     double* j_nuisance = jacobians ? jacobians[1] : nullptr;
     bool finite = true;
-    // Residual i from the modelled output at t_i - delay and its slope there.
-    auto emit = [&](size_t i, const T& modelled, double slope) {
+    // Residual i, weighted by `weight`, from the modelled output at t_i - delay and its slope
+    // there; weight_rate = d weight / d delay.
+    auto emit = [&](size_t i, const T& modelled, double slope, double weight = 1.0,
+                    double weight_rate = 0.0) {
       const double drift_time = t[i] - t.front();
       const double prediction = ScalarValue(modelled) + base[kOffset] + base[kDrift] * drift_time;
       finite = finite && std::isfinite(prediction);
-      const bool fitted = i >= spec_.skip_samples;
-      residuals[i] = fitted ? (y[i] - prediction) * kResidualPerMetre : 0.0;
-      const double d = fitted ? -kResidualPerMetre : 0.0;  // d residual / d prediction
+      if (i < spec_.skip_samples) weight = weight_rate = 0.0;
+      const double error = (y[i] - prediction) * kResidualPerMetre;
+      residuals[i] = weight * error;
+      const double d = -weight * kResidualPerMetre;  // d residual / d prediction
       if (j_params)
         for (int k = 0; k < kParameters; ++k)
           j_params[i * kParameters + k] = d * Derivative(modelled, k);
@@ -167,7 +181,7 @@ class ModelCost final : public ceres::CostFunction {
         double* row = j_nuisance + i * kNuisance;
         row[kOffset] = d * kNuisanceUnit[kOffset];
         row[kDrift] = d * kNuisanceUnit[kDrift] * drift_time;
-        row[kDelay] = -d * kNuisanceUnit[kDelay] * slope;
+        row[kDelay] = kNuisanceUnit[kDelay] * (-d * slope + weight_rate * error);
         for (int k = 0; k < kStates; ++k)
           row[kNuisanceBase + k] = d * Derivative(modelled, kParameters + k);
       }
@@ -189,7 +203,10 @@ class ModelCost final : public ceres::CostFunction {
     if (!ok) return false;
     for (size_t i = 0; i < t.size(); ++i) {
       const double time = t[i] - base[kDelay];
-      emit(i, InterpolateOutput(t, x, rate, time), InterpolatedSlope(t, x, rate, time));
+      const double weight = DelayedSampleWeight(t, time, in.initial);
+      const double weight_rate = weight > 0 && weight < 1 ? -1.0 / (t[1] - t[0]) : 0.0;
+      emit(i, InterpolateOutput(t, x, rate, time), InterpolatedSlope(t, x, rate, time), weight,
+           weight_rate);
     }
     return finite;
   }

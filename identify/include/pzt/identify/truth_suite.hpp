@@ -46,7 +46,11 @@ struct CaseVerdict {
   std::array<double, kIdentifiable> floor_error{};  // of the fit started at the truth
   std::array<double, kIdentifiable> half_widths{};  // |error| in 95 % half-widths (NaN: none)
   double rmse_over_noise = 0.0;                     // RMSE / the generated noise
-  double seconds = 0.0;                             // wall time of the default fit
+  // What the fit itself can see: RMSE over the noise it estimates from its residual, and that
+  // residual's lag-1 correlation; whether it gave intervals.
+  double rmse_over_estimated_noise = 0.0, residual_lag1 = 0.0;
+  bool intervals = false;
+  double seconds = 0.0;  // wall time of the default fit
   int warnings = 0;
   std::string chosen_initial_state;
   std::string failed;  // the parameters that make the fit wrong, comma-separated

@@ -24,6 +24,11 @@ struct Uncertainty {
   // False when the Jacobian is rank-deficient (a flat direction: the free parameters are not
   // all identifiable from these logs) or the covariance failed; message says which.
   bool available = false;
+  // Computed but not to be reported as intervals: the fit does not explain its logs
+  // (diagnostics.hpp, WithholdUntrustedIntervals); they hold only if the model and the minimum
+  // are right.
+  bool withheld = false;
+  bool Reported() const { return available && !withheld; }
   std::string message;
   std::vector<std::string> names;  // free parameters, in the order of the matrices
   double std_error_factor = 1.0;   // the widening for a correlated residual (>= 1)

@@ -37,6 +37,9 @@ struct PlantDistribution {
   std::vector<std::string> names;  // stage parameters with a standard error
   std::vector<double> std_error;   // in the parameters' units
   Eigen::MatrixXd correlation;     // of names, in the solver's coordinates
+  // From the fit's conditional_uncertainty: the fit did not explain its log, so its intervals
+  // hold only if the model is right (the caller should say so).
+  bool conditional = false;
   // From a fit.json; InputError naming the file when it has no usable uncertainty.
   static PlantDistribution FromFitJson(const nlohmann::json& fit, const std::string& file);
   void Validate() const;
