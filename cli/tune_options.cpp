@@ -165,12 +165,13 @@ namespace {
 // The fresh draw the result is checked on: its own seed, never the tuning draw's.
 constexpr std::uint64_t kCheckSeedOffset = 0x9E3779B97F4A7C15ull;
 
-tune::PlantDistribution RobustDistribution(const ObjectiveArgs& a) {
+// say_conditional: warn when the draw uses the fit's conditional intervals (once per run).
+tune::PlantDistribution RobustDistribution(const ObjectiveArgs& a, bool say_conditional) {
   if (a.loop.plant_file.empty())
     throw InvalidArgument("--robust needs --plant fit.json (a fit with its uncertainty)");
   tune::PlantDistribution d =
       tune::PlantDistribution::FromFitJson(ReadJsonFile(a.loop.plant_file), a.loop.plant_file);
-  if (d.conditional)
+  if (d.conditional && say_conditional)
     std::cerr << "pzt: warning: " << a.loop.plant_file
               << ": the fit does not explain its log (see its diagnostics), so it withholds its "
                  "intervals; the robust draw uses its conditional_uncertainty, which holds only "
@@ -195,7 +196,8 @@ std::unique_ptr<tune::RobustProblem> BuildRobustProblem(const ObjectiveArgs& a,
     if (a.robust_stat != "mean") throw InvalidArgument("--robust-stat needs --robust N");
     return nullptr;
   }
-  return std::make_unique<tune::RobustProblem>(RobustDistribution(a), RobustOptionsOf(a), factory);
+  return std::make_unique<tune::RobustProblem>(RobustDistribution(a, true), RobustOptionsOf(a),
+                                               factory);
 }
 
 nlohmann::json RobustJson(const ObjectiveArgs& a) {
@@ -210,7 +212,7 @@ nlohmann::json RobustCheckJson(const ObjectiveArgs& a, const LoopSpec<double>& b
                                const tune::Bounds& bounds, const PidGains& gains) {
   if (a.robust_check < 1) ThrowViolation("--robust-check", a.robust_check, ">= 1");
   const std::vector<StageParams> plants =
-      RobustDistribution(a).Draw(a.robust_check, a.robust_seed + kCheckSeedOffset);
+      RobustDistribution(a, false).Draw(a.robust_check, a.robust_seed + kCheckSeedOffset);
   std::vector<double> cost, raw, overshoot, settling_ms, phase_margin, ms;
   int diverged = 0;
   for (const StageParams& plant : plants) {

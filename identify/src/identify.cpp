@@ -106,6 +106,9 @@ constexpr size_t kEstimatedFromScreened = 3;
 // for no better minimum.
 constexpr size_t kEscalationFits = 4;
 constexpr int kEscalationPatience = 6;
+constexpr int kEscalationIterations = 60;
+// RK4 step of the screening times the fastest pole.
+constexpr double kScreeningStability = 2.0;
 
 // Fixes, bounds and manifolds of one block. free(i): whether slot i is estimated;
 // internal(i, v): a value in solver coordinates.
@@ -364,9 +367,11 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
     std::vector<StageLog> logs;
     std::vector<SampledSignal> inputs;
     size_t skip = 0;
+    ModelOptions model;
   };
   auto make_set = [&](size_t stride, double fraction) {
     LogSet set;
+    set.model = options.model;
     for (const StageLog& log : logs) {
       StageLog d;
       d.file = log.file;
@@ -419,6 +424,7 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
     int max_iterations;
     double function_tolerance;
     int abandon_after;
+    double abandon_margin = 1.5;  // EarlyAbandonment's margin over the cost to beat
   };
   const Settings full_settings{options.max_iterations, options.function_tolerance,
                                options.abandon_after_iterations};
@@ -436,7 +442,7 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
     ceres::Problem& problem = *run->problem;
     for (size_t l = 0; l < set.logs.size(); ++l) {
       LogCostSpec cost_spec{&set.inputs[l], &set.logs[l].y_m,
-                            SimulationInput{&set.inputs[l], kind[l], &options.model}, with_delay,
+                            SimulationInput{&set.inputs[l], kind[l], &set.model}, with_delay,
                             set.skip};
       ceres::CostFunction* cost = model.MakeCost(cost_spec);
       if (loss) cost = new PerSampleLoss(cost, loss);
@@ -460,7 +466,7 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
     solver.logging_type = ceres::SILENT;
     ProgressPrinter progress(options, t_start, index, starts);
     solver.callbacks.push_back(&progress);
-    EarlyAbandonment abandon(best_cost, settings.abandon_after, 1.5);
+    EarlyAbandonment abandon(best_cost, settings.abandon_after, settings.abandon_margin);
     if (std::isfinite(best_cost) && settings.abandon_after > 0)
       solver.callbacks.push_back(&abandon);
     ceres::Solve(solver, &problem, &run->summary);
@@ -479,10 +485,11 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
   // A start drawn around the default one. A draw whose fastest pole is beyond the samples'
   // Nyquist frequency is drawn again (up to 20 times): the log cannot resolve such a start,
   // and simulating it costs many steps.
-  auto draw = [&](std::mt19937_64& rng, double max_pole_rad_per_s) {
-    std::vector<double> v = start_values;
+  auto draw = [&](std::mt19937_64& rng, double max_pole_rad_per_s,
+                  const std::vector<double>& centre) {
+    std::vector<double> v = centre;
     for (int attempt = 0; attempt < 20; ++attempt) {
-      v = start_values;
+      v = centre;
       const double spread = std::log(options.multistart_spread);
       for (size_t i = 0; i < P; ++i) {
         if (!spec.physical[i].free) continue;
@@ -516,12 +523,34 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
     size_t longest = 0;
     for (const StageLog& log : logs) longest = std::max(longest, log.size());
     const size_t stride = std::max<size_t>(1, longest / 2000);
-    const LogSet coarse = make_set(stride, 1.0);
+    LogSet coarse = make_set(stride, 1.0);
+    // Screening ranks basins and needs no accuracy: RK4 steps up to kScreeningStability /
+    // |fastest pole| (stable to 2.78) take a quarter of the steps where a fast pole, not the
+    // sample rate, sets the step (the PI log: 800 rad/s at 200 Hz).
+    coarse.model.stability_fraction =
+        std::max(coarse.model.stability_fraction, kScreeningStability);
     const Settings screen_settings{kScreeningIterations, 1e-5, 0};
     std::mt19937_64 rng(options.seed ^ 0x5ca1ab1e5eedull);
     std::vector<std::vector<double>> candidates = {start_values};
-    for (int s = 0; s < options.screening_starts; ++s)
-      candidates.push_back(draw(rng, nyquist_rad_per_s / double(stride)));
+    // Under auto, a log may also be a window cut from a longer run: the default start for a
+    // log whose first state is unknown joins the candidates, with half as many draws around it
+    // as around the first.
+    std::vector<std::vector<double>> centres = {start_values};
+    if (options.initial_state == InitialStateChoice::kAuto &&
+        kinds.front() != InitialStateKind::kEstimate) {
+      std::vector<double> window_start =
+          model.DefaultStart(logs, given, values, InitialStateKind::kEstimate, options.model);
+      for (size_t i = 0; i < P; ++i)
+        window_start[i] =
+            std::clamp(window_start[i], spec.physical[i].lower, spec.physical[i].upper);
+      if (window_start != start_values) {
+        candidates.push_back(window_start);
+        centres.push_back(window_start);
+      }
+    }
+    for (size_t c = 0; c < centres.size(); ++c)
+      for (int s = 0; s < (c == 0 ? options.screening_starts : options.screening_starts / 2); ++s)
+        candidates.push_back(draw(rng, nyquist_rad_per_s / double(stride), centres[c]));
     std::vector<std::vector<InitialStateKind>> kind_sets = {kinds};
     if (options.initial_state == InitialStateChoice::kAuto)
       kind_sets.push_back(std::vector<InitialStateKind>(logs.size(), InitialStateKind::kEstimate));
@@ -586,7 +615,8 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
   // Explicit multi-start: further full fits from draws around the default start.
   std::mt19937_64 rng(options.seed);
   for (int s = 0; s < options.multistart; ++s)
-    full_starts.push_back({draw(rng, nyquist_rad_per_s), nuisance_start(kinds), kinds});
+    full_starts.push_back(
+        {draw(rng, nyquist_rad_per_s, start_values), nuisance_start(kinds), kinds});
 
   // Per log, the fit's statistics at the run's solution (score_logs), pooled RMSE over the
   // noise estimated from the residual (explained).
@@ -645,20 +675,20 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
   std::vector<InitialStateKind> best_kinds;
   // Estimating the state at the first sample always fits at least as well, so such a run
   // replaces one of another kind only when its cost is clearly lower (as in the screening).
-  auto better = [&](const Run& run, const std::vector<InitialStateKind>& kind) {
-    if (!run.usable()) return false;
-    if (!best) return true;
+  auto cost_to_beat = [&](const std::vector<InitialStateKind>& kind) {
+    if (!best) return double(INFINITY);
     const bool estimates = kind.front() == InitialStateKind::kEstimate;
     const bool best_estimates = best_kinds.front() == InitialStateKind::kEstimate;
     const double factor = estimates == best_estimates ? 1.0 : estimates ? 0.64 : 1.0 / 0.64;
-    return run.summary.final_cost < factor * best->summary.final_cost;
+    return factor * best->summary.final_cost;
   };
   int starts = static_cast<int>(full_starts.size());
+  // Solves a start fully and keeps it if it beats the best.
   auto fit_start = [&](const Start& start, int s, const Settings& settings) {
     std::unique_ptr<Run> run = solve(full, start.kinds, start.physical, start.nuisance, settings, s,
-                                     starts, best ? best->summary.final_cost : INFINITY);
+                                     starts, cost_to_beat(start.kinds));
     result.total_iterations += static_cast<int>(run->summary.iterations.size()) - 1;
-    if (better(*run, start.kinds)) {
+    if (run->usable() && run->summary.final_cost < cost_to_beat(start.kinds)) {
       best = std::move(run);
       best_kinds = start.kinds;
       result.best_start = s;
@@ -671,10 +701,11 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
   // fits too (abandoned when they head for no better minimum), until one explains the log or
   // kEscalationFits more have run.
   if (best && !reserve.empty() && explained(*best, best_kinds) > kTrustedRmseOverNoise) {
-    const Settings escalation{options.max_iterations, options.function_tolerance,
-                              options.abandon_after_iterations > 0
-                                  ? options.abandon_after_iterations
-                                  : kEscalationPatience};
+    const Settings escalation{
+        std::min(options.max_iterations, kEscalationIterations), options.function_tolerance,
+        options.abandon_after_iterations > 0 ? options.abandon_after_iterations
+                                             : kEscalationPatience,
+        1.0};
     const size_t extra = std::min(reserve.size(), kEscalationFits);
     starts += static_cast<int>(extra);
     result.escalated = static_cast<int>(extra);

@@ -25,7 +25,7 @@ struct Candidate {
 };
 
 void Score(const SampledSignal& input, const std::vector<double>& y, bool d_free,
-           const SimulationInput& setup, Candidate* c) {
+           const SimulationInput& setup, bool window, Candidate* c) {
   std::vector<double> p = c->values;
   const double d_unit = 1e-6;  // a stage-sized response: |x| stays below the divergence limit
   if (d_free) p[PiezoStage::kD] = d_unit;
@@ -34,7 +34,12 @@ void Score(const SampledSignal& input, const std::vector<double>& y, bool d_free
   const double state0[3] = {0.0, 0.0, 0.0};
   SimulationInput in = setup;
   in.input = &input;
+  // A window (its state at the first sample unknown) is scored from its second tenth on: the
+  // grid starts it from a guess, and the transient from that guess would rank the candidates
+  // by how well they mimic it.
+  const size_t from = window ? n / 10 : 0;
   const bool ok = PiezoStage::Simulate(p.data(), in, state0, [&](size_t i, double x, double) {
+    if (i < from) return;
     sx += x;
     sy += y[i];
     sxx += x * x;
@@ -42,7 +47,8 @@ void Score(const SampledSignal& input, const std::vector<double>& y, bool d_free
     syy += y[i] * y[i];
   });
   if (!ok) return;
-  const double var_x = sxx - sx * sx / n, cov = sxy - sx * sy / n, var_y = syy - sy * sy / n;
+  const double m = double(n - from);
+  const double var_x = sxx - sx * sx / m, cov = sxy - sx * sy / m, var_y = syy - sy * sy / m;
   const double g = d_free ? (var_x > 0 ? cov / var_x : 0.0) : 1.0;
   if (!(g > 0)) return;
   const double sse = var_y - 2 * g * cov + g * g * var_x;
@@ -183,7 +189,10 @@ std::vector<double> PiezoStage::DefaultStart(const std::vector<StageLog>& logs,
   const double range_V = std::max(*u_max - *u_min, 1e-9);
   const double dt = full.MedianInterval_s();
   const double duration = t.back() - t.front();
-  SimulationInput setup{&input, initial, &options};
+  // A log whose first state is unknown (estimate) is simulated from zero history (the state
+  // is not known to the grid) and scored from its second tenth on (Score).
+  const bool cut = initial == InitialStateKind::kEstimate;
+  SimulationInput setup{&input, cut ? InitialStateKind::kZeroHistory : initial, &options};
 
   // The slow mechanical time constant b/k over 2 sample intervals to 1/20 of the log (the fast
   // one 20 times shorter; the thesis stage has 27), then alpha and the saturation voltage
@@ -213,10 +222,10 @@ std::vector<double> PiezoStage::DefaultStart(const std::vector<StageLog>& logs,
   Shape shape{std::sqrt(tau_lo * tau_hi), 0.3, 5.0 / range_V, 0.5};
   Candidate best{values_for(shape, 1e-6)};
   const bool d_free = !given[kD];
-  Score(input, y, d_free, setup, &best);
+  Score(input, y, d_free, setup, cut, &best);
   auto try_shape = [&](const Shape& g) {
     Candidate c{values_for(g, best.values[kD])};
-    Score(input, y, d_free, setup, &c);
+    Score(input, y, d_free, setup, cut, &c);
     if (c.sse < best.sse) {
       best = c;
       shape = g;

@@ -122,6 +122,10 @@ TEST(identify_Delay, IsRecoveredWhenFreeAndTradesOffAgainstTheFastPole) {
   EXPECT_NEAR(r.logs[0].delay_s, lag * 1e-4, 0.05 * lag * 1e-4);
   // A delay looks like the fast mechanical pole, so m/k is the parameter that pays for it.
   EXPECT_GT(std::abs(u.correlation(delay, m)), 0.9);
+  bool named = false;  // a trade-off beyond 0.95 is named in the warnings
+  for (const std::string& w : r.diagnostics.warnings)
+    named = named || w.find("delay[0] and m trade off") != std::string::npos;
+  EXPECT_EQ(named, std::abs(u.correlation(delay, m)) > 0.95);
   StageParams with_true_m = Stage(r);
   with_true_m.m_kg = kTruth.m_kg / kTruth.k_N_per_m * Stage(r).k_N_per_m;
   ExpectIdentifiableNear(with_true_m, kTruth, 0.005);

@@ -28,8 +28,9 @@ TEST_P(identify_TruthSuite, DefaultFitIsRightAndNeverConfidentlyWrong) {
 
 // Cases 1 (random triangles from rest, held input: a local minimum from the default start
 // alone), 9 (a window cut mid-motion: the initial state must be estimated), 17 (2 kHz,
-// zero-history, held input, a 2-sample delay).
-INSTANTIATE_TEST_SUITE_P(Seeded, identify_TruthSuite, ::testing::Values(1, 9, 17),
+// zero-history, held input, a 2-sample delay), 11 (a chirp window: a local minimum at 2.3x
+// the noise unless every screened start is also solved with the state estimated).
+INSTANTIATE_TEST_SUITE_P(Seeded, identify_TruthSuite, ::testing::Values(1, 9, 11, 17),
                          [](const auto& info) { return "case" + std::to_string(info.param); });
 
 TEST(identify_TruthSuite, CriterionRejectsAFitLeftAtTheDefaultStart) {
