@@ -1,6 +1,7 @@
 // The cost of one log: the lean open-loop kernel against StageLoop, autodiff against finite
 // differences, a diverging run, and the per-sample robust loss.
 
+#include <cmath>
 #include <memory>
 
 #include <gtest/gtest.h>
@@ -120,6 +121,21 @@ TEST(identify_LogCost, ADivergingRunReturnsFalseInsteadOfNaN) {
   const double* parameters[] = {theta.data(), nuisance.data()};
   std::vector<double> residuals(log.size());
   EXPECT_FALSE(cost->Evaluate(parameters, residuals.data(), nullptr));
+}
+
+// A trial step can take log m so far down that m underflows to 0: the candidate is refused
+// (found by scripts/sanitize.sh as a division by zero in the pole of m s^2 + b s + k).
+TEST(identify_LogCost, AMassThatUnderflowsToZeroIsRefused) {
+  const StageLog log = testing::Generated(Excitation::kTriangle, 0.2, 3);
+  const SampledSignal input(log.t_s, log.u_V);
+  std::unique_ptr<ceres::CostFunction> cost(StageCost(input, log.y_m, false));
+  std::array<double, kParams> theta = Internal(StageParams{});
+  theta[PiezoStage::kM] = -1e4;  // exp(-1e4) == 0
+  const std::array<double, kNuisance> nuisance = {};
+  const double* parameters[] = {theta.data(), nuisance.data()};
+  std::vector<double> residuals(log.size());
+  EXPECT_FALSE(cost->Evaluate(parameters, residuals.data(), nullptr));
+  EXPECT_TRUE(std::isnan(PiezoStage::Pole(0.0, 4378.67, 3e5)));
 }
 
 TEST(identify_PerSampleLoss, CostIsTheSumOfTheLossAndItsGradientExact) {

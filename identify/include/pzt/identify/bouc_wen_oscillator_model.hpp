@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "pzt/core/band_limited_input.hpp"
@@ -58,8 +59,9 @@ class BoucWenOscillatorModel : public Model {
   static const BandLimitedInput& BandLimited(const SampledSignal& input);
 
   // Fastest pole [rad/s]: the small-motion stiffness k + alpha (z ~ alpha y), plus the damping's
-  // real part.
+  // real part. NaN (a candidate the fit refuses) unless m > 0.
   static double Pole(double m, double c, double k, double alpha) {
+    if (!(m > 0)) return std::numeric_limits<double>::quiet_NaN();
     return std::sqrt(std::max(0.0, k + alpha) / m) + std::abs(c) / (2 * m);
   }
 

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "pzt/core/integrator.hpp"
 #include "pzt/core/stage.hpp"
@@ -56,8 +57,9 @@ class PiezoStage : public Model {
   }
   static std::vector<double> Values(const StageParams& stage);
 
-  // |fastest root| of m s^2 + b s + k [rad/s].
+  // |fastest root| of m s^2 + b s + k [rad/s]; NaN (a candidate the fit refuses) unless m > 0.
   static double Pole(double m, double b, double k) {
+    if (!(m > 0)) return std::numeric_limits<double>::quiet_NaN();
     const double disc = b * b - 4 * m * k;
     return disc > 0 ? (b + std::sqrt(disc)) / (2 * m) : std::sqrt(k / m);
   }
