@@ -41,6 +41,7 @@ LoopSpec<double> OpenLoopTriangle() {
 
 double ConvergedIae(const LoopSpec<double>& spec) {
   SimulationOptions o;
+  o.integrator.method = IntegratorMethod::kDormandPrince45;
   o.integrator.relative_tolerance = o.integrator.absolute_tolerance = 1e-12;
   return SimulateLoop(spec, o).indices.iae;
 }
@@ -56,6 +57,8 @@ void RunSimulation(benchmark::State& state, const LoopSpec<double>& spec,
   state.counters["iae_rel_error"] = std::abs(r.indices.iae - reference) / reference;
   state.counters["steps"] = static_cast<double>(r.stats.steps);
   state.counters["derivative_evaluations"] = static_cast<double>(r.stats.derivative_evaluations);
+  state.counters["rejected"] = static_cast<double>(r.stats.rejected_steps);
+  state.counters["jacobians"] = static_cast<double>(r.stats.jacobians);
 }
 
 void BM_HybridStep80V_1s(benchmark::State& state) {
@@ -130,7 +133,7 @@ void BM_OpenLoopTriangle_1s(benchmark::State& state) {
 BENCHMARK(BM_OpenLoopTriangle_1s)->Unit(benchmark::kMicrosecond);
 
 // The hybrid step with the three gains as Jets: value and gradient, as the gradient tuners use.
-void BM_HybridStep80V_1s_GainGradient(benchmark::State& state) {
+void RunGainGradient(benchmark::State& state, const SimulationOptions& options) {
   using J = ceres::Jet<double, 3>;
   const LoopSpec<double> d = HybridStep();
   LoopSpec<J> spec;
@@ -142,12 +145,21 @@ void BM_HybridStep80V_1s_GainGradient(benchmark::State& state) {
   spec.observer_gain = d.observer_gain;
   SimulationResultT<J> r;
   for (auto _ : state) {
-    r = SimulateLoop(spec, SimulationOptions{});
+    r = SimulateLoop(spec, options);
     Keep(r.indices.iae.v);
   }
   state.counters["steps"] = static_cast<double>(r.stats.steps);
 }
+
+void BM_HybridStep80V_1s_GainGradient(benchmark::State& state) {
+  RunGainGradient(state, SimulationOptions{});
+}
 BENCHMARK(BM_HybridStep80V_1s_GainGradient)->Unit(benchmark::kMicrosecond);
+
+void BM_HybridStep80V_1s_GainGradient_DP45(benchmark::State& state) {
+  RunGainGradient(state, WithMethod(IntegratorMethod::kDormandPrince45));
+}
+BENCHMARK(BM_HybridStep80V_1s_GainGradient_DP45)->Unit(benchmark::kMicrosecond);
 
 // One derivative evaluation of the hybrid loop in mid-transient.
 void BM_KernelDerivatives(benchmark::State& state) {

@@ -58,7 +58,7 @@ void AddLoopOptions(CLI::App* c, LoopArgs* a) {
       ->capture_default_str()
       ->group("Controller");
   c->add_option("--integrator", a->integrator,
-                "dp45 (adaptive Dormand-Prince, --tolerance), ros34 (adaptive Rosenbrock-W, "
+                "expcol (default: adaptive exponential collocation, exact on the loop's linear part; loops with limits, slew, an observer on the applied voltage, a reference that is not piecewise constant or a uniform output grid run dp45), dp45 (adaptive Dormand-Prince, --tolerance), ros34 (adaptive Rosenbrock-W, "
                 "linearly implicit, --tolerance) or rk4 (fixed --step)")
       ->capture_default_str()
       ->group("Integrator");

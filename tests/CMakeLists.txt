@@ -14,7 +14,8 @@ endfunction()
 
 pzt_add_test(core_tests
   SOURCES core/hysteresis_test.cpp core/signals_test.cpp core/mechanics_test.cpp
-          core/integrator_test.cpp core/observer_test.cpp core/thesis_test.cpp
+          core/integrator_test.cpp core/exponential_collocation_test.cpp core/observer_test.cpp
+          core/thesis_test.cpp
           core/jet_test.cpp core/metrics_test.cpp core/sampled_data_test.cpp core/validation_test.cpp
           core/table_test.cpp core/parse_test.cpp
   LIBS pzt::core Ceres::ceres)

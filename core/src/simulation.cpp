@@ -31,15 +31,18 @@ std::string IntegratorMethodName(IntegratorMethod method) {
       return "ros34";
     case IntegratorMethod::kRungeKutta4:
       return "rk4";
+    case IntegratorMethod::kExponentialCollocation:
+      return "expcol";
   }
   return "?";
 }
 
 IntegratorMethod ParseIntegratorMethod(const std::string& name) {
-  for (IntegratorMethod m : {IntegratorMethod::kDormandPrince45, IntegratorMethod::kRosenbrock34,
-                             IntegratorMethod::kRungeKutta4})
+  for (IntegratorMethod m :
+       {IntegratorMethod::kExponentialCollocation, IntegratorMethod::kDormandPrince45,
+        IntegratorMethod::kRosenbrock34, IntegratorMethod::kRungeKutta4})
     if (name == IntegratorMethodName(m)) return m;
-  throw InvalidArgument("unknown integrator '" + name + "'; valid: dp45, ros34, rk4");
+  throw InvalidArgument("unknown integrator '" + name + "'; valid: expcol, dp45, ros34, rk4");
 }
 
 std::string IntegrationStatusName(IntegrationStatus s) {

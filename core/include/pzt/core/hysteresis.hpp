@@ -38,6 +38,18 @@ T RelaxationFactor(const T& c, const T& du) {
   return -expm1(-x) / c;
 }
 
+// RelaxationFactor with 1 / c given: below |c du| = 1e-3 (the small increments of most
+// integration steps) its Taylor series to fifth order, exact to ~1e-21 relative, instead of
+// expm1.
+template <typename T>
+T RelaxationFactorSeries(const T& c, const T& inv_c, const T& du) {
+  using std::expm1;
+  const T x = c * du;
+  if (std::abs(ScalarValue(x)) < 1e-3)
+    return du * (1.0 - x * (1.0 / 2 - x * (1.0 / 6 - x * (1.0 / 24 - x * (1.0 / 120)))));
+  return -expm1(-x) * inv_c;
+}
+
 // dh/du = gain - (beta s sgn(h) + gamma) |h|^n, integrated in u by RK4 on sub-increments small
 // against the voltage scale 1 / (beta + gamma) of the loop.
 template <typename T>
@@ -134,11 +146,7 @@ class HysteresisFromAnchor {
           inv_rate(ScalarValue(rate) != 0.0 ? T(T(1.0) / rate) : T(0.0)),
           slope_at_start(c.gain_m_per_V - rate * h_start) {}
     T At(const T& h_start, const T& du) const {
-      using std::expm1;
-      const T x = rate * du;
-      const T factor = std::abs(ScalarValue(x)) < 1e-8 ? T(du * (T(1.0) - T(0.5) * x))
-                                                       : T(-expm1(-x) * inv_rate);
-      return h_start + slope_at_start * factor;
+      return h_start + slope_at_start * detail::RelaxationFactorSeries(rate, inv_rate, du);
     }
   };
   struct Direction {

@@ -24,11 +24,21 @@
 
 #include "pzt/core/dormand_prince45.hpp"
 #include "pzt/core/errors.hpp"
+#include "pzt/core/exponential_collocation.hpp"
 #include "pzt/core/integrator_base.hpp"
 #include "pzt/core/rosenbrock34.hpp"
 #include "pzt/core/runge_kutta4.hpp"
 
 namespace pzt {
+
+namespace detail {
+template <class System, class = void>
+struct HasAffineSegments : std::false_type {};
+template <class System>
+struct HasAffineSegments<
+    System, std::void_t<decltype(std::declval<const System&>().AffineBetweenBreakpoints())>>
+    : std::true_type {};
+}  // namespace detail
 
 // Integrates sys from t0 to t1, starting from y (updated in place). on_output(t, side, y) is
 // called before the memory of the step is folded, so it may evaluate the system at t.
@@ -37,15 +47,29 @@ IntegrationStats Integrate(System& sys, typename System::State& y, double t0, do
                            const IntegratorOptions& opt, const OutputSchedule& schedule,
                            OutputFn&& on_output) {
   StepSequence<System, std::remove_reference_t<OutputFn>> run(sys, y, t0, t1, schedule, on_output);
+  IntegrationStats stats;
   switch (opt.method) {
     case IntegratorMethod::kRungeKutta4:
-      return RungeKutta4::Integrate(run, opt);
-    case IntegratorMethod::kRosenbrock34:
-      return Rosenbrock34::Integrate(run, opt);
-    case IntegratorMethod::kDormandPrince45:
+      stats = RungeKutta4::Integrate(run, opt);
       break;
+    case IntegratorMethod::kRosenbrock34:
+      stats = Rosenbrock34::Integrate(run, opt);
+      break;
+    case IntegratorMethod::kExponentialCollocation:
+      if constexpr (detail::HasAffineSegments<System>::value) {
+        if (schedule.interval_s == 0 && sys.AffineBetweenBreakpoints()) {
+          stats = ExponentialCollocation::Integrate(run, opt);
+          break;
+        }
+      }
+      [[fallthrough]];
+    case IntegratorMethod::kDormandPrince45:
+      stats = DormandPrince45::Integrate(run, opt);
+      stats.method = IntegratorMethod::kDormandPrince45;
+      return stats;
   }
-  return DormandPrince45::Integrate(run, opt);
+  stats.method = opt.method;
+  return stats;
 }
 
 }  // namespace pzt

@@ -22,6 +22,10 @@ enum class IntegratorMethod {
   kDormandPrince45,  // adaptive, explicit, order 5(4); steps limited by the loop's fast poles
   kRosenbrock34,     // adaptive, linearly implicit (not limited by stiffness), order 3(2)
   kRungeKutta4,      // fixed step fixed_step_s, shortened to land on breakpoints and outputs
+  // Adaptive, exact on the loop's linear part (exponential_collocation.hpp), for loops that
+  // are affine apart from the plant's hysteresis and have no uniform output grid; anything
+  // else runs Dormand-Prince (IntegrationStats::method says which ran).
+  kExponentialCollocation,
 };
 
 // "dp45", "ros34", "rk4"; Parse throws InvalidArgument naming the valid values.
@@ -29,7 +33,7 @@ std::string IntegratorMethodName(IntegratorMethod method);
 IntegratorMethod ParseIntegratorMethod(const std::string& name);
 
 struct IntegratorOptions {
-  IntegratorMethod method = IntegratorMethod::kDormandPrince45;
+  IntegratorMethod method = IntegratorMethod::kExponentialCollocation;
   // Adaptive methods: a step is accepted when the RMS over states of
   // |local error_i| / (absolute_tolerance * scale_i + relative_tolerance * |y_i|) <= 1.
   double relative_tolerance = 1e-7;
@@ -52,6 +56,7 @@ std::string IntegrationStatusName(IntegrationStatus status);
 
 struct IntegrationStats {
   IntegrationStatus status = IntegrationStatus::kSuccess;
+  IntegratorMethod method = IntegratorMethod::kDormandPrince45;  // the method that ran
   double t_end_s = 0.0;  // time reached
   long steps = 0;
   long rejected_steps = 0;
@@ -202,6 +207,7 @@ class StepSequence {
   State& state() { return y_; }  // the state at t(); Accept overwrites it
   double t() const { return t_; }
   double span_s() const { return t1_ - t0_; }
+  double remaining_s() const { return t1_ - t_; }
   bool Done() const { return t_ >= t1_; }
   IntegrationStats& stats() { return stats_; }
 

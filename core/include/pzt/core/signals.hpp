@@ -30,6 +30,9 @@ class Signal {
   virtual double NextBreakpoint(double t_s) const = 0;
   // Parameters, for result files; {"kind": ..., ...}.
   virtual nlohmann::json ToJson() const = 0;
+  // Whether the slope is zero everywhere between breakpoints (steps), which lets a loop driven
+  // by the signal be integrated exactly on its linear part (exponential_collocation.hpp).
+  virtual bool PiecewiseConstant() const { return false; }
   double Value(double t_s, Side side = Side::kRight) const { return At(t_s, side).value; }
 };
 
@@ -42,6 +45,7 @@ class StepSignal : public Signal {
  public:
   StepSignal(double final_V, double time_s = 0.0, double initial_V = 0.0);
   SignalSample At(double t_s, Side side = Side::kRight) const override;
+  bool PiecewiseConstant() const override { return true; }
   double NextBreakpoint(double t_s) const override;
   nlohmann::json ToJson() const override;
 

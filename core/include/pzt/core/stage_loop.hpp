@@ -100,54 +100,44 @@ class StageLoop {
   // Returns the applied voltage, the input of the plant's hysteresis.
   double Derivatives(double t, Side side, const State& y, State& dy) const {
     const Evaluation ev = Evaluate(t, side, y);
-    const auto& c = spec_.controller;
-    const Eigen::Vector3d& L = spec_.observer_gain;
-    dy[kX] = y[kV];
-    dy[kV] = plant_motion_.Acceleration(y[kX], y[kV], ev.u, ev.h);
-    const T innovation = y[kX] - y[kXhat];
-    dy[kXhat] = y[kVhat] + L[0] * innovation;
-    dy[kVhat] =
-        model_motion_.Acceleration(y[kXhat], y[kVhat], ev.u_obs, ev.hhat) + L[1] * innovation;
-    dy[kObserverHysteresis] = T(0.0);
-    dy[kObserverCorrection] = T(0.0);
-    if (c.observer_drive == ObserverDrive::kReference) {
-      dy[kObserverHysteresis] =
-          HysteresisSlope(model_hyst_, ev.hhat, ScalarValue(ev.r_slope)) * ev.r_slope +
-          L[2] * innovation;
-    } else {
-      dy[kObserverCorrection] = L[2] * innovation;
-    }
-    dy[kIntegral] = T(0.0);
-    if (c.UsesPid()) {
-      dy[kIntegral] = spec_.gains.ki * ev.e;
-      if (c.Saturates()) {
-        if (c.anti_windup == AntiWindup::kClamping) {
-          const double push = ScalarValue(dy[kIntegral]);
-          if ((ScalarValue(ev.u_cmd) > c.u_max_V && push > 0) ||
-              (ScalarValue(ev.u_cmd) < c.u_min_V && push < 0))
-            dy[kIntegral] = T(0.0);
-        } else if (c.anti_windup == AntiWindup::kBackCalculation) {
-          dy[kIntegral] += (ev.u_sat - ev.u_cmd) / TrackingTime();
-        }
-      }
-    }
-    dy[kDerivativeFilter] =
-        c.derivative_filter_s > 0
-            ? T((ev.derivative_input - y[kDerivativeFilter]) / c.derivative_filter_s)
-            : T(0.0);
-    dy[kAmplifier] = T(0.0);
-    if (c.SlewLimited()) {
-      dy[kAmplifier] = Clamp(T((ev.u_sat - y[kAmplifier]) / c.slew_tracking_s),
-                             -c.slew_rate_V_per_s, c.slew_rate_V_per_s);
-    }
-    using std::abs;
-    const T abs_e = abs(ev.e);
-    dy[kIae] = abs_e;
-    dy[kIse] = ev.e * ev.e;
-    dy[kItae] = t * abs_e;
-    dy[kItse] = t * ev.e * ev.e;
+    DerivativesAt(t, y, ev, dy);
     return ScalarValue(ev.u);
   }
+
+  // The view of the exponential method (exponential_collocation.hpp). Without limits, with the
+  // observer driven by a piecewise-constant reference, the loop is affine in its states apart
+  // from the plant's hysteresis h, a function of the applied voltage u (itself affine).
+  bool AffineBetweenBreakpoints() const {
+    const auto& c = spec_.controller;
+    return !c.Saturates() && !c.SlewLimited() && c.observer_drive == ObserverDrive::kReference &&
+           spec_.reference->PiecewiseConstant();
+  }
+  bool IsQuadrature(int i) const { return i >= kIae && i <= kItse; }
+  T DerivativesWithMemory(double t, Side side, const State& y, const T& h, State& dy) const {
+    Evaluation ev = Evaluate(t, side, y, /*with_plant_hysteresis=*/false);
+    ev.h = h;
+    DerivativesAt(t, y, ev, dy);
+    return ev.u;
+  }
+  // The error e [V], the argument of the indices.
+  T QuadratureOutput(double t, Side side, const State& y) const {
+    return Evaluate(t, side, y, /*with_plant_hysteresis=*/false).e;
+  }
+  void QuadratureIntegrands(double t, const T& e, State& dy) const {
+    using std::abs;
+    const T abs_e = abs(e);
+    dy[kIae] = abs_e;
+    dy[kIse] = e * e;
+    dy[kItae] = t * abs_e;
+    dy[kItse] = t * e * e;
+  }
+  T Memory(const T& u) const { return Hysteresis(h_path_, T(u - u_anchor_)); }
+  const T& MemoryAnchor() const { return h_path_.anchor(); }
+  const T& MemoryInputAnchor() const { return u_anchor_; }
+  T MemorySlope(const T& h, double direction) const {
+    return HysteresisSlope(plant_hyst_, h, direction);
+  }
+  double MemoryScale() const { return 1e-6; }
 
   double MemoryInput(double t, Side side, const State& y) const {
     return ScalarValue(Evaluate(t, side, y, /*with_plant_hysteresis=*/false).u);
@@ -210,6 +200,51 @@ class StageLoop {
   struct Evaluation {
     T r, r_slope, e, derivative_input, hhat, u_cmd, u_sat, u, u_obs, h;
   };
+
+  void DerivativesAt(double t, const State& y, const Evaluation& ev, State& dy) const {
+    const auto& c = spec_.controller;
+    const Eigen::Vector3d& L = spec_.observer_gain;
+    dy[kX] = y[kV];
+    dy[kV] = plant_motion_.Acceleration(y[kX], y[kV], ev.u, ev.h);
+    const T innovation = y[kX] - y[kXhat];
+    dy[kXhat] = y[kVhat] + L[0] * innovation;
+    dy[kVhat] =
+        model_motion_.Acceleration(y[kXhat], y[kVhat], ev.u_obs, ev.hhat) + L[1] * innovation;
+    dy[kObserverHysteresis] = T(0.0);
+    dy[kObserverCorrection] = T(0.0);
+    if (c.observer_drive == ObserverDrive::kReference) {
+      dy[kObserverHysteresis] =
+          HysteresisSlope(model_hyst_, ev.hhat, ScalarValue(ev.r_slope)) * ev.r_slope +
+          L[2] * innovation;
+    } else {
+      dy[kObserverCorrection] = L[2] * innovation;
+    }
+    dy[kIntegral] = T(0.0);
+    if (c.UsesPid()) {
+      dy[kIntegral] = spec_.gains.ki * ev.e;
+      if (c.Saturates()) {
+        if (c.anti_windup == AntiWindup::kClamping) {
+          const double push = ScalarValue(dy[kIntegral]);
+          if ((ScalarValue(ev.u_cmd) > c.u_max_V && push > 0) ||
+              (ScalarValue(ev.u_cmd) < c.u_min_V && push < 0))
+            dy[kIntegral] = T(0.0);
+        } else if (c.anti_windup == AntiWindup::kBackCalculation) {
+          dy[kIntegral] += (ev.u_sat - ev.u_cmd) / TrackingTime();
+        }
+      }
+    }
+    dy[kDerivativeFilter] =
+        c.derivative_filter_s > 0
+            ? T((ev.derivative_input - y[kDerivativeFilter]) / c.derivative_filter_s)
+            : T(0.0);
+    dy[kAmplifier] = T(0.0);
+    if (c.SlewLimited()) {
+      dy[kAmplifier] = Clamp(T((ev.u_sat - y[kAmplifier]) / c.slew_tracking_s),
+                             -c.slew_rate_V_per_s, c.slew_rate_V_per_s);
+    }
+    QuadratureIntegrands(t, ev.e, dy);
+  }
+
 
   T Hysteresis(const HysteresisFromAnchor<T>& path, const T& du) const {
     return freeze_memory_ ? path.anchor() : path(du);
