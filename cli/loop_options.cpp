@@ -57,9 +57,13 @@ void AddLoopOptions(CLI::App* c, LoopArgs* a) {
                 "Observer poles [rad/s], three, comma-separated")
       ->capture_default_str()
       ->group("Controller");
-  c->add_option("--integrator", a->integrator,
-                "expcol (default: adaptive exponential collocation, exact on the loop's linear part; loops with limits, slew, an observer on the applied voltage, a reference that is not piecewise constant or a uniform output grid run dp45), dp45 (adaptive Dormand-Prince, --tolerance), ros34 (adaptive Rosenbrock-W, "
-                "linearly implicit, --tolerance) or rk4 (fixed --step)")
+  c->add_option(
+       "--integrator", a->integrator,
+       "dp45 (default: adaptive Dormand-Prince, --tolerance), expcol (adaptive exponential "
+       "collocation, exact on the loop's linear part, --tolerance; runs dp45 instead for "
+       "limits, slew, an observer on the applied voltage, a reference that is not one "
+       "step, or a uniform output grid), ros34 (adaptive Rosenbrock-W, "
+       "linearly implicit, --tolerance) or rk4 (fixed --step)")
       ->capture_default_str()
       ->group("Integrator");
   c->add_option("--tolerance", a->tolerance, "Relative and absolute tolerance of dp45 and ros34")

@@ -32,6 +32,10 @@ def ratio(a, b):
 ratio("BM_HybridStep80V_1s_DP45", "BM_HybridStep80V_1s")
 ratio("BM_HybridStep80V_1s_StiffGains", "BM_HybridStep80V_1s")
 ratio("BM_HybridStep80V_1s_GainGradient", "BM_HybridStep80V_1s")
+ratio("BM_HybridStep80V_1s_DP45", "BM_HybridStep80V_1s_ExpCol")
+ratio("BM_HybridStep80V_1s_StiffGains_ExpCol", "BM_HybridStep80V_1s_ExpCol")
+ratio("BM_HybridStep80V_1s_GainGradient_ExpCol", "BM_HybridStep80V_1s_ExpCol")
+ratio("BM_HybridStep80V_1s_GainGradient", "BM_HybridStep80V_1s_GainGradient_ExpCol")
 ratio("BM_HybridStep80V_1s_Ros34", "BM_HybridStep80V_1s_DP45")
 ratio("BM_SampledDataHybrid10kHz_1s", "BM_HybridStep80V_1s_DP45")
 PY

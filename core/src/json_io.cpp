@@ -170,6 +170,7 @@ nlohmann::json RingingToJson(const Ringing& g) {
 
 nlohmann::json IntegrationToJson(const IntegrationStats& s) {
   return {{"status", IntegrationStatusName(s.status)},
+          {"method", IntegratorMethodName(s.method)},
           {"t_end_s", s.t_end_s},
           {"steps", s.steps},
           {"rejected_steps", s.rejected_steps},

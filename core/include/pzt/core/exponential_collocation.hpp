@@ -219,7 +219,7 @@ class ExponentialCollocationStepper {
     for (int k = 0; k + 1 < kChain; ++k) m(n_ + 1 + k, n_ + 2 + k) = T(1.0);
     out_u_(n_) = u0;
     out_q_(n_) = q0;
-    ladder_ = ExponentialLadder<T>(m, unit_s_, kLevels);
+    ladder_ = ExponentialLadder<T>(m, n_, unit_s_, kLevels);
     have_start_integrands_ = false;
     levels_.clear();
     levels_.resize(kLevels + 1);  // null until a step of that level is tried

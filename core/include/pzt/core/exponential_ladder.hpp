@@ -24,8 +24,13 @@ class ExponentialLadder {
   using Matrix = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxSize, kMaxSize>;
 
   ExponentialLadder() = default;
-  ExponentialLadder(const Matrix& generator, double unit_s, int levels)
-      : generator_(generator), unit_s_(unit_s), exp_(levels + 1), ready_(levels + 1, false) {
+  // generator = [[A, B], [0, C]] with A of size upper x upper.
+  ExponentialLadder(const Matrix& generator, int upper, double unit_s, int levels)
+      : generator_(generator),
+        upper_(upper),
+        unit_s_(unit_s),
+        exp_(levels + 1),
+        ready_(levels + 1, false) {
     norm_ = 0.0;
     for (int j = 0; j < generator.cols(); ++j) {
       double column = 0.0;
@@ -41,7 +46,7 @@ class ExponentialLadder {
   const Matrix& At(int level) {
     if (!ready_[level]) {
       if (level > 0 && ready_[level - 1]) {
-        exp_[level].noalias() = exp_[level - 1] * exp_[level - 1];
+        Square(exp_[level - 1], exp_[level]);
         ready_[level] = true;
         ++computed_;
       } else {
@@ -63,7 +68,7 @@ class ExponentialLadder {
     const Matrix x = generator_ * T(scaled_tau);
     Matrix e = Matrix::Identity(size, size);
     for (int degree = 7; degree >= 1; --degree) {  // Horner: I + X (I + X / 2 (I + ...))
-      Matrix next = x * e;
+      Matrix next = x.lazyProduct(e);
       next /= T(double(degree));
       e = Matrix::Identity(size, size) + next;
     }
@@ -74,7 +79,8 @@ class ExponentialLadder {
         exp_[at] = e;
         ready_[at] = true;
       }
-      Matrix squared = e * e;
+      Matrix squared;
+      Square(e, squared);
       e = squared;
       ++computed_;
     }
@@ -82,7 +88,23 @@ class ExponentialLadder {
     ready_[level] = true;
   }
 
+  // e^2 for e = [[F, G], [0, K]] (the generator is block upper triangular with the first
+  // `upper_` states on top): [[F F, F G + G K], [0, K K]], half the products of a full square.
+  // Coefficient-based products: at these sizes they beat the blocked GEMM.
+  void Square(const Matrix& e, Matrix& out) const {
+    const int size = static_cast<int>(e.rows()), n = upper_, p = size - upper_;
+    out.resize(size, size);
+    out.topLeftCorner(n, n).noalias() = e.topLeftCorner(n, n).lazyProduct(e.topLeftCorner(n, n));
+    out.topRightCorner(n, p).noalias() =
+        e.topLeftCorner(n, n).lazyProduct(e.topRightCorner(n, p)) +
+        e.topRightCorner(n, p).lazyProduct(e.bottomRightCorner(p, p));
+    out.bottomLeftCorner(p, n).setZero();
+    out.bottomRightCorner(p, p).noalias() =
+        e.bottomRightCorner(p, p).lazyProduct(e.bottomRightCorner(p, p));
+  }
+
   Matrix generator_;
+  int upper_ = 0;
   double unit_s_ = 0.0, norm_ = 0.0;
   std::vector<Matrix> exp_;
   std::vector<bool> ready_;

@@ -57,7 +57,9 @@ IntegrationStats Integrate(System& sys, typename System::State& y, double t0, do
       break;
     case IntegratorMethod::kExponentialCollocation:
       if constexpr (detail::HasAffineSegments<System>::value) {
-        if (schedule.interval_s == 0 && sys.AffineBetweenBreakpoints()) {
+        // After a breakpoint inside the horizon its error does not follow the tolerance.
+        if (schedule.interval_s == 0 && sys.AffineBetweenBreakpoints() &&
+            !(sys.NextBreakpoint(t0) < t1)) {
           stats = ExponentialCollocation::Integrate(run, opt);
           break;
         }

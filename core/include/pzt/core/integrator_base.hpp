@@ -23,8 +23,9 @@ enum class IntegratorMethod {
   kRosenbrock34,     // adaptive, linearly implicit (not limited by stiffness), order 3(2)
   kRungeKutta4,      // fixed step fixed_step_s, shortened to land on breakpoints and outputs
   // Adaptive, exact on the loop's linear part (exponential_collocation.hpp), for loops that
-  // are affine apart from the plant's hysteresis and have no uniform output grid; anything
-  // else runs Dormand-Prince (IntegrationStats::method says which ran).
+  // are affine apart from the plant's hysteresis, with no breakpoint inside the horizon and no
+  // uniform output grid; anything else runs Dormand-Prince (IntegrationStats::method says
+  // which ran). Opt-in: its error has a floor near 3e-8 relative (docs/model.md).
   kExponentialCollocation,
 };
 
@@ -33,7 +34,7 @@ std::string IntegratorMethodName(IntegratorMethod method);
 IntegratorMethod ParseIntegratorMethod(const std::string& name);
 
 struct IntegratorOptions {
-  IntegratorMethod method = IntegratorMethod::kExponentialCollocation;
+  IntegratorMethod method = IntegratorMethod::kDormandPrince45;
   // Adaptive methods: a step is accepted when the RMS over states of
   // |local error_i| / (absolute_tolerance * scale_i + relative_tolerance * |y_i|) <= 1.
   double relative_tolerance = 1e-7;
@@ -57,7 +58,7 @@ std::string IntegrationStatusName(IntegrationStatus status);
 struct IntegrationStats {
   IntegrationStatus status = IntegrationStatus::kSuccess;
   IntegratorMethod method = IntegratorMethod::kDormandPrince45;  // the method that ran
-  double t_end_s = 0.0;  // time reached
+  double t_end_s = 0.0;                                          // time reached
   long steps = 0;
   long rejected_steps = 0;
   long derivative_evaluations = 0;

@@ -245,7 +245,6 @@ class StageLoop {
     QuadratureIntegrands(t, ev.e, dy);
   }
 
-
   T Hysteresis(const HysteresisFromAnchor<T>& path, const T& du) const {
     return freeze_memory_ ? path.anchor() : path(du);
   }
