@@ -156,6 +156,7 @@ IntegrationStats IntegrateOscillatorFixedStep(BoucWenOscillator<T>& system,
   using System = BoucWenOscillator<T>;
   using State = typename System::State;
   IntegrationStats stats;
+  stats.method = IntegratorMethod::kRungeKutta4;  // what simulate --json reports
   State k1, k2, k3, k4, tmp, next;
   auto rk4 = [&](double t, double h) {
     system.Derivatives(t, Side::kRight, s, k1);
