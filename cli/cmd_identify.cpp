@@ -224,8 +224,9 @@ void RegisterIdentify(CLI::App& app) {
   c->add_option("--output-unit", args->read.output_unit,
                 "m, mm, um or nm (default: header suffix, else m)");
   c->add_option("--free", args->free,
-                "Free these parameters (comma-separated, repeatable): m b k d alpha beta gamma "
-                "offset h0 delay")
+                "Free these parameters (comma-separated, repeatable): m b k d alpha beta gamma\n"
+                "n (the Bouc-Wen exponent, fixed at 1 by default; bounded to [1, 4], slower to\n"
+                "fit) offset drift delay x0 v0 h0")
       ->allow_extra_args(false);
   c->add_option("--fix", args->fix, "Fix a parameter, name=value in SI units (repeatable)")
       ->allow_extra_args(false);

@@ -340,6 +340,10 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
   const Model& model = *spec.model;
   const std::vector<ParameterInfo>& params = model.Parameters();
   const size_t P = params.size(), Q = spec.nuisance.size();
+  // The model evaluated as the fit needs it: with the derivatives of the free parameters.
+  ModelOptions model_options = options.model;
+  model_options.free_parameters.clear();
+  for (const ParameterSetting& s : spec.physical) model_options.free_parameters.push_back(s.free);
 
   IdentifyResult result;
   result.model = spec.model;
@@ -355,7 +359,7 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
     values[i] = given[i] ? spec.physical[i].value : params[i].default_value;
   }
   std::vector<double> start_values =
-      model.DefaultStart(logs, given, values, kinds.front(), options.model);
+      model.DefaultStart(logs, given, values, kinds.front(), model_options);
   for (size_t i = 0; i < P; ++i)
     start_values[i] = std::clamp(start_values[i], spec.physical[i].lower, spec.physical[i].upper);
   const auto loss = MakeLoss(options);
@@ -371,7 +375,7 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
   };
   auto make_set = [&](size_t stride, double fraction) {
     LogSet set;
-    set.model = options.model;
+    set.model = model_options;
     for (const StageLog& log : logs) {
       StageLog d;
       d.file = log.file;
@@ -405,7 +409,7 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
         zero[kOffset] = 0.0;
         std::vector<double> x;
         try {
-          x = PredictOutput(model, start_values, logs[l], zero, kind[l], options.model);
+          x = PredictOutput(model, start_values, logs[l], zero, kind[l], model_options);
         } catch (const InvalidArgument&) {
           x.assign(logs[l].size(), 0.0);  // the solver reports a start it cannot evaluate
         }
@@ -539,7 +543,7 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
     if (options.initial_state == InitialStateChoice::kAuto &&
         kinds.front() != InitialStateKind::kEstimate) {
       std::vector<double> window_start =
-          model.DefaultStart(logs, given, values, InitialStateKind::kEstimate, options.model);
+          model.DefaultStart(logs, given, values, InitialStateKind::kEstimate, model_options);
       for (size_t i = 0; i < P; ++i)
         window_start[i] =
             std::clamp(window_start[i], spec.physical[i].lower, spec.physical[i].upper);
@@ -635,7 +639,7 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
       std::vector<double> si(Q);
       for (size_t i = 0; i < Q; ++i) si[i] = run.nuisance[l][i] * NuisanceUnit(model, i);
       const std::vector<double> prediction =
-          PredictOutput(model, values, logs[l], si, kind[l], options.model);
+          PredictOutput(model, values, logs[l], si, kind[l], model_options);
       // Samples the cost did not fit: skipped, or (a window with a delay) output from before
       // the log's first input.
       size_t skip = options.skip_samples;
@@ -761,7 +765,7 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
   result.iterations = static_cast<int>(best->summary.iterations.size()) - 1;
   result.final_cost = best->summary.final_cost;
   result.solver_report = best->summary.BriefReport();
-  result.diagnostics = Diagnose(result, spec, options.model);
+  result.diagnostics = Diagnose(result, spec, model_options);
   WithholdUntrustedIntervals(&result);
   result.wall_time_s = Seconds(t_start);
   return result;

@@ -14,6 +14,8 @@ ParameterSpec::ParameterSpec(ModelPtr m) : model(std::move(m)) {
     ParameterSetting s;
     s.free = info.free_by_default;
     if (!s.free) s.value = info.default_value;
+    s.lower = info.lower;
+    s.upper = info.upper;
     physical.push_back(s);
   }
   nuisance.resize(kNuisanceBase + model->InitialStates().size());

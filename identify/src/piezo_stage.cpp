@@ -16,19 +16,22 @@ constexpr const char* kIdentifiability =
     "through m/k and b/k (the mechanics have unit DC gain), so a fit of all three has a flat "
     "direction. Fix one of them, e.g. --fix k=3e5; the fit then estimates m/k and b/k";
 
-// The default start's grid scores a candidate with d and the offset at their least-squares
-// values (unless d is given): for fixed mechanics and loop shape the response is linear in d
-// (h scales with d: its equation is homogeneous in h and alpha d) and in the offset.
 struct Candidate {
   std::vector<double> values;
   double sse = std::numeric_limits<double>::infinity();
 };
 
+// A stage-sized d for the grid's simulations: |x| stays below the divergence limit.
+constexpr double kUnitD_m_per_V = 1e-6;
+
+// The grid scores a candidate with d and the offset at their least-squares values (unless d is
+// given): for fixed mechanics and loop shape the response is linear in d, since h scales with d
+// (h -> g h solves the hysteresis equation for d -> g d when beta, gamma -> g^(1-n) beta, gamma,
+// which is no change at n = 1) and in the offset.
 void Score(const SampledSignal& input, const std::vector<double>& y, bool d_free,
            const SimulationInput& setup, bool window, Candidate* c) {
   std::vector<double> p = c->values;
-  const double d_unit = 1e-6;  // a stage-sized response: |x| stays below the divergence limit
-  if (d_free) p[PiezoStage::kD] = d_unit;
+  if (d_free) p[PiezoStage::kD] = kUnitD_m_per_V;
   const size_t n = y.size();
   double sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;  // sums for y ~ g x1 + offset
   const double state0[3] = {0.0, 0.0, 0.0};
@@ -54,7 +57,12 @@ void Score(const SampledSignal& input, const std::vector<double>& y, bool d_free
   const double sse = var_y - 2 * g * cov + g * g * var_x;
   if (sse < c->sse) {
     c->sse = sse;
-    if (d_free) c->values[PiezoStage::kD] = g * d_unit;
+    if (d_free) {
+      c->values[PiezoStage::kD] = g * kUnitD_m_per_V;
+      const double rescale = std::pow(g, 1.0 - p[PiezoStage::kN]);
+      c->values[PiezoStage::kBeta] = p[PiezoStage::kBeta] * rescale;
+      c->values[PiezoStage::kGamma] = p[PiezoStage::kGamma] * rescale;
+    }
   }
 }
 
@@ -86,7 +94,11 @@ const std::vector<ParameterInfo>& PiezoStage::Parameters() const {
       {"alpha", "-", true, 1.0, true, thesis.alpha},
       {"beta", "1/V", true, 1.0, true, thesis.beta_per_V},
       {"gamma", "1/V", false, 1.0, true, thesis.gamma_per_V},
-      {"n", "-", true, 1.0, false, 1.0},
+      // Bounded to [1, 4]: the kernel takes n >= 1 (below, the loop's slope is unbounded at
+      // h = 0), and beyond 4 the loop is a corner the logs of a stage do not show. Not drawn by
+      // the multi-start: beta and gamma have units 1/(V m^(n-1)), so a draw of n alone puts
+      // them out of scale by orders of magnitude (the default start grids n with them).
+      {"n", "-", true, 1.0, false, 1.0, 0.0, 1.0, 4.0},
   };
   return params;
 }
@@ -113,10 +125,6 @@ std::string PiezoStage::CheckFreeSet(const std::vector<bool>& free,
                                      const std::vector<double>& values) const {
   if (free[kM] && free[kB] && free[kK])
     throw InvalidArgument("m, b and k are all free: " + std::string(kIdentifiability));
-  if (free[kN])
-    throw InvalidArgument(
-        "n cannot be fitted yet: the kernel's generalized-exponent update takes n as a plain "
-        "number, so the fit has no derivative for it; fix it (--fix n=1.5) and compare fits");
   if (!(values[kN] >= 1.0)) ThrowViolation("piezo-stage n", values[kN], "n >= 1");
   std::ostringstream note;
   for (int i : {kM, kB, kK}) {
@@ -196,30 +204,37 @@ std::vector<double> PiezoStage::DefaultStart(const std::vector<StageLog>& logs,
 
   // The slow mechanical time constant b/k over 2 sample intervals to 1/20 of the log (the fast
   // one 20 times shorter; the thesis stage has 27), then alpha and the saturation voltage
-  // 1/(beta + gamma) over the input range. The scale of m, b, k is whichever of them is given;
-  // k by default.
+  // 1/(beta + gamma) over the input range, then (n free) the exponent n at the same voltage
+  // scale of the loop. The scale of m, b, k is whichever of them is given; k by default.
   struct Shape {
-    double tau_slow, alpha, beta_plus_gamma, beta_share;
+    double tau_slow, alpha, beta_plus_gamma, beta_share, n;
   };
+  const double d_simulated = given[kD] ? values[kD] : kUnitD_m_per_V;
   auto values_for = [&](const Shape& g, double d) {
     const double tau_fast = g.tau_slow / 20;
     const double b_over_k = g.tau_slow + tau_fast, m_over_k = g.tau_slow * tau_fast;
     double k = values[kK];
     if (!given[kK]) k = given[kM] ? values[kM] / m_over_k : given[kB] ? values[kB] / b_over_k : k;
     std::vector<double> v = values;
+    // h saturates at alpha d / (beta + gamma)^(1/n); at the voltage scale 1 / beta_plus_gamma
+    // of the loop that is (beta + gamma) = (alpha d)^(1-n) beta_plus_gamma^n (Score simulates
+    // d_simulated and rescales beta and gamma with the fitted d).
+    const double n = given[kN] ? values[kN] : g.n;
+    const double shape = std::pow(g.alpha * d_simulated, 1.0 - n) * std::pow(g.beta_plus_gamma, n);
     const double guess[] = {m_over_k * k,
                             b_over_k * k,
                             k,
                             d,
                             g.alpha,
-                            g.beta_plus_gamma * g.beta_share,
-                            g.beta_plus_gamma * (1 - g.beta_share)};
-    for (int i = 0; i < kN; ++i)
+                            shape * g.beta_share,
+                            shape * (1 - g.beta_share),
+                            n};
+    for (int i = 0; i < kParameters; ++i)
       if (!given[i]) v[i] = guess[i];
     return v;
   };
   const double tau_lo = 2 * dt, tau_hi = std::max(0.05 * duration, 4 * dt);
-  Shape shape{std::sqrt(tau_lo * tau_hi), 0.3, 5.0 / range_V, 0.5};
+  Shape shape{std::sqrt(tau_lo * tau_hi), 0.3, 5.0 / range_V, 0.5, given[kN] ? values[kN] : 1.0};
   Candidate best{values_for(shape, 1e-6)};
   const bool d_free = !given[kD];
   Score(input, y, d_free, setup, cut, &best);
@@ -238,12 +253,20 @@ std::vector<double> PiezoStage::DefaultStart(const std::vector<StageLog>& logs,
   if (!lag_given)
     for (int i = 0; i < lag_steps; ++i)
       try_shape({tau_lo * std::pow(tau_hi / tau_lo, i / double(lag_steps - 1)), shape.alpha,
-                 shape.beta_plus_gamma, shape.beta_share});
+                 shape.beta_plus_gamma, shape.beta_share, shape.n});
   const Shape base = shape;
   for (double alpha : {0.1, 0.3, 0.6})
     for (double saturations : {2.0, 5.0, 12.0})
       for (double share : {0.25, 0.5, 0.75})
-        try_shape({base.tau_slow, alpha, saturations / range_V, share});
+        try_shape({base.tau_slow, alpha, saturations / range_V, share, base.n});
+  if (!given[kN]) {
+    const Shape loop = shape;
+    for (double n : {1.25, 1.6, 2.0, 2.6, 3.3}) {
+      Shape g = loop;
+      g.n = n;
+      try_shape(g);
+    }
+  }
   if (!lag_given) {
     const Shape loop = shape;
     for (double factor : {0.5, 0.7, 1.4, 2.0}) {

@@ -10,6 +10,7 @@
 // Model; the registry (model_registry.cpp) lists the models by tag, one line each.
 
 #include <array>
+#include <limits>
 #include <memory>
 #include <string>
 #include <utility>
@@ -36,8 +37,11 @@ struct ParameterInfo {
   bool free_by_default = true;
   double default_value = 0.0;  // the value of a parameter fixed by default
   // Multi-start draws multiply a positive parameter by exp(U(-1, 1) ln(spread)^start_spread):
-  // 2 for parameters whose plausible range is wider.
+  // 2 for parameters whose plausible range is wider, 0 for one not drawn.
   double start_spread = 1.0;
+  // Default bounds of the parameter when free (physical values; --bounds replaces them).
+  double lower = -std::numeric_limits<double>::infinity();
+  double upper = std::numeric_limits<double>::infinity();
 };
 
 // A product of powers of positive parameters that the logs determine even where the factors are
@@ -70,6 +74,10 @@ struct ModelOptions {
   int max_substeps = 64;
   double divergence_limit_m = 1.0;  // |output| beyond this is a diverged run
   InputHold input_hold = InputHold::kLinear;
+  // Which of the model's parameters the fit estimates (Parameters() order; empty: none known).
+  // A model may evaluate differently where a derivative is needed: the piezo stage takes the
+  // generalized hysteresis update when n is free, even at n = 1, so that n has a derivative.
+  std::vector<bool> free_parameters;
   void Validate() const;
 };
 

@@ -5,7 +5,8 @@
 //
 // Parameters m, b, k, d, alpha, beta, gamma, n; all positive but gamma (beta + gamma > 0 is what
 // makes h saturate). From voltage and displacement only m/k and b/k are identifiable, so k is
-// fixed by default; n is fixed at 1 (the exact hysteresis update). Initial states x0, v0, h0.
+// fixed by default; n is fixed at 1 (the exact hysteresis update) unless freed (--free n: the
+// generalized update with n differentiable, bounded to [1, 4]). Initial states x0, v0, h0.
 
 #include <algorithm>
 #include <cmath>
@@ -86,8 +87,9 @@ class PiezoStage : public Model {
     schedule.every_step = true;
 
     const bool given_h0 = in.initial != InitialStateKind::kZeroHistory;
+    const bool n_free = options.free_parameters.size() > kN && options.free_parameters[kN];
     PiezoStageSystem<T> system(plant, *in.input, given_h0 ? state0[2] : T(0.0),
-                               options.divergence_limit_m, options.input_hold);
+                               options.divergence_limit_m, options.input_hold, p[kN], n_free);
     auto y = in.initial == InitialStateKind::kRest ? system.Initialize()
              : in.initial == InitialStateKind::kZeroHistory
                  ? system.InitializeFromZeroHistory()

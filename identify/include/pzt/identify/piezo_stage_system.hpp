@@ -20,16 +20,64 @@
 
 namespace pzt::identify {
 
+// |h|^n with a differentiable exponent: exp(n log |h|), and exactly 0 at h = 0, where |h|^n
+// and its derivatives in n and (n > 1) in h vanish; pow's Jet would take log(0) = -inf there.
+template <typename T>
+T AbsPower(const T& h, const T& n) {
+  using std::abs;
+  using std::exp;
+  using std::log;
+  const T magnitude = abs(h);
+  if (!(ScalarValue(magnitude) > 0)) return T(0.0);
+  return exp(n * log(magnitude));
+}
+
+// h after a monotone input increment du for the generalized exponent n as a parameter (the
+// kernel's update takes n as a plain number, so it has no derivative in n):
+// dh/du = gain - (beta s sgn(h) + gamma) |h|^n, integrated in u by RK4 on sub-increments of 5 %
+// of the loop's voltage scale h_sat / gain, h_sat = (gain / (beta + gamma))^(1/n) the value h
+// saturates at (beta and gamma have units 1/(V m^(n-1)), so 1 / (beta + gamma) is a voltage
+// only at n = 1).
+template <typename T>
+T AdvanceWithExponent(const HysteresisCoefficients<T>& c, const T& n, T h, const T& du) {
+  const double du_value = ScalarValue(du);
+  if (du_value == 0.0) return h;
+  const double s = du_value > 0 ? 1.0 : -1.0;
+  auto slope = [&](const T& hv) {
+    const double sigma = ScalarValue(hv) > 0 ? 1.0 : (ScalarValue(hv) < 0 ? -1.0 : s);
+    return c.gain_m_per_V - (c.beta_per_V * (s * sigma) + c.gamma_per_V) * AbsPower(hv, n);
+  };
+  const double gain = ScalarValue(c.gain_m_per_V);
+  const double shape = std::max(1e-300, ScalarValue(c.beta_per_V) + ScalarValue(c.gamma_per_V));
+  const double scale_V = 0.05 * std::pow(gain / shape, 1.0 / ScalarValue(n)) / gain;
+  const double count = std::ceil(std::abs(du_value) / scale_V);
+  const int substeps = count >= 1 && count < 1e6 ? static_cast<int>(count) : 1;
+  const T step = du / double(substeps);
+  for (int i = 0; i < substeps; ++i) {
+    const T k1 = slope(h);
+    const T k2 = slope(h + 0.5 * step * k1);
+    const T k3 = slope(h + 0.5 * step * k2);
+    const T k4 = slope(h + step * k3);
+    h += step / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  }
+  return h;
+}
+
 template <typename T>
 class PiezoStageSystem : public SystemTypes<T, 2> {
  public:
   enum StateIndex { kX, kV, kCount };
   using typename SystemTypes<T, 2>::State;
 
-  // `input` must outlive the system. h0_m is h at the first sample.
+  // `input` must outlive the system. h0_m is h at the first sample. The hysteresis exponent
+  // n (plant.n as a differentiable scalar) takes the generalized update when it is not 1 or
+  // when `general_exponent` says its derivative is needed.
   PiezoStageSystem(const StageParameters<T>& plant, const SampledSignal& input, T h0_m = T(0.0),
-                   double divergence_limit_m = 1.0, InputHold hold = InputHold::kLinear)
-      : plant_(plant),
+                   double divergence_limit_m = 1.0, InputHold hold = InputHold::kLinear,
+                   T exponent = T(1.0), bool general_exponent = false)
+      : exponent_(exponent),
+        general_exponent_(general_exponent || ScalarValue(exponent) != 1.0),
+        plant_(plant),
         hyst_(HysteresisCoefficients<T>::FromStage(plant)),
         motion_(plant),
         t_(input.times()),
@@ -46,8 +94,7 @@ class PiezoStageSystem : public SystemTypes<T, 2> {
   // At rest at 0 V with h = 0 before the log; the input jumps to u(t0) at t0, so h follows
   // the jump (exactly, being rate independent) and the mechanics start from x = x' = 0.
   State InitializeFromZeroHistory() {
-    const HysteresisCoefficients<T> c = hyst_;
-    h_anchor_ = AdvanceHysteresis(c, T(0.0), T(u_.front()));
+    h_anchor_ = Advance(T(0.0), u_.front());
     Reset();
     return {T(0.0), T(0.0)};
   }
@@ -112,12 +159,16 @@ class PiezoStageSystem : public SystemTypes<T, 2> {
   // repeat the previous input, so one remembered value halves the exact updates.
   const T& Hysteresis(double u) const {
     if (!cache_valid_ || u != cached_u_) {
-      cached_h_ =
-          u == u_anchor_ ? h_anchor_ : AdvanceHysteresis(hyst_, h_anchor_, T(u - u_anchor_));
+      cached_h_ = u == u_anchor_ ? h_anchor_ : Advance(h_anchor_, u - u_anchor_);
       cached_u_ = u;
       cache_valid_ = true;
     }
     return cached_h_;
+  }
+
+  T Advance(const T& h, double du) const {
+    return general_exponent_ ? AdvanceWithExponent(hyst_, exponent_, h, T(du))
+                             : AdvanceHysteresis(hyst_, h, T(du));
   }
 
   void Anchor(double t, Side side) {
@@ -126,6 +177,8 @@ class PiezoStageSystem : public SystemTypes<T, 2> {
     u_anchor_ = u;
   }
 
+  T exponent_;
+  bool general_exponent_;
   StageParameters<T> plant_;
   HysteresisCoefficients<T> hyst_;
   StageMotion<T> motion_;
