@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <vector>
 
 #include <Eigen/Eigenvalues>
@@ -123,9 +124,89 @@ Eigen::Vector2d AddGeneral(const HeldPlant& plant, const ErrorIntegrand& e, doub
   return x;
 }
 
-// A regular sample (length Ts, no breakpoint inside) with the flows to its nodes precomputed:
-// the path almost every sample takes. Returns false, adding nothing, when e changes sign at
-// the nodes (AddGeneral then splits at the crossing).
+// The checkpoints where a regular sample looks for a sign change of e: the three
+// Gauss-Legendre nodes of each piece and the sample's end (its start is checked too).
+std::vector<double> Checkpoints(const HeldPlant& plant, double ts) {
+  std::vector<double> tau;
+  const int pieces = plant.PiecesFor(ts);
+  for (int p = 0; p < pieces; ++p)
+    for (int j = 0; j < kNodes; ++j) tau.push_back(ts * (p + kNode[j]) / pieces);
+  tau.push_back(ts);
+  return tau;
+}
+
+// The first row of Phi(tau) (x(tau) from [x, x'](0) with no drive), by pieces of the Taylor
+// series.
+Eigen::RowVector2d FlowRow(const HeldPlant& plant, double tau_s) {
+  const int pieces = plant.PiecesFor(tau_s);
+  Eigen::Matrix2d phi = Eigen::Matrix2d::Identity(), piece;
+  piece.col(0) = plant.Taylor(Eigen::Vector2d(1.0, 0.0), 0.0, tau_s / pieces);
+  piece.col(1) = plant.Taylor(Eigen::Vector2d(0.0, 1.0), 0.0, tau_s / pieces);
+  for (int p = 0; p < pieces; ++p) phi = piece * phi;
+  return phi.row(0);
+}
+
+// A regular sample (length Ts, no breakpoint inside) under a reference constant over it, in
+// closed form: the path almost every sample of a step response takes.
+//
+// With the drive held, x(tau) = x_eq + Phi(tau)_0 [x0 - x_eq, v0] (x_eq the equilibrium of the
+// held drive), so e(tau) = w(tau) . z with z = [r - x_eq / d, x0 - x_eq, v0] and
+// w = [1, -Phi_00 / d, -Phi_01 / d]. Where e keeps its sign, the four indices are moments of w
+// (M_k = int tau^k w, G_k = int tau^k w w^T), computed once for Ts:
+//   IAE = |M_0 z|, ITAE = t0 IAE + sgn(M_0 z) M_1 z, ISE = z' G_0 z, ITSE = t0 ISE + z' G_1 z.
+// Measured from the equilibrium, z is small in the steady state, so the quadratic forms do not
+// cancel large terms. Returns false, adding nothing, when e changes sign at a checkpoint.
+class ClosedFormSample {
+ public:
+  ClosedFormSample(const HeldPlant& plant, double ts, double inv_d)
+      : inv_d_(inv_d), inv_ax_(1.0 / plant.a(1, 0)) {
+    end_ = Flow(plant.a, ts).phi;
+    for (double tau : Checkpoints(plant, ts)) check_.push_back(-inv_d * FlowRow(plant, tau));
+    // Gauss-Legendre on pieces of the sample: w is smooth, so 3 nodes on pieces of a quarter
+    // of the fastest time constant are exact to rounding (as in AddGeneral).
+    const int pieces = 4 * plant.PiecesFor(ts);
+    m0_.setZero(), m1_.setZero(), g0_.setZero(), g1_.setZero();
+    for (int p = 0; p < pieces; ++p)
+      for (int j = 0; j < kNodes; ++j) {
+        const double tau = ts * (p + kNode[j]) / pieces, weight = ts / pieces * kWeight[j];
+        Eigen::Vector3d w;
+        w << 1.0, (-inv_d * FlowRow(plant, tau)).transpose();
+        m0_ += weight * w, m1_ += weight * tau * w;
+        g0_ += weight * w * w.transpose(), g1_ += weight * tau * w * w.transpose();
+      }
+  }
+
+  bool Add(double t0, double r, const Eigen::Vector2d& x0, double c, Eigen::Vector2d* x1,
+           Indices& out) const {
+    const double x_eq = -c * inv_ax_;
+    const double dx = x0[0] - x_eq, v = x0[1], e_eq = r - x_eq * inv_d_;
+    const bool negative = e_eq - dx * inv_d_ < 0;
+    for (const Eigen::RowVector2d& row : check_)
+      if ((e_eq + row[0] * dx + row[1] * v < 0) != negative) return false;
+    const Eigen::Vector3d z(e_eq, dx, v);
+    const double mean = m0_.dot(z), iae = std::abs(mean);
+    const double ise = std::max(0.0, z.dot(g0_ * z));
+    out.iae += iae;
+    out.itae += t0 * iae + (mean < 0 ? -m1_.dot(z) : m1_.dot(z));
+    out.ise += ise;
+    out.itse += t0 * ise + z.dot(g1_ * z);
+    const double x_end = end_(0, 0) * dx + end_(0, 1) * v + x_eq;
+    const double v_end = end_(1, 0) * dx + end_(1, 1) * v;
+    *x1 = Eigen::Vector2d(x_end, v_end);
+    return true;
+  }
+
+ private:
+  double inv_d_, inv_ax_;
+  Eigen::Matrix2d end_;
+  std::vector<Eigen::RowVector2d> check_;  // -Phi(tau)_0 / d at the checkpoints
+  Eigen::Vector3d m0_, m1_;
+  Eigen::Matrix3d g0_, g1_;
+};
+
+// A regular sample under any reference, with the flows to its quadrature nodes precomputed.
+// Returns false, adding nothing, when e changes sign at the nodes (AddGeneral then splits at
+// the crossing).
 class RegularSample {
  public:
   RegularSample(const HeldPlant& plant, double ts) : ts_(ts), pieces_(plant.PiecesFor(ts)) {
@@ -189,8 +270,14 @@ SampledDataResult SimulateSampledData(const StageParams& plant, double model_d_m
   held.a << 0.0, 1.0, motion.Acceleration(1.0, 0.0, 0.0, 0.0),
       motion.Acceleration(0.0, 1.0, 0.0, 0.0);
   held.fastest_rad_per_s = held.a.eigenvalues().cwiseAbs().maxCoeff();
-  RegularSample regular(held, ts);
   const ErrorIntegrand e{*reference, 1.0 / model_d_m_per_V};
+  const bool piecewise_constant = reference->PiecewiseConstant();
+  std::optional<ClosedFormSample> closed_form;
+  std::optional<RegularSample> regular;
+  if (piecewise_constant)
+    closed_form.emplace(held, ts, e.inv_d);
+  else
+    regular.emplace(held, ts);
 
   SampledDataResult out;
   const long samples = static_cast<long>(std::ceil(options.t_end_s / ts - 1e-9));
@@ -214,7 +301,10 @@ SampledDataResult SimulateSampledData(const StageParams& plant, double model_d_m
     const double t_eps = 1e-12 * std::max(1.0, t1);
     Indices sample;
     const bool is_regular = breakpoint >= t1 - t_eps && std::abs((t1 - t0) - ts) <= t_eps;
-    if (!is_regular || !regular.Add(e, t0, x, c, &x_next, sample)) {
+    const bool added =
+        is_regular && (piecewise_constant ? closed_form->Add(t0, u_ref, x, c, &x_next, sample)
+                                          : regular->Add(e, t0, x, c, &x_next, sample));
+    if (!added) {
       sample = {};
       x_next = AddGeneral(held, e, t0, t1, x, c, sample);
     }

@@ -57,6 +57,25 @@ INSTANTIATE_TEST_SUITE_P(Segments, MonotoneSegment,
                                            Segment{3, -5}, Segment{-1, 0.5}, Segment{1.5, 1e-4},
                                            Segment{0, 5000}));
 
+// Increments just short of and just past the one that takes h to zero against the motion, from
+// both signs: the update decides cheaply whether the zero can be reached, and must not miss it.
+TEST(Hysteresis, IncrementsAroundTheZeroCrossingMatchFineIntegration) {
+  const StageParams p;
+  const auto c = HysteresisCoefficients<double>::FromStage(p);
+  for (double h0 : {-2e-6, 3e-6}) {
+    const double s = h0 < 0 ? 1.0 : -1.0;  // the motion that drives h towards zero
+    const double rate = s * p.beta_per_V - s * p.gamma_per_V;
+    const double du_zero = std::log1p(-rate * h0 / c.gain_m_per_V) / rate;  // signed, along s
+    for (double fraction : {0.5, 0.999, 1.001, 2.0}) {
+      const double du = fraction * du_zero;
+      const double fine = FineIntegration(p, h0, du);
+      EXPECT_NEAR(AdvanceHysteresis(c, h0, du), fine, 1e-15 + 1e-10 * std::abs(fine))
+          << "h0 " << h0 << " du " << du;
+      EXPECT_EQ(AdvanceHysteresis(c, h0, du) < 0, h0 < 0 ? fraction < 1 : fraction > 1);
+    }
+  }
+}
+
 // The stages of a step evaluate one anchor in both directions, through h = 0 and not.
 TEST(Hysteresis, OneAnchorServesIncrementsInBothDirections) {
   const StageParams p;

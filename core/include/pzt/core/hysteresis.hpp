@@ -29,25 +29,38 @@ struct HysteresisCoefficients {
 
 namespace detail {
 
+// (1 - exp(-x)) / x at x = c du, times du: below |x| = 1e-3 (the small increments of most
+// integration steps and samples) its Taylor series to fourth order, whose first omitted term
+// is x^5 / 720 < 2e-18 relative, below rounding; expm1 above.
+template <typename T>
+T RelaxationSeries(const T& x, const T& du) {
+  return du * (1.0 - x * (1.0 / 2 - x * (1.0 / 6 - x * (1.0 / 24 - x * (1.0 / 120)))));
+}
+
 // (1 - exp(-c du)) / c, which tends to du as c -> 0.
 template <typename T>
 T RelaxationFactor(const T& c, const T& du) {
   using std::expm1;
   const T x = c * du;
-  if (std::abs(ScalarValue(x)) < 1e-8) return du * (T(1.0) - T(0.5) * x);
+  if (std::abs(ScalarValue(x)) < 1e-3) return RelaxationSeries(x, du);
   return -expm1(-x) / c;
 }
 
-// RelaxationFactor with 1 / c given: below |c du| = 1e-3 (the small increments of most
-// integration steps) its Taylor series to fifth order, exact to ~1e-21 relative, instead of
-// expm1.
+// RelaxationFactor with 1 / c given.
 template <typename T>
 T RelaxationFactorSeries(const T& c, const T& inv_c, const T& du) {
   using std::expm1;
   const T x = c * du;
-  if (std::abs(ScalarValue(x)) < 1e-3)
-    return du * (1.0 - x * (1.0 / 2 - x * (1.0 / 6 - x * (1.0 / 24 - x * (1.0 / 120)))));
+  if (std::abs(ScalarValue(x)) < 1e-3) return RelaxationSeries(x, du);
   return -expm1(-x) * inv_c;
+}
+
+// Whether h, of the opposite sign to the motion, may reach zero within |du|: false when |du|
+// is below a lower bound of the distance du* = log(1 - x) / rate (x = rate h / gain) that
+// takes, |h| over the largest slope on the way, gain max(1, 1 - x). Spares the log1p of du*
+// on the increments that stay on one side, as most do.
+inline bool MayReachZero(double h, double x, double gain, double du) {
+  return !(gain > 0) || std::abs(du) * gain * std::max(1.0, 1.0 - x) >= std::abs(h);
 }
 
 // dh/du = gain - (beta s sgn(h) + gamma) |h|^n, integrated in u by RK4 on sub-increments small
@@ -98,7 +111,8 @@ T AdvanceHysteresis(const HysteresisCoefficients<T>& c, T h, T du) {
       // du* = log(1 - rate h / gain) / rate (or -h / gain when rate = 0), unless rate h / gain
       // >= 1, where h is beyond an unstable equilibrium and never returns.
       const T x = rate * h / c.gain_m_per_V;
-      if (ScalarValue(x) < 1.0) {
+      if (ScalarValue(x) < 1.0 &&
+          detail::MayReachZero(h_value, ScalarValue(x), ScalarValue(c.gain_m_per_V), du_value)) {
         const T du_zero =
             std::abs(ScalarValue(rate)) < 1e-12 ? T(-h / c.gain_m_per_V) : T(log1p(-x) / rate);
         if (std::abs(ScalarValue(du_zero)) < std::abs(du_value)) {
