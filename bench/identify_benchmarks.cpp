@@ -93,13 +93,18 @@ BENCHMARK(BM_IdentifyPi)
     ->Arg(kMultistart10)
     ->Unit(benchmark::kMillisecond);
 
+// One evaluation of the cost of a log started at rest. Jacobian slots: the default fit's 7 (m, b,
+// d, alpha, beta, gamma and h0 estimated; range(1) = 7) or all 11 parameters and states.
 void EvaluateCost(benchmark::State& state, bool jacobian) {
   const StageLog& log = TriangleLog(static_cast<int>(state.range(0)));
   const pzt::SampledSignal input(log.t_s, log.u_V);
   const ModelPtr model = FindModel("piezo-stage");
   const ModelOptions options;
-  std::unique_ptr<ceres::CostFunction> cost(model->MakeCost(
-      {&input, &log.y_m, SimulationInput{&input, InitialStateKind::kRest, &options}, false, 0}));
+  LogCostSpec spec{&input, &log.y_m, SimulationInput{&input, InitialStateKind::kRest, &options},
+                   false,  0,        {}};
+  if (state.range(1) == 7)  // m b k d alpha beta gamma n, x0 v0 h0
+    spec.differentiated = {true, true, false, true, true, true, true, false, false, false, true};
+  std::unique_ptr<ceres::CostFunction> cost(model->MakeCost(spec));
   constexpr int kNuisance = kNuisanceBase + PiezoStage::kStates;
   double physical[PiezoStage::kParameters], nuisance[kNuisance] = {};
   const auto values = PiezoStage::Values(pzt::StageParams{});
@@ -117,7 +122,18 @@ void EvaluateCost(benchmark::State& state, bool jacobian) {
 }
 void BM_CostDouble(benchmark::State& state) { EvaluateCost(state, false); }
 void BM_CostJet(benchmark::State& state) { EvaluateCost(state, true); }
-BENCHMARK(BM_CostDouble)->Arg(1001)->Arg(10001)->Arg(100001)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_CostJet)->Arg(1001)->Arg(10001)->Arg(100001)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CostDouble)
+    ->ArgNames({"samples", "slots"})
+    ->Args({1001, 11})
+    ->Args({10001, 11})
+    ->Args({100001, 11})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CostJet)
+    ->ArgNames({"samples", "slots"})
+    ->Args({1001, 11})
+    ->Args({10001, 11})
+    ->Args({10001, 7})
+    ->Args({100001, 11})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace

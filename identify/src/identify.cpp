@@ -445,9 +445,11 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
     run->problem = std::make_unique<ceres::Problem>(problem_options);
     ceres::Problem& problem = *run->problem;
     for (size_t l = 0; l < set.logs.size(); ++l) {
-      LogCostSpec cost_spec{&set.inputs[l], &set.logs[l].y_m,
-                            SimulationInput{&set.inputs[l], kind[l], &set.model}, with_delay,
-                            set.skip};
+      LogCostSpec cost_spec{
+          &set.inputs[l], &set.logs[l].y_m, SimulationInput{&set.inputs[l], kind[l], &set.model},
+          with_delay,     set.skip,         model_options.free_parameters};
+      for (size_t i = kNuisanceBase; i < Q; ++i)
+        cost_spec.differentiated.push_back(spec.NuisanceFree(i, kind[l]));
       ceres::CostFunction* cost = model.MakeCost(cost_spec);
       if (loss) cost = new PerSampleLoss(cost, loss);
       problem.AddResidualBlock(cost, nullptr, run->physical.data(), run->nuisance[l].data());

@@ -55,6 +55,9 @@ struct LogCostSpec {
   // The first skip_samples residuals are zero (simulated, not fitted): a transient the initial
   // state cannot describe.
   size_t skip_samples = 0;
+  // Which of the model's parameters, then its initial states, the fit estimates (empty: all).
+  // Only those are carried through the simulation as Jet slots; the others get zero columns.
+  std::vector<bool> differentiated = {};
 };
 
 // x at `time` from samples and slopes by cubic Hermite interpolation, so that a delay is a
@@ -84,20 +87,21 @@ inline double DelayedSampleWeight(const std::vector<double>& t, double time,
   return std::max(0.0, 1.0 + (time - t.front()) / (t[1] - t[0]));
 }
 
-// Derivative slot `slot` of a scalar, and seeding it: nothing for double.
+// Derivative slot `slot` of a scalar, and seeding it: nothing for double or a slot outside the
+// Jet (-1: not differentiated).
 template <typename T>
 double Derivative(const T&, int) {
   return 0.0;
 }
 template <int N>
 double Derivative(const ceres::Jet<double, N>& x, int slot) {
-  return slot < N ? x.v[slot] : 0.0;
+  return slot >= 0 && slot < N ? x.v[slot] : 0.0;
 }
 template <typename T>
 void Seed(T&, int, double) {}
 template <int N>
 void Seed(ceres::Jet<double, N>& x, int slot, double derivative) {
-  if (slot < N) x.v[slot] = derivative;
+  if (slot >= 0 && slot < N) x.v[slot] = derivative;
 }
 
 // d/dtime of InterpolateOutput's value (0 where it holds the first or last sample).
@@ -114,10 +118,12 @@ double InterpolatedSlope(const std::vector<double>& t, const std::vector<T>& x,
 
 // The cost of one log for Ceres, parameter blocks: the model's parameters (solver coordinates)
 // and the log's nuisance block (kNuisanceBase, then the initial states in solver coordinates).
-// Only what the simulation depends on is differentiated through it, with Jets of the model's
-// parameters plus, unless the log starts from zero history, its initial states; offset, drift
-// and delay act on the simulated output and get their derivatives in closed form. (Jets over
-// both whole blocks would carry the three nuisance slots through every integration step.) A run
+// Only what the simulation depends on and the fit estimates is differentiated through it, with
+// one Jet slot per free model parameter and per initial state the log's kind estimates (the
+// stage's default: 6 free parameters and h0, not all 8 parameters and 3 states); offset, drift
+// and delay act on the simulated output and get their derivatives in closed form. The Jet is
+// the smallest of a few sizes that holds the slots (each size is one more instantiation of the
+// simulation, so there are few). A run
 // that diverges returns false, which Ceres treats as an infeasible step, so no NaN reaches the
 // solver.
 template <class Equations>
@@ -125,22 +131,40 @@ class ModelCost final : public ceres::CostFunction {
  public:
   static constexpr int kParameters = Equations::kParameters, kStates = Equations::kStates;
   static constexpr int kNuisance = kNuisanceBase + kStates;
+  static constexpr int kSlots = kParameters + kStates;
 
   ModelCost(const Model* model, const LogCostSpec& spec) : model_(model), spec_(spec) {
     set_num_residuals(static_cast<int>(spec.y_m->size()));
     mutable_parameter_block_sizes()->push_back(kParameters);
     mutable_parameter_block_sizes()->push_back(kNuisance);
+    for (int k = 0; k < kSlots; ++k) {
+      const bool state = k >= kParameters;
+      const bool used =
+          !(state && spec.simulation.initial == InitialStateKind::kZeroHistory) &&
+          (spec.differentiated.empty() || spec.differentiated[static_cast<size_t>(k)]);
+      slot_[k] = used ? jet_slots_++ : -1;
+    }
   }
 
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override {
     if (!jacobians) return Residuals<double>(parameters, residuals, nullptr);
-    if (spec_.simulation.initial == InitialStateKind::kZeroHistory)
-      return Residuals<ceres::Jet<double, kParameters>>(parameters, residuals, jacobians);
-    return Residuals<ceres::Jet<double, kParameters + kStates>>(parameters, residuals, jacobians);
+    return WithJets<6, 7, 9, kSlots>(parameters, residuals, jacobians);
   }
 
  private:
+  // Residuals with the smallest Jet of the sizes listed that holds jet_slots_.
+  template <int N, int... Larger>
+  bool WithJets(double const* const* parameters, double* residuals, double** jacobians) const {
+    if constexpr (N >= kSlots || sizeof...(Larger) == 0) {
+      return Residuals<ceres::Jet<double, kSlots>>(parameters, residuals, jacobians);
+    } else {
+      if (jet_slots_ <= N)
+        return Residuals<ceres::Jet<double, N>>(parameters, residuals, jacobians);
+      return WithJets<Larger...>(parameters, residuals, jacobians);
+    }
+  }
+
   template <typename T>
   bool Residuals(double const* const* parameters, double* residuals, double** jacobians) const {
     const auto& params = model_->Parameters();
@@ -148,12 +172,12 @@ class ModelCost final : public ceres::CostFunction {
     T p[kParameters], state0[kStates];
     for (int i = 0; i < kParameters; ++i) {
       T internal(parameters[0][i]);
-      Seed(internal, i, 1.0);
+      Seed(internal, slot_[i], 1.0);
       p[i] = FromSolver(params[i], internal);
     }
     for (int i = 0; i < kStates; ++i) {
       state0[i] = T(parameters[1][kNuisanceBase + i] * states[i].scale);
-      Seed(state0[i], kParameters + i, states[i].scale);
+      Seed(state0[i], slot_[kParameters + i], states[i].scale);
     }
     double base[kNuisanceBase];
     for (int i = 0; i < kNuisanceBase; ++i) base[i] = parameters[1][i] * kNuisanceUnit[i];
@@ -176,14 +200,14 @@ class ModelCost final : public ceres::CostFunction {
       const double d = -weight * kResidualPerMetre;  // d residual / d prediction
       if (j_params)
         for (int k = 0; k < kParameters; ++k)
-          j_params[i * kParameters + k] = d * Derivative(modelled, k);
+          j_params[i * kParameters + k] = d * Derivative(modelled, slot_[k]);
       if (j_nuisance) {
         double* row = j_nuisance + i * kNuisance;
         row[kOffset] = d * kNuisanceUnit[kOffset];
         row[kDrift] = d * kNuisanceUnit[kDrift] * drift_time;
         row[kDelay] = kNuisanceUnit[kDelay] * (-d * slope + weight_rate * error);
         for (int k = 0; k < kStates; ++k)
-          row[kNuisanceBase + k] = d * Derivative(modelled, kParameters + k);
+          row[kNuisanceBase + k] = d * Derivative(modelled, slot_[kParameters + k]);
       }
     };
     const SimulationInput& in = spec_.simulation;
@@ -213,6 +237,8 @@ class ModelCost final : public ceres::CostFunction {
 
   const Model* model_;
   LogCostSpec spec_;
+  std::array<int, kSlots> slot_{};  // Jet slot of each parameter, then state; -1: none
+  int jet_slots_ = 0;
 };
 
 // A Model from equations: the descriptive part is Equations' own (it derives from Model), the
