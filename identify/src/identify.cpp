@@ -97,10 +97,10 @@ class EarlyAbandonment : public ceres::IterationCallback {
 // Full fits after the screening of starts: the best screened starts of the chosen initial-state
 // kind (the second often lies in another basin when the first is a local minimum).
 constexpr size_t kScreenedFits = 2;
-// The screening: iterations per start, and how many of the best screened starts are screened
-// again with the state at the first sample estimated (under --initial-state auto).
+// The screening: iterations per start. (Successive halving, 3 iterations for every start and 5
+// more for the 3 best of each initial-state kind, is 1.7x cheaper on the thesis triangle but
+// lost two cases of the generated-truth suite, 20 and 47, to delay-pole minima.)
 constexpr int kScreeningIterations = 8;
-constexpr size_t kEstimatedFromScreened = 3;
 // The escalation after a fit that does not explain the log: at most this many further full
 // fits from the screening's reserve, each abandoned after this many iterations when it heads
 // for no better minimum.
@@ -523,9 +523,9 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
   const bool all_given = std::all_of(given.begin(), given.end(), [](bool g) { return g; });
   if (options.screening_starts > 0 && any_free && !all_given) {
     // Global search: the default start and screening_starts draws, each solved briefly on a
-    // decimated copy of the logs (at most ~2000 samples each); under auto, the default start
-    // and the kEstimatedFromScreened best of them again with the state at the first sample
-    // estimated. The best kind, then its best kScreenedFits starts get the full fit.
+    // decimated copy of the logs (at most ~2000 samples each); under auto, every one of them
+    // again with the state at the first sample estimated. The best kind, then its best
+    // kScreenedFits starts get the full fit.
     size_t longest = 0;
     for (const StageLog& log : logs) longest = std::max(longest, log.size());
     const size_t stride = std::max<size_t>(1, longest / 2000);
@@ -587,12 +587,14 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
       for (size_t l = 0; l < logs.size(); ++l)
         nuisance[c][l][kDelay] = samples(rng) * logs[l].MedianInterval_s() / kNuisanceUnit[kDelay];
     for (size_t c = 0; c < candidates.size(); ++c) screen(0, c, nuisance[c]);
-    if (kind_sets.size() > 1)
+    if (kind_sets.size() > 1) {
+      const auto estimated_start = nuisance_start(kind_sets[1]);  // simulates every log once
       for (size_t c = 0; c < candidates.size(); ++c) {
-        auto estimated = nuisance_start(kind_sets[1]);
+        auto estimated = estimated_start;
         for (size_t l = 0; l < logs.size(); ++l) estimated[l][kDelay] = nuisance[c][l][kDelay];
         screen(1, c, estimated);
       }
+    }
     // Estimating the state at the first sample always fits at least as well; it is chosen
     // only when it explains the log clearly better (RMSE lower by a fifth), as for a window cut
     // mid-motion from a longer run.

@@ -200,7 +200,12 @@ std::vector<double> PiezoStage::DefaultStart(const std::vector<StageLog>& logs,
   // A log whose first state is unknown (estimate) is simulated from zero history (the state
   // is not known to the grid) and scored from its second tenth on (Score).
   const bool cut = initial == InitialStateKind::kEstimate;
-  SimulationInput setup{&input, cut ? InitialStateKind::kZeroHistory : initial, &options};
+  // The grid ranks candidates and needs no accuracy in the fast mode: RK4 steps up to
+  // 2 / |fastest pole| (stable to 2.78, as the global search's screening) take a quarter of the
+  // steps where the pole, not the sample interval, sets the step.
+  ModelOptions grid_options = options;
+  grid_options.stability_fraction = std::max(options.stability_fraction, 2.0);
+  SimulationInput setup{&input, cut ? InitialStateKind::kZeroHistory : initial, &grid_options};
 
   // The slow mechanical time constant b/k over 2 sample intervals to 1/20 of the log (the fast
   // one 20 times shorter; the thesis stage has 27), then alpha and the saturation voltage
