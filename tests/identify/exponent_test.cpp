@@ -41,7 +41,7 @@ TEST(identify_Exponent, UpdateAgreesWithTheKernelAndConvergesWhereTheKernelCanno
       // Exact at n = 1; RK4 in u on far finer sub-increments than ours otherwise. RK4 across the
       // kink of the slope at h = 0 is first order there: 1e-5 of the saturation value.
       const double kernel = AdvanceHysteresis(c, h0, du);
-      EXPECT_NEAR(AdvanceWithExponent(c, n, h0, du), kernel, 1e-5 * 5.4e-6)
+      EXPECT_NEAR(AdvanceWithExponent(c, n, h0, du, 4096), kernel, 1e-5 * 5.4e-6)
           << "n " << n << " h0 " << h0 << " du " << du;
     }
   }
@@ -52,7 +52,8 @@ TEST(identify_Exponent, UpdateAgreesWithTheKernelAndConvergesWhereTheKernelCanno
   for (auto [h0, du] : moves) {
     double chained = h0;
     for (int i = 0; i < 400; ++i) chained = AdvanceWithExponent(c, 2.5, chained, du / 400);
-    EXPECT_NEAR(AdvanceWithExponent(c, 2.5, h0, du), chained, 1e-5 * 5.4e-6) << h0 << " " << du;
+    EXPECT_NEAR(AdvanceWithExponent(c, 2.5, h0, du, 4096), chained, 1e-5 * 5.4e-6)
+        << h0 << " " << du;
   }
 }
 

@@ -37,9 +37,13 @@ T AbsPower(const T& h, const T& n) {
 // dh/du = gain - (beta s sgn(h) + gamma) |h|^n, integrated in u by RK4 on sub-increments of 5 %
 // of the loop's voltage scale h_sat / gain, h_sat = (gain / (beta + gamma))^(1/n) the value h
 // saturates at (beta and gamma have units 1/(V m^(n-1)), so 1 / (beta + gamma) is a voltage
-// only at n = 1).
+// only at n = 1), at most max_substeps of them. An integration step's increment needs one; a
+// jump (the zero-history start) tens. Parameters whose loop saturates within a sliver of the
+// increment would need millions (a screening start once spent 200 s there): capped, RK4 is
+// inaccurate there and, beyond its stability limit, diverges, and the run is refused.
 template <typename T>
-T AdvanceWithExponent(const HysteresisCoefficients<T>& c, const T& n, T h, const T& du) {
+T AdvanceWithExponent(const HysteresisCoefficients<T>& c, const T& n, T h, const T& du,
+                      int max_substeps = 16) {
   const double du_value = ScalarValue(du);
   if (du_value == 0.0) return h;
   const double s = du_value > 0 ? 1.0 : -1.0;
@@ -51,7 +55,7 @@ T AdvanceWithExponent(const HysteresisCoefficients<T>& c, const T& n, T h, const
   const double shape = std::max(1e-300, ScalarValue(c.beta_per_V) + ScalarValue(c.gamma_per_V));
   const double scale_V = 0.05 * std::pow(gain / shape, 1.0 / ScalarValue(n)) / gain;
   const double count = std::ceil(std::abs(du_value) / scale_V);
-  const int substeps = count >= 1 && count < 1e6 ? static_cast<int>(count) : 1;
+  const int substeps = count >= 1 ? static_cast<int>(std::min<double>(count, max_substeps)) : 1;
   const T step = du / double(substeps);
   for (int i = 0; i < substeps; ++i) {
     const T k1 = slope(h);
@@ -94,7 +98,7 @@ class PiezoStageSystem : public SystemTypes<T, 2> {
   // At rest at 0 V with h = 0 before the log; the input jumps to u(t0) at t0, so h follows
   // the jump (exactly, being rate independent) and the mechanics start from x = x' = 0.
   State InitializeFromZeroHistory() {
-    h_anchor_ = Advance(T(0.0), u_.front());
+    h_anchor_ = Advance(T(0.0), u_.front(), 4096);
     Reset();
     return {T(0.0), T(0.0)};
   }
@@ -166,8 +170,8 @@ class PiezoStageSystem : public SystemTypes<T, 2> {
     return cached_h_;
   }
 
-  T Advance(const T& h, double du) const {
-    return general_exponent_ ? AdvanceWithExponent(hyst_, exponent_, h, T(du))
+  T Advance(const T& h, double du, int max_substeps = 16) const {
+    return general_exponent_ ? AdvanceWithExponent(hyst_, exponent_, h, T(du), max_substeps)
                              : AdvanceHysteresis(hyst_, h, T(du));
   }
 
