@@ -82,11 +82,6 @@ void BM_HybridStep80V_1s_Ros34(benchmark::State& state) {
 }
 BENCHMARK(BM_HybridStep80V_1s_Ros34)->Unit(benchmark::kMicrosecond);
 
-void BM_HybridStep80V_1s_ExpCol(benchmark::State& state) {
-  RunSimulation(state, HybridStep(), WithMethod(IntegratorMethod::kExponentialCollocation));
-}
-BENCHMARK(BM_HybridStep80V_1s_ExpCol)->Unit(benchmark::kMicrosecond);
-
 // Gains at the corner of the default box: the stiffest loop a tuner initialised across the box
 // evaluates.
 const PidGains kStiffGains{300.0, 300.0, 0.1};
@@ -101,11 +96,10 @@ void BM_HybridStep80V_1s_StiffGains_Ros34(benchmark::State& state) {
 }
 BENCHMARK(BM_HybridStep80V_1s_StiffGains_Ros34)->Unit(benchmark::kMicrosecond);
 
-void BM_HybridStep80V_1s_StiffGains_ExpCol(benchmark::State& state) {
-  RunSimulation(state, HybridStep(kStiffGains),
-                WithMethod(IntegratorMethod::kExponentialCollocation));
+void BM_HybridStep80V_1s_StiffGains_DP45(benchmark::State& state) {
+  RunSimulation(state, HybridStep(kStiffGains), WithMethod(IntegratorMethod::kDormandPrince45));
 }
-BENCHMARK(BM_HybridStep80V_1s_StiffGains_ExpCol)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_HybridStep80V_1s_StiffGains_DP45)->Unit(benchmark::kMicrosecond);
 
 // The exported hybrid controller (discretised PID, observer and feedforward) at 10 kHz on the
 // stage for 1 s, the thesis' ITSE+AE gains: the run of `pzt export --verify` and of tuning for
@@ -166,11 +160,6 @@ void BM_HybridStep80V_1s_GainGradient(benchmark::State& state) {
   RunGainGradient(state, SimulationOptions{});
 }
 BENCHMARK(BM_HybridStep80V_1s_GainGradient)->Unit(benchmark::kMicrosecond);
-
-void BM_HybridStep80V_1s_GainGradient_ExpCol(benchmark::State& state) {
-  RunGainGradient(state, WithMethod(IntegratorMethod::kExponentialCollocation));
-}
-BENCHMARK(BM_HybridStep80V_1s_GainGradient_ExpCol)->Unit(benchmark::kMicrosecond);
 
 // One derivative evaluation of the hybrid loop in mid-transient.
 void BM_KernelDerivatives(benchmark::State& state) {

@@ -59,14 +59,15 @@ void AddLoopOptions(CLI::App* c, LoopArgs* a) {
       ->group("Controller");
   c->add_option(
        "--integrator", a->integrator,
-       "dp45 (default: adaptive Dormand-Prince, --tolerance), expcol (adaptive exponential "
-       "collocation, exact on the loop's linear part, --tolerance; runs dp45 instead for "
-       "limits, slew, an observer on the applied voltage, a reference that is not one "
-       "step, or a uniform output grid), ros34 (adaptive Rosenbrock-W, "
+       "expcol (default: adaptive exponential collocation, exact on the loop's linear part, "
+       "--tolerance; runs dp45 instead for limits, slew, an observer on the applied voltage, a "
+       "reference that is not made of steps, a uniform output grid, or gradients), dp45 "
+       "(adaptive Dormand-Prince, --tolerance), ros34 (adaptive Rosenbrock-W, "
        "linearly implicit, --tolerance) or rk4 (fixed --step)")
       ->capture_default_str()
       ->group("Integrator");
-  c->add_option("--tolerance", a->tolerance, "Relative and absolute tolerance of dp45 and ros34")
+  c->add_option("--tolerance", a->tolerance,
+                "Relative and absolute tolerance of expcol, dp45 and ros34")
       ->capture_default_str()
       ->group("Integrator");
   c->add_option("--step", a->step_s, "Step of rk4 [s]")->capture_default_str()->group("Integrator");

@@ -21,7 +21,7 @@ struct LoopArgs {
   double slew_rate_V_per_s = 0.0;  // 0 = none
   std::string observer_drive = "reference";
   std::string observer_poles = "-10,-11,-12";
-  std::string integrator = "dp45";
+  std::string integrator = "expcol";
   double tolerance = IntegratorOptions{}.relative_tolerance;
   double step_s = IntegratorOptions{}.fixed_step_s;
 };

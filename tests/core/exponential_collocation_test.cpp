@@ -5,6 +5,9 @@
 #include "pzt/core/exponential_collocation.hpp"
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <random>
 
 #include <ceres/jet.h>
 #include <gtest/gtest.h>
@@ -46,26 +49,89 @@ TEST(ExponentialCollocation, OpenLoopStepMatchesTheClosedForm) {
       1e-9));
 }
 
-// The thesis' hybrid step converges to the reference as the tolerance tightens.
-TEST(ExponentialCollocation, HybridStepConvergesToTheReference) {
-  const auto spec = testing::ThesisLoop(LoopMode::kHybrid, std::make_shared<StepSignal>(80.0));
+// The thesis' hybrid step, and steps inside the horizon (breakpoints where the applied voltage
+// jumps and may turn back at once), converge to the reference as the tolerance tightens.
+void ExpectConvergence(const LoopSpec<double>& spec) {
   const auto reference = Reference(spec);
   double previous = 1.0;
-  // Below ~1e-8 the error stops following the tolerance (an error floor of ~3e-8 relative
-  // that the step's estimate does not see; docs/model.md#the-integrator).
-  for (double tol : {1e-6, 1e-8}) {
+  for (double tol : {1e-6, 1e-8, 1e-10}) {
     const auto r = SimulateLoop(spec, Method(IntegratorMethod::kExponentialCollocation, tol));
     ASSERT_TRUE(r.ok()) << tol;
     EXPECT_EQ(r.stats.method, IntegratorMethod::kExponentialCollocation);
+    // Down to an error floor of ~2e-8 relative (docs/model.md#the-integrator).
+    const double bound = 10 * std::max(tol, 3e-9);
     const double error = std::abs(r.indices.iae - reference.indices.iae) / reference.indices.iae;
-    EXPECT_LT(error, 10 * tol) << tol;
-    EXPECT_LE(error, previous) << tol;
+    EXPECT_LT(error, bound) << tol;
+    EXPECT_LE(error, std::max(previous, 3e-8)) << tol;
     previous = error;
-    EXPECT_TRUE(RelativelyNear(r.indices.ise, reference.indices.ise, 10 * tol)) << tol;
-    EXPECT_TRUE(RelativelyNear(r.indices.itae, reference.indices.itae, 10 * tol)) << tol;
-    EXPECT_TRUE(RelativelyNear(r.indices.itse, reference.indices.itse, 10 * tol)) << tol;
-    EXPECT_TRUE(RelativelyNear(r.final_x_m, reference.final_x_m, 10 * tol)) << tol;
+    EXPECT_TRUE(RelativelyNear(r.indices.ise, reference.indices.ise, bound)) << tol;
+    EXPECT_TRUE(RelativelyNear(r.indices.itae, reference.indices.itae, bound)) << tol;
+    EXPECT_TRUE(RelativelyNear(r.indices.itse, reference.indices.itse, bound)) << tol;
+    EXPECT_TRUE(RelativelyNear(r.final_x_m, reference.final_x_m, bound)) << tol;
   }
+}
+
+TEST(ExponentialCollocation, HybridStepConvergesToTheReference) {
+  ExpectConvergence(testing::ThesisLoop(LoopMode::kHybrid, std::make_shared<StepSignal>(80.0)));
+}
+
+TEST(ExponentialCollocation, StepsInsideTheHorizonConvergeToTheReference) {
+  ExpectConvergence(
+      testing::ThesisLoop(LoopMode::kHybrid, std::make_shared<StepSignal>(80.0, 0.25, 10.0)));
+  ExpectConvergence(
+      testing::ThesisLoop(LoopMode::kHybrid, std::make_shared<StepSignal>(60.0, 0.3137, 20.0)));
+}
+
+// Stages and gains the thesis did not use: every stage parameter scaled by 2^U(-1.5, 1.5),
+// gains uniform over the default box, the model the thesis stage for a third of the cases
+// (robust tuning's draws), steps at t = 0 and inside the horizon. Wherever the
+// tolerance-1e-12 reference succeeds, expcol at the default tolerance succeeds, and its IAE
+// and ITSE errors are below 1e-4 relative or within 3x Dormand-Prince's at the same tolerance
+// (which on the hardest of these loops is itself 0.36 off). PZT_EXPCOL_SWEEP_CASES sets the
+// number of cases (48; scripts/integrator_sweep.sh runs 400 and prints the summary).
+TEST(ExponentialCollocation, RandomStagesAndGainsMatchTheReference) {
+  const char* cases_env = std::getenv("PZT_EXPCOL_SWEEP_CASES");
+  const int cases = cases_env ? std::atoi(cases_env) : 48;
+  std::mt19937 rng(20261216);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  auto factor = [&] { return std::exp2(3.0 * unit(rng) - 1.5); };
+  int compared = 0, beyond_1e5 = 0;
+  double worst = 0.0, worst_dp45 = 0.0;
+  long steps = 0, steps_dp45 = 0;
+  for (int i = 0; i < cases; ++i) {
+    LoopSpec<double> spec;
+    spec.gains = {300 * unit(rng), 300 * unit(rng), 0.1 * unit(rng)};
+    StageParams& p = spec.plant;
+    p.m_kg *= factor(), p.b_Ns_per_m *= factor(), p.k_N_per_m *= factor();
+    p.alpha *= factor(), p.beta_per_V *= factor(), p.gamma_per_V *= factor();
+    spec.model = i % 3 == 0 ? StageParams{} : p;
+    const double at = i % 2 ? 0.0 : 0.25 + 0.5 * unit(rng);
+    spec.reference = std::make_shared<StepSignal>(80.0 * unit(rng) + 1.0, at, 40.0 * unit(rng));
+    spec = PrepareLoopSpec(spec);
+    const auto reference = Reference(spec);
+    if (!reference.ok()) continue;  // a diverging loop: nothing to compare
+    const auto r = SimulateLoop(spec, SimulationOptions{});
+    const auto dp45 = SimulateLoop(spec, Method(IntegratorMethod::kDormandPrince45, 1e-7));
+    ASSERT_TRUE(r.ok()) << "case " << i << ": " << IntegrationStatusName(r.stats.status);
+    ASSERT_EQ(r.stats.method, IntegratorMethod::kExponentialCollocation);
+    auto error = [&](const SimulationResult& x) {
+      return std::max(std::abs(x.indices.iae / reference.indices.iae - 1),
+                      std::abs(x.indices.itse / reference.indices.itse - 1));
+    };
+    const double e = error(r), e_dp45 = error(dp45);
+    EXPECT_TRUE(e < 1e-4 || e < 3 * e_dp45) << "case " << i << ": " << e << " vs " << e_dp45;
+    if (e >= 1e-5)
+      std::printf("case %d: error %.2g (dp45 %.2g), gains %.4g %.4g %.4g\n", i, e, e_dp45,
+                  spec.gains.kp, spec.gains.ki, spec.gains.kd);
+    ++compared, beyond_1e5 += e >= 1e-5;
+    worst = std::max(worst, e), worst_dp45 = std::max(worst_dp45, e_dp45);
+    steps += r.stats.steps, steps_dp45 += dp45.stats.steps;
+  }
+  EXPECT_GT(compared, cases / 2);
+  std::printf(
+      "expcol sweep: %d cases compared, %d with error >= 1e-5, worst %.2g (dp45 %.2g); "
+      "steps %ld (dp45 %ld)\n",
+      compared, beyond_1e5, worst, worst_dp45, steps, steps_dp45);
 }
 
 // Stiff gains (the corner of the default box) cost the exact propagation nothing: the step
@@ -82,21 +148,10 @@ TEST(ExponentialCollocation, StiffGainsCostFewMoreSteps) {
   EXPECT_TRUE(RelativelyNear(b.indices.iae, reference.indices.iae, 1e-6));
 }
 
-// A step inside the horizon is a breakpoint. After one the method's error does not follow the
-// tolerance (measured 6e-6 relative at any tolerance), so such runs go to Dormand-Prince.
-TEST(ExponentialCollocation, AStepInsideTheHorizonRunsDormandPrince) {
-  const auto spec =
-      testing::ThesisLoop(LoopMode::kHybrid, std::make_shared<StepSignal>(60.0, 0.25, 20.0));
-  const auto r = SimulateLoop(spec, Method(IntegratorMethod::kExponentialCollocation, 1e-9));
-  ASSERT_TRUE(r.ok());
-  EXPECT_EQ(r.stats.method, IntegratorMethod::kDormandPrince45);
-  EXPECT_TRUE(RelativelyNear(r.indices.iae, Reference(spec).indices.iae, 1e-7));
-}
-
-// The gradient with respect to the gains, through Jets, against central differences of
-// tolerance-1e-12 runs: within 3e-4 relative at the default tolerance (1e-7). Tighter
-// tolerances stop at step-too-small with Jets (the derivative parts' error near reversals).
-TEST(ExponentialCollocation, GainGradientMatchesFiniteDifferences) {
+// With Jets (gradients for the gradient-based tuners) expcol runs Dormand-Prince: the
+// derivative parts' error near h = 0 stops it at step-too-small on much of the gain box. The
+// gradient with respect to the gains matches central differences of tolerance-1e-12 runs.
+TEST(ExponentialCollocation, WithJetsTheGainGradientRunsDormandPrince) {
   using J = ceres::Jet<double, 3>;
   const auto d = testing::ThesisLoop(LoopMode::kHybrid, std::make_shared<StepSignal>(80.0));
   LoopSpec<J> spec;
@@ -110,7 +165,7 @@ TEST(ExponentialCollocation, GainGradientMatchesFiniteDifferences) {
   const auto r = SimulateLoop(spec, o);
   ASSERT_TRUE(r.ok()) << IntegrationStatusName(r.stats.status) << " at " << r.stats.t_end_s
                       << " after " << r.stats.steps << " steps";
-  EXPECT_EQ(r.stats.method, IntegratorMethod::kExponentialCollocation);
+  EXPECT_EQ(r.stats.method, IntegratorMethod::kDormandPrince45);
   const double gains[3] = {d.gains.kp, d.gains.ki, d.gains.kd};
   for (int j = 0; j < 3; ++j) {
     auto at = [&](double delta) {
@@ -143,7 +198,7 @@ TEST(ExponentialCollocation, FallsBackToDormandPrince) {
   EXPECT_EQ(SimulateLoop(step, grid).stats.method, IntegratorMethod::kDormandPrince45);
   EXPECT_EQ(SimulateLoop(step, expcol).stats.method, IntegratorMethod::kExponentialCollocation);
   EXPECT_EQ(SimulateLoop(step, SimulationOptions{}).stats.method,
-            IntegratorMethod::kDormandPrince45);  // the default
+            IntegratorMethod::kExponentialCollocation);  // the default
 }
 
 // An unstable loop ends as diverged with finite indices, as with the other methods.

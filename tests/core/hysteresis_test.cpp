@@ -12,14 +12,9 @@ namespace {
 
 using testing::RelativelyNear;
 
-// Independent truth: dh/du = alpha d - beta sgn(du) h - gamma |h| integrated by plain RK4 in u
-// with a million sub-steps.
-double FineIntegration(const StageParams& p, double h, double du) {
-  const double s = du > 0 ? 1.0 : -1.0;
-  auto f = [&](double hv) {
-    return p.alpha * p.d_m_per_V - p.beta_per_V * s * hv - p.gamma_per_V * std::abs(hv);
-  };
-  const int n = 1000000;
+// dh/du = slope(h) integrated by plain RK4 in u over du, in n sub-steps.
+template <class Slope>
+double FineRk4(const Slope& f, double h, double du, int n) {
   const double step = du / n;
   for (int i = 0; i < n; ++i) {
     const double k1 = f(h), k2 = f(h + 0.5 * step * k1), k3 = f(h + 0.5 * step * k2),
@@ -27,6 +22,16 @@ double FineIntegration(const StageParams& p, double h, double du) {
     h += step / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
   }
   return h;
+}
+
+// Independent truth: dh/du = alpha d - beta sgn(du) h - gamma |h| integrated by plain RK4 in u
+// with a million sub-steps.
+double FineIntegration(const StageParams& p, double h, double du) {
+  const double s = du > 0 ? 1.0 : -1.0;
+  auto f = [&](double hv) {
+    return p.alpha * p.d_m_per_V - p.beta_per_V * s * hv - p.gamma_per_V * std::abs(hv);
+  };
+  return FineRk4(f, h, du, 1000000);
 }
 
 struct Segment {
@@ -121,6 +126,28 @@ TEST(Hysteresis, GeneralExponentPathAgreesWithExactForNEqualOne) {
   }
   const double crossing = AdvanceHysteresis(c, 1e-6, -40.0);
   EXPECT_NEAR(detail::AdvanceGeneralExponent(c, 1e-6, -40.0), crossing, 2e-6 * std::abs(crossing));
+}
+
+// A fitted exponent far from 1 comes with beta and gamma scaled for it (~1e7 here, so that h
+// still saturates at a few um): the update's sub-increments follow h's own voltage scale, and
+// it agrees with a fine RK4 integration in u.
+TEST(Hysteresis, GeneralExponentWithItsOwnShapeScaleIsExact) {
+  StageParams p;
+  p.n = 2.5;
+  const double gain = p.alpha * p.d_m_per_V, h_sat_target = 4e-6;
+  p.beta_per_V = 0.6 * gain / std::pow(h_sat_target, p.n);
+  p.gamma_per_V = 0.4 * gain / std::pow(h_sat_target, p.n);
+  const auto c = HysteresisCoefficients<double>::FromStage(p);
+  EXPECT_TRUE(RelativelyNear(AdvanceHysteresis(c, 0.0, 400.0), h_sat_target, 1e-6));
+  for (double du : {3.0, -7.0}) {
+    const double s = du > 0 ? 1.0 : -1.0;
+    auto f = [&](double hv) {
+      const double sigma = hv > 0 ? 1.0 : -1.0;
+      return gain - (p.beta_per_V * s * sigma + p.gamma_per_V) * std::pow(std::abs(hv), p.n);
+    };
+    const double h = FineRk4(f, 1e-6, du, 200000);
+    EXPECT_NEAR(AdvanceHysteresis(c, 1e-6, du), h, 1e-6 * h_sat_target) << du;
+  }
 }
 
 TEST(Hysteresis, GeneralExponentSaturatesWhereTheSlopeVanishes) {

@@ -28,7 +28,9 @@ TEST(tune_PidProblem, DefaultCostIsTheIndexOfTheThesisStep) {
     const PidProblem p = ThesisProblem(row.index);
     const double cost = p.Evaluate({row.gains.kp, row.gains.ki, row.gains.kd}, {});
     const StepRowResult reference = RunThesisStep(row.index, row.gains);
-    EXPECT_NEAR(cost, reference.indices.Get(row.index), 1e-6 * reference.indices.Get(row.index))
+    // The thesis run samples a uniform grid, so it runs Dormand-Prince, 3.3e-6 off the
+    // tolerance-1e-12 truth on the IAE row (the cost runs expcol: 4e-8).
+    EXPECT_NEAR(cost, reference.indices.Get(row.index), 5e-6 * reference.indices.Get(row.index))
         << IndexName(row.index);
   }
 }
@@ -175,7 +177,7 @@ TEST(tune_ThesisFlow, RowsMatchTheThesisAndLocalTunersNeverLoseTheirStart) {
     const auto& row = r.rows[i];
     const StepRowResult reference = RunThesisStep(row.published.index, row.published.gains);
     const double expected = reference.indices.Get(row.published.index);
-    EXPECT_NEAR(row.thesis_cost, expected, 1e-6 * expected);
+    EXPECT_NEAR(row.thesis_cost, expected, 5e-6 * expected);  // expcol against dp45, as above
     EXPECT_NEAR(row.thesis_info.rise_time_0_90_s, reference.info.rise_time_0_90_s, 1e-9);
     EXPECT_EQ(row.thesis_init.result.evaluations, 80);
     EXPECT_EQ(row.uniform.result.evaluations, 80);

@@ -80,9 +80,10 @@ class ExponentialCollocationStepper {
   using T = typename System::Scalar;
   using State = typename Run::State;
   using Matrix = typename ExponentialLadder<T>::Matrix;
-  static constexpr int kNodes = 5;       // memory values at 0, 1/4, 1/2, 3/4, 1 of the step
-  static constexpr int kChain = kNodes;  // Taylor coefficients of the quartic
-  static constexpr int kLevels = 30;     // a segment is at most 2^30 units
+  static constexpr int kNodes = 5;          // memory values at 0, 1/4, 1/2, 3/4, 1 of the step
+  static constexpr int kChain = kNodes;     // Taylor coefficients of the quartic
+  static constexpr int kLevels = 30;        // a segment is at most 2^30 units
+  static constexpr int kShortestLevel = 2;  // a step has nodes at quarters of it
 
   ExponentialCollocationStepper(Run& run, const IntegratorOptions& opt) : run_(run), opt_(opt) {
     auto& sys = run.system();
@@ -123,12 +124,14 @@ class ExponentialCollocationStepper {
     sys.Derivatives(run_.t(), Side::kRight, run_.state(), dy);
     ++stats.derivative_evaluations;
     const double first = detail::InitialStep(sys, run_.state(), dy, run_.span_s(), opt_);
-    int level = std::clamp(static_cast<int>(std::floor(std::log2(first / unit_s_))), 2, kLevels);
+    int level = std::clamp(static_cast<int>(std::floor(std::log2(first / unit_s_))), kShortestLevel,
+                           kLevels);
     while (!run_.Done()) {
       if (stats.steps + stats.rejected_steps >= opt_.max_steps)
         return run_.Finish(IntegrationStatus::kStepLimit);
-      while (level > 2 && (position_ % (1L << level) != 0 || position_ + (1L << level) > kEnd ||
-                           ladder_.step_s(level) > opt_.max_step_s))
+      while (level > kShortestLevel &&
+             (position_ % (1L << level) != 0 || position_ + (1L << level) > kEnd ||
+              ladder_.step_s(level) > opt_.max_step_s))
         --level;
       const double h = ladder_.step_s(level);
       if (h < opt_.min_step_s) return run_.Finish(IntegrationStatus::kStepTooSmall);
@@ -136,14 +139,14 @@ class ExponentialCollocationStepper {
       if (!TryStep(level, &err)) {
         ++stats.rejected_steps;
         level -= 1;
-        if (level < 2) return run_.Finish(IntegrationStatus::kStepTooSmall);
+        if (level < kShortestLevel) return run_.Finish(IntegrationStatus::kStepTooSmall);
         continue;
       }
       if (err > 1.0) {
         // At most two levels at once: a reversal's error is not a power of the step.
         ++stats.rejected_steps;
         level -= std::pow(err, 0.2) / 0.9 > 2.0 ? 2 : 1;
-        if (level < 2) return run_.Finish(IntegrationStatus::kStepTooSmall);
+        if (level < kShortestLevel) return run_.Finish(IntegrationStatus::kStepTooSmall);
         continue;
       }
       const long advance = 1L << level;
@@ -219,6 +222,9 @@ class ExponentialCollocationStepper {
     for (int k = 0; k + 1 < kChain; ++k) m(n_ + 1 + k, n_ + 2 + k) = T(1.0);
     out_u_(n_) = u0;
     out_q_(n_) = q0;
+    // u' = out_u (M w) on the linear rows: u is affine in z, whose rates see h only through
+    // its value, so u' at a step's ends is exact from z and h there.
+    input_rate_ = out_u_.head(n_) * m.topRows(n_);
     ladder_ = ExponentialLadder<T>(m, n_, unit_s_, kLevels);
     have_start_integrands_ = false;
     levels_.clear();
@@ -341,6 +347,7 @@ class ExponentialCollocationStepper {
     }
     quarter_change_ = x[3] - x[2];
     // The end state, its error estimate, and the quadratures.
+    T z_end[kMaxLinear];
     y_new_ = y;
     for (int i = 0; i < active_; ++i) err_[i] = T(0.0);
     for (int i = 0; i < n_; ++i) {
@@ -352,6 +359,7 @@ class ExponentialCollocationStepper {
       }
       y_new_[linear_[i]] = end * scale_[i];
       err_[linear_[i]] = error * scale_[i];
+      z_end[i] = end;
     }
     if (!quadrature_.empty()) {
       if (!have_start_integrands_)
@@ -378,11 +386,45 @@ class ExponentialCollocationStepper {
       lo = std::min(lo, ScalarValue(ui));
       hi = std::max(hi, ScalarValue(ui));
     }
-    const double turned_back = (hi - lo) - std::abs(ScalarValue(u[4]) - ScalarValue(u[0]));
-    const double slope_jump = 2.0 * std::abs(ScalarValue(sys.MemorySlope(h0, 1.0)));
-    e = std::max(e, turned_back * slope_jump / (opt_.absolute_tolerance * h_scale_));
+    // The nodes miss an extremum close to a step's end; the cubic Hermite of u through the
+    // ends, with the exact rates there, finds it.
+    const double u0 = ScalarValue(u[0]), u1 = ScalarValue(u[4]);
+    const double rate0 = InputRate(z, h0), rate1 = InputRate(z_end, x[3]);
+    if ((rate0 > 0 && rate1 < 0) || (rate0 < 0 && rate1 > 0)) {
+      const double th = detail::ReversalFraction(u0, u1, rate0, rate1, h);
+      const double extremum = (2 * th * th * th - 3 * th * th + 1) * u0 +
+                              (th * th * th - 2 * th * th + th) * h * rate0 +
+                              (3 * th * th - 2 * th * th * th) * u1 +
+                              (th * th * th - th * th) * h * rate1;
+      lo = std::min(lo, extremum);
+      hi = std::max(hi, extremum);
+    }
+    // Less than rounding in u (relative 1e-12 after the exponentials) is no reversal: counted,
+    // it would shrink the steps without end where large voltages wobble at rounding level.
+    const double turned_back =
+        std::max(0.0, (hi - lo) - std::abs(u1 - u0) - 1e-12 * (std::abs(u0) + std::abs(u1)));
+    // The memory's slope jumps at a reversal by the difference of its slopes in the two
+    // directions (2 beta |h| for Bouc-Wen: the whole slope where h saturates one way), taken at
+    // the step's ends.
+    double slope_jump = 0.0;
+    for (const T& hv : {h0, x[3]})
+      slope_jump = std::max(slope_jump, std::abs(ScalarValue(sys.MemorySlope(hv, 1.0)) -
+                                                 ScalarValue(sys.MemorySlope(hv, -1.0))));
+    // Steps cannot end at the reversal, so at the ladder's shortest step the one inside is
+    // taken as it is: its error, slope_jump turned_back, is then below what the tolerance
+    // would ask only where u turns within a few ns (large voltages ringing fast).
+    if (level > kShortestLevel)
+      e = std::max(e, turned_back * slope_jump / (opt_.absolute_tolerance * h_scale_));
     *err_norm = std::isfinite(e) ? e : 1e10;
     return true;
+  }
+
+  // du/dt at scaled linear states z and memory h.
+  double InputRate(const T* z, const T& h) const {
+    double rate =
+        ScalarValue(input_rate_(n_)) + ScalarValue(input_rate_(n_ + 1)) * ScalarValue(h) / h_scale_;
+    for (int j = 0; j < n_; ++j) rate += ScalarValue(input_rate_(j)) * ScalarValue(z[j]);
+    return rate;
   }
 
   static constexpr long kEnd = 1L << kLevels;
@@ -394,7 +436,8 @@ class ExponentialCollocationStepper {
   double h_scale_ = 1.0, unit_s_ = 0.0, segment_end_ = 0.0;
   long position_ = 0;
   Eigen::Matrix<double, kNodes, kNodes> quartic_, cubic_;
-  Eigen::Matrix<T, 1, Eigen::Dynamic, 1, 1, ExponentialLadder<T>::kMaxSize> out_u_, out_q_;
+  Eigen::Matrix<T, 1, Eigen::Dynamic, 1, 1, ExponentialLadder<T>::kMaxSize> out_u_, out_q_,
+      input_rate_;
   ExponentialLadder<T> ladder_;
   std::vector<std::unique_ptr<Level>> levels_;
   State y_new_, err_;

@@ -74,10 +74,15 @@ T AdvanceGeneralExponent(const HysteresisCoefficients<T>& c, T h, const T& du) {
     const double sigma = ScalarValue(hv) > 0 ? 1.0 : (ScalarValue(hv) < 0 ? -1.0 : s);
     return c.gain_m_per_V - (c.beta_per_V * (s * sigma) + c.gamma_per_V) * pow(abs(hv), c.n);
   };
+  // The voltage over which h runs a twentieth of its saturation h_sat = (gain / (beta +
+  // gamma))^(1/n): 0.05 / (beta + gamma) at n = 1, but at other n beta and gamma are not per
+  // volt alone, so the n = 1 scale would be far off (and its count overflow).
+  const double gain = ScalarValue(c.gain_m_per_V);
+  const double shape = std::max(1e-300, ScalarValue(c.beta_per_V) + ScalarValue(c.gamma_per_V));
   const double scale_V =
-      0.05 / std::max(1e-12, ScalarValue(c.beta_per_V) + ScalarValue(c.gamma_per_V));
-  const int substeps =
-      std::max(1, static_cast<int>(std::ceil(std::abs(ScalarValue(du)) / scale_V)));
+      gain > 0 ? 0.05 * std::pow(gain / shape, 1.0 / c.n) / gain : 0.05 / std::max(1e-12, shape);
+  const double count = std::ceil(std::abs(ScalarValue(du)) / scale_V);
+  const int substeps = static_cast<int>(std::clamp(count, 1.0, 1e6));
   const T step = du / double(substeps);
   for (int i = 0; i < substeps; ++i) {
     const T k1 = slope(h);

@@ -56,12 +56,16 @@ IntegrationStats Integrate(System& sys, typename System::State& y, double t0, do
       stats = Rosenbrock34::Integrate(run, opt);
       break;
     case IntegratorMethod::kExponentialCollocation:
-      if constexpr (detail::HasAffineSegments<System>::value) {
-        // After a breakpoint inside the horizon its error does not follow the tolerance.
-        if (schedule.interval_s == 0 && sys.AffineBetweenBreakpoints() &&
-            !(sys.NextBreakpoint(t0) < t1)) {
+      // With Jets, Dormand-Prince: their derivative parts jump where e crosses zero
+      // (d|e|/dp = sgn(e) de/dp), which stops expcol early on about half the default gain box.
+      if constexpr (detail::HasAffineSegments<System>::value &&
+                    std::is_arithmetic_v<typename System::Scalar>) {
+        if (schedule.interval_s == 0 && sys.AffineBetweenBreakpoints()) {
           stats = ExponentialCollocation::Integrate(run, opt);
-          break;
+          if (stats.status != IntegrationStatus::kStepTooSmall) break;
+          // Its shortest step (2^-28 of a segment) could not meet the tolerance at a kink
+          // (|e| through zero with a large slope, at tight tolerances): Dormand-Prince, whose
+          // steps end anywhere, takes over from there, and the stats name it.
         }
       }
       [[fallthrough]];

@@ -34,7 +34,9 @@ std::string IntegratorMethodName(IntegratorMethod method);
 IntegratorMethod ParseIntegratorMethod(const std::string& name);
 
 struct IntegratorOptions {
-  IntegratorMethod method = IntegratorMethod::kDormandPrince45;
+  // Exponential collocation where it applies (an affine loop with a one-step reference and no
+  // output grid), Dormand-Prince elsewhere; IntegrationStats::method says which ran.
+  IntegratorMethod method = IntegratorMethod::kExponentialCollocation;
   // Adaptive methods: a step is accepted when the RMS over states of
   // |local error_i| / (absolute_tolerance * scale_i + relative_tolerance * |y_i|) <= 1.
   double relative_tolerance = 1e-7;
