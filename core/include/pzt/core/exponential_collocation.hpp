@@ -411,8 +411,8 @@ class ExponentialCollocationStepper {
       slope_jump = std::max(slope_jump, std::abs(ScalarValue(sys.MemorySlope(hv, 1.0)) -
                                                  ScalarValue(sys.MemorySlope(hv, -1.0))));
     // Steps cannot end at the reversal, so at the ladder's shortest step the one inside is
-    // taken as it is: its error, slope_jump turned_back, is then below what the tolerance
-    // would ask only where u turns within a few ns (large voltages ringing fast).
+    // taken as it is. Its error, slope_jump times turned_back, exceeds what the tolerance asks
+    // only where u turns within a few ns (large voltages ringing fast).
     if (level > kShortestLevel)
       e = std::max(e, turned_back * slope_jump / (opt_.absolute_tolerance * h_scale_));
     *err_norm = std::isfinite(e) ? e : 1e10;
