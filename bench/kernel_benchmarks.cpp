@@ -138,7 +138,7 @@ void BM_OpenLoopTriangle_1s(benchmark::State& state) {
 BENCHMARK(BM_OpenLoopTriangle_1s)->Unit(benchmark::kMicrosecond);
 
 // The hybrid step with the three gains as Jets: value and gradient, as the gradient tuners use.
-void RunGainGradient(benchmark::State& state, const SimulationOptions& options) {
+void BM_HybridStep80V_1s_GainGradient(benchmark::State& state) {
   using J = ceres::Jet<double, 3>;
   const LoopSpec<double> d = HybridStep();
   LoopSpec<J> spec;
@@ -150,15 +150,12 @@ void RunGainGradient(benchmark::State& state, const SimulationOptions& options) 
   spec.observer_gain = d.observer_gain;
   SimulationResultT<J> r;
   for (auto _ : state) {
-    r = SimulateLoop(spec, options);
+    r = SimulateLoop(spec, SimulationOptions{});
     Keep(r.indices.iae.v);
   }
   state.counters["steps"] = static_cast<double>(r.stats.steps);
 }
 
-void BM_HybridStep80V_1s_GainGradient(benchmark::State& state) {
-  RunGainGradient(state, SimulationOptions{});
-}
 BENCHMARK(BM_HybridStep80V_1s_GainGradient)->Unit(benchmark::kMicrosecond);
 
 // One derivative evaluation of the hybrid loop in mid-transient.

@@ -271,10 +271,9 @@ SampledDataResult SimulateSampledData(const StageParams& plant, double model_d_m
       motion.Acceleration(0.0, 1.0, 0.0, 0.0);
   held.fastest_rad_per_s = held.a.eigenvalues().cwiseAbs().maxCoeff();
   const ErrorIntegrand e{*reference, 1.0 / model_d_m_per_V};
-  const bool piecewise_constant = reference->PiecewiseConstant();
   std::optional<ClosedFormSample> closed_form;
   std::optional<RegularSample> regular;
-  if (piecewise_constant)
+  if (reference->PiecewiseConstant())
     closed_form.emplace(held, ts, e.inv_d);
   else
     regular.emplace(held, ts);
@@ -302,8 +301,8 @@ SampledDataResult SimulateSampledData(const StageParams& plant, double model_d_m
     Indices sample;
     const bool is_regular = breakpoint >= t1 - t_eps && std::abs((t1 - t0) - ts) <= t_eps;
     const bool added =
-        is_regular && (piecewise_constant ? closed_form->Add(t0, u_ref, x, c, &x_next, sample)
-                                          : regular->Add(e, t0, x, c, &x_next, sample));
+        is_regular && (closed_form ? closed_form->Add(t0, u_ref, x, c, &x_next, sample)
+                                   : regular->Add(e, t0, x, c, &x_next, sample));
     if (!added) {
       sample = {};
       x_next = AddGeneral(held, e, t0, t1, x, c, sample);
