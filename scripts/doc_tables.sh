@@ -25,6 +25,7 @@ tables=(
   "identify-pi|docs/identify.md#measured-data-pi-p-88591-datasetspiezo-pi-p885-mit-aye--ang-2018|$pzt identify $pi/Model_Vi_Do.dat --input-col 1 --output-col 5 --output-unit um --rate 200 --validate $pi/Test_Vi_Do_Di.cols1-5.dat --out $out/pi-fit.json"
   "identify-pi-exponent|docs/identify.md#measured-data-pi-p-88591-datasetspiezo-pi-p885-mit-aye--ang-2018|bash scripts/identify_pi.sh"
   "identify-suite|docs/identify.md#acceptance-on-generated-truth-scriptsidentify_suitesh|bash scripts/identify_suite.sh 48 1"
+  "identify-coverage|docs/identify.md#acceptance-on-generated-truth-scriptsidentify_suitesh|bash scripts/identify_coverage.sh"
   "tune-thesis|docs/tune.md (tune-thesis, no voltage limit)|$pzt tune-thesis --threads 2 --quiet"
   "tune-thesis-limited|docs/tune.md (tune-thesis, real amplifier)|$pzt tune-thesis --threads 2 --quiet --u-limit=-30:150"
   "tune-speed|docs/tune.md#benchmarks-benchtune_benchmarkscpp|$bm --benchmark_filter=Pso --benchmark_repetitions=5 --benchmark_report_aggregates_only=true"

@@ -45,10 +45,13 @@ json FitToJson(const IdentifyResult& r, const std::vector<LogFit>& validation,
   j["units"] = units;
   const Uncertainty& u = r.uncertainty;
   json std_error = json::object(), ci95 = json::object(), correlation = json::array();
+  json simultaneous = json::object();
   if (u.available) {
     for (size_t i = 0; i < u.names.size(); ++i) {
       std_error[u.names[i]] = u.std_error[i];
       ci95[u.names[i]] = {u.ci_low[i], u.ci_high[i]};
+      if (std::isfinite(u.simultaneous_low[i]))
+        simultaneous[u.names[i]] = {u.simultaneous_low[i], u.simultaneous_high[i]};
       json row = json::array();
       for (size_t k = 0; k < u.names.size(); ++k) row.push_back(u.correlation(i, k));
       correlation.push_back(row);
@@ -58,6 +61,16 @@ json FitToJson(const IdentifyResult& r, const std::vector<LogFit>& validation,
   j["std_error"] = reported ? std_error : json(nullptr);
   j["ci95"] = reported ? ci95 : json(nullptr);
   j["correlation"] = reported ? correlation : json(nullptr);
+  j["ci95_simultaneous"] = reported ? simultaneous : json(nullptr);
+  j["simultaneous_note"] =
+      "ci95: each interval alone contains its parameter with probability 95 %. "
+      "ci95_simultaneous: all " +
+      std::to_string(u.simultaneous_family) +
+      " intervals of the model's free parameters contain theirs together with probability "
+      ">= 95 % (Bonferroni: each at 1 - 0.05/" +
+      std::to_string(u.simultaneous_family) + ", +-" +
+      (std::isfinite(u.simultaneous_z) ? std::to_string(u.simultaneous_z).substr(0, 4) : "?") +
+      " standard errors); the nuisance parameters are not in the family";
   j["correlation_order"] = u.names;
   j["rank_deficient"] = !u.available;
   j["intervals_withheld"] = u.withheld;
@@ -77,6 +90,7 @@ json FitToJson(const IdentifyResult& r, const std::vector<LogFit>& validation,
          "fit's RMSE over its noise estimate contradicts (diagnostics)"},
         {"std_error", std_error},
         {"ci95", ci95},
+        {"ci95_simultaneous", simultaneous},
         {"correlation", correlation},
         {"identifiable", conditional_combinations}};
   identifiable["note"] = r.identifiability_note;

@@ -187,7 +187,7 @@ StageLog GenerateLog(const StageParams& truth, const GenerateOptions& o) {
     throw InvalidArgument(
         "GenerateLog: the truth simulation failed (" + IntegrationStatusName(result.stats.status) +
         ", " + std::to_string(x.size()) + " of " + std::to_string(lead + n) + " samples)");
-  std::mt19937_64 rng(o.seed);
+  std::mt19937_64 rng(o.noise_seed != 0 ? o.noise_seed : o.seed);
   std::normal_distribution<double> normal(0.0, 1.0);
   for (size_t i = 0; i < n; ++i) {
     const long j = std::max(0L, long(lead + i) - long(o.delay_samples));

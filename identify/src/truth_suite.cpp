@@ -66,37 +66,99 @@ std::array<double, kIdentifiable> Identifiable(const StageParams& s) {
           s.gamma_per_V};
 }
 
-// 95 % interval of identifiable parameter i from the result, or false when it has none.
-bool Interval(const IdentifyResult& r, int i, double* low, double* high) {
+// 95 % interval of identifiable parameter i from the result, marginal or simultaneous
+// (uncertainty.hpp), or false when it has none.
+bool Interval(const IdentifyResult& r, int i, bool simultaneous, double* low, double* high) {
   const Uncertainty& u = r.uncertainty;
   if (!u.Reported()) return false;
   if (i < 2) {
     const auto* c = u.Combination(i == 0 ? "m_over_k_s2" : "b_over_k_s");
     if (!c || !std::isfinite(c->std_error)) return false;
     const double s = c->std_error / c->value;  // of the logarithm
-    *low = c->value * std::exp(-1.96 * s);
-    *high = c->value * std::exp(1.96 * s);
-    return true;
+    const double z = simultaneous ? u.simultaneous_z : 1.96;
+    *low = c->value * std::exp(-z * s);
+    *high = c->value * std::exp(z * s);
+    return std::isfinite(*low) && std::isfinite(*high);
   }
   const std::string name = i == 2 ? "d" : i == 3 ? "alpha" : i == 4 ? "beta" : "gamma";
   for (size_t j = 0; j < u.names.size(); ++j)
     if (u.names[j] == name) {
-      *low = u.ci_low[j];
-      *high = u.ci_high[j];
+      *low = simultaneous ? u.simultaneous_low[j] : u.ci_low[j];
+      *high = simultaneous ? u.simultaneous_high[j] : u.ci_high[j];
       return std::isfinite(*low) && std::isfinite(*high);
     }
   return false;
 }
 
-}  // namespace
-
-CaseVerdict JudgeCase(const SuiteCase& c, const IdentifyOptions& base) {
-  const StageLog log = GenerateLog(c.truth, c.generate);
-  IdentifyOptions options = base;
-  options.model.input_hold = c.generate.hold;
+ParameterSpec CaseSpec(const SuiteCase& c) {
   ParameterSpec spec;
   if (c.free_delay) spec.Free("delay");
   if (c.free_drift) spec.Free("drift");
+  return spec;
+}
+
+IdentifyOptions CaseOptions(const SuiteCase& c, const IdentifyOptions& base) {
+  IdentifyOptions options = base;
+  options.model.input_hold = c.generate.hold;
+  return options;
+}
+
+}  // namespace
+
+IdentifyResult FitFromTruth(const SuiteCase& c, const StageLog& log, const IdentifyOptions& base) {
+  ParameterSpec at_truth = CaseSpec(c);
+  // k fixed where the default fixes it, m and b scaled to keep m/k and b/k.
+  const double k = at_truth.Setting("k").value;
+  const double scale = k / c.truth.k_N_per_m;
+  at_truth.SetStart("m", c.truth.m_kg * scale);
+  at_truth.SetStart("b", c.truth.b_Ns_per_m * scale);
+  for (const char* name : {"d", "alpha", "beta", "gamma"})
+    at_truth.SetStart(name, GetStageParameter(c.truth, name));
+  if (c.free_delay) at_truth.SetStart("delay", c.generate.delay_samples / c.generate.rate_Hz);
+  if (c.free_drift) at_truth.SetStart("drift", c.generate.drift_m_per_s);
+  IdentifyOptions local = CaseOptions(c, base);
+  local.multistart = 0;
+  local.screening_starts = 0;
+  // ... in the initial-state kind the log was generated with.
+  local.initial_state = c.generate.start == GeneratedStart::kWindow ? InitialStateChoice::kEstimate
+                        : c.generate.start == GeneratedStart::kZeroHistory
+                            ? InitialStateChoice::kZeroHistory
+                            : InitialStateChoice::kRest;
+  return Identify({log}, at_truth, local);
+}
+
+CoverageCount MeasureCoverage(const SuiteCase& c, int draws, const IdentifyOptions& options) {
+  CoverageCount count;
+  const auto truth = Identifiable(c.truth);
+  for (int draw = 0; draw < draws; ++draw) {
+    SuiteCase noisy = c;
+    noisy.generate.noise_seed =
+        c.generate.seed * 7919 + 104729 + uint64_t(draw);  // not the suite's
+    const IdentifyResult fit =
+        FitFromTruth(noisy, GenerateLog(noisy.truth, noisy.generate), options);
+    ++count.draws;
+    if (!fit.uncertainty.Reported()) continue;
+    ++count.with_intervals;
+    bool all_marginal = true, all_simultaneous = true;
+    for (int i = 0; i < kIdentifiable; ++i) {
+      for (const bool simultaneous : {false, true}) {
+        double low = NAN, high = NAN;
+        const bool covered =
+            Interval(fit, i, simultaneous, &low, &high) && low <= truth[i] && truth[i] <= high;
+        (simultaneous ? count.simultaneous : count.marginal)[i] += covered;
+        (simultaneous ? all_simultaneous : all_marginal) &= covered;
+      }
+    }
+    count.all_marginal += all_marginal;
+    count.all_simultaneous += all_simultaneous;
+  }
+  return count;
+}
+
+CaseVerdict JudgeCase(const SuiteCase& c, const IdentifyOptions& base) {
+  const StageLog log = GenerateLog(c.truth, c.generate);
+  const IdentifyOptions options = CaseOptions(c, base);
+  const ParameterSpec spec = CaseSpec(c);
   const auto t0 = std::chrono::steady_clock::now();
   const IdentifyResult fit = Identify({log}, spec, options);
   CaseVerdict v;
@@ -109,48 +171,33 @@ CaseVerdict JudgeCase(const SuiteCase& c, const IdentifyOptions& base) {
   v.residual_lag1 = fit.logs.front().residual_lag1;
   v.intervals = fit.uncertainty.Reported();
 
-  // The noise floor: the same fit started at the truth (k fixed where the default fixes it).
-  ParameterSpec at_truth = spec;
-  const double k = spec.Setting("k").value;
-  const double scale = k / c.truth.k_N_per_m;
-  at_truth.SetStart("m", c.truth.m_kg * scale);
-  at_truth.SetStart("b", c.truth.b_Ns_per_m * scale);
-  for (const char* name : {"d", "alpha", "beta", "gamma"})
-    at_truth.SetStart(name, GetStageParameter(c.truth, name));
-  if (c.free_delay) at_truth.SetStart("delay", c.generate.delay_samples / c.generate.rate_Hz);
-  if (c.free_drift) at_truth.SetStart("drift", c.generate.drift_m_per_s);
-  IdentifyOptions local = options;
-  local.multistart = 0;
-  local.screening_starts = 0;
-  // ... in the initial-state kind the log was generated with.
-  local.initial_state = c.generate.start == GeneratedStart::kWindow ? InitialStateChoice::kEstimate
-                        : c.generate.start == GeneratedStart::kZeroHistory
-                            ? InitialStateChoice::kZeroHistory
-                            : InitialStateChoice::kRest;
-  const IdentifyResult floor = Identify({log}, at_truth, local);
+  const IdentifyResult floor = FitFromTruth(c, log, options);
 
   const auto truth = Identifiable(c.truth);
   const auto fitted = Identifiable(PiezoStage::Stage(fit.values.data()));
   const auto floor_fit = Identifiable(PiezoStage::Stage(floor.values.data()));
-  v.right = true;
+  v.right = v.right_marginal = true;
   for (int i = 0; i < kIdentifiable; ++i) {
     v.error[i] = fitted[i] / truth[i] - 1.0;
     v.floor_error[i] = floor_fit[i] / truth[i] - 1.0;
-    double low = NAN, high = NAN, floor_low = NAN, floor_high = NAN;
-    const bool has_interval = Interval(fit, i, &low, &high);
+    double low = NAN, high = NAN, sim_low = NAN, sim_high = NAN, floor_low = NAN, floor_high = NAN;
+    const bool has_interval = Interval(fit, i, false, &low, &high);
     const double half = 0.5 * (high - low);
     v.half_widths[i] = has_interval && half > 0 ? std::abs(fitted[i] - truth[i]) / half : NAN;
     const bool within = std::abs(v.error[i]) <= 0.005;
     const bool covered = has_interval && low <= truth[i] && truth[i] <= high;
+    const bool covered_jointly =
+        Interval(fit, i, true, &sim_low, &sim_high) && sim_low <= truth[i] && truth[i] <= sim_high;
     // The log cannot determine the parameter to 0.5 % when the fit from the truth is further
     // off, or its own 95 % interval is wider than that (or it has none).
-    const bool floor_interval = Interval(floor, i, &floor_low, &floor_high);
+    const bool floor_interval = Interval(floor, i, false, &floor_low, &floor_high);
     const bool undeterminable = std::abs(v.floor_error[i]) > 0.005 || !floor_interval ||
                                 0.5 * (floor_high - floor_low) > 0.005 * std::abs(truth[i]);
-    if (!within && !(undeterminable && covered)) {
+    if (!within && !(undeterminable && covered_jointly)) {
       v.right = false;
       v.failed += (v.failed.empty() ? "" : ", ") + IdentifiableNames()[i];
     }
+    if (!within && !(undeterminable && covered)) v.right_marginal = false;
     if (!within && has_interval && v.half_widths[i] > 5) v.confidently_wrong = true;
   }
   v.rmse_ok = !v.right || v.rmse_over_noise <= 1.05;
@@ -162,6 +209,7 @@ SuiteSummary Summarize(const std::vector<CaseVerdict>& verdicts) {
   for (const CaseVerdict& v : verdicts) {
     ++s.cases;
     s.right += v.right;
+    s.right_marginal += v.right_marginal;
     s.confidently_wrong += v.confidently_wrong;
     s.rmse_failures += !v.rmse_ok;
     s.seconds += v.seconds;

@@ -19,6 +19,21 @@ int ParameterIndex(const Model& model, const std::string& name) {
 
 }  // namespace
 
+double NormalQuantile(double p) {
+  if (!(p > 0 && p < 1)) return std::nan("");
+  // Bisection on Phi(x) = erfc(-x / sqrt 2) / 2, monotone: exact to the last bits in 200 halvings.
+  double lo = -40, hi = 40;
+  for (int i = 0; i < 200 && hi - lo > 1e-15 * std::max(1.0, std::abs(lo)); ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (0.5 * std::erfc(-mid / std::sqrt(2.0)) < p ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+double BonferroniZ(int family, double level) {
+  return NormalQuantile(1.0 - (1.0 - level) / (2.0 * std::max(family, 1)));
+}
+
 const Uncertainty::CombinationValue* Uncertainty::Combination(const std::string& name) const {
   for (const CombinationValue& c : combinations)
     if (c.name == name) return &c;
@@ -80,18 +95,24 @@ Uncertainty ComputeUncertainty(ceres::Problem& problem, const std::vector<FreeCo
     }
   }
   u.correlation.resize(p, p);
+  for (const FreeCoordinate& f : free) u.simultaneous_family += f.block == physical_block;
+  u.simultaneous_z = BonferroniZ(u.simultaneous_family);
+  // theta +- z sigma in solver coordinates: exp(theta +- z sigma) for a logarithmic parameter.
+  auto interval = [](const FreeCoordinate& f, double s, double z) -> std::pair<double, double> {
+    if (f.logarithmic) return {f.value * std::exp(-z * s), f.value * std::exp(z * s)};
+    return {f.value - z * f.unit_factor * s, f.value + z * f.unit_factor * s};
+  };
   for (size_t i = 0; i < p; ++i) {
     const double s = std::sqrt(std::max(c(i, i), 0.0));
     const FreeCoordinate& f = free[i];
-    if (f.logarithmic) {
-      u.std_error.push_back(f.value * s);
-      u.ci_low.push_back(f.value * std::exp(-1.96 * s));
-      u.ci_high.push_back(f.value * std::exp(1.96 * s));
-    } else {
-      u.std_error.push_back(f.unit_factor * s);
-      u.ci_low.push_back(f.value - 1.96 * f.unit_factor * s);
-      u.ci_high.push_back(f.value + 1.96 * f.unit_factor * s);
-    }
+    u.std_error.push_back((f.logarithmic ? f.value : f.unit_factor) * s);
+    const auto [low, high] = interval(f, s, 1.96);
+    u.ci_low.push_back(low);
+    u.ci_high.push_back(high);
+    const bool in_family = f.block == physical_block;
+    const auto [sim_low, sim_high] = interval(f, s, in_family ? u.simultaneous_z : std::nan(""));
+    u.simultaneous_low.push_back(sim_low);
+    u.simultaneous_high.push_back(sim_high);
     for (size_t j = 0; j < p; ++j)
       u.correlation(i, j) = c(i, j) / std::sqrt(std::max(c(i, i) * c(j, j), 1e-300));
   }

@@ -1,9 +1,11 @@
 // The generated-truth acceptance suite of pzt identify (truth_suite.hpp), case by case:
 //   pzt_identify_suite [--cases N] [--first I] [--only I,J,...] [--seed S] [--multistart K]
-//                      [--screening-starts K] [--markdown]
+//                      [--screening-starts K] [--markdown] [--coverage DRAWS]
 // prints one line per case and the summary; exit 0 when the suite passes, 1 when it does not,
 // 2 on bad arguments. --multistart / --screening-starts replace the default command's values
-// (to compare search strategies on the same cases).
+// (to compare search strategies on the same cases). --coverage DRAWS instead fits each case
+// from the truth on DRAWS fresh noise draws and counts how often its marginal and simultaneous
+// 95 % intervals contain the truth (truth_suite.hpp, MeasureCoverage); exit 0.
 
 #include <cmath>
 #include <cstdio>
@@ -19,7 +21,46 @@ namespace {
 
 void Usage() {
   std::cerr << "usage: pzt_identify_suite [--cases N] [--first I] [--only I,J,...] [--seed S] "
-               "[--multistart K] [--screening-starts K] [--markdown]\n";
+               "[--multistart K] [--screening-starts K] [--markdown] [--coverage DRAWS]\n";
+}
+
+// One line per case: of the draws with intervals, how many contain the truth, per parameter
+// (marginal / simultaneous) and all six at once.
+int PrintCoverage(const std::vector<int>& cases, uint64_t seed, int draws,
+                  const pzt::identify::IdentifyOptions& options) {
+  using namespace pzt::identify;
+  CoverageCount total;
+  for (int i : cases) {
+    const SuiteCase c = MakeSuiteCase(i, seed);
+    const CoverageCount n = MeasureCoverage(c, draws, options);
+    std::cout << c.Label() << ": " << n.with_intervals << "/" << n.draws
+              << " draws with intervals; containing the truth (marginal/simultaneous):";
+    for (int k = 0; k < kIdentifiable; ++k) {
+      std::cout << " " << IdentifiableNames()[k] << " " << n.marginal[k] << "/"
+                << n.simultaneous[k];
+      total.marginal[k] += n.marginal[k];
+      total.simultaneous[k] += n.simultaneous[k];
+    }
+    std::cout << "; all six " << n.all_marginal << "/" << n.all_simultaneous << "\n" << std::flush;
+    total.draws += n.draws;
+    total.with_intervals += n.with_intervals;
+    total.all_marginal += n.all_marginal;
+    total.all_simultaneous += n.all_simultaneous;
+  }
+  int marginal = 0, simultaneous = 0;
+  for (int k = 0; k < kIdentifiable; ++k) {
+    marginal += total.marginal[k];
+    simultaneous += total.simultaneous[k];
+  }
+  const double intervals = kIdentifiable * std::max(total.with_intervals, 1);
+  std::cout << "coverage over " << total.with_intervals << " fits with intervals (" << total.draws
+            << " draws): marginal ci95 " << 100.0 * marginal / intervals
+            << " % of the intervals (nominal 95 %), all six "
+            << 100.0 * total.all_marginal / std::max(total.with_intervals, 1) << " %; simultaneous "
+            << 100.0 * simultaneous / intervals << " %, all six "
+            << 100.0 * total.all_simultaneous / std::max(total.with_intervals, 1)
+            << " % (nominal >= 95 %)\n";
+  return 0;
 }
 
 }  // namespace
@@ -30,6 +71,7 @@ int main(int argc, char** argv) {
   std::vector<int> only;  // case indices instead of first .. first + cases - 1
   uint64_t seed = 1;
   bool markdown = false;
+  int coverage_draws = 0;
   IdentifyOptions options;
   try {
     for (int i = 1; i < argc; ++i) {
@@ -57,7 +99,9 @@ int main(int argc, char** argv) {
               static_cast<int>(pzt::ToInteger(list.substr(pos, comma - pos), "--only", 0, 100000)));
           pos = comma + 1;
         }
-      } else if (a == "--markdown")
+      } else if (a == "--coverage")
+        coverage_draws = static_cast<int>(pzt::ToInteger(next(), "--coverage", 1, 10000));
+      else if (a == "--markdown")
         markdown = true;
       else
         throw pzt::InvalidArgument("unknown argument '" + a + "'");
@@ -68,13 +112,14 @@ int main(int argc, char** argv) {
     Usage();
     return 2;
   }
+  if (only.empty())
+    for (int i = first; i < first + cases; ++i) only.push_back(i);
+  if (coverage_draws > 0) return PrintCoverage(only, seed, coverage_draws, options);
   std::vector<CaseVerdict> verdicts;
   if (markdown)
     std::cout << "| case | verdict | worst error | worst in half-widths | RMSE/noise | RMSE/"
                  "estimated noise | initial state | warnings | s |\n"
                  "|---|---|---|---|---|---|---|---|---|\n";
-  if (only.empty())
-    for (int i = first; i < first + cases; ++i) only.push_back(i);
   for (int i : only) {
     CaseVerdict v;
     try {
@@ -91,6 +136,7 @@ int main(int argc, char** argv) {
     const std::string verdict = v.confidently_wrong ? "CONFIDENTLY WRONG (" + v.failed + ")"
                                 : !v.right          ? "wrong (" + v.failed + ")"
                                 : !v.rmse_ok        ? "right, RMSE high"
+                                : !v.right_marginal ? "right (jointly)"
                                                     : "right";
     char line[512];
     std::snprintf(
@@ -108,8 +154,10 @@ int main(int argc, char** argv) {
   }
   const SuiteSummary s = Summarize(verdicts);
   std::cout << (markdown ? "\n" : "") << "suite seed " << seed << ": " << s.right << "/" << s.cases
-            << " right (" << 100.0 * s.right / std::max(s.cases, 1) << " %, need 95 %), "
-            << s.confidently_wrong << " confidently wrong (need 0), " << s.rmse_failures
+            << " right (" << 100.0 * s.right / std::max(s.cases, 1)
+            << " %, need 95 %; undetermined parameters judged by the simultaneous intervals; "
+            << s.right_marginal << " right by the marginal ones), " << s.confidently_wrong
+            << " confidently wrong (need 0), " << s.rmse_failures
             << " right fits with RMSE > 1.05 x noise (need 0); fits " << s.seconds
             << " s: " << (s.Passed() ? "PASSED" : "FAILED") << "\n";
   return s.Passed() ? 0 : 1;

@@ -44,6 +44,8 @@ struct GenerateOptions {
   // Seeds the noise and, for random triangles and multisines, the amplitudes and phases.
   // std::normal_distribution is implementation-defined: logs repeat exactly with libstdc++.
   uint64_t seed = 1;
+  // Seeds the noise alone when nonzero: the same excitation with a fresh noise draw.
+  uint64_t noise_seed = 0;
   void Validate() const;
 };
 

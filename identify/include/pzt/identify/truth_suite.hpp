@@ -3,10 +3,13 @@
 // under conditions the fit does not assume (starts of every kind, held input, delay, drift,
 // sensor offsets, two sample rates), each fitted by the default command and judged against the
 // truth. A fit is right when all six identifiable parameters (m/k, b/k, d, alpha, beta, gamma)
-// are within 0.5 %, or, for a parameter the log cannot determine that well (a fit started at
-// the truth is itself more than 0.5 % off: the noise floor), its 95 % interval contains the
-// truth. A fit is confidently wrong when some parameter is more than 0.5 % off and the truth
-// lies more than 5 interval half-widths away. The suite passes when at least 95 % of the fits
+// are within 0.5 %, or, for the parameters the log cannot determine that well (a fit started
+// at the truth is itself more than 0.5 % off, or its interval is wider: the noise floor), the
+// simultaneous 95 % intervals (uncertainty.hpp, Bonferroni) contain the truth: a fit with
+// three undetermined parameters then has a 95 % chance to be right, where three marginal
+// intervals together would have about 86 %. The verdict by the marginal ci95 is counted too
+// (right_marginal). A fit is confidently wrong when some parameter is more than 0.5 % off and the
+// truth lies more than 5 interval half-widths away. The suite passes when at least 95 % of the fits
 // are right, none is confidently wrong, and every right fit has RMSE <= 1.05 x the noise.
 // Run by pzt_identify_suite (scripts/identify_suite.sh) and, on a few cases, by the tests.
 
@@ -42,6 +45,7 @@ const std::array<std::string, kIdentifiable>& IdentifiableNames();  // m/k, b/k,
 struct CaseVerdict {
   std::string label;
   bool right = false, confidently_wrong = false, rmse_ok = false;
+  bool right_marginal = false;  // the undetermined parameters judged by their marginal ci95
   std::array<double, kIdentifiable> error{};        // relative error of the default fit
   std::array<double, kIdentifiable> floor_error{};  // of the fit started at the truth
   std::array<double, kIdentifiable> half_widths{};  // |error| in 95 % half-widths (NaN: none)
@@ -60,8 +64,24 @@ struct CaseVerdict {
 // and free terms are applied) and a fit started at the truth, and judges it.
 CaseVerdict JudgeCase(const SuiteCase& c, const IdentifyOptions& options);
 
+// The fit of the case's log started at the truth, in the initial-state kind it was generated
+// with, no search (the noise floor of JudgeCase).
+IdentifyResult FitFromTruth(const SuiteCase& c, const StageLog& log,
+                            const IdentifyOptions& options);
+
+// How often the intervals of fits started at the truth contain it, over `draws` fresh noise
+// draws of case c's log (seeds outside the suite's): per identifiable parameter, marginal and
+// simultaneous, and all six at once. Fits whose intervals are withheld or rank-deficient count
+// as draws without intervals.
+struct CoverageCount {
+  int draws = 0, with_intervals = 0;
+  std::array<int, kIdentifiable> marginal{}, simultaneous{};
+  int all_marginal = 0, all_simultaneous = 0;
+};
+CoverageCount MeasureCoverage(const SuiteCase& c, int draws, const IdentifyOptions& options);
+
 struct SuiteSummary {
-  int cases = 0, right = 0, confidently_wrong = 0, rmse_failures = 0;
+  int cases = 0, right = 0, right_marginal = 0, confidently_wrong = 0, rmse_failures = 0;
   double seconds = 0.0;
   bool Passed() const {
     return cases > 0 && right >= 0.95 * cases && confidently_wrong == 0 && rmse_failures == 0;

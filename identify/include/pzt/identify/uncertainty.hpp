@@ -7,6 +7,7 @@
 // with model error left in its residual (a local minimum, an unmodelled effect) prints
 // intervals far too tight around a wrong value.
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,15 @@ struct Uncertainty {
   double std_error_factor = 1.0;   // the widening for a correlated residual (>= 1)
   std::vector<double> value, std_error, ci_low, ci_high;
   Eigen::MatrixXd correlation;
+  // Simultaneous 95 % intervals over the family of the model's free parameters (not the
+  // nuisance ones): Bonferroni, each interval at level 1 - 0.05 / family, i.e. theta +-
+  // simultaneous_z sigma (2.64 sigma for six parameters). All of them contain the truth with
+  // probability >= 95 % whatever the correlations, where each marginal ci95 does so alone.
+  // NaN for the nuisance parameters. (The projection of the chi-square ellipsoid would hold
+  // as well, but at sqrt(chi2_0.95(6)) = 3.55 sigma it is wider for every family size here.)
+  int simultaneous_family = 0;
+  double simultaneous_z = std::nan("");
+  std::vector<double> simultaneous_low, simultaneous_high;
   // The model's identifiable combinations (Model::Identifiable), with standard errors (NaN
   // when the covariance is not available).
   struct CombinationValue {
@@ -43,6 +53,12 @@ struct Uncertainty {
   std::vector<CombinationValue> combinations;
   const CombinationValue* Combination(const std::string& name) const;
 };
+
+// The standard normal quantile: Phi^-1(p) for 0 < p < 1.
+double NormalQuantile(double p);
+// The Bonferroni multiplier for `family` simultaneous two-sided intervals of joint level
+// `level`: Phi^-1(1 - (1 - level) / (2 family)); 1.96 for one interval at 95 %.
+double BonferroniZ(int family, double level = 0.95);
 
 // One free parameter in solver coordinates: block, index, name, physical value, whether the
 // solver sees its logarithm, and its unit factor (physical = internal * factor when linear).

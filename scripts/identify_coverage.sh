@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Coverage of pzt identify's 95 % intervals, measured: cases of the generated-truth suite
+# (scripts/identify_suite.sh) refitted from the truth on DRAWS fresh noise draws each (the same
+# excitation), counting how often the marginal ci95 and the simultaneous (Bonferroni) interval
+# of each identifiable parameter contain the truth, and how often all six do at once
+# (docs/identify.md, "Acceptance on generated truth").
+#
+#   scripts/identify_coverage.sh [CASES] [DRAWS] [SEED]
+#
+# CASES: comma-separated suite cases, default the six whose intervals missed in the suite
+# (12,21,23,34,38,39); DRAWS defaults to 100, SEED (the suite's) to 1. ~1 min on one core.
+# Needs build/pzt_identify_suite (bash scripts/quickstart.sh build).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cases="${1:-12,21,23,34,38,39}"
+draws="${2:-100}"
+seed="${3:-1}"
+suite="${PZT_IDENTIFY_SUITE:-./build/pzt_identify_suite}"
+[[ -x "$suite" ]] || { echo "identify_coverage.sh: $suite not built (cmake --build build --target pzt_identify_suite)" >&2; exit 2; }
+echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)"
+"$suite" --only "$cases" --coverage "$draws" --seed "$seed" 2> >(grep -v 'ResidualBlock\|^W.*Logging\|trust_region\|covariance_impl' >&2)
