@@ -141,13 +141,8 @@ BENCHMARK(BM_OpenLoopTriangle_1s)->Unit(benchmark::kMicrosecond);
 void BM_HybridStep80V_1s_GainGradient(benchmark::State& state) {
   using J = ceres::Jet<double, 3>;
   const LoopSpec<double> d = HybridStep();
-  LoopSpec<J> spec;
-  spec.plant = d.plant.Cast<J>();
-  spec.model = d.model.Cast<J>();
-  spec.gains = {J(d.gains.kp, 0), J(d.gains.ki, 1), J(d.gains.kd, 2)};
-  spec.controller = d.controller;
-  spec.reference = d.reference;
-  spec.observer_gain = d.observer_gain;
+  const LoopSpec<J> spec =
+      LoopSpecWithGains<J>(d, {J(d.gains.kp, 0), J(d.gains.ki, 1), J(d.gains.kd, 2)});
   SimulationResultT<J> r;
   for (auto _ : state) {
     r = SimulateLoop(spec, SimulationOptions{});

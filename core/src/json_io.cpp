@@ -175,7 +175,8 @@ nlohmann::json IntegrationToJson(const IntegrationStats& s) {
           {"steps", s.steps},
           {"rejected_steps", s.rejected_steps},
           {"derivative_evaluations", s.derivative_evaluations},
-          {"reversals", s.reversals}};
+          {"reversals", s.reversals},
+          {"reversals_inside_shortest_steps", s.reversals_inside_shortest_steps}};
 }
 
 namespace {

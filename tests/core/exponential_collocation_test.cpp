@@ -148,25 +148,17 @@ TEST(ExponentialCollocation, StiffGainsCostFewMoreSteps) {
   EXPECT_TRUE(RelativelyNear(b.indices.iae, reference.indices.iae, 1e-6));
 }
 
-// With Jets (gradients for the gradient-based tuners) expcol runs Dormand-Prince: the
-// derivative parts' error near h = 0 stops it at step-too-small on much of the gain box. The
-// gradient with respect to the gains matches central differences of tolerance-1e-12 runs.
-TEST(ExponentialCollocation, WithJetsTheGainGradientRunsDormandPrince) {
+// With Jets (gradients for the gradient-based tuners) expcol runs too: the indices' |e| is
+// integrated split at e = 0, so the jump of sgn(e) de/dp there costs no steps. The gradient with
+// respect to the gains is that of the discrete solution; it matches central differences of
+// tolerance-1e-12 runs to ~1e-4 at the default tolerance and converges with the tolerance.
+TEST(ExponentialCollocation, WithJetsTheGainGradientMatchesCentralDifferences) {
   using J = ceres::Jet<double, 3>;
   const auto d = testing::ThesisLoop(LoopMode::kHybrid, std::make_shared<StepSignal>(80.0));
-  LoopSpec<J> spec;
-  spec.plant = d.plant.Cast<J>();
-  spec.model = d.model.Cast<J>();
-  spec.gains = {J(d.gains.kp, 0), J(d.gains.ki, 1), J(d.gains.kd, 2)};
-  spec.controller = d.controller;
-  spec.reference = d.reference;
-  spec.observer_gain = d.observer_gain;
-  SimulationOptions o = Method(IntegratorMethod::kExponentialCollocation, 1e-7);
-  const auto r = SimulateLoop(spec, o);
-  ASSERT_TRUE(r.ok()) << IntegrationStatusName(r.stats.status) << " at " << r.stats.t_end_s
-                      << " after " << r.stats.steps << " steps";
-  EXPECT_EQ(r.stats.method, IntegratorMethod::kDormandPrince45);
+  const LoopSpec<J> spec =
+      LoopSpecWithGains<J>(d, {J(d.gains.kp, 0), J(d.gains.ki, 1), J(d.gains.kd, 2)});
   const double gains[3] = {d.gains.kp, d.gains.ki, d.gains.kd};
+  double difference[3];
   for (int j = 0; j < 3; ++j) {
     auto at = [&](double delta) {
       LoopSpec<double> s = d;
@@ -176,9 +168,15 @@ TEST(ExponentialCollocation, WithJetsTheGainGradientRunsDormandPrince) {
       return SimulateLoop(s, Method(IntegratorMethod::kDormandPrince45, 1e-12)).indices.itse;
     };
     const double step = 1e-4 * gains[j];
-    const double difference = (at(step) - at(-step)) / (2 * step);
-    EXPECT_TRUE(RelativelyNear(r.indices.itse.v[j], difference, 1e-3))
-        << j << ": " << r.indices.itse.v[j] << " vs " << difference;
+    difference[j] = (at(step) - at(-step)) / (2 * step);
+  }
+  for (const auto& [tolerance, gradient_error] : {std::pair{1e-7, 1e-3}, std::pair{1e-9, 3e-5}}) {
+    const auto r = SimulateLoop(spec, Method(IntegratorMethod::kExponentialCollocation, tolerance));
+    ASSERT_TRUE(r.ok()) << IntegrationStatusName(r.stats.status) << " at " << r.stats.t_end_s;
+    EXPECT_EQ(r.stats.method, IntegratorMethod::kExponentialCollocation);
+    for (int j = 0; j < 3; ++j)
+      EXPECT_TRUE(RelativelyNear(r.indices.itse.v[j], difference[j], gradient_error))
+          << tolerance << " gain " << j << ": " << r.indices.itse.v[j] << " vs " << difference[j];
   }
 }
 

@@ -15,14 +15,7 @@ namespace {
 using J = ceres::Jet<double, 3>;
 
 LoopSpec<J> JetSpec(const LoopSpec<double>& d, const PidGains& g) {
-  LoopSpec<J> j;
-  j.plant = d.plant.Cast<J>();
-  j.model = d.model.Cast<J>();
-  j.gains = {J(g.kp, 0), J(g.ki, 1), J(g.kd, 2)};
-  j.controller = d.controller;
-  j.reference = d.reference;
-  j.observer_gain = d.observer_gain;
-  return j;
+  return LoopSpecWithGains<J>(d, {J(g.kp, 0), J(g.ki, 1), J(g.kd, 2)});
 }
 
 SimulationOptions Tight() {

@@ -168,11 +168,7 @@ T PidProblem::Cost(const PidGainsT<T>& gains, const IntegratorOptions& integrato
   double saturated_s = 0.0, total_s = 0.0;
   for (size_t i = 0; i < references_.size(); ++i) {
     const Scenario& s = options_.scenarios[i];
-    LoopSpec<T> spec;
-    spec.plant = base_.plant.template Cast<T>();
-    spec.model = base_.model.template Cast<T>();
-    spec.gains = gains;
-    spec.controller = c;
+    LoopSpec<T> spec = LoopSpecWithGains(base_, gains);
     spec.reference = references_[i];
     spec.observer_gain = observer_gain_;
     SimulationOptions sim;

@@ -14,8 +14,10 @@
 //
 // Step sizes are the dyadic ladder of exponential_ladder.hpp (one matrix product per new
 // size), aligned so that steps tile each segment between breakpoints exactly. Quadrature states
-// (integrals of functions of an affine output, the performance indices) are integrated by
-// Boole's rule on the nodes, Simpson's rule giving their error. A reversal of u inside a step
+// (integrals of t^a |q|^b of an affine output q, the performance indices) are integrated
+// exactly over the quartic through q's node values, split where it changes sign, so that the
+// kink of |q| at a zero costs no accuracy (nor, with Jets, the jump of sgn(q) dq/dp); the
+// cubic through the nodes 0, 1/4, 1/2 and 1 gives their error. A reversal of u inside a step
 // (where the memory's slope jumps) counts as error in proportion to how far u turns back.
 //
 // The System (integrator.hpp) additionally provides, for this method:
@@ -24,7 +26,7 @@
 //   Scalar DerivativesWithMemory(double t, Side, const State&, const Scalar& h, State& dy) const;
 //                                            // derivatives with the memory given; returns u
 //   Scalar QuadratureOutput(double t, Side, const State&) const;  // affine output q
-//   void QuadratureIntegrands(double t, const Scalar& q, State& dy) const;
+//   QuadraturePowers QuadratureIntegrand(int i) const;  // state i integrates t^time |q|^output
 //   Scalar Memory(const Scalar& u) const;    // H(u) from the last anchor
 //   const Scalar& MemoryAnchor() const; const Scalar& MemoryInputAnchor() const;
 //   Scalar MemorySlope(const Scalar& h, double direction) const;  // dH/du
@@ -71,6 +73,101 @@ bool SolveSmall(std::array<std::array<T, 4>, 4>& a, std::array<T, 4>& b) {
   return true;
 }
 
+// The polynomial p(s) = sum_j c_j s^j on s in [0, 1] through an output's values at the step's
+// nodes s = i / 4 (coefficients = basis * values; the cubic's basis ignores node 3).
+constexpr int kMaxSignChanges = 4;  // of a quartic
+template <typename T>
+struct OutputMoments;
+
+template <typename T>
+class NodePolynomial {
+ public:
+  template <class Basis>
+  NodePolynomial(const Basis& basis, const T* values) {
+    for (int j = 0; j < 5; ++j) {
+      c_[j] = T(0.0);
+      for (int i = 0; i < 5; ++i) c_[j] += basis(j, i) * values[i];
+    }
+  }
+
+  double Value(double s) const {
+    double v = ScalarValue(c_[4]);
+    for (int j = 3; j >= 0; --j) v = v * s + ScalarValue(c_[j]);
+    return v;
+  }
+
+  // Splits [0, 1] where p changes sign: breaks[0] = 0 < ... < breaks[pieces] = 1. Found on a
+  // grid of sixteenths and refined by bisection; two sign changes within one sixteenth are
+  // missed, which errs by less than the |p| between them.
+  int SignPieces(double* breaks) const {
+    int pieces = 0;
+    breaks[0] = 0.0;
+    double left = Value(0.0);
+    for (int k = 1; k <= 16 && pieces < kMaxSignChanges; ++k) {
+      const double right = Value(k / 16.0);
+      if ((left < 0.0 && right > 0.0) || (left > 0.0 && right < 0.0)) {
+        double lo = (k - 1) / 16.0, hi = k / 16.0;
+        const bool rising = left < 0.0;
+        for (int iteration = 0; iteration < 30; ++iteration) {  // to 2^-34: |p| error ~1e-20
+          const double mid = 0.5 * (lo + hi);
+          ((Value(mid) < 0.0) == rising ? lo : hi) = mid;
+        }
+        breaks[++pieces] = 0.5 * (lo + hi);
+      }
+      left = right;
+    }
+    breaks[++pieces] = 1.0;
+    return pieces;
+  }
+
+  // Integrals over [0, 1] of |p|, s |p| (with the signs of `signs`, default this polynomial,
+  // constant on the pieces), p^2 and s p^2.
+  OutputMoments<T> Moments(const double* breaks, int pieces,
+                           const NodePolynomial* signs = nullptr) const;
+
+ private:
+  std::array<T, 5> c_;
+};
+
+template <typename T>
+struct OutputMoments {
+  T abs0, abs1, square0, square1;
+  // The integral of t^time |q|^output over a step of length h from t0, where t = t0 + h s.
+  T Integral(const QuadraturePowers& powers, double t0_s, double h_s) const {
+    const T& m0 = powers.output == 2 ? square0 : abs0;
+    const T& m1 = powers.output == 2 ? square1 : abs1;
+    return powers.time == 1 ? T(h_s * (t0_s * m0 + h_s * m1)) : T(h_s * m0);
+  }
+};
+
+template <typename T>
+OutputMoments<T> NodePolynomial<T>::Moments(const double* breaks, int pieces,
+                                            const NodePolynomial* signs) const {
+  if (!signs) signs = this;
+  OutputMoments<T> m{T(0.0), T(0.0), T(0.0), T(0.0)};
+  for (int piece = 0; piece < pieces; ++piece) {
+    const double a = breaks[piece], b = breaks[piece + 1];
+    const double sign = signs->Value(0.5 * (a + b)) < 0.0 ? -1.0 : 1.0;
+    // Powers a^(j+1), b^(j+1) grow along j: the integrals of s^j and s^(j+1).
+    double a_power = a, b_power = b;
+    for (int j = 0; j < 5; ++j) {
+      const double integral_j = (b_power - a_power) / (j + 1);
+      a_power *= a;
+      b_power *= b;
+      const double integral_j1 = (b_power - a_power) / (j + 2);
+      m.abs0 += sign * integral_j * c_[j];
+      m.abs1 += sign * integral_j1 * c_[j];
+    }
+  }
+  for (int i = 0; i < 5; ++i)
+    for (int j = 0; j < 5; ++j) {
+      const T product = c_[i] * c_[j];
+      m.square0 += product / double(i + j + 1);
+      m.square1 += product / double(i + j + 2);
+    }
+  return m;
+}
+
 }  // namespace detail
 
 template <class Run>
@@ -80,6 +177,7 @@ class ExponentialCollocationStepper {
   using T = typename System::Scalar;
   using State = typename Run::State;
   using Matrix = typename ExponentialLadder<T>::Matrix;
+  using Row = Eigen::Matrix<T, 1, Eigen::Dynamic, 1, 1, ExponentialLadder<T>::kMaxSize>;
   static constexpr int kNodes = 5;          // memory values at 0, 1/4, 1/2, 3/4, 1 of the step
   static constexpr int kChain = kNodes;     // Taylor coefficients of the quartic
   static constexpr int kLevels = 30;        // a segment is at most 2^30 units
@@ -152,13 +250,14 @@ class ExponentialCollocationStepper {
       const long advance = 1L << level;
       const double h_accepted =
           position_ + advance == kEnd ? segment_end_ - run_.t() : ladder_.step_s(level);
+      if (level == kShortestLevel && unresolved_reversal_) ++stats.reversals_inside_shortest_steps;
       const auto end = run_.Accept(h_accepted, y_new_, [&](double) { return y_new_; });
       if (end == Run::StepEnd::kDiverged) return run_.Finish(IntegrationStatus::kDiverged);
       position_ += advance;
       have_guess_ = true;
       previous_h_ = h;
-      integrands_[0] = integrands_[kNodes - 1];
-      have_start_integrands_ = true;
+      q_start_ = q_end_;
+      have_start_output_ = true;
       previous_quarter_change_ = quarter_change_;
       if (end == Run::StepEnd::kRestarted) {
         StartSegment();
@@ -202,7 +301,7 @@ class ExponentialCollocationStepper {
     const State dy0 = dy;
     const T q0 = sys.QuadratureOutput(t, Side::kRight, base);
     Matrix m = Matrix::Zero(size_, size_);
-    out_u_ = Eigen::Matrix<T, 1, Eigen::Dynamic, 1, 1, ExponentialLadder<T>::kMaxSize>::Zero(size_);
+    out_u_ = Row::Zero(size_);
     out_q_ = out_u_;
     for (int j = 0; j < n_; ++j) {
       State probe = base;
@@ -226,7 +325,7 @@ class ExponentialCollocationStepper {
     // its value, so u' at a step's ends is exact from z and h there.
     input_rate_ = out_u_.head(n_) * m.topRows(n_);
     ladder_ = ExponentialLadder<T>(m, n_, unit_s_, kLevels);
-    have_start_integrands_ = false;
+    have_start_output_ = false;
     levels_.clear();
     levels_.resize(kLevels + 1);  // null until a step of that level is tried
     have_guess_ = false;
@@ -234,17 +333,13 @@ class ExponentialCollocationStepper {
 
   // Node rows of an output row vector o: o exp(M i H / 4) for i = 1..4, from levels k-2, k-1
   // (and their product) and k.
-  template <class Row>
   void OutputRows(const Row& o, int level, const Eigen::Matrix<T, kNodes, kNodes>& chain,
                   typename Level::Output& out) {
-    const Matrix& quarter = ladder_.At(level - 2);
-    const Matrix& half = ladder_.At(level - 1);
-    const Matrix& whole = ladder_.At(level);
-    Eigen::Matrix<T, 1, Eigen::Dynamic, 1, 1, ExponentialLadder<T>::kMaxSize> rows[4];
-    rows[0] = o * quarter;
-    rows[1] = o * half;
-    rows[2] = rows[1] * quarter;
-    rows[3] = o * whole;
+    Row rows[4];
+    ladder_.RowTimes(o, level - 2, rows[0]);
+    ladder_.RowTimes(o, level - 1, rows[1]);
+    ladder_.RowTimes(rows[1], level - 2, rows[2]);
+    ladder_.RowTimes(o, level, rows[3]);
     for (int i = 0; i < 4; ++i) {
       for (int j = 0; j < n_; ++j) out.z[i][j] = rows[i](j);
       out.c[i] = rows[i](n_);
@@ -362,21 +457,24 @@ class ExponentialCollocationStepper {
       z_end[i] = end;
     }
     if (!quadrature_.empty()) {
-      if (!have_start_integrands_)
-        sys.QuadratureIntegrands(t, sys.QuadratureOutput(t, Side::kRight, y), integrands_[0]);
+      T q[kNodes];
+      q[0] = have_start_output_ ? q_start_ : sys.QuadratureOutput(t, Side::kRight, y);
       for (int i = 0; i < 4; ++i) {
-        T q = d.q.c[i];
-        for (int j = 0; j < n_; ++j) q += d.q.z[i][j] * z[j];
-        for (int j = 0; j < kNodes; ++j) q += d.q.h[i][j] * nodes[j];
-        sys.QuadratureIntegrands(t + (i + 1) * h / 4, q, integrands_[i + 1]);
+        q[i + 1] = d.q.c[i];
+        for (int j = 0; j < n_; ++j) q[i + 1] += d.q.z[i][j] * z[j];
+        for (int j = 0; j < kNodes; ++j) q[i + 1] += d.q.h[i][j] * nodes[j];
       }
-      const State* f = integrands_;
+      q_end_ = q[kNodes - 1];
+      const detail::NodePolynomial<T> fine(quartic_, q), coarse(cubic_, q);
+      double breaks[detail::kMaxSignChanges + 2];
+      const int pieces = fine.SignPieces(breaks);
+      const detail::OutputMoments<T> m_fine = fine.Moments(breaks, pieces),
+                                     m_coarse = coarse.Moments(breaks, pieces, &fine);
       for (int k : quadrature_) {
-        const T boole = (h / 90.0) * (7.0 * f[0][k] + 32.0 * f[1][k] + 12.0 * f[2][k] +
-                                      32.0 * f[3][k] + 7.0 * f[4][k]);
-        const T simpson = (h / 6.0) * (f[0][k] + 4.0 * f[2][k] + f[4][k]);
-        y_new_[k] = y[k] + boole;
-        err_[k] = boole - simpson;
+        const QuadraturePowers powers = sys.QuadratureIntegrand(k);
+        const T integral = m_fine.Integral(powers, t, h);
+        y_new_[k] = y[k] + integral;
+        err_[k] = integral - m_coarse.Integral(powers, t, h);
       }
     }
     double e = detail::ScaledErrorNorm(atol_, opt_.relative_tolerance, y, y_new_, err_, active_);
@@ -413,8 +511,11 @@ class ExponentialCollocationStepper {
     // Steps cannot end at the reversal, so at the ladder's shortest step the one inside is
     // taken as it is. Its error, slope_jump times turned_back, exceeds what the tolerance asks
     // only where u turns within a few ns (large voltages ringing fast).
+    const double reversal_error = turned_back * slope_jump / (opt_.absolute_tolerance * h_scale_);
     if (level > kShortestLevel)
-      e = std::max(e, turned_back * slope_jump / (opt_.absolute_tolerance * h_scale_));
+      e = std::max(e, reversal_error);
+    else
+      unresolved_reversal_ = reversal_error > 1.0;
     *err_norm = std::isfinite(e) ? e : 1e10;
     return true;
   }
@@ -436,15 +537,15 @@ class ExponentialCollocationStepper {
   double h_scale_ = 1.0, unit_s_ = 0.0, segment_end_ = 0.0;
   long position_ = 0;
   Eigen::Matrix<double, kNodes, kNodes> quartic_, cubic_;
-  Eigen::Matrix<T, 1, Eigen::Dynamic, 1, 1, ExponentialLadder<T>::kMaxSize> out_u_, out_q_,
-      input_rate_;
+  Row out_u_, out_q_, input_rate_;
   ExponentialLadder<T> ladder_;
   std::vector<std::unique_ptr<Level>> levels_;
   State y_new_, err_;
   double scale_[kMaxLinear], inverse_scale_[kMaxLinear];
-  // The quadratures' integrands at the nodes; [0] carries over from the last step's end.
-  State integrands_[kNodes];
-  bool have_start_integrands_ = false;
+  // The quadratures' output at the start of the step, carried over from the last step's end.
+  T q_start_ = T(0.0), q_end_ = T(0.0);
+  bool have_start_output_ = false;
+  bool unresolved_reversal_ = false;  // the last try at the shortest level had one inside
   // The last accepted step: its length and its memory's change over the last quarter.
   bool have_guess_ = false;
   double previous_h_ = 0.0;

@@ -24,13 +24,15 @@ class ExponentialLadder {
   using Matrix = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxSize, kMaxSize>;
 
   ExponentialLadder() = default;
-  // generator = [[A, B], [0, C]] with A of size upper x upper.
+  // generator = [[A, B], [0, C]] with A of size upper x upper and C strictly upper triangular.
   ExponentialLadder(const Matrix& generator, int upper, double unit_s, int levels)
       : generator_(generator),
         upper_(upper),
         unit_s_(unit_s),
         exp_(levels + 1),
-        ready_(levels + 1, false) {
+        ready_(levels + 1, false),
+        step_s_(levels + 1) {
+    for (int level = 0; level <= levels; ++level) step_s_[level] = std::ldexp(unit_s, level);
     norm_ = 0.0;
     for (int j = 0; j < generator.cols(); ++j) {
       double column = 0.0;
@@ -39,9 +41,25 @@ class ExponentialLadder {
     }
   }
 
-  double step_s(int level) const { return std::ldexp(unit_s_, level); }
+  double step_s(int level) const { return step_s_[level]; }
   int levels() const { return static_cast<int>(exp_.size()) - 1; }
   long computed() const { return computed_; }
+
+  // out = o exp(M tau_level) for a row vector o.
+  template <class Row>
+  void RowTimes(const Row& o, int level, Row& out) {
+    const Matrix& e = At(level);
+    const int size = static_cast<int>(e.rows()), n = upper_;
+    out.resize(size);
+    const T* __restrict o_data = o.data();
+    for (int j = 0; j < size; ++j) {
+      const T* __restrict e_j = e.data() + j * size;
+      T sum(0.0);
+      const int k_end = j < n ? n : j + 1;
+      for (int k = 0; k < k_end; ++k) sum += o_data[k] * e_j[k];
+      out(j) = sum;
+    }
+  }
 
   const Matrix& At(int level) {
     if (!ready_[level]) {
@@ -66,11 +84,12 @@ class ExponentialLadder {
     const double scaled_tau = std::ldexp(tau, -squarings);
     const int size = static_cast<int>(generator_.rows());
     const Matrix x = generator_ * T(scaled_tau);
-    Matrix e = Matrix::Identity(size, size);
+    Matrix e = Matrix::Identity(size, size), next;
     for (int degree = 7; degree >= 1; --degree) {  // Horner: I + X (I + X / 2 (I + ...))
-      Matrix next = x.lazyProduct(e);
+      Multiply(x, e, next);
       next /= T(double(degree));
-      e = Matrix::Identity(size, size) + next;
+      e = next;
+      e.diagonal().array() += T(1.0);
     }
     ++computed_;
     for (int i = 0; i < squarings; ++i) {
@@ -88,26 +107,35 @@ class ExponentialLadder {
     ready_[level] = true;
   }
 
-  // e^2 for e = [[F, G], [0, K]] (the generator is block upper triangular with the first
-  // `upper_` states on top): [[F F, F G + G K], [0, K K]], half the products of a full square.
-  // Coefficient-based products: at these sizes they beat the blocked GEMM.
-  void Square(const Matrix& e, Matrix& out) const {
-    const int size = static_cast<int>(e.rows()), n = upper_, p = size - upper_;
-    out.resize(size, size);
-    out.topLeftCorner(n, n).noalias() = e.topLeftCorner(n, n).lazyProduct(e.topLeftCorner(n, n));
-    out.topRightCorner(n, p).noalias() =
-        e.topLeftCorner(n, n).lazyProduct(e.topRightCorner(n, p)) +
-        e.topRightCorner(n, p).lazyProduct(e.bottomRightCorner(p, p));
-    out.bottomLeftCorner(p, n).setZero();
-    out.bottomRightCorner(p, p).noalias() =
-        e.bottomRightCorner(p, p).lazyProduct(e.bottomRightCorner(p, p));
+  // out = a b for a, b of the generator's structure [[F, G], [0, K]] (the first `upper_` states
+  // on top; K upper triangular: a constant and a Taylor chain), which their products keep. The
+  // loops skip the zero blocks: about half the multiplications of a full product, and at these
+  // sizes plain loops beat Eigen's products of dynamic-size matrices by ~3x.
+  void Multiply(const Matrix& a, const Matrix& b, Matrix& out) const {
+    const int size = static_cast<int>(a.rows()), n = upper_;
+    out.setZero(size, size);
+    const T* __restrict a_data = a.data();
+    const T* __restrict b_data = b.data();
+    T* __restrict out_data = out.data();
+    for (int j = 0; j < size; ++j) {
+      T* __restrict out_j = out_data + j * size;
+      const int k_end = j < n ? n : j + 1;
+      for (int k = 0; k < k_end; ++k) {
+        const T b_kj = b_data[k + j * size];
+        const T* __restrict a_k = a_data + k * size;
+        const int i_end = k < n ? n : k + 1;
+        for (int i = 0; i < i_end; ++i) out_j[i] += a_k[i] * b_kj;
+      }
+    }
   }
+  void Square(const Matrix& e, Matrix& out) const { Multiply(e, e, out); }
 
   Matrix generator_;
   int upper_ = 0;
   double unit_s_ = 0.0, norm_ = 0.0;
   std::vector<Matrix> exp_;
   std::vector<bool> ready_;
+  std::vector<double> step_s_;
   long computed_ = 0;
 };
 

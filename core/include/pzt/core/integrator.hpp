@@ -56,10 +56,7 @@ IntegrationStats Integrate(System& sys, typename System::State& y, double t0, do
       stats = Rosenbrock34::Integrate(run, opt);
       break;
     case IntegratorMethod::kExponentialCollocation:
-      // With Jets, Dormand-Prince: their derivative parts jump where e crosses zero
-      // (d|e|/dp = sgn(e) de/dp), which stops expcol early on about half the default gain box.
-      if constexpr (detail::HasAffineSegments<System>::value &&
-                    std::is_arithmetic_v<typename System::Scalar>) {
+      if constexpr (detail::HasAffineSegments<System>::value) {
         if (schedule.interval_s == 0 && sys.AffineBetweenBreakpoints()) {
           stats = ExponentialCollocation::Integrate(run, opt);
           if (stats.status != IntegrationStatus::kStepTooSmall) break;

@@ -66,10 +66,21 @@ struct IntegrationStats {
   long derivative_evaluations = 0;
   long jacobians = 0;  // Jacobian evaluations (Rosenbrock)
   long reversals = 0;  // steps shortened to end at a reversal of the memory input
+  // Exponential collocation: steps of its shortest length (2^-28 of a segment) accepted with a
+  // reversal of the memory input inside, whose kink the step's quartic memory smooths over
+  // (large voltages ringing within nanoseconds).
+  long reversals_inside_shortest_steps = 0;
 };
 
 // When the output callback is called: at t0, then every interval_s (through dense output for
 // the adaptive methods), or after every accepted step; and at t1.
+// A quadrature state's integrand t^time |q|^output of an output q (time 0 or 1, output 1 or 2),
+// the form the exponential method integrates exactly along a step.
+struct QuadraturePowers {
+  int time = 0;
+  int output = 1;
+};
+
 struct OutputSchedule {
   double interval_s = 0.0;  // 0: no uniform grid
   bool every_step = false;

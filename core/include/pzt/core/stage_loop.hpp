@@ -22,6 +22,7 @@
 
 #include "pzt/core/controller.hpp"
 #include "pzt/core/hysteresis.hpp"
+#include "pzt/core/integrator_base.hpp"
 #include "pzt/core/scalar.hpp"
 #include "pzt/core/signals.hpp"
 #include "pzt/core/stage.hpp"
@@ -38,6 +39,20 @@ struct LoopSpec {
   SignalPtr reference;                                      // u_ref [V]
   Eigen::Vector3d observer_gain = Eigen::Vector3d::Zero();  // L, from DesignObserver(model)
 };
+
+// `base` with its stage parameters cast to T and these gains: with the gains as Jets, one run
+// gives the gradient with respect to them.
+template <typename T>
+LoopSpec<T> LoopSpecWithGains(const LoopSpec<double>& base, const PidGainsT<T>& gains) {
+  LoopSpec<T> spec;
+  spec.plant = base.plant.template Cast<T>();
+  spec.model = base.model.template Cast<T>();
+  spec.gains = gains;
+  spec.controller = base.controller;
+  spec.reference = base.reference;
+  spec.observer_gain = base.observer_gain;
+  return spec;
+}
 
 // Values of one instant, for traces and costs.
 template <typename T>
@@ -123,13 +138,9 @@ class StageLoop {
   T QuadratureOutput(double t, Side side, const State& y) const {
     return Evaluate(t, side, y, /*with_plant_hysteresis=*/false).e;
   }
-  void QuadratureIntegrands(double t, const T& e, State& dy) const {
-    using std::abs;
-    const T abs_e = abs(e);
-    dy[kIae] = abs_e;
-    dy[kIse] = e * e;
-    dy[kItae] = t * abs_e;
-    dy[kItse] = t * e * e;
+  // The indices' integrands t^time |e|^output.
+  static QuadraturePowers QuadratureIntegrand(int i) {
+    return {i == kItae || i == kItse ? 1 : 0, i == kIse || i == kItse ? 2 : 1};
   }
   T Memory(const T& u) const { return Hysteresis(h_path_, T(u - u_anchor_)); }
   const T& MemoryAnchor() const { return h_path_.anchor(); }
@@ -242,7 +253,12 @@ class StageLoop {
       dy[kAmplifier] = Clamp(T((ev.u_sat - y[kAmplifier]) / c.slew_tracking_s),
                              -c.slew_rate_V_per_s, c.slew_rate_V_per_s);
     }
-    QuadratureIntegrands(t, ev.e, dy);
+    using std::abs;
+    const T abs_e = abs(ev.e);
+    for (int i = kIae; i <= kItse; ++i) {
+      const QuadraturePowers p = QuadratureIntegrand(i);
+      dy[i] = (p.output == 2 ? T(ev.e * ev.e) : abs_e) * (p.time == 1 ? t : 1.0);
+    }
   }
 
   T Hysteresis(const HysteresisFromAnchor<T>& path, const T& du) const {
