@@ -124,6 +124,9 @@ json FitToJson(const IdentifyResult& r, const std::vector<LogFit>& validation,
   j["starts"] = r.starts;
   j["screened_starts"] = r.screened;
   j["best_start"] = r.best_start;
+  j["escalated_starts"] = r.escalated;
+  j["regridded_starts"] = r.regridded;
+  j["second_search"] = r.second_search;
   j["seed"] = options.seed;
   j["final_cost_um2"] = r.final_cost;
   j["wall_time_s"] = r.wall_time_s;

@@ -330,8 +330,11 @@ LinearBaseline FitLinearBaseline(const std::vector<StageLog>& logs,
   return base;
 }
 
-IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& spec,
-                        const IdentifyOptions& options) {
+namespace {
+
+// One global search and fit (Identify without the second search).
+IdentifyResult SearchAndFit(const std::vector<StageLog>& logs, const ParameterSpec& spec,
+                            const IdentifyOptions& options) {
   spec.Validate();
   options.Validate();
   if (logs.empty()) throw InvalidArgument("Identify: no logs to fit");
@@ -398,7 +401,8 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
 
   // Nuisance values in solver units: given ones as given, the offset at the mean residual of
   // the start model, the rest 0 (an estimated x0, v0 enter the response linearly).
-  auto nuisance_start = [&](const std::vector<InitialStateKind>& kind) {
+  auto nuisance_start = [&](const std::vector<InitialStateKind>& kind,
+                            const std::vector<double>& physical) {
     std::vector<std::vector<double>> starts;
     for (size_t l = 0; l < logs.size(); ++l) {
       std::vector<double> v(Q, 0.0);
@@ -409,7 +413,7 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
         zero[kOffset] = 0.0;
         std::vector<double> x;
         try {
-          x = PredictOutput(model, start_values, logs[l], zero, kind[l], model_options);
+          x = PredictOutput(model, physical, logs[l], zero, kind[l], model_options);
         } catch (const InvalidArgument&) {
           x.assign(logs[l].size(), 0.0);  // the solver reports a start it cannot evaluate
         }
@@ -580,7 +584,7 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
     // A free delay trades off against the fast pole (a local minimum in m/k from a start at
     // delay 0), so the draws also start the delay at 0-4 sample intervals.
     std::vector<std::vector<std::vector<double>>> nuisance(candidates.size(),
-                                                           nuisance_start(kinds));
+                                                           nuisance_start(kinds, start_values));
     std::uniform_real_distribution<double> samples(0.0, 4.0);
     for (size_t c = 1; c < candidates.size() && with_delay && !spec.nuisance[kDelay].HasValue();
          ++c)
@@ -588,7 +592,8 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
         nuisance[c][l][kDelay] = samples(rng) * logs[l].MedianInterval_s() / kNuisanceUnit[kDelay];
     for (size_t c = 0; c < candidates.size(); ++c) screen(0, c, nuisance[c]);
     if (kind_sets.size() > 1) {
-      const auto estimated_start = nuisance_start(kind_sets[1]);  // simulates every log once
+      const auto estimated_start =
+          nuisance_start(kind_sets[1], start_values);  // simulates every log once
       for (size_t c = 0; c < candidates.size(); ++c) {
         auto estimated = estimated_start;
         for (size_t l = 0; l < logs.size(); ++l) estimated[l][kDelay] = nuisance[c][l][kDelay];
@@ -619,12 +624,13 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
       (s.kind_set == chosen && full_starts.size() < kScreenedFits ? full_starts : reserve)
           .push_back(s.start);
   }
-  if (full_starts.empty()) full_starts.push_back({start_values, nuisance_start(kinds), kinds});
+  if (full_starts.empty())
+    full_starts.push_back({start_values, nuisance_start(kinds, start_values), kinds});
   // Explicit multi-start: further full fits from draws around the default start.
   std::mt19937_64 rng(options.seed);
   for (int s = 0; s < options.multistart; ++s)
     full_starts.push_back(
-        {draw(rng, nyquist_rad_per_s, start_values), nuisance_start(kinds), kinds});
+        {draw(rng, nyquist_rad_per_s, start_values), nuisance_start(kinds, start_values), kinds});
 
   // Per log, the fit's statistics at the run's solution (score_logs), pooled RMSE over the
   // noise estimated from the residual (explained).
@@ -724,6 +730,40 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
         break;
     }
   }
+  // Re-gridding (docs/identify.md, "Global search"): a window whose best fit does not explain the
+  // log has often found one part of the model (the mechanics, or the loop) and not the other.
+  // The default start's grid then runs again for each of the model's start groups, with the
+  // other groups held at the best fit's values, and each start it finds gets a full fit.
+  const bool windows = std::all_of(best_kinds.begin(), best_kinds.end(), [](InitialStateKind k) {
+    return k == InitialStateKind::kEstimate;
+  });
+  if (best && windows && any_free && !all_given &&
+      explained(*best, best_kinds) > kTrustedRmseOverNoise) {
+    const std::vector<double> local = physical_values(*best);
+    for (const std::vector<std::string>& searched : model.StartGroups()) {
+      std::vector<bool> held = given;
+      std::vector<double> at = values;
+      for (size_t i = 0; i < P; ++i)
+        if (spec.physical[i].free &&
+            std::find(searched.begin(), searched.end(), params[i].name) == searched.end()) {
+          held[i] = true;
+          at[i] = local[i];
+        }
+      std::vector<double> start;
+      try {
+        start = model.DefaultStart(logs, held, at, best_kinds.front(), model_options);
+      } catch (const InvalidArgument&) {
+        continue;  // no grid point simulates the log: nothing to restart from
+      }
+      for (size_t i = 0; i < P; ++i)
+        start[i] = std::clamp(start[i], spec.physical[i].lower, spec.physical[i].upper);
+      ++starts;
+      ++result.regridded;
+      fit_start({start, nuisance_start(best_kinds, start), best_kinds}, starts - 1, full_settings);
+      if (result.best_start == starts - 1 && explained(*best, best_kinds) <= kTrustedRmseOverNoise)
+        break;
+    }
+  }
   result.starts = starts;
   if (!best)
     throw InvalidArgument(
@@ -773,6 +813,52 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
   WithholdUntrustedIntervals(&result);
   result.wall_time_s = Seconds(t_start);
   return result;
+}
+
+}  // namespace
+
+IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& spec,
+                        const IdentifyOptions& options) {
+  IdentifyResult result = SearchAndFit(logs, spec, options);
+  // A second global search (docs/identify.md, "Global search"): windows cut from a longer run
+  // have the most local minima (the estimated first state trades off against the parameters),
+  // so when the fit of one still does not explain it, the search runs again with twice the
+  // draws from another seed, with the state estimated, and the better fit is kept.
+  const bool windows = std::all_of(result.logs.begin(), result.logs.end(), [](const LogFit& f) {
+    return f.initial_state == InitialStateKind::kEstimate;
+  });
+  const bool may_estimate = options.initial_state == InitialStateChoice::kAuto ||
+                            options.initial_state == InitialStateChoice::kEstimate;
+  if (options.screening_starts == 0 || !windows || !may_estimate ||
+      !(result.diagnostics.rmse_over_noise > kTrustedRmseOverNoise))
+    return result;
+  IdentifyOptions wider = options;
+  wider.initial_state = InitialStateChoice::kEstimate;
+  wider.screening_starts = 2 * options.screening_starts;
+  wider.seed = options.seed * 0x9e3779b97f4a7c15ull + 0x2545f4914f6cdd1dull;
+  IdentifyResult again = SearchAndFit(logs, spec, wider);
+  std::ostringstream why;
+  why.precision(3);
+  why << "; the fit did not explain this window (RMSE " << result.diagnostics.rmse_over_noise
+      << " x the noise), so a second global search with " << wider.screening_starts
+      << " draws ran: RMSE " << again.diagnostics.rmse_over_noise << " x the noise, "
+      << (again.diagnostics.rmse_over_noise < result.diagnostics.rmse_over_noise
+              ? "which is kept"
+              : "not better, so the first is kept");
+  IdentifyResult& kept =
+      again.diagnostics.rmse_over_noise < result.diagnostics.rmse_over_noise ? again : result;
+  const IdentifyResult& other = &kept == &again ? result : again;
+  for (size_t l = 0; l < kept.logs.size(); ++l)
+    kept.logs[l].initial_state_reason = result.logs[l].initial_state_reason + why.str();
+  kept.starts += other.starts;
+  kept.screened += other.screened;
+  kept.screening_iterations += other.screening_iterations;
+  kept.total_iterations += other.total_iterations;
+  kept.escalated += other.escalated;
+  kept.regridded += other.regridded;
+  kept.second_search = true;
+  kept.wall_time_s = result.wall_time_s + again.wall_time_s;
+  return std::move(kept);
 }
 
 }  // namespace pzt::identify

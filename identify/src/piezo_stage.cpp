@@ -1,7 +1,11 @@
 #include "pzt/identify/piezo_stage.hpp"
 
+#include <array>
+#include <cmath>
 #include <limits>
 #include <sstream>
+
+#include <Eigen/Dense>
 
 #include "pzt/core/errors.hpp"
 #include "pzt/core/json_io.hpp"
@@ -24,37 +28,72 @@ struct Candidate {
 // A stage-sized d for the grid's simulations: |x| stays below the divergence limit.
 constexpr double kUnitD_m_per_V = 1e-6;
 
+// The free response of the mechanics m x'' + b x' + k x = 0 at time t after the start: the two
+// solutions e^(p1 t), e^(p2 t) (overdamped) or e^(s t) cos(w t), e^(s t) sin(w t).
+std::array<double, 2> FreeResponse(const double* p, double t) {
+  const double m = p[PiezoStage::kM], b = p[PiezoStage::kB], k = p[PiezoStage::kK];
+  const double disc = b * b - 4 * m * k;
+  if (disc >= 0) {
+    const double root = std::sqrt(disc);
+    return {std::exp(-(b + root) / (2 * m) * t), std::exp(-(b - root) / (2 * m) * t)};
+  }
+  const double decay = std::exp(-b / (2 * m) * t), w = std::sqrt(-disc) / (2 * m);
+  return {decay * std::cos(w * t), decay * std::sin(w * t)};
+}
+
 // The grid scores a candidate with d and the offset at their least-squares values (unless d is
 // given): for fixed mechanics and loop shape the response is linear in d, since h scales with d
 // (h -> g h solves the hysteresis equation for d -> g d when beta, gamma -> g^(1-n) beta, gamma,
-// which is no change at n = 1) and in the offset.
+// which is no change at n = 1) and in the offset. A window (its state at the first sample
+// unknown) also gets the two free responses of the mechanics at their least-squares weights:
+// whatever x0 and v0 it starts from, the mechanics' part of the transient is then no misfit,
+// so a slow stage (b/k comparable with the log) is not ranked by how well it mimics a start
+// from rest.
 void Score(const SampledSignal& input, const std::vector<double>& y, bool d_free,
            const SimulationInput& setup, bool window, Candidate* c) {
   std::vector<double> p = c->values;
   if (d_free) p[PiezoStage::kD] = kUnitD_m_per_V;
   const size_t n = y.size();
-  double sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;  // sums for y ~ g x1 + offset
   const double state0[3] = {0.0, 0.0, 0.0};
   SimulationInput in = setup;
   in.input = &input;
-  // A window (its state at the first sample unknown) is scored from its second tenth on: the
-  // grid starts it from a guess, and the transient from that guess would rank the candidates
-  // by how well they mimic it.
+  // A window is scored from its second tenth on: the grid starts its hysteresis from a guess,
+  // and the loop needs some travel to forget it.
   const size_t from = window ? n / 10 : 0;
-  const bool ok = PiezoStage::Simulate(p.data(), in, state0, [&](size_t i, double x, double) {
-    if (i < from) return;
-    sx += x;
-    sy += y[i];
-    sxx += x * x;
-    sxy += x * y[i];
-    syy += y[i] * y[i];
-  });
-  if (!ok) return;
-  const double m = double(n - from);
-  const double var_x = sxx - sx * sx / m, cov = sxy - sx * sy / m, var_y = syy - sy * sy / m;
-  const double g = d_free ? (var_x > 0 ? cov / var_x : 0.0) : 1.0;
-  if (!(g > 0)) return;
-  const double sse = var_y - 2 * g * cov + g * g * var_x;
+  std::vector<double> x(n, 0.0);
+  if (!PiezoStage::Simulate(p.data(), in, state0, [&](size_t i, double xi, double) { x[i] = xi; }))
+    return;
+  // Columns: the unit-d response (or the given d's), the offset, and for a window the free
+  // responses; each scaled to unit norm for the QR.
+  const int columns = window ? 4 : 2;
+  const Eigen::Index rows = static_cast<Eigen::Index>(n - from);
+  Eigen::MatrixXd a(rows, columns);
+  Eigen::VectorXd target(rows);
+  const std::vector<double>& t = input.times();
+  for (size_t i = from; i < n; ++i) {
+    const Eigen::Index r = static_cast<Eigen::Index>(i - from);
+    a(r, 0) = x[i];
+    a(r, 1) = 1.0;
+    if (window) {
+      const auto free = FreeResponse(p.data(), t[i] - t.front());
+      a(r, 2) = free[0];
+      a(r, 3) = free[1];
+    }
+    target(r) = d_free ? y[i] : y[i] - x[i];
+  }
+  if (!d_free) a.col(0).setZero();
+  Eigen::VectorXd norm(columns);
+  for (int j = 0; j < columns; ++j) {
+    norm(j) = a.col(j).norm();
+    if (norm(j) > 0 && std::isfinite(norm(j))) a.col(j) /= norm(j);
+  }
+  if (!a.allFinite()) return;
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(a);
+  qr.setThreshold(1e-10);
+  const Eigen::VectorXd w = qr.solve(target);
+  const double g = d_free ? w(0) / norm(0) : 1.0;
+  if (!(g > 0) || !w.allFinite()) return;
+  const double sse = (target - a * w).squaredNorm();
   if (sse < c->sse) {
     c->sse = sse;
     if (d_free) {

@@ -170,6 +170,11 @@ CaseVerdict JudgeCase(const SuiteCase& c, const IdentifyOptions& base) {
   v.rmse_over_estimated_noise = fit.diagnostics.rmse_over_noise;
   v.residual_lag1 = fit.logs.front().residual_lag1;
   v.intervals = fit.uncertainty.Reported();
+  if (fit.escalated > 0) v.search += "escalated " + std::to_string(fit.escalated);
+  if (fit.regridded > 0)
+    v.search +=
+        (v.search.empty() ? "" : ", ") + std::string("regridded ") + std::to_string(fit.regridded);
+  if (fit.second_search) v.search += (v.search.empty() ? "" : ", ") + std::string("second search");
 
   const IdentifyResult floor = FitFromTruth(c, log, options);
 

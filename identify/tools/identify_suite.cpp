@@ -118,8 +118,8 @@ int main(int argc, char** argv) {
   std::vector<CaseVerdict> verdicts;
   if (markdown)
     std::cout << "| case | verdict | worst error | worst in half-widths | RMSE/noise | RMSE/"
-                 "estimated noise | initial state | warnings | s |\n"
-                 "|---|---|---|---|---|---|---|---|---|\n";
+                 "estimated noise | initial state | warnings | s | search beyond two full fits |\n"
+                 "|---|---|---|---|---|---|---|---|---|---|\n";
   for (int i : only) {
     CaseVerdict v;
     try {
@@ -142,13 +142,13 @@ int main(int argc, char** argv) {
     std::snprintf(
         line, sizeof line,
         markdown ? "| %s | %s | %s %+.3f %% (floor %+.3f %%) | %.1f | %.3f | %.3f%s | %s | "
-                   "%d | %.2f |\n"
+                   "%d | %.2f | %s |\n"
                  : "%-44s %-22s worst %-5s %+8.3f %% (floor %+.3f %%, %.1f half-widths)"
-                   "  RMSE/noise %.3f (estimated %.3f%s)  %s  warnings %d  %.2f s\n",
+                   "  RMSE/noise %.3f (estimated %.3f%s)  %s  warnings %d  %.2f s  %s\n",
         v.label.c_str(), verdict.c_str(), IdentifiableNames()[worst].c_str(), 100 * v.error[worst],
         100 * v.floor_error[worst], v.half_widths[worst], v.rmse_over_noise,
         v.rmse_over_estimated_noise, v.intervals ? "" : ", no intervals",
-        v.chosen_initial_state.c_str(), v.warnings, v.seconds);
+        v.chosen_initial_state.c_str(), v.warnings, v.seconds, v.search.c_str());
     std::cout << line << std::flush;
     verdicts.push_back(v);
   }

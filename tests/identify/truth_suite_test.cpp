@@ -29,8 +29,10 @@ TEST_P(identify_TruthSuite, DefaultFitIsRightAndNeverConfidentlyWrong) {
 // Cases 1 (random triangles from rest, held input: a local minimum from the default start
 // alone), 9 (a window cut mid-motion: the initial state must be estimated), 17 (2 kHz,
 // zero-history, held input, a 2-sample delay), 11 (a chirp window: a local minimum at 2.3x
-// the noise unless every screened start is also solved with the state estimated).
-INSTANTIATE_TEST_SUITE_P(Seeded, identify_TruthSuite, ::testing::Values(1, 9, 11, 17),
+// the noise unless every screened start is also solved with the state estimated), 44 (a
+// triangle window with drift: a local minimum at 2.4x the noise, with the mechanics 10x too
+// fast, unless an unexplained window gets the second global search).
+INSTANTIATE_TEST_SUITE_P(Seeded, identify_TruthSuite, ::testing::Values(1, 9, 11, 17, 44),
                          [](const auto& info) { return "case" + std::to_string(info.param); });
 
 TEST(identify_TruthSuite, CriterionRejectsAFitLeftAtTheDefaultStart) {

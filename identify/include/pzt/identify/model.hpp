@@ -119,6 +119,12 @@ class Model {
                                            const std::vector<bool>& given,
                                            std::vector<double> values, InitialStateKind initial,
                                            const ModelOptions& options) const = 0;
+  // Groups of parameters that DefaultStart searches together (the piezo stage: the mechanics
+  // m, b, k, and the loop d, alpha, beta, gamma, n). After a fit that does not explain its log,
+  // the grid runs once per group with the other groups held at the fit's values, so that a fit
+  // that found one part of the model but not the other restarts from a better one (none: no
+  // such restarts).
+  virtual std::vector<std::vector<std::string>> StartGroups() const { return {}; }
   // Fastest pole [rad/s] of the parameters (physical values), for the adaptive step and walls.
   virtual double FastestPole_rad_per_s(const std::vector<double>& values) const = 0;
   // The response at every sample of `in` (no offset, delay or drift: those are identify's).

@@ -33,6 +33,9 @@ class PiezoStage : public Model {
   const std::vector<Combination>& Identifiable() const override;
   std::string CheckFreeSet(const std::vector<bool>& free,
                            const std::vector<double>& values) const override;
+  std::vector<std::vector<std::string>> StartGroups() const override {
+    return {{"m", "b", "k"}, {"d", "alpha", "beta", "gamma", "n"}};
+  }
   std::vector<double> DefaultStart(const std::vector<StageLog>& logs,
                                    const std::vector<bool>& given, std::vector<double> values,
                                    InitialStateKind initial,

@@ -57,6 +57,7 @@ struct CaseVerdict {
   double seconds = 0.0;  // wall time of the default fit
   int warnings = 0;
   std::string chosen_initial_state;
+  std::string search;  // what beyond the two full fits ran: "escalated 4, regridded 2, ..."
   std::string failed;  // the parameters that make the fit wrong, comma-separated
 };
 
