@@ -5,10 +5,8 @@
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$root/build}
-if [ ! -x "$build/pzt_benchmarks" ]; then
-  cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release >/dev/null
-  cmake --build "$build" -j"$(nproc)" --target pzt_benchmarks >/dev/null
-fi
+. "$root/scripts/lib.sh"
+ensure_built "$root" "$build" pzt_benchmarks pzt_benchmarks
 echo "machine: $(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p'), $(. /etc/os-release && echo "$PRETTY_NAME"), $(date -u +%F)"
 out=$(mktemp)
 trap 'rm -f "$out"' EXIT

@@ -31,6 +31,20 @@ SimulationResult Reference(const LoopSpec<double>& spec) {
   return SimulateLoop(spec, Method(IntegratorMethod::kDormandPrince45, 1e-12));
 }
 
+// d index / d gain j by central differences of tolerance-1e-12 runs.
+double GainDerivative(const LoopSpec<double>& d, int j, double Indices::*index) {
+  const double gains[3] = {d.gains.kp, d.gains.ki, d.gains.kd};
+  const double step = 1e-4 * std::max(gains[j], j == 2 ? 1e-3 : 1.0);
+  auto at = [&](double delta) {
+    LoopSpec<double> s = d;
+    double shifted[3] = {gains[0], gains[1], gains[2]};
+    shifted[j] += delta;
+    s.gains = {shifted[0], shifted[1], shifted[2]};
+    return Reference(s).indices.*index;
+  };
+  return (at(step) - at(-step)) / (2 * step);
+}
+
 // Open loop, a step to 80 V at t = 0: the hysteresis starts at the step's voltage with h = 0
 // and stays there, so m x'' + b x' + k x = k d u is linear and e = u - x / d has a closed form.
 TEST(ExponentialCollocation, OpenLoopStepMatchesTheClosedForm) {
@@ -134,6 +148,50 @@ TEST(ExponentialCollocation, RandomStagesAndGainsMatchTheReference) {
       compared, beyond_1e5, worst, worst_dp45, steps, steps_dp45);
 }
 
+// Gain gradients on gains the thesis did not use: the thesis stage, gains uniform over the
+// default box, steps at t = 0 and inside the horizon. At the default tolerance the Jet run
+// succeeds, and its gradient of the IAE is within 2 % of central differences of
+// tolerance-1e-12 runs (on the scale |gradient| + 1e-3 IAE / gain), as Dormand-Prince's is.
+// PZT_EXPCOL_GRADIENT_CASES sets the number of cases (6; `scripts/integrator_sweep.sh build
+// 24 gradients` runs 24 and prints the summary).
+TEST(ExponentialCollocation, JetGradientsOnRandomGainsMatchCentralDifferences) {
+  using J = ceres::Jet<double, 3>;
+  const char* cases_env = std::getenv("PZT_EXPCOL_GRADIENT_CASES");
+  const int cases = cases_env ? std::atoi(cases_env) : 6;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  int stayed = 0;
+  double worst = 0.0, worst_dp45 = 0.0;
+  long steps = 0, steps_double = 0;
+  for (int i = 0; i < cases; ++i) {
+    const PidGains g{300 * unit(rng), 300 * unit(rng), 0.1 * unit(rng)};
+    const SignalPtr reference =
+        i % 2 ? std::make_shared<StepSignal>(80.0) : std::make_shared<StepSignal>(80.0, 0.25, 10.0);
+    const auto d = testing::ThesisLoop(LoopMode::kHybrid, reference, g);
+    const LoopSpec<J> spec = LoopSpecWithGains<J>(d, {J(g.kp, 0), J(g.ki, 1), J(g.kd, 2)});
+    const auto r = SimulateLoop(spec, SimulationOptions{});
+    const auto dp45 = SimulateLoop(spec, Method(IntegratorMethod::kDormandPrince45, 1e-7));
+    const auto value = SimulateLoop(d, SimulationOptions{});
+    ASSERT_TRUE(r.ok()) << "case " << i << ": " << IntegrationStatusName(r.stats.status);
+    stayed += r.stats.method == IntegratorMethod::kExponentialCollocation;
+    const double gains[3] = {g.kp, g.ki, g.kd};
+    for (int j = 0; j < 3; ++j) {
+      const double difference = GainDerivative(d, j, &Indices::iae);
+      const double scale =
+          std::abs(difference) + 1e-3 * value.indices.iae / std::max(gains[j], 1e-3);
+      const double error = std::abs(r.indices.iae.v[j] - difference) / scale;
+      EXPECT_LT(error, 2e-2) << "case " << i << " gain " << j;
+      worst = std::max(worst, error);
+      worst_dp45 = std::max(worst_dp45, std::abs(dp45.indices.iae.v[j] - difference) / scale);
+    }
+    steps += r.stats.steps, steps_double += value.stats.steps;
+  }
+  std::printf(
+      "gradient sweep: %d cases, %d stayed expcol, worst gradient error %.2g (dp45 %.2g); "
+      "steps %ld (the double runs %ld)\n",
+      cases, stayed, worst, worst_dp45, steps, steps_double);
+}
+
 // Stiff gains (the corner of the default box) cost the exact propagation nothing: the step
 // count stays within twice the thesis gains', where Dormand-Prince needs ~2.7 times as many.
 TEST(ExponentialCollocation, StiffGainsCostFewMoreSteps) {
@@ -157,19 +215,8 @@ TEST(ExponentialCollocation, WithJetsTheGainGradientMatchesCentralDifferences) {
   const auto d = testing::ThesisLoop(LoopMode::kHybrid, std::make_shared<StepSignal>(80.0));
   const LoopSpec<J> spec =
       LoopSpecWithGains<J>(d, {J(d.gains.kp, 0), J(d.gains.ki, 1), J(d.gains.kd, 2)});
-  const double gains[3] = {d.gains.kp, d.gains.ki, d.gains.kd};
   double difference[3];
-  for (int j = 0; j < 3; ++j) {
-    auto at = [&](double delta) {
-      LoopSpec<double> s = d;
-      double g[3] = {gains[0], gains[1], gains[2]};
-      g[j] += delta;
-      s.gains = {g[0], g[1], g[2]};
-      return SimulateLoop(s, Method(IntegratorMethod::kDormandPrince45, 1e-12)).indices.itse;
-    };
-    const double step = 1e-4 * gains[j];
-    difference[j] = (at(step) - at(-step)) / (2 * step);
-  }
+  for (int j = 0; j < 3; ++j) difference[j] = GainDerivative(d, j, &Indices::itse);
   for (const auto& [tolerance, gradient_error] : {std::pair{1e-7, 1e-3}, std::pair{1e-9, 3e-5}}) {
     const auto r = SimulateLoop(spec, Method(IntegratorMethod::kExponentialCollocation, tolerance));
     ASSERT_TRUE(r.ok()) << IntegrationStatusName(r.stats.status) << " at " << r.stats.t_end_s;

@@ -143,6 +143,8 @@ struct OutputMoments {
 template <typename T>
 OutputMoments<T> NodePolynomial<T>::Moments(const double* breaks, int pieces,
                                             const NodePolynomial* signs) const {
+  static constexpr double kInverse[11] = {0.0,     1.0,     1.0 / 2, 1.0 / 3, 1.0 / 4, 1.0 / 5,
+                                          1.0 / 6, 1.0 / 7, 1.0 / 8, 1.0 / 9, 1.0 / 10};
   if (!signs) signs = this;
   OutputMoments<T> m{T(0.0), T(0.0), T(0.0), T(0.0)};
   for (int piece = 0; piece < pieces; ++piece) {
@@ -151,20 +153,25 @@ OutputMoments<T> NodePolynomial<T>::Moments(const double* breaks, int pieces,
     // Powers a^(j+1), b^(j+1) grow along j: the integrals of s^j and s^(j+1).
     double a_power = a, b_power = b;
     for (int j = 0; j < 5; ++j) {
-      const double integral_j = (b_power - a_power) / (j + 1);
+      const double integral_j = (b_power - a_power) * kInverse[j + 1];
       a_power *= a;
       b_power *= b;
-      const double integral_j1 = (b_power - a_power) / (j + 2);
-      m.abs0 += sign * integral_j * c_[j];
-      m.abs1 += sign * integral_j1 * c_[j];
+      const double integral_j1 = (b_power - a_power) * kInverse[j + 2];
+      m.abs0 += (sign * integral_j) * c_[j];
+      m.abs1 += (sign * integral_j1) * c_[j];
     }
   }
-  for (int i = 0; i < 5; ++i)
-    for (int j = 0; j < 5; ++j) {
-      const T product = c_[i] * c_[j];
-      m.square0 += product / double(i + j + 1);
-      m.square1 += product / double(i + j + 2);
-    }
+  // p^2 = sum_k square_k s^k.
+  T square[9];
+  for (int k = 0; k < 9; ++k) square[k] = T(0.0);
+  for (int i = 0; i < 5; ++i) {
+    square[2 * i] += c_[i] * c_[i];
+    for (int j = i + 1; j < 5; ++j) square[i + j] += 2.0 * (c_[i] * c_[j]);
+  }
+  for (int k = 0; k < 9; ++k) {
+    m.square0 += square[k] * kInverse[k + 1];
+    m.square1 += square[k] * kInverse[k + 2];
+  }
   return m;
 }
 
