@@ -18,4 +18,4 @@ seed="${3:-1}"
 suite="${PZT_IDENTIFY_SUITE:-./build/pzt_identify_suite}"
 [[ -x "$suite" ]] || { echo "identify_coverage.sh: $suite not built (cmake --build build --target pzt_identify_suite)" >&2; exit 2; }
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)"
-"$suite" --only "$cases" --coverage "$draws" --seed "$seed" 2> >(grep -v 'ResidualBlock\|^W.*Logging\|trust_region\|covariance_impl' >&2)
+"$suite" --only "$cases" --coverage "$draws" --seed "$seed"

@@ -836,7 +836,12 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
   wider.initial_state = InitialStateChoice::kEstimate;
   wider.screening_starts = 2 * options.screening_starts;
   wider.seed = options.seed * 0x9e3779b97f4a7c15ull + 0x2545f4914f6cdd1dull;
-  IdentifyResult again = SearchAndFit(logs, spec, wider);
+  IdentifyResult again;
+  try {
+    again = SearchAndFit(logs, spec, wider);
+  } catch (const InvalidArgument&) {
+    return result;  // no start of the second search was usable: the first fit stands
+  }
   std::ostringstream why;
   why.precision(3);
   why << "; the fit did not explain this window (RMSE " << result.diagnostics.rmse_over_noise

@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include <glog/logging.h>
+
 #include "pzt/core/errors.hpp"
 #include "pzt/core/parse.hpp"
 #include "pzt/identify/truth_suite.hpp"
@@ -67,6 +69,9 @@ int PrintCoverage(const std::vector<int>& cases, uint64_t seed, int draws,
 
 int main(int argc, char** argv) {
   using namespace pzt::identify;
+  // Ceres reports failed residual evaluations and rank-deficient covariances through glog; the
+  // verdicts say what matters, so glog stays quiet below fatal (as in pzt identify).
+  FLAGS_minloglevel = google::GLOG_FATAL;
   int cases = 48, first = 0;
   std::vector<int> only;  // case indices instead of first .. first + cases - 1
   uint64_t seed = 1;
