@@ -1,6 +1,7 @@
 #include "pzt/identify/fit_json.hpp"
 
 #include <cmath>
+#include <cstdio>
 
 #include "pzt/core/json_io.hpp"
 
@@ -62,15 +63,16 @@ json FitToJson(const IdentifyResult& r, const std::vector<LogFit>& validation,
   j["ci95"] = reported ? ci95 : json(nullptr);
   j["correlation"] = reported ? correlation : json(nullptr);
   j["ci95_simultaneous"] = reported ? simultaneous : json(nullptr);
+  char z[32] = "?";
+  if (std::isfinite(u.simultaneous_z)) std::snprintf(z, sizeof z, "%.3g", u.simultaneous_z);
+  const std::string family = std::to_string(u.simultaneous_family);
   j["simultaneous_note"] =
       "ci95: each interval alone contains its parameter with probability 95 %. "
       "ci95_simultaneous: all " +
-      std::to_string(u.simultaneous_family) +
+      family +
       " intervals of the model's free parameters contain theirs together with probability "
       ">= 95 % (Bonferroni: each at 1 - 0.05/" +
-      std::to_string(u.simultaneous_family) + ", +-" +
-      (std::isfinite(u.simultaneous_z) ? std::to_string(u.simultaneous_z).substr(0, 4) : "?") +
-      " standard errors); the nuisance parameters are not in the family";
+      family + ", +-" + z + " standard errors); the nuisance parameters are not in the family";
   j["correlation_order"] = u.names;
   j["rank_deficient"] = !u.available;
   j["intervals_withheld"] = u.withheld;
