@@ -98,7 +98,7 @@ class NodePolynomial {
 
   // Splits [0, 1] where p changes sign: breaks[0] = 0 < ... < breaks[pieces] = 1. Found on a
   // grid of sixteenths and refined by bisection; two sign changes within one sixteenth are
-  // missed, which errs by less than the |p| between them.
+  // missed, which errs by twice the integral of the small |p| between them.
   int SignPieces(double* breaks) const {
     int pieces = 0;
     breaks[0] = 0.0;

@@ -109,8 +109,8 @@ class ExponentialLadder {
 
   // out = a b for a, b of the generator's structure [[F, G], [0, K]] (the first `upper_` states
   // on top; K upper triangular: a constant and a Taylor chain), which their products keep. The
-  // loops skip the zero blocks: about half the multiplications of a full product, and at these
-  // sizes plain loops beat Eigen's products of dynamic-size matrices by ~3x.
+  // loops skip the zero blocks: about half the multiplications of a full product (with the
+  // table of step sizes, 8 % fewer instructions per run than Eigen's block products had).
   void Multiply(const Matrix& a, const Matrix& b, Matrix& out) const {
     const int size = static_cast<int>(a.rows()), n = upper_;
     out.setZero(size, size);
