@@ -63,16 +63,20 @@ json FitToJson(const IdentifyResult& r, const std::vector<LogFit>& validation,
   j["ci95"] = reported ? ci95 : json(nullptr);
   j["correlation"] = reported ? correlation : json(nullptr);
   j["ci95_simultaneous"] = reported ? simultaneous : json(nullptr);
-  char z[32] = "?";
-  if (std::isfinite(u.simultaneous_z)) std::snprintf(z, sizeof z, "%.3g", u.simultaneous_z);
-  const std::string family = std::to_string(u.simultaneous_family);
-  j["simultaneous_note"] =
-      "ci95: each interval alone contains its parameter with probability 95 %. "
-      "ci95_simultaneous: all " +
-      family +
-      " intervals of the model's free parameters contain theirs together with probability "
-      ">= 95 % (Bonferroni: each at 1 - 0.05/" +
-      family + ", +-" + z + " standard errors); the nuisance parameters are not in the family";
+  if (u.available && u.simultaneous_family > 0 && std::isfinite(u.simultaneous_z)) {
+    char z[32];
+    std::snprintf(z, sizeof z, "%.3g", u.simultaneous_z);
+    const std::string family = std::to_string(u.simultaneous_family);
+    j["simultaneous_note"] =
+        "ci95: each interval alone contains its parameter with probability 95 %. "
+        "ci95_simultaneous: all " +
+        family +
+        " intervals of the model's free parameters contain theirs together with probability "
+        ">= 95 % (Bonferroni: each at 1 - 0.05/" +
+        family + ", +-" + z + " standard errors); the nuisance parameters are not in the family";
+  } else {
+    j["simultaneous_note"] = "no intervals: see uncertainty_note";
+  }
   j["correlation_order"] = u.names;
   j["rank_deficient"] = !u.available;
   j["intervals_withheld"] = u.withheld;

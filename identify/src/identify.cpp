@@ -829,7 +829,9 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
   });
   const bool may_estimate = options.initial_state == InitialStateChoice::kAuto ||
                             options.initial_state == InitialStateChoice::kEstimate;
-  if (options.screening_starts == 0 || !windows || !may_estimate ||
+  // Without a global search the first time (every parameter given or none free) the second
+  // would repeat the same fit.
+  if (options.screening_starts == 0 || result.screened == 0 || !windows || !may_estimate ||
       !(result.diagnostics.rmse_over_noise > kTrustedRmseOverNoise))
     return result;
   IdentifyOptions wider = options;
@@ -855,6 +857,8 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
   const IdentifyResult& other = &kept == &again ? result : again;
   for (size_t l = 0; l < kept.logs.size(); ++l)
     kept.logs[l].initial_state_reason = result.logs[l].initial_state_reason + why.str();
+  // The starts count as one list, the first search's first.
+  if (&kept == &again) kept.best_start += result.starts;
   kept.starts += other.starts;
   kept.screened += other.screened;
   kept.screening_iterations += other.screening_iterations;

@@ -299,10 +299,13 @@ std::vector<double> PiezoStage::DefaultStart(const std::vector<StageLog>& logs,
       try_shape({tau_lo * std::pow(tau_hi / tau_lo, i / double(lag_steps - 1)), shape.alpha,
                  shape.beta_plus_gamma, shape.beta_share, shape.n});
   const Shape base = shape;
-  for (double alpha : {0.1, 0.3, 0.6})
-    for (double saturations : {2.0, 5.0, 12.0})
-      for (double share : {0.25, 0.5, 0.75})
-        try_shape({base.tau_slow, alpha, saturations / range_V, share, base.n});
+  // With the loop given (a re-gridding of the mechanics) its 27 shapes are one candidate.
+  const bool loop_given = given[kAlpha] && given[kBeta] && given[kGamma];
+  if (!loop_given)
+    for (double alpha : {0.1, 0.3, 0.6})
+      for (double saturations : {2.0, 5.0, 12.0})
+        for (double share : {0.25, 0.5, 0.75})
+          try_shape({base.tau_slow, alpha, saturations / range_V, share, base.n});
   if (!given[kN]) {
     const Shape loop = shape;
     for (double n : {1.25, 1.6, 2.0, 2.6, 3.3}) {

@@ -105,7 +105,8 @@ int main(int argc, char** argv) {
           pos = comma + 1;
         }
       } else if (a == "--coverage")
-        coverage_draws = static_cast<int>(pzt::ToInteger(next(), "--coverage", 1, 10000));
+        // At most 7918: the noise seeds of case i's draws stay clear of case i + 1's.
+        coverage_draws = static_cast<int>(pzt::ToInteger(next(), "--coverage", 1, 7918));
       else if (a == "--markdown")
         markdown = true;
       else

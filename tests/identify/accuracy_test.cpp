@@ -208,6 +208,9 @@ TEST(identify_RankDeficiency, IsReportedNotPrinted) {
   EXPECT_TRUE(j.at("rank_deficient").get<bool>());
   EXPECT_TRUE(j.at("std_error").is_null());
   EXPECT_TRUE(j.at("correlation").is_null());
+  EXPECT_TRUE(j.at("ci95_simultaneous").is_null());
+  // No Bonferroni family without intervals: the note points to the reason instead.
+  EXPECT_EQ(j.at("simultaneous_note").get<std::string>().find("1 - 0.05/"), std::string::npos);
 }
 
 TEST(identify_Identifiability, FreeingMBAndKIsRefusedWithTheReason) {

@@ -102,7 +102,7 @@ struct IdentifyResult {
   int screened = 0;                 // screening fits (starts x initial-state kinds tried)
   int screening_iterations = 0;
   int escalated = 0;           // full fits added because the best one did not explain the log
-  int regridded = 0;           // ... of them from the default start's grid re-run (StartGroups)
+  int regridded = 0;           // full fits from the default start's grid re-run (StartGroups)
   bool second_search = false;  // a window's second global search ran (counts include it)
   double final_cost = 0.0;     // 1/2 sum of squared residuals in um^2
   double wall_time_s = 0.0;

@@ -6,7 +6,7 @@
 // are within 0.5 %, or, for the parameters the log cannot determine that well (a fit started
 // at the truth is itself more than 0.5 % off, or its interval is wider: the noise floor), the
 // simultaneous 95 % intervals (uncertainty.hpp, Bonferroni) contain the truth: a fit with
-// three undetermined parameters then has a 95 % chance to be right, where three marginal
+// three undetermined parameters then has at least a 95 % chance to be right, where three marginal
 // intervals together would have about 86 %. The verdict by the marginal ci95 is counted too
 // (right_marginal). A fit is confidently wrong when some parameter is more than 0.5 % off and the
 // truth lies more than 5 interval half-widths away. The suite passes when at least 95 % of the fits
