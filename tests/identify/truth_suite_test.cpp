@@ -3,6 +3,8 @@
 // scripts/identify_suite.sh. Also checks the generator's start kinds and held input, and that
 // the criterion does reject a wrong fit.
 
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "pzt/identify/truth_suite.hpp"
@@ -75,6 +77,24 @@ TEST(identify_Generate, StartsAndHoldAreWhatTheyClaim) {
   o.drift_m_per_s = 1e-6;
   const StageLog late = GenerateLog(truth, o);
   EXPECT_NEAR(late.y_m[100], rest.y_m[97] + 1e-6 * late.t_s[100], 1e-15);
+}
+
+// The coverage measurement's fresh noise draws: the same excitation (a multisine's phases come
+// from the seed), independent noise of the same level.
+TEST(identify_Generate, NoiseSeedRedrawsTheNoiseAlone) {
+  GenerateOptions o;
+  o.excitation = Excitation::kMultisine;
+  o.duration_s = 0.1;
+  o.noise_m = 1e-8;
+  const StageParams truth;
+  const StageLog first = GenerateLog(truth, o);
+  o.noise_seed = 99;
+  const StageLog again = GenerateLog(truth, o);
+  EXPECT_EQ(again.u_V, first.u_V);
+  double squares = 0.0;
+  for (size_t i = 0; i < first.size(); ++i) squares += std::pow(again.y_m[i] - first.y_m[i], 2);
+  // Two independent draws differ by sqrt(2) x the noise level (RMS, over 1000 samples).
+  EXPECT_NEAR(std::sqrt(squares / first.size()), std::sqrt(2.0) * o.noise_m, 0.1 * o.noise_m);
 }
 
 }  // namespace
