@@ -198,11 +198,15 @@ CaseVerdict JudgeCase(const SuiteCase& c, const IdentifyOptions& base) {
     const bool floor_interval = Interval(floor, i, false, &floor_low, &floor_high);
     const bool undeterminable = std::abs(v.floor_error[i]) > 0.005 || !floor_interval ||
                                 0.5 * (floor_high - floor_low) > 0.005 * std::abs(truth[i]);
-    if (!within && !(undeterminable && covered_jointly)) {
+    // Coverage counts only for an interval about as narrow as the fit from the truth's: a fit
+    // in a flatter region of the cost would otherwise be called right for its wider intervals.
+    const bool honest_width = !floor_interval || !has_interval ||
+                              half <= kMaxIntervalInflation * 0.5 * (floor_high - floor_low);
+    if (!within && !(undeterminable && covered_jointly && honest_width)) {
       v.right = false;
       v.failed += (v.failed.empty() ? "" : ", ") + IdentifiableNames()[i];
     }
-    if (!within && !(undeterminable && covered)) v.right_marginal = false;
+    if (!within && !(undeterminable && covered && honest_width)) v.right_marginal = false;
     if (!within && has_interval && v.half_widths[i] > 5) v.confidently_wrong = true;
   }
   v.rmse_ok = !v.right || v.rmse_over_noise <= 1.05;

@@ -5,8 +5,9 @@
 // truth. A fit is right when all six identifiable parameters (m/k, b/k, d, alpha, beta, gamma)
 // are within 0.5 %, or, for the parameters the log cannot determine that well (a fit started
 // at the truth is itself more than 0.5 % off, or its interval is wider: the noise floor), the
-// simultaneous 95 % intervals (uncertainty.hpp, Bonferroni) contain the truth: a fit with
-// three undetermined parameters then has at least a 95 % chance to be right, where three marginal
+// simultaneous 95 % intervals (uncertainty.hpp, Bonferroni) contain the truth, each no more
+// than kMaxIntervalInflation times as wide as the fit from the truth's: a fit with three
+// undetermined parameters then has at least a 95 % chance to be right, where three marginal
 // intervals together would have about 86 %. The verdict by the marginal ci95 is counted too
 // (right_marginal). A fit is confidently wrong when some parameter is more than 0.5 % off and the
 // truth lies more than 5 interval half-widths away. The suite passes when at least 95 % of the fits
@@ -40,6 +41,9 @@ struct SuiteCase {
 SuiteCase MakeSuiteCase(int index, uint64_t seed);
 
 constexpr int kIdentifiable = 6;
+// An interval wider than this times the fit from the truth's does not count as coverage (a
+// local minimum in a flatter region of the cost has wider intervals).
+constexpr double kMaxIntervalInflation = 1.5;
 const std::array<std::string, kIdentifiable>& IdentifiableNames();  // m/k, b/k, d, ...
 
 struct CaseVerdict {
