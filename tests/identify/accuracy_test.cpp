@@ -176,11 +176,17 @@ TEST(identify_Diagnostics, AFitThatDoesNotExplainTheLogWithholdsItsIntervals) {
   EXPECT_TRUE(j.at("intervals_withheld").get<bool>());
   EXPECT_FALSE(j.at("rank_deficient").get<bool>());
   EXPECT_TRUE(j.at("conditional_uncertainty").at("std_error").contains("beta"));
+  // A log from rest: the unexplained fit escalates, but the window-only steps do not run.
+  EXPECT_GT(j.at("escalated_starts").get<int>(), 0);
+  EXPECT_EQ(j.at("regridded_starts").get<int>(), 0);
+  EXPECT_FALSE(j.at("second_search").get<bool>());
   // The right model on the same log explains it and reports its intervals.
   const IdentifyResult right = Identify({log}, ParameterSpec{}, IdentifyOptions{});
   EXPECT_LE(right.diagnostics.rmse_over_noise, kTrustedRmseOverNoise);
   EXPECT_TRUE(right.uncertainty.Reported());
-  EXPECT_FALSE(FitToJson(right, {}, IdentifyOptions{}).contains("conditional_uncertainty"));
+  const nlohmann::json explained = FitToJson(right, {}, IdentifyOptions{});
+  EXPECT_FALSE(explained.contains("conditional_uncertainty"));
+  EXPECT_EQ(explained.at("escalated_starts").get<int>(), 0);
 }
 
 TEST(identify_RobustLoss, HuberIgnoresOutliersThatBiasLeastSquares) {
