@@ -61,7 +61,7 @@ void AddLoopOptions(CLI::App* c, LoopArgs* a) {
        "--integrator", a->integrator,
        "expcol (default: adaptive exponential collocation, exact on the loop's linear part, "
        "--tolerance; runs dp45 instead for limits, slew, an observer on the applied voltage, a "
-       "reference that is not made of steps, a uniform output grid, or gradients), dp45 "
+       "reference that is not made of steps, or a uniform output grid), dp45 "
        "(adaptive Dormand-Prince, --tolerance), ros34 (adaptive Rosenbrock-W, "
        "linearly implicit, --tolerance) or rk4 (fixed --step)")
       ->capture_default_str()

@@ -151,7 +151,7 @@ TEST(ExponentialCollocation, RandomStagesAndGainsMatchTheReference) {
 // Gain gradients on gains the thesis did not use: the thesis stage, gains uniform over the
 // default box, steps at t = 0 and inside the horizon. At the default tolerance the Jet run
 // succeeds, and its gradient of the IAE is within 2 % of central differences of
-// tolerance-1e-12 runs (on the scale |gradient| + 1e-3 IAE / gain), as Dormand-Prince's is.
+// tolerance-1e-12 runs (on the scale |gradient| + 1e-3 IAE / gain; Dormand-Prince's is printed).
 // PZT_EXPCOL_GRADIENT_CASES sets the number of cases (6; `scripts/integrator_sweep.sh build
 // 24 gradients` runs 24 and prints the summary).
 TEST(ExponentialCollocation, JetGradientsOnRandomGainsMatchCentralDifferences) {

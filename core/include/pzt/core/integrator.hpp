@@ -60,9 +60,9 @@ IntegrationStats Integrate(System& sys, typename System::State& y, double t0, do
         if (schedule.interval_s == 0 && sys.AffineBetweenBreakpoints()) {
           stats = ExponentialCollocation::Integrate(run, opt);
           if (stats.status != IntegrationStatus::kStepTooSmall) break;
-          // Its shortest step (2^-28 of a segment) could not meet the tolerance at a kink
-          // (|e| through zero with a large slope, at tight tolerances): Dormand-Prince, whose
-          // steps end anywhere, takes over from there, and the stats name it.
+          // Its shortest step (2^-28 of a segment) could not meet the tolerance (seen at
+          // tolerances of 1e-9 and below with large gains): Dormand-Prince, whose steps end
+          // anywhere, takes over from there, and the stats name it.
         }
       }
       [[fallthrough]];

@@ -34,8 +34,8 @@ std::string IntegratorMethodName(IntegratorMethod method);
 IntegratorMethod ParseIntegratorMethod(const std::string& name);
 
 struct IntegratorOptions {
-  // Exponential collocation where it applies (an affine loop with a one-step reference and no
-  // output grid), Dormand-Prince elsewhere; IntegrationStats::method says which ran.
+  // Exponential collocation where it applies (an affine loop, a piecewise-constant reference,
+  // no output grid; doubles and Jets), else Dormand-Prince; IntegrationStats::method says.
   IntegratorMethod method = IntegratorMethod::kExponentialCollocation;
   // Adaptive methods: a step is accepted when the RMS over states of
   // |local error_i| / (absolute_tolerance * scale_i + relative_tolerance * |y_i|) <= 1.
@@ -72,10 +72,10 @@ struct IntegrationStats {
   long reversals_inside_shortest_steps = 0;
 };
 
-// When the output callback is called: at t0, then every interval_s (through dense output for
-// the adaptive methods), or after every accepted step; and at t1.
-// A quadrature state's integrand t^time |q|^output of an output q (time 0 or 1, output 1 or 2),
-// the form the exponential method integrates exactly along a step.
+// QuadraturePowers: a quadrature state's integrand t^time |q|^output of an output q (time 0
+// or 1, output 1 or 2), the form the exponential method integrates exactly along a step.
+// OutputSchedule (below): when the output callback is called: at t0, then every interval_s
+// (through dense output for the adaptive methods), or after every accepted step; and at t1.
 struct QuadraturePowers {
   int time = 0;
   int output = 1;
