@@ -32,6 +32,14 @@ double RmseOverNoise(const std::vector<LogFit>& fits) {
   return noise2 > 0 ? std::sqrt(sse / noise2) : INFINITY;
 }
 
+bool ResidualIsWhiteNoise(const std::vector<LogFit>& fits) {
+  if (!(RmseOverNoise(fits) <= kWhiteRmseOverNoise)) return false;
+  return std::all_of(fits.begin(), fits.end(), [](const LogFit& f) {
+    const double n = double(f.fitted_samples ? f.fitted_samples : f.samples);
+    return std::abs(f.residual_lag1) <= 3.0 / std::sqrt(n);
+  });
+}
+
 void WithholdUntrustedIntervals(IdentifyResult* r) {
   Uncertainty& u = r->uncertainty;
   if (!u.available || !(r->diagnostics.rmse_over_noise > kTrustedRmseOverNoise)) return;

@@ -128,6 +128,7 @@ json FitToJson(const IdentifyResult& r, const std::vector<LogFit>& validation,
   j["iterations"] = r.iterations;
   j["total_iterations"] = r.total_iterations;
   j["starts"] = r.starts;
+  j["search_skipped"] = r.search_skipped;
   j["screened_starts"] = r.screened;
   j["best_start"] = r.best_start;
   j["escalated_starts"] = r.escalated;

@@ -101,6 +101,9 @@ constexpr size_t kScreenedFits = 2;
 // more for the 3 best of each initial-state kind, is 1.7x cheaper on the thesis triangle but
 // lost two cases of the generated-truth suite, 20 and 47, to delay-pole minima.)
 constexpr int kScreeningIterations = 8;
+// The default start's fit before the search: iterations at most (the thesis triangle and the
+// PI log converge in 10 and 8; a start that needs more is rarely in the right basin).
+constexpr int kProbeIterations = 30;
 // The escalation after a fit that does not explain the log: at most this many further full
 // fits from the screening's reserve, each abandoned after this many iterations when it heads
 // for no better minimum.
@@ -520,12 +523,130 @@ IdentifyResult SearchAndFit(const std::vector<StageLog>& logs, const ParameterSp
     std::vector<std::vector<double>> nuisance;
     std::vector<InitialStateKind> kinds;
   };
+  // Per log, the fit's statistics at the run's solution (score_logs), pooled RMSE over the
+  // noise estimated from the residual (explained).
+  const std::vector<std::string> nuisance_names = spec.NuisanceNames();
+  auto physical_values = [&](const Run& run) {
+    std::vector<double> v;
+    for (size_t i = 0; i < P; ++i)  // fixed values exactly as given, not through exp(log(v))
+      v.push_back(spec.physical[i].free ? FromSolver(params[i], run.physical[i])
+                                        : spec.physical[i].value);
+    return v;
+  };
+  auto score_logs = [&](const Run& run, const std::vector<InitialStateKind>& kind) {
+    const std::vector<double> values = physical_values(run);
+    std::vector<LogFit> fits;
+    for (size_t l = 0; l < logs.size(); ++l) {
+      std::vector<double> si(Q);
+      for (size_t i = 0; i < Q; ++i) si[i] = run.nuisance[l][i] * NuisanceUnit(model, i);
+      const std::vector<double> prediction =
+          PredictOutput(model, values, logs[l], si, kind[l], model_options);
+      // Samples the cost did not fit: skipped, or (a window with a delay) output from before
+      // the log's first input.
+      size_t skip = options.skip_samples;
+      while (skip < logs[l].size() &&
+             DelayedSampleWeight(logs[l].t_s, logs[l].t_s[skip] - si[kDelay], kind[l]) < 1.0)
+        ++skip;
+      LogFit fit = ScoreFit(logs[l], prediction, skip);
+      std::vector<double> residual;
+      for (size_t i = skip; i < logs[l].size(); ++i)
+        residual.push_back(logs[l].y_m[i] - prediction[i]);
+      fit.fitted_samples = residual.size();
+      fit.noise_m = EstimateNoise_m(residual);
+      fit.residual_lag1 = LagOneCorrelation(residual);
+      fit.sample_interval_s = logs[l].MedianInterval_s();
+      fit.offset_m = si[kOffset];
+      fit.drift_m_per_s = si[kDrift];
+      fit.delay_s = si[kDelay];
+      fit.initial_state = kind[l];
+      fit.initial_state_reason = reasons[l];
+      // States the kind does not use are null in the output, not a misleading 0.
+      for (size_t i = kNuisanceBase; i < Q; ++i)
+        fit.state0.push_back(
+            spec.NuisanceFree(i, kind[l]) || spec.nuisance[i].HasValue() ? si[i] : std::nan(""));
+      fits.push_back(fit);
+    }
+    return fits;
+  };
+  auto explained = [&](const Run& run, const std::vector<InitialStateKind>& kind) {
+    try {
+      return RmseOverNoise(score_logs(run, kind));
+    } catch (const InvalidArgument&) {
+      return double(INFINITY);
+    }
+  };
+
+  std::unique_ptr<Run> best;
+  std::vector<InitialStateKind> best_kinds;
+  // Estimating the state at the first sample always fits at least as well, so such a run
+  // replaces one of another kind only when its cost is clearly lower (as in the screening).
+  auto cost_to_beat = [&](const std::vector<InitialStateKind>& kind) {
+    if (!best) return double(INFINITY);
+    const bool estimates = kind.front() == InitialStateKind::kEstimate;
+    const bool best_estimates = best_kinds.front() == InitialStateKind::kEstimate;
+    const double factor = estimates == best_estimates ? 1.0 : estimates ? 0.64 : 1.0 / 0.64;
+    return factor * best->summary.final_cost;
+  };
+  int starts = 0;
+  // Solves a start fully and keeps it if it beats the best.
+  auto fit_start = [&](const Start& start, int s, const Settings& settings) {
+    std::unique_ptr<Run> run = solve(full, start.kinds, start.physical, start.nuisance, settings, s,
+                                     starts, cost_to_beat(start.kinds));
+    result.total_iterations += static_cast<int>(run->summary.iterations.size()) - 1;
+    if (run->usable() && run->summary.final_cost < cost_to_beat(start.kinds)) {
+      best = std::move(run);
+      best_kinds = start.kinds;
+      result.best_start = s;
+    }
+  };
   std::vector<Start> full_starts;
   std::vector<Start> reserve;  // screened starts without a full fit, best first
   const bool any_free = std::any_of(spec.physical.begin(), spec.physical.end(),
                                     [](const ParameterSetting& s) { return s.free; });
   const bool all_given = std::all_of(given.begin(), given.end(), [](bool g) { return g; });
-  if (options.screening_starts > 0 && any_free && !all_given) {
+  // The default start is fitted first whenever a global search could follow (at most
+  // kProbeIterations): a fit whose residual is white noise at the noise level leaves nothing
+  // for another start to find (ResidualIsWhiteNoise), so the search is skipped. A converged fit
+  // that is not white stays one of the full fits when the search keeps the initial-state kind
+  // (the search does not fit the default start again); any other is dropped, and the search
+  // runs as without it.
+  const bool searchable = options.screening_starts > 0 && any_free && !all_given;
+  bool probe_kept = false;
+  if (searchable) {
+    const Settings probe{std::min(options.max_iterations, kProbeIterations),
+                         options.function_tolerance, 0};
+    starts = 1;
+    fit_start({start_values, nuisance_start(kinds, start_values), kinds}, 0, probe);
+    std::vector<LogFit> fits;
+    try {
+      if (best) fits = score_logs(*best, best_kinds);
+    } catch (const InvalidArgument&) {
+      fits.clear();
+    }
+    const bool converged = best && best->summary.termination_type == ceres::CONVERGENCE;
+    if (!options.always_search && !fits.empty() && ResidualIsWhiteNoise(fits)) {
+      result.search_skipped = true;
+      for (size_t l = 0; l < logs.size(); ++l) {
+        std::ostringstream why;
+        why.precision(3);
+        why << "; no global search: the default start's fit leaves a residual like white noise "
+               "(RMSE "
+            << RmseOverNoise(fits) << " x the noise estimated from it, lag-1 correlation "
+            << fits[l].residual_lag1 << ")";
+        reasons[l] += why.str();
+      }
+      if (!converged) {  // white within the probe's iterations: polished to convergence
+        ++starts;
+        fit_start({physical_of(*best), best->nuisance, best_kinds}, 1, full_settings);
+      }
+    } else if (converged) {
+      probe_kept = true;
+    } else {
+      best.reset();
+      result.best_start = -1;
+    }
+  }
+  if (searchable && !result.search_skipped) {
     // Global search: the default start and screening_starts draws, each solved briefly on a
     // decimated copy of the logs (at most ~2000 samples each); under auto, every one of them
     // again with the state at the first sample estimated. The best kind, then its best
@@ -607,6 +728,11 @@ IdentifyResult SearchAndFit(const std::vector<StageLog>& logs, const ParameterSp
     if (kind_sets.size() > 1 && best_of_set[1] < 0.64 * best_of_set[0]) {
       chosen = 1;
       kinds = kind_sets[1];
+      if (probe_kept) {  // the kind the search chose over the default start's
+        best.reset();
+        result.best_start = -1;
+        probe_kept = false;
+      }
     }
     if (kind_sets.size() > 1) {
       std::ostringstream why;
@@ -620,11 +746,15 @@ IdentifyResult SearchAndFit(const std::vector<StageLog>& logs, const ParameterSp
     }
     std::stable_sort(screened.begin(), screened.end(),
                      [](const Screened& a, const Screened& b) { return a.cost < b.cost; });
-    for (const Screened& s : screened)
-      (s.kind_set == chosen && full_starts.size() < kScreenedFits ? full_starts : reserve)
-          .push_back(s.start);
+    size_t chosen_fits = 0;
+    for (const Screened& s : screened) {
+      const bool full_fit = s.kind_set == chosen && chosen_fits < kScreenedFits;
+      chosen_fits += full_fit;
+      if (probe_kept && s.kind_set == 0 && s.candidate == 0) continue;  // fitted already
+      (full_fit ? full_starts : reserve).push_back(s.start);
+    }
   }
-  if (full_starts.empty())
+  if (full_starts.empty() && !best)
     full_starts.push_back({start_values, nuisance_start(kinds, start_values), kinds});
   // Explicit multi-start: further full fits from draws around the default start.
   std::mt19937_64 rng(options.seed);
@@ -632,83 +762,10 @@ IdentifyResult SearchAndFit(const std::vector<StageLog>& logs, const ParameterSp
     full_starts.push_back(
         {draw(rng, nyquist_rad_per_s, start_values), nuisance_start(kinds, start_values), kinds});
 
-  // Per log, the fit's statistics at the run's solution (score_logs), pooled RMSE over the
-  // noise estimated from the residual (explained).
-  const std::vector<std::string> nuisance_names = spec.NuisanceNames();
-  auto physical_values = [&](const Run& run) {
-    std::vector<double> v;
-    for (size_t i = 0; i < P; ++i)  // fixed values exactly as given, not through exp(log(v))
-      v.push_back(spec.physical[i].free ? FromSolver(params[i], run.physical[i])
-                                        : spec.physical[i].value);
-    return v;
-  };
-  auto score_logs = [&](const Run& run, const std::vector<InitialStateKind>& kind) {
-    const std::vector<double> values = physical_values(run);
-    std::vector<LogFit> fits;
-    for (size_t l = 0; l < logs.size(); ++l) {
-      std::vector<double> si(Q);
-      for (size_t i = 0; i < Q; ++i) si[i] = run.nuisance[l][i] * NuisanceUnit(model, i);
-      const std::vector<double> prediction =
-          PredictOutput(model, values, logs[l], si, kind[l], model_options);
-      // Samples the cost did not fit: skipped, or (a window with a delay) output from before
-      // the log's first input.
-      size_t skip = options.skip_samples;
-      while (skip < logs[l].size() &&
-             DelayedSampleWeight(logs[l].t_s, logs[l].t_s[skip] - si[kDelay], kind[l]) < 1.0)
-        ++skip;
-      LogFit fit = ScoreFit(logs[l], prediction, skip);
-      std::vector<double> residual;
-      for (size_t i = skip; i < logs[l].size(); ++i)
-        residual.push_back(logs[l].y_m[i] - prediction[i]);
-      fit.fitted_samples = residual.size();
-      fit.noise_m = EstimateNoise_m(residual);
-      fit.residual_lag1 = LagOneCorrelation(residual);
-      fit.sample_interval_s = logs[l].MedianInterval_s();
-      fit.offset_m = si[kOffset];
-      fit.drift_m_per_s = si[kDrift];
-      fit.delay_s = si[kDelay];
-      fit.initial_state = kind[l];
-      fit.initial_state_reason = reasons[l];
-      // States the kind does not use are null in the output, not a misleading 0.
-      for (size_t i = kNuisanceBase; i < Q; ++i)
-        fit.state0.push_back(
-            spec.NuisanceFree(i, kind[l]) || spec.nuisance[i].HasValue() ? si[i] : std::nan(""));
-      fits.push_back(fit);
-    }
-    return fits;
-  };
-  auto explained = [&](const Run& run, const std::vector<InitialStateKind>& kind) {
-    try {
-      return RmseOverNoise(score_logs(run, kind));
-    } catch (const InvalidArgument&) {
-      return double(INFINITY);
-    }
-  };
-
-  std::unique_ptr<Run> best;
-  std::vector<InitialStateKind> best_kinds;
-  // Estimating the state at the first sample always fits at least as well, so such a run
-  // replaces one of another kind only when its cost is clearly lower (as in the screening).
-  auto cost_to_beat = [&](const std::vector<InitialStateKind>& kind) {
-    if (!best) return double(INFINITY);
-    const bool estimates = kind.front() == InitialStateKind::kEstimate;
-    const bool best_estimates = best_kinds.front() == InitialStateKind::kEstimate;
-    const double factor = estimates == best_estimates ? 1.0 : estimates ? 0.64 : 1.0 / 0.64;
-    return factor * best->summary.final_cost;
-  };
-  int starts = static_cast<int>(full_starts.size());
-  // Solves a start fully and keeps it if it beats the best.
-  auto fit_start = [&](const Start& start, int s, const Settings& settings) {
-    std::unique_ptr<Run> run = solve(full, start.kinds, start.physical, start.nuisance, settings, s,
-                                     starts, cost_to_beat(start.kinds));
-    result.total_iterations += static_cast<int>(run->summary.iterations.size()) - 1;
-    if (run->usable() && run->summary.final_cost < cost_to_beat(start.kinds)) {
-      best = std::move(run);
-      best_kinds = start.kinds;
-      result.best_start = s;
-    }
-  };
-  for (int s = 0; s < starts; ++s) fit_start(full_starts[s], s, full_settings);
+  const int fitted = starts;
+  starts += static_cast<int>(full_starts.size());
+  for (size_t s = 0; s < full_starts.size(); ++s)
+    fit_start(full_starts[s], fitted + static_cast<int>(s), full_settings);
   // Escalation (docs/identify.md, "Global search"): a best fit whose RMSE is well above the
   // noise it estimates from its own residual is a local minimum or a model that does not
   // describe the log. The next screened starts, of either initial-state kind, then get full
@@ -771,7 +828,7 @@ IdentifyResult SearchAndFit(const std::vector<StageLog>& logs, const ParameterSp
         "at every start); give start values with --start or --spec, or bounds");
   if (best_kinds != kinds) {
     for (size_t l = 0; l < logs.size(); ++l)
-      reasons[l] += "; the escalation's full fits reached a clearly lower cost with " +
+      reasons[l] += "; the full fits reached a clearly lower cost with " +
                     InitialStateKindName(best_kinds[l]) + ", which is used";
     kinds = best_kinds;
   }

@@ -90,6 +90,8 @@ bool Interval(const IdentifyResult& r, int i, bool simultaneous, double* low, do
   return false;
 }
 
+}  // namespace
+
 ParameterSpec CaseSpec(const SuiteCase& c) {
   ParameterSpec spec;
   if (c.free_delay) spec.Free("delay");
@@ -102,8 +104,6 @@ IdentifyOptions CaseOptions(const SuiteCase& c, const IdentifyOptions& base) {
   options.model.input_hold = c.generate.hold;
   return options;
 }
-
-}  // namespace
 
 IdentifyResult FitFromTruth(const SuiteCase& c, const StageLog& log, const IdentifyOptions& base) {
   ParameterSpec at_truth = CaseSpec(c);
@@ -170,6 +170,7 @@ CaseVerdict JudgeCase(const SuiteCase& c, const IdentifyOptions& base) {
   v.rmse_over_estimated_noise = fit.diagnostics.rmse_over_noise;
   v.residual_lag1 = fit.logs.front().residual_lag1;
   v.intervals = fit.uncertainty.Reported();
+  if (fit.search_skipped) v.search = "no search";
   if (fit.escalated > 0) v.search += "escalated " + std::to_string(fit.escalated);
   if (fit.regridded > 0)
     v.search +=

@@ -187,6 +187,12 @@ TEST(identify_Diagnostics, AFitThatDoesNotExplainTheLogWithholdsItsIntervals) {
   const nlohmann::json explained = FitToJson(right, {}, IdentifyOptions{});
   EXPECT_FALSE(explained.contains("conditional_uncertainty"));
   EXPECT_EQ(explained.at("escalated_starts").get<int>(), 0);
+  // It was the default start's fit, with white noise left: no global search ran. The wrong
+  // model's fit is not white, so its search ran.
+  EXPECT_TRUE(explained.at("search_skipped").get<bool>());
+  EXPECT_EQ(explained.at("screened_starts").get<int>(), 0);
+  EXPECT_FALSE(j.at("search_skipped").get<bool>());
+  EXPECT_GT(j.at("screened_starts").get<int>(), 0);
 }
 
 TEST(identify_RobustLoss, HuberIgnoresOutliersThatBiasLeastSquares) {

@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "pzt/identify/diagnostics.hpp"
+#include "pzt/identify/piezo_stage.hpp"
 #include "pzt/identify/truth_suite.hpp"
 
 namespace pzt::identify {
@@ -36,6 +38,30 @@ TEST_P(identify_TruthSuite, DefaultFitIsRightAndNeverConfidentlyWrong) {
 // fast, unless an unexplained window gets the second global search).
 INSTANTIATE_TEST_SUITE_P(Seeded, identify_TruthSuite, ::testing::Values(1, 9, 11, 17, 44),
                          [](const auto& info) { return "case" + std::to_string(info.param); });
+
+// The global search is skipped only when the default start's fit leaves white noise. Case 28
+// (a triangle from zero history, a 2-sample delay) is the suite's trap: the default start alone
+// ends in a local minimum with m/k 4.4x the truth's at 1.07x the noise, close enough that the
+// RMSE alone barely tells; its residual's lag-1 correlation does.
+TEST(identify_TruthSuite, ALocalMinimumNearTheNoiseIsNotTakenForWhiteNoise) {
+  const SuiteCase c = MakeSuiteCase(28, kSuiteSeed);
+  const StageLog log = GenerateLog(c.truth, c.generate);
+  IdentifyOptions alone;
+  alone.screening_starts = 0;
+  const IdentifyResult local = Identify({log}, CaseSpec(c), CaseOptions(c, alone));
+  const double m_over_k = local.values[PiezoStage::kM] / local.values[PiezoStage::kK];
+  ASSERT_GT(m_over_k, 2 * c.truth.m_kg / c.truth.k_N_per_m) << "not the known local minimum";
+  EXPECT_LT(local.diagnostics.rmse_over_noise, kTrustedRmseOverNoise);
+  EXPECT_GT(local.logs[0].residual_lag1, 3.0 / std::sqrt(double(local.logs[0].fitted_samples)));
+  EXPECT_FALSE(ResidualIsWhiteNoise(local.logs));
+  // Cases the default start does fit skip the search: case 4 (a triangle from zero history).
+  const SuiteCase easy = MakeSuiteCase(4, kSuiteSeed);
+  const IdentifyResult fit = Identify({GenerateLog(easy.truth, easy.generate)}, CaseSpec(easy),
+                                      CaseOptions(easy, IdentifyOptions{}));
+  EXPECT_TRUE(fit.search_skipped);
+  EXPECT_EQ(fit.screened, 0);
+  EXPECT_TRUE(ResidualIsWhiteNoise(fit.logs));
+}
 
 TEST(identify_TruthSuite, CriterionRejectsAFitLeftAtTheDefaultStart) {
   IdentifyOptions unfitted;

@@ -26,6 +26,16 @@ struct Diagnostics {
 // the log: its intervals, which assume the model right and the minimum global, are withheld.
 constexpr double kTrustedRmseOverNoise = 1.1;
 
+// A residual indistinguishable from white noise at the noise level: the pooled RMSE at most
+// kWhiteRmseOverNoise times the noise estimated from the residual, and in every log a lag-1
+// correlation within 3 standard errors (3 / sqrt(fitted samples)) of 0. A local minimum leaves
+// a smooth model error e on top of the noise s; its lag-1 correlation, about var(e) / (var(e) +
+// s^2), shows it long before the RMSE does (1 % of excess RMSE is 0.02 of correlation, 2 standard
+// errors on 10,000 samples). No other start can then fit the log better than chance, so the
+// global search is not needed (docs/identify.md, "Global search").
+constexpr double kWhiteRmseOverNoise = 1.05;
+bool ResidualIsWhiteNoise(const std::vector<LogFit>& fits);
+
 // Pooled RMSE over pooled noise estimate of fit logs (LogFit::noise_m filled); infinity when
 // the noise estimate is 0.
 double RmseOverNoise(const std::vector<LogFit>& fits);

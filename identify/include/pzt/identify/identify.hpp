@@ -45,6 +45,9 @@ struct IdentifyOptions {
   // seeded draws (spread as for multistart) are screened by a short fit on a decimated copy of
   // the logs, and the best screened starts get the full fit (0: the default start only).
   int screening_starts = 8;
+  // The search runs even when the default start's fit leaves a residual like white noise (by
+  // default it is then skipped: ResidualIsWhiteNoise, docs/identify.md).
+  bool always_search = false;
   int max_iterations = 200;  // Levenberg-Marquardt iterations per start
   // Ceres: stop when |delta cost| / cost < function_tolerance, or
   // |delta x| < parameter_tolerance (|x| + parameter_tolerance), or max |gradient| <
@@ -98,7 +101,8 @@ struct IdentifyResult {
   bool converged = false;
   int iterations = 0;  // of the winning start
   int total_iterations = 0;
-  int starts = 0, best_start = -1;  // full fits; start 0 is the best screened or default start
+  int starts = 0, best_start = -1;  // full fits; start 0 is the default start
+  bool search_skipped = false;      // the default start's fit left white noise (no screening)
   int screened = 0;                 // screening fits (starts x initial-state kinds tried)
   int screening_iterations = 0;
   int escalated = 0;           // full fits added because the best one did not explain the log

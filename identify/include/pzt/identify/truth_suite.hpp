@@ -40,6 +40,11 @@ struct SuiteCase {
 // six, a drift U(-2, 2) um/s for one in six (independent draws).
 SuiteCase MakeSuiteCase(int index, uint64_t seed);
 
+// What the default command is told about the case, as a user who knows the log would: the
+// free terms (delay, drift) it was generated with, and its input hold.
+ParameterSpec CaseSpec(const SuiteCase& c);
+IdentifyOptions CaseOptions(const SuiteCase& c, const IdentifyOptions& base);
+
 constexpr int kIdentifiable = 6;
 // An interval wider than this times the fit from the truth's does not count as coverage (a
 // local minimum in a flatter region of the cost has wider intervals).
@@ -61,7 +66,9 @@ struct CaseVerdict {
   double seconds = 0.0;  // wall time of the default fit
   int warnings = 0;
   std::string chosen_initial_state;
-  std::string search;  // what beyond the two full fits ran: "escalated 4, regridded 2, ..."
+  std::string
+      search;  // how the fit searched beyond the default start and two full fits: "no search"
+               // (the default start left white noise), "escalated 4, regridded 2, ..."
   std::string failed;  // the parameters that make the fit wrong, comma-separated
 };
 
