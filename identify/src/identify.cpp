@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <ostream>
 #include <random>
 #include <sstream>
@@ -771,21 +772,29 @@ IdentifyResult SearchAndFit(const std::vector<StageLog>& logs, const ParameterSp
   // describe the log. The next screened starts, of either initial-state kind, then get full
   // fits too (abandoned when they head for no better minimum), until one explains the log or
   // kEscalationFits more have run.
+  // Full fits of next(i), i < count (a start, or none), until one becomes the best and explains
+  // the log; returns how many ran.
+  auto fit_until_explained = [&](size_t count, const Settings& settings, auto next) {
+    int ran = 0;
+    for (size_t i = 0; i < count; ++i) {
+      const std::optional<Start> start = next(i);
+      if (!start) continue;
+      ++ran;
+      fit_start(*start, starts++, settings);
+      if (result.best_start == starts - 1 && explained(*best, best_kinds) <= kTrustedRmseOverNoise)
+        break;
+    }
+    return ran;
+  };
   if (best && !reserve.empty() && explained(*best, best_kinds) > kTrustedRmseOverNoise) {
     const Settings escalation{
         std::min(options.max_iterations, kEscalationIterations), options.function_tolerance,
         options.abandon_after_iterations > 0 ? options.abandon_after_iterations
                                              : kEscalationPatience,
         1.0};
-    const size_t extra = std::min(reserve.size(), kEscalationFits);
-    starts += static_cast<int>(extra);
-    result.escalated = static_cast<int>(extra);
-    for (size_t e = 0; e < extra; ++e) {
-      fit_start(reserve[e], starts - int(extra) + int(e), escalation);
-      if (result.best_start == starts - int(extra) + int(e) &&
-          explained(*best, best_kinds) <= kTrustedRmseOverNoise)
-        break;
-    }
+    result.escalated =
+        fit_until_explained(std::min(reserve.size(), kEscalationFits), escalation,
+                            [&](size_t i) { return std::optional<Start>(reserve[i]); });
   }
   // Re-gridding (docs/identify.md, "Global search"): a window whose best fit does not explain the
   // log has often found one part of the model (the mechanics, or the loop) and not the other.
@@ -797,29 +806,27 @@ IdentifyResult SearchAndFit(const std::vector<StageLog>& logs, const ParameterSp
   if (best && windows && any_free && !all_given &&
       explained(*best, best_kinds) > kTrustedRmseOverNoise) {
     const std::vector<double> local = physical_values(*best);
-    for (const std::vector<std::string>& searched : model.StartGroups()) {
-      std::vector<bool> held = given;
-      std::vector<double> at = values;
-      for (size_t i = 0; i < P; ++i)
-        if (spec.physical[i].free &&
-            std::find(searched.begin(), searched.end(), params[i].name) == searched.end()) {
-          held[i] = true;
-          at[i] = local[i];
-        }
-      std::vector<double> start;
-      try {
-        start = model.DefaultStart(logs, held, at, best_kinds.front(), model_options);
-      } catch (const InvalidArgument&) {
-        continue;  // no grid point simulates the log: nothing to restart from
-      }
-      for (size_t i = 0; i < P; ++i)
-        start[i] = std::clamp(start[i], spec.physical[i].lower, spec.physical[i].upper);
-      ++starts;
-      ++result.regridded;
-      fit_start({start, nuisance_start(best_kinds, start), best_kinds}, starts - 1, full_settings);
-      if (result.best_start == starts - 1 && explained(*best, best_kinds) <= kTrustedRmseOverNoise)
-        break;
-    }
+    const std::vector<std::vector<std::string>> groups = model.StartGroups();
+    result.regridded =
+        fit_until_explained(groups.size(), full_settings, [&](size_t g) -> std::optional<Start> {
+          std::vector<bool> held = given;
+          std::vector<double> at = values;
+          for (size_t i = 0; i < P; ++i)
+            if (spec.physical[i].free &&
+                std::find(groups[g].begin(), groups[g].end(), params[i].name) == groups[g].end()) {
+              held[i] = true;
+              at[i] = local[i];
+            }
+          std::vector<double> start;
+          try {
+            start = model.DefaultStart(logs, held, at, best_kinds.front(), model_options);
+          } catch (const InvalidArgument&) {
+            return std::nullopt;  // no grid point simulates the log: nothing to restart from
+          }
+          for (size_t i = 0; i < P; ++i)
+            start[i] = std::clamp(start[i], spec.physical[i].lower, spec.physical[i].upper);
+          return Start{start, nuisance_start(best_kinds, start), best_kinds};
+        });
   }
   result.starts = starts;
   if (!best)

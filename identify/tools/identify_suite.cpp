@@ -1,6 +1,6 @@
 // The generated-truth acceptance suite of pzt identify (truth_suite.hpp), case by case:
 //   pzt_identify_suite [--cases N] [--first I] [--only I,J,...] [--seed S] [--multistart K]
-//                      [--screening-starts K] [--markdown] [--coverage DRAWS]
+//                      [--screening-starts K] [--always-search] [--markdown] [--coverage DRAWS]
 // prints one line per case and the summary; exit 0 when the suite passes, 1 when it does not,
 // 2 on bad arguments. --multistart / --screening-starts replace the default command's values
 // (to compare search strategies on the same cases). --coverage DRAWS instead fits each case
@@ -23,7 +23,8 @@ namespace {
 
 void Usage() {
   std::cerr << "usage: pzt_identify_suite [--cases N] [--first I] [--only I,J,...] [--seed S] "
-               "[--multistart K] [--screening-starts K] [--markdown] [--coverage DRAWS]\n";
+               "[--multistart K] [--screening-starts K] [--always-search] [--markdown] [--coverage "
+               "DRAWS]\n";
 }
 
 // One line per case: of the draws with intervals, how many contain the truth, per parameter
@@ -94,6 +95,8 @@ int main(int argc, char** argv) {
       else if (a == "--screening-starts")
         options.screening_starts =
             static_cast<int>(pzt::ToInteger(next(), "--screening-starts", 0, 1000));
+      else if (a == "--always-search")
+        options.always_search = true;
       else if (a == "--first")
         first = static_cast<int>(pzt::ToInteger(next(), "--first", 0, 100000));
       else if (a == "--only") {
