@@ -569,11 +569,13 @@ IdentifyResult SearchAndFit(const std::vector<StageLog>& logs, const ParameterSp
     }
     return fits;
   };
-  auto explained = [&](const Run& run, const std::vector<InitialStateKind>& kind) {
+  // Whether the run leaves white noise at the noise level (ResidualIsWhiteNoise): nothing left
+  // for another start to find.
+  auto white = [&](const Run& run, const std::vector<InitialStateKind>& kind) {
     try {
-      return RmseOverNoise(score_logs(run, kind));
+      return ResidualIsWhiteNoise(score_logs(run, kind));
     } catch (const InvalidArgument&) {
-      return double(INFINITY);
+      return false;
     }
   };
 
@@ -613,6 +615,8 @@ IdentifyResult SearchAndFit(const std::vector<StageLog>& logs, const ParameterSp
   // runs as without it.
   const bool searchable = options.screening_starts > 0 && any_free && !all_given;
   bool probe_kept = false;
+  std::unique_ptr<Run> dropped_probe;  // the answer still when no start of the search is usable
+  std::vector<InitialStateKind> dropped_probe_kinds;
   if (searchable) {
     const Settings probe{std::min(options.max_iterations, kProbeIterations),
                          options.function_tolerance, 0};
@@ -643,7 +647,8 @@ IdentifyResult SearchAndFit(const std::vector<StageLog>& logs, const ParameterSp
     } else if (converged) {
       probe_kept = true;
     } else {
-      best.reset();
+      dropped_probe = std::move(best);
+      dropped_probe_kinds = best_kinds;
       result.best_start = -1;
     }
   }
@@ -769,9 +774,10 @@ IdentifyResult SearchAndFit(const std::vector<StageLog>& logs, const ParameterSp
     fit_start(full_starts[s], fitted + static_cast<int>(s), full_settings);
   // Escalation (docs/identify.md, "Global search"): a best fit whose RMSE is well above the
   // noise it estimates from its own residual is a local minimum or a model that does not
-  // describe the log. The next screened starts, of either initial-state kind, then get full
-  // fits too (abandoned when they head for no better minimum), until one explains the log or
-  // kEscalationFits more have run.
+  // describe the log; so is no usable fit at all (the full log cannot simulate the screened
+  // starts' fastest poles, which the screening's longer RK4 steps allowed). The next screened
+  // starts, of either initial-state kind, then get full fits too (abandoned when they head for
+  // no better minimum), until one explains the log or kEscalationFits more have run.
   // Full fits of next(i), i < count (a start, or none), until one becomes the best and explains
   // the log; returns how many ran.
   auto fit_until_explained = [&](size_t count, const Settings& settings, auto next) {
@@ -781,12 +787,11 @@ IdentifyResult SearchAndFit(const std::vector<StageLog>& logs, const ParameterSp
       if (!start) continue;
       ++ran;
       fit_start(*start, starts++, settings);
-      if (result.best_start == starts - 1 && explained(*best, best_kinds) <= kTrustedRmseOverNoise)
-        break;
+      if (result.best_start == starts - 1 && white(*best, best_kinds)) break;
     }
     return ran;
   };
-  if (best && !reserve.empty() && explained(*best, best_kinds) > kTrustedRmseOverNoise) {
+  if (!reserve.empty() && (!best || !white(*best, best_kinds))) {
     const Settings escalation{
         std::min(options.max_iterations, kEscalationIterations), options.function_tolerance,
         options.abandon_after_iterations > 0 ? options.abandon_after_iterations
@@ -803,8 +808,7 @@ IdentifyResult SearchAndFit(const std::vector<StageLog>& logs, const ParameterSp
   const bool windows = std::all_of(best_kinds.begin(), best_kinds.end(), [](InitialStateKind k) {
     return k == InitialStateKind::kEstimate;
   });
-  if (best && windows && any_free && !all_given &&
-      explained(*best, best_kinds) > kTrustedRmseOverNoise) {
+  if (best && windows && any_free && !all_given && !white(*best, best_kinds)) {
     const std::vector<double> local = physical_values(*best);
     const std::vector<std::vector<std::string>> groups = model.StartGroups();
     result.regridded =
@@ -829,6 +833,11 @@ IdentifyResult SearchAndFit(const std::vector<StageLog>& logs, const ParameterSp
         });
   }
   result.starts = starts;
+  if (!best && dropped_probe) {
+    best = std::move(dropped_probe);
+    best_kinds = dropped_probe_kinds;
+    result.best_start = 0;
+  }
   if (!best)
     throw InvalidArgument(
         "identify: no start gave a usable fit (the model diverged or could not be evaluated "
@@ -896,7 +905,7 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
   // Without a global search the first time (every parameter given or none free) the second
   // would repeat the same fit.
   if (options.screening_starts == 0 || result.screened == 0 || !windows || !may_estimate ||
-      !(result.diagnostics.rmse_over_noise > kTrustedRmseOverNoise))
+      ResidualIsWhiteNoise(result.logs))
     return result;
   IdentifyOptions wider = options;
   wider.initial_state = InitialStateChoice::kEstimate;
@@ -930,6 +939,7 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
   kept.escalated += other.escalated;
   kept.regridded += other.regridded;
   kept.second_search = true;
+  kept.search_skipped = false;  // the first search ran
   kept.wall_time_s = result.wall_time_s + again.wall_time_s;
   return std::move(kept);
 }

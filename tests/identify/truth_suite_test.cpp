@@ -63,6 +63,18 @@ TEST(identify_TruthSuite, ALocalMinimumNearTheNoiseIsNotTakenForWhiteNoise) {
   EXPECT_TRUE(ResidualIsWhiteNoise(fit.logs));
 }
 
+// Case 47 of seed 2 (a chirp window at 2 kHz): the two best screened starts have fast poles
+// the screening's longer RK4 steps allowed and the full log cannot simulate, so neither full fit
+// is usable. The escalation then goes on to the next screened starts (before, the fit ended in
+// "no start gave a usable fit").
+TEST(identify_TruthSuite, NoUsableFullFitEscalatesInsteadOfFailing) {
+  const SuiteCase c = MakeSuiteCase(47, 2);
+  const CaseVerdict v = JudgeCase(c, IdentifyOptions{});
+  EXPECT_TRUE(v.right) << v.label;
+  EXPECT_LE(v.rmse_over_noise, 1.05) << v.label;
+  EXPECT_NE(v.search.find("escalated"), std::string::npos) << v.search;
+}
+
 TEST(identify_TruthSuite, CriterionRejectsAFitLeftAtTheDefaultStart) {
   IdentifyOptions unfitted;
   unfitted.screening_starts = 0;
