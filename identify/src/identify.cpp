@@ -673,6 +673,7 @@ IdentifyResult SearchAndFit(const std::vector<StageLog>& logs, const ParameterSp
     // log whose first state is unknown joins the candidates, with half as many draws around it
     // as around the first.
     std::vector<std::vector<double>> centres = {start_values};
+    size_t window_candidate = 0;  // the window's default start among the candidates (0: none)
     if (options.initial_state == InitialStateChoice::kAuto &&
         kinds.front() != InitialStateKind::kEstimate) {
       std::vector<double> window_start =
@@ -681,6 +682,7 @@ IdentifyResult SearchAndFit(const std::vector<StageLog>& logs, const ParameterSp
         window_start[i] =
             std::clamp(window_start[i], spec.physical[i].lower, spec.physical[i].upper);
       if (window_start != start_values) {
+        window_candidate = candidates.size();
         candidates.push_back(window_start);
         centres.push_back(window_start);
       }
@@ -759,6 +761,13 @@ IdentifyResult SearchAndFit(const std::vector<StageLog>& logs, const ParameterSp
       if (probe_kept && s.kind_set == 0 && s.candidate == 0) continue;  // fitted already
       (full_fit ? full_starts : reserve).push_back(s.start);
     }
+    // A window's default start gets its full fit as the log's default start does (its screened
+    // copy, 8 iterations on the decimated log, may rank below a local minimum's: seed 2's case
+    // 44, whose second search found the right fit from it).
+    if (chosen == 1 && window_candidate > 0)
+      full_starts.push_back({candidates[window_candidate],
+                             nuisance_start(kind_sets[1], candidates[window_candidate]),
+                             kind_sets[1]});
   }
   if (full_starts.empty() && !best)
     full_starts.push_back({start_values, nuisance_start(kinds, start_values), kinds});

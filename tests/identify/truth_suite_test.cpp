@@ -75,6 +75,16 @@ TEST(identify_TruthSuite, NoUsableFullFitEscalatesInsteadOfFailing) {
   EXPECT_NE(v.search.find("escalated"), std::string::npos) << v.search;
 }
 
+// Case 44 of seed 2 (a triangle window at 2 kHz): the screened copy of the window's default
+// start ranks below a local minimum (gamma -304 % at 1.04x the noise, white enough to pass, with
+// tight intervals: confidently wrong); its own full fit is right.
+TEST(identify_TruthSuite, AWindowsDefaultStartGetsItsOwnFullFit) {
+  const CaseVerdict v = JudgeCase(MakeSuiteCase(44, 2), IdentifyOptions{});
+  EXPECT_TRUE(v.right) << v.label;
+  EXPECT_FALSE(v.confidently_wrong) << v.label;
+  EXPECT_EQ(v.chosen_initial_state, "estimate");
+}
+
 TEST(identify_TruthSuite, CriterionRejectsAFitLeftAtTheDefaultStart) {
   IdentifyOptions unfitted;
   unfitted.screening_starts = 0;
