@@ -246,14 +246,16 @@ void RegisterIdentify(CLI::App& app) {
   c->add_option("--screening-starts", args->options.screening_starts,
                 "Global search: this many seeded random starts besides the default one are\n"
                 "screened by a short fit on a decimated copy of the logs (under every initial\n"
-                "state --initial-state auto considers); the best two get the full fit. It is\n"
-                "skipped when the default start's fit leaves a residual like white noise\n"
-                "(fit.json search_skipped; docs/identify.md). 0: the default start only")
+                "state --initial-state auto considers); the best two (and a window's default\n"
+                "start) get the full fit besides the default start's. It is skipped when the\n"
+                "default start's fit leaves a residual like white noise (fit.json\n"
+                "search_skipped; docs/identify.md). 0: the default start only")
       ->capture_default_str();
   c->add_flag("--always-search", args->options.always_search,
               "Run the global search even when the default start's fit leaves a residual like\n"
               "white noise (the search then cannot do better than chance, but a local minimum\n"
-              "within 1.5 % of the noise's RMSE would pass the test)");
+              "within 1.5 % of the noise's RMSE on 10,000 samples, 3.5 % on 2,000, would pass\n"
+              "the test)");
   c->add_option("--multistart", args->options.multistart,
                 "Extra full fits from random starts around the default start (after the\n"
                 "screened ones); the best fit wins. For hard cases; the screening is cheaper")

@@ -524,8 +524,8 @@ IdentifyResult SearchAndFit(const std::vector<StageLog>& logs, const ParameterSp
     std::vector<std::vector<double>> nuisance;
     std::vector<InitialStateKind> kinds;
   };
-  // Per log, the fit's statistics at the run's solution (score_logs), pooled RMSE over the
-  // noise estimated from the residual (explained).
+  // Per log, the fit's statistics at the run's solution (score_logs), and whether they leave
+  // white noise (white).
   const std::vector<std::string> nuisance_names = spec.NuisanceNames();
   auto physical_values = [&](const Run& run) {
     std::vector<double> v;
@@ -736,8 +736,9 @@ IdentifyResult SearchAndFit(const std::vector<StageLog>& logs, const ParameterSp
     if (kind_sets.size() > 1 && best_of_set[1] < 0.64 * best_of_set[0]) {
       chosen = 1;
       kinds = kind_sets[1];
-      if (probe_kept) {  // the kind the search chose over the default start's
-        best.reset();
+      if (probe_kept) {  // the search chose the other kind: the probe is only the fallback
+        dropped_probe = std::move(best);
+        dropped_probe_kinds = best_kinds;
         result.best_start = -1;
         probe_kept = false;
       }
@@ -755,22 +756,29 @@ IdentifyResult SearchAndFit(const std::vector<StageLog>& logs, const ParameterSp
     std::stable_sort(screened.begin(), screened.end(),
                      [](const Screened& a, const Screened& b) { return a.cost < b.cost; });
     size_t chosen_fits = 0;
+    bool window_fitted = false;
     for (const Screened& s : screened) {
       const bool full_fit = s.kind_set == chosen && chosen_fits < kScreenedFits;
       chosen_fits += full_fit;
       if (probe_kept && s.kind_set == 0 && s.candidate == 0) continue;  // fitted already
+      window_fitted |= full_fit && s.kind_set == 1 && s.candidate == window_candidate;
       (full_fit ? full_starts : reserve).push_back(s.start);
     }
-    // A window's default start gets its full fit as the log's default start does (its screened
-    // copy, 8 iterations on the decimated log, may rank below a local minimum's: seed 2's case
-    // 44, whose second search found the right fit from it).
-    if (chosen == 1 && window_candidate > 0)
+    // A window's default start gets its full fit as the log's default start does, unless its
+    // screened copy already has one (that copy, 8 iterations on the decimated log, may rank
+    // below a local minimum's: seed 2's case 44, whose second search found the right fit from
+    // the start itself).
+    if (chosen == 1 && window_candidate > 0 && !window_fitted)
       full_starts.push_back({candidates[window_candidate],
                              nuisance_start(kind_sets[1], candidates[window_candidate]),
                              kind_sets[1]});
   }
+  // Nothing else to fit: the default start, or the dropped probe carried on from where it stopped.
   if (full_starts.empty() && !best)
-    full_starts.push_back({start_values, nuisance_start(kinds, start_values), kinds});
+    full_starts.push_back(
+        dropped_probe
+            ? Start{physical_of(*dropped_probe), dropped_probe->nuisance, dropped_probe_kinds}
+            : Start{start_values, nuisance_start(kinds, start_values), kinds});
   // Explicit multi-start: further full fits from draws around the default start.
   std::mt19937_64 rng(options.seed);
   for (int s = 0; s < options.multistart; ++s)
@@ -781,14 +789,8 @@ IdentifyResult SearchAndFit(const std::vector<StageLog>& logs, const ParameterSp
   starts += static_cast<int>(full_starts.size());
   for (size_t s = 0; s < full_starts.size(); ++s)
     fit_start(full_starts[s], fitted + static_cast<int>(s), full_settings);
-  // Escalation (docs/identify.md, "Global search"): a best fit whose RMSE is well above the
-  // noise it estimates from its own residual is a local minimum or a model that does not
-  // describe the log; so is no usable fit at all (the full log cannot simulate the screened
-  // starts' fastest poles, which the screening's longer RK4 steps allowed). The next screened
-  // starts, of either initial-state kind, then get full fits too (abandoned when they head for
-  // no better minimum), until one explains the log or kEscalationFits more have run.
-  // Full fits of next(i), i < count (a start, or none), until one becomes the best and explains
-  // the log; returns how many ran.
+  // Full fits of next(i), i < count (a start, or none), until one becomes the best and leaves
+  // white noise; returns how many ran.
   auto fit_until_explained = [&](size_t count, const Settings& settings, auto next) {
     int ran = 0;
     for (size_t i = 0; i < count; ++i) {
@@ -800,6 +802,12 @@ IdentifyResult SearchAndFit(const std::vector<StageLog>& logs, const ParameterSp
     }
     return ran;
   };
+  // Escalation (docs/identify.md, "Global search"): a best fit that does not leave white noise is
+  // a local minimum or a model that does not describe the log; no usable fit at all means the
+  // full log cannot simulate the best screened starts' fastest poles (the screening's longer RK4
+  // steps allowed them). The next screened starts, of either initial-state kind, then get full
+  // fits too (abandoned when they head for no better minimum), until one leaves white noise or
+  // kEscalationFits more have run.
   if (!reserve.empty() && (!best || !white(*best, best_kinds))) {
     const Settings escalation{
         std::min(options.max_iterations, kEscalationIterations), options.function_tolerance,
@@ -904,15 +912,15 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
   IdentifyResult result = SearchAndFit(logs, spec, options);
   // A second global search (docs/identify.md, "Global search"): windows cut from a longer run
   // have the most local minima (the estimated first state trades off against the parameters),
-  // so when the fit of one still does not explain it, the search runs again with twice the
-  // draws from another seed, with the state estimated, and the better fit is kept.
+  // so when the fit of one still does not leave white noise, the search runs again with twice
+  // the draws from another seed, with the state estimated, and the better fit is kept.
   const bool windows = std::all_of(result.logs.begin(), result.logs.end(), [](const LogFit& f) {
     return f.initial_state == InitialStateKind::kEstimate;
   });
   const bool may_estimate = options.initial_state == InitialStateChoice::kAuto ||
                             options.initial_state == InitialStateChoice::kEstimate;
-  // Without a global search the first time (every parameter given or none free) the second
-  // would repeat the same fit.
+  // Without a global search the first time (every parameter given, none free, or the default
+  // start's fit white) the second would repeat the same fit.
   if (options.screening_starts == 0 || result.screened == 0 || !windows || !may_estimate ||
       ResidualIsWhiteNoise(result.logs))
     return result;
@@ -928,9 +936,14 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
   }
   std::ostringstream why;
   why.precision(3);
-  why << "; the fit did not explain this window (RMSE " << result.diagnostics.rmse_over_noise
-      << " x the noise), so a second global search with " << wider.screening_starts
-      << " draws ran: RMSE " << again.diagnostics.rmse_over_noise << " x the noise, "
+  double lag1 = 0.0;
+  for (const LogFit& f : result.logs) lag1 = std::max(lag1, std::abs(f.residual_lag1));
+  why << "; the fit did not leave white noise in this window (RMSE "
+      << result.diagnostics.rmse_over_noise << " x the noise, lag-1 correlation " << lag1
+      << "), so a second global search ran ("
+      << (again.search_skipped ? "its default start's fit left white noise"
+                               : std::to_string(wider.screening_starts) + " draws")
+      << "): RMSE " << again.diagnostics.rmse_over_noise << " x the noise, "
       << (again.diagnostics.rmse_over_noise < result.diagnostics.rmse_over_noise
               ? "which is kept"
               : "not better, so the first is kept");

@@ -171,6 +171,7 @@ CaseVerdict JudgeCase(const SuiteCase& c, const IdentifyOptions& base) {
   v.residual_lag1 = fit.logs.front().residual_lag1;
   v.intervals = fit.uncertainty.Reported();
   if (fit.search_skipped) v.search = "no search";
+  // A skipped search has no escalation, so one of the two replaces the empty text.
   if (fit.escalated > 0) v.search = "escalated " + std::to_string(fit.escalated);
   if (fit.regridded > 0)
     v.search +=

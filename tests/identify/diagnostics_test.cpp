@@ -46,6 +46,15 @@ TEST(identify_Diagnostics, WhiteNoiseIsWhiteAndASmoothErrorOnTopIsNot) {
     EXPECT_LE(RmseOverNoise({smooth}), kWhiteRmseOverNoise) << seed;
     EXPECT_NEAR(smooth.residual_lag1, 0.05 / 1.05, 0.015) << seed;
     EXPECT_FALSE(ResidualIsWhiteNoise({smooth})) << seed;
+    // A white residual whose RMSE is 1.1x the noise estimate (as when the noise estimate is
+    // low): the RMSE half of the test says no.
+    LogFit loud = Scored(NoisePlusSmoothError(0.0, seed));
+    loud.noise_m = loud.rmse_m / 1.1;
+    EXPECT_FALSE(ResidualIsWhiteNoise({loud})) << seed;
+    // A log scored without fitted_samples counts all its samples.
+    LogFit unfitted = Scored(NoisePlusSmoothError(0.0, seed));
+    unfitted.fitted_samples = 0;
+    EXPECT_TRUE(ResidualIsWhiteNoise({unfitted})) << seed;
     // A log that is white next to one that is not: not white.
     EXPECT_FALSE(ResidualIsWhiteNoise({Scored(NoisePlusSmoothError(0.0, seed)), smooth})) << seed;
   }

@@ -101,12 +101,15 @@ struct IdentifyResult {
   bool converged = false;
   int iterations = 0;  // of the winning start
   int total_iterations = 0;
-  int starts = 0, best_start = -1;  // full fits; start 0 is the default start
-  bool search_skipped = false;      // the default start's fit left white noise (no screening)
-  int screened = 0;                 // screening fits (starts x initial-state kinds tried)
+  // Full fits, the default start's first (its probe, then its polish when the probe was white
+  // but unconverged); iterations counts the winning fit's alone, total_iterations all of them.
+  int starts = 0, best_start = -1;
+  bool search_skipped = false;  // the default start's fit left white noise (no screening)
+  int screened = 0;             // screening fits (starts x initial-state kinds tried)
   int screening_iterations = 0;
-  int escalated = 0;           // full fits added because the best one did not explain the log
-  int regridded = 0;           // full fits from the default start's grid re-run (StartGroups)
+  int escalated = 0;  // full fits added because the best one did not leave white noise, or none
+                      // was usable
+  int regridded = 0;  // full fits from the default start's grid re-run (StartGroups)
   bool second_search = false;  // a window's second global search ran (counts include it)
   double final_cost = 0.0;     // 1/2 sum of squared residuals in um^2
   double wall_time_s = 0.0;
