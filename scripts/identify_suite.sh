@@ -10,6 +10,10 @@
 #
 # CASES defaults to 48, SEED to 1. Example, the same cases from the default start only:
 #   scripts/identify_suite.sh 48 1 -- --screening-starts 0
+# always searching (no skip when the default start's fit leaves white noise):
+#   scripts/identify_suite.sh 48 1 -- --always-search
+# the model's own evaluation error on one case (the fit from the truth, 16x shorter RK4 steps):
+#   scripts/identify_suite.sh 48 2 -- --only 19 --floor-steps 16
 # Needs build/pzt_identify_suite (bash scripts/quickstart.sh build).
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -1,11 +1,13 @@
 // The generated-truth acceptance suite of pzt identify (truth_suite.hpp), case by case:
 //   pzt_identify_suite [--cases N] [--first I] [--only I,J,...] [--seed S] [--multistart K]
 //                      [--screening-starts K] [--always-search] [--markdown] [--coverage DRAWS]
+//                      [--floor-steps F]
 // prints one line per case and the summary; exit 0 when the suite passes, 1 when it does not,
 // 2 on bad arguments. --multistart / --screening-starts replace the default command's values
 // (to compare search strategies on the same cases). --coverage DRAWS instead fits each case
 // from the truth on DRAWS fresh noise draws and counts how often its marginal and simultaneous
-// 95 % intervals contain the truth (truth_suite.hpp, MeasureCoverage); exit 0.
+// 95 % intervals contain the truth (truth_suite.hpp, MeasureCoverage); exit 0. --floor-steps F
+// instead prints each case's fit from the truth with the default and F-times shorter RK4 steps.
 
 #include <cmath>
 #include <cstdio>
@@ -24,7 +26,27 @@ namespace {
 void Usage() {
   std::cerr << "usage: pzt_identify_suite [--cases N] [--first I] [--only I,J,...] [--seed S] "
                "[--multistart K] [--screening-starts K] [--always-search] [--markdown] [--coverage "
-               "DRAWS]\n";
+               "DRAWS] [--floor-steps F]\n";
+}
+
+// One line per case: the RMSE over the generated noise of the fit started at the truth with the
+// default RK4 steps and with steps `finer` times shorter (the model's own evaluation error).
+int PrintFloor(const std::vector<int>& cases, uint64_t seed, int finer,
+               const pzt::identify::IdentifyOptions& options) {
+  using namespace pzt::identify;
+  for (int i : cases) {
+    const SuiteCase c = MakeSuiteCase(i, seed);
+    const StageLog log = GenerateLog(c.truth, c.generate);
+    IdentifyOptions fine = CaseOptions(c, options);
+    fine.model.max_substeps *= finer;
+    fine.model.stability_fraction /= finer;
+    const double coarse_rmse = FitFromTruth(c, log, CaseOptions(c, options)).logs[0].rmse_m;
+    const double fine_rmse = FitFromTruth(c, log, fine).logs[0].rmse_m;
+    std::printf("%-44s fit from the truth: RMSE/noise %.4f, with %dx finer RK4 steps %.4f\n",
+                c.Label().c_str(), coarse_rmse / c.generate.noise_m, finer,
+                fine_rmse / c.generate.noise_m);
+  }
+  return 0;
 }
 
 // One line per case: of the draws with intervals, how many contain the truth, per parameter
@@ -77,7 +99,7 @@ int main(int argc, char** argv) {
   std::vector<int> only;  // case indices instead of first .. first + cases - 1
   uint64_t seed = 1;
   bool markdown = false;
-  int coverage_draws = 0;
+  int coverage_draws = 0, floor_finer = 0;
   IdentifyOptions options;
   try {
     for (int i = 1; i < argc; ++i) {
@@ -110,6 +132,8 @@ int main(int argc, char** argv) {
       } else if (a == "--coverage")
         // At most 7918: the noise seeds of case i's draws stay clear of case i + 1's.
         coverage_draws = static_cast<int>(pzt::ToInteger(next(), "--coverage", 1, 7918));
+      else if (a == "--floor-steps")
+        floor_finer = static_cast<int>(pzt::ToInteger(next(), "--floor-steps", 2, 64));
       else if (a == "--markdown")
         markdown = true;
       else
@@ -124,6 +148,7 @@ int main(int argc, char** argv) {
   if (only.empty())
     for (int i = first; i < first + cases; ++i) only.push_back(i);
   if (coverage_draws > 0) return PrintCoverage(only, seed, coverage_draws, options);
+  if (floor_finer > 0) return PrintFloor(only, seed, floor_finer, options);
   std::vector<CaseVerdict> verdicts;
   if (markdown)
     std::cout << "| case | verdict | worst error | worst in half-widths | RMSE/noise | RMSE/"
