@@ -195,6 +195,28 @@ TEST(identify_Diagnostics, AFitThatDoesNotExplainTheLogWithholdsItsIntervals) {
   EXPECT_GT(j.at("screened_starts").get<int>(), 0);
 }
 
+// The same fit whatever --threads is: the white test that skips the search and the search's
+// choices are hard thresholds, so they must see the same numbers. Two logs (Ceres splits the
+// residual blocks between threads), one that the default start fits (a skipped search) and,
+// with alpha held wrong, one that searches and escalates.
+TEST(identify_Reproducibility, TheSameFitWithOneOrTwoThreads) {
+  const std::vector<StageLog> logs = {Generated(Excitation::kRandomTriangles, 0.3, 96),
+                                      Generated(Excitation::kMultisine, 0.3, 97)};
+  ParameterSpec wrong;
+  wrong.Fix("alpha", 0.1);
+  for (const ParameterSpec& spec : {ParameterSpec{}, wrong}) {
+    IdentifyOptions one, two;
+    two.threads = 2;
+    const IdentifyResult a = Identify(logs, spec, one), b = Identify(logs, spec, two);
+    EXPECT_EQ(a.values, b.values);
+    EXPECT_EQ(a.final_cost, b.final_cost);
+    EXPECT_EQ(a.search_skipped, b.search_skipped);
+    EXPECT_EQ(a.best_start, b.best_start);
+    EXPECT_EQ(a.screened, b.screened);
+    EXPECT_EQ(a.escalated, b.escalated);
+  }
+}
+
 TEST(identify_RobustLoss, HuberIgnoresOutliersThatBiasLeastSquares) {
   StageLog log = Generated(Excitation::kRandomTriangles, 0.6, 51);
   for (size_t i = 50; i < log.size(); i += 97) log.y_m[i] += 3e-6;  // sensor glitches
