@@ -443,11 +443,11 @@ IdentifyResult SearchAndFit(const std::vector<StageLog>& logs, const ParameterSp
   // physical: values; nuisance: solver units. best_cost: the best final cost of the earlier
   // starts (infinity for the first).
   auto solve = [&](const LogSet& set, const std::vector<InitialStateKind>& kind,
-                   const std::vector<double>& physical_values,
+                   const std::vector<double>& start_physical,
                    const std::vector<std::vector<double>>& nuisance, const Settings& settings,
                    int index, int starts, double best_cost) {
     auto run = std::make_unique<Run>();
-    for (size_t i = 0; i < P; ++i) run->physical.push_back(ToSolver(params[i], physical_values[i]));
+    for (size_t i = 0; i < P; ++i) run->physical.push_back(ToSolver(params[i], start_physical[i]));
     run->nuisance = nuisance;
     ceres::Problem::Options problem_options;
     run->problem = std::make_unique<ceres::Problem>(problem_options);
@@ -486,9 +486,11 @@ IdentifyResult SearchAndFit(const std::vector<StageLog>& logs, const ParameterSp
     ceres::Solve(solver, &problem, &run->summary);
     return run;
   };
-  auto physical_of = [&](const Run& run) {
-    std::vector<double> v(P);
-    for (size_t i = 0; i < P; ++i) v[i] = FromSolver(params[i], run.physical[i]);
+  auto physical_values = [&](const Run& run) {
+    std::vector<double> v;
+    for (size_t i = 0; i < P; ++i)  // fixed values exactly as given, not through exp(log(v))
+      v.push_back(spec.physical[i].free ? FromSolver(params[i], run.physical[i])
+                                        : spec.physical[i].value);
     return v;
   };
 
@@ -527,13 +529,6 @@ IdentifyResult SearchAndFit(const std::vector<StageLog>& logs, const ParameterSp
   // Per log, the fit's statistics at the run's solution (score_logs), and whether they leave
   // white noise (white).
   const std::vector<std::string> nuisance_names = spec.NuisanceNames();
-  auto physical_values = [&](const Run& run) {
-    std::vector<double> v;
-    for (size_t i = 0; i < P; ++i)  // fixed values exactly as given, not through exp(log(v))
-      v.push_back(spec.physical[i].free ? FromSolver(params[i], run.physical[i])
-                                        : spec.physical[i].value);
-    return v;
-  };
   auto score_logs = [&](const Run& run, const std::vector<InitialStateKind>& kind) {
     const std::vector<double> values = physical_values(run);
     std::vector<LogFit> fits;
@@ -642,7 +637,7 @@ IdentifyResult SearchAndFit(const std::vector<StageLog>& logs, const ParameterSp
       }
       if (!converged) {  // white within the probe's iterations: polished to convergence
         ++starts;
-        fit_start({physical_of(*best), best->nuisance, best_kinds}, 1, full_settings);
+        fit_start({physical_values(*best), best->nuisance, best_kinds}, 1, full_settings);
       }
     } else if (converged) {
       probe_kept = true;
@@ -707,7 +702,7 @@ IdentifyResult SearchAndFit(const std::vector<StageLog>& logs, const ParameterSp
       ++result.screened;
       if (!run->usable()) return;
       screened.push_back(
-          {run->summary.final_cost, k, c, {physical_of(*run), run->nuisance, kind_sets[k]}});
+          {run->summary.final_cost, k, c, {physical_values(*run), run->nuisance, kind_sets[k]}});
       best_of_set[k] = std::min(best_of_set[k], run->summary.final_cost);
     };
     // A free delay trades off against the fast pole (a local minimum in m/k from a start at
@@ -777,7 +772,7 @@ IdentifyResult SearchAndFit(const std::vector<StageLog>& logs, const ParameterSp
   if (full_starts.empty() && !best)
     full_starts.push_back(
         dropped_probe
-            ? Start{physical_of(*dropped_probe), dropped_probe->nuisance, dropped_probe_kinds}
+            ? Start{physical_values(*dropped_probe), dropped_probe->nuisance, dropped_probe_kinds}
             : Start{start_values, nuisance_start(kinds, start_values), kinds});
   // Explicit multi-start: further full fits from draws around the default start.
   std::mt19937_64 rng(options.seed);
@@ -818,8 +813,8 @@ IdentifyResult SearchAndFit(const std::vector<StageLog>& logs, const ParameterSp
         fit_until_explained(std::min(reserve.size(), kEscalationFits), escalation,
                             [&](size_t i) { return std::optional<Start>(reserve[i]); });
   }
-  // Re-gridding (docs/identify.md, "Global search"): a window whose best fit does not explain the
-  // log has often found one part of the model (the mechanics, or the loop) and not the other.
+  // Re-gridding (docs/identify.md, "Global search"): a window whose best fit does not leave white
+  // noise has often found one part of the model (the mechanics, or the loop) and not the other.
   // The default start's grid then runs again for each of the model's start groups, with the
   // other groups held at the best fit's values, and each start it finds gets a full fit.
   const bool windows = std::all_of(best_kinds.begin(), best_kinds.end(), [](InitialStateKind k) {

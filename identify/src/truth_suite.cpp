@@ -170,13 +170,12 @@ CaseVerdict JudgeCase(const SuiteCase& c, const IdentifyOptions& base) {
   v.rmse_over_estimated_noise = fit.diagnostics.rmse_over_noise;
   v.residual_lag1 = fit.logs.front().residual_lag1;
   v.intervals = fit.uncertainty.Reported();
-  if (fit.search_skipped) v.search = "no search";
-  // A skipped search has no escalation, so one of the two replaces the empty text.
-  if (fit.escalated > 0) v.search = "escalated " + std::to_string(fit.escalated);
-  if (fit.regridded > 0)
-    v.search +=
-        (v.search.empty() ? "" : ", ") + std::string("regridded ") + std::to_string(fit.regridded);
-  if (fit.second_search) v.search += (v.search.empty() ? "" : ", ") + std::string("second search");
+  std::vector<std::string> search;
+  if (fit.search_skipped) search.push_back("no search");
+  if (fit.escalated > 0) search.push_back("escalated " + std::to_string(fit.escalated));
+  if (fit.regridded > 0) search.push_back("regridded " + std::to_string(fit.regridded));
+  if (fit.second_search) search.push_back("second search");
+  for (const std::string& part : search) v.search += (v.search.empty() ? "" : ", ") + part;
 
   const IdentifyResult floor = FitFromTruth(c, log, options);
 

@@ -37,10 +37,10 @@ int PrintFloor(const std::vector<int>& cases, uint64_t seed, int finer,
   for (int i : cases) {
     const SuiteCase c = MakeSuiteCase(i, seed);
     const StageLog log = GenerateLog(c.truth, c.generate);
-    IdentifyOptions fine = CaseOptions(c, options);
+    IdentifyOptions fine = options;  // FitFromTruth applies the case's options itself
     fine.model.max_substeps *= finer;
     fine.model.stability_fraction /= finer;
-    const double coarse_rmse = FitFromTruth(c, log, CaseOptions(c, options)).logs[0].rmse_m;
+    const double coarse_rmse = FitFromTruth(c, log, options).logs[0].rmse_m;
     const double fine_rmse = FitFromTruth(c, log, fine).logs[0].rmse_m;
     std::printf("%-44s fit from the truth: RMSE/noise %.4f, with %dx finer RK4 steps %.4f\n",
                 c.Label().c_str(), coarse_rmse / c.generate.noise_m, finer,
