@@ -115,7 +115,7 @@ void Run(IdentifyArgs a) {
                                                                  : a.options.initial_state,
         &reason);
     validation_fits.push_back(EvaluateOnLog(model, result.values, validation[v], delay_s, kind,
-                                            a.options.model, &validation_predictions[v]));
+                                            result.model_options, &validation_predictions[v]));
     validation_fits.back().initial_state_reason = reason;
   }
   std::vector<std::string>& warnings = result.diagnostics.warnings;
@@ -130,7 +130,7 @@ void Run(IdentifyArgs a) {
   nlohmann::json fit = FitToJson(result, validation_fits, a.options);
   fit["validation_periodic"] = nlohmann::json::array();
   for (const StageLog& log : periodic_logs) {
-    const PeriodicLogFit p = EvaluatePeriodicOnLog(model, result.values, log, a.options.model);
+    const PeriodicLogFit p = EvaluatePeriodicOnLog(model, result.values, log, result.model_options);
     nlohmann::json entry = LogFitToJson(model, p.fit);
     entry["warmup_periods"] = p.warmup_periods;
     entry["period_change_m"] = p.period_change_m;
@@ -155,10 +155,11 @@ void Run(IdentifyArgs a) {
       const LogFit& f = result.logs[l];
       std::vector<double> nuisance = {f.offset_m, f.drift_m_per_s, f.delay_s};
       nuisance.insert(nuisance.end(), f.state0.begin(), f.state0.end());
-      PlotLog(
-          a.report_dir + "/fit_" + std::to_string(l + 1) + ".png", "fit " + logs[l].file, logs[l],
-          PredictOutput(model, result.values, logs[l], nuisance, f.initial_state, a.options.model),
-          model.InputUnit());
+      PlotLog(a.report_dir + "/fit_" + std::to_string(l + 1) + ".png", "fit " + logs[l].file,
+              logs[l],
+              PredictOutput(model, result.values, logs[l], nuisance, f.initial_state,
+                            result.model_options),
+              model.InputUnit());
     }
     for (size_t v = 0; v < validation.size(); ++v)
       PlotLog(a.report_dir + "/validation_" + std::to_string(v + 1) + ".png",

@@ -11,6 +11,7 @@ pzt_add_library(pzt_identify pzt::identify
     src/periodic_validation.cpp
     src/identify.cpp
     src/log_cost.cpp
+    src/profile_intervals.cpp
     src/uncertainty.cpp
     src/diagnostics.cpp
     src/fit_json.cpp

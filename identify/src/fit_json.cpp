@@ -51,7 +51,7 @@ json FitToJson(const IdentifyResult& r, const std::vector<LogFit>& validation,
     for (size_t i = 0; i < u.names.size(); ++i) {
       std_error[u.names[i]] = u.std_error[i];
       ci95[u.names[i]] = {u.ci_low[i], u.ci_high[i]};
-      if (std::isfinite(u.simultaneous_low[i]))
+      if (!std::isnan(u.simultaneous_low[i]))  // NaN: a nuisance parameter; an open end is null
         simultaneous[u.names[i]] = {u.simultaneous_low[i], u.simultaneous_high[i]};
       json row = json::array();
       for (size_t k = 0; k < u.names.size(); ++k) row.push_back(u.correlation(i, k));
@@ -82,11 +82,20 @@ json FitToJson(const IdentifyResult& r, const std::vector<LogFit>& validation,
   j["intervals_withheld"] = u.withheld;
   j["uncertainty_note"] = u.message;
   j["std_error_factor"] = u.std_error_factor;
+  // Parameters whose ci95 ends are the profile likelihood's (an open end is null).
+  json profiled = json::array();
+  for (size_t i = 0; i < u.profiled.size(); ++i)
+    if (u.profiled[i]) profiled.push_back(u.names[i]);
+  j["profiled"] = profiled;
   json identifiable = json::object(), conditional_combinations = json::object();
   for (const auto& c : u.combinations) {
     identifiable[c.name] = c.value;
     const std::string std_name = c.name.substr(0, c.name.rfind('_')) + "_std";
     identifiable[std_name] = reported ? json(c.std_error) : json(nullptr);
+    const std::string stem = c.name.substr(0, c.name.rfind('_'));
+    identifiable[stem + "_ci95"] = reported ? json::array({c.ci_low, c.ci_high}) : json(nullptr);
+    identifiable[stem + "_ci95_simultaneous"] =
+        reported ? json::array({c.simultaneous_low, c.simultaneous_high}) : json(nullptr);
     conditional_combinations[std_name] = c.std_error;
   }
   if (u.withheld)
@@ -134,6 +143,9 @@ json FitToJson(const IdentifyResult& r, const std::vector<LogFit>& validation,
   j["escalated_starts"] = r.escalated;
   j["regridded_starts"] = r.regridded;
   j["second_search"] = r.second_search;
+  // The RK4 step as evaluated: the fastest pole's step halved step_halvings times.
+  j["step_halvings"] = r.step_halvings;
+  j["stability_fraction"] = r.model_options.stability_fraction;
   j["seed"] = options.seed;
   j["final_cost_um2"] = r.final_cost;
   j["wall_time_s"] = r.wall_time_s;

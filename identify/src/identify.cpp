@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <deque>
 #include <memory>
 #include <optional>
 #include <ostream>
@@ -14,6 +15,7 @@
 #include "pzt/core/errors.hpp"
 #include "pzt/identify/log_cost.hpp"
 #include "pzt/identify/model_cost.hpp"
+#include "pzt/identify/profile_intervals.hpp"
 
 namespace pzt::identify {
 
@@ -36,6 +38,68 @@ struct Run {
            summary.IsSolutionUsable();
   }
 };
+
+// The free coordinates' current solver values, and where run keeps coordinate f.
+std::vector<double> Coordinates(const std::vector<FreeCoordinate>& free) {
+  std::vector<double> x;
+  for (const FreeCoordinate& f : free) x.push_back(f.block[f.index]);
+  return x;
+}
+double* Slot(Run& run, const FreeCoordinate& f) {
+  if (f.block == run.physical.data()) return &run.physical[f.index];
+  for (std::vector<double>& block : run.nuisance)
+    if (f.block == block.data()) return &block[f.index];
+  throw std::logic_error("Slot: a coordinate outside the run's blocks");
+}
+
+// The cost of run's problem at solver coordinates x of the free ones (+inf where it cannot be
+// evaluated); run's values are left as they were.
+double CostAt(Run& run, const std::vector<FreeCoordinate>& free, const std::vector<double>& x) {
+  const std::vector<double> saved = Coordinates(free);
+  for (size_t j = 0; j < free.size(); ++j) *Slot(run, free[j]) = x[j];
+  double cost = INFINITY;
+  const bool ok =
+      run.problem->Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr, nullptr);
+  for (size_t j = 0; j < free.size(); ++j) *Slot(run, free[j]) = saved[j];
+  return ok && std::isfinite(cost) ? cost : INFINITY;
+}
+
+// What the profiling changed, in the uncertainty's message and the diagnostics' warnings.
+void ReportProfile(const ProfileReport& profile, IdentifyResult* result) {
+  auto joined = [](const std::vector<std::string>& names) {
+    std::string s;
+    for (const std::string& n : names) s += (s.empty() ? "" : ", ") + n;
+    return s;
+  };
+  if (!profile.profiled.empty())
+    result->uncertainty.message += "; the ends of " + joined(profile.profiled) +
+                                   " are the profile likelihood's (the cost is not quadratic "
+                                   "out to the Jacobian's ends)";
+  std::vector<std::string>& warnings = result->diagnostics.warnings;
+  if (!profile.unbounded.empty())
+    warnings.push_back("the logs do not bound " + joined(profile.unbounded) +
+                       " on one side: the profile likelihood stays below its 95 % level out to "
+                       "30 standard errors, so the interval is open there (an infinite end)");
+  if (!profile.lower_cost_along.empty()) {
+    std::ostringstream w;
+    w.precision(4);
+    w << "holding " << profile.lower_cost_along
+      << " away from its estimate and refitting the rest reached a lower cost ("
+      << profile.lower_cost << " against " << result->final_cost
+      << " um^2): the fit is not the least-cost one, another minimum lies along "
+      << profile.lower_cost_along << ", and neither the estimates nor the intervals are to be "
+      << "trusted (try --multistart)";
+    warnings.push_back(w.str());
+  }
+}
+
+// The first search's fit kept after a second search: its intervals were not profiled.
+void NoteUnprofiled(IdentifyResult* result) {
+  if (result->uncertainty.Reported())
+    result->uncertainty.message +=
+        "; the Jacobian's ends throughout (this first search's fit was kept after a second "
+        "search, and its intervals were not checked against the profile likelihood)";
+}
 
 class ProgressPrinter : public ceres::IterationCallback {
  public:
@@ -113,6 +177,12 @@ constexpr int kEscalationPatience = 6;
 constexpr int kEscalationIterations = 60;
 // RK4 step of the screening times the fastest pole.
 constexpr double kScreeningStability = 2.0;
+// Step refinement of the best fit: the most halvings of the RK4 step, and the evaluation error
+// allowed, in noise / sqrt(fitted samples) (a parameter's standard error is of that order).
+constexpr int kMaxStepHalvings = 3;
+constexpr double kStepErrorAllowance = 1.0;
+// A profiling refit (one parameter held, the rest from a point near their minimum): iterations.
+constexpr int kProfileIterations = 25;
 
 // Fixes, bounds and manifolds of one block. free(i): whether slot i is estimated;
 // internal(i, v): a value in solver coordinates.
@@ -336,9 +406,26 @@ LinearBaseline FitLinearBaseline(const std::vector<StageLog>& logs,
 
 namespace {
 
-// One global search and fit (Identify without the second search).
+// Whether Identify runs a second global search after the first one's result (docs/identify.md,
+// "Global search"): windows cut from a longer run have the most local minima (the estimated
+// first state trades off against the parameters), so when the fit of one still does not leave
+// white noise, the search runs again with twice the draws from another seed, with the state
+// estimated. Without a global search the first time (every parameter given, none free, or the
+// default start's fit white) the second would repeat the same fit.
+bool SecondSearchFollows(const IdentifyOptions& options, const IdentifyResult& first) {
+  const bool windows = std::all_of(first.logs.begin(), first.logs.end(), [](const LogFit& f) {
+    return f.initial_state == InitialStateKind::kEstimate;
+  });
+  const bool may_estimate = options.initial_state == InitialStateChoice::kAuto ||
+                            options.initial_state == InitialStateChoice::kEstimate;
+  return options.screening_starts > 0 && first.screened > 0 && windows && may_estimate &&
+         !ResidualIsWhiteNoise(first.logs);
+}
+
+// One global search and fit (Identify without the second search). second: this is the second
+// search; the first profiles its intervals only when no second search follows.
 IdentifyResult SearchAndFit(const std::vector<StageLog>& logs, const ParameterSpec& spec,
-                            const IdentifyOptions& options) {
+                            const IdentifyOptions& options, bool second) {
   spec.Validate();
   options.Validate();
   if (logs.empty()) throw InvalidArgument("Identify: no logs to fit");
@@ -402,6 +489,7 @@ IdentifyResult SearchAndFit(const std::vector<StageLog>& logs, const ParameterSp
     return set;
   };
   const LogSet full = make_set(1, 1.0);
+  std::deque<LogSet> refined_sets;  // the step refinement's (they outlive the runs on them)
 
   // Nuisance values in solver units: given ones as given, the offset at the mean residual of
   // the start model, the rest 0 (an estimated x0, v0 enter the response linearly).
@@ -445,7 +533,7 @@ IdentifyResult SearchAndFit(const std::vector<StageLog>& logs, const ParameterSp
   auto solve = [&](const LogSet& set, const std::vector<InitialStateKind>& kind,
                    const std::vector<double>& start_physical,
                    const std::vector<std::vector<double>>& nuisance, const Settings& settings,
-                   int index, int starts, double best_cost) {
+                   int index, int starts, double best_cost, int held = -1) {
     auto run = std::make_unique<Run>();
     for (size_t i = 0; i < P; ++i) run->physical.push_back(ToSolver(params[i], start_physical[i]));
     run->nuisance = nuisance;
@@ -463,7 +551,8 @@ IdentifyResult SearchAndFit(const std::vector<StageLog>& logs, const ParameterSp
       problem.AddResidualBlock(cost, nullptr, run->physical.data(), run->nuisance[l].data());
     }
     Constrain(
-        problem, run->physical, spec.physical, [&](int i) { return spec.physical[i].free; },
+        problem, run->physical, spec.physical,
+        [&](int i) { return spec.physical[i].free && i != held; },
         [&](int i, double v) { return ToSolver(params[i], v); });
     for (size_t l = 0; l < set.logs.size(); ++l)
       Constrain(
@@ -861,6 +950,52 @@ IdentifyResult SearchAndFit(const std::vector<StageLog>& logs, const ParameterSp
     kinds = best_kinds;
   }
 
+  // Step refinement (docs/identify.md, "Integration steps"): the RK4 step follows the fastest
+  // pole, not the input, so an input that changes fast within a step leaves an evaluation error.
+  // Unlike noise it is systematic: an error of a tenth of the noise can move parameters by
+  // several of their standard errors. While halving the step moves the best fit's prediction by
+  // more than its allowance, the fit is polished with the halved step.
+  const LogSet* best_set = &full;
+  for (int halving = 0; halving < kMaxStepHalvings; ++halving) {
+    ModelOptions finer = model_options;
+    finer.stability_fraction /= 2.0;
+    finer.max_substeps *= 2;
+    const std::vector<double> fitted = physical_values(*best);
+    double worst = 0.0;  // of the logs: the step's error over its allowance
+    try {
+      const std::vector<LogFit> fits = score_logs(*best, kinds);
+      for (size_t l = 0; l < logs.size(); ++l) {
+        std::vector<double> si(Q);
+        for (size_t i = 0; i < Q; ++i) si[i] = best->nuisance[l][i] * NuisanceUnit(model, i);
+        const std::vector<double> a =
+            PredictOutput(model, fitted, logs[l], si, kinds[l], model_options);
+        const std::vector<double> b = PredictOutput(model, fitted, logs[l], si, kinds[l], finer);
+        const size_t skip = logs[l].size() - fits[l].fitted_samples;
+        double sum = 0.0;
+        for (size_t i = skip; i < a.size(); ++i) sum += (a[i] - b[i]) * (a[i] - b[i]);
+        const double error_m = std::sqrt(sum / double(a.size() - skip));
+        const double allowance_m =
+            kStepErrorAllowance * fits[l].noise_m / std::sqrt(double(fits[l].fitted_samples));
+        worst = std::max(worst, error_m / allowance_m);
+      }
+    } catch (const InvalidArgument&) {
+      break;  // the finer steps cannot simulate the fit: keep the steps it was fitted with
+    }
+    if (worst <= 1.0) break;
+    refined_sets.push_back(make_set(1, 1.0));
+    refined_sets.back().model = finer;
+    best_set = &refined_sets.back();
+    std::unique_ptr<Run> polished = solve(refined_sets.back(), kinds, fitted, best->nuisance,
+                                          full_settings, starts, starts + 1, INFINITY);
+    ++starts;
+    result.total_iterations += static_cast<int>(polished->summary.iterations.size()) - 1;
+    if (!polished->usable()) break;
+    best = std::move(polished);
+    model_options = finer;
+    ++result.step_halvings;
+  }
+  result.model_options = model_options;
+
   result.values = physical_values(*best);
   std::vector<FreeCoordinate> free;
   for (size_t i = 0; i < P; ++i) {
@@ -896,6 +1031,34 @@ IdentifyResult SearchAndFit(const std::vector<StageLog>& logs, const ParameterSp
   result.solver_report = best->summary.BriefReport();
   result.diagnostics = Diagnose(result, spec, model_options);
   WithholdUntrustedIntervals(&result);
+  // Profile-likelihood ends where the cost is not quadratic (profile_intervals.hpp): each
+  // refit holds one parameter and starts the rest on the Jacobian's profile path.
+  if (result.uncertainty.Reported() && (second || !SecondSearchFollows(options, result))) {
+    const Settings refit_settings{std::min(options.max_iterations, kProfileIterations),
+                                  options.function_tolerance, 0};
+    auto held_cost = [&](const std::vector<double>& x, int held) {
+      std::vector<double> physical = physical_values(*best);
+      std::vector<std::vector<double>> nuisance = best->nuisance;
+      for (size_t j = 0; j < free.size(); ++j) {
+        if (free[j].block == best->physical.data()) {
+          physical[free[j].index] = FromSolver(params[free[j].index], x[j]);
+          continue;
+        }
+        for (size_t l = 0; l < logs.size(); ++l)
+          if (free[j].block == best->nuisance[l].data()) nuisance[l][free[j].index] = x[j];
+      }
+      const auto run = solve(*best_set, kinds, physical, nuisance, refit_settings, starts, starts,
+                             INFINITY, held);
+      return run->usable() ? run->summary.final_cost : double(INFINITY);
+    };
+    const ProfileReport profile = ProfileIntervals(
+        ProfileCallbacks{
+            [&](const std::vector<double>& x) { return CostAt(*best, free, x); },
+            [&](int i, const std::vector<double>& x) { return held_cost(x, free[i].index); }},
+        free, best->physical.data(), model.Identifiable(), Coordinates(free),
+        best->summary.final_cost, &result.uncertainty);
+    ReportProfile(profile, &result);
+  }
   result.wall_time_s = Seconds(t_start);
   return result;
 }
@@ -904,29 +1067,18 @@ IdentifyResult SearchAndFit(const std::vector<StageLog>& logs, const ParameterSp
 
 IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& spec,
                         const IdentifyOptions& options) {
-  IdentifyResult result = SearchAndFit(logs, spec, options);
-  // A second global search (docs/identify.md, "Global search"): windows cut from a longer run
-  // have the most local minima (the estimated first state trades off against the parameters),
-  // so when the fit of one still does not leave white noise, the search runs again with twice
-  // the draws from another seed, with the state estimated, and the better fit is kept.
-  const bool windows = std::all_of(result.logs.begin(), result.logs.end(), [](const LogFit& f) {
-    return f.initial_state == InitialStateKind::kEstimate;
-  });
-  const bool may_estimate = options.initial_state == InitialStateChoice::kAuto ||
-                            options.initial_state == InitialStateChoice::kEstimate;
-  // Without a global search the first time (every parameter given, none free, or the default
-  // start's fit white) the second would repeat the same fit.
-  if (options.screening_starts == 0 || result.screened == 0 || !windows || !may_estimate ||
-      ResidualIsWhiteNoise(result.logs))
-    return result;
+  IdentifyResult result = SearchAndFit(logs, spec, options, false);
+  // The second search keeps the better of the two fits.
+  if (!SecondSearchFollows(options, result)) return result;
   IdentifyOptions wider = options;
   wider.initial_state = InitialStateChoice::kEstimate;
   wider.screening_starts = 2 * options.screening_starts;
   wider.seed = options.seed * 0x9e3779b97f4a7c15ull + 0x2545f4914f6cdd1dull;
   IdentifyResult again;
   try {
-    again = SearchAndFit(logs, spec, wider);
+    again = SearchAndFit(logs, spec, wider, true);
   } catch (const InvalidArgument&) {
+    NoteUnprofiled(&result);
     return result;  // no start of the second search was usable: the first fit stands
   }
   std::ostringstream why;
@@ -955,6 +1107,7 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
   kept.total_iterations += other.total_iterations;
   kept.escalated += other.escalated;
   kept.regridded += other.regridded;
+  if (&kept == &result) NoteUnprofiled(&kept);
   kept.second_search = true;
   kept.search_skipped = false;  // the first search ran
   kept.wall_time_s = result.wall_time_s + again.wall_time_s;

@@ -74,18 +74,16 @@ bool Interval(const IdentifyResult& r, int i, bool simultaneous, double* low, do
   if (i < 2) {
     const auto* c = u.Combination(i == 0 ? "m_over_k_s2" : "b_over_k_s");
     if (!c || !std::isfinite(c->std_error)) return false;
-    const double s = c->std_error / c->value;  // of the logarithm
-    const double z = simultaneous ? u.simultaneous_z : 1.96;
-    *low = c->value * std::exp(-z * s);
-    *high = c->value * std::exp(z * s);
-    return std::isfinite(*low) && std::isfinite(*high);
+    *low = simultaneous ? c->simultaneous_low : c->ci_low;
+    *high = simultaneous ? c->simultaneous_high : c->ci_high;
+    return !std::isnan(*low) && !std::isnan(*high);
   }
   const std::string name = i == 2 ? "d" : i == 3 ? "alpha" : i == 4 ? "beta" : "gamma";
   for (size_t j = 0; j < u.names.size(); ++j)
     if (u.names[j] == name) {
       *low = simultaneous ? u.simultaneous_low[j] : u.ci_low[j];
       *high = simultaneous ? u.simultaneous_high[j] : u.ci_high[j];
-      return std::isfinite(*low) && std::isfinite(*high);
+      return !std::isnan(*low) && !std::isnan(*high);  // an unbounded end is infinite
     }
   return false;
 }

@@ -130,8 +130,17 @@ Uncertainty ComputeUncertainty(ceres::Problem& problem, const std::vector<FreeCo
         const int ia = index_of(ParameterIndex(model, a)), ib = index_of(ParameterIndex(model, b));
         if (ia >= 0 && ib >= 0) variance += pa * pb * c(ia, ib);
       }
-    u.combinations[k].std_error = u.combinations[k].value * std::sqrt(std::max(variance, 0.0));
+    Uncertainty::CombinationValue& combination = u.combinations[k];
+    const double s = std::sqrt(std::max(variance, 0.0));  // of the logarithm
+    combination.std_error = combination.value * s;
+    combination.ci_low = combination.value * std::exp(-1.96 * s);
+    combination.ci_high = combination.value * std::exp(1.96 * s);
+    combination.simultaneous_low = combination.value * std::exp(-u.simultaneous_z * s);
+    combination.simultaneous_high = combination.value * std::exp(u.simultaneous_z * s);
   }
+  u.solver_covariance = c;
+  u.residual_variance = sigma2;
+  u.profiled.assign(p, false);
   u.available = true;
   u.message = "from the Jacobian at the solution, scaled by the residual variance";
   if (u.std_error_factor > 1.05) {

@@ -10,6 +10,7 @@
 #include "pzt/identify/diagnostics.hpp"
 #include "pzt/identify/piezo_stage.hpp"
 #include "pzt/identify/truth_suite.hpp"
+#include "pzt/identify/uncertainty.hpp"
 
 namespace pzt::identify {
 namespace {
@@ -84,6 +85,41 @@ TEST(identify_TruthSuite, AWindowsDefaultStartGetsItsOwnFullFit) {
   EXPECT_TRUE(v.right) << v.label;
   EXPECT_FALSE(v.confidently_wrong) << v.label;
   EXPECT_EQ(v.chosen_initial_state, "estimate");
+}
+
+// Case 19 of seed 2 (a chirp to 200 Hz at 2 kHz): RK4 steps set by the fastest pole alone
+// leave an evaluation error of 0.22x the noise (RMSE 1.061x the noise, the same from the truth);
+// the step refinement halves the step and polishes, to the 1.036x that 16x shorter steps give.
+TEST(identify_TruthSuite, TheStepRefinementRemovesTheEvaluationError) {
+  const SuiteCase c = MakeSuiteCase(19, 2);
+  const StageLog log = GenerateLog(c.truth, c.generate);
+  const IdentifyResult fit = Identify({log}, CaseSpec(c), CaseOptions(c, IdentifyOptions{}));
+  EXPECT_GE(fit.step_halvings, 1);
+  EXPECT_LT(fit.model_options.stability_fraction, IdentifyOptions{}.model.stability_fraction);
+  EXPECT_LE(fit.logs.front().rmse_m / c.generate.noise_m, 1.045);
+  EXPECT_TRUE(JudgeCase(c, IdentifyOptions{}).right);
+}
+
+// Case 36 of seed 2 (a 2 kHz triangle, 2-sample delay and drift): m/k is 2.5x the truth, which
+// lies 3.6 standard errors out, outside the Jacobian's simultaneous interval; the cost with m
+// held there rises by only 2.59^2 / 2 residual variances, so the profile-likelihood interval
+// contains it.
+TEST(identify_TruthSuite, TheProfileIntervalContainsATruthTheJacobiansMisses) {
+  const SuiteCase c = MakeSuiteCase(36, 2);
+  const StageLog log = GenerateLog(c.truth, c.generate);
+  const IdentifyResult fit = Identify({log}, CaseSpec(c), CaseOptions(c, IdentifyOptions{}));
+  const Uncertainty& u = fit.uncertainty;
+  ASSERT_TRUE(u.Reported()) << u.message;
+  const auto* m_over_k = u.Combination("m_over_k_s2");
+  ASSERT_NE(m_over_k, nullptr);
+  const double truth = c.truth.m_kg / c.truth.k_N_per_m;
+  const double jacobian_low =
+      m_over_k->value * std::exp(-u.simultaneous_z * m_over_k->std_error / m_over_k->value);
+  EXPECT_GT(jacobian_low, truth);
+  EXPECT_LE(m_over_k->simultaneous_low, truth);
+  EXPECT_GE(m_over_k->simultaneous_high, truth);
+  EXPECT_NE(u.message.find("profile likelihood"), std::string::npos) << u.message;
+  EXPECT_TRUE(JudgeCase(c, IdentifyOptions{}).right);
 }
 
 TEST(identify_TruthSuite, CriterionRejectsAFitLeftAtTheDefaultStart) {

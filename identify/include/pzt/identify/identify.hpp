@@ -111,7 +111,11 @@ struct IdentifyResult {
                       // was usable
   int regridded = 0;  // full fits from the default start's grid re-run (StartGroups)
   bool second_search = false;  // a window's second global search ran (counts include it)
-  double final_cost = 0.0;     // 1/2 sum of squared residuals in um^2
+  // How the model was evaluated: the given options with the RK4 step halved step_halvings times
+  // (the step refinement; predictions of other logs should use the same).
+  ModelOptions model_options;
+  int step_halvings = 0;
+  double final_cost = 0.0;  // 1/2 sum of squared residuals in um^2
   double wall_time_s = 0.0;
   std::string solver_report;  // Ceres' brief report of the winning start
   Diagnostics diagnostics;

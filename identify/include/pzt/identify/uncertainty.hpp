@@ -46,12 +46,23 @@ struct Uncertainty {
   std::vector<double> simultaneous_low, simultaneous_high;
   // The model's identifiable combinations (Model::Identifiable), with standard errors (NaN
   // when the covariance is not available).
+  // Their 95 % intervals, marginal and simultaneous (log-symmetric from the standard error, or
+  // the profiled parameter's ends mapped through when the combination has one free parameter).
   struct CombinationValue {
     std::string name, unit;
     double value = 0.0, std_error = 0.0;
+    double ci_low = std::nan(""), ci_high = std::nan("");
+    double simultaneous_low = std::nan(""), simultaneous_high = std::nan("");
   };
   std::vector<CombinationValue> combinations;
   const CombinationValue* Combination(const std::string& name) const;
+  // For profiling (profile_intervals.hpp): the covariance of the free coordinates in solver
+  // coordinates, already scaled by residual_variance (2 cost / (N - p), widened; cost units).
+  Eigen::MatrixXd solver_covariance;
+  double residual_variance = 0.0;
+  // Per free parameter: whether its interval ends are the profile likelihood's, not the
+  // Jacobian's.
+  std::vector<bool> profiled;
 };
 
 // The standard normal quantile: Phi^-1(p) for 0 < p < 1.
