@@ -14,6 +14,8 @@
 #   scripts/identify_suite.sh 48 1 -- --always-search
 # the model's own evaluation error on one case (the fit from the truth, 16x shorter RK4 steps):
 #   scripts/identify_suite.sh 48 2 -- --only 19 --floor-steps 16
+# where the cost is not quadratic: the truth's distance by the Jacobian and the profile
+#   scripts/identify_suite.sh 48 2 -- --only 36,41 --truth-profile
 # Needs build/pzt_identify_suite (bash scripts/quickstart.sh build).
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -976,7 +976,10 @@ IdentifyResult SearchAndFit(const std::vector<StageLog>& logs, const ParameterSp
         const double error_m = std::sqrt(sum / double(a.size() - skip));
         const double allowance_m =
             kStepErrorAllowance * fits[l].noise_m / std::sqrt(double(fits[l].fitted_samples));
-        worst = std::max(worst, error_m / allowance_m);
+        // A noise-free log (allowance 0) has no noise to compare with: any error is too much.
+        worst = std::max(worst, allowance_m > 0 ? error_m / allowance_m
+                                : error_m > 0   ? double(INFINITY)
+                                                : 0.0);
       }
     } catch (const InvalidArgument&) {
       break;  // the finer steps cannot simulate the fit: keep the steps it was fitted with
@@ -984,13 +987,13 @@ IdentifyResult SearchAndFit(const std::vector<StageLog>& logs, const ParameterSp
     if (worst <= 1.0) break;
     refined_sets.push_back(make_set(1, 1.0));
     refined_sets.back().model = finer;
-    best_set = &refined_sets.back();
+    // A polish, not a start: it counts in total_iterations, not in starts.
     std::unique_ptr<Run> polished = solve(refined_sets.back(), kinds, fitted, best->nuisance,
-                                          full_settings, starts, starts + 1, INFINITY);
-    ++starts;
+                                          full_settings, starts - 1, starts, INFINITY);
     result.total_iterations += static_cast<int>(polished->summary.iterations.size()) - 1;
     if (!polished->usable()) break;
     best = std::move(polished);
+    best_set = &refined_sets.back();
     model_options = finer;
     ++result.step_halvings;
   }
@@ -1036,7 +1039,16 @@ IdentifyResult SearchAndFit(const std::vector<StageLog>& logs, const ParameterSp
   if (result.uncertainty.Reported() && (second || !SecondSearchFollows(options, result))) {
     const Settings refit_settings{std::min(options.max_iterations, kProfileIterations),
                                   options.function_tolerance, 0};
+    auto free_index_of = [&](int physical) {
+      for (size_t j = 0; j < free.size(); ++j)
+        if (free[j].block == best->physical.data() && free[j].index == physical) return j;
+      throw std::logic_error("profile: a held parameter that is not free");
+    };
     auto held_cost = [&](const std::vector<double>& x, int held) {
+      // Beyond a bound the parameter cannot be: a wall, which the profile's end stops at.
+      const double held_value = FromSolver(params[held], x[free_index_of(held)]);
+      if (!(held_value >= spec.physical[held].lower && held_value <= spec.physical[held].upper))
+        return double(INFINITY);
       std::vector<double> physical = physical_values(*best);
       std::vector<std::vector<double>> nuisance = best->nuisance;
       for (size_t j = 0; j < free.size(); ++j) {
@@ -1057,6 +1069,8 @@ IdentifyResult SearchAndFit(const std::vector<StageLog>& logs, const ParameterSp
             [&](int i, const std::vector<double>& x) { return held_cost(x, free[i].index); }},
         free, best->physical.data(), model.Identifiable(), Coordinates(free),
         best->summary.final_cost, &result.uncertainty);
+    // The diagnostics again, on the intervals as reported ("not determined" uses them).
+    result.diagnostics = Diagnose(result, spec, model_options);
     ReportProfile(profile, &result);
   }
   result.wall_time_s = Seconds(t_start);

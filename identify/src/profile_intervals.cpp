@@ -50,8 +50,8 @@ class ProfileSide {
     return std::sqrt(std::max(0.0, 2.0 * (cost - cost_hat_) / variance_));
   }
 
-  // t where the profile reaches z, by refits; +inf when it stays below z out to max_t (or as
-  // far as max_refits went).
+  // t where the profile reaches z, by refits; +inf when it stays below z out to max_t, or
+  // stops rising before the refits run out.
   double End(double z, double max_t, int max_refits) {
     for (int refit = 0; refit < max_refits; ++refit) {
       for (const auto& [t, chi] : samples_)
@@ -62,6 +62,9 @@ class ProfileSide {
       if (above == samples_.end()) {
         if (below->first >= max_t) return INFINITY;
         t = Extrapolate(z, max_t);
+      } else if (!std::isfinite(above->second)) {
+        // A wall (a bound, or a point the model cannot evaluate): the end lies before it.
+        t = 0.5 * (below->first + above->first);
       } else {
         t = Interpolate(z);
       }
@@ -70,8 +73,11 @@ class ProfileSide {
     for (const auto& [t, chi] : samples_)
       if (t > 0 && std::abs(chi - z) <= kChiTolerance * z) return t;
     if (FirstAtOrAbove(z) != samples_.end()) return Interpolate(z);
-    // Out of refits below z: extrapolated, if chi still rises.
-    const double t = Extrapolate(z, max_t);
+    // Out of refits below z: the secant of the last two samples, if chi still rises.
+    const auto last = std::prev(samples_.end());
+    const auto before = std::prev(last);
+    const double slope = (last->second - before->second) / (last->first - before->first);
+    const double t = slope > 0 ? last->first + (z - last->second) / slope : INFINITY;
     return t < max_t ? t : INFINITY;
   }
   // Beyond the samples, all below z: the secant of the last two (chi grows linearly in t for a
@@ -89,7 +95,8 @@ class ProfileSide {
     const auto above = FirstAtOrAbove(z);
     if (above == samples_.end()) return INFINITY;
     const auto below = std::prev(above);
-    if (!std::isfinite(above->second)) return above->first;  // a wall: the end lies before it
+    if (!std::isfinite(above->second))  // a wall: the end lies between, at most at the wall
+      return above->first;
     return below->first +
            (z - below->second) / (above->second - below->second) * (above->first - below->first);
   }
@@ -144,6 +151,9 @@ ProfileReport ProfileIntervals(const ProfileCallbacks& callbacks,
   const double variance = u->residual_variance;
   const double z_sim = u->simultaneous_z;
   if (!(variance > 0) || !std::isfinite(z_sim)) return report;
+  if (!(options.max_std_errors > z_sim))
+    ThrowViolation("ProfileOptions::max_std_errors", options.max_std_errors,
+                   "> the simultaneous z, " + std::to_string(z_sim));
   for (size_t i = 0; i < free.size(); ++i) {
     if (free[i].block != physical_block) continue;
     const double sigma = std::sqrt(std::max(u->solver_covariance(i, i), 0.0));

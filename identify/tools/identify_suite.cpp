@@ -1,13 +1,15 @@
 // The generated-truth acceptance suite of pzt identify (truth_suite.hpp), case by case:
 //   pzt_identify_suite [--cases N] [--first I] [--only I,J,...] [--seed S] [--multistart K]
 //                      [--screening-starts K] [--always-search] [--markdown] [--coverage DRAWS]
-//                      [--floor-steps F]
+//                      [--floor-steps F] [--truth-profile]
 // prints one line per case and the summary; exit 0 when the suite passes, 1 when it does not,
 // 2 on bad arguments. --multistart / --screening-starts replace the default command's values
 // (to compare search strategies on the same cases). --coverage DRAWS instead fits each case
 // from the truth on DRAWS fresh noise draws and counts how often its marginal and simultaneous
 // 95 % intervals contain the truth (truth_suite.hpp, MeasureCoverage); exit 0. --floor-steps F
 // instead prints each case's fit from the truth with the default and F-times shorter RK4 steps.
+// --truth-profile instead prints, per identifiable parameter of the fit from the truth, the
+// truth's distance by the Jacobian (standard errors) and by the profile likelihood.
 
 #include <cmath>
 #include <cstdio>
@@ -26,7 +28,7 @@ namespace {
 void Usage() {
   std::cerr << "usage: pzt_identify_suite [--cases N] [--first I] [--only I,J,...] [--seed S] "
                "[--multistart K] [--screening-starts K] [--always-search] [--markdown] [--coverage "
-               "DRAWS] [--floor-steps F]\n";
+               "DRAWS] [--floor-steps F] [--truth-profile]\n";
 }
 
 // One line per case: the RMSE over the generated noise of the fit started at the truth with the
@@ -45,6 +47,65 @@ int PrintFloor(const std::vector<int>& cases, uint64_t seed, int finer,
     std::printf("%-44s fit from the truth: RMSE/noise %.4f, with %dx finer RK4 steps %.4f\n",
                 c.Label().c_str(), coarse_rmse / c.generate.noise_m, finer,
                 fine_rmse / c.generate.noise_m);
+  }
+  return 0;
+}
+
+// One line per case: the fit from the truth, and for each identifiable parameter how far out
+// the truth lies by the Jacobian (standard errors) and by the profile likelihood (sqrt(delta
+// chi^2) of a refit with the parameter held at the truth; m/k and b/k through m and b, k fixed).
+// A truth inside the simultaneous level z by one and outside by the other shows where the
+// cost is not quadratic.
+int PrintTruthProfile(const std::vector<int>& cases, uint64_t seed,
+                      const pzt::identify::IdentifyOptions& options) {
+  using namespace pzt::identify;
+  for (int i : cases) {
+    const SuiteCase c = MakeSuiteCase(i, seed);
+    const StageLog log = GenerateLog(c.truth, c.generate);
+    const IdentifyResult fit = FitFromTruth(c, log, options);
+    const Uncertainty& u = fit.uncertainty;
+    std::printf("%-44s z %.3f:", c.Label().c_str(), u.simultaneous_z);
+    if (!u.available) {
+      std::printf(" no covariance (%s)\n", u.message.c_str());
+      continue;
+    }
+    const ParameterSpec base = CaseSpec(c);
+    const double scale = base.Setting("k").value / c.truth.k_N_per_m;
+    const auto& params = fit.model->Parameters();
+    for (const std::string name : {"m", "b", "d", "alpha", "beta", "gamma"}) {
+      const double truth = name == "m"   ? c.truth.m_kg * scale
+                           : name == "b" ? c.truth.b_Ns_per_m * scale
+                                         : GetStageParameter(c.truth, name);
+      size_t j = 0;
+      while (j < u.names.size() && u.names[j] != name) ++j;
+      if (j == u.names.size()) continue;
+      const bool positive = name != "gamma";
+      const double jacobian = positive
+                                  ? std::log(truth / u.value[j]) / (u.std_error[j] / u.value[j])
+                                  : (truth - u.value[j]) / u.std_error[j];
+      ParameterSpec held = base;
+      for (size_t q = 0; q < params.size(); ++q)
+        if (held.physical[q].free) held.SetStart(params[q].name, fit.values[q]);
+      held.Fix(name, truth);
+      IdentifyOptions local = CaseOptions(c, options);
+      local.screening_starts = 0;
+      local.multistart = 0;
+      local.initial_state = fit.logs[0].initial_state == InitialStateKind::kEstimate
+                                ? InitialStateChoice::kEstimate
+                            : fit.logs[0].initial_state == InitialStateKind::kZeroHistory
+                                ? InitialStateChoice::kZeroHistory
+                                : InitialStateChoice::kRest;
+      double profile = NAN;
+      try {
+        const IdentifyResult at = Identify({log}, held, local);
+        profile =
+            std::sqrt(std::max(0.0, 2.0 * (at.final_cost - fit.final_cost) / u.residual_variance));
+      } catch (const std::exception&) {
+      }
+      std::printf("  %s: Jacobian %+.2f, profile %.2f", name.c_str(), jacobian, profile);
+    }
+    std::printf("\n");
+    std::fflush(stdout);
   }
   return 0;
 }
@@ -98,7 +159,7 @@ int main(int argc, char** argv) {
   int cases = 48, first = 0;
   std::vector<int> only;  // case indices instead of first .. first + cases - 1
   uint64_t seed = 1;
-  bool markdown = false;
+  bool markdown = false, truth_profile = false;
   int coverage_draws = 0, floor_finer = 0;
   IdentifyOptions options;
   try {
@@ -134,6 +195,8 @@ int main(int argc, char** argv) {
         coverage_draws = static_cast<int>(pzt::ToInteger(next(), "--coverage", 1, 7918));
       else if (a == "--floor-steps")
         floor_finer = static_cast<int>(pzt::ToInteger(next(), "--floor-steps", 2, 64));
+      else if (a == "--truth-profile")
+        truth_profile = true;
       else if (a == "--markdown")
         markdown = true;
       else
@@ -149,6 +212,7 @@ int main(int argc, char** argv) {
     for (int i = first; i < first + cases; ++i) only.push_back(i);
   if (coverage_draws > 0) return PrintCoverage(only, seed, coverage_draws, options);
   if (floor_finer > 0) return PrintFloor(only, seed, floor_finer, options);
+  if (truth_profile) return PrintTruthProfile(only, seed, options);
   std::vector<CaseVerdict> verdicts;
   if (markdown)
     std::cout << "| case | verdict | worst error | worst in half-widths | RMSE/noise | RMSE/"

@@ -119,5 +119,27 @@ TEST(identify_ProfileIntervals, AFlatSideIsOpenAndALowerCostIsReported) {
   EXPECT_LT(report.lower_cost, -1.0);
 }
 
+TEST(identify_ProfileIntervals, AWallBoundsTheEndBeforeIt) {
+  // Flat above the estimate up to a wall (a bound, or where the model cannot be evaluated) at
+  // 1.2 standard errors: the high end lies at the wall (the first point found beyond it, by
+  // bisection), not further out and not open.
+  OneParameterFit setup(9.0);
+  const double x0 = std::log(kA), wall = x0 + 0.4;  // sigma = 1/3
+  auto profile = [&](double x) -> double {
+    if (x > wall) return INFINITY;
+    return x < x0 ? 0.5 * 9.0 * std::pow(x - x0, 2) : 0.0;
+  };
+  ProfileCallbacks callbacks{
+      [&](const std::vector<double>& x) { return profile(x[0]) + 0.5 * std::pow(x[1] - x[0], 2); },
+      [&](int, const std::vector<double>& x) { return profile(x[0]); }};
+  ProfileOptions options;
+  options.max_refits = 8;
+  const ProfileReport report = ProfileIntervals(callbacks, setup.free, setup.physical, {},
+                                                setup.Hat(), 0.0, &setup.u, options);
+  EXPECT_TRUE(report.unbounded.empty());
+  EXPECT_LE(setup.u.simultaneous_high[0], std::exp(wall + 0.02));
+  EXPECT_GT(setup.u.simultaneous_high[0], std::exp(x0 + 0.3));
+}
+
 }  // namespace
 }  // namespace pzt::identify

@@ -101,8 +101,8 @@ TEST(identify_TruthSuite, TheStepRefinementRemovesTheEvaluationError) {
 }
 
 // Case 36 of seed 2 (a 2 kHz triangle, 2-sample delay and drift): m/k is 2.5x the truth, which
-// lies 3.6 standard errors out, outside the Jacobian's simultaneous interval; the cost with m
-// held there rises by only 2.59^2 / 2 residual variances, so the profile-likelihood interval
+// lies 5.5 standard errors (of log m) out, outside the Jacobian's simultaneous interval; the cost
+// with m held there rises by only 2.59^2 / 2 residual variances, so the profile-likelihood interval
 // contains it.
 TEST(identify_TruthSuite, TheProfileIntervalContainsATruthTheJacobiansMisses) {
   const SuiteCase c = MakeSuiteCase(36, 2);

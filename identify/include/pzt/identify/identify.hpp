@@ -111,8 +111,9 @@ struct IdentifyResult {
                       // was usable
   int regridded = 0;  // full fits from the default start's grid re-run (StartGroups)
   bool second_search = false;  // a window's second global search ran (counts include it)
-  // How the model was evaluated: the given options with the RK4 step halved step_halvings times
-  // (the step refinement; predictions of other logs should use the same).
+  // How the model was evaluated: the given options with stability_fraction halved (about twice
+  // the RK4 steps per sample) step_halvings times by the step refinement, and free_parameters
+  // set (a free n takes the generalized update). Predictions of other logs use the same.
   ModelOptions model_options;
   int step_halvings = 0;
   double final_cost = 0.0;  // 1/2 sum of squared residuals in um^2

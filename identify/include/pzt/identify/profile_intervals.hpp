@@ -15,7 +15,10 @@
 // side is found by refits with the coordinate held, and the marginal one (z = 1.96)
 // interpolated between them. The path check is cheap but often fails in the curved valleys of
 // the Bouc-Wen cost where the profile itself is quadratic; then the first refit, at the
-// Jacobian's end, confirms it.
+// Jacobian's end, confirms it. The path's cost is at least the profile's, so a passed check
+// cannot show that the profile end lies further out; it shows the cost is quadratic there.
+// A held refit stops at its iteration limit: its cost is then above the profile's, and the end
+// it gives is on the narrow side.
 
 #include <functional>
 #include <string>
@@ -33,7 +36,7 @@ struct ProfileOptions {
   double min_relative_half_width = 0.01;
   int max_refits = 4;  // per end; >= 1
   // An end further than this many standard errors (solver coordinates) is unbounded: the
-  // logs do not bound the parameter on that side. > the simultaneous z.
+  // logs do not bound the parameter on that side. > 3 and > the simultaneous z.
   double max_std_errors = 30.0;
   void Validate() const;
 };

@@ -57,7 +57,8 @@ struct Uncertainty {
   std::vector<CombinationValue> combinations;
   const CombinationValue* Combination(const std::string& name) const;
   // For profiling (profile_intervals.hpp): the covariance of the free coordinates in solver
-  // coordinates, already scaled by residual_variance (2 cost / (N - p), widened; cost units).
+  // coordinates, already scaled by residual_variance, which is 2 cost / (N - p) widened (in
+  // the cost's units, um^2).
   Eigen::MatrixXd solver_covariance;
   double residual_variance = 0.0;
   // Per free parameter: whether its interval ends are the profile likelihood's, not the
