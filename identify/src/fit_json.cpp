@@ -102,7 +102,8 @@ json FitToJson(const IdentifyResult& r, const std::vector<LogFit>& validation,
     j["conditional_uncertainty"] = {
         {"note",
          "valid only if the model describes the log(s) and the minimum is global, which the "
-         "fit's RMSE over its noise estimate contradicts (diagnostics)"},
+         "fit contradicts (uncertainty_note says how: its RMSE over its noise estimate, or a "
+         "lower cost found by the profile likelihood)"},
         {"std_error", std_error},
         {"ci95", ci95},
         {"ci95_simultaneous", simultaneous},

@@ -88,8 +88,16 @@ void ReportProfile(const ProfileReport& profile, IdentifyResult* result) {
       << profile.lower_cost << " against " << result->final_cost
       << " um^2): the fit is not the least-cost one, another minimum lies along "
       << profile.lower_cost_along << ", and neither the estimates nor the intervals are to be "
-      << "trusted (try --multistart)";
+      << "trusted, so the intervals are withheld (try --multistart)";
     warnings.push_back(w.str());
+    // Intervals around a point that is not a minimum of the cost would claim what it cannot.
+    Uncertainty& u = result->uncertainty;
+    u.withheld = true;
+    u.message = "withheld: the profile likelihood found a lower cost along " +
+                profile.lower_cost_along +
+                " (the fit is not the least-cost one), so intervals that assume the minimum "
+                "global would claim what the fit does not know; the conditional ones (" +
+                u.message + ") are kept apart";
   }
 }
 

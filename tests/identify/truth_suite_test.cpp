@@ -122,6 +122,22 @@ TEST(identify_TruthSuite, TheProfileIntervalContainsATruthTheJacobiansMisses) {
   EXPECT_TRUE(JudgeCase(c, IdentifyOptions{}).right);
 }
 
+// Case 35 of seed 2 (a chirp window at 10 kHz): two basins of nearly equal depth along gamma.
+// The fit lands in neither's bottom; holding gamma away from it and refitting the rest reaches
+// a lower cost, so the fit says it is not the least-cost one and withholds its intervals (in
+// seed 3's case 8 they were tight around wrong values: confidently wrong).
+TEST(identify_TruthSuite, ALowerCostAlongAParameterWithholdsTheIntervals) {
+  const SuiteCase c = MakeSuiteCase(35, 2);
+  const StageLog log = GenerateLog(c.truth, c.generate);
+  const IdentifyResult fit = Identify({log}, CaseSpec(c), CaseOptions(c, IdentifyOptions{}));
+  EXPECT_TRUE(fit.uncertainty.withheld) << fit.uncertainty.message;
+  EXPECT_NE(fit.uncertainty.message.find("lower cost"), std::string::npos);
+  bool warned = false;
+  for (const std::string& w : fit.diagnostics.warnings)
+    warned |= w.find("reached a lower cost") != std::string::npos;
+  EXPECT_TRUE(warned);
+}
+
 TEST(identify_TruthSuite, CriterionRejectsAFitLeftAtTheDefaultStart) {
   IdentifyOptions unfitted;
   unfitted.screening_starts = 0;
