@@ -10,6 +10,9 @@ pzt_add_library(pzt_identify pzt::identify
     src/bouc_wen_oscillator_model.cpp
     src/periodic_validation.cpp
     src/identify.cpp
+    src/start_solver.cpp
+    src/global_search.cpp
+    src/best_fit.cpp
     src/log_cost.cpp
     src/profile_intervals.cpp
     src/uncertainty.cpp

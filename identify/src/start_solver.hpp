@@ -1,0 +1,136 @@
+#pragma once
+// How the global search (global_search.hpp) solves one start: the Ceres problem of a start on
+// a set of logs, the statistics of the fit it reaches, and the draws of further starts
+// (internal to the library).
+
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <ceres/ceres.h>
+
+#include "pzt/identify/identify.hpp"
+
+namespace pzt::identify::detail {
+
+using Clock = std::chrono::steady_clock;
+
+double Seconds(Clock::time_point since);
+
+// The logs a start is solved on: the logs themselves, or every stride-th sample of them for
+// the screening of starts (docs/identify.md, "Global search").
+struct LogSet {
+  std::vector<StageLog> logs;
+  std::vector<SampledSignal> inputs;
+  size_t skip = 0;
+  ModelOptions model;
+};
+
+// One start: the parameter blocks Ceres works on, and the problem that owns the costs.
+struct Run {
+  std::vector<double> physical;  // solver coordinates
+  std::vector<std::vector<double>> nuisance;
+  std::unique_ptr<ceres::Problem> problem;
+  ceres::Solver::Summary summary;
+  // Ceres' iterations, not counting its evaluation of the start (iteration 0).
+  int iterations() const { return static_cast<int>(summary.iterations.size()) - 1; }
+  bool usable() const {
+    return summary.termination_type != ceres::FAILURE && std::isfinite(summary.final_cost) &&
+           summary.IsSolutionUsable();
+  }
+};
+
+// The free coordinates' current solver values.
+std::vector<double> Coordinates(const std::vector<FreeCoordinate>& free);
+// The cost of run's problem at solver coordinates x of the free ones (+inf where it cannot be
+// evaluated); run's values are left as they were.
+double CostAt(Run& run, const std::vector<FreeCoordinate>& free, const std::vector<double>& x);
+
+// The full fits' starts: physical values, nuisance in solver units, initial-state kinds.
+struct Start {
+  std::vector<double> physical;
+  std::vector<std::vector<double>> nuisance;
+  std::vector<InitialStateKind> kinds;
+};
+
+// How long a solve runs: iterations at most, Ceres' function tolerance, and EarlyAbandonment's
+// patience (0: never abandoned) and margin.
+struct SolveSettings {
+  int max_iterations;
+  double function_tolerance;
+  int abandon_after;
+  double abandon_margin = 1.5;  // EarlyAbandonment's margin over the cost to beat
+};
+
+// Solves starts on the logs as the spec and options say. The arguments are validated and
+// outlive the solver.
+class StartSolver {
+ public:
+  StartSolver(const std::vector<StageLog>& logs, const ParameterSpec& spec,
+              const IdentifyOptions& options);
+
+  // When the search started (progress lines and wall time count from it).
+  Clock::time_point start_time() const { return t_start_; }
+  // The model evaluated as the fit needs it: with the derivatives of the free parameters (and
+  // the step refinement's finer steps once it sets them).
+  const ModelOptions& model_options() const { return model_options_; }
+  void set_model_options(const ModelOptions& options) { model_options_ = options; }
+  const LogSet& full() const { return full_; }                     // the logs themselves
+  double nyquist_rad_per_s() const { return nyquist_rad_per_s_; }  // the slowest log's
+
+  // SI value of nuisance slot i from solver coordinates, and back.
+  double NuisanceUnit(size_t i) const;
+  // Log l's nuisance values of run in SI units.
+  std::vector<double> NuisanceSI(const Run& run, size_t l) const;
+  // Every stride-th sample of the logs (1: the logs themselves), with the current model options.
+  LogSet MakeLogSet(size_t stride) const;
+  // The model's default start for logs of the given initial-state kind, within the bounds.
+  std::vector<double> ClampedDefaultStart(const std::vector<bool>& given,
+                                          const std::vector<double>& values,
+                                          InitialStateKind kind) const;
+  // Nuisance values in solver units: given ones as given, the offset at the mean residual of
+  // the start model, the rest 0 (an estimated x0, v0 enter the response linearly).
+  std::vector<std::vector<double>> NuisanceStart(const std::vector<InitialStateKind>& kind,
+                                                 const std::vector<double>& physical) const;
+  // Solves a start on set. physical: values; nuisance: solver units. index, starts: for the
+  // progress lines. best_cost: the best final cost of the earlier starts (infinity for the
+  // first; a finite one lets settings abandon the start). held: a free parameter held at its
+  // start value (-1: none).
+  std::unique_ptr<Run> Solve(const LogSet& set, const std::vector<InitialStateKind>& kind,
+                             const std::vector<double>& start_physical,
+                             const std::vector<std::vector<double>>& nuisance,
+                             const SolveSettings& settings, int index, int starts, double best_cost,
+                             int held = -1) const;
+  // The run's parameter values: fixed ones exactly as given, not through exp(log(v)).
+  std::vector<double> PhysicalValues(const Run& run) const;
+  // Per log, the fit's statistics at the run's solution (initial_state_reason left empty).
+  std::vector<LogFit> ScoreLogs(const Run& run, const std::vector<InitialStateKind>& kind) const;
+  // Whether the run leaves white noise at the noise level (ResidualIsWhiteNoise): nothing left
+  // for another start to find.
+  bool LeavesWhiteNoise(const Run& run, const std::vector<InitialStateKind>& kind) const;
+  // A start drawn around centre. A draw whose fastest pole is beyond max_pole_rad_per_s (the
+  // samples' Nyquist frequency) is drawn again (up to 20 times): the log cannot resolve such a
+  // start, and simulating it costs many steps.
+  std::vector<double> Draw(std::mt19937_64& rng, double max_pole_rad_per_s,
+                           const std::vector<double>& centre);
+
+ private:
+  const std::vector<StageLog>& logs_;
+  const ParameterSpec& spec_;
+  const IdentifyOptions& options_;
+  const Clock::time_point t_start_;
+  const Model& model_;
+  const std::vector<ParameterInfo>& params_;
+  const size_t P_, Q_;  // physical and nuisance slots
+  ModelOptions model_options_;
+  const std::shared_ptr<const ceres::LossFunction> loss_;
+  const bool with_delay_;
+  const LogSet full_;
+  const double nyquist_rad_per_s_;
+  std::uniform_real_distribution<double> unit_{-1.0, 1.0};
+};
+
+}  // namespace pzt::identify::detail
