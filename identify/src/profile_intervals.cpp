@@ -108,8 +108,17 @@ class ProfileSide {
                         [&](const auto& s) { return s.second >= z; });
   }
   void Evaluate(double t) {
-    const double cost = callbacks_.held_cost(i_, PathPoint(t));
+    double cost = callbacks_.held_cost(i_, PathPoint(t));
     ++report_->refits;
+    if (!std::isfinite(cost)) {
+      // The path's other coordinates may leave what the model can simulate (a delay or a pole
+      // moved with the held parameter) where holding it alone does not: the refit then starts
+      // from the fit's values with only the held coordinate moved.
+      std::vector<double> x = x_hat_;
+      x[i_] = PathPoint(t)[i_];
+      cost = callbacks_.held_cost(i_, x);
+      ++report_->refits;
+    }
     // Lower by more than half a residual variance (delta chi^2 > 1), not solver tolerance.
     if (cost < cost_hat_ - 0.5 * variance_ && cost < report_->lower_cost) {
       report_->lower_cost = cost;
@@ -174,12 +183,18 @@ ProfileReport ProfileIntervals(const ProfileCallbacks& callbacks,
       if (std::abs(quadratic / z_sim - 1.0) <= options.tolerance) continue;
       profiled = true;
       const double max_t = options.max_std_errors;
-      const double t_sim = profile.End(z_sim, max_t, options.max_refits);
+      double t_sim = profile.End(z_sim, max_t, options.max_refits);
       // The marginal end from the same refits (z_sim >= 1.96, so it lies no further out).
       double t_marginal = profile.Interpolate(1.96);
       if (!std::isfinite(t_marginal) && std::isfinite(t_sim))
         t_marginal = profile.Extrapolate(1.96, max_t);
       t_marginal = std::min(t_marginal, t_sim);
+      // The profile only widens: a held refit that stops short of its minimum (its iteration
+      // limit, a start the model cannot simulate) overstates the profile and would pull the end
+      // in, down to the estimate itself (seen on noise draws of suite seed 2's case 36), so an
+      // end inside the Jacobian's (t = z on the path) keeps the Jacobian's.
+      t_sim = std::max(t_sim, z_sim);
+      t_marginal = std::max(t_marginal, 1.96);
       auto end = [&](double t) {
         if (!std::isfinite(t)) {
           if (std::find(report.unbounded.begin(), report.unbounded.end(), free[i].name) ==

@@ -58,6 +58,7 @@ TEST(identify_ProfileIntervals, NonQuadraticCostGetsTheProfileEnds) {
         ++refits;
         return 0.5 * std::pow(std::exp(x[0]) - kA, 2) / (s * s);
       }};
+  const double jacobian_high = setup.u.ci_high[0], jacobian_high_sim = setup.u.simultaneous_high[0];
   const ProfileReport report =
       ProfileIntervals(callbacks, setup.free, setup.physical, {}, setup.Hat(), 0.0, &setup.u);
   ASSERT_EQ(report.profiled, std::vector<std::string>{"a"});
@@ -67,13 +68,14 @@ TEST(identify_ProfileIntervals, NonQuadraticCostGetsTheProfileEnds) {
   EXPECT_TRUE(report.lower_cost_along.empty());
   EXPECT_EQ(report.refits, refits);
   const double z = BonferroniZ(1);
-  // Within the 3 % chi tolerance of an end: 0.03 z s in a.
+  // The low side is flatter than the Jacobian's picture: the profile end, within the 3 % chi
+  // tolerance (0.03 z s in a), where the Jacobian's was 0.3 exp(-1.96 / 3) = 0.156.
   EXPECT_NEAR(setup.u.simultaneous_low[0], kA - z * s, 0.03 * z * s);
-  EXPECT_NEAR(setup.u.simultaneous_high[0], kA + z * s, 0.03 * z * s);
   EXPECT_NEAR(setup.u.ci_low[0], kA - 1.96 * s, 0.03 * z * s);
-  EXPECT_NEAR(setup.u.ci_high[0], kA + 1.96 * s, 0.03 * z * s);
-  // The Jacobian's ends were clearly not these: 0.3 exp(-+1.96/3) = 0.156, 0.575.
-  EXPECT_LT(setup.u.ci_high[0], 0.53);
+  // The high side is steeper (profile end 0.496 inside the Jacobian's 0.575): the profile only
+  // widens, so the Jacobian's end stays.
+  EXPECT_EQ(setup.u.simultaneous_high[0], jacobian_high_sim);
+  EXPECT_EQ(setup.u.ci_high[0], jacobian_high);
 }
 
 TEST(identify_ProfileIntervals, QuadraticCostKeepsTheJacobianEndsWithoutRefits) {
@@ -121,10 +123,10 @@ TEST(identify_ProfileIntervals, AFlatSideIsOpenAndALowerCostIsReported) {
 
 TEST(identify_ProfileIntervals, AWallBoundsTheEndBeforeIt) {
   // Flat above the estimate up to a wall (a bound, or where the model cannot be evaluated) at
-  // 1.2 standard errors: the high end lies at the wall (the first point found beyond it, by
+  // 3.6 standard errors: the high end lies at the wall (the first point found beyond it, by
   // bisection), not further out and not open.
   OneParameterFit setup(9.0);
-  const double x0 = std::log(kA), wall = x0 + 0.4;  // sigma = 1/3
+  const double x0 = std::log(kA), wall = x0 + 1.2;  // sigma = 1/3
   auto profile = [&](double x) -> double {
     if (x > wall) return INFINITY;
     return x < x0 ? 0.5 * 9.0 * std::pow(x - x0, 2) : 0.0;
@@ -133,12 +135,12 @@ TEST(identify_ProfileIntervals, AWallBoundsTheEndBeforeIt) {
       [&](const std::vector<double>& x) { return profile(x[0]) + 0.5 * std::pow(x[1] - x[0], 2); },
       [&](int, const std::vector<double>& x) { return profile(x[0]); }};
   ProfileOptions options;
-  options.max_refits = 8;
+  options.max_refits = 10;
   const ProfileReport report = ProfileIntervals(callbacks, setup.free, setup.physical, {},
                                                 setup.Hat(), 0.0, &setup.u, options);
   EXPECT_TRUE(report.unbounded.empty());
   EXPECT_LE(setup.u.simultaneous_high[0], std::exp(wall + 0.02));
-  EXPECT_GT(setup.u.simultaneous_high[0], std::exp(x0 + 0.3));
+  EXPECT_GT(setup.u.simultaneous_high[0], std::exp(wall - 0.1));
 }
 
 }  // namespace

@@ -18,7 +18,8 @@
 // Jacobian's end, confirms it. The path's cost is at least the profile's, so a passed check
 // cannot show that the profile end lies further out; it shows the cost is quadratic there.
 // A held refit stops at its iteration limit: its cost is then above the profile's, and the end
-// it gives is on the narrow side.
+// it gives is on the narrow side. So the profile only widens an interval: an end it finds
+// inside the Jacobian's keeps the Jacobian's.
 
 #include <functional>
 #include <string>
