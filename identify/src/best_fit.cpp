@@ -23,13 +23,15 @@ void ReportProfile(const ProfileReport& profile, IdentifyResult* result) {
   };
   if (!profile.profiled.empty())
     result->uncertainty.message += "; the ends of " + joined(profile.profiled) +
-                                   " are the profile likelihood's (the cost is not quadratic "
-                                   "out to the Jacobian's ends)";
+                                   " are the profile likelihood's where it is wider (the cost "
+                                   "is flatter than quadratic out to the Jacobian's ends)";
   std::vector<std::string>& warnings = result->diagnostics.warnings;
   if (!profile.unbounded.empty())
     warnings.push_back("the logs do not bound " + joined(profile.unbounded) +
                        " on one side: the profile likelihood stays below its 95 % level out to "
-                       "30 standard errors, so the interval is open there (an infinite end)");
+                       "30 standard errors, or stops rising before its refits run out, so the "
+                       "interval is open there (an infinite end, 0 for a positive parameter's "
+                       "low end)");
   if (!profile.lower_cost_along.empty()) {
     std::ostringstream w;
     w.precision(4);
@@ -84,7 +86,7 @@ double GlobalSearch::StepErrorOverAllowance(const std::vector<double>& fitted,
   return worst;
 }
 
-// Step refinement (docs/identify.md, "Integration steps"): the RK4 step follows the fastest
+// Step refinement (docs/identify.md, "Step refinement"): the RK4 step follows the fastest
 // pole, not the input, so an input that changes fast within a step leaves an evaluation error.
 // Unlike noise it is systematic: an error of a tenth of the noise can move parameters by
 // several of their standard errors. While halving the step moves the best fit's prediction by

@@ -82,7 +82,8 @@ json FitToJson(const IdentifyResult& r, const std::vector<LogFit>& validation,
   j["intervals_withheld"] = u.withheld;
   j["uncertainty_note"] = u.message;
   j["std_error_factor"] = u.std_error_factor;
-  // Parameters whose ci95 ends are the profile likelihood's (an open end is null).
+  // Parameters whose ci95 ends are the profile likelihood's where it is wider than the
+  // Jacobian's (an open end is null, or 0 for a positive parameter's low end).
   json profiled = json::array();
   for (size_t i = 0; i < u.profiled.size(); ++i)
     if (u.profiled[i]) profiled.push_back(u.names[i]);

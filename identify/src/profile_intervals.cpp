@@ -181,7 +181,6 @@ ProfileReport ProfileIntervals(const ProfileCallbacks& callbacks,
       const double quadratic = profile.Chi(callbacks.cost(profile.PathPoint(z_sim)));
 
       if (std::abs(quadratic / z_sim - 1.0) <= options.tolerance) continue;
-      profiled = true;
       const double max_t = options.max_std_errors;
       double t_sim = profile.End(z_sim, max_t, options.max_refits);
       // The marginal end from the same refits (z_sim >= 1.96, so it lies no further out).
@@ -193,6 +192,8 @@ ProfileReport ProfileIntervals(const ProfileCallbacks& callbacks,
       // limit, a start the model cannot simulate) overstates the profile and would pull the end
       // in, down to the estimate itself (seen on noise draws of suite seed 2's case 36), so an
       // end inside the Jacobian's (t = z on the path) keeps the Jacobian's.
+      if (!(t_sim > z_sim || t_marginal > 1.96)) continue;  // the Jacobian's ends stand
+      profiled = true;
       t_sim = std::max(t_sim, z_sim);
       t_marginal = std::max(t_marginal, 1.96);
       auto end = [&](double t) {

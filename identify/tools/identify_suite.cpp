@@ -88,6 +88,7 @@ int PrintTruthProfile(const std::vector<int>& cases, uint64_t seed,
         if (held.physical[q].free) held.SetStart(params[q].name, fit.values[q]);
       held.Fix(name, truth);
       IdentifyOptions local = CaseOptions(c, options);
+      local.model = fit.model_options;  // the same RK4 steps as the fit from the truth
       local.screening_starts = 0;
       local.multistart = 0;
       local.initial_state = fit.logs[0].initial_state == InitialStateKind::kEstimate
