@@ -88,6 +88,10 @@ class GlobalSearch {
   std::vector<double> start_values_;     // the default start
   bool any_free_ = false, all_given_ = false;
 
+  // Declared before the runs on them, so that they are destroyed after.
+  std::deque<LogSet> refined_sets_;   // the step refinement's
+  const LogSet* best_set_ = nullptr;  // the logs the best fit was solved on
+
   std::unique_ptr<Run> best_;  // the best full fit so far (null: none usable)
   std::vector<InitialStateKind> best_kinds_;
   int starts_ = 0;                      // full fits so far, and queued ones while they run
@@ -96,9 +100,6 @@ class GlobalSearch {
   bool probe_kept_ = false;             // the default start's converged probe is a full fit
   std::unique_ptr<Run> dropped_probe_;  // the answer still when no start is usable
   std::vector<InitialStateKind> dropped_probe_kinds_;
-
-  std::deque<LogSet> refined_sets_;   // the step refinement's (they outlive the runs on them)
-  const LogSet* best_set_ = nullptr;  // the logs the best fit was solved on
 };
 
 }  // namespace pzt::identify::detail
