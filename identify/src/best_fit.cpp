@@ -7,6 +7,7 @@
 
 #include "global_search.hpp"
 #include "pzt/core/errors.hpp"
+#include "pzt/identify/diagnostics.hpp"
 #include "pzt/identify/model_cost.hpp"
 #include "pzt/identify/profile_intervals.hpp"
 
@@ -42,14 +43,11 @@ void ReportProfile(const ProfileReport& profile, IdentifyResult* result) {
       << profile.lower_cost_along << ", and neither the estimates nor the intervals are to be "
       << "trusted, so the intervals are withheld (try --multistart)";
     warnings.push_back(w.str());
-    // Intervals around a point that is not a minimum of the cost would claim what it cannot.
-    Uncertainty& u = result->uncertainty;
-    u.withheld = true;
-    u.message = "withheld: the profile likelihood found a lower cost along " +
-                profile.lower_cost_along +
-                " (the fit is not the least-cost one), so intervals that assume the minimum "
-                "global would claim what the fit does not know; the conditional ones (" +
-                u.message + ") are kept apart";
+    WithholdIntervals(&result->uncertainty,
+                      "the profile likelihood found a lower cost along " +
+                          profile.lower_cost_along +
+                          " (the fit is not the least-cost one), so intervals that assume the "
+                          "minimum global");
   }
 }
 
@@ -165,15 +163,13 @@ std::vector<FreeCoordinate> GlobalSearch::Finish() {
   return free;
 }
 
-// The cost of the best fit refitted with the physical parameter `held` held at its value in
-// x (solver coordinates of the free ones), the rest started from x.
+// The cost of the best fit refitted with free coordinate `held_j` (a model parameter) held at
+// its value in x (solver coordinates of the free ones), the rest started from x.
 double GlobalSearch::HeldCost(const std::vector<FreeCoordinate>& free, const std::vector<double>& x,
-                              int held, const SolveSettings& settings) const {
-  size_t held_j = 0;  // its free coordinate
-  while (held_j < free.size() &&
-         !(free[held_j].block == best_->physical.data() && free[held_j].index == held))
-    ++held_j;
-  if (held_j == free.size()) throw std::logic_error("profile: a held parameter that is not free");
+                              size_t held_j, const SolveSettings& settings) const {
+  if (free[held_j].block != best_->physical.data())
+    throw std::logic_error("profile: a held coordinate that is not a model parameter");
+  const int held = free[held_j].index;
   // Beyond a bound the parameter cannot be: a wall, which the profile's end stops at.
   const double held_value = FromSolver(params_[held], x[held_j]);
   if (!(held_value >= spec_.physical[held].lower && held_value <= spec_.physical[held].upper))
@@ -204,7 +200,7 @@ void GlobalSearch::ProfileIntervalEnds(const std::vector<FreeCoordinate>& free) 
   const ProfileReport profile = ProfileIntervals(
       ProfileCallbacks{[&](const std::vector<double>& x) { return CostAt(*best_, free, x); },
                        [&](int i, const std::vector<double>& x) {
-                         return HeldCost(free, x, free[i].index, refit_settings);
+                         return HeldCost(free, x, static_cast<size_t>(i), refit_settings);
                        }},
       free, best_->physical.data(), model_.Identifiable(), Coordinates(free),
       best_->summary.final_cost, &result_.uncertainty);

@@ -40,15 +40,20 @@ bool ResidualIsWhiteNoise(const std::vector<LogFit>& fits) {
   });
 }
 
+void WithholdIntervals(Uncertainty* u, const std::string& because) {
+  u->withheld = true;
+  u->message = "withheld: " + because +
+               " would claim what the fit does not know; the conditional ones (" + u->message +
+               ") are kept apart";
+}
+
 void WithholdUntrustedIntervals(IdentifyResult* r) {
   Uncertainty& u = r->uncertainty;
   if (!u.available || !(r->diagnostics.rmse_over_noise > kTrustedRmseOverNoise)) return;
-  u.withheld = true;
-  u.message = "withheld: the fit does not explain the log(s) (RMSE " +
-              Format(r->diagnostics.rmse_over_noise) +
-              " times the noise), so intervals that assume the model right and the minimum "
-              "global would claim what the fit does not know; the conditional ones (" +
-              u.message + ") are kept apart";
+  WithholdIntervals(&u, "the fit does not explain the log(s) (RMSE " +
+                            Format(r->diagnostics.rmse_over_noise) +
+                            " times the noise), so intervals that assume the model right and "
+                            "the minimum global");
 }
 
 double EstimateNoise_m(const std::vector<double>& r) {

@@ -67,8 +67,8 @@ class GlobalSearch {
   double StepErrorOverAllowance(const std::vector<double>& fitted, const ModelOptions& finer) const;
   void RefineSteps();
   std::vector<FreeCoordinate> Finish();
-  double HeldCost(const std::vector<FreeCoordinate>& free, const std::vector<double>& x, int held,
-                  const SolveSettings& settings) const;
+  double HeldCost(const std::vector<FreeCoordinate>& free, const std::vector<double>& x,
+                  size_t held_j, const SolveSettings& settings) const;
   void ProfileIntervalEnds(const std::vector<FreeCoordinate>& free);
 
   const std::vector<StageLog>& logs_;

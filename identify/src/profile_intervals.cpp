@@ -54,8 +54,7 @@ class ProfileSide {
   // stops rising before the refits run out.
   double End(double z, double max_t, int max_refits) {
     for (int refit = 0; refit < max_refits; ++refit) {
-      for (const auto& [t, chi] : samples_)
-        if (t > 0 && std::abs(chi - z) <= kChiTolerance * z) return t;
+      if (const double t = NearEnd(z); !std::isnan(t)) return t;
       const auto above = FirstAtOrAbove(z);
       const auto below = std::prev(above);
       double t;
@@ -70,25 +69,18 @@ class ProfileSide {
       }
       Evaluate(t);
     }
-    for (const auto& [t, chi] : samples_)
-      if (t > 0 && std::abs(chi - z) <= kChiTolerance * z) return t;
+    if (const double t = NearEnd(z); !std::isnan(t)) return t;
     if (FirstAtOrAbove(z) != samples_.end()) return Interpolate(z);
-    // Out of refits below z: the secant of the last two samples, if chi still rises.
-    const auto last = std::prev(samples_.end());
-    const auto before = std::prev(last);
-    const double slope = (last->second - before->second) / (last->first - before->first);
-    const double t = slope > 0 ? last->first + (z - last->second) / slope : INFINITY;
+    // Out of refits below z: the secant, if chi still rises.
+    const double t = Secant(z);
     return t < max_t ? t : INFINITY;
   }
   // Beyond the samples, all below z: the secant of the last two (chi grows linearly in t for a
   // quadratic cost), at most 4 times further out and at most max_t.
   double Extrapolate(double z, double max_t) const {
-    const auto last = std::prev(samples_.end());
-    if (last->first == 0.0) return z;
-    const auto before = std::prev(last);
-    const double slope = (last->second - before->second) / (last->first - before->first);
-    const double t = slope > 0 ? last->first + (z - last->second) / slope : INFINITY;
-    return std::min({t, 4.0 * last->first, max_t});
+    const double last = samples_.rbegin()->first;
+    if (last == 0.0) return z;
+    return std::min({Secant(z), 4.0 * last, max_t});
   }
   // t where chi reaches z, linear between the samples so far; +inf if none reached it.
   double Interpolate(double z) const {
@@ -103,6 +95,19 @@ class ProfileSide {
 
  private:
   static constexpr double kChiTolerance = 0.03;  // of z: a refit this close is the end
+  // The t of a refit within kChiTolerance of z, NaN if none.
+  double NearEnd(double z) const {
+    for (const auto& [t, chi] : samples_)
+      if (t > 0 && std::abs(chi - z) <= kChiTolerance * z) return t;
+    return std::nan("");
+  }
+  // Where the line through the last two samples reaches z; +inf unless chi rises between them.
+  double Secant(double z) const {
+    const auto last = std::prev(samples_.end());
+    const auto before = std::prev(last);
+    const double slope = (last->second - before->second) / (last->first - before->first);
+    return slope > 0 ? last->first + (z - last->second) / slope : INFINITY;
+  }
   std::map<double, double>::const_iterator FirstAtOrAbove(double z) const {
     return std::find_if(samples_.begin(), samples_.end(),
                         [&](const auto& s) { return s.second >= z; });

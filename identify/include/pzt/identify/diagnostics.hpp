@@ -14,6 +14,7 @@ namespace pzt::identify {
 struct IdentifyResult;
 struct LogFit;
 struct ParameterSpec;
+struct Uncertainty;
 
 struct Diagnostics {
   double noise_m = 0.0;          // pooled estimate over the fit logs
@@ -40,8 +41,11 @@ bool ResidualIsWhiteNoise(const std::vector<LogFit>& fits);
 // the noise estimate is 0.
 double RmseOverNoise(const std::vector<LogFit>& fits);
 
-// Moves the result's intervals out of the reported ones (Uncertainty::withheld) when the fit
-// does not explain its logs (diagnostics.rmse_over_noise > kTrustedRmseOverNoise).
+// Moves the intervals out of the reported ones (Uncertainty::withheld), the message saying
+// why: "withheld: <because> would claim what the fit does not know; ...".
+void WithholdIntervals(Uncertainty* uncertainty, const std::string& because);
+// ... when the fit does not explain its logs (diagnostics.rmse_over_noise >
+// kTrustedRmseOverNoise).
 void WithholdUntrustedIntervals(IdentifyResult* result);
 
 // Standard deviation of white noise in `residual` from its third differences (which remove
