@@ -88,7 +88,8 @@ TEST(identify_TruthSuite, AWindowsDefaultStartGetsItsOwnFullFit) {
 }
 
 // Case 19 of seed 2 (a chirp to 200 Hz at 2 kHz): RK4 steps set by the fastest pole alone
-// leave an evaluation error of 0.22x the noise (RMSE 1.061x the noise, the same from the truth);
+// leave an evaluation error of about 0.23x the noise (sqrt(1.061^2 - 1.036^2): RMSE 1.061x the
+// noise, the same from the truth);
 // the step refinement halves the step and polishes, to the 1.036x that 16x shorter steps give.
 TEST(identify_TruthSuite, TheStepRefinementRemovesTheEvaluationError) {
   const SuiteCase c = MakeSuiteCase(19, 2);
