@@ -21,6 +21,7 @@ find_package(Ceres 2.0 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+include(GNUInstallDirs)
 
 add_library(pzt_warnings INTERFACE)
 target_compile_options(pzt_warnings INTERFACE -Wall -Wextra -Wpedantic)
@@ -31,9 +32,12 @@ function(pzt_add_library name alias)
   cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
   add_library(${name} ${ARG_SOURCES})
   add_library(${alias} ALIAS ${name})
-  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_include_directories(${name} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_compile_features(${name} PUBLIC cxx_std_17)
-  target_link_libraries(${name} PUBLIC ${ARG_PUBLIC} PRIVATE ${ARG_PRIVATE} pzt_warnings)
+  # The warnings are the project's own: an installed library does not pass them on.
+  target_link_libraries(${name} PUBLIC ${ARG_PUBLIC} PRIVATE ${ARG_PRIVATE}
+                        $<BUILD_INTERFACE:pzt_warnings>)
 endfunction()
 
 add_subdirectory(core)
@@ -44,6 +48,7 @@ add_subdirectory(export)
 # Benchmark suite is built.
 add_subdirectory(bench/sweep)
 add_subdirectory(cli)
+include(cmake/install.cmake)
 
 if(PZT_BUILD_TESTS)
   find_package(GTest REQUIRED)

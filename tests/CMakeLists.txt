@@ -41,3 +41,9 @@ foreach(target fuzz_log_reader fuzz_json_readers fuzz_runs_csv)
   set_tests_properties(${target} PROPERTIES FIXTURES_REQUIRED pzt_fuzz SKIP_RETURN_CODE 77
     TIMEOUT 300 ENVIRONMENT PZT_FUZZ_BUILD_DIR=${PROJECT_BINARY_DIR}/fuzz)
 endforeach()
+
+# The installed CMake package, used by an outside project (tests/package/check.sh).
+add_test(NAME InstalledPackageBuildsAnOutsideProject
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/check.sh ${PROJECT_BINARY_DIR}
+          ${PROJECT_BINARY_DIR}/package-test)
+set_tests_properties(InstalledPackageBuildsAnOutsideProject PROPERTIES TIMEOUT 600)
