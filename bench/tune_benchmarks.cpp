@@ -1,6 +1,7 @@
 // Tune benchmarks: the thesis' PSO (4 particles x 20 iterations = 80 evaluations of the 1-s
 // hybrid 80 V step; its MATLAB/Simulink run took ~155 s) and a 40-particle swarm on 1 and 2
-// threads, which shows what batch evaluation buys. Each reports its evaluations and best
+// threads, which shows what batch evaluation buys; the _Full variants run without early
+// abandonment (the baseline of its speed-up, in the same process). Each reports its evaluations and best
 // cost, so a faster run that searches less is visible. Figures: docs/tune.md.
 
 #include <benchmark/benchmark.h>
@@ -20,9 +21,11 @@ const PidProblem& ThesisIae() {
   return problem;
 }
 
-void RunPso(benchmark::State& state, const PsoOptions& pso, int threads) {
+void RunPso(benchmark::State& state, const PsoOptions& pso, int threads,
+            bool early_abandonment = true) {
   TuneOptions options;
   options.threads = threads;
+  options.early_abandonment = early_abandonment;
   options.max_evaluations = static_cast<long>(pso.swarm_size) * pso.iterations;
   TuneResult r;
   for (auto _ : state) {
@@ -32,6 +35,7 @@ void RunPso(benchmark::State& state, const PsoOptions& pso, int threads) {
     benchmark::DoNotOptimize(best);
   }
   state.counters["evaluations"] = static_cast<double>(r.evaluations);
+  state.counters["abandoned"] = static_cast<double>(r.abandoned_evaluations);
   state.counters["best_iae"] = r.value;
   state.counters["ms_per_evaluation"] =
       benchmark::Counter(static_cast<double>(r.evaluations) * state.iterations(),
@@ -50,6 +54,21 @@ void BM_ThesisPsoUniformInit_80Evaluations(benchmark::State& state) {
   RunPso(state, pso, 1);
 }
 BENCHMARK(BM_ThesisPsoUniformInit_80Evaluations)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The same run with every evaluation in full (TuneOptions::early_abandonment off): the
+// baseline of the two above, the same swarm and the same best point.
+void BM_ThesisPso_80Evaluations_Full(benchmark::State& state) {
+  RunPso(state, ThesisPsoOptions(), 1, false);
+}
+BENCHMARK(BM_ThesisPso_80Evaluations_Full)->Unit(benchmark::kMillisecond)->UseRealTime();
+void BM_ThesisPsoUniformInit_80Evaluations_Full(benchmark::State& state) {
+  PsoOptions pso = ThesisPsoOptions();
+  pso.initialization = "uniform";
+  RunPso(state, pso, 1, false);
+}
+BENCHMARK(BM_ThesisPsoUniformInit_80Evaluations_Full)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // 40 particles x 10 iterations; the argument is the thread count.
 void BM_Pso40Particles(benchmark::State& state) {

@@ -66,6 +66,10 @@ void SimulationOptions::Validate() const {
     ThrowViolation("SimulationOptions::output.interval_s", output.interval_s, ">= 0");
   if (!(divergence_limit_m > 0))
     ThrowViolation("SimulationOptions::divergence_limit_m", divergence_limit_m, "> 0");
+  if (std::isnan(abandonment.above_value) || !(abandonment.scale > 0))
+    ThrowViolation("SimulationOptions::abandonment", abandonment.above_value,
+                   "a bound that is not NaN, with a scale > 0");
+  abandonment.weights.Validate();
   integrator.Validate();
 }
 

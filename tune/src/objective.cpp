@@ -60,9 +60,11 @@ double Objective::Raw(const std::vector<double>& x, const EvaluationRequest& req
   return v;
 }
 
-void Objective::Record(const std::vector<double>& x, double value, bool non_finite) {
+void Objective::Record(const std::vector<double>& x, double value, bool non_finite,
+                       bool abandoned) {
   ++evaluations_;
   if (non_finite) ++non_finite_;
+  if (abandoned) ++abandoned_;
   const bool improved = value < best_value_;
   if (improved) {
     best_value_ = value;
@@ -73,6 +75,7 @@ void Objective::Record(const std::vector<double>& x, double value, bool non_fini
   event.evaluations = evaluations_;
   event.budget = options_.max_evaluations;
   event.value = value;
+  event.abandoned = abandoned;
   event.best = best_value_;
   event.improved = improved;
   event.elapsed_s = elapsed_s();
@@ -157,9 +160,13 @@ double Objective::ConstrainedValue(const std::vector<double>& x_in, std::vector<
   return v;
 }
 
-std::vector<double> Objective::Batch(const std::vector<double>& flat) {
+std::vector<double> Objective::Batch(const std::vector<double>& flat,
+                                     const std::vector<double>* abandon_above) {
   const size_t n = dimension();
   const size_t count = flat.size() / n;
+  if (abandon_above && abandon_above->size() != count)
+    throw InvalidArgument("Objective::Batch: one abandonment bound per candidate");
+  const bool abandon = abandon_above && options_.early_abandonment && problem_.can_abandon();
   std::vector<double> values(count, std::numeric_limits<double>::infinity());
   if (CheckStop()) return values;
   const size_t todo = std::min(count, static_cast<size_t>(std::max(0L, remaining())));
@@ -168,13 +175,22 @@ std::vector<double> Objective::Batch(const std::vector<double>& flat) {
     points[i] =
         bounds().Clamp(std::vector<double>(flat.begin() + i * n, flat.begin() + (i + 1) * n));
   std::vector<double> raw(todo, 0.0);
+  // char, not bool: threads write neighbouring entries (std::vector<bool> packs bits).
+  std::vector<char> abandoned(todo, 0);
   std::atomic<size_t> next{0};
   std::exception_ptr error;
   std::mutex error_mutex;
   auto work = [&] {
     for (size_t i = next++; i < todo; i = next++) {
       try {
-        raw[i] = Raw(points[i], {}, 0, nullptr);
+        EvaluationRequest request;
+        bool stopped_early = false;
+        if (abandon) {
+          request.abandon_above = (*abandon_above)[i];
+          request.abandoned = &stopped_early;
+        }
+        raw[i] = Raw(points[i], request, 0, nullptr);
+        abandoned[i] = stopped_early;
       } catch (...) {
         std::lock_guard<std::mutex> lock(error_mutex);
         if (!error) error = std::current_exception();
@@ -196,7 +212,7 @@ std::vector<double> Objective::Batch(const std::vector<double>& flat) {
       values[i] = std::numeric_limits<double>::infinity();
       continue;
     }
-    Record(points[i], values[i], bad);
+    Record(points[i], values[i], bad, abandoned[i] != 0);
   }
   return values;
 }
@@ -208,6 +224,7 @@ TuneResult Objective::Finish(Termination termination, int native_code, const std
   r.evaluations = evaluations_;
   r.gradient_evaluations = gradient_evaluations_;
   r.non_finite_evaluations = non_finite_;
+  r.abandoned_evaluations = abandoned_;
   r.wall_time_s = elapsed_s();
   r.termination = stopped() ? stop_ : termination;
   r.native_code = native_code;

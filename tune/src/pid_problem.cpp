@@ -152,7 +152,8 @@ bool PidProblem::LinearlyStable(double kp, double ki, double kd) const {
 template <typename T>
 T PidProblem::Cost(const PidGainsT<T>& gains, const IntegratorOptions& integrator, T* overshoot_pct,
                    PidAnalysis* analysis, std::vector<OperatingPoint>* final_states,
-                   std::vector<Eigen::Matrix<double, 2, 3>>* final_state_gradients) const {
+                   std::vector<Eigen::Matrix<double, 2, 3>>* final_state_gradients,
+                   double abandon_above, bool* abandoned) const {
   *overshoot_pct = T(0.0);
   if (final_states) final_states->clear();
   if (final_state_gradients) final_state_gradients->clear();
@@ -176,6 +177,12 @@ T PidProblem::Cost(const PidGainsT<T>& gains, const IntegratorOptions& integrato
     sim.integrator = integrator;
     const bool track_peak = is_step_[i] && (has_overshoot_constraint_ || analysis);
     sim.output.every_step = track_peak || analysis || final_states;
+    if (abandoned && abandon_above < std::numeric_limits<double>::infinity()) {
+      // This scenario's share of what is left below the bound (weights are > 0).
+      sim.abandonment = {options_.index, options_.weights, factor,
+                         (abandon_above - ScalarValue(total)) / s.weight};
+      sim.output.every_step = true;  // checked at every accepted step
+    }
     T peak(-std::numeric_limits<double>::infinity());
     double last_t = 0.0;
     OperatingPoint last;
@@ -195,6 +202,10 @@ T PidProblem::Cost(const PidGainsT<T>& gains, const IntegratorOptions& integrato
       last_t = sample.t_s;
     };
     const SimulationResultT<T> result = SimulateLoop(spec, sim, on_sample);
+    if (result.abandoned) {
+      *abandoned = true;
+      return total + s.weight * result.indices.Scaled(factor).Get(options_.index, options_.weights);
+    }
     total_s += s.t_end_s;
     if (!result.ok()) {
       if (analysis) analysis->diverged = true;
@@ -325,7 +336,17 @@ double PidProblem::Evaluate(const std::vector<double>& x, const EvaluationReques
     return penalised.a;
   }
   double os = 0.0;
-  const double f = Cost(at, options_.integrator, &os, nullptr, states);
+  bool abandoned = false;
+  const bool may_abandon = request.abandoned && !request.constraints;
+  const double f =
+      Cost(at, options_.integrator, &os, nullptr, states, nullptr,
+           may_abandon ? request.abandon_above : std::numeric_limits<double>::infinity(),
+           may_abandon ? &abandoned : nullptr);
+  if (abandoned) {
+    // A lower bound above the bound; the penalties (factors >= 1) would only raise it.
+    *request.abandoned = true;
+    return f;
+  }
   if (m == 0) return f;
   const std::vector<double> g =
       f >= kDivergedCost ? std::vector<double>(m, 0.0) : ConstraintValues(at, os, final_states);

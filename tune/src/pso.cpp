@@ -95,7 +95,9 @@ TunerOutcome Pso::Run(Objective& objective, const TuneOptions& options,
         x[j] = pos;
       }
     }
-    fx = objective.Batch(x);
+    // A particle's new value only matters if it is below its personal best (fx < fp below),
+    // so its evaluation may stop once past it (TuneOptions::early_abandonment).
+    fx = objective.Batch(x, &fp);
     for (size_t p = 0; p < particles; ++p)
       if (fx[p] < fp[p]) {
         fp[p] = fx[p];

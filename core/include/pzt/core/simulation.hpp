@@ -2,6 +2,7 @@
 // Running a LoopSpec over a horizon: the one entry point that simulate, reproduce, the tuners
 // and the benchmarks share.
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -11,12 +12,26 @@
 
 namespace pzt {
 
+// Stops a run early once it cannot end below a bound: every index integrates a non-negative
+// integrand, so the running value only grows, and once (scale-converted, as
+// IndicesT::Scaled) index > above_value, the final one is above it too. A tuner that only asks
+// "is this point better than b?" (PSO's personal best) skips the rest of the run
+// (tune/objective.hpp). Checked wherever the run reports a sample: ask for every_step.
+struct EarlyAbandonment {
+  IndexKind index = IndexKind::kIAE;
+  CompositeWeights weights;
+  double scale = 1.0;  // the error-unit factor the index is compared in
+  double above_value = std::numeric_limits<double>::infinity();  // infinity: never
+  bool active() const { return above_value < std::numeric_limits<double>::infinity(); }
+};
+
 struct SimulationOptions {
   double t_end_s = 1.0;   // horizon [s], starting at t = 0
   OutputSchedule output;  // when samples are reported
   IntegratorOptions integrator;
   // A run stops as diverged when |x| exceeds this [m]; real strokes are ~1e-4 m.
   double divergence_limit_m = 1.0;
+  EarlyAbandonment abandonment;  // inactive by default
   void Validate() const;
 };
 
@@ -25,6 +40,9 @@ struct SimulationResultT {
   IndicesT<T> indices;  // of e in volts over [0, t_end_s reached]
   IntegrationStats stats;
   T final_x_m = T(0.0);
+  // Stopped by options.abandonment at stats.t_end_s: indices are those reached then, a lower
+  // bound on the full run's that is above the bound.
+  bool abandoned = false;
   bool ok() const { return stats.status == IntegrationStatus::kSuccess; }
 };
 using SimulationResult = SimulationResultT<double>;
@@ -32,18 +50,42 @@ using SimulationResult = SimulationResultT<double>;
 // Completes a spec: validates it (double specs) and designs the observer gain from the model.
 LoopSpec<double> PrepareLoopSpec(LoopSpec<double> spec);
 
+namespace detail {
+struct RunAbandoned {};  // thrown out of the integrator by SimulateLoop's sample callback
+}  // namespace detail
+
 template <typename T, class OnSample>
 SimulationResultT<T> SimulateLoop(const LoopSpec<T>& spec, const SimulationOptions& options,
                                   OnSample&& on_sample) {
   StageLoop<T> loop(spec, options.divergence_limit_m);
   using State = typename StageLoop<T>::State;
+  using L = StageLoop<T>;
+  auto indices_of = [](const State& state) {
+    return IndicesT<T>{state[L::kIae], state[L::kIse], state[L::kItae], state[L::kItse]};
+  };
   State y = loop.Initialize();
   SimulationResultT<T> result;
-  result.stats = Integrate(
-      loop, y, 0.0, options.t_end_s, options.integrator, options.output,
-      [&](double t, Side side, const State& state) { on_sample(loop.Sample(t, side, state)); });
-  using L = StageLoop<T>;
-  result.indices = {y[L::kIae], y[L::kIse], y[L::kItae], y[L::kItse]};
+  const EarlyAbandonment& abandon = options.abandonment;
+  try {
+    result.stats = Integrate(
+        loop, y, 0.0, options.t_end_s, options.integrator, options.output,
+        [&](double t, Side side, const State& state) {
+          on_sample(loop.Sample(t, side, state));
+          if (!abandon.active()) return;
+          const IndicesT<T> running = indices_of(state);
+          if (ScalarValue(running.Scaled(abandon.scale).Get(abandon.index, abandon.weights)) >
+              abandon.above_value) {
+            result.indices = running;
+            result.final_x_m = state[L::kX];
+            result.stats.t_end_s = t;
+            throw detail::RunAbandoned{};
+          }
+        });
+  } catch (const detail::RunAbandoned&) {
+    result.abandoned = true;
+    return result;
+  }
+  result.indices = indices_of(y);
   result.final_x_m = y[L::kX];
   return result;
 }

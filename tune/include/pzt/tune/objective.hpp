@@ -47,8 +47,11 @@ class Objective {
   // Values of the candidates in flat (count x dimension, row-major). Evaluates the first
   // min(count, remaining()) on up to options.threads threads; the rest stay unevaluated at
   // +infinity. Bookkeeping and callbacks run afterwards in candidate order, so the result and
-  // the history do not depend on the thread count.
-  std::vector<double> Batch(const std::vector<double>& flat);
+  // the history do not depend on the thread count. With abandon_above (count entries), the
+  // caller only asks whether each value is <= its bound: where options.early_abandonment and
+  // the problem allow, a value above it may be a lower bound (EvaluationRequest).
+  std::vector<double> Batch(const std::vector<double>& flat,
+                            const std::vector<double>* abandon_above = nullptr);
 
   bool stopped() const { return stop_ != Termination::kNotRun; }
   Termination stop_reason() const { return stop_; }
@@ -68,13 +71,13 @@ class Objective {
   void Guard();  // throws StopRequested when stopped
   double Raw(const std::vector<double>& x, const EvaluationRequest& request, size_t n_grad,
              std::vector<double>* gradient) const;
-  void Record(const std::vector<double>& x, double value, bool non_finite);
+  void Record(const std::vector<double>& x, double value, bool non_finite, bool abandoned = false);
 
   const Problem& problem_;
   TuneOptions options_;
   std::vector<Callback*> callbacks_;
   std::chrono::steady_clock::time_point start_;
-  long evaluations_ = 0, gradient_evaluations_ = 0, non_finite_ = 0;
+  long evaluations_ = 0, gradient_evaluations_ = 0, non_finite_ = 0, abandoned_ = 0;
   double best_value_;
   std::vector<double> best_x_;
   std::vector<HistoryPoint> history_;

@@ -21,6 +21,11 @@ struct TuneOptions {
   int threads = 1;
   // Start of local tuners, inside the bounds; empty = centre of the bounds.
   std::vector<double> initial_point;
+  // Tuners whose decisions only compare a value with a bound (PSO: is it below the particle's
+  // best?) let a problem that can (Problem::can_abandon) stop an evaluation once its running
+  // cost passes the bound. The decisions, the best point and the history are exactly those
+  // of full evaluations; only abandoned values are lower bounds. Off: every value is full.
+  bool early_abandonment = true;
   void Validate(size_t dimension) const;
 };
 
@@ -47,6 +52,7 @@ struct TuneResult {
   long evaluations = 0;
   long gradient_evaluations = 0;
   long non_finite_evaluations = 0;  // replaced by kNonFinitePenalty
+  long abandoned_evaluations = 0;   // stopped early (TuneOptions::early_abandonment)
   double wall_time_s = 0.0;
   Termination termination = Termination::kNotRun;
   int native_code = 0;  // the solver's own return code (NLopt, Ipopt), 0 for ours

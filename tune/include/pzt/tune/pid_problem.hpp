@@ -93,6 +93,9 @@ class PidProblem : public Problem {
   const Bounds& bounds() const override { return bounds_; }
   double Evaluate(const std::vector<double>& x, const EvaluationRequest& request) const override;
   bool provides_gradient() const override { return true; }
+  // The index is a weighted sum of integrals of non-negative integrands and every penalty
+  // multiplies it by >= 1, so the running cost is a lower bound of the final one.
+  bool can_abandon() const override { return true; }
   int constraint_count() const override { return static_cast<int>(constraints_.size()); }
   std::vector<std::string> constraint_names() const override;
   double Penalised(double f, const double* g, const std::vector<double>& x) const override;
@@ -114,7 +117,9 @@ class PidProblem : public Problem {
   template <typename T>
   T Cost(const PidGainsT<T>& gains, const IntegratorOptions& integrator, T* overshoot_pct,
          PidAnalysis* analysis, std::vector<OperatingPoint>* final_states,
-         std::vector<Eigen::Matrix<double, 2, 3>>* final_state_gradients = nullptr) const;
+         std::vector<Eigen::Matrix<double, 2, 3>>* final_state_gradients = nullptr,
+         double abandon_above = std::numeric_limits<double>::infinity(),
+         bool* abandoned = nullptr) const;
   // The constraint values g (constraints_ order) of gains whose overshoot and final states
   // are given.
   std::vector<double> ConstraintValues(const PidGains& gains, double overshoot_pct,

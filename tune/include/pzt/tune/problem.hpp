@@ -3,6 +3,7 @@
 // (pagmo2's problem, reduced to what we need). Tuners never call it directly: they go through
 // the Objective wrapper (objective.hpp), which counts, guards and records every evaluation.
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,11 @@ struct EvaluationRequest {
   double* gradient = nullptr;             // dimension() entries, only if provides_gradient()
   double* constraints = nullptr;          // constraint_count() entries
   double* constraint_jacobian = nullptr;  // row-major constraint_count() x dimension()
+  // The caller only needs to know whether the value is <= this. A problem that can_abandon()
+  // may then stop once its cost provably exceeds it, return a lower bound above it and set
+  // *abandoned. Infinity: evaluate in full.
+  double abandon_above = std::numeric_limits<double>::infinity();
+  bool* abandoned = nullptr;
 };
 
 class Problem {
@@ -48,6 +54,8 @@ class Problem {
     (void)x;
     return f;
   }
+  // Evaluate honours EvaluationRequest::abandon_above (without gradients or constraints).
+  virtual bool can_abandon() const { return false; }
   // Evaluate may be called concurrently from several threads.
   virtual bool thread_safe() const { return true; }
   // A known minimiser and its value, for test problems; empty when unknown.
