@@ -1,8 +1,8 @@
 // Tune benchmarks: the thesis' PSO (4 particles x 20 iterations = 80 evaluations of the 1-s
 // hybrid 80 V step; its MATLAB/Simulink run took ~155 s) and a 40-particle swarm on 1 and 2
 // threads, which shows what batch evaluation buys; the _Full variants run without early
-// abandonment (the baseline of its speed-up, in the same process). Each reports its evaluations and best
-// cost, so a faster run that searches less is visible. Figures: docs/tune.md.
+// abandonment (the baseline of its speed-up, in the same process). Each reports its evaluations and
+// best cost, so a faster run that searches less is visible. Figures: docs/tune.md.
 
 #include <benchmark/benchmark.h>
 
@@ -66,9 +66,7 @@ void BM_ThesisPsoUniformInit_80Evaluations_Full(benchmark::State& state) {
   pso.initialization = "uniform";
   RunPso(state, pso, 1, false);
 }
-BENCHMARK(BM_ThesisPsoUniformInit_80Evaluations_Full)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
+BENCHMARK(BM_ThesisPsoUniformInit_80Evaluations_Full)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // 40 particles x 10 iterations; the argument is the thread count.
 void BM_Pso40Particles(benchmark::State& state) {

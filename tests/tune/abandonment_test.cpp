@@ -28,8 +28,8 @@ LoopSpec<double> ThesisLoop(const PidGains& gains) {
 // The premise: every index only grows along a run, at every accepted step, on the thesis gains
 // and on stiff ones (a decrease would make an abandoned run's bound wrong).
 TEST(tune_EarlyAbandonment, RunningIndicesNeverDecrease) {
-  for (const PidGains& gains : {PidGains{80.04, 79.12, 0.0251}, PidGains{900.0, 2000.0, 0.4},
-                                PidGains{5.0, 2.0, 0.0}}) {
+  for (const PidGains& gains :
+       {PidGains{80.04, 79.12, 0.0251}, PidGains{900.0, 2000.0, 0.4}, PidGains{5.0, 2.0, 0.0}}) {
     SimulationOptions sim;  // the default integrator, every accepted step reported
     sim.output.every_step = true;
     using L = StageLoop<double>;
@@ -37,15 +37,15 @@ TEST(tune_EarlyAbandonment, RunningIndicesNeverDecrease) {
     L::State state = loop.Initialize();
     Indices last;
     long decreases = 0, steps = 0;
-    const auto result = Integrate(loop, state, 0.0, sim.t_end_s, sim.integrator, sim.output,
-                                  [&](double, Side, const L::State& y) {
-                                    const Indices now{y[L::kIae], y[L::kIse], y[L::kItae],
-                                                      y[L::kItse]};
-                                    decreases += now.iae < last.iae || now.ise < last.ise ||
-                                                 now.itae < last.itae || now.itse < last.itse;
-                                    last = now;
-                                    ++steps;
-                                  });
+    const auto result =
+        Integrate(loop, state, 0.0, sim.t_end_s, sim.integrator, sim.output,
+                  [&](double, Side, const L::State& y) {
+                    const Indices now{y[L::kIae], y[L::kIse], y[L::kItae], y[L::kItse]};
+                    decreases += now.iae < last.iae || now.ise < last.ise || now.itae < last.itae ||
+                                 now.itse < last.itse;
+                    last = now;
+                    ++steps;
+                  });
     EXPECT_EQ(result.status, IntegrationStatus::kSuccess);
     EXPECT_GT(steps, 10);
     EXPECT_EQ(decreases, 0) << "Kp " << gains.kp;

@@ -30,7 +30,8 @@ int main() {
   Check(std::abs(rise_ms - row.rise_time_ms) <= 0.02 * row.rise_time_ms,
         "pzt::core reproduces the thesis' rise time");
   // pzt::identify, pzt::tune, pzt::exporter: their registries are reachable and populated.
-  Check(pzt::identify::FindModel("piezo-stage") != nullptr, "pzt::identify has the piezo-stage model");
+  Check(pzt::identify::FindModel("piezo-stage") != nullptr,
+        "pzt::identify has the piezo-stage model");
   Check(!pzt::tune::TunerNames().empty(), "pzt::tune lists its tuners");
   Check(!pzt::AllExportFormats().empty(), "pzt::exporter lists its formats");
   Check(std::filesystem::is_regular_file(PZT_INSTALLED_EXECUTABLE),
