@@ -21,6 +21,9 @@ find_package(Ceres 2.0 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+# Debian's libmatio (MATLAB .mat logs) ships no CMake package, only matio.pc.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 include(GNUInstallDirs)
 
 add_library(pzt_warnings INTERFACE)

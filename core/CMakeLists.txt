@@ -6,6 +6,7 @@ pzt_add_library(pzt_core pzt::core
     src/decimation_filter.cpp
     src/indices.cpp
     src/json_io.cpp
+    src/mat_table.cpp
     src/observer.cpp
     src/parse.cpp
     src/ringing.cpp
@@ -17,4 +18,5 @@ pzt_add_library(pzt_core pzt::core
     src/table.cpp
     src/thesis.cpp
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
+  PRIVATE PkgConfig::MATIO
 )

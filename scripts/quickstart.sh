@@ -16,7 +16,7 @@ case "$action" in
 esac
 
 packages=(cmake g++ make pkg-config libeigen3-dev libceres-dev libnlopt-cxx-dev coinor-libipopt-dev
-          libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev libyaml-cpp-dev
+          libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev libyaml-cpp-dev libmatio-dev
           gnuplot-nox libpagmo-dev octave octave-control  # octave: the MATLAB export test
           clang-14 libfuzzer-14-dev libclang-rt-14-dev)  # the fuzz tests (scripts/fuzz.sh)
 missing=()

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "mat_table.hpp"
 #include "pzt/core/errors.hpp"
 #include "pzt/core/parse.hpp"
 
@@ -23,6 +24,8 @@ std::string Trim(const std::string& s) {
   return s.substr(b, e - b);
 }
 
+// Fields split at delimiter (' ': at runs of spaces and tabs), trimmed, "quoted" fields
+// unquoted ("" inside is one quote; a delimiter inside is text).
 std::vector<std::string> Split(const std::string& line, char delimiter) {
   std::vector<std::string> cells;
   if (delimiter == ' ') {
@@ -32,17 +35,47 @@ std::vector<std::string> Split(const std::string& line, char delimiter) {
     return cells;
   }
   std::string cell;
-  std::istringstream in(line);
-  while (std::getline(in, cell, delimiter)) cells.push_back(Trim(cell));
-  if (!line.empty() && line.back() == delimiter) cells.push_back("");
+  bool quoted = false, was_quoted = false;
+  for (size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+        cell += '"';
+        ++i;
+      } else if (c == '"') {
+        quoted = false;
+      } else {
+        cell += c;
+      }
+    } else if (c == '"' && Trim(cell).empty()) {
+      quoted = was_quoted = true;
+      cell.clear();
+    } else if (c == delimiter) {
+      cells.push_back(was_quoted ? cell : Trim(cell));
+      cell.clear();
+      was_quoted = false;
+    } else if (!was_quoted || !std::isspace(static_cast<unsigned char>(c))) {
+      cell += c;
+    }
+  }
+  cells.push_back(was_quoted ? cell : Trim(cell));
   return cells;
 }
 
-// Comma or semicolon; otherwise any run of spaces and tabs separates fields.
-char DetectDelimiter(const std::string& line) {
-  for (char d : {',', ';'})
-    if (line.find(d) != std::string::npos) return d;
-  return ' ';
+bool IsCommentLine(const std::string& trimmed) {
+  return trimmed.empty() || trimmed[0] == '#' || trimmed[0] == '%' || trimmed[0] == ';';
+}
+
+// "0,5" -> "0.5" where the delimiter leaves the comma free to be a decimal one.
+std::string DecimalPoint(const std::string& cell, char delimiter) {
+  if (delimiter != ';' && delimiter != '\t') return cell;
+  const size_t comma = cell.find(',');
+  if (comma == std::string::npos || cell.find(',', comma + 1) != std::string::npos ||
+      cell.find('.') != std::string::npos)
+    return cell;
+  std::string point = cell;
+  point[comma] = '.';
+  return point;
 }
 
 // Whether a cell reads as a number at all (NaN, Inf and 1e400 included), to tell a header line
@@ -51,6 +84,22 @@ bool LooksNumeric(const std::string& cell) {
   char* end = nullptr;
   std::strtod(cell.c_str(), &end);
   return !cell.empty() && end == cell.c_str() + cell.size();
+}
+
+// A tab where the tab-separated names hold spaces ("Time (ms)<TAB>Pos (um)"), then ';' and
+// ','; otherwise any run of spaces and tabs separates fields (aligned columns of numbers).
+char DetectDelimiter(const std::string& line) {
+  if (line.find('\t') != std::string::npos) {
+    const std::vector<std::string> words = Split(line, ' ');
+    const bool header = !std::all_of(words.begin(), words.end(), [](const std::string& w) {
+      return LooksNumeric(DecimalPoint(w, '\t'));
+    });
+    for (const std::string& cell : Split(line, '\t'))
+      if (header && cell.find(' ') != std::string::npos) return '\t';
+  }
+  for (char d : {';', ','})
+    if (line.find(d) != std::string::npos) return d;
+  return ' ';
 }
 
 std::string ColumnLabel(const Table& t, size_t c) {
@@ -67,6 +116,7 @@ Table ReadTable(const std::string& path) {
   std::string first_bytes(4096, '\0');
   in.read(&first_bytes[0], static_cast<std::streamsize>(first_bytes.size()));
   first_bytes.resize(static_cast<size_t>(in.gcount()));
+  if (detail::IsMatFile(first_bytes)) return detail::ReadMatTable(path);
   if (const std::string problem = NotTextProblem(first_bytes); !problem.empty())
     throw InputError(path, 0, "", problem);
   in.clear();
@@ -85,14 +135,16 @@ Table ReadTable(const std::string& path) {
     if (raw.find('\0') != std::string::npos)
       throw InputError(path, line_number, "", "holds a NUL byte: not a text line");
     const std::string line = Trim(raw);
-    if (line.empty() || line[0] == '#') continue;
+    if (IsCommentLine(line)) continue;
     if (delimiter == 0) delimiter = DetectDelimiter(line);
     const std::vector<std::string> cells = Split(line, delimiter);
     if (width == 0) {
       width = cells.size();
       t.columns.assign(width, {});
       // A first line with any non-numeric cell is the header.
-      const bool numeric = std::all_of(cells.begin(), cells.end(), LooksNumeric);
+      const bool numeric = std::all_of(cells.begin(), cells.end(), [&](const std::string& c) {
+        return LooksNumeric(DecimalPoint(c, delimiter));
+      });
       if (!numeric) {
         t.header = cells;
         continue;
@@ -105,7 +157,7 @@ Table ReadTable(const std::string& path) {
                            std::to_string(width));
     for (size_t c = 0; c < width; ++c) {
       double v = 0.0;
-      const std::string problem = ParseDouble(cells[c], &v);
+      const std::string problem = ParseDouble(DecimalPoint(cells[c], delimiter), &v);
       if (!problem.empty()) throw InputError(path, line_number, ColumnLabel(t, c), problem);
       t.columns[c].push_back(v);
     }
@@ -113,6 +165,42 @@ Table ReadTable(const std::string& path) {
   }
   if (t.rows() == 0) throw InputError(path, 0, "", "holds no data rows");
   return t;
+}
+
+ColumnName SplitColumnName(const std::string& name,
+                           const std::function<bool(const std::string&)>& is_unit) {
+  std::string lower;
+  for (size_t i = 0; i < name.size(); ++i) {
+    const unsigned char c = static_cast<unsigned char>(name[i]);
+    const bool micro = i + 1 < name.size() && ((c == 0xC2 && name[i + 1] == '\xB5') ||
+                                               (c == 0xCE && name[i + 1] == '\xBC'));
+    if (micro) {
+      lower += 'u';
+      ++i;
+    } else {
+      lower += static_cast<char>(std::tolower(c));
+    }
+  }
+  lower = Trim(lower);
+  ColumnName out;
+  const char close = lower.empty() ? '\0' : lower.back();
+  if (close == ')' || close == ']') {
+    const size_t open = lower.rfind(close == ')' ? '(' : '[');
+    if (open != std::string::npos) {
+      out.base = Trim(lower.substr(0, open));
+      out.unit = Trim(lower.substr(open + 1, lower.size() - open - 2));
+      out.bracketed = true;
+      return out;
+    }
+  }
+  const size_t cut = lower.rfind('_');
+  if (cut != std::string::npos && is_unit(lower.substr(cut + 1))) {
+    out.base = lower.substr(0, cut);
+    out.unit = lower.substr(cut + 1);
+    return out;
+  }
+  out.base = lower;
+  return out;
 }
 
 int FindColumn(const Table& t, const std::string& key) {

@@ -48,22 +48,18 @@ const Unit& FindUnit(const std::string& kind, const std::string& unit) {
   throw InvalidArgument("unknown " + kind + " unit '" + unit + "'; valid: " + valid);
 }
 
-// "displacement_um" -> ("displacement", "um"); no known suffix -> (name, "").
-std::pair<std::string, std::string> SplitUnit(const std::string& kind, const std::string& name) {
-  const std::string lower = Lower(name);
-  const size_t cut = lower.rfind('_');
-  if (cut != std::string::npos) {
-    const std::string suffix = lower.substr(cut + 1);
-    if (Units().at(kind).count(suffix)) return {lower.substr(0, cut), suffix};
-  }
-  return {lower, ""};
+// "displacement_um", "Pos (um)", "Pos [µm]" -> {"displacement" or "pos", "um"}; a '_' suffix
+// counts only when it is a unit of this kind, a bracketed one always (known or not).
+ColumnName SplitUnit(const std::string& kind, const std::string& name) {
+  return SplitColumnName(name,
+                         [&](const std::string& unit) { return Units().at(kind).count(unit); });
 }
 
 const std::vector<std::string>& DefaultNames(const std::string& kind) {
   static const std::map<std::string, std::vector<std::string>> names = {
       {"time", {"t", "time"}},
       {"input", {"u", "voltage", "input", "u_in", "v_in"}},
-      {"output", {"x", "y", "displacement", "position", "output"}}};
+      {"output", {"x", "y", "displacement", "position", "pos", "output"}}};
   return names.at(kind);
 }
 
@@ -71,20 +67,30 @@ const std::vector<std::string>& DefaultNames(const std::string& kind) {
 int LocateColumn(const Table& table, const std::string& kind, const std::string& requested) {
   if (!requested.empty()) return FindColumn(table, requested);
   for (size_t c = 0; c < table.header.size(); ++c) {
-    const std::string base = SplitUnit(kind, table.header[c]).first;
+    const std::string base = SplitUnit(kind, table.header[c]).base;
     const auto& names = DefaultNames(kind);
     if (std::find(names.begin(), names.end(), base) != names.end()) return static_cast<int>(c);
   }
   return -1;
 }
 
-// The column's unit: the override, else the header's suffix; nullptr when neither gives one.
+std::string Label(const Table& table, int column);
+
+// The column's unit: the override, else the one its name declares; nullptr when neither gives
+// one. A declared unit this kind does not know ("Pos (inch)") is an InputError, not a silent 1.
 const Unit* ColumnUnit(const Table& table, const std::string& kind, int column,
                        const std::string& override_unit) {
   if (!override_unit.empty()) return &FindUnit(kind, override_unit);
   if (column < static_cast<int>(table.header.size())) {
-    const std::string suffix = SplitUnit(kind, table.header[column]).second;
-    if (!suffix.empty()) return &Units().at(kind).at(suffix);
+    const ColumnName name = SplitUnit(kind, table.header[column]);
+    if (name.unit.empty()) return nullptr;
+    const auto& units = Units().at(kind);
+    if (const auto it = units.find(name.unit); it != units.end()) return &it->second;
+    std::string valid;
+    for (const auto& entry : units) valid += (valid.empty() ? "" : ", ") + entry.first;
+    throw InputError(table.file, 0, Label(table, column),
+                     "declares the unit '" + Printable(name.unit) + "', not a " + kind +
+                         " unit pzt knows (" + valid + "); give it with --" + kind + "-unit");
   }
   return nullptr;
 }
@@ -151,11 +157,12 @@ StageLog ReadStageLog(const std::string& path, const LogReadOptions& options) {
   const int out = LocateColumn(table, "output", options.output_column);
   const int time = options.rate_Hz > 0 ? -1 : LocateColumn(table, "time", options.time_column);
   auto missing = [&](const std::string& what, const std::string& flag) {
+    std::string found;
+    for (size_t c = 0; c < table.columns.size(); ++c)
+      found += (c ? ", " : "") + Label(table, static_cast<int>(c));
     throw InputError(
         path, 0, what,
-        "no such column found (header: " +
-            (table.header.empty() || table.header[0].empty() ? std::string("none") : "present") +
-            "); name it with " + flag);
+        "no " + what + " column found by name among " + found + "; name it with " + flag);
   };
   if (in < 0) missing("input", "--input-col NAME|INDEX");
   if (out < 0) missing("output", "--output-col NAME|INDEX");

@@ -38,6 +38,39 @@ TEST_F(TableTest, ReadsHeaderedCsvAndHeaderlessWhitespace) {
   EXPECT_EQ(c.columns[1][1], 4.0);
 }
 
+TEST_F(TableTest, ReadsTheDelimitersCommentsQuotesAndDecimalCommasOfLabFiles) {
+  // Names with spaces: the tab separates them; the values' decimal commas follow.
+  const Table tab = ReadTable(Write("tab.txt", "% DAQ export\nTime (ms)\tPos (um)\n0,5\t1,25\n"));
+  ASSERT_EQ(tab.header.size(), 2u);
+  EXPECT_EQ(tab.header[0], "Time (ms)");
+  EXPECT_EQ(tab.columns[1][0], 1.25);
+  // Aligned numbers with tabs and spaces mixed stay whitespace-separated.
+  EXPECT_EQ(ReadTable(Write("aligned.dat", "1.5 \t 2\t\t3\n")).columns.size(), 3u);
+  const Table semi =
+      ReadTable(Write("semi.csv", "; comment\n\"t; ms\";\"say \"\"x\"\"\"\n1,5;-2,0e-3\n"));
+  EXPECT_EQ(semi.header[0], "t; ms");
+  EXPECT_EQ(semi.header[1], "say \"x\"");
+  EXPECT_EQ(semi.columns[0][0], 1.5);
+  EXPECT_EQ(semi.columns[1][0], -2e-3);
+  // A comma-separated file has no decimal commas: "1,5" is two fields.
+  EXPECT_EQ(ReadTable(Write("comma.csv", "1,5\n2,6\n")).columns.size(), 2u);
+}
+
+TEST(Table, SplitColumnNameReadsUnitsInBracketsSuffixesAndMicroSigns) {
+  const auto is_unit = [](const std::string& u) { return u == "ms" || u == "um" || u == "v"; };
+  const ColumnName paren = SplitColumnName("Time (ms)", is_unit);
+  EXPECT_EQ(paren.base, "time");
+  EXPECT_EQ(paren.unit, "ms");
+  EXPECT_TRUE(paren.bracketed);
+  EXPECT_EQ(SplitColumnName("Pos [\xC2\xB5m]", is_unit).unit, "um");
+  EXPECT_EQ(SplitColumnName("Pos (\xCE\xBCm)", is_unit).unit, "um");
+  EXPECT_EQ(SplitColumnName("Pos (inch)", is_unit).unit, "inch");  // declared, though unknown
+  EXPECT_EQ(SplitColumnName("displacement_um", is_unit).base, "displacement");
+  const ColumnName plain = SplitColumnName("u_in", is_unit);  // "_in" is no unit
+  EXPECT_EQ(plain.base, "u_in");
+  EXPECT_EQ(plain.unit, "");
+}
+
 TEST_F(TableTest, ErrorsNameFileLineAndColumn) {
   std::string msg = ErrorOf(Write("bad.csv", "t,u\n0,1\n0.1,abc\n"));
   EXPECT_NE(msg.find("bad.csv:3"), std::string::npos) << msg;

@@ -1,7 +1,9 @@
 #pragma once
-// Numeric tables from text files: CSV and whitespace-separated logs, with or without a
-// header line, '#' comment lines, and comma, semicolon, tab or space delimiters.
+// Numeric tables from the files labs write: text logs (CSV, semicolon, tab or whitespace
+// separated, with or without a header line, '#', '%' and ';' comment lines, quoted fields,
+// decimal commas beside semicolon or tab delimiters) and MATLAB .mat files (v5, v7, v7.3).
 
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -18,7 +20,26 @@ struct Table {
 
 // Throws InputError naming the file, line and column for an empty file, ragged rows,
 // non-numeric cells and NaN or Inf values.
+//
+// Delimiter, from the first line that is not a comment: a tab where a tab-separated name holds
+// a space ("Time (ms)<TAB>Pos (um)"), else ';', else ',', else runs of spaces and tabs. With
+// ';' or tab delimiters a comma is a decimal comma ("0,5"). Fields may be "quoted".
+//
+// A .mat file (by its 128-byte header, read with libmatio) gives one column per real numeric
+// vector variable, named by the variable (an N x k matrix gives name_1 .. name_k), of the
+// length most of them share; scalars, text and other lengths are left out. Its "lines" are
+// 1-based row numbers.
 Table ReadTable(const std::string& path);
+
+// A column name and the unit written in it, lower-cased, micro signs (U+00B5, U+03BC) read as
+// 'u': "Time (ms)" and "time [ms]" -> {"time", "ms", true}; "t_ms" -> {"t", "ms", false} when
+// is_unit("ms"), else {"t_ms", "", false} (so that "u_in" stays a name).
+struct ColumnName {
+  std::string base, unit;
+  bool bracketed = false;  // the unit was in brackets: it is one, known or not
+};
+ColumnName SplitColumnName(const std::string& name,
+                           const std::function<bool(const std::string&)>& is_unit);
 
 // A column by header name (case-insensitive) or 1-based index ("5"). Throws InputError that
 // lists the available columns.
