@@ -2,6 +2,8 @@
 // validate it on other logs and plot it.
 
 #include <glog/logging.h>
+#include <cmath>
+#include <fstream>
 #include <iostream>
 #include <sstream>
 
@@ -25,12 +27,15 @@ using namespace pzt::identify;
 struct IdentifyArgs {
   std::vector<std::string> logs, validate, validate_periodic;
   LogReadOptions read;
+  GapOptions gaps;
+  std::string gap_handling = "split";
   std::vector<std::string> free, fix, bounds, start;
   std::string spec_file;
   std::string loss = "none";
   std::string model = kDefaultModel, initial_state = "auto", input_hold = "linear";
   IdentifyOptions options;
   std::string out_json, report_dir;
+  std::string max_memory = "available";
 };
 
 std::vector<std::string> SplitNames(const std::vector<std::string>& items) {
@@ -53,6 +58,75 @@ ParameterSpec BuildSpec(const IdentifyArgs& a) {
   for (const std::string& text : a.bounds) ApplyAssignment(text, "--bounds", &spec);
   spec.Validate();
   return spec;
+}
+
+// Bytes from "2G", "500M", "64k", "1.5GB" or a plain number (powers of 1024).
+double ParseBytes(const std::string& text, const std::string& option) {
+  size_t used = 0;
+  double value = -1.0;
+  try {
+    value = std::stod(text, &used);
+  } catch (const std::exception&) {
+  }
+  std::string unit = text.substr(std::min(used, text.size()));
+  if (!unit.empty() && (unit.back() == 'B' || unit.back() == 'b')) unit.pop_back();
+  const std::string units = "kKmMgGtT";
+  double factor = 1.0;
+  if (unit.size() == 1 && units.find(unit[0]) != std::string::npos)
+    factor = std::pow(1024.0, 1 + double(units.find(unit[0]) / 2));
+  else if (!unit.empty())
+    value = -1.0;
+  if (!(value > 0) || !std::isfinite(value))
+    throw InvalidArgument(option + " '" + text +
+                          "': expected a size such as 2G, 500M or 800000000 (bytes), or "
+                          "'available'");
+  return value * factor;
+}
+
+// MemAvailable of /proc/meminfo [bytes]; 0 when unknown.
+double AvailableMemory_bytes() {
+  std::ifstream in("/proc/meminfo");
+  std::string key, unit;
+  double kib = 0.0;
+  while (in >> key >> kib >> unit)
+    if (key == "MemAvailable:") return kib * 1024.0;
+  return 0.0;
+}
+
+std::string Bytes(double bytes) {
+  std::ostringstream out;
+  out.precision(3);
+  if (bytes >= 1024.0 * 1024 * 1024)
+    out << bytes / (1024.0 * 1024 * 1024) << " GB";
+  else
+    out << bytes / (1024.0 * 1024) << " MB";
+  return out.str();
+}
+
+// Refuses, before the fit, logs whose fit would not fit in --max-memory (or the memory
+// available now, which the logs already read do not need again).
+void CheckMemory(const IdentifyArgs& a, const std::vector<StageLog>& logs,
+                 const std::vector<const std::vector<StageLog>*>& held, const ParameterSpec& spec) {
+  const bool available = a.max_memory == "available";
+  const double limit =
+      available ? AvailableMemory_bytes() : ParseBytes(a.max_memory, "--max-memory");
+  if (!(limit > 0)) return;  // unknown: nothing to check against
+  const double fit = IdentifyMemory_bytes(logs, spec, a.options);
+  double samples = 0.0, read = 0.0;
+  for (const StageLog& log : logs) samples += double(log.size());
+  for (const auto* set : held)
+    for (const StageLog& log : *set)
+      read += double(log.size()) * (3 * sizeof(double) + sizeof(int));
+  const double need = available ? fit : fit + read;
+  if (need <= limit) return;
+  std::ostringstream why;
+  why.precision(3);
+  why << "the fit of " << samples << " samples would take about " << Bytes(need)
+      << (available ? "" : " with the logs read (" + Bytes(read) + ")") << ", more than "
+      << (available ? "the " + Bytes(limit) + " of memory available (MemAvailable)"
+                    : "--max-memory " + a.max_memory)
+      << "; fit a shorter or decimated log, free memory, or raise --max-memory";
+  throw InvalidArgument(why.str());
 }
 
 // Measured against simulated, the residual, and the measured loop against the model's.
@@ -88,6 +162,9 @@ void Run(IdentifyArgs a) {
   a.options.model.input_hold = ParseInputHold(a.input_hold);
   a.options.progress_stream = &std::cerr;
   a.options.Validate();
+  a.gaps.handling = ParseGapHandling(a.gap_handling);
+  a.gaps.min_segment_samples = a.read.min_samples;
+  a.gaps.Validate();
   const ParameterSpec spec = BuildSpec(a);
   // Every file is read and checked before the fit, so a bad validation log fails fast.
   std::vector<StageLog> logs, validation;
@@ -96,7 +173,23 @@ void Run(IdentifyArgs a) {
   std::vector<StageLog> periodic_logs;
   for (const std::string& file : a.validate_periodic)
     periodic_logs.push_back(ReadStageLog(file, a.read));
+  // Gaps: the fit logs as --gaps says; a prediction from the input alone cannot restart after
+  // a gap, so validation logs are only refused or noted.
+  // Gaps integrated through are warnings; split ones, notes.
+  std::vector<std::string> gap_notes, gap_warnings;
+  logs = HandleGaps(std::move(logs), a.gaps,
+                    a.gaps.handling == GapHandling::kIgnore ? &gap_warnings : &gap_notes);
+  GapOptions through = a.gaps;
+  if (through.handling == GapHandling::kSplit) {
+    through.handling = GapHandling::kIgnore;
+    through.ignored_because =
+        "a validation log is predicted from its input alone, so it is not split; --gaps refuse "
+        "refuses it";
+  }
+  for (auto* set : {&validation, &periodic_logs})
+    *set = HandleGaps(std::move(*set), through, &gap_warnings);
   for (const auto* set : {&logs, &validation, &periodic_logs}) CheckInputUnits(*spec.model, *set);
+  CheckMemory(a, logs, {&logs, &validation, &periodic_logs}, spec);
   if (!a.report_dir.empty() && !GnuplotAvailable())
     throw InvalidArgument("--report needs gnuplot, which is not installed (gnuplot-nox)");
   if (!a.report_dir.empty()) CreateOutputDirectory(a.report_dir, "--report");
@@ -119,6 +212,7 @@ void Run(IdentifyArgs a) {
     validation_fits.back().initial_state_reason = reason;
   }
   std::vector<std::string>& warnings = result.diagnostics.warnings;
+  for (const std::string& w : gap_warnings) warnings.push_back(w);
   for (const std::string& w : ValidationWarnings(result, spec, validation_fits))
     warnings.push_back(w);
   if (result.logs.front().rmse_m > result.linear.logs.front().rmse_m)
@@ -142,6 +236,10 @@ void Run(IdentifyArgs a) {
                 << p.period_change_m << " m RMS); its RMSE includes a transient\n";
   }
 
+  fit["gaps"] = nlohmann::json::array();
+  for (const auto* list : {&gap_notes, &gap_warnings})
+    for (const std::string& text : *list) fit["gaps"].push_back(text);
+  for (const std::string& note : gap_notes) std::cerr << "pzt: note: " << note << "\n";
   if (!result.identifiability_note.empty())
     std::cerr << "pzt: note: " << result.identifiability_note << "\n";
   for (const LogFit& f : result.logs)
@@ -208,6 +306,19 @@ void RegisterIdentify(CLI::App& app) {
       ->capture_default_str();
   c->add_option("--skip-samples", args->options.skip_samples,
                 "Simulate but do not fit the first N samples of every log (a transient)")
+      ->capture_default_str();
+  c->add_option("--gaps", args->gap_handling,
+                "Time steps above --gap-factor times the median (lost rows, a paused\n"
+                "recording): split (fit the segments between gaps as separate logs sharing the\n"
+                "parameters, each after a gap with its own estimated initial state; segments\n"
+                "shorter than 20 samples are left out), refuse (exit 2 naming the file and\n"
+                "line), or ignore (integrate through, the input interpolated across the gap).\n"
+                "Validation logs are never split: split notes their gaps. fit.json \"gaps\"\n"
+                "says what was found and done")
+      ->capture_default_str();
+  c->add_option("--gap-factor", args->gaps.gap_factor,
+                "A time step above this many times the log's median step is a gap (5: up to\n"
+                "four consecutive dropped rows are integrated through)")
       ->capture_default_str();
   c->add_option("--time-col", args->read.time_column,
                 "Time column, header name or 1-based index (default: t_s, time, ...)");
@@ -276,6 +387,13 @@ void RegisterIdentify(CLI::App& app) {
                 "benchmark's multisine test), predicted as that steady state: the input repeated, "
                 "warm-up periods from rest until two periods agree; fit.json "
                 "\"validation_periodic\"");
+  c->add_option("--max-memory", args->max_memory,
+                "Refuse, before the fit, logs whose fit would take more memory than this (2G,\n"
+                "500M, bytes) with the logs read, or 'available': more than the memory\n"
+                "available now (MemAvailable). The fit takes about 100 bytes per sample, ~300\n"
+                "with --free delay and ~550 with a robust --loss (docs/identify.md, \"Long\n"
+                "logs\")")
+      ->capture_default_str();
   c->add_option("--out", args->out_json, "Write the fit to this JSON file");
   c->add_option("--report", args->report_dir,
                 "Write PNG plots (measured vs model, residual, loops) to this directory");

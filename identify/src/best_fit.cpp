@@ -103,7 +103,7 @@ void GlobalSearch::RefineSteps() {
       break;  // the finer steps cannot simulate the fit: keep the steps it was fitted with
     }
     if (worst <= 1.0) break;
-    refined_sets_.push_back(solver_.MakeLogSet(1));
+    refined_sets_.push_back(solver_.full());  // the same samples, shared
     refined_sets_.back().model = finer;
     // A polish, not a start: it counts in total_iterations, not in starts.
     std::unique_ptr<Run> polished =

@@ -24,6 +24,7 @@ json LogFitToJson(const Model& model, const LogFit& f) {
             {"drift_m_per_s", f.drift_m_per_s},
             {"delay_s", f.delay_s},
             {"initial_state", state}};
+  if (!f.segment.empty()) j["segment"] = f.segment;
   if (f.noise_m > 0) {
     j["noise_m"] = f.noise_m;
     j["residual_lag1"] = f.residual_lag1;

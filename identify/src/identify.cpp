@@ -90,6 +90,11 @@ InitialStateKind ChooseInitialState(const StageLog& log, InitialStateChoice choi
     case InitialStateChoice::kAuto:
       break;
   }
+  if (log.after_gap) {
+    say("auto: this segment starts after a gap in the time column, mid-run, so its state at the "
+        "first sample is estimated (estimate)");
+    return InitialStateKind::kEstimate;
+  }
   const auto [lo, hi] = std::minmax_element(log.u_V.begin(), log.u_V.end());
   const double range = std::max({*hi - *lo, std::abs(*hi), std::abs(*lo), 1e-300});
   const double u0 = log.u_V.front();
@@ -131,6 +136,7 @@ std::vector<double> PredictOutput(const Model& model, const std::vector<double>&
 LogFit ScoreFit(const StageLog& log, const std::vector<double>& prediction, size_t skip) {
   LogFit fit;
   fit.file = log.file;
+  fit.segment = log.segment;
   fit.samples = log.size();
   skip = std::min(skip, log.size() - 1);
   const double n = double(log.size() - skip);
@@ -165,6 +171,23 @@ LogFit EvaluateOnLog(const Model& model, const std::vector<double>& values, cons
   fit.state0.assign(model.InitialStates().size(), 0.0);
   if (prediction_m) *prediction_m = std::move(prediction);
   return fit;
+}
+
+double IdentifyMemory_bytes(const std::vector<StageLog>& logs, const ParameterSpec& spec,
+                            const IdentifyOptions& options) {
+  // Per sample: the solver's input (t, u) 16, the scoring's prediction, simulated output and
+  // rate, residual and the step check's two predictions ~56, vector growth and the allocator's
+  // slack ~24. A free delay keeps the simulated output and its rate as Jets (up to 12 doubles
+  // each); a robust loss, Ceres' per-sample Jacobian (both blocks, before and after the
+  // manifold, the solver's copy and its QR: ~ 4 x 14 doubles) and residual vectors.
+  constexpr double kBase_bytes = 96.0, kDelay_bytes = 2 * 12 * 8.0, kRobust_bytes = 4 * 14 * 8.0;
+  constexpr double kFixed_bytes = 64e6;  // the program, Ceres, the decimated screening copies
+  double samples = 0.0;
+  for (const StageLog& log : logs) samples += double(log.size());
+  double per_sample = kBase_bytes;
+  if (spec.nuisance[kDelay].free) per_sample += kDelay_bytes;
+  if (options.loss != LossKind::kNone) per_sample += kRobust_bytes;
+  return kFixed_bytes + samples * per_sample;
 }
 
 LinearBaseline FitLinearBaseline(const std::vector<StageLog>& logs,

@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cmath>
 #include <map>
+#include <sstream>
 
 #include "pzt/core/errors.hpp"
 #include "pzt/core/parse.hpp"
@@ -185,6 +186,166 @@ StageLog ReadStageLog(const std::string& path, const LogReadOptions& options) {
   }
   CheckStageLog(log, options.min_samples);
   return log;
+}
+
+GapHandling ParseGapHandling(const std::string& name) {
+  for (GapHandling g : {GapHandling::kSplit, GapHandling::kRefuse, GapHandling::kIgnore})
+    if (GapHandlingName(g) == name) return g;
+  throw InvalidArgument("unknown --gaps '" + name + "'; valid: split, refuse, ignore");
+}
+
+std::string GapHandlingName(GapHandling handling) {
+  switch (handling) {
+    case GapHandling::kSplit:
+      return "split";
+    case GapHandling::kRefuse:
+      return "refuse";
+    case GapHandling::kIgnore:
+      return "ignore";
+  }
+  return "?";
+}
+
+void GapOptions::Validate() const {
+  if (!(gap_factor > 1 && std::isfinite(gap_factor)))
+    ThrowViolation("--gap-factor", gap_factor, "> 1 (a gap is a step this many times the median)");
+  if (min_segment_samples < 3)
+    ThrowViolation("GapOptions::min_segment_samples", min_segment_samples, ">= 3");
+}
+
+std::vector<TimeGap> FindTimeGaps(const StageLog& log, double gap_factor) {
+  std::vector<TimeGap> gaps;
+  const double median = log.MedianInterval_s();
+  if (!(median > 0)) return gaps;
+  for (size_t i = 1; i < log.size(); ++i) {
+    const double step = log.t_s[i] - log.t_s[i - 1];
+    // Relative 1e-9: four dropped rows of a 10 kHz log (0.3005 - 0.3) are 5x, not a gap.
+    if (step > gap_factor * median * (1.0 + 1e-9))
+      gaps.push_back({i, i < log.line.size() ? log.line[i] : 0, step, median});
+  }
+  return gaps;
+}
+
+namespace {
+
+// 3 significant digits in s, ms or us.
+std::string Duration(double seconds) {
+  std::ostringstream out;
+  out.precision(3);
+  const double a = std::abs(seconds);
+  if (a >= 1.0 || a == 0.0)
+    out << seconds << " s";
+  else if (a >= 1e-3)
+    out << seconds * 1e3 << " ms";
+  else
+    out << seconds * 1e6 << " us";
+  return out.str();
+}
+
+std::string Where(const StageLog& log, size_t i) {
+  std::ostringstream out;
+  out.precision(6);
+  if (i < log.line.size() && log.line[i] > 0) out << "line " << log.line[i] << ", ";
+  out << "sample " << i + 1 << " (t = " << log.t_s[i] << " s)";
+  return out.str();
+}
+
+}  // namespace
+
+std::string DescribeGap(const StageLog& log, const TimeGap& gap) {
+  std::ostringstream out;
+  out.precision(3);
+  out << Where(log, gap.index) << ": a time step of " << Duration(gap.step_s) << ", "
+      << gap.step_s / gap.median_step_s << "x the median step of " << Duration(gap.median_step_s);
+  return out.str();
+}
+
+std::vector<StageLog> SplitAtGaps(const StageLog& log, const std::vector<TimeGap>& gaps,
+                                  size_t min_segment_samples) {
+  if (gaps.empty()) return {log};
+  std::vector<StageLog> segments;
+  std::vector<size_t> cuts = {0};
+  for (const TimeGap& g : gaps) cuts.push_back(g.index);
+  cuts.push_back(log.size());
+  for (size_t s = 0; s + 1 < cuts.size(); ++s) {
+    const size_t begin = cuts[s], end = cuts[s + 1];
+    if (end - begin < min_segment_samples) continue;
+    StageLog segment;
+    segment.file = log.file;
+    segment.input_unit = log.input_unit;
+    segment.input_label = log.input_label;
+    segment.after_gap = s > 0;
+    auto part = [&](const auto& v) {
+      using V = std::decay_t<decltype(v)>;
+      return v.size() == log.size() ? V(v.begin() + begin, v.begin() + end) : V();
+    };
+    segment.t_s = part(log.t_s);
+    segment.u_V = part(log.u_V);
+    segment.y_m = part(log.y_m);
+    segment.line = part(log.line);
+    std::ostringstream what;
+    what << "samples " << begin + 1 << "-" << end;
+    if (!segment.line.empty() && segment.line.front() > 0)
+      what << " (lines " << segment.line.front() << "-" << segment.line.back() << ")";
+    if (s > 0) what << ", after a gap of " << Duration(gaps[s - 1].step_s);
+    segment.segment = what.str();
+    segments.push_back(std::move(segment));
+  }
+  return segments;
+}
+
+std::vector<StageLog> HandleGaps(std::vector<StageLog> logs, const GapOptions& options,
+                                 std::vector<std::string>* notes) {
+  options.Validate();
+  std::vector<StageLog> handled;
+  for (StageLog& log : logs) {
+    const std::vector<TimeGap> gaps = FindTimeGaps(log, options.gap_factor);
+    if (gaps.empty()) {
+      handled.push_back(std::move(log));
+      continue;
+    }
+    std::ostringstream what;
+    what << log.file << ": " << gaps.size() << (gaps.size() == 1 ? " gap" : " gaps")
+         << " in the time column (steps above " << options.gap_factor
+         << "x the median, --gap-factor): " << DescribeGap(log, gaps.front());
+    if (gaps.size() > 1)
+      what << "; the largest " << [&] {
+        const TimeGap* largest = &gaps.front();
+        for (const TimeGap& g : gaps)
+          if (g.step_s > largest->step_s) largest = &g;
+        return DescribeGap(log, *largest);
+      }();
+    if (options.handling == GapHandling::kRefuse)
+      throw InputError(log.file, gaps.front().line, "time",
+                       DescribeGap(log, gaps.front()) + " (" + std::to_string(gaps.size()) +
+                           (gaps.size() == 1 ? " gap" : " gaps") +
+                           " in this log; --gaps split fits the segments between gaps with "
+                           "their own initial states, --gaps ignore integrates through them)");
+    if (options.handling == GapHandling::kIgnore) {
+      what << "; integrated through with the input interpolated across "
+           << (gaps.size() == 1 ? "it" : "them") << " (" << options.ignored_because << ")";
+      if (notes) notes->push_back(what.str());
+      handled.push_back(std::move(log));
+      continue;
+    }
+    std::vector<StageLog> segments = SplitAtGaps(log, gaps, options.min_segment_samples);
+    what << "; split into " << segments.size() << " segment" << (segments.size() == 1 ? "" : "s")
+         << " fitted as separate logs sharing the model's parameters, each after a gap with its "
+            "own initial state (--gaps split)";
+    const size_t left_out = gaps.size() + 1 - segments.size();
+    if (left_out > 0)
+      what << "; " << left_out << " segment" << (left_out == 1 ? "" : "s") << " shorter than "
+           << options.min_segment_samples << " samples left out";
+    if (segments.empty())
+      throw InputError(log.file, gaps.front().line, "time",
+                       "every segment between its " + std::to_string(gaps.size()) +
+                           " time gaps is shorter than " +
+                           std::to_string(options.min_segment_samples) + " samples (" +
+                           DescribeGap(log, gaps.front()) + "); --gaps ignore fits it whole");
+    if (notes) notes->push_back(what.str());
+    for (StageLog& s : segments) handled.push_back(std::move(s));
+  }
+  return handled;
 }
 
 void WriteStageLog(const std::string& path, const StageLog& log) {

@@ -166,18 +166,22 @@ std::vector<double> StartSolver::NuisanceSI(const Run& run, size_t l) const {
 LogSet StartSolver::MakeLogSet(size_t stride) const {
   LogSet set;
   set.model = model_options_;
-  for (const StageLog& log : logs_) {
-    StageLog d;
-    d.file = log.file;
+  auto inputs = std::make_shared<std::vector<SampledSignal>>();
+  auto decimated = std::make_shared<std::vector<std::vector<double>>>(logs_.size());
+  inputs->reserve(logs_.size());
+  for (size_t l = 0; l < logs_.size(); ++l) {
+    const StageLog& log = logs_[l];
+    std::vector<double> t, u;
     for (size_t i = 0; i < log.size(); i += stride) {
-      d.t_s.push_back(log.t_s[i]);
-      d.u_V.push_back(log.u_V[i]);
-      d.y_m.push_back(log.y_m[i]);
+      t.push_back(log.t_s[i]);
+      u.push_back(log.u_V[i]);
+      if (stride > 1) (*decimated)[l].push_back(log.y_m[i]);
     }
-    set.logs.push_back(std::move(d));
+    inputs->emplace_back(std::move(t), std::move(u), log.file);
+    set.y_m.push_back(stride > 1 ? &(*decimated)[l] : &log.y_m);
   }
-  set.inputs.reserve(set.logs.size());
-  for (const StageLog& log : set.logs) set.inputs.emplace_back(log.t_s, log.u_V, log.file);
+  set.inputs = std::move(inputs);
+  if (stride > 1) set.decimated_y_m = std::move(decimated);
   set.skip = (options_.skip_samples + stride - 1) / stride;
   return set;
 }
@@ -229,12 +233,13 @@ std::unique_ptr<Run> StartSolver::Solve(const LogSet& set,
   ceres::Problem::Options problem_options;
   run->problem = std::make_unique<ceres::Problem>(problem_options);
   ceres::Problem& problem = *run->problem;
-  for (size_t l = 0; l < set.logs.size(); ++l) {
-    LogCostSpec cost_spec{
-        &set.inputs[l], &set.logs[l].y_m, SimulationInput{&set.inputs[l], kind[l], &set.model},
-        with_delay_,    set.skip,         model_options_.free_parameters};
+  for (size_t l = 0; l < set.size(); ++l) {
+    const SampledSignal* input = &(*set.inputs)[l];
+    LogCostSpec cost_spec{input,       set.y_m[l], SimulationInput{input, kind[l], &set.model},
+                          with_delay_, set.skip,   model_options_.free_parameters};
     for (size_t i = kNuisanceBase; i < Q_; ++i)
       cost_spec.differentiated.push_back(spec_.NuisanceFree(i, kind[l]));
+    cost_spec.reduced = !loss_;  // a robust loss weighs single samples
     ceres::CostFunction* cost = model_.MakeCost(cost_spec);
     if (loss_) cost = new PerSampleLoss(cost, loss_);
     problem.AddResidualBlock(cost, nullptr, run->physical.data(), run->nuisance[l].data());
@@ -243,7 +248,7 @@ std::unique_ptr<Run> StartSolver::Solve(const LogSet& set,
       problem, run->physical, spec_.physical,
       [&](int i) { return spec_.physical[i].free && i != held; },
       [&](int i, double v) { return ToSolver(params_[i], v); });
-  for (size_t l = 0; l < set.logs.size(); ++l)
+  for (size_t l = 0; l < set.size(); ++l)
     Constrain(
         problem, run->nuisance[l], spec_.nuisance,
         [&](int i) { return spec_.NuisanceFree(i, kind[l]); },

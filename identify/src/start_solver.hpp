@@ -22,11 +22,15 @@ double Seconds(Clock::time_point since);
 
 // The logs a start is solved on: the logs themselves, or every stride-th sample of them for
 // the screening of starts (docs/identify.md, "Global search").
+// Copies of a set share its samples (the step refinement's sets differ only in the model
+// options), and the full set reads the logs' outputs where they are: a long log is held once.
 struct LogSet {
-  std::vector<StageLog> logs;
-  std::vector<SampledSignal> inputs;
+  std::shared_ptr<const std::vector<SampledSignal>> inputs;  // per log
+  std::vector<const std::vector<double>*> y_m;               // per log: the measured output
+  std::shared_ptr<const std::vector<std::vector<double>>> decimated_y_m;  // y_m's, if strided
   size_t skip = 0;
   ModelOptions model;
+  size_t size() const { return y_m.size(); }
 };
 
 // One start: the parameter blocks Ceres works on, and the problem that owns the costs.

@@ -1,21 +1,33 @@
 // Writes the generated logs of datasets/generated: every excitation of generate.hpp from the
 // thesis parameters, 10 kHz, 10 nm noise, with the truth beside them.
 //   pzt_make_identify_logs OUTPUT_DIR
+// or one long log of the thesis triangle (10 kHz, 10 nm noise, at rest at the start) for the
+// memory and speed measurements of scripts/identify_long.sh:
+//   pzt_make_identify_logs --long FILE DURATION_S
 
 #include <filesystem>
 #include <iostream>
+#include <string>
 
 #include "pzt/core/json_io.hpp"
 #include "pzt/identify/generate.hpp"
 
 int main(int argc, char** argv) {
-  if (argc != 2) {
-    std::cerr << "usage: pzt_make_identify_logs OUTPUT_DIR\n";
+  using namespace pzt::identify;
+  const bool long_log = argc == 4 && std::string(argv[1]) == "--long";
+  if (argc != 2 && !long_log) {
+    std::cerr << "usage: pzt_make_identify_logs OUTPUT_DIR\n"
+                 "       pzt_make_identify_logs --long FILE DURATION_S\n";
     return 2;
   }
-  using namespace pzt::identify;
   const std::string dir = argv[1];
   try {
+    if (long_log) {
+      GenerateOptions o;
+      o.duration_s = std::stod(argv[3]);
+      WriteStageLog(argv[2], GenerateLog(pzt::StageParams{}, o));
+      return 0;
+    }
     std::filesystem::create_directories(dir);
     const pzt::StageParams truth;
     nlohmann::json manifest = {{"model", "piezo-stage"},

@@ -86,4 +86,35 @@ TEST(identify_IdentifyCli, BadInputExitsTwoAndWritesNothing) {
   EXPECT_FALSE(std::filesystem::exists(fit));
 }
 
+// The shipped triangle log (3,001 samples at 10 kHz) with the 20 rows around its peak at
+// t = 0.1 s taken out: a 2.1 ms gap before file line 992 of the new file. Refused with --gaps
+// refuse (exit 2, the file and line named, nothing written); split by default into two fitted
+// segments.
+TEST(identify_IdentifyCli, AGapIsSplitByDefaultAndRefusedByOption) {
+  const std::string log = ::testing::TempDir() + "/pzt_identify_gap.csv";
+  {
+    std::ifstream in(kData + "triangle.csv");
+    std::ofstream out(log);
+    std::string line;
+    for (int number = 1; std::getline(in, line); ++number)
+      if (number < 992 || number > 1011) out << line << "\n";
+  }
+  const std::string fit = ::testing::TempDir() + "/pzt_identify_gap.json";
+  std::filesystem::remove(fit);
+  const CommandResult refused = Pzt("identify " + log + " --gaps refuse --out " + fit);
+  EXPECT_EQ(refused.code, 2);
+  EXPECT_NE(refused.err.find(log + ":992"), std::string::npos) << refused.err;
+  EXPECT_NE(refused.err.find("2.1 ms, 21x the median step"), std::string::npos) << refused.err;
+  EXPECT_FALSE(std::filesystem::exists(fit));
+
+  const CommandResult split = Pzt("identify " + log + " --screening-starts 0 --out " + fit);
+  ASSERT_EQ(split.code, 0) << split.err;
+  EXPECT_NE(split.err.find("split into 2 segments"), std::string::npos) << split.err;
+  const nlohmann::json j = pzt::ReadJsonFile(fit);
+  ASSERT_EQ(j["gaps"].size(), 1u);
+  ASSERT_EQ(j["logs"].size(), 2u);
+  EXPECT_NE(j["logs"][1]["segment"].get<std::string>().find("lines 992-2982"), std::string::npos);
+  EXPECT_EQ(j["logs"][1]["initial_state"]["kind"], "estimate");
+}
+
 }  // namespace

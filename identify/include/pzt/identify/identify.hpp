@@ -69,6 +69,7 @@ struct IdentifyOptions {
 
 struct LogFit {
   std::string file;
+  std::string segment;  // StageLog::segment: which part of the file (after a split at gaps)
   size_t samples = 0;
   size_t fitted_samples = 0;  // fit logs: those the cost fitted (not skipped)
   double rmse_m = 0.0, max_abs_error_m = 0.0;
@@ -129,7 +130,8 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
 
 // The initial-state kind for a log under `choice`, and why (for the output). auto: zero-history
 // when the first input is far from 0 relative to the input range (the log starts with a jump
-// from a stage at rest at 0 V), else rest.
+// from a stage at rest at 0 V), estimate for a segment after a time gap (the stage was moving),
+// else rest.
 InitialStateKind ChooseInitialState(const StageLog& log, InitialStateChoice choice,
                                     std::string* reason);
 
@@ -146,6 +148,14 @@ std::vector<double> PredictOutput(const Model& model, const std::vector<double>&
                                   const StageLog& log, const std::vector<double>& nuisance,
                                   InitialStateKind kind, const ModelOptions& options);
 LogFit ScoreFit(const StageLog& log, const std::vector<double>& prediction_m, size_t skip = 0);
+
+// The peak memory Identify takes on these logs [bytes], from the samples and what the fit
+// holds per sample (docs/identify.md, "Long logs"): the solver's copy of the input, the
+// predictions of the scoring and diagnostics, with a free delay the simulated outputs with
+// their derivatives, and with a robust loss the per-sample Jacobian Ceres then needs. The logs
+// themselves are not counted (the caller holds them). Measured by scripts/identify_long.sh.
+double IdentifyMemory_bytes(const std::vector<StageLog>& logs, const ParameterSpec& spec,
+                            const IdentifyOptions& options);
 
 LinearBaseline FitLinearBaseline(const std::vector<StageLog>& logs,
                                  const std::vector<StageLog>& validation);

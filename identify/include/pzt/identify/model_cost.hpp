@@ -21,9 +21,11 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <memory>
 #include <vector>
 
 #include <ceres/ceres.h>
+#include <Eigen/QR>
 
 #include "pzt/core/scalar.hpp"
 #include "pzt/identify/model.hpp"
@@ -58,6 +60,47 @@ struct LogCostSpec {
   // Which of the model's parameters, then its initial states, the fit estimates (empty: all).
   // Only those are carried through the simulation as Jet slots; the others get zero columns.
   std::vector<bool> differentiated = {};
+  // The log's residuals reduced to a few by an orthogonal transformation (ReducedRows): Ceres
+  // then holds a Jacobian of a few rows, not one per sample (memory; docs/identify.md, "Long
+  // logs"). The cost, and the Gauss-Newton matrix and gradient, are those of the samples'
+  // residuals (exactly, up to rounding). Not with a robust loss, which weighs single samples.
+  bool reduced = false;
+};
+
+// The residuals r and Jacobian J of a log's samples, fed row by row, reduced to R = the upper
+// triangle of the QR factorisation of [J r]: with R = [R_J q], ||r + J dx||^2 = ||q + R_J dx||^2
+// for every step dx, so a least-squares solver sees the same cost, Gauss-Newton matrix
+// J'J = R_J'R_J and gradient J'r = R_J'q from kColumns + 1 rows. Rows are taken in blocks
+// (a Householder QR of the block stacked under the R so far), so memory does not grow with
+// the log.
+template <int kColumns>
+class ReducedRows {
+ public:
+  static constexpr int kRows = kColumns + 1;
+  ReducedRows() : stack_(kRows + kBlock, kRows) { stack_.setZero(); }
+  // Where the next sample's Jacobian row (kColumns entries) and then its residual go.
+  double* NextRow() {
+    if (pending_ == kBlock) Reduce();
+    return stack_.row(kRows + pending_++).data();
+  }
+  // R: row k holds the reduced problem's Jacobian row k, then its residual.
+  const Eigen::Matrix<double, kRows, kRows> Finish() {
+    Reduce();
+    return stack_.topRows(kRows);
+  }
+
+ private:
+  static constexpr int kBlock = 256;
+  void Reduce() {
+    if (pending_ == 0) return;
+    qr_.compute(stack_.topRows(kRows + pending_));
+    stack_.topRows(kRows) = qr_.matrixQR().topRows(kRows).template triangularView<Eigen::Upper>();
+    pending_ = 0;
+  }
+  // The R so far (kRows rows), then up to kBlock sample rows not yet reduced.
+  Eigen::Matrix<double, Eigen::Dynamic, kRows, Eigen::RowMajor> stack_;
+  Eigen::HouseholderQR<Eigen::Matrix<double, Eigen::Dynamic, kRows>> qr_;
+  int pending_ = 0;
 };
 
 // x at `time` from samples and slopes by cubic Hermite interpolation, so that a delay is a
@@ -132,9 +175,11 @@ class ModelCost final : public ceres::CostFunction {
   static constexpr int kParameters = Equations::kParameters, kStates = Equations::kStates;
   static constexpr int kNuisance = kNuisanceBase + kStates;
   static constexpr int kSlots = kParameters + kStates;
+  static constexpr int kColumns = kParameters + kNuisance;  // of the Jacobian, both blocks
+  using Reduced = ReducedRows<kColumns>;
 
   ModelCost(const Model* model, const LogCostSpec& spec) : model_(model), spec_(spec) {
-    set_num_residuals(static_cast<int>(spec.y_m->size()));
+    set_num_residuals(spec.reduced ? Reduced::kRows : static_cast<int>(spec.y_m->size()));
     mutable_parameter_block_sizes()->push_back(kParameters);
     mutable_parameter_block_sizes()->push_back(kNuisance);
     for (int k = 0; k < kSlots; ++k) {
@@ -187,6 +232,11 @@ class ModelCost final : public ceres::CostFunction {
     double* j_params = jacobians ? jacobians[0] : nullptr;
     double* j_nuisance = jacobians ? jacobians[1] : nullptr;
     bool finite = true;
+    // Reduced: the samples' rows go to `reduced` (with a Jacobian) or their squares to
+    // sum_squares (the cost alone), and Finish writes the few rows Ceres sees.
+    std::unique_ptr<Reduced> reduced;
+    if (spec_.reduced && jacobians) reduced = std::make_unique<Reduced>();
+    double sum_squares = 0.0;
     // Residual i, weighted by `weight`, from the modelled output at t_i - delay and its slope
     // there; weight_rate = d weight / d delay.
     auto emit = [&](size_t i, const T& modelled, double slope, double weight = 1.0,
@@ -196,25 +246,37 @@ class ModelCost final : public ceres::CostFunction {
       finite = finite && std::isfinite(prediction);
       if (i < spec_.skip_samples) weight = weight_rate = 0.0;
       const double error = (y[i] - prediction) * kResidualPerMetre;
-      residuals[i] = weight * error;
       const double d = -weight * kResidualPerMetre;  // d residual / d prediction
-      if (j_params)
-        for (int k = 0; k < kParameters; ++k)
-          j_params[i * kParameters + k] = d * Derivative(modelled, slot_[k]);
-      if (j_nuisance) {
-        double* row = j_nuisance + i * kNuisance;
-        row[kOffset] = d * kNuisanceUnit[kOffset];
-        row[kDrift] = d * kNuisanceUnit[kDrift] * drift_time;
-        row[kDelay] = kNuisanceUnit[kDelay] * (-d * slope + weight_rate * error);
+      // The sample's Jacobian row: the parameters' entries, then the nuisance block's.
+      auto write_row = [&](double* params_row, double* nuisance_row) {
+        if (params_row)
+          for (int k = 0; k < kParameters; ++k) params_row[k] = d * Derivative(modelled, slot_[k]);
+        if (!nuisance_row) return;
+        nuisance_row[kOffset] = d * kNuisanceUnit[kOffset];
+        nuisance_row[kDrift] = d * kNuisanceUnit[kDrift] * drift_time;
+        nuisance_row[kDelay] = kNuisanceUnit[kDelay] * (-d * slope + weight_rate * error);
         for (int k = 0; k < kStates; ++k)
-          row[kNuisanceBase + k] = d * Derivative(modelled, slot_[kParameters + k]);
+          nuisance_row[kNuisanceBase + k] = d * Derivative(modelled, slot_[kParameters + k]);
+      };
+      if (spec_.reduced) {
+        if (!reduced) {
+          sum_squares += weight * error * weight * error;
+          return;
+        }
+        double* row = reduced->NextRow();
+        write_row(row, row + kParameters);
+        row[kColumns] = weight * error;
+        return;
       }
+      residuals[i] = weight * error;
+      write_row(j_params ? j_params + i * kParameters : nullptr,
+                j_nuisance ? j_nuisance + i * kNuisance : nullptr);
     };
     const SimulationInput& in = spec_.simulation;
     if (!spec_.with_delay && base[kDelay] == 0.0) {
       const bool ok = Equations::Simulate(
           p, in, state0, [&](size_t i, const T& yi, const T& vi) { emit(i, yi, ScalarValue(vi)); });
-      return ok && finite;
+      return ok && finite && WriteReduced(reduced.get(), sum_squares, residuals, jacobians);
     }
     // Reused between calls: a fresh 10k-sample Jet buffer per evaluation costs page faults.
     thread_local std::vector<T> x, rate;
@@ -232,7 +294,30 @@ class ModelCost final : public ceres::CostFunction {
       emit(i, InterpolateOutput(t, x, rate, time), InterpolatedSlope(t, x, rate, time), weight,
            weight_rate);
     }
-    return finite;
+    return finite && WriteReduced(reduced.get(), sum_squares, residuals, jacobians);
+  }
+
+  // A reduced cost's rows for Ceres: R's (with a Jacobian), else one residual with the cost.
+  bool WriteReduced(Reduced* reduced, double sum_squares, double* residuals,
+                    double** jacobians) const {
+    if (!spec_.reduced) return true;
+    if (!reduced) {
+      std::fill(residuals, residuals + Reduced::kRows, 0.0);
+      residuals[0] = std::sqrt(sum_squares);
+      return std::isfinite(residuals[0]);
+    }
+    const Eigen::Matrix<double, Reduced::kRows, Reduced::kRows> r = reduced->Finish();
+    for (int row = 0; row < Reduced::kRows; ++row) {
+      residuals[row] = r(row, kColumns);
+      for (int k = 0; k < kColumns; ++k) {
+        const bool physical = k < kParameters;
+        double* j = jacobians[physical ? 0 : 1];
+        if (j)
+          j[row * (physical ? kParameters : kNuisance) + (physical ? k : k - kParameters)] =
+              r(row, k);
+      }
+    }
+    return r.allFinite();
   }
 
   const Model* model_;
