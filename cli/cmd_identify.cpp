@@ -112,8 +112,9 @@ void CheckMemory(const IdentifyArgs& a, const std::vector<StageLog>& logs,
       available ? AvailableMemory_bytes() : ParseBytes(a.max_memory, "--max-memory");
   if (!(limit > 0)) return;  // unknown: nothing to check against
   const double fit = IdentifyMemory_bytes(logs, spec, a.options);
-  double samples = 0.0, read = 0.0;
-  for (const StageLog& log : logs) samples += double(log.size());
+  size_t samples = 0;
+  double read = 0.0;
+  for (const StageLog& log : logs) samples += log.size();
   for (const auto* set : held)
     for (const StageLog& log : *set)
       read += double(log.size()) * (3 * sizeof(double) + sizeof(int));

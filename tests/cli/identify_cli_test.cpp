@@ -117,4 +117,15 @@ TEST(identify_IdentifyCli, AGapIsSplitByDefaultAndRefusedByOption) {
   EXPECT_EQ(j["logs"][1]["initial_state"]["kind"], "estimate");
 }
 
+TEST(identify_IdentifyCli, AFitThatWouldNotFitInMaxMemoryIsRefusedUpFront) {
+  const std::string fit = ::testing::TempDir() + "/pzt_identify_memory.json";
+  std::filesystem::remove(fit);
+  const CommandResult r = Pzt("identify " + kData + "triangle.csv --max-memory 20M --out " + fit);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("the fit of 3001 samples would take about"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("more than --max-memory 20M"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(fit));
+  EXPECT_EQ(Pzt("identify " + kData + "triangle.csv --max-memory 2x").code, 2);
+}
+
 }  // namespace
