@@ -391,9 +391,9 @@ void RegisterIdentify(CLI::App& app) {
   c->add_option("--max-memory", args->max_memory,
                 "Refuse, before the fit, logs whose fit would take more memory than this (2G,\n"
                 "500M, bytes) with the logs read, or 'available': more than the memory\n"
-                "available now (MemAvailable). The fit takes about 100 bytes per sample, ~300\n"
-                "with --free delay and ~550 with a robust --loss (docs/identify.md, \"Long\n"
-                "logs\")")
+                "available now (MemAvailable). Measured: 89 bytes per sample with the log on a\n"
+                "10M-sample log, 135 on 1M (docs/identify.md, \"Long logs\"); the estimate\n"
+                "allows ~125, ~320 with --free delay and ~570 with a robust --loss")
       ->capture_default_str();
   c->add_option("--out", args->out_json, "Write the fit to this JSON file");
   c->add_option("--report", args->report_dir,
