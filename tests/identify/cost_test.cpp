@@ -166,5 +166,50 @@ TEST(identify_PerSampleLoss, CostIsTheSumOfTheLossAndItsGradientExact) {
   EXPECT_GT(loss_sum, 0);
 }
 
+// The reduced cost (15 rows, ReducedRows) against the per-sample one on the same log, away from
+// the truth and with a free delay's interpolation: the same cost, and the same Gauss-Newton
+// matrix J'J and gradient J'r, which are all a least-squares solver and the covariance use.
+TEST(identify_ReducedRows, SameCostNormalMatrixAndGradientAsEverySample) {
+  const StageLog log = testing::Generated(Excitation::kRandomTriangles, 0.3, 4);
+  const SampledSignal input(log.t_s, log.u_V);
+  StageParams p;
+  p.m_kg *= 1.1;
+  p.alpha *= 0.9;
+  const auto theta = Internal(p);
+  for (bool with_delay : {false, true}) {
+    // offset [um], drift [um/s], delay [ms] (0: the direct path), x0, v0, h0
+    const double nuisance[kNuisance] = {0.01, 0.02, with_delay ? 0.05 : 0.0, 0.0, 0.0, 0.001};
+    LogCostSpec spec{&input, &log.y_m, SimulationInput{&input, InitialStateKind::kRest, &kOptions},
+                     with_delay, 7};
+    const std::unique_ptr<ceres::CostFunction> full(kModel->MakeCost(spec));
+    spec.reduced = true;
+    const std::unique_ptr<ceres::CostFunction> reduced(kModel->MakeCost(spec));
+    const size_t n = log.size(), rows = static_cast<size_t>(reduced->num_residuals());
+    ASSERT_EQ(rows, size_t(kParams + kNuisance + 1));
+    const Evaluated a = Evaluate(*full, theta.data(), nuisance, n, true);
+    const Evaluated b = Evaluate(*reduced, theta.data(), nuisance, rows, true);
+    const Evaluated cost_only = Evaluate(*reduced, theta.data(), nuisance, rows, false);
+    auto stacked = [](const Evaluated& e, size_t m) {
+      Eigen::MatrixXd j(m, kParams + kNuisance + 1);
+      for (size_t i = 0; i < m; ++i) {
+        for (int k = 0; k < kParams; ++k) j(i, k) = e.jacobian_physical[i * kParams + k];
+        for (int k = 0; k < kNuisance; ++k)
+          j(i, kParams + k) = e.jacobian_nuisance[i * kNuisance + k];
+        j(i, kParams + kNuisance) = e.residuals[i];
+      }
+      return j;
+    };
+    // [J r]'[J r] holds J'J, J'r and r'r.
+    const Eigen::MatrixXd ja = stacked(a, n), jb = stacked(b, rows);
+    const Eigen::MatrixXd gram_a = ja.transpose() * ja, gram_b = jb.transpose() * jb;
+    EXPECT_LE((gram_a - gram_b).norm(), 1e-12 * gram_a.norm()) << "with_delay " << with_delay;
+    const double sse = ja.col(kParams + kNuisance).squaredNorm();
+    double sse_only = 0.0;
+    for (double r : cost_only.residuals) sse_only += r * r;
+    EXPECT_NEAR(sse_only, sse, 1e-12 * sse);
+    EXPECT_GT(sse, 0.0);
+  }
+}
+
 }  // namespace
 }  // namespace pzt::identify
