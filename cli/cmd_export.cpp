@@ -31,15 +31,13 @@ struct ExportArgs {
   std::string scenario, index = "IAE";
   std::string initial_state = SampledStartName(VerifyOptions{}.initial_state);
   double t_end_s = 1.0;
+  double max_degradation_pct = 50.0;
 };
 
 void Check(const std::string& path) {
   const ReadBack r = ReadExportFile(path);
-  nlohmann::json j = {{"file", path},
-                      {"format", ExportFormatName(r.format)},
-                      {"gains_on_error_in_V", GainsToJson(r.gains_V)},
-                      {"d_m_per_V", r.d_m_per_V},
-                      {"sample_time_s", r.sample_time_s}};
+  nlohmann::json j = {{"file", path}, {"format", ExportFormatName(r.format)}};
+  j.update(ReadBackToJson(r));
   std::cout << j.dump(2) << "\n";
 }
 
@@ -67,8 +65,7 @@ ExportSettings BuildSettings(const ExportArgs& a, CLI::App* command) {
 void Run(const ExportArgs& a, CLI::App* command) {
   if (!a.check_file.empty()) return Check(a.check_file);
   if (a.gains_file.empty()) throw InvalidArgument("--gains is required (or --check FILE)");
-  if (a.format.empty())
-    throw InvalidArgument("--format is required: json, yaml, ros2, linuxcnc, matlab, c-header");
+  if (a.format.empty()) throw InvalidArgument("--format is required: " + ExportFormatNames());
   if (a.out.empty()) throw InvalidArgument("--out is required");
   if (!a.verification_file.empty() && !a.verify)
     throw InvalidArgument("--verification FILE records a verification: add --verify");
@@ -85,6 +82,7 @@ void Run(const ExportArgs& a, CLI::App* command) {
   for (const auto& w : plan.warnings) std::cerr << "pzt: warning: " << w << "\n";
 
   std::vector<std::pair<std::string, std::string>> outputs;
+  std::string unusable;  // why the verified file is not usable (exit 3)
   if (a.verify) {
     VerifyOptions v;
     v.scenario = plan.reference;
@@ -99,10 +97,18 @@ void Run(const ExportArgs& a, CLI::App* command) {
     std::cout << j.dump(2) << "\n";
     for (const auto& w : r.warnings) std::cerr << "pzt: warning: " << w << "\n";
     if (!a.verification_file.empty()) outputs.emplace_back(a.verification_file, j.dump(2) + "\n");
+    if (!r.stable)
+      unusable = "the exported loop is unstable under the " + v.target + " law (see the warnings)";
+    else if (100 * r.degradation > a.max_degradation_pct)
+      unusable = IndexName(v.index) + " degrades by " + std::to_string(100 * r.degradation) +
+                 " % under the " + v.target + " law, beyond --max-degradation " +
+                 std::to_string(a.max_degradation_pct) + " %";
   }
   outputs.emplace_back(a.out, RenderExport(format, plan.spec));
   WriteFilesAtomically(outputs);
   std::cerr << "pzt: wrote " << a.out << " (" << ExportFormatName(format) << ")\n";
+  // Written for inspection, but not usable as verified: exit 3.
+  if (!unusable.empty()) throw UnusableResult(unusable);
 }
 
 }  // namespace
@@ -114,15 +120,21 @@ void RegisterExport(CLI::App& app) {
       "Export tuned gains (gains.json of 'pzt tune') into a controller's config file, converted\n"
       "to the controller's displacement unit and discretised at its sample time. --verify runs\n"
       "the continuous plant under the exported discrete controller and compares it with the\n"
-      "continuous design. --check FILE reads an exported file back and prints its gains.\n"
+      "continuous design. --check FILE reads an exported file back and prints its gains, limits,\n"
+      "anti-windup and derivative filter.\n"
       "The limits, anti-windup and observer come from the gains file; flags replace them.\n"
       "--verify runs the target's own law: ros2 = control_toolbox Pid + pid_controller, linuxcnc\n"
       "= pid.c, the others = pzt's discrete controller.");
   c->add_option("--gains", a->gains_file, "Gains JSON with Kp, Ki, Kd (on the error in volts)");
-  c->add_option("--format", a->format, "json, yaml, ros2, linuxcnc, matlab or c-header");
+  std::string formats;
+  for (const ExportFormatInfo& f : ExportFormats())
+    formats += "\n  " + f.name + " (." + f.extension + "): " + f.summary;
+  c->add_option("--format", a->format, "The file's format:" + formats);
   c->add_option("--out", a->out, "Output file (written atomically)");
   c->add_flag("--force", a->force, "Replace --out if it exists");
-  c->add_option("--check", a->check_file, "Read an exported file back and print its gains");
+  c->add_option("--check", a->check_file,
+                "Read an exported file back and print its gains, d, Ts, limits, anti-windup and "
+                "derivative filter (from the format's own fields)");
   c->add_option("--ts", a->ts_s, "Controller sample period [s]")->capture_default_str();
   c->add_option("--integral-method", a->integral_method,
                 "forward-euler, backward-euler or tustin (MATLAB IFormula)")
@@ -163,6 +175,11 @@ void RegisterExport(CLI::App& app) {
                 "step); also the reference range the ros2 clamps hold for");
   c->add_option("--t-end", a->t_end_s, "Verification horizon [s]")->capture_default_str();
   c->add_option("--index", a->index, "Index compared by --verify")->capture_default_str();
+  c->add_option("--max-degradation", a->max_degradation_pct,
+                "--verify: exit 3 (the file is still written) when the index degrades by more "
+                "than this many percent under the target's law, or the loop is unstable; the "
+                "warning comes at 10 %")
+      ->capture_default_str();
   AddInitialStateOption(c, &a->initial_state, "");
   SetAction(c, [a, c] { Run(*a, c); });
 }

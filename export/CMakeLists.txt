@@ -7,6 +7,8 @@ pzt_add_library(pzt_export pzt::exporter
     src/discrete.cpp
     src/export_job.cpp
     src/gains_file.cpp
+    src/python.cpp
+    src/readers.cpp
     src/render.cpp
     src/targets.cpp
     src/verify.cpp

@@ -72,4 +72,12 @@ ObserverDrive ParseObserverDrive(const std::string& n) {
   return ParseName("observer drive", n, kDriveNames, kDrives);
 }
 
+double TrackingTime(const ControllerOptions& c, double ki, double kd) {
+  if (c.tracking_time_s > 0) return c.tracking_time_s;
+  ki = std::abs(ki);
+  kd = std::abs(kd);
+  if (ki <= 0) return 1.0;
+  return kd > 0 ? std::sqrt(kd / ki) : 1.0 / ki;
+}
+
 }  // namespace pzt

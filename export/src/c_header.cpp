@@ -30,7 +30,9 @@ std::string CHeader(const ExportSpec& s) {
        "displacement,\n"
     << " * both in " << u << "; it returns the amplifier voltage [V] to hold until the next call.\n"
     << " * Gains act on the error in volts e = u_ref - y/d; PZT_KP/KI/KD are those gains per " << u
-    << ". */\n"
+    << ".\n"
+    << " * Uses <math.h> (fabs, log1p, expm1): link with the maths library, e.g. cc main.c -lm. "
+       "*/\n"
     << "#ifndef PZT_CONTROLLER_H\n#define PZT_CONTROLLER_H\n\n#include <math.h>\n\n"
     << "#define PZT_TS_S (" << Num(d.discretization.sample_time_s) << ")      /* s */\n"
     << "#define PZT_D_M_PER_V (" << Num(d.model.d_m_per_V) << ") /* m/V */\n"
@@ -83,8 +85,15 @@ std::string CHeader(const ExportSpec& s) {
     << ", uses_ff = " << (c.UsesFeedforward() ? 1 : 0)
     << ", pid_only = " << (c.mode == LoopMode::kPid ? 1 : 0) << ";\n"
     << "  const int on_error = " << (c.derivative_on == DerivativeOn::kError ? 1 : 0)
-    << ", reference_drive = " << (c.observer_drive == ObserverDrive::kReference ? 1 : 0)
-    << ", anti_windup = " << (c.anti_windup != AntiWindup::kNone ? 1 : 0) << ";\n"
+    << ", reference_drive = " << (c.observer_drive == ObserverDrive::kReference ? 1 : 0) << ";\n"
+    << "  /* anti-windup: 0 none, 1 clamping (conditional integration), 2 back-calculation */\n"
+    << "  const int anti_windup = "
+    << (c.anti_windup == AntiWindup::kClamping
+            ? 1
+            : (c.anti_windup == AntiWindup::kBackCalculation ? 2 : 0))
+    << ";\n"
+    << "  const double back_calculation_gain = " << Num(d.back_calculation_gain)
+    << "; /* 1 - exp(-Ts/Tt), Tt = " << Num(d.tracking_time_s) << " s */\n"
     << "  const double inv_d = 1.0 / PZT_D_M_PER_V;\n"
     << "  const double y_m = measured / PZT_UNIT_PER_M;\n"
     << "  const double u_ref = setpoint / PZT_UNIT_PER_M * inv_d;\n"
@@ -105,9 +114,13 @@ std::string CHeader(const ExportSpec& s) {
     << "  u_cmd = pid_only ? pid_out : u_ref + pid_out;\n"
     << "  if (uses_ff) u_cmd += st->z[2] * inv_d;\n"
     << "  u = u_cmd < PZT_U_MIN_V ? PZT_U_MIN_V : (u_cmd > PZT_U_MAX_V ? PZT_U_MAX_V : u_cmd);\n"
-    << "  if (u != u_cmd && anti_windup &&\n"
-    << "      ((u_cmd > PZT_U_MAX_V && e > 0) || (u_cmd < PZT_U_MIN_V && e < 0)))\n"
-    << "    st->integral = integral_before;\n"
+    << "  if (u != u_cmd && uses_pid) {\n"
+    << "    if (anti_windup == 1 && ((u_cmd > PZT_U_MAX_V && e > 0) || (u_cmd < PZT_U_MIN_V && e < "
+       "0)))\n"
+    << "      st->integral = integral_before;\n"
+    << "    else if (anti_windup == 2)\n"
+    << "      st->integral += back_calculation_gain * (u - u_cmd);\n"
+    << "  }\n"
     << "  u_obs = reference_drive ? u_ref : u;\n"
     << "  if (!reference_drive) {\n    if (!st->started) st->u_obs_prev = u;\n"
     << "    st->z[2] = pzt_hysteresis(st->z[2], u - st->u_obs_prev);\n    st->u_obs_prev = u;\n  "
@@ -119,7 +132,49 @@ std::string CHeader(const ExportSpec& s) {
     << "  st->z[1] = z1 + gamma_u[1] * u_obs + gamma_y[1] * y_m;\n"
     << "  st->z[2] = z2 + gamma_u[2] * u_obs + gamma_y[2] * y_m;\n"
     << "  st->e_prev = e;\n  st->s_prev = sd;\n  st->started = 1;\n  return u;\n}\n\n"
+    << "/* The hysteresis feedforward hhat/d [V] of the last pzt_step: what runs beside a PID "
+       "that\n"
+    << " * lacks it (ros2 pid_controller, LinuxCNC pid): add it to that PID's command. */\n"
+    << "static inline double pzt_hysteresis_feedforward_V(const pzt_state* st) {\n"
+    << "  return st->z[2] / PZT_D_M_PER_V;\n}\n\n"
     << "#endif /* PZT_CONTROLLER_H */\n";
+  return o.str();
+}
+
+std::string LinuxCncComponent(const ExportSpec& s) {
+  const std::string u = UnitName(s);
+  const long period_ns = std::lround(s.design.discretization.sample_time_s * 1e9);
+  std::ostringstream o;
+  o << "// " << Marker(s, "linuxcnc-hybrid") << "\n"
+    << "// The whole hybrid law (observer, feedforward, PID, limits, anti-windup) as a LinuxCNC\n"
+    << "// HAL component: the c-header export inside, run once per servo period. Build and load:\n"
+    << "//   halcompile --install pzt_hybrid.comp   (the file must be named pzt_hybrid.comp)\n"
+    << "//   loadrt pzt_hybrid\n"
+    << "//   addf pzt-hybrid servo-thread            (the period must be " << period_ns << " ns)\n"
+    << "//   net pzt-command <your setpoint in " << u << "> => pzt-hybrid.command\n"
+    << "//   net pzt-feedback <your displacement sensor in " << u << "> => pzt-hybrid.feedback\n"
+    << "//   net pzt-voltage pzt-hybrid.output => <your amplifier input, V>\n"
+    << "// enable false holds the output at 0 V and restarts the controller when set again.\n"
+    << "component pzt_hybrid \"pzt's hybrid controller for a piezo stage (from " << s.source
+    << ")\";\n"
+    << "pin in float command \"setpoint [" << u << "]\";\n"
+    << "pin in float feedback \"measured displacement [" << u << "]\";\n"
+    << "pin in bit enable = 1 \"run the controller\";\n"
+    << "pin out float output \"amplifier voltage [V]\";\n"
+    << "pin out float hysteresis_feedforward \"hhat/d [V]\";\n"
+    << "option singleton yes;\n"
+    << "function _;\n"
+    << "license \"GPL\";\n"
+    << ";;\n"
+    << CHeader(s) << "\n"
+    << "static pzt_state pzt_hybrid_state;\n"
+    << "static int pzt_hybrid_running = 0;\n\n"
+    << "FUNCTION(_) {\n"
+    << "  if (!enable) {\n    pzt_hybrid_running = 0;\n    output = 0.0;\n    return;\n  }\n"
+    << "  if (!pzt_hybrid_running) {\n    pzt_init(&pzt_hybrid_state);\n"
+    << "    pzt_hybrid_running = 1;\n  }\n"
+    << "  output = pzt_step(&pzt_hybrid_state, command, feedback);\n"
+    << "  hysteresis_feedforward = pzt_hysteresis_feedforward_V(&pzt_hybrid_state);\n}\n";
   return o.str();
 }
 

@@ -14,42 +14,94 @@ namespace pzt {
 
 using nlohmann::json;
 
+const std::vector<ExportFormatInfo>& ExportFormats() {
+  using F = ExportFormat;
+  static const std::vector<ExportFormatInfo> formats = {
+      {F::kJson, "json", "json", "pzt",
+       "everything pzt knows: gains, discrete coefficients, limits, observer, plant, tuning",
+       [](const ExportSpec& s) { return ExportDocument(s).dump(2) + "\n"; },
+       [](const std::string&, const std::string& path) {
+         return render::ReadDocument(ReadJsonFile(path), path, F::kJson);
+       }},
+      {F::kYaml, "yaml", "yaml", "pzt", "the json tree as YAML (floats typed in YAML 1.1 and 1.2)",
+       [](const ExportSpec& s) { return render::Yaml(ExportDocument(s)); },
+       [](const std::string& text, const std::string& path) {
+         return render::ReadDocument(render::ParseYaml(text, path), path, F::kYaml);
+       }},
+      {F::kRos2, "ros2", "ros2.yaml", "ros2",
+       "ros2_control pid_controller parameters (--ros-distro)", render::Ros2, render::ReadRos2},
+      {F::kLinuxCnc, "linuxcnc", "ini", "linuxcnc",
+       "LinuxCNC pid INI section with its HAL lines (--unit: the machine unit)", render::LinuxCnc,
+       render::ReadLinuxCnc},
+      {F::kLinuxCncHybrid, "linuxcnc-hybrid", "comp", "pzt",
+       "LinuxCNC HAL component of the whole hybrid law (halcompile; name it pzt_hybrid.comp)",
+       render::LinuxCncComponent,
+       [](const std::string& text, const std::string& path) {
+         ReadBack r = render::ReadCHeader(text, path);
+         r.format = F::kLinuxCncHybrid;
+         return r;
+       }},
+      {F::kMatlab, "matlab", "m", "pzt", "MATLAB / Octave script (control package)", render::Matlab,
+       render::ReadMatlab},
+      {F::kPython, "python", "py", "pzt",
+       "Python module: C and the stage's G as scipy.signal dlti (python-control: tf / ss)",
+       render::Python, render::ReadPython},
+      {F::kCHeader, "c-header", "h", "pzt", "self-contained C99 / C++17 header (link with -lm)",
+       render::CHeader, render::ReadCHeader},
+  };
+  return formats;
+}
+
+const ExportFormatInfo& ExportFormatOf(ExportFormat format) {
+  for (const ExportFormatInfo& f : ExportFormats())
+    if (f.format == format) return f;
+  throw InvalidArgument("ExportFormatOf: unregistered format");
+}
+
+std::string ExportFormatNames() {
+  std::string names;
+  for (const ExportFormatInfo& f : ExportFormats()) names += (names.empty() ? "" : ", ") + f.name;
+  return names;
+}
+
+const ExportFormatInfo& FindExportFormat(const std::string& name) {
+  for (const ExportFormatInfo& f : ExportFormats())
+    if (f.name == name) return f;
+  throw InvalidArgument("unknown export format '" + name + "'; valid: " + ExportFormatNames());
+}
+
 const std::vector<ExportFormat>& AllExportFormats() {
-  static const std::vector<ExportFormat> all = {ExportFormat::kJson,   ExportFormat::kYaml,
-                                                ExportFormat::kRos2,   ExportFormat::kLinuxCnc,
-                                                ExportFormat::kMatlab, ExportFormat::kCHeader};
+  static const std::vector<ExportFormat> all = [] {
+    std::vector<ExportFormat> v;
+    for (const ExportFormatInfo& f : ExportFormats()) v.push_back(f.format);
+    return v;
+  }();
   return all;
 }
 
-std::string ExportFormatName(ExportFormat f) {
-  switch (f) {
-    case ExportFormat::kJson:
-      return "json";
-    case ExportFormat::kYaml:
-      return "yaml";
-    case ExportFormat::kRos2:
-      return "ros2";
-    case ExportFormat::kLinuxCnc:
-      return "linuxcnc";
-    case ExportFormat::kMatlab:
-      return "matlab";
-    case ExportFormat::kCHeader:
-      return "c-header";
-  }
-  return "?";
-}
-
-ExportFormat ParseExportFormat(const std::string& name) {
-  for (ExportFormat f : AllExportFormats())
-    if (ExportFormatName(f) == name) return f;
-  throw InvalidArgument("unknown export format '" + name +
-                        "'; valid: json, yaml, ros2, linuxcnc, matlab, c-header");
-}
+std::string ExportFormatName(ExportFormat f) { return ExportFormatOf(f).name; }
+ExportFormat ParseExportFormat(const std::string& name) { return FindExportFormat(name).format; }
+std::string ExportFormatExtension(ExportFormat f) { return ExportFormatOf(f).extension; }
+nlohmann::json ReadBackToJson(const ReadBack& r) { return render::ReadBackToJson(r); }
 
 double ErrorFactor(const ExportSpec& s) {
   return LengthUnitPerMetre(s.unit) * s.design.model.d_m_per_V;
 }
 std::string UnitName(const ExportSpec& s) { return LengthUnitName(s.unit); }
+
+std::string AntiWindupLaw(const DiscreteControllerDesign& d) {
+  switch (d.controller.anti_windup) {
+    case AntiWindup::kNone:
+      return "none: I_k integrates whatever the output";
+    case AntiWindup::kClamping:
+      return "clamping (conditional integration): I_k = I_k-1 when u_cmd is beyond a limit and "
+             "e_k pushes further into it";
+    case AntiWindup::kBackCalculation:
+      return "back-calculation: after the output, I_k += back_calculation_gain (u_k - u_cmd), "
+             "back_calculation_gain = 1 - exp(-Ts / tracking_time_s)";
+  }
+  return "";
+}
 
 json ExportDocument(const ExportSpec& s) {
   const auto& d = s.design;
@@ -94,7 +146,12 @@ json ExportDocument(const ExportSpec& s) {
                           "D_k = d_a1 D_k-1 + d_b0 s_k + d_b1 s_k-1; e in V"}};
   doc["limits"] = {{"u_min_V", limit(d.controller.u_min_V)},
                    {"u_max_V", limit(d.controller.u_max_V)},
-                   {"anti_windup", AntiWindupName(d.controller.anti_windup)}};
+                   {"anti_windup", AntiWindupName(d.controller.anti_windup)},
+                   {"anti_windup_law", AntiWindupLaw(d)}};
+  if (d.controller.anti_windup == AntiWindup::kBackCalculation) {
+    doc["limits"]["tracking_time_s"] = d.tracking_time_s;
+    doc["limits"]["back_calculation_gain"] = d.back_calculation_gain;
+  }
   doc["observer"] = {{"drive", ObserverDriveName(d.controller.observer_drive)},
                      {"poles_rad_per_s", d.controller.observer_poles_rad_per_s},
                      {"L", vec(d.observer_gain)},
@@ -116,21 +173,7 @@ json ExportDocument(const ExportSpec& s) {
 }
 
 std::string RenderExport(ExportFormat format, const ExportSpec& s) {
-  switch (format) {
-    case ExportFormat::kJson:
-      return ExportDocument(s).dump(2) + "\n";
-    case ExportFormat::kYaml:
-      return render::Yaml(ExportDocument(s));
-    case ExportFormat::kRos2:
-      return render::Ros2(s);
-    case ExportFormat::kLinuxCnc:
-      return render::LinuxCnc(s);
-    case ExportFormat::kMatlab:
-      return render::Matlab(s);
-    case ExportFormat::kCHeader:
-      return render::CHeader(s);
-  }
-  return "";
+  return ExportFormatOf(format).write(s);
 }
 
 namespace {
@@ -143,33 +186,17 @@ std::string Slurp(const std::string& path) {
   return b.str();
 }
 
-ReadBack FromDocument(const json& doc, const std::string& path, ExportFormat format) {
-  ReadBack r;
-  r.format = format;
-  if (!doc.contains("gains_on_error_in_V"))
-    throw InputError(path, 0, "gains_on_error_in_V", "missing");
-  r.gains_V = GainsFromJson(doc["gains_on_error_in_V"], path);
-  r.d_m_per_V = RequireNumber(doc, "d_m_per_V", path);
-  r.sample_time_s = RequireNumber(doc, "sample_time_s", path);
-  return r;
-}
-
 }  // namespace
 
 ReadBack ReadExportFile(const std::string& path) {
   const std::string text = Slurp(path);
-  const std::string head = text.substr(0, 200);
-  if (head.find("\"format\": \"pzt-controller\"") != std::string::npos ||
-      (!text.empty() && text[0] == '{'))
-    return FromDocument(ReadJsonFile(path), path, ExportFormat::kJson);
-  for (ExportFormat f : {ExportFormat::kYaml, ExportFormat::kRos2, ExportFormat::kLinuxCnc,
-                         ExportFormat::kMatlab, ExportFormat::kCHeader}) {
-    if (head.find("pzt export: " + ExportFormatName(f)) == std::string::npos) continue;
-    if (f == ExportFormat::kYaml) return FromDocument(render::ParseYaml(text, path), path, f);
-    return render::ReadMarkers(text, path, f);
-  }
+  if (!text.empty() && text[0] == '{') return ExportFormatOf(ExportFormat::kJson).read(text, path);
+  const std::string head = text.substr(0, text.find('\n'));
+  for (const ExportFormatInfo& f : ExportFormats())
+    if (head.find("pzt export: " + f.name + " ") != std::string::npos) return f.read(text, path);
   throw InputError(path, 1, "",
-                   "not a file written by 'pzt export' (no 'pzt export: FORMAT' marker)");
+                   "not a file written by 'pzt export' (no 'pzt export: FORMAT' marker on its "
+                   "first line)");
 }
 
 }  // namespace pzt

@@ -130,6 +130,10 @@ DiscreteControllerDesign DesignDiscreteController(const ControllerOptions& contr
   d.pid = DiscretizePid(gains, options);
   d.observer_gain = DesignObserver(model, controller.observer_poles_rad_per_s).L;
   d.observer = DiscretizeObserver(model, d.observer_gain, options.sample_time_s);
+  if (controller.anti_windup == AntiWindup::kBackCalculation) {
+    d.tracking_time_s = TrackingTime(controller, gains.ki, gains.kd);
+    d.back_calculation_gain = -std::expm1(-options.sample_time_s / d.tracking_time_s);
+  }
   return d;
 }
 
@@ -163,10 +167,14 @@ double DiscreteController::Step(double u_ref_V, double y_m) {
   double u_cmd = c.mode == LoopMode::kPid ? pid : u_ref_V + pid;
   if (c.UsesFeedforward()) u_cmd += z_[2] * inv_d;
   const double u = std::clamp(u_cmd, c.u_min_V, c.u_max_V);
-  if (u != u_cmd && c.anti_windup != AntiWindup::kNone) {
-    // Conditional integration (back-calculation falls back to it in discrete time): keep the
-    // integrator where it was while the output saturates in the direction of the error.
-    if ((u_cmd > c.u_max_V && e > 0) || (u_cmd < c.u_min_V && e < 0)) integral_ = integral_before;
+  if (u != u_cmd && c.UsesPid()) {
+    if (c.anti_windup == AntiWindup::kClamping) {
+      // Conditional integration: keep the integrator where it was while the output saturates
+      // in the direction of the error.
+      if ((u_cmd > c.u_max_V && e > 0) || (u_cmd < c.u_min_V && e < 0)) integral_ = integral_before;
+    } else if (c.anti_windup == AntiWindup::kBackCalculation) {
+      integral_ += d_.back_calculation_gain * (u - u_cmd);
+    }
   }
   const double u_obs = reference_drive ? u_ref_V : u;
   if (!reference_drive) {

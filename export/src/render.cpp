@@ -12,6 +12,7 @@
 #include "pzt/core/errors.hpp"
 #include "pzt/core/observer.hpp"
 #include "pzt/core/parse.hpp"
+#include "pzt/core/stage.hpp"
 
 namespace pzt::render {
 
@@ -32,7 +33,11 @@ std::string YamlFloat(double v) {
   if (std::isinf(v)) return v > 0 ? ".inf" : "-.inf";
   if (std::isnan(v)) return ".nan";
   std::string s = Num(v);
-  if (s.find_first_of(".eE") == std::string::npos) s += ".0";
+  // YAML 1.1 (PyYAML, many tools) reads a float only with a '.': 1e-05 would be a string.
+  if (s.find('.') == std::string::npos) {
+    const size_t exponent = s.find_first_of("eE");
+    s.insert(exponent == std::string::npos ? s.size() : exponent, ".0");
+  }
   return s;
 }
 
@@ -98,16 +103,6 @@ json YamlToJson(const YAML::Node& n) {
     if (s == "null" || s == "~") return nullptr;
   }
   return s;
-}
-
-double RegexNumber(const std::string& text, const std::string& pattern, const std::string& path,
-                   const std::string& field) {
-  std::smatch m;
-  if (!std::regex_search(text, m, std::regex(pattern))) throw InputError(path, 0, field, "missing");
-  double v = 0.0;
-  const std::string problem = ParseDouble(m[1].str(), &v);
-  if (!problem.empty()) throw InputError(path, 0, field, problem);
-  return v;
 }
 
 }  // namespace
@@ -223,8 +218,12 @@ std::string LinuxCnc(const ExportSpec& s) {
       << " V\n# around BIAS = -OFFSET and sum2 adds OFFSET back, so the output is clamped to the "
          "limits and\n# pid's anti-windup acts at both of them.\n";
   for (const auto& n : NotCarried("linuxcnc", s)) o << "# Not carried: " << n << ".\n";
-  o << "# HAL (the servo thread period must be SERVO_PERIOD):\n"
-    << "#   loadrt pid names=pzt-pid\n";
+  o << "# HAL (the servo thread period must be SERVO_PERIOD). pid loads once per configuration: a\n"
+    << "# second 'loadrt pid' fails ('pid: already exists'). So, if your HAL loads no pid yet:\n"
+    << "#   loadrt pid names=pzt-pid\n"
+    << "# If it does, add the channel to that line instead: append ,pzt-pid to its names=, or\n"
+    << "# replace num_chan=N by names=pid.0,...,pid.N-1,pzt-pid (the existing channels keep\n"
+    << "# their names pid.0 ... pid.N-1). Then:\n";
   if (p.offset_V != 0.0) o << "#   loadrt sum2 names=pzt-offset\n";
   o << "#   addf pzt-pid.do-pid-calcs servo-thread\n";
   if (p.offset_V != 0.0) o << "#   addf pzt-offset servo-thread\n";
@@ -313,6 +312,32 @@ std::string Matlab(const ExportSpec& s) {
     << "end\n"
     << "u_limits = [" << Num(d.controller.u_min_V) << " " << Num(d.controller.u_max_V)
     << "];  % V, the total command is clamped here\n"
+    << "anti_windup = '" << AntiWindupName(d.controller.anti_windup)
+    << "';  % none, clamping or back-calculation\n"
+    << "Tt = " << Num(d.tracking_time_s) << ";  % s, back-calculation tracking time (0: unused)\n"
+    << "aw_gain = " << Num(d.back_calculation_gain) << ";  % 1 - exp(-Ts/Tt) (0: unused)\n"
+    << "% The discrete PID's coefficients on the error in " << u
+    << " (output V), as pzt runs them:\n"
+    << "pid_z = struct('kp', " << Num(d.pid.kp / f) << ", 'i_c0', " << Num(d.pid.i_c0 / f)
+    << ", 'i_c1', " << Num(d.pid.i_c1 / f) << ", 'd_a1', " << Num(d.pid.d_a1) << ", 'd_b0', "
+    << Num(d.pid.d_b0 / f) << ", 'd_b1', " << Num(d.pid.d_b1 / f) << ");\n"
+    << "% The law pzt runs every Ts (r, y in " << u
+    << "; e = r - y; s = " << (on_error ? "e" : "-y") << "; I, D in V):\n"
+    << "%   first sample: e_prev = e, s_prev = s, I = D = 0 (no update); later samples:\n"
+    << "%   I = I + pid_z.i_c0 e + pid_z.i_c1 e_prev;  D = pid_z.d_a1 D + pid_z.d_b0 s + "
+       "pid_z.d_b1 s_prev\n"
+    << "%   u_cmd = " << (d.controller.mode == LoopMode::kPid ? "" : "r / (d * unit_per_m) + ")
+    << (d.controller.UsesFeedforward() ? "hhat / d + " : "") << "pid_z.kp e + I + D;  "
+    << "u = min(max(u_cmd, u_limits(1)), u_limits(2))\n"
+    << "%   anti-windup (only when u ~= u_cmd): "
+    << (d.controller.anti_windup == AntiWindup::kClamping
+            ? "clamping: if (u_cmd > u_limits(2) && e > 0) || (u_cmd < u_limits(1) && e < 0),\n"
+              "%   undo this sample's I step"
+        : d.controller.anti_windup == AntiWindup::kBackCalculation
+            ? "back-calculation: I = I + aw_gain * (u - u_cmd), after the output"
+            : "none")
+    << "\n%   then e_prev = e, s_prev = s.\n"
+    << "unit_per_m = " << Num(LengthUnitPerMetre(s.unit)) << ";  % " << u << " per m\n"
     << "% Hysteresis observer, state [xhat (m); vhat (m/s); hhat (m)], input u_obs (V, the "
     << ObserverDriveName(d.controller.observer_drive) << "), output y (m)\n"
     << "A = " << mat(StageStateMatrix(d.model)) << ";\n"
@@ -329,55 +354,22 @@ std::string Matlab(const ExportSpec& s) {
     << Num(d.observer.hysteresis.gamma_per_V) << ");  % m/V, 1/V, 1/V\n"
     << "% Feedforward: u = " << (d.controller.mode == LoopMode::kPid ? "" : "u_ref + ")
     << (d.controller.UsesFeedforward() ? "hhat / d + " : "") << "u_pid, u_ref = r / d (r in m)\n";
+  // The stage linearised at rest (h = 0, where dh/du = alpha d on the first branch): x'' =
+  // k/m (d (1 - alpha) u - x) - b/m x'.
+  const StageParams& m = d.model;
+  const StageMotion<double> motion(m);
+  o << "% The stage (the model above) linearised at rest, where the hysteresis grows as alpha d "
+       "u:\n"
+    << "% x'' = k/m (d (1 - alpha) u - x) - b/m x', u in V, output in " << u << ".\n"
+    << "% G_c is continuous; G its zero-order hold at Ts, so that margin(C * G), feedback(C * G, "
+       "1)\n"
+    << "% and step(feedback(C * G, 1)) work on the discrete PID above.\n"
+    << "A_plant = [0 1; " << Num(-motion.k_over_m) << " " << Num(-motion.b_over_m) << "];\n"
+    << "B_plant = [0; " << Num(motion.k_over_m * m.d_m_per_V * (1 - m.alpha)) << "];\n"
+    << "G_c = ss(A_plant, B_plant, [" << Num(LengthUnitPerMetre(s.unit)) << " 0], 0);  % V -> " << u
+    << "\n"
+    << "G = c2d(G_c, Ts, 'zoh');\n";
   return o.str();
-}
-
-ReadBack ReadMarkers(const std::string& text, const std::string& path, ExportFormat format) {
-  ReadBack r;
-  r.format = format;
-  const std::string num = "([-+0-9.eEinf]+)";
-  r.d_m_per_V = RegexNumber(text, "d_m_per_V=" + num, path, "d_m_per_V");
-  r.sample_time_s = RegexNumber(text, "Ts_s=" + num, path, "Ts_s");
-  std::smatch m;
-  if (!std::regex_search(text, m, std::regex("error_unit=(m|um|mm|inch)\\b")))
-    throw InputError(path, 1, "error_unit", "missing from the 'pzt export:' line");
-  const double f = r.d_m_per_V * LengthUnitPerMetre(ParseLengthUnit(m[1]));
-  double kp = 0, ki = 0, kd = 0;
-  switch (format) {
-    case ExportFormat::kRos2: {
-      const json doc = ParseYaml(text, path);
-      try {
-        const json& params = doc.at("pid_controller").at("ros__parameters");
-        const json& g = params.at("gains").at(params.at("dof_names").at(0).get<std::string>());
-        kp = g.at("p").get<double>();
-        ki = g.at("i").get<double>();
-        kd = g.at("d").get<double>();
-      } catch (const json::exception& e) {
-        throw InputError(path, 0, "pid_controller.ros__parameters.gains",
-                         std::string("missing or not a number: ") + e.what());
-      }
-      break;
-    }
-    case ExportFormat::kLinuxCnc:
-      kp = RegexNumber(text, "\\nP = " + num, path, "P");
-      ki = RegexNumber(text, "\\nI = " + num, path, "I");
-      kd = RegexNumber(text, "\\nD = " + num, path, "D");
-      break;
-    case ExportFormat::kMatlab:
-      kp = RegexNumber(text, "\\nKp = " + num + ";", path, "Kp");
-      ki = RegexNumber(text, "\\nKi = " + num + ";", path, "Ki");
-      kd = RegexNumber(text, "\\nKd = " + num + ";", path, "Kd");
-      break;
-    case ExportFormat::kCHeader:
-      kp = RegexNumber(text, "#define PZT_KP \\(" + num + "\\)", path, "PZT_KP");
-      ki = RegexNumber(text, "#define PZT_KI \\(" + num + "\\)", path, "PZT_KI");
-      kd = RegexNumber(text, "#define PZT_KD \\(" + num + "\\)", path, "PZT_KD");
-      break;
-    default:
-      throw InvalidArgument("ReadMarkers: not a marker format");
-  }
-  r.gains_V = {kp * f, ki * f, kd * f};
-  return r;
 }
 
 }  // namespace pzt::render

@@ -14,17 +14,26 @@ nlohmann::json ParseYaml(const std::string& text, const std::string& path);
 std::string Ros2(const ExportSpec& spec);
 std::string LinuxCnc(const ExportSpec& spec);
 std::string Matlab(const ExportSpec& spec);
+std::string Python(const ExportSpec& spec);  // python.cpp
 std::string CHeader(const ExportSpec& spec);
+// The c-header inside a LinuxCNC HAL component (halcompile) that runs it every period.
+std::string LinuxCncComponent(const ExportSpec& spec);
 
-// Reads the gains of a ros2, linuxcnc, matlab or c-header file from the format's own fields,
-// and d, the unit and Ts from its "pzt export:" marker line.
-ReadBack ReadMarkers(const std::string& text, const std::string& path, ExportFormat format);
+// The readers (readers.cpp): the gains, limits, anti-windup and Tf from the format's own
+// fields; d, the unit and Ts from the "pzt export:" marker line of the non-JSON formats.
+ReadBack ReadDocument(const nlohmann::json& doc, const std::string& path, ExportFormat format);
+ReadBack ReadRos2(const std::string& text, const std::string& path);
+ReadBack ReadLinuxCnc(const std::string& text, const std::string& path);
+ReadBack ReadMatlab(const std::string& text, const std::string& path);
+ReadBack ReadCHeader(const std::string& text, const std::string& path);
+ReadBack ReadPython(const std::string& text, const std::string& path);
+nlohmann::json ReadBackToJson(const ReadBack& read_back);
 
 // The shortest %g form that reads back to the same double; infinities become +-1e308.
 std::string Num(double v);
-// A YAML 1.2 float that every loader types as one: always a '.' or an exponent, .inf for none.
+// A float that YAML 1.1 and 1.2 loaders both type as one: always a '.' (1.0e-05, 150.0), .inf.
 std::string YamlFloat(double v);
-// The first line of every non-JSON file; ReadMarkers parses d, the unit and Ts back from it.
+// The first line of every non-JSON file; the readers parse d, the unit and Ts back from it.
 std::string Marker(const ExportSpec& spec, const std::string& format);
 
 }  // namespace pzt::render

@@ -105,8 +105,11 @@ Ros2Parameters Ros2ParametersFor(const ExportSpec& s) {
   r.u_clamp_min = humble ? -kInf : lo;
   r.u_clamp_max = humble ? kInf : hi;
   // Humble's i clamp defaults to 0 (no integral at all): always written, as the PID's room.
-  r.i_clamp_min = lo;
-  r.i_clamp_max = hi;
+  // control_toolbox's AntiWindupStrategy (jazzy, kilted) refuses i_min > 0 or i_max < 0 and
+  // pid_controller then fails to configure; the integral starts at 0, so its room always holds
+  // 0 (the output clamp still keeps the PID inside [lo, hi]).
+  r.i_clamp_min = std::min(lo, 0.0);
+  r.i_clamp_max = std::max(hi, 0.0);
   r.total_within_limits = !humble && std::isfinite(c.u_min_V) && std::isfinite(c.u_max_V);
   switch (c.anti_windup) {
     case AntiWindup::kNone:
@@ -117,11 +120,7 @@ Ros2Parameters Ros2ParametersFor(const ExportSpec& s) {
       break;
     case AntiWindup::kBackCalculation:
       r.antiwindup_strategy = "back_calculation";
-      r.tracking_time_constant_s =
-          c.tracking_time_s > 0
-              ? c.tracking_time_s
-              : (d.gains.kd > 0 && d.gains.ki > 0 ? std::sqrt(d.gains.kd / d.gains.ki)
-                                                  : (d.gains.ki > 0 ? 1.0 / d.gains.ki : 0.0));
+      r.tracking_time_constant_s = TrackingTime(c, d.gains.ki, d.gains.kd);
       break;
   }
   r.antiwindup = humble && c.anti_windup != AntiWindup::kNone;
@@ -167,8 +166,9 @@ double Ros2Law::Step(double u_ref_V, double y_m) {
     // control_toolbox (humble) Pid::computeCommand: the error is integrated first.
     integral_ += ts_ * error;
     if (p_.antiwindup && p_.i != 0) {
-      const auto [lo, hi] = std::minmax(p_.i_clamp_min / p_.i, p_.i_clamp_max / p_.i);
-      integral_ = std::clamp(integral_, lo, hi);
+      // By value: std::minmax of two temporaries returns references to them.
+      const double a = p_.i_clamp_min / p_.i, b = p_.i_clamp_max / p_.i;
+      integral_ = std::clamp(integral_, std::min(a, b), std::max(a, b));
     }
     double i_term = p_.i * integral_;
     if (!p_.antiwindup) i_term = std::clamp(i_term, p_.i_clamp_min, p_.i_clamp_max);
@@ -218,28 +218,43 @@ double LinuxCncLaw::Step(double u_ref_V, double y_m) {
 }
 
 const std::vector<std::string>& TargetNames() {
-  static const std::vector<std::string> names = {"pzt",      "json",   "yaml",    "ros2",
-                                                 "linuxcnc", "matlab", "c-header"};
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n = {"pzt"};
+    for (const ExportFormatInfo& f : ExportFormats()) n.push_back(f.name);
+    return n;
+  }();
   return names;
 }
+
+namespace {
+// The law a target runs: "pzt" or a format's target_law.
+std::string LawOf(const std::string& target) {
+  CheckTargetName(target);
+  return target == "pzt" ? target : FindExportFormat(target).target_law;
+}
+}  // namespace
 
 void CheckTargetName(const std::string& name) {
   const auto& n = TargetNames();
   if (std::find(n.begin(), n.end(), name) == n.end())
-    throw InvalidArgument("unknown target '" + name +
-                          "'; valid: pzt, json, yaml, ros2, linuxcnc, matlab, c-header");
+    throw InvalidArgument("unknown target '" + name + "'; valid: pzt, " + ExportFormatNames());
 }
 
-std::unique_ptr<TargetLaw> MakeTargetLaw(const std::string& format, const ExportSpec& s) {
-  CheckTargetName(format);
+std::unique_ptr<TargetLaw> MakeTargetLaw(const std::string& target, const ExportSpec& s) {
+  const std::string law = LawOf(target);
   const double unit_per_m = LengthUnitPerMetre(s.unit);
   const double unit_per_V = ErrorFactor(s);
   const double ts = s.design.discretization.sample_time_s;
-  if (format == "ros2")
+  if (law == "ros2")
     return std::make_unique<Ros2Law>(Ros2ParametersFor(s), unit_per_V, unit_per_m, ts);
-  if (format == "linuxcnc")
+  if (law == "linuxcnc")
     return std::make_unique<LinuxCncLaw>(LinuxCncParametersFor(s), unit_per_V, unit_per_m, ts);
   return std::make_unique<PztLaw>(s.design);
+}
+
+bool BeyondLimits(double command, double lo, double hi) {
+  const auto slack = [](double limit) { return 1e-9 * std::max(1.0, std::abs(limit)); };
+  return command < lo - slack(lo) || command > hi + slack(hi);
 }
 
 SampledController DeployedLaw(const std::string& target, const ExportSpec& spec,
@@ -253,7 +268,7 @@ SampledController DeployedLaw(const std::string& target, const ExportSpec& spec,
       record->min_V = std::min(record->min_V, command);
       record->max_V = std::max(record->max_V, command);
       ++record->samples;
-      if (command < lo || command > hi) ++record->beyond_limits;
+      if (BeyondLimits(command, lo, hi)) ++record->beyond_limits;
     }
     const double applied = std::isnan(command) ? command : std::clamp(command, lo, hi);
     if (!computation_delay) return applied;
@@ -263,15 +278,23 @@ SampledController DeployedLaw(const std::string& target, const ExportSpec& spec,
   };
 }
 
-std::vector<std::string> NotCarried(const std::string& format, const ExportSpec& s) {
+std::vector<std::string> NotCarried(const std::string& target, const ExportSpec& s) {
   std::vector<std::string> out;
   const auto& c = s.design.controller;
-  const bool ros2 = format == "ros2", linuxcnc = format == "linuxcnc";
+  const std::string law = LawOf(target);
+  const bool ros2 = law == "ros2", linuxcnc = law == "linuxcnc";
   if (!ros2 && !linuxcnc) return out;
   if (c.UsesFeedforward())
     out.push_back(
-        "the hysteresis observer and its feedforward hhat/d (run it beside the PID, "
-        "from the json or c-header export)");
+        std::string("the hysteresis observer and its feedforward hhat/d: run the c-header "
+                    "export's pzt_step(setpoint, measured) beside the PID every Ts and add "
+                    "pzt_hysteresis_feedforward_V() to its command") +
+        (c.observer_drive == ObserverDrive::kReference
+             ? ""
+             : " (approximate here: the observer is driven by the applied voltage, which "
+               "pzt_step takes to be its own output)") +
+        (linuxcnc ? "; or export --format linuxcnc-hybrid, the whole law as one HAL component"
+                  : ""));
   if (s.design.gains.kd != 0)
     out.push_back("the derivative filter (Tf = " + render::Num(s.design.derivative_filter_s) +
                   " s): the target differentiates unfiltered, (e_k - e_k-1) / Ts");
@@ -288,6 +311,12 @@ std::vector<std::string> NotCarried(const std::string& format, const ExportSpec&
     out.push_back("limits for references outside [" + render::Num(p.reference_min_V) + ", " +
                   render::Num(p.reference_max_V) + "] V: the feedforward is added after the clamp");
   }
+  if (c.anti_windup == AntiWindup::kBackCalculation && c.Saturates() && c.UsesPid() &&
+      (linuxcnc || s.ros_distro == RosDistro::kHumble))
+    out.push_back(linuxcnc ? "back-calculation anti-windup: pid.c stops integrating while the "
+                             "output sits at a limit (conditional integration)"
+                           : "back-calculation anti-windup: humble's Pid only clamps the "
+                             "integrated error (antiwindup: true)");
   if (linuxcnc && s.linuxcnc_error_previous_target)
     out.push_back(
         "the error against the current command: error-previous-target compares the "

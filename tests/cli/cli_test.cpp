@@ -172,6 +172,26 @@ TEST_F(Cli, ExportWritesVerifiesAndChecks) {
   EXPECT_FALSE(fs::exists(Path("x")));
 }
 
+TEST_F(Cli, ExportVerifyExitsThreeForAnUnstableLoopAndCheckReadsTheLimits) {
+  std::ofstream(Path("g.json")) << R"({"Kp": 62.61, "Ki": 80.0102, "Kd": 0.0})";
+  // Unstable at Ts = 2 ms: exit 3, the file and the record still written for inspection.
+  Result r = RunPzt("export --gains " + Path("g.json") +
+                    " --format c-header --ts 2e-3 --verify --t-end 0.2 --out " + Path("c.h"));
+  EXPECT_EQ(r.code, 3) << r.out;
+  EXPECT_NE(r.out.find("unstable"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(Path("c.h")));
+  r = RunPzt("export --gains " + Path("g.json") +
+             " --format matlab --u-limit -30:150 --anti-windup back-calculation --tf 2e-4 --out " +
+             Path("c.m"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  r = RunPzt("export --check " + Path("c.m"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out.substr(r.out.find('{')));
+  EXPECT_EQ(j["limits_V"], nlohmann::json::parse("[-30.0, 150.0]")) << r.out;
+  EXPECT_EQ(j["anti_windup"], "back-calculation") << r.out;
+  EXPECT_EQ(j["derivative_filter_s"].get<double>(), 2e-4) << r.out;
+}
+
 TEST_F(Cli, PipelineIdentifiesTunesExportsAndReports) {
   const std::string log = std::string(PZT_SOURCE_DIR) + "/datasets/generated/triangle.csv";
   const Result r = RunPzt("pipeline " + log + " --multistart 1 --budget 40 --u-limit -30:150 " +

@@ -104,14 +104,16 @@ TEST(DiscreteObserver, ZeroOrderHoldMatchesAFineIntegration) {
     EXPECT_NEAR(z_discrete[i], z[i], 1e-10 * (std::abs(z[i]) + 1e-9)) << i;
 }
 
-VerifyResult Verify(const PidGains& g, double ts, double allowed = 0.10) {
+VerifyResult Verify(const PidGains& g, double ts, double allowed = 0.10,
+                    const ControllerOptions& controller = {}) {
   DiscretizationOptions o;
   o.sample_time_s = ts;
   VerifyOptions v;
   v.allowed_degradation = allowed;
   v.t_end_s = 0.2;
   v.initial_state = SampledStart::kFirstCommand;  // like for like: only the sampling differs
-  return VerifyDiscreteDesign(DesignDiscreteController({}, g, StageParams{}, o), StageParams{}, v);
+  return VerifyDiscreteDesign(DesignDiscreteController(controller, g, StageParams{}, o),
+                              StageParams{}, v);
 }
 
 TEST(DiscreteController, ConvergesToTheContinuousLoopAsTsShrinks) {
@@ -125,6 +127,32 @@ TEST(DiscreteController, ConvergesToTheContinuousLoopAsTsShrinks) {
     previous = rel;
   }
   EXPECT_LT(previous, 0.005);
+}
+
+TEST(DiscreteController, BackCalculationConvergesToTheContinuousLoopAsTsShrinks) {
+  // Driven into the limits, the discrete back-calculation tends to the continuous one; the
+  // conditional integration it once fell back to stays a different loop at any Ts.
+  ControllerOptions c;
+  c.u_min_V = -30;
+  c.u_max_V = 100;
+  c.anti_windup = AntiWindup::kBackCalculation;
+  const PidGains g{62.61, 80.0102, 0.0};
+  double previous = 1e9;
+  for (double ts : {1e-4, 1e-5, 1e-6}) {
+    const VerifyResult r = Verify(g, ts, 1e9, c);
+    ASSERT_TRUE(r.stable);
+    const double rel = std::abs(r.discrete.iae - r.continuous.iae) / r.continuous.iae;
+    EXPECT_LT(rel, previous / 5) << ts;
+    previous = rel;
+  }
+  EXPECT_LT(previous, 0.005);
+  ControllerOptions clamping = c;
+  clamping.anti_windup = AntiWindup::kClamping;
+  const VerifyResult substituted = Verify(g, 1e-6, 1e9, clamping);
+  const VerifyResult continuous_back = Verify(g, 1e-6, 1e9, c);
+  EXPECT_GT(std::abs(substituted.discrete.iae - continuous_back.continuous.iae),
+            10 * previous * continuous_back.continuous.iae);
+  EXPECT_TRUE(continuous_back.not_carried.empty());
 }
 
 TEST(DiscreteController, VerifyWarnsAndSuggestsASampleTime) {

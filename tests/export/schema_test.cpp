@@ -5,9 +5,12 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
 #include <map>
 #include <regex>
 #include <set>
+#include <string>
+#include <vector>
 
 #include "pzt/export/controller_export.hpp"
 
@@ -154,6 +157,55 @@ TEST(Ros2Schema, EveryFieldExistsEveryDoubleIsAFloatRequiredFieldsPresent) {
       if (distro == RosDistro::kJazzy) {
         EXPECT_EQ(params["enable_feedforward"].Scalar(), "true");
       }
+    }
+  }
+}
+
+// What control_toolbox checks when pid_controller configures its Pid from the gains, per
+// distribution. ENCODED FROM MEMORY of the sources (humble: control_toolbox 3.x Pid::setGains;
+// jazzy 4.x / kilted 5.x: Pid::Gains::validate and AntiWindupStrategy::validate), to be
+// replaced by the vendored upstream files: a gains set failing one of these makes on_configure
+// fail (jazzy, kilted) or is skipped, leaving the defaults (humble).
+std::vector<std::string> ConfigureProblems(RosDistro distro, const YAML::Node& g) {
+  std::vector<std::string> problems;
+  const double i_min = g["i_clamp_min"].as<double>(), i_max = g["i_clamp_max"].as<double>();
+  if (i_min > i_max) problems.push_back("i_min > i_max");
+  if (distro == RosDistro::kHumble) return problems;
+  const double u_min = g["u_clamp_min"].as<double>(), u_max = g["u_clamp_max"].as<double>();
+  if (std::isnan(u_min) || std::isnan(u_max)) problems.push_back("u_min or u_max is NaN");
+  if (u_min > u_max) problems.push_back("u_min > u_max");
+  if (i_min > 0) problems.push_back("i_min > 0 (AntiWindupStrategy needs i_min <= 0)");
+  if (i_max < 0) problems.push_back("i_max < 0 (AntiWindupStrategy needs i_max >= 0)");
+  const std::string strategy = g["antiwindup_strategy"].as<std::string>();
+  const double tt = g["tracking_time_constant"].as<double>();
+  if (strategy == "back_calculation" && !(std::isfinite(tt) && tt >= 0))
+    problems.push_back("back_calculation needs a finite tracking_time_constant >= 0");
+  return problems;
+}
+
+TEST(Ros2Schema, TheGainsPassControlToolboxsValidationForAnyLimitsAndReferenceRange) {
+  // u_min above the reference's lowest voltage, or u_max below its highest, once put the
+  // integral's room on one side of 0 (i_clamp_min > 0 or i_clamp_max < 0).
+  struct Case {
+    LoopMode mode;
+    double u_min, u_max;
+    AntiWindup aw;
+  };
+  for (const Case c : {Case{LoopMode::kPid, 10, 150, AntiWindup::kClamping},
+                       Case{LoopMode::kHybrid, -30, 60, AntiWindup::kClamping},
+                       Case{LoopMode::kPid, -150, -10, AntiWindup::kBackCalculation},
+                       Case{LoopMode::kHybrid, -30, 150, AntiWindup::kNone},
+                       Case{LoopMode::kHybrid, 5, 100, AntiWindup::kBackCalculation}}) {
+    for (RosDistro distro : {RosDistro::kHumble, RosDistro::kJazzy, RosDistro::kKilted}) {
+      ExportSpec spec = Spec(c.mode, c.u_min, c.u_max);
+      spec.design.controller.anti_windup = c.aw;
+      spec.ros_distro = distro;
+      const std::string name = RosDistroName(distro) + " " + LoopModeName(c.mode) + " " +
+                               std::to_string(c.u_min) + ":" + std::to_string(c.u_max);
+      const YAML::Node doc = YAML::Load(RenderExport(ExportFormat::kRos2, spec));
+      const YAML::Node g = doc["pid_controller"]["ros__parameters"]["gains"]["stage_x"];
+      for (const std::string& problem : ConfigureProblems(distro, g))
+        ADD_FAILURE() << name << ": " << problem;
     }
   }
 }

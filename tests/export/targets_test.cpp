@@ -4,10 +4,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <memory>
 #include <random>
 
 #include "pzt/core/errors.hpp"
+#include "pzt/core/sampled_data.hpp"
 #include "pzt/export/controller_export.hpp"
 #include "pzt/export/targets.hpp"
 #include "pzt/export/verify.hpp"
@@ -62,6 +65,70 @@ TEST(Ros2Law, HumbleIntegratesFirstAndClampsOnlyTheIntegral) {
   const double u0 = law.Step(5.0 / (kD * 1e6), 0.0);
   EXPECT_NEAR(u0, p.p * e0 + p.i * kTs * e0 + p.d * e0 / kTs, 1e-9 * std::abs(u0));
   EXPECT_GT(u0, 150.0);  // humble cannot hold the limit
+}
+
+// control_toolbox (humble) Pid::computeCommand, transcribed afresh from its source for the
+// test: i_error += dt e; with antiwindup the integrated error itself is clamped to
+// [i_min / i, i_max / i] (sorted), else the i term to [i_min, i_max]; cmd = p e + i_term + d e'.
+struct HumblePidReference {
+  double p, i, d, i_min, i_max, dt;
+  bool antiwindup;
+  double i_error = 0, p_error_last = 0;
+  double Command(double error) {
+    const double error_dot = (error - p_error_last) / dt;
+    p_error_last = error;
+    i_error += dt * error;
+    if (antiwindup && i != 0) {
+      const std::pair<double, double> bounds = std::minmax<double>(i_min / i, i_max / i);
+      i_error = std::clamp(i_error, bounds.first, bounds.second);
+    }
+    double i_term = i * i_error;
+    if (!antiwindup) i_term = std::clamp(i_term, i_min, i_max);
+    return p * error + i_term + d * error_dot;
+  }
+};
+
+TEST(Ros2Law, HumbleWithAntiWindupMatchesTheIndependentLawInClosedLoop) {
+  // The integral must act (it was clamped to 0 by a dangling reference): the closed loop under
+  // pzt's humble law and under the test's own transcription give the same run, and the
+  // integral removes the steady-state error a P+D loop leaves.
+  ExportSpec s = Spec(LoopMode::kPid, -30, 150, AntiWindup::kClamping);
+  s.ros_distro = RosDistro::kHumble;
+  const Ros2Parameters p = Ros2ParametersFor(s);
+  ASSERT_TRUE(p.antiwindup);
+  const double unit_per_V = kD * 1e6;
+  auto reference = std::make_shared<HumblePidReference>(
+      HumblePidReference{p.p, p.i, p.d, p.i_clamp_min, p.i_clamp_max, kTs, true});
+  const SampledController independent = [reference, unit_per_V](double, double u_ref_V,
+                                                                double y_m) {
+    const double error = u_ref_V * unit_per_V - y_m * 1e6;
+    return std::clamp(reference->Command(error), -30.0, 150.0);
+  };
+  SimulationOptions sim;
+  sim.t_end_s = 0.3;
+  auto step = std::make_shared<StepSignal>(80.0);
+  const SampledDataResult mine = SimulateSampledData(
+      StageParams{}, kD, step, DeployedLaw("ros2", s, false), kTs, sim, SampledStart::kRestAtZero);
+  const SampledDataResult theirs = SimulateSampledData(StageParams{}, kD, step, independent, kTs,
+                                                       sim, SampledStart::kRestAtZero);
+  ASSERT_EQ(mine.trace.u_V.size(), theirs.trace.u_V.size());
+  for (size_t k = 0; k < mine.trace.u_V.size(); ++k)
+    ASSERT_NEAR(mine.trace.u_V[k], theirs.trace.u_V[k], 1e-9 * 150) << "sample " << k;
+  EXPECT_NEAR(mine.indices.iae, theirs.indices.iae, 1e-12);
+  // The integral acts: the final error is below the offset of the same loop without it (the
+  // integral's slow zero, Ki / Kp ~ 1.3 rad/s, removes about a third of it in 0.3 s).
+  ExportSpec pd = s;
+  pd.design = DesignDiscreteController(s.design.controller, {62.61, 0.0, 0.0301}, StageParams{},
+                                       s.design.discretization);
+  const SampledDataResult no_integral = SimulateSampledData(
+      StageParams{}, kD, step, DeployedLaw("ros2", pd, false), kTs, sim, SampledStart::kRestAtZero);
+  EXPECT_LT(std::abs(mine.trace.e_V.back()), 0.9 * std::abs(no_integral.trace.e_V.back()));
+  // tune --target ros2 --ros-distro humble optimises this law: VerifyExport's discrete index is
+  // the same run.
+  VerifyOptions v;
+  v.t_end_s = 0.3;
+  v.target = "ros2";
+  EXPECT_NEAR(VerifyExport(s, StageParams{}, v).discrete.iae, theirs.indices.iae, 1e-12);
 }
 
 TEST(Ros2Law, ClampsKeepTheTotalInsideTheLimitsOverTheReferenceRange) {
@@ -136,6 +203,24 @@ TEST(VerifyExport, EveryTargetsAppliedVoltageStaysInsideTheLimits) {
     EXPECT_GT(r.discrete.iae, 0) << target;
     EXPECT_EQ(r.not_carried.empty(), std::string(target) == "pzt") << target;
   }
+}
+
+TEST(VerifyExport, CommandsAtALimitUpToRoundingAreInside) {
+  EXPECT_FALSE(BeyondLimits(80.00000000000001 + 40, -30, 120));
+  EXPECT_FALSE(BeyondLimits(-30 - 1e-14, -30, 120));
+  EXPECT_TRUE(BeyondLimits(120.001, -30, 120));
+  EXPECT_TRUE(BeyondLimits(-30.001, -30, 120));
+  EXPECT_FALSE(BeyondLimits(1e300, -std::numeric_limits<double>::infinity(),
+                            std::numeric_limits<double>::infinity()));
+  // The jazzy clamps leave the feedforward its room exactly: no sample reported beyond.
+  ExportSpec s = Spec(LoopMode::kHybrid, -30, 150);
+  VerifyOptions v;
+  v.t_end_s = 0.05;
+  v.target = "ros2";
+  const VerifyResult r = VerifyExport(s, StageParams{}, v);
+  EXPECT_EQ(r.commanded.beyond_limits, 0);
+  for (const std::string& w : r.warnings)
+    EXPECT_EQ(w.find("outside the limits"), std::string::npos) << w;
 }
 
 TEST(VerifyExport, SeparatesTheStartAtRestFromTheSampling) {

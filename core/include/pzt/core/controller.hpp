@@ -62,6 +62,10 @@ struct ControllerOptions {
 
 void Validate(const PidGains& gains);
 
+// The back-calculation time constant Tt [s] of these options and gains (|Ki|, |Kd|): the
+// options' tracking_time_s if > 0, else sqrt(Kd / Ki), 1 / Ki without Kd, 1 s without Ki.
+double TrackingTime(const ControllerOptions& options, double ki, double kd);
+
 std::string LoopModeName(LoopMode mode);  // "open-loop", "feedforward", "pid", "hybrid"
 LoopMode ParseLoopMode(const std::string& name);
 std::string DerivativeOnName(DerivativeOn on);

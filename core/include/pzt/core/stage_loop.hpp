@@ -266,12 +266,8 @@ class StageLoop {
   }
 
   double TrackingTime() const {
-    const auto& c = spec_.controller;
-    if (c.tracking_time_s > 0) return c.tracking_time_s;
-    const double ki = std::abs(ScalarValue(spec_.gains.ki));
-    const double kd = std::abs(ScalarValue(spec_.gains.kd));
-    if (ki <= 0) return 1.0;
-    return kd > 0 ? std::sqrt(kd / ki) : 1.0 / ki;
+    return pzt::TrackingTime(spec_.controller, ScalarValue(spec_.gains.ki),
+                             ScalarValue(spec_.gains.kd));
   }
 
   Evaluation Evaluate(double t, Side side, const State& y,

@@ -8,6 +8,7 @@
 
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -19,10 +20,43 @@
 
 namespace pzt {
 
-enum class ExportFormat { kJson, kYaml, kRos2, kLinuxCnc, kMatlab, kCHeader };
+enum class ExportFormat {
+  kJson,
+  kYaml,
+  kRos2,
+  kLinuxCnc,
+  kLinuxCncHybrid,
+  kMatlab,
+  kPython,
+  kCHeader
+};
+
+struct ExportSpec;
+struct ReadBack;
+
+// One export format, registered in ExportFormats() (controller_export.cpp): a format is one
+// row there, with its writer and reader.
+struct ExportFormatInfo {
+  ExportFormat format;
+  std::string name;  // --format
+  // The file name's suffix after the stem, without the leading dot; distinct across formats
+  // so that one directory holds them all ("controller." + extension).
+  std::string extension;
+  std::string target_law;  // MakeTargetLaw's name of the law its consumer runs
+  std::string summary;     // one line for --help
+  std::string (*write)(const ExportSpec& spec);
+  ReadBack (*read)(const std::string& text, const std::string& path);
+};
+const std::vector<ExportFormatInfo>& ExportFormats();
+const ExportFormatInfo& ExportFormatOf(ExportFormat format);
+// Throws InvalidArgument naming the valid formats unless `name` is one.
+const ExportFormatInfo& FindExportFormat(const std::string& name);
+std::string ExportFormatNames();  // "json, yaml, ros2, ..." for messages and help
+
 const std::vector<ExportFormat>& AllExportFormats();
 std::string ExportFormatName(ExportFormat format);  // "json", "yaml", "ros2", ...
 ExportFormat ParseExportFormat(const std::string& name);
+std::string ExportFormatExtension(ExportFormat format);  // "json", "yaml", "ros2.yaml", "m", ...
 
 struct ExportSpec {
   DiscreteControllerDesign design;
@@ -44,15 +78,27 @@ std::string UnitName(const ExportSpec& spec);  // "m", "um", "mm" or "inch"
 
 // The whole file in the given format.
 std::string RenderExport(ExportFormat format, const ExportSpec& spec);
+// The anti-windup rule of the discrete law, in words (as every pzt-law file states it).
+std::string AntiWindupLaw(const DiscreteControllerDesign& design);
 // Everything pzt knows, as JSON (the json format; yaml is the same tree).
 nlohmann::json ExportDocument(const ExportSpec& spec);
 
-// What a file says, read back: gains on the error in volts, d and the sample time.
+// What a file says, read back from its own fields: gains on the error in volts, d, the sample
+// time, the limits the total command is held to [V] (+-inf: none; NaN: the file does not hold
+// the total, as ros2's clamps act on the PID alone, pid_clamp_V), the anti-windup (pzt's
+// names) and the derivative filter Tf [s] (0: the consumer differentiates unfiltered).
 struct ReadBack {
   ExportFormat format;
   PidGains gains_V;
   double d_m_per_V = 0, sample_time_s = 0;
+  double u_min_V = std::numeric_limits<double>::quiet_NaN();
+  double u_max_V = std::numeric_limits<double>::quiet_NaN();
+  std::pair<double, double> pid_clamp_V = {std::numeric_limits<double>::quiet_NaN(),
+                                           std::numeric_limits<double>::quiet_NaN()};
+  std::string anti_windup;
+  double derivative_filter_s = std::numeric_limits<double>::quiet_NaN();
 };
+nlohmann::json ReadBackToJson(const ReadBack& read_back);
 ReadBack ReadExportFile(const std::string& path);
 
 }  // namespace pzt

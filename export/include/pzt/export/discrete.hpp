@@ -69,13 +69,22 @@ struct DiscreteControllerDesign {
   DiscreteObserver observer;
   Eigen::Vector3d observer_gain = Eigen::Vector3d::Zero();
   double derivative_filter_s = 0;
+  // Back-calculation: Tt [s] (TrackingTime) and the share of the saturation excess u - u_cmd
+  // fed back into the integral per sample, 1 - exp(-Ts / Tt): the continuous tracking
+  // dI/dt = (u - u_cmd) / Tt over one sample with the excess held (Ts / Tt for Ts << Tt, and
+  // never more than the whole excess). 0 without back-calculation.
+  double tracking_time_s = 0, back_calculation_gain = 0;
 };
 // Validates everything and computes the discrete coefficients.
 DiscreteControllerDesign DesignDiscreteController(const ControllerOptions& controller,
                                                   const PidGains& gains, const StageParams& model,
                                                   const DiscretizationOptions& options);
 
-// Runs the design one sample at a time.
+// Runs the design one sample at a time:
+//   e_k = u_ref_k - y_k / d;  I_k = I_k-1 + i_c0 e_k + i_c1 e_k-1;  D_k as above
+//   u_cmd = [u_ref_k] + [hhat_k / d] + kp e_k + I_k + D_k;  u_k = clamp(u_cmd, u_min, u_max)
+//   clamping: I_k = I_k-1 when u_cmd is beyond a limit and e_k pushes further into it;
+//   back-calculation: I_k += back_calculation_gain (u_k - u_cmd) after the output.
 class DiscreteController {
  public:
   explicit DiscreteController(const DiscreteControllerDesign& design) : d_(design) {}

@@ -103,13 +103,14 @@ class LinuxCncLaw : public TargetLaw {
   double error_i_ = 0, prev_cmd_ = 0, prev_fb_ = 0, limit_state_ = 0;
 };
 
-// pzt, json, yaml, ros2, linuxcnc, matlab, c-header.
+// "pzt" and every export format's name (ExportFormats()).
 const std::vector<std::string>& TargetNames();
 // Throws InvalidArgument naming the valid targets unless `name` is one.
 void CheckTargetName(const std::string& name);
 
-// The law of the target that reads `format` ("pzt" = the discrete controller).
-std::unique_ptr<TargetLaw> MakeTargetLaw(const std::string& format, const ExportSpec& spec);
+// The law of the consumer of a target ("pzt" = the discrete controller; a format: its
+// registered target_law).
+std::unique_ptr<TargetLaw> MakeTargetLaw(const std::string& target, const ExportSpec& spec);
 
 // What the target commanded over a run, before the amplifier's clamp.
 struct CommandRecord {
@@ -117,6 +118,10 @@ struct CommandRecord {
   double max_V = -std::numeric_limits<double>::infinity();
   long samples = 0, beyond_limits = 0;  // samples commanding outside [u_min, u_max]
 };
+
+// A command beyond [lo, hi] by more than rounding (1e-9 relative): a law that computes
+// 80.00000000000001 + 40 against a 120 V limit holds it.
+bool BeyondLimits(double command_V, double lo_V, double hi_V);
 
 // The target's law as the stage sees it: its command, one sample late with computation_delay
 // (0 V, the stage at rest, over the first sample), clamped to the design's limits by the
@@ -126,6 +131,6 @@ SampledController DeployedLaw(const std::string& target, const ExportSpec& spec,
                               std::shared_ptr<CommandRecord> record = nullptr);
 
 // What the target's file cannot carry of the design, in words (empty: everything).
-std::vector<std::string> NotCarried(const std::string& format, const ExportSpec& spec);
+std::vector<std::string> NotCarried(const std::string& target, const ExportSpec& spec);
 
 }  // namespace pzt
