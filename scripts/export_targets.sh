@@ -14,14 +14,18 @@ common=(--tuner pso --index IAE --u-limit -30:150 --budget "$budget" --seed "$se
 iae() { python3 -c "import json,sys; j=json.load(open(sys.argv[1])); c=j['continuous']['IAE']; print('%.5g %.5g %.5g %s %s' % (c, c * (1 + j['sampling_degradation_pct'] / 100), j['discrete']['IAE'], j['applied_voltage_V'], round(j['ringing_after_arrival']['discrete']['du_rms_V_per_s'])))" "$1"; }
 echo "| target | law | continuous loop IAE | continuous design under the law, from the first command: IAE | ... from rest: IAE, u range [V], ringing du_rms [V/s] | tuned for the target (from rest): IAE, u range, ringing |"
 echo "|---|---|---|---|---|---|"
-for target in pzt ros2 linuxcnc; do
+# target[:ros distro]; an export beyond --max-degradation exits 3 and still prints its record.
+for entry in pzt ros2 ros2:humble linuxcnc; do
+  target=${entry%%:*}; distro=${entry#*:}; [ "$distro" = "$entry" ] && distro=jazzy
   format=$target; [ "$target" = pzt ] && format=c-header
-  "$pzt" export --gains "$dir/continuous.json" --format "$format" --ts 1e-4 --verify --force \
-    --out "$dir/c.$target" > "$dir/c.$target.json" 2> /dev/null
-  "$pzt" tune "${common[@]}" --target "$target" --ts 1e-4 --out "$dir/$target.json" > /dev/null
-  "$pzt" export --gains "$dir/$target.json" --format "$format" --ts 1e-4 --verify --force \
-    --out "$dir/t.$target" > "$dir/t.$target.json" 2> /dev/null
-  read -r jc jf jd ud rd <<< "$(iae "$dir/c.$target.json" | sed 's/, /,/')"
-  read -r _ _ jt ut rt <<< "$(iae "$dir/t.$target.json" | sed 's/, /,/')"
-  echo "| $target | $format | $jc | $jf | $jd, $ud, $rd | $jt, $ut, $rt |"
+  name=$entry; law=$format; [ "$target" = ros2 ] && law="ros2 ($distro)"
+  "$pzt" export --gains "$dir/continuous.json" --format "$format" --ros-distro "$distro" --ts 1e-4 \
+    --verify --force --out "$dir/c.$name" > "$dir/c.$name.json" 2> /dev/null || [ $? -eq 3 ]
+  "$pzt" tune "${common[@]}" --target "$target" --ros-distro "$distro" --ts 1e-4 \
+    --out "$dir/$name.json" > /dev/null
+  "$pzt" export --gains "$dir/$name.json" --format "$format" --ros-distro "$distro" --ts 1e-4 \
+    --verify --force --out "$dir/t.$name" > "$dir/t.$name.json" 2> /dev/null || [ $? -eq 3 ]
+  read -r jc jf jd ud rd <<< "$(iae "$dir/c.$name.json" | sed 's/, /,/')"
+  read -r _ _ jt ut rt <<< "$(iae "$dir/t.$name.json" | sed 's/, /,/')"
+  echo "| ${target} | $law | $jc | $jf | $jd, $ud, $rd | $jt, $ut, $rt |"
 done
