@@ -75,8 +75,11 @@ class HalTest : public test_support::ScratchDirTest {
   // Runs halrun on the INI and HAL files; returns its output.
   std::string HalRun(const std::string& ini, const std::string& hal) {
     const std::string out = Path("halrun.out");
-    Shell("cd '" + dir_.string() + "' && env " + env_ + " timeout 120 halrun -i '" + ini +
-          "' -f '" + hal + "' > '" + out + "' 2>&1");
+    // One realtime session per machine (HAL's shared memory has one key): test cases run in
+    // parallel by ctest take turns.
+    Shell("cd '" + dir_.string() + "' && env " + env_ +
+          " flock /tmp/pzt-halrun.lock timeout 120 halrun -i '" + ini + "' -f '" + hal + "' > '" +
+          out + "' 2>&1");
     return Slurp(out);
   }
 
