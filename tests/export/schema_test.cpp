@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <regex>
@@ -162,10 +163,15 @@ TEST(Ros2Schema, EveryFieldExistsEveryDoubleIsAFloatRequiredFieldsPresent) {
 }
 
 // What control_toolbox checks when pid_controller configures its Pid from the gains, per
-// distribution. ENCODED FROM MEMORY of the sources (humble: control_toolbox 3.x Pid::setGains;
-// jazzy 4.x / kilted 5.x: Pid::Gains::validate and AntiWindupStrategy::validate), to be
-// replaced by the vendored upstream files: a gains set failing one of these makes on_configure
-// fail (jazzy, kilted) or is skipped, leaving the defaults (humble).
+// distribution, transcribed from the upstream sources and checked against them line by line:
+// humble: control_toolbox src/pid.cpp Pid::setGains (i_min > i_max is refused, the gains
+// skipped); jazzy (control_toolbox 05de3c6) and kilted (f78ba58): Pid::Gains::validate
+// (u_min < u_max, neither NaN) and AntiWindupStrategy::validate (i_min <= 0 <= i_max,
+// back_calculation with a finite tracking_time_constant >= 0), and ros2_controllers'
+// pid_controller.yaml one_of list of antiwindup_strategy (kilted has no "legacy"). The files
+// themselves are not vendored: the project commits no fetched upstream code. A gains set
+// failing one of these makes on_configure fail (jazzy, kilted) or leaves the defaults
+// (humble).
 std::vector<std::string> ConfigureProblems(RosDistro distro, const YAML::Node& g) {
   std::vector<std::string> problems;
   const double i_min = g["i_clamp_min"].as<double>(), i_max = g["i_clamp_max"].as<double>();
@@ -173,10 +179,14 @@ std::vector<std::string> ConfigureProblems(RosDistro distro, const YAML::Node& g
   if (distro == RosDistro::kHumble) return problems;
   const double u_min = g["u_clamp_min"].as<double>(), u_max = g["u_clamp_max"].as<double>();
   if (std::isnan(u_min) || std::isnan(u_max)) problems.push_back("u_min or u_max is NaN");
-  if (u_min > u_max) problems.push_back("u_min > u_max");
+  if (!(u_min < u_max)) problems.push_back("u_min >= u_max (Gains::validate needs u_min < u_max)");
   if (i_min > 0) problems.push_back("i_min > 0 (AntiWindupStrategy needs i_min <= 0)");
   if (i_max < 0) problems.push_back("i_max < 0 (AntiWindupStrategy needs i_max >= 0)");
   const std::string strategy = g["antiwindup_strategy"].as<std::string>();
+  std::vector<std::string> strategies = {"back_calculation", "conditional_integration", "none"};
+  if (distro == RosDistro::kJazzy) strategies.push_back("legacy");
+  if (std::find(strategies.begin(), strategies.end(), strategy) == strategies.end())
+    problems.push_back("antiwindup_strategy '" + strategy + "' is not one of the distro's");
   const double tt = g["tracking_time_constant"].as<double>();
   if (strategy == "back_calculation" && !(std::isfinite(tt) && tt >= 0))
     problems.push_back("back_calculation needs a finite tracking_time_constant >= 0");
