@@ -3,6 +3,8 @@
 # call them; the program is main.cpp alone.
 set(PZT_COMMAND_SOURCES
   actions.cpp
+  option_checks.cpp
+  output_policy.cpp
   loop_options.cpp
   plot.cpp
   cmd_simulate.cpp

@@ -4,8 +4,9 @@
 #include <map>
 
 #include "commands.hpp"
+#include "option_checks.hpp"
+#include "output_policy.hpp"
 #include "pzt/core/errors.hpp"
-#include "pzt/core/parse.hpp"
 
 namespace pzt::cli {
 
@@ -14,19 +15,6 @@ namespace {
 std::map<const CLI::App*, std::function<void()>>& Actions() {
   static std::map<const CLI::App*, std::function<void()>> actions;
   return actions;
-}
-
-// CLI11 reads "nan", "inf" and 1e400 (as inf) into a double option; no pzt option means them.
-void RequireFiniteNumbers(CLI::App* app) {
-  const CLI::Validator finite(
-      [](std::string& text) {
-        double v = 0.0;
-        return ParseDouble(text, &v);
-      },
-      "", "finite");
-  for (CLI::Option* option : app->get_options())
-    if (option->get_type_name().rfind("FLOAT", 0) == 0) option->check(finite);
-  for (CLI::App* sub : app->get_subcommands({})) RequireFiniteNumbers(sub);
 }
 
 // Points std::cout at `target` while alive (nullptr: leaves it alone).
@@ -62,10 +50,21 @@ void SetAction(CLI::App* command, std::function<void()> action) {
   Actions()[command] = std::move(action);
 }
 
-void RunSelected(CLI::App& app) {
+void RunSelected(CLI::App& app, bool nested) {
   for (CLI::App* sub : app.get_subcommands()) {
     auto it = Actions().find(sub);
-    if (it != Actions().end()) it->second();
+    if (it == Actions().end()) continue;
+    for (CLI::App* c = sub; c; c = c->get_subcommands().empty() ? nullptr : c->get_subcommands()[0])
+      CheckContradictions(c);
+    OutputGuard guard(sub, nested);
+    try {
+      it->second();
+    } catch (const InvalidArgument& e) {
+      const std::string named = NameOptionsIn(sub, e.what());
+      if (named == e.what()) throw;
+      throw InvalidArgument(named);
+    }
+    guard.Commit();
   }
 }
 
@@ -78,7 +77,8 @@ void RegisterCommands(CLI::App& app) {
   RegisterExport(app);
   RegisterPipeline(app);
   RegisterBench(app);
-  RequireFiniteNumbers(&app);
+  AddForceFlags(&app);
+  InstallOptionChecks(&app);
 }
 
 std::string CommandLineText(const std::vector<std::string>& args) {
@@ -103,7 +103,7 @@ void RunCommandLine(const std::vector<std::string>& args, std::ostream* out) {
     throw InvalidArgument(CommandLineText(args) + ": " + e.what());
   }
   RedirectCout redirect(out);
-  RunSelected(app);
+  RunSelected(app, /*nested=*/true);
 }
 
 }  // namespace pzt::cli

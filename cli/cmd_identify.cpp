@@ -97,6 +97,11 @@ void Run(IdentifyArgs a) {
   for (const std::string& file : a.validate_periodic)
     periodic_logs.push_back(ReadStageLog(file, a.read));
   for (const auto* set : {&logs, &validation, &periodic_logs}) CheckInputUnits(*spec.model, *set);
+  for (const StageLog& log : logs)
+    if (a.options.skip_samples >= log.t_s.size())
+      throw InvalidArgument("--skip-samples " + std::to_string(a.options.skip_samples) +
+                            " is at or beyond the length of " + log.file + " (" +
+                            std::to_string(log.t_s.size()) + " samples): nothing is left to fit");
   if (!a.report_dir.empty() && !GnuplotAvailable())
     throw InvalidArgument("--report needs gnuplot, which is not installed (gnuplot-nox)");
   if (!a.report_dir.empty()) CreateOutputDirectory(a.report_dir, "--report");

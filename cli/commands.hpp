@@ -28,16 +28,18 @@ class UnusableResult : public std::runtime_error {
 };
 
 // A subcommand's action; set with SetAction during registration and run after parsing, so
-// that exceptions reach main's single handler.
+// that exceptions reach main's single handler. RunSelected applies the output policy
+// (output_policy.hpp) first; `nested`: a step of another command (RunCommandLine).
 void SetAction(CLI::App* command, std::function<void()> action);
-void RunSelected(CLI::App& app);
+void RunSelected(CLI::App& app, bool nested = false);
 
 // Every subcommand, as `pzt` offers them (CLI11 double options refuse nan, inf, 1e400).
 void RegisterCommands(CLI::App& app);
 // One pzt command line run in this process, `args` as after "pzt" ({"tune", "--tuner",
 // "pso", ...}): parsed by the commands' own parsers, so it does exactly what the same line
 // does in a shell. A parse error throws InvalidArgument; the command's errors propagate as
-// they reach main. The command's std::cout goes to `out` when given.
+// they reach main. The command's std::cout goes to `out` when given. It runs as a step of the
+// calling command, inside that command's --out: it replaces its files without --force.
 void RunCommandLine(const std::vector<std::string>& args, std::ostream* out = nullptr);
 // "pzt ARGS" with the values a shell would split quoted, to show or rerun.
 std::string CommandLineText(const std::vector<std::string>& args);

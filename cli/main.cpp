@@ -23,8 +23,10 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    // The same form as every other user error: the option named, exit code 2.
+    std::cerr << "pzt: error: " << e.what() << "\nRun 'pzt --help' or 'pzt COMMAND --help'.\n";
+    return 2;
   }
   try {
     pzt::cli::RunSelected(app);

@@ -1,12 +1,13 @@
 #include "plot.hpp"
 
-#include <unistd.h>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 
 #include "pzt/core/errors.hpp"
+#include "pzt/core/table.hpp"
 
 namespace pzt::cli {
 
@@ -31,9 +32,17 @@ void WritePng(const std::string& path, const std::vector<Panel>& panels, int col
     throw InvalidArgument(
         "plots need gnuplot, which is not installed (apt-get install gnuplot-nox)");
   namespace fs = std::filesystem;
-  const fs::path target(path);
-  const fs::path temp = target.parent_path() / ("." + target.filename().string() + ".tmp." +
-                                                std::to_string(::getpid()) + ".png");
+  // gnuplot opens its output by name: it writes into a private directory of ours (no one else
+  // can plant a file there), and the finished plot goes through the one output writer.
+  const fs::path private_dir = CreateTemporaryDirectoryBeside(path);
+  const fs::path temp = private_dir / "plot.png";
+  struct RemoveDir {
+    fs::path dir;
+    ~RemoveDir() {
+      std::error_code ignored;
+      fs::remove_all(dir, ignored);
+    }
+  } remove_dir{private_dir};
   const int rows = static_cast<int>((panels.size() + columns - 1) / columns);
   std::ostringstream script;
   script.precision(10);
@@ -67,13 +76,12 @@ void WritePng(const std::string& path, const std::vector<Panel>& panels, int col
   const std::string text = script.str();
   std::fwrite(text.data(), 1, text.size(), pipe);
   const int status = ::pclose(pipe);
-  std::error_code ec;
-  if (status != 0) {
-    fs::remove(temp, ec);
+  std::ifstream png(temp, std::ios::binary);
+  std::ostringstream bytes;
+  bytes << png.rdbuf();
+  if (status != 0 || !png || bytes.str().empty())
     throw InvalidArgument("gnuplot failed while writing " + path);
-  }
-  fs::rename(temp, target, ec);
-  if (ec) throw InvalidArgument("cannot move the plot into place: " + path);
+  WriteFileAtomically(path, bytes.str());
 }
 
 }  // namespace pzt::cli

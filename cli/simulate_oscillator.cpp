@@ -27,7 +27,7 @@ struct ForceSamples {
 
 ForceSamples ReadForceLog(const OscillatorSimulateArgs& a) {
   const Table table = ReadTable(a.input_log);
-  const std::vector<double>& t = table.columns[FindColumn(table, a.time_col)];
+  const std::vector<double> t = TimeColumn_s(table, FindColumn(table, a.time_col));
   ForceSamples f;
   f.u_N = table.columns[FindColumn(table, a.input_col)];
   if (t.size() < 2) throw InputError(a.input_log, 0, a.time_col, "needs at least 2 samples");

@@ -7,6 +7,7 @@ pzt_add_library(pzt_core pzt::core
     src/indices.cpp
     src/json_io.cpp
     src/observer.cpp
+    src/output_files.cpp
     src/parse.cpp
     src/ringing.cpp
     src/sampled_data.cpp

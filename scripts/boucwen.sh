@@ -22,7 +22,7 @@ fit() {  # fit NAME TRAIN_CSV
   /usr/bin/time -f "%U" -o "$out/$name.cpu_s" \
     "$pzt" identify "$log" --model bouc-wen-oscillator "${columns[@]}" --skip-samples 8192 \
     --threads 1 --validate-periodic "$data/test_multisine.csv" \
-    --validate "$data/test_sinesweep.csv" --out "$out/$name.json" > "$out/$name.txt"
+    --validate "$data/test_sinesweep.csv" --force --out "$out/$name.json" > "$out/$name.txt"
   jq -r --arg name "$name" --arg cpu "$(cat "$out/$name.cpu_s")" '
     "\($name): CPU \($cpu) s, train RMSE \(.logs[0].rmse_m) m, multisine test RMSE " +
     "\(.validation_periodic[0].rmse_m) m, sine-sweep test RMSE \(.validation[0].rmse_m) m"' \
@@ -45,17 +45,17 @@ rmse() {  # rmse TEST_CSV PREDICTION_CSV: RMSE of y_m over all samples
 }
 for filter in none benchmark-decimation; do
   simulate --input-log "$data/test_multisine.csv" --periodic --output-filter "$filter" \
-    --out "$out/truth_multisine_$filter.csv"
+    --force --out "$out/truth_multisine_$filter.csv"
   simulate --input-log "$data/test_sinesweep.csv" --output-filter "$filter" \
-    --out "$out/truth_sinesweep_$filter.csv"
+    --force --out "$out/truth_sinesweep_$filter.csv"
   echo "true parameters, output filter $filter: multisine RMSE" \
     "$(rmse "$data/test_multisine.csv" "$out/truth_multisine_$filter.csv") m, sine sweep" \
     "$(rmse "$data/test_sinesweep.csv" "$out/truth_sinesweep_$filter.csv") m"
 done
 simulate --plant "$out/dynonet.json" --input-log "$data/test_multisine.csv" --periodic \
-  --out "$out/fit_multisine.csv"
+  --force --out "$out/fit_multisine.csv"
 simulate --plant "$out/dynonet.json" --input-log "$data/test_sinesweep.csv" \
-  --out "$out/fit_sinesweep.csv"
+  --force --out "$out/fit_sinesweep.csv"
 
 plot() {  # plot TEST_CSV PREDICTION_CSV PNG TITLE
   paste -d, <(grep -v '^#' "$1" | tail -n +2) <(grep -v '^#' "$2" | tail -n +2) > "$out/joined.csv"

@@ -23,7 +23,7 @@ tables=(
   "gradient-sweep|docs/benchmarks.md#kernel|bash scripts/integrator_sweep.sh build 24 gradients"
   "tuners|docs/benchmarks.md (latest comparison)|$pzt bench --tuners pso,ga,nlopt:GN_DIRECT_L,nlopt:LN_BOBYQA,ipopt --indices iae,ise,itae,itse,itse+ae --seeds 10 --budget 400 --no-plots --quiet --out $out/bench-tuners && cat $out/bench-tuners/report.md"
   "identify-speed|docs/identify.md#speed-benchidentify_benchmarkscpp|$bm --benchmark_filter='Identify|Cost'"
-  "identify-pi|docs/identify.md#measured-data-pi-p-88591-datasetspiezo-pi-p885-mit-aye--ang-2018|$pzt identify $pi/Model_Vi_Do.dat --input-col 1 --output-col 5 --output-unit um --rate 200 --validate $pi/Test_Vi_Do_Di.cols1-5.dat --out $out/pi-fit.json"
+  "identify-pi|docs/identify.md#measured-data-pi-p-88591-datasetspiezo-pi-p885-mit-aye--ang-2018|$pzt identify $pi/Model_Vi_Do.dat --input-col 1 --output-col 5 --output-unit um --rate 200 --validate $pi/Test_Vi_Do_Di.cols1-5.dat --force --out $out/pi-fit.json"
   "identify-pi-exponent|docs/identify.md#measured-data-pi-p-88591-datasetspiezo-pi-p885-mit-aye--ang-2018|bash scripts/identify_pi.sh"
   "identify-suite|docs/identify.md#acceptance-on-generated-truth-scriptsidentify_suitesh|bash scripts/identify_suite.sh 48 1"
   "identify-coverage|docs/identify.md#acceptance-on-generated-truth-scriptsidentify_suitesh|bash scripts/identify_coverage.sh"

@@ -41,8 +41,8 @@ case "$action" in
   demo)
     ./build/pzt pipeline datasets/piezo-pi-p885/Model_Vi_Do.dat --input-col 1 --output-col 5 \
       --output-unit um --rate 200 --validate datasets/piezo-pi-p885/Test_Vi_Do_Di.cols1-5.dat \
-      --u-limit 0:10 --out results/pi-p885 "$@"
-    ./build/pzt reproduce --out results/thesis
+      --u-limit 0:10 --force --out results/pi-p885 "$@"
+    ./build/pzt reproduce --force --out results/thesis
     echo "quickstart: read results/pi-p885/report.md; the thesis reproduction is in results/thesis"
     ;;
   test) ctest --test-dir build --output-on-failure -j"$(nproc)" ;;

@@ -17,10 +17,10 @@ pzt_add_test(core_tests
           core/integrator_test.cpp core/exponential_collocation_test.cpp core/observer_test.cpp
           core/thesis_test.cpp
           core/jet_test.cpp core/metrics_test.cpp core/sampled_data_test.cpp core/validation_test.cpp
-          core/table_test.cpp core/parse_test.cpp
+          core/table_test.cpp core/output_files_test.cpp core/parse_test.cpp
   LIBS pzt::core Ceres::ceres)
 pzt_add_test(boucwen_tests SOURCES core/bouc_wen_oscillator_test.cpp LIBS pzt::core Ceres::ceres)
-pzt_add_test(cli_tests SOURCES cli/cli_test.cpp LIBS pzt::core)
+pzt_add_test(cli_tests SOURCES cli/cli_test.cpp cli/output_options_test.cpp LIBS pzt::core)
 add_dependencies(cli_tests pzt)
 pzt_add_test(commands_tests SOURCES cli/commands_test.cpp LIBS pzt::commands)
 pzt_add_test(tune_tests SOURCES tune/budget_test.cpp tune/conformance_test.cpp tune/objective_test.cpp tune/pid_problem_test.cpp tune/margins_test.cpp tune/robust_test.cpp tune/sampled_pid_problem_test.cpp LIBS pzt::tune pzt::exporter)

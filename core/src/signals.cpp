@@ -282,7 +282,9 @@ std::string SignalSpecHelp() {
          "  sine:amplitude=40[,frequency=1,offset=0,phase=0]\n"
          "  multisine:amplitudes=10;5,frequencies=1;7[,phases=0;0,offset=0]\n"
          "  chirp:amplitude=40,f0=0.5,f1=50,duration=2[,offset=0]\n"
-         "  sampled:file=log.csv[,time=1,column=2]          piecewise linear through a log";
+         "  sampled:file=log.csv[,time=1,column=2]          piecewise linear through a log\n"
+         "                                                  (time in s; a t_ms or t_us header in "
+         "ms, us)";
 }
 
 SignalPtr ParseSignalSpec(const std::string& spec) {
@@ -338,7 +340,7 @@ SignalPtr ParseSignalSpec(const std::string& spec) {
     const Table table = ReadTable(file);
     const int tc = FindColumn(table, time_col);
     const int vc = FindColumn(table, value_col);
-    const auto& t = table.columns[tc];
+    const std::vector<double> t = TimeColumn_s(table, tc);  // t_ms, t_us as identify reads them
     for (size_t i = 1; i < t.size(); ++i)
       if (!(t[i] > t[i - 1]))
         throw InputError(file, table.line_of_row[i], "time", "time does not increase");

@@ -1,6 +1,5 @@
 #include "pzt/core/table.hpp"
 
-#include <unistd.h>
 #include <algorithm>
 #include <cctype>
 #include <cstdio>
@@ -135,62 +134,22 @@ int FindColumn(const Table& t, const std::string& key) {
   throw InputError(t.file, 0, Printable(key), "no such column; available: " + available);
 }
 
-namespace {
-
-std::filesystem::path TemporaryBeside(const std::filesystem::path& target) {
-  const std::filesystem::path dir =
-      target.has_parent_path() ? target.parent_path() : std::filesystem::path(".");
-  return dir / ("." + target.filename().string() + ".tmp." + std::to_string(::getpid()));
+double TimeColumnFactor(const Table& t, int column) {
+  if (column < 0 || static_cast<size_t>(column) >= t.header.size()) return 1.0;
+  std::string name = t.header[column];
+  std::transform(name.begin(), name.end(), name.begin(), ::tolower);
+  const size_t cut = name.rfind('_');
+  const std::string suffix = cut == std::string::npos ? "" : name.substr(cut + 1);
+  if (suffix == "ms") return 1e-3;
+  if (suffix == "us") return 1e-6;
+  return 1.0;
 }
 
-}  // namespace
-
-void WriteFilesAtomically(const std::vector<std::pair<std::string, std::string>>& files) {
-  namespace fs = std::filesystem;
-  std::vector<fs::path> temps;
-  const auto remove_temps = [&] {
-    std::error_code ignored;
-    for (const auto& t : temps) fs::remove(t, ignored);
-  };
-  // Every file is written in full before any is moved into place.
-  for (const auto& [path, contents] : files) {
-    temps.push_back(TemporaryBeside(path));
-    std::ofstream out(temps.back(), std::ios::binary | std::ios::trunc);
-    if (!out) {
-      remove_temps();
-      throw InputError(path, 0, "", "cannot write (is the directory there and writable?)");
-    }
-    out << contents;
-    out.flush();
-    if (!out) {
-      out.close();
-      remove_temps();
-      throw InputError(path, 0, "", "write failed (disk full?)");
-    }
-  }
-  for (size_t i = 0; i < files.size(); ++i) {
-    std::error_code ec;
-    fs::rename(temps[i], files[i].first, ec);
-    if (ec) {
-      remove_temps();
-      throw InputError(files[i].first, 0, "", "cannot move the finished file into place");
-    }
-  }
-}
-
-void CreateOutputDirectory(const std::string& dir, const std::string& option) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
-    throw InvalidArgument(option + " '" + Printable(dir) + "' is a file, not a directory");
-  fs::create_directories(dir, ec);
-  if (ec)
-    throw InvalidArgument(option + " '" + Printable(dir) + "': cannot create the directory (" +
-                          ec.message() + ")");
-}
-
-void WriteFileAtomically(const std::string& path, const std::string& contents) {
-  WriteFilesAtomically({{path, contents}});
+std::vector<double> TimeColumn_s(const Table& t, int column) {
+  std::vector<double> time = t.columns.at(column);
+  const double factor = TimeColumnFactor(t, column);
+  for (double& v : time) v *= factor;
+  return time;
 }
 
 std::string CsvText(const std::vector<std::string>& header,
@@ -205,11 +164,6 @@ std::string CsvText(const std::vector<std::string>& header,
     out << "\n";
   }
   return out.str();
-}
-
-void WriteCsvAtomically(const std::string& path, const std::vector<std::string>& header,
-                        const std::vector<const std::vector<double>*>& columns) {
-  WriteFileAtomically(path, CsvText(header, columns));
 }
 
 }  // namespace pzt

@@ -11,27 +11,15 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "support/run_pzt.hpp"
 #include "support/scratch_dir.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int code;
-  std::string out;
-};
-
-Result RunPzt(const std::string& args) {
-  const std::string cmd = std::string(PZT_BINARY_DIR) + "/pzt " + args + " 2>&1";
-  FILE* pipe = ::popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, pipe)) > 0) out.append(buf, n);
-  const int status = ::pclose(pipe);
-  return {WEXITSTATUS(status), out};
-}
+using Result = pzt::test_support::PztResult;
+using pzt::test_support::RunPzt;
 
 using Cli = pzt::test_support::ScratchDirTest;
 

@@ -24,7 +24,18 @@ Table ReadTable(const std::string& path);
 // lists the available columns.
 int FindColumn(const Table& table, const std::string& name_or_index);
 
-// Writes a CSV atomically: to a temporary file beside path, renamed into place.
+// The factor to seconds of a time column, from its header's suffix as `pzt identify` reads it:
+// t_ms 1e-3, t_us 1e-6, otherwise (t_s, time, no header) 1.
+double TimeColumnFactor(const Table& table, int column);
+// The time column converted to seconds.
+std::vector<double> TimeColumn_s(const Table& table, int column);
+
+// Output files (core/src/output_files.cpp, docs/usage.md#outputs): written in full to a temporary
+// beside the target (exclusive, no-follow creation under a random name), then renamed into place.
+// A symlink's target is replaced; a character device or FIFO is written through; a directory,
+// socket or block device is refused (InputError naming the path).
+
+// Writes a CSV atomically.
 void WriteCsvAtomically(const std::string& path, const std::vector<std::string>& header,
                         const std::vector<const std::vector<double>*>& columns);
 
@@ -40,6 +51,14 @@ void WriteFilesAtomically(const std::vector<std::pair<std::string, std::string>>
 // cannot be made, is an InvalidArgument naming `option` ("--report 'out' is a file, not a
 // directory"). Commands call it before their long work, not after.
 void CreateOutputDirectory(const std::string& dir, const std::string& option);
+
+// Removes temporaries of our naming beside `target` (.NAME.tmp.PID...) whose process is gone and
+// which belong to this user: what a kill left behind. Called by every write.
+void RemoveStaleTemporaries(const std::string& target);
+
+// A fresh private directory (mode 0700, random name of our temporary naming) beside `target`, for
+// a tool that writes by name (gnuplot); the caller removes it.
+std::string CreateTemporaryDirectoryBeside(const std::string& target);
 
 // The CSV text WriteCsvAtomically writes.
 std::string CsvText(const std::vector<std::string>& header,
