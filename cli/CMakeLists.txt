@@ -18,6 +18,7 @@ set(PZT_COMMAND_SOURCES
   pipeline_report.cpp
   cmd_bench.cpp
   bench_suite.cpp
+  bench_best.cpp
   tune_options.cpp
   tune_target.cpp
   tune_thesis.cpp

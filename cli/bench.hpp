@@ -1,11 +1,13 @@
 #pragma once
 // Shared by cmd_bench.cpp (pzt bench, pzt bench merge) and bench_suite.cpp (pzt bench --suite).
 
+#include <functional>
 #include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 
+#include "pzt/core/stage_loop.hpp"
 #include "pzt/sweep/records.hpp"
 #include "tune_options.hpp"
 #include "tune_target.hpp"
@@ -43,6 +45,22 @@ std::vector<sweep::RunRecord> SweepObjective(const BenchArgs& a, const Objective
                                              const std::vector<IndexKind>& indices,
                                              const sweep::BestKnown& best_known,
                                              const std::string& out_dir, size_t* dimension);
+
+// What a winner's gains file carries beside the run: the loop it was tuned on.
+struct BestGainsContext {
+  LoopSpec<double> base;
+  TargetArgs target;
+  long budget = 0;
+  std::function<ControllerOptions(const sweep::RunRecord&)> controller_of;
+};
+// DIR/best_INDEX.gains.json (the gains file of `pzt tune`) for the best run of every index;
+// returns the file names (bench_best.cpp).
+std::vector<std::string> WriteBestGains(const std::string& dir,
+                                        const std::vector<sweep::RunRecord>& runs,
+                                        const BestGainsContext& context);
+// A warning on stderr naming the runs that report "converged" far from the best.
+void WarnConvergedFarFromBest(const std::vector<sweep::RunRecord>& runs,
+                              const sweep::BestKnown& best_known);
 
 // pzt bench --suite NAME (command: the bench command, to tell given options from defaults).
 void RunSuite(const BenchArgs& a, CLI::App* command);

@@ -172,23 +172,28 @@ std::vector<std::string> WritePlots(const std::string& dir,
 
 // designs.csv: what a controls engineer reads beside the index, for every run's best point:
 // the raw index, the overshoot and the stability margins of the continuous loop with those
-// gains on the nominal plant, linearised at the final state (docs/tune.md#stability-margins);
+// gains on the nominal plant, linearised at the final state (docs/tune.md#stability-margins),
+// and whether the run reported "converged" far from the best (sweep::ConvergedFarFromBest);
 // for --target and --robust problems that is the continuous design the run's cost stands for.
 void WriteDesigns(
     const std::string& dir, const std::vector<sweep::RunRecord>& runs,
+    const sweep::BestKnown& best_known,
     const std::function<tune::PidAnalysis(IndexKind, const std::vector<double>&)>& analyse) {
   std::ostringstream csv;
   csv << "tuner,index,seed,best_cost,continuous_raw_cost,continuous_overshoot_pct,phase_margin_deg,"
          "gain_margin_dB,"
-         "sensitivity_peak,bandwidth_rad_per_s,closed_loop_stable,saturated_at_end\n";
+         "sensitivity_peak,bandwidth_rad_per_s,closed_loop_stable,saturated_at_end,"
+         "converged_far_from_best\n";
   csv << std::setprecision(10);
   const auto cell = [](double v) {
     std::ostringstream out;
     if (std::isfinite(v)) out << std::setprecision(10) << v;
     return out.str();  // empty: not finite (no crossing, or none)
   };
+  const auto far = sweep::ConvergedFarFromBest(runs, best_known);
   for (const auto& r : runs) {
     const tune::PidAnalysis a = analyse(r.key.index, r.gains);
+    const bool far_from_best = std::find(far.begin(), far.end(), &r) != far.end();
     const tune::LoopMargins& m = a.margins;
     csv << r.key.tuner << "," << IndexName(r.key.index) << "," << r.key.seed << ","
         << cell(r.best_cost) << "," << cell(a.raw_cost) << "," << cell(a.overshoot_pct) << ","
@@ -197,7 +202,7 @@ void WriteDesigns(
                       cell(m.sensitivity_peak) + "," + cell(m.bandwidth_rad_per_s) + "," +
                       (m.closed_loop_stable ? "yes" : "no") + "," + (m.saturated ? "yes" : "no")
                 : std::string(",,,,,"))
-        << "\n";
+        << "," << (far_from_best ? "yes" : "no") << "\n";
   }
   WriteFileAtomically(dir + "/designs.csv", csv.str());
 }
@@ -302,6 +307,7 @@ std::vector<sweep::RunRecord> SweepObjective(const BenchArgs& a, const Objective
   o.indices = indices;
   o.seeds = a.seeds;
   o.threads = args.threads;
+  if (a.jobs < 0) ThrowViolation("--jobs", a.jobs, ">= 0 (0: the core count)");
   o.jobs =
       a.jobs > 0 ? a.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   o.parameters = TunerParameters(a.params, a.tuners);
@@ -339,18 +345,34 @@ std::vector<sweep::RunRecord> SweepObjective(const BenchArgs& a, const Objective
               << " damaged rows of runs.csv (their runs were redone)";
   std::cout << "\n";
   Finish(out_dir, outcome.runs, outcome.settings, a.no_plots);
-  WriteDesigns(out_dir, outcome.runs, [&](IndexKind index, const std::vector<double>& x) {
-    tune::PidObjectiveOptions with_index = objective;
-    with_index.index = index;
-    const PidGains gains{x.at(0), x.at(1), x.at(2)};
-    if (observer_pole_range.empty())
-      return tune::PidProblem(base, with_index, bounds).Analyse(gains);
-    return tune::ObserverPidProblem(base, with_index, bounds, pole_lo, pole_hi)
-        .At(x)
-        .Analyse(gains);
-  });
+  WriteDesigns(out_dir, outcome.runs, best_known,
+               [&](IndexKind index, const std::vector<double>& x) {
+                 tune::PidObjectiveOptions with_index = objective;
+                 with_index.index = index;
+                 const PidGains gains{x.at(0), x.at(1), x.at(2)};
+                 if (observer_pole_range.empty())
+                   return tune::PidProblem(base, with_index, bounds).Analyse(gains);
+                 return tune::ObserverPidProblem(base, with_index, bounds, pole_lo, pole_hi)
+                     .At(x)
+                     .Analyse(gains);
+               });
   std::cout << "designs (index, overshoot, margins of every run's best point): " << out_dir
             << "/designs.csv\n";
+  WarnConvergedFarFromBest(outcome.runs, best_known);
+  BestGainsContext best{base, target, args.budget, [&](const sweep::RunRecord& r) {
+                          if (observer_pole_range.empty()) return base.controller;
+                          tune::PidObjectiveOptions with_index = objective;
+                          with_index.index = r.key.index;
+                          return tune::ObserverPidProblem(base, with_index, bounds, pole_lo,
+                                                          pole_hi)
+                              .At(r.gains)
+                              .Spec(0, {r.gains[0], r.gains[1], r.gains[2]})
+                              .controller;
+                        }};
+  std::cout << "the best run of each index as a gains file (simulate --gains, export --gains):";
+  for (const std::string& file : WriteBestGains(out_dir, outcome.runs, best))
+    std::cout << " " << out_dir << "/" << file;
+  std::cout << "\n";
   return outcome.runs;
 }
 

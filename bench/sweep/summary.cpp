@@ -148,11 +148,44 @@ std::string ReportMarkdown(const std::vector<RunRecord>& runs, const SweepSettin
         "(expected running time, COCO): evaluations of all runs, each counted until it reached "
         "the target or in full, divided by the number of successes; '-' without success.\n\n";
   ComparisonTable(md, Summarize(runs, settings.best_known));
+  const std::vector<const RunRecord*> far = ConvergedFarFromBest(runs, settings.best_known);
+  if (!far.empty()) {
+    md << "\n## Converged far from the best\n\nThese runs stopped on their tuner's own "
+          "tolerance (termination \"converged\") with a cost beyond the loosest target, best "
+          "(1 + 1e-1): a local minimum or a flat stretch, not the optimum. Their termination "
+          "says the tuner stopped, not that it found the best design.\n\n"
+          "| run | cost | best of the index | ratio |\n|---|---|---|---|\n";
+    const std::map<IndexKind, const RunRecord*> best = BestRuns(runs);
+    for (const RunRecord* r : far) {
+      const double b = best.at(r->key.index)->best_cost;
+      md << "| " << r->key.Label() << " | " << Number(r->best_cost, "%.6g") << " | "
+         << Number(b, "%.6g") << " | " << Number(r->best_cost / b, "%.3g") << " |\n";
+    }
+  }
   if (!plot_files.empty()) md << "\n## Plots\n\n";
   for (const auto& f : plot_files) md << "![" << f << "](" << f << ")\n\n";
   md << "\nSettings: sweep.json. Every run: runs.csv (its history gives the best-so-far cost "
         "after each evaluation).\n";
   return md.str();
+}
+
+std::vector<const RunRecord*> ConvergedFarFromBest(const std::vector<RunRecord>& runs,
+                                                   const BestKnown& best_known) {
+  const Targets targets = ComputeTargets(runs, best_known);
+  std::vector<const RunRecord*> far;
+  for (const RunRecord& r : runs)
+    if (r.termination == "converged" && r.best_cost > targets.at(r.key.index).front())
+      far.push_back(&r);
+  return far;
+}
+
+std::map<IndexKind, const RunRecord*> BestRuns(const std::vector<RunRecord>& runs) {
+  std::map<IndexKind, const RunRecord*> best;
+  for (const RunRecord& r : runs) {
+    auto it = best.find(r.key.index);
+    if (it == best.end() || r.best_cost < it->second->best_cost) best[r.key.index] = &r;
+  }
+  return best;
 }
 
 ConvergenceBand Convergence(const std::vector<const RunRecord*>& runs, long budget) {

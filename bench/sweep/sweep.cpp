@@ -21,6 +21,7 @@
 #include "pzt/core/table.hpp"
 #include "pzt/sweep/summary.hpp"
 #include "pzt/tune/tuner.hpp"
+#include "runs_file.hpp"
 
 namespace pzt::sweep {
 
@@ -272,6 +273,28 @@ Identity ReadIdentity(const fs::path& dir) {
   }
 }
 
+// The rows of a directory's runs.csv that pass RowProblem: those of the summary, and the others
+// (InSummary: seeds beyond --seeds, kept in runs.csv). Rows that fail are damaged: dropped and,
+// in this shard, rerun.
+struct DirectoryRuns {
+  std::vector<RunRecord> ours, others;
+  std::vector<DamagedRow> damaged;
+};
+
+DirectoryRuns ReadCheckedRuns(const std::string& file, const SweepOptions& o,
+                              const std::map<IndexKind, std::unique_ptr<tune::Problem>>& problems) {
+  DirectoryRuns d;
+  for (RunRecord& r : Canonical(ReadRunsCsv(file, &d.damaged))) {
+    const auto it = problems.find(r.key.index);
+    const std::string problem = RowProblem(r, o, it != problems.end() ? it->second.get() : nullptr);
+    if (!problem.empty())
+      d.damaged.push_back({0, "run '" + r.key.Label() + "': " + problem});
+    else
+      (InSummary(r.key, o) ? d.ours : d.others).push_back(std::move(r));
+  }
+  return d;
+}
+
 // Worker side of --jobs: hands out the runs in plan order, skipping runs whose tuner may not
 // overlap with one already running.
 class RunQueue {
@@ -325,17 +348,32 @@ SweepOutcome RunSweep(const std::string& dir_text, const SweepOptions& options,
   o.settings.tuner_parameters = TunerParametersJson(o);
   const fs::path dir(dir_text);
   CreateOutputDirectory(dir_text, "--out");
-  SweepSettings recorded;
-  if (ReadSettings(dir, &recorded)) o.settings.RequireSame(recorded, dir_text);
-  WriteFileAtomically((dir / kSettingsFile).string(), SweepJsonText(o));
-
+  // Made up front, on this thread: the factory need not be thread-safe. Every index of the
+  // sweep, for the bounds the kept rows are checked against.
+  std::map<IndexKind, std::unique_ptr<tune::Problem>> problems;
+  bool all_thread_safe = true;
+  for (IndexKind index : o.indices) {
+    problems[index] = make_problem(index);
+    all_thread_safe = all_thread_safe && problems[index]->thread_safe();
+  }
+  const std::string runs_file = (dir / kRunsFile).string();
   SweepOutcome outcome;
   outcome.settings = o.settings;
-  const std::string runs_file = (dir / kRunsFile).string();
-  outcome.runs = Canonical(ReadRunsCsv(runs_file, &outcome.damaged));
+  std::vector<RunRecord> others;  // valid rows of runs outside this sweep: kept in runs.csv
+  {
+    DirectoryLock lock(dir_text);
+    SweepSettings recorded;
+    if (ReadSettings(dir, &recorded)) o.settings.RequireSame(recorded, dir_text);
+    WriteFileAtomically((dir / kSettingsFile).string(), SweepJsonText(o));
+    DirectoryRuns kept = ReadCheckedRuns(runs_file, o, problems);
+    outcome.runs = std::move(kept.ours);
+    others = std::move(kept.others);
+    outcome.damaged = std::move(kept.damaged);
+  }
   for (const DamagedRow& d : outcome.damaged)
     if (o.progress)
-      *o.progress << "pzt bench: warning: " << runs_file << ":" << d.line
+      *o.progress << "pzt bench: warning: " << runs_file
+                  << (d.line > 0 ? ":" + std::to_string(d.line) : std::string())
                   << ": damaged row dropped, its run is redone: " << d.problem << std::endl;
   std::set<RunKey> done;
   for (const auto& r : outcome.runs) done.insert(r.key);
@@ -347,29 +385,47 @@ SweepOutcome RunSweep(const std::string& dir_text, const SweepOptions& options,
       todo.push_back(key);
   }
 
-  // Made up front, on this thread: the factory need not be thread-safe.
-  std::map<IndexKind, std::unique_ptr<tune::Problem>> problems;
-  bool all_thread_safe = true;
-  for (const RunKey& key : todo) {
-    auto& problem = problems[key.index];
-    if (!problem) problem = make_problem(key.index);
-    all_thread_safe = all_thread_safe && problem->thread_safe();
-  }
   Progress progress(o.progress, static_cast<int>(todo.size()) + outcome.skipped, outcome.skipped);
   RunQueue queue(todo);
   std::mutex record_mutex;
   std::exception_ptr error;
+  // Under both locks: the directory's rows as now recorded (another pzt bench may have added
+  // some), with `record` added unless it is there already; rewritten in one piece.
+  const auto record_locked = [&](const RunRecord* record) {
+    DirectoryLock lock(dir_text);
+    DirectoryRuns now = ReadCheckedRuns(runs_file, o, problems);
+    std::map<RunKey, RunRecord> merged;
+    for (RunRecord& r : outcome.runs) merged[r.key] = std::move(r);
+    for (RunRecord& r : now.ours) merged[r.key] = std::move(r);
+    if (record && !merged.count(record->key)) merged[record->key] = *record;
+    outcome.runs.clear();
+    for (auto& entry : merged) outcome.runs.push_back(std::move(entry.second));
+    std::vector<RunRecord> all = outcome.runs;
+    for (RunRecord& r : now.others) all.push_back(std::move(r));
+    WriteFileAtomically(runs_file, RunsCsv(Canonical(std::move(all)), o.settings.best_known));
+  };
+  const auto recorded_elsewhere = [&](const RunKey& key) {
+    DirectoryLock lock(dir_text);
+    for (const RunRecord& r : ReadCheckedRuns(runs_file, o, problems).ours)
+      if (r.key == key) return true;
+    return false;
+  };
   auto work = [&] {
     RunKey key;
     while (queue.Next(&key)) {
       try {
+        {
+          std::lock_guard<std::mutex> lock(record_mutex);
+          if (recorded_elsewhere(key)) {  // another pzt bench into this directory made it
+            queue.Done(key);
+            continue;
+          }
+        }
         RunRecord record = RunOne(key, *problems.at(key.index), o);
         queue.Done(key);
         std::lock_guard<std::mutex> lock(record_mutex);
-        outcome.runs.push_back(std::move(record));
-        WriteFileAtomically((dir / kRunsFile).string(),
-                            RunsCsv(outcome.runs, o.settings.best_known));
-        progress.Report(outcome.runs.back(), ++outcome.ran);
+        record_locked(&record);
+        progress.Report(record, ++outcome.ran);
       } catch (...) {
         queue.Done(key);
         queue.Abort();
@@ -384,9 +440,8 @@ SweepOutcome RunSweep(const std::string& dir_text, const SweepOptions& options,
   work();
   for (auto& t : pool) t.join();
   if (error) std::rethrow_exception(error);
+  if (todo.empty() || outcome.ran == 0) record_locked(nullptr);  // drops the damaged rows
   outcome.runs = Canonical(std::move(outcome.runs));
-  if (todo.empty())
-    WriteFileAtomically((dir / kRunsFile).string(), RunsCsv(outcome.runs, o.settings.best_known));
   return outcome;
 }
 
@@ -426,7 +481,13 @@ std::vector<RunRecord> MergeSweeps(const std::vector<std::string>& dirs, const s
     const std::vector<RunRecord> mine =
         Canonical(ReadRunsCsv((fs::path(dirs[i]) / kRunsFile).string()));
     std::set<RunKey> have;
-    for (const auto& r : mine) have.insert(r.key);
+    for (const auto& r : mine) {
+      if (const std::string problem = RowProblem(r, id.AsOptions(s), nullptr); !problem.empty())
+        throw InvalidArgument((fs::path(dirs[i]) / kRunsFile).string() + ": run '" + r.key.Label() +
+                              "': " + problem +
+                              "; rerun the shard's command, which redoes it, then merge");
+      have.insert(r.key);
+    }
     std::vector<RunKey> missing;
     std::set<RunKey> planned;
     for (const RunKey& key : ShardPlan(id.AsOptions(s))) {

@@ -103,3 +103,47 @@ TEST_F(bench_Cli, TunerParametersAreCheckedByName) {
 }
 
 }  // namespace
+
+namespace {
+
+int Rows(const std::string& csv) {
+  std::ifstream in(csv);
+  int rows = -1;  // the header
+  for (std::string line; std::getline(in, line);) rows += !line.empty();
+  return rows;
+}
+
+}  // namespace
+
+// Two `pzt bench` at once into one directory (another tuner each): both runs.csv rewrites keep
+// the other's rows (issue 28: 24 of 48 runs were lost, both exit 0).
+TEST_F(bench_Cli, TwoBenchesIntoOneDirectoryLoseNoRuns) {
+  const std::string common =
+      " --indices itae --seeds 3 --budget 20 --t-end 0.05 --quiet --no-plots --out " + Dir("d");
+  const std::string both = "(" + kPzt + " bench --tuners pso" + common + " >/dev/null 2>&1 & " +
+                           kPzt + " bench --tuners nlopt:LN_BOBYQA" + common +
+                           " >/dev/null 2>&1 & wait)";
+  ASSERT_EQ(std::system(both.c_str()), 0);
+  EXPECT_EQ(Rows(Dir("d") + "/runs.csv"), 6);
+  // A third run of either finds all of its runs recorded.
+  ASSERT_EQ(Exit("bench --tuners pso" + common), 0);
+  EXPECT_EQ(Rows(Dir("d") + "/runs.csv"), 6);
+}
+
+// The winner of each index is handed over as a gains file that simulate and export read.
+TEST_F(bench_Cli, TheBestRunOfEachIndexIsAGainsFileForSimulateAndExport) {
+  ASSERT_EQ(Exit(kSmall + " --no-plots --u-limit -30:150 --out " + Dir("w")), 0);
+  const std::string best = Dir("w") + "/best_ITAE.gains.json";
+  ASSERT_TRUE(fs::exists(best));
+  std::ifstream in(best);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("\"bench_run\""), std::string::npos) << text;
+  EXPECT_NE(text.find("\"u_max_V\": 150.0"), std::string::npos) << text;
+  EXPECT_EQ(Exit("simulate --t-end 0.01 --gains " + best), 0);
+  EXPECT_EQ(Exit("export --gains " + best + " --format json --out " + Dir("c.json")), 0);
+  // designs.csv flags runs that claim convergence far from the best (a column for every run).
+  std::ifstream designs(Dir("w") + "/designs.csv");
+  std::string header;
+  std::getline(designs, header);
+  EXPECT_NE(header.find(",converged_far_from_best"), std::string::npos) << header;
+}

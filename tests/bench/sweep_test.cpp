@@ -400,5 +400,94 @@ TEST(bench_Sweep, RunSeedsDependOnTheKeyAlone) {
   EXPECT_NE(x, RandomStart(bounds, RunSeed(key, 2)));
 }
 
+// Hand-edited rows once passed as "already recorded" (issue 28): each of these is dropped with
+// the reason, its run redone, and the file ends as the reference's; rows of another tuner or
+// seed never reach the summary.
+TEST(bench_Sweep, KeptRowsAreCheckedAgainstTheSweep) {
+  const std::string dir = FreshDir("edited");
+  fs::create_directories(dir);
+  fs::copy(Reference(), dir, fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+  std::vector<std::string> lines = Lines(Read(dir + "/runs.csv"));
+  ASSERT_EQ(lines.size(), 5u);
+  const std::vector<std::string> header = Cells(lines[0]);
+  const auto column = [&](const char* name) {
+    return static_cast<size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  const auto edit = [&](size_t row, const char* name, const std::string& value) {
+    std::vector<std::string> cells = Cells(lines[row]);
+    cells.at(column(name)) = value;
+    std::string joined;
+    for (const auto& c : cells) joined += (joined.empty() ? "" : ",") + c;
+    return joined;
+  };
+  const std::vector<std::string> reference = lines;
+  const std::string first_gain = Cells(lines[1]).at(column("gains"));
+  lines[1] = edit(1, "gains", first_gain.substr(0, first_gain.rfind(' ')));  // two values
+  lines[2] = edit(2, "run_seed", "12345");
+  lines[3] = edit(3, "termination", "finished");
+  lines[4] = edit(4, "gains", "1e9 1e9 1e9");  // outside the bounds
+  std::string text;
+  for (const auto& l : lines) text += l + "\n";
+  text += edit(1, "tuner", "nosuch") + "\n";  // not a pzt tuner
+  RunRecord seven = ReadRunsCsv(Reference() + "/runs.csv").front();
+  seven.key.seed = 7;
+  seven.run_seed = RunSeed(seven.key, 1);
+  const std::vector<std::string> seven_lines = Lines(RunsCsv({seven}));
+  text += seven_lines.at(1) + "\n";
+  std::ofstream(dir + "/runs.csv") << text;
+  const SweepOutcome outcome = Sweep(dir);
+  EXPECT_EQ(outcome.ran, 4);
+  std::string problems;
+  for (const auto& d : outcome.damaged) problems += d.problem + "\n";
+  for (const char* why :
+       {"gains has 2 values; the problem has 3", "run_seed 12345 is not",
+        "termination 'finished' is unknown", "is outside [", "tuner 'nosuch' is not a pzt tuner"})
+    EXPECT_NE(problems.find(why), std::string::npos) << why << "\n" << problems;
+  EXPECT_EQ(outcome.runs.size(), 4u);
+  // The valid row of seed 7 stays in runs.csv, out of this sweep's summary.
+  const std::string runs_csv = Read(dir + "/runs.csv");
+  EXPECT_EQ(Lines(runs_csv).size(), 6u);
+  EXPECT_EQ(Read(dir + "/summary.csv").find("nosuch"), std::string::npos);
+  std::string without_seven;
+  for (const auto& l : Lines(runs_csv))
+    if (Cells(l).at(column("seed")) != "7") without_seven += l + "\n";
+  EXPECT_EQ(Without(without_seven, "wall_time_s"),
+            Without(Read(Reference() + "/runs.csv"), "wall_time_s"));
+  // Evaluations short of the budget with termination "budget".
+  lines = reference;
+  lines[1] = edit(1, "termination", "budget");
+  lines[1] =
+      Cells(lines[1]).at(column("evaluations")) == "30" ? edit(1, "evaluations", "29") : lines[1];
+  text.clear();
+  for (const auto& l : lines) text += l + "\n";
+  std::ofstream(dir + "/runs.csv") << text;
+  const SweepOutcome budget = Sweep(dir);
+  ASSERT_EQ(budget.damaged.size(), 1u);
+  EXPECT_NE(budget.damaged[0].problem.find("evaluations"), std::string::npos)
+      << budget.damaged[0].problem;
+}
+
+// A run that stops on its own tolerance far from the best is flagged, not taken as optimal.
+TEST(bench_Sweep, ConvergedFarFromTheBestIsFlagged) {
+  std::vector<RunRecord> runs = ReadRunsCsv(Reference() + "/runs.csv");
+  ASSERT_EQ(runs.size(), 4u);
+  for (auto& r : runs) r.termination = "iterations";
+  EXPECT_TRUE(ConvergedFarFromBest(runs, {}).empty());
+  const auto best = BestRuns(runs).at(IndexKind::kITAE);
+  RunRecord* worst = &runs[0];
+  for (auto& r : runs)
+    if (r.best_cost > worst->best_cost) worst = &r;
+  ASSERT_GT(worst->best_cost, best->best_cost * 1.1)
+      << "the reference has no run far from its best";
+  worst->termination = "converged";
+  const auto far = ConvergedFarFromBest(runs, {});
+  ASSERT_EQ(far.size(), 1u);
+  EXPECT_EQ(far[0], worst);
+  SweepSettings settings;
+  const std::string report = ReportMarkdown(runs, settings, {});
+  EXPECT_NE(report.find("## Converged far from the best"), std::string::npos) << report;
+  EXPECT_NE(report.find(worst->key.Label()), std::string::npos) << report;
+}
+
 }  // namespace
 }  // namespace pzt::sweep

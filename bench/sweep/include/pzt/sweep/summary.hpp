@@ -33,6 +33,15 @@ std::vector<SummaryRow> Summarize(const std::vector<RunRecord>& runs,
 
 std::string SummaryCsv(const std::vector<SummaryRow>& rows);
 // report.md: settings, targets, the comparison table and the plots (when written).
+// Runs whose tuner reported "converged" (its own tolerance met) with a best cost short of the
+// loosest target, best (1 + 1e-1): a local minimum or a flat stretch taken for the optimum.
+// report.md and designs.csv flag them.
+std::vector<const RunRecord*> ConvergedFarFromBest(const std::vector<RunRecord>& runs,
+                                                   const BestKnown& best_known);
+
+// The best run of each index (lowest best cost; the first in canonical order on a tie).
+std::map<IndexKind, const RunRecord*> BestRuns(const std::vector<RunRecord>& runs);
+
 std::string ReportMarkdown(const std::vector<RunRecord>& runs, const SweepSettings& settings,
                            const std::vector<std::string>& plot_files);
 
