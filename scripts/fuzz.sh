@@ -3,6 +3,7 @@
 # seed corpus (tests/fuzz/seeds plus the heads of the logs and the JSON files in datasets/).
 #   scripts/fuzz.sh [SECONDS] [TARGET...]   SECONDS per target, default 60; 0 = build only
 #                                           targets: fuzz_log_reader fuzz_json_readers fuzz_runs_csv
+#                                           fuzz_options fuzz_suite_file fuzz_check_readers
 # Exit 0 when nothing was found, 1 on a finding (the input is saved as
 # $PZT_FUZZ_BUILD_DIR/artifacts/TARGET-crash-*; rerun it with `BUILD/TARGET FILE`, then make it a
 # regression test), 77 when clang++ is not installed (CTest reports the test as skipped).
@@ -12,7 +13,8 @@ cd "$(dirname "$0")/.."
 seconds="${1:-60}"
 shift || true
 targets=("$@")
-((${#targets[@]})) || targets=(fuzz_log_reader fuzz_json_readers fuzz_runs_csv)
+((${#targets[@]})) || targets=(fuzz_log_reader fuzz_json_readers fuzz_runs_csv fuzz_options
+                               fuzz_suite_file fuzz_check_readers)
 build="${PZT_FUZZ_BUILD_DIR:-build/fuzz}"
 
 clang=""
@@ -49,6 +51,11 @@ seed_dir() {
       cp tests/fuzz/seeds/json/* "$dir/"
       find datasets -name '*.json' -size -20k | while read -r f; do cp "$f" "$dir/$(echo "$f" | tr / _)"; done ;;
     fuzz_runs_csv) cp tests/fuzz/seeds/runs/* "$dir/" ;;
+    fuzz_options) cp tests/fuzz/seeds/options/* "$dir/" ;;
+    fuzz_suite_file)
+      cp tests/fuzz/seeds/suite/* "$dir/"
+      cp datasets/suites/*.json "$dir/" ;;
+    fuzz_check_readers) cp tests/fuzz/seeds/check/* "$dir/" ;;
   esac
   echo "$dir"
 }

@@ -36,7 +36,8 @@ pzt_add_test(bench_tests SOURCES bench/stats_test.cpp bench/sweep_test.cpp bench
 add_test(NAME fuzz_build COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh 0)
 set_tests_properties(fuzz_build PROPERTIES FIXTURES_SETUP pzt_fuzz SKIP_RETURN_CODE 77
   TIMEOUT 1500 ENVIRONMENT PZT_FUZZ_BUILD_DIR=${PROJECT_BINARY_DIR}/fuzz)
-foreach(target fuzz_log_reader fuzz_json_readers fuzz_runs_csv)
+foreach(target fuzz_log_reader fuzz_json_readers fuzz_runs_csv fuzz_options fuzz_suite_file
+               fuzz_check_readers)
   add_test(NAME ${target} COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh 10 ${target})
   set_tests_properties(${target} PROPERTIES FIXTURES_REQUIRED pzt_fuzz SKIP_RETURN_CODE 77
     TIMEOUT 300 ENVIRONMENT PZT_FUZZ_BUILD_DIR=${PROJECT_BINARY_DIR}/fuzz)

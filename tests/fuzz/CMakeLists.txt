@@ -16,6 +16,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 # identify's parameter spec names its model through the registry, which builds the models' Ceres
 # costs: those sources come along, plainly built.
 find_package(Ceres 2.0 REQUIRED)
+find_package(yaml-cpp REQUIRED)  # export --check reads YAML back
 
 # Coverage for libFuzzer, and the sanitizers that turn silent corruption into a finding.
 set(PZT_FUZZ_FLAGS -g -O1 -fno-omit-frame-pointer -fsanitize=address,undefined
@@ -32,24 +33,32 @@ set(PZT_READER_SOURCES
   ${PZT_ROOT}/identify/src/stage_log.cpp
   ${PZT_ROOT}/identify/src/parameter_spec.cpp
   ${PZT_ROOT}/bench/sweep/records.cpp
-  ${PZT_ROOT}/bench/sweep/stats.cpp)
+  ${PZT_ROOT}/bench/sweep/stats.cpp
+  ${PZT_ROOT}/bench/sweep/suite.cpp
+  ${PZT_ROOT}/export/src/controller_export.cpp
+  ${PZT_ROOT}/export/src/render.cpp
+  ${PZT_ROOT}/cli/option_checks.cpp)
 file(GLOB PZT_CORE_SOURCES CONFIGURE_DEPENDS "${PZT_ROOT}/core/src/*.cpp"
-     "${PZT_ROOT}/identify/src/*.cpp")
+     "${PZT_ROOT}/identify/src/*.cpp" "${PZT_ROOT}/export/src/*.cpp")
+list(APPEND PZT_CORE_SOURCES ${PZT_ROOT}/bench/sweep/summary.cpp)
 list(REMOVE_ITEM PZT_CORE_SOURCES ${PZT_READER_SOURCES})
 set(PZT_INCLUDES ${PZT_ROOT}/core/include ${PZT_ROOT}/identify/include ${PZT_ROOT}/tune/include
-                 ${PZT_ROOT}/bench/sweep/include)
+                 ${PZT_ROOT}/bench/sweep/include ${PZT_ROOT}/export/include
+                 ${PZT_ROOT}/export/src ${PZT_ROOT}/cli)
 
 add_library(pzt_fuzz_kernel STATIC ${PZT_CORE_SOURCES})
 target_compile_options(pzt_fuzz_kernel PRIVATE -O0 -g0)
 target_include_directories(pzt_fuzz_kernel PUBLIC ${PZT_INCLUDES})
-target_link_libraries(pzt_fuzz_kernel PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Ceres::ceres)
+target_link_libraries(pzt_fuzz_kernel PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Ceres::ceres
+                                             yaml-cpp)
 
 add_library(pzt_fuzz_readers STATIC ${PZT_READER_SOURCES})
 target_compile_options(pzt_fuzz_readers PUBLIC ${PZT_FUZZ_FLAGS} PRIVATE -fsanitize=fuzzer-no-link)
 target_link_options(pzt_fuzz_readers PUBLIC ${PZT_FUZZ_FLAGS})
 target_link_libraries(pzt_fuzz_readers PUBLIC pzt_fuzz_kernel)
 
-foreach(target fuzz_log_reader fuzz_json_readers fuzz_runs_csv)
+foreach(target fuzz_log_reader fuzz_json_readers fuzz_runs_csv fuzz_options fuzz_suite_file
+               fuzz_check_readers)
   add_executable(${target} ${target}.cpp)
   # The models in the kernel call back into the log reader: the two archives form a cycle.
   target_link_libraries(${target} PRIVATE pzt_fuzz_readers pzt_fuzz_kernel
