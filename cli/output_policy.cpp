@@ -70,7 +70,10 @@ std::vector<std::pair<CLI::Option*, Kind>> OutputsOf(CLI::App* command) {
   return outputs;
 }
 
-bool IsRegularFile(const std::string& path) {
+// A file --force protects: a regular file not named through /dev/ or /proc/ (/dev/stdout
+// redirected by the shell is written through, output_files.cpp).
+bool IsReplaceableFile(const std::string& path) {
+  if (path.rfind("/dev/", 0) == 0 || path.rfind("/proc/", 0) == 0) return false;
   struct stat st {};
   return ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
 }
@@ -99,7 +102,7 @@ void CheckCommand(CLI::App* command, bool nested, std::vector<std::string>* crea
     if (path.empty()) throw InvalidArgument(option->get_name() + " is empty: give a path");
     if (kind == Kind::kFile) {
       files.emplace_back(option->get_name(), path);
-      if (!force && IsRegularFile(path))
+      if (!force && IsReplaceableFile(path))
         throw InvalidArgument(option->get_name() + " " + Quoted(path) +
                               " exists; pass --force to replace it");
       continue;

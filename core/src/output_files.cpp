@@ -3,8 +3,9 @@
 // place only when every file of the command is complete.
 //
 // - A symlink is followed: the file it points to is replaced, the link stays.
-// - A character device or a FIFO (/dev/null, /dev/stdout, a named pipe with a reader) is written
-//   through, never renamed over; a directory, socket or block device is refused.
+// - A character device or a FIFO (/dev/null, /dev/stdout, a named pipe with a reader), or any
+//   file named through /dev/ or /proc/ (/dev/stdout redirected to a file), is written through,
+//   never renamed over; a directory, socket or block device is refused.
 // - The temporary (.NAME.tmp.PID.RANDOM) is opened with O_CREAT | O_EXCL | O_NOFOLLOW, so a file
 //   or symlink planted at its name is never written through; a replaced file keeps its mode.
 // - Temporaries of our naming left by a process that is gone (a kill, a power cut) are removed.
@@ -75,10 +76,13 @@ Target Classify(const std::string& path) {
       Refuse(path, std::string("cannot inspect the file: ") + std::strerror(errno));
     return t;
   }
-  if (S_ISREG(st.st_mode)) {
+  // /dev/stdout, /dev/fd/N, /proc/self/fd/N name an open file of this process (a shell's
+  // redirection): written through, never replaced by a rename behind the shell's back.
+  const bool names_a_descriptor = path.rfind("/dev/", 0) == 0 || path.rfind("/proc/", 0) == 0;
+  if (S_ISREG(st.st_mode) && !names_a_descriptor) {
     t.kind = TargetKind::kRegular;
     t.mode = st.st_mode & 07777;
-  } else if (S_ISCHR(st.st_mode) || S_ISFIFO(st.st_mode)) {
+  } else if (S_ISCHR(st.st_mode) || S_ISFIFO(st.st_mode) || S_ISREG(st.st_mode)) {
     t.kind = TargetKind::kWriteThrough;
   } else {
     Refuse(path, S_ISDIR(st.st_mode) ? "is a directory, not a file"
@@ -128,8 +132,9 @@ int CreateTemporary(Target* t) {
 }
 
 void WriteThrough(const Target& t, const std::string& contents) {
-  // O_NONBLOCK: a FIFO with no reader is refused instead of waiting forever.
-  const int fd = ::open(t.resolved.c_str(), O_WRONLY | O_NOCTTY | O_CLOEXEC | O_NONBLOCK);
+  // O_NONBLOCK: a FIFO with no reader is refused instead of waiting forever. O_APPEND: a file
+  // behind /dev/stdout gets the text after what the shell's descriptor already wrote there.
+  const int fd = ::open(t.given.c_str(), O_WRONLY | O_NOCTTY | O_CLOEXEC | O_NONBLOCK | O_APPEND);
   if (fd < 0)
     Refuse(t.given, errno == ENXIO
                         ? "is a FIFO with no reader"

@@ -1,6 +1,7 @@
 // The output writer (core/src/output_files.cpp): what it replaces, what it writes through, and
 // that no file planted beside the target is ever written through.
 
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -103,6 +104,22 @@ TEST_F(OutputFiles, AllOrNothingAndNoNameTwice) {
   EXPECT_EQ(Entries(dir_), 0);
   EXPECT_THROW(WriteFilesAtomically({{Path("a"), "1"}, {Path("./a"), "2"}}), InputError);
   EXPECT_EQ(Entries(dir_), 0);
+}
+
+// pzt ... --out /dev/stdout > trace.csv: the file the shell opened is written through its
+// descriptor, not replaced by a rename (which would leave the shell writing to a deleted file).
+TEST_F(OutputFiles, AFileNamedThroughDevFdIsWrittenThrough) {
+  const std::string path = Path("redirected.csv");
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  ASSERT_GE(fd, 0);
+  struct stat before {};
+  ASSERT_EQ(::fstat(fd, &before), 0);
+  WriteFileAtomically("/dev/fd/" + std::to_string(fd), "through the descriptor");
+  struct stat after {};
+  ASSERT_EQ(::stat(path.c_str(), &after), 0);
+  ::close(fd);
+  EXPECT_EQ(after.st_ino, before.st_ino) << "the file was replaced, not written through";
+  EXPECT_EQ(Slurp(path), "through the descriptor");
 }
 
 }  // namespace
