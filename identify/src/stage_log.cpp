@@ -160,6 +160,16 @@ StageLog ReadStageLog(const std::string& path, const LogReadOptions& options) {
   if (in < 0) missing("input", "--input-col NAME|INDEX");
   if (out < 0) missing("output", "--output-col NAME|INDEX");
   if (time < 0 && options.rate_Hz <= 0) missing("time", "--time-col NAME|INDEX or --rate HZ");
+  // One column in two roles (--input-col 2 --output-col voltage_V): refused, not fitted.
+  const std::pair<int, const char*> roles[] = {
+      {time, "--time-col"}, {in, "--input-col"}, {out, "--output-col"}};
+  for (size_t a = 0; a < 3; ++a)
+    for (size_t b = a + 1; b < 3; ++b)
+      if (roles[a].first >= 0 && roles[a].first == roles[b].first)
+        throw InputError(path, 0, "",
+                         std::string(roles[a].second) + " and " + roles[b].second +
+                             " are the same column, " + Label(table, roles[a].first) +
+                             "; each must be a different column");
 
   StageLog log;
   log.file = path;

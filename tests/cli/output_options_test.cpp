@@ -168,6 +168,12 @@ TEST_F(Options, ContradictionsAreRefusedUpFront) {
   r = RunPzt("identify " + kLog + " --time-col voltage_V --input-col VOLTAGE_V --out " + Path("x"));
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("--time-col and --input-col"), std::string::npos) << r.out;
+  // The same column by index and by name: caught where the log is read.
+  r = RunPzt("identify " + kLog + " --input-col 2 --output-col voltage_V --out " + Path("x"));
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--input-col and --output-col are the same column, column 2 (voltage_V)"),
+            std::string::npos)
+      << r.out;
   r = RunPzt("identify " + kLog + " --skip-samples 3001 --out " + Path("x"));
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("--skip-samples 3001 is at or beyond the length"), std::string::npos)
