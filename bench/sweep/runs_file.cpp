@@ -9,6 +9,8 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <map>
+#include <memory>
 #include <sstream>
 
 #include "pzt/core/errors.hpp"
@@ -88,6 +90,20 @@ bool InSummary(const RunKey& key, const SweepOptions& o) {
   const bool swept = std::find(o.tuners.begin(), o.tuners.end(), key.tuner) != o.tuners.end() &&
                      std::find(o.indices.begin(), o.indices.end(), key.index) != o.indices.end();
   return !swept || key.seed <= o.seeds;
+}
+
+DirectoryRuns ReadCheckedRuns(const std::string& file, const SweepOptions& o,
+                              const std::map<IndexKind, std::unique_ptr<tune::Problem>>& problems) {
+  DirectoryRuns d;
+  for (RunRecord& r : Canonical(ReadRunsCsv(file, &d.damaged))) {
+    const auto it = problems.find(r.key.index);
+    const std::string problem = RowProblem(r, o, it != problems.end() ? it->second.get() : nullptr);
+    if (!problem.empty())
+      d.damaged.push_back({0, "run '" + r.key.Label() + "': " + problem});
+    else
+      (InSummary(r.key, o) ? d.ours : d.others).push_back(std::move(r));
+  }
+  return d;
 }
 
 DirectoryLock::DirectoryLock(const std::string& dir) {

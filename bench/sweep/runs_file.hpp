@@ -4,7 +4,10 @@
 // and the checks every row read back must pass to be kept (a hand-edited or damaged row is
 // rerun, not summarised).
 
+#include <map>
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "pzt/sweep/records.hpp"
 #include "pzt/sweep/sweep.hpp"
@@ -22,6 +25,17 @@ std::string RowProblem(const RunRecord& r, const SweepOptions& o, const tune::Pr
 // added to a finished sweep by rerunning with it alone), a seed beyond --seeds of a swept tuner
 // and index does not (it stays in runs.csv).
 bool InSummary(const RunKey& key, const SweepOptions& o);
+
+// The rows of a directory's runs.csv that pass RowProblem: those of the summary, and the others
+// (InSummary: seeds beyond --seeds, kept in runs.csv). Rows that fail are damaged: dropped and,
+// in this shard, rerun.
+struct DirectoryRuns {
+  std::vector<RunRecord> ours, others;
+  std::vector<DamagedRow> damaged;
+};
+
+DirectoryRuns ReadCheckedRuns(const std::string& file, const SweepOptions& o,
+                              const std::map<IndexKind, std::unique_ptr<tune::Problem>>& problems);
 
 // An exclusive flock on DIR/.pzt-bench.lock while alive (blocks until other holders let go).
 class DirectoryLock {

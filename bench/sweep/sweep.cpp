@@ -273,28 +273,6 @@ Identity ReadIdentity(const fs::path& dir) {
   }
 }
 
-// The rows of a directory's runs.csv that pass RowProblem: those of the summary, and the others
-// (InSummary: seeds beyond --seeds, kept in runs.csv). Rows that fail are damaged: dropped and,
-// in this shard, rerun.
-struct DirectoryRuns {
-  std::vector<RunRecord> ours, others;
-  std::vector<DamagedRow> damaged;
-};
-
-DirectoryRuns ReadCheckedRuns(const std::string& file, const SweepOptions& o,
-                              const std::map<IndexKind, std::unique_ptr<tune::Problem>>& problems) {
-  DirectoryRuns d;
-  for (RunRecord& r : Canonical(ReadRunsCsv(file, &d.damaged))) {
-    const auto it = problems.find(r.key.index);
-    const std::string problem = RowProblem(r, o, it != problems.end() ? it->second.get() : nullptr);
-    if (!problem.empty())
-      d.damaged.push_back({0, "run '" + r.key.Label() + "': " + problem});
-    else
-      (InSummary(r.key, o) ? d.ours : d.others).push_back(std::move(r));
-  }
-  return d;
-}
-
 // Worker side of --jobs: hands out the runs in plan order, skipping runs whose tuner may not
 // overlap with one already running.
 class RunQueue {
