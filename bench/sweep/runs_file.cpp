@@ -8,12 +8,14 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <map>
 #include <memory>
 #include <sstream>
 
 #include "pzt/core/errors.hpp"
+#include "pzt/tune/objective.hpp"
 
 #include "pzt/sweep/sweep.hpp"
 #include "pzt/tune/tuner.hpp"
@@ -49,7 +51,24 @@ std::string Text(double v) {
 
 }  // namespace
 
-std::string RowProblem(const RunRecord& r, const SweepOptions& o, const tune::Problem* problem) {
+namespace {
+
+// The cost a run records for its gains: the problem's value, penalised, with non-finite values
+// replaced, as the tuners' shared wrapper forms it (tune/src/objective.cpp).
+double RecordedCost(const tune::Problem& problem, const std::vector<double>& x) {
+  const auto finite = [](double v) { return std::isfinite(v) ? v : tune::kNonFinitePenalty; };
+  std::vector<double> g(static_cast<size_t>(problem.constraint_count()), 0.0);
+  tune::EvaluationRequest request;
+  if (!g.empty()) request.constraints = g.data();
+  const double f = finite(problem.Evaluate(x, request));
+  for (double& v : g) v = finite(v);
+  return finite(problem.Penalised(f, g.data(), x));
+}
+
+}  // namespace
+
+std::string RowProblem(const RunRecord& r, const SweepOptions& o, const tune::Problem* problem,
+                       bool reevaluate) {
   if (!RegisteredTuner(r.key.tuner)) return "tuner '" + r.key.tuner + "' is not a pzt tuner";
   if (r.key.seed < 1) return "seed " + std::to_string(r.key.seed) + " is not >= 1";
   if (r.run_seed != RunSeed(r.key, o.settings.base_seed))
@@ -82,6 +101,12 @@ std::string RowProblem(const RunRecord& r, const SweepOptions& o, const tune::Pr
       if (!(r.gains[i] >= b.lower[i] && r.gains[i] <= b.upper[i]))
         return "gain " + std::to_string(i + 1) + " = " + Text(r.gains[i]) + " is outside [" +
                Text(b.lower[i]) + ", " + Text(b.upper[i]) + "]";
+    if (reevaluate) {
+      const double cost = RecordedCost(*problem, r.gains);
+      if (!(std::fabs(cost - r.best_cost) <= 1e-9 * std::max(1.0, std::fabs(cost))))
+        return "best_cost " + Text(r.best_cost) + " is not the cost of its gains (" + Text(cost) +
+               "): a gains or cost cell was changed";
+    }
   }
   return "";
 }
@@ -93,11 +118,13 @@ bool InSummary(const RunKey& key, const SweepOptions& o) {
 }
 
 DirectoryRuns ReadCheckedRuns(const std::string& file, const SweepOptions& o,
-                              const std::map<IndexKind, std::unique_ptr<tune::Problem>>& problems) {
+                              const std::map<IndexKind, std::unique_ptr<tune::Problem>>& problems,
+                              bool reevaluate) {
   DirectoryRuns d;
   for (RunRecord& r : Canonical(ReadRunsCsv(file, &d.damaged))) {
     const auto it = problems.find(r.key.index);
-    const std::string problem = RowProblem(r, o, it != problems.end() ? it->second.get() : nullptr);
+    const std::string problem =
+        RowProblem(r, o, it != problems.end() ? it->second.get() : nullptr, reevaluate);
     if (!problem.empty())
       d.damaged.push_back({0, "run '" + r.key.Label() + "': " + problem});
     else

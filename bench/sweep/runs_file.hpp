@@ -18,8 +18,10 @@ namespace pzt::sweep {
 // Why `r` cannot be a run made by this sweep's settings, or "": an unregistered tuner, a
 // run_seed that is not RunSeed(key, base seed), evaluations outside 1..budget, an unknown
 // termination or "budget" short of the budget, a history that does not end at best_cost or
-// does not improve, and with `problem` gains of another dimension or outside its bounds.
-std::string RowProblem(const RunRecord& r, const SweepOptions& o, const tune::Problem* problem);
+// does not improve, and with `problem` gains of another dimension or outside its bounds, and
+// with `reevaluate` a best_cost that is not the problem's cost of the gains (one evaluation).
+std::string RowProblem(const RunRecord& r, const SweepOptions& o, const tune::Problem* problem,
+                       bool reevaluate = false);
 
 // Whether a kept row enters this sweep's summary: rows of other tuners or indices do (a tuner
 // added to a finished sweep by rerunning with it alone), a seed beyond --seeds of a swept tuner
@@ -34,8 +36,10 @@ struct DirectoryRuns {
   std::vector<DamagedRow> damaged;
 };
 
+// `reevaluate`: each row's gains are evaluated once (RowProblem), on the first read of a sweep.
 DirectoryRuns ReadCheckedRuns(const std::string& file, const SweepOptions& o,
-                              const std::map<IndexKind, std::unique_ptr<tune::Problem>>& problems);
+                              const std::map<IndexKind, std::unique_ptr<tune::Problem>>& problems,
+                              bool reevaluate = false);
 
 // An exclusive flock on DIR/.pzt-bench.lock while alive (blocks until other holders let go).
 class DirectoryLock {

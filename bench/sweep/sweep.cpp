@@ -343,10 +343,17 @@ SweepOutcome RunSweep(const std::string& dir_text, const SweepOptions& options,
     SweepSettings recorded;
     if (ReadSettings(dir, &recorded)) o.settings.RequireSame(recorded, dir_text);
     WriteFileAtomically((dir / kSettingsFile).string(), SweepJsonText(o));
-    DirectoryRuns kept = ReadCheckedRuns(runs_file, o, problems);
+    DirectoryRuns kept = ReadCheckedRuns(runs_file, o, problems, /*reevaluate=*/true);
     outcome.runs = std::move(kept.ours);
     others = std::move(kept.others);
     outcome.damaged = std::move(kept.damaged);
+    // Damaged rows leave the file at once: a later reread (which does not reevaluate) must not
+    // take one back as recorded.
+    if (!outcome.damaged.empty()) {
+      std::vector<RunRecord> all = outcome.runs;
+      all.insert(all.end(), others.begin(), others.end());
+      WriteFileAtomically(runs_file, RunsCsv(Canonical(std::move(all)), o.settings.best_known));
+    }
   }
   for (const DamagedRow& d : outcome.damaged)
     if (o.progress)

@@ -453,18 +453,24 @@ TEST(bench_Sweep, KeptRowsAreCheckedAgainstTheSweep) {
     if (Cells(l).at(column("seed")) != "7") without_seven += l + "\n";
   EXPECT_EQ(Without(without_seven, "wall_time_s"),
             Without(Read(Reference() + "/runs.csv"), "wall_time_s"));
-  // Evaluations short of the budget with termination "budget".
+  // Evaluations short of the budget with termination "budget"; gains changed within the bounds
+  // (their cost, evaluated once on resume, is not the recorded one).
   lines = reference;
   lines[1] = edit(1, "termination", "budget");
   lines[1] =
       Cells(lines[1]).at(column("evaluations")) == "30" ? edit(1, "evaluations", "29") : lines[1];
+  lines[2] = edit(2, "gains", "100 100 0.01");
   text.clear();
   for (const auto& l : lines) text += l + "\n";
   std::ofstream(dir + "/runs.csv") << text;
-  const SweepOutcome budget = Sweep(dir);
-  ASSERT_EQ(budget.damaged.size(), 1u);
-  EXPECT_NE(budget.damaged[0].problem.find("evaluations"), std::string::npos)
-      << budget.damaged[0].problem;
+  const SweepOutcome second = Sweep(dir);
+  ASSERT_EQ(second.damaged.size(), 2u);
+  EXPECT_NE(second.damaged[0].problem.find("evaluations"), std::string::npos)
+      << second.damaged[0].problem;
+  EXPECT_NE(second.damaged[1].problem.find("is not the cost of its gains"), std::string::npos)
+      << second.damaged[1].problem;
+  EXPECT_EQ(Without(Read(dir + "/runs.csv"), "wall_time_s"),
+            Without(Read(Reference() + "/runs.csv"), "wall_time_s"));
 }
 
 // A run that stops on its own tolerance far from the best is flagged, not taken as optimal.
