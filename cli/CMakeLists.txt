@@ -3,6 +3,8 @@
 # call them; the program is main.cpp alone.
 set(PZT_COMMAND_SOURCES
   actions.cpp
+  option_checks.cpp
+  output_policy.cpp
   loop_options.cpp
   plot.cpp
   cmd_simulate.cpp
@@ -16,6 +18,7 @@ set(PZT_COMMAND_SOURCES
   pipeline_report.cpp
   cmd_bench.cpp
   bench_suite.cpp
+  bench_best.cpp
   tune_options.cpp
   tune_target.cpp
   tune_thesis.cpp

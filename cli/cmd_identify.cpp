@@ -190,6 +190,11 @@ void Run(IdentifyArgs a) {
   for (auto* set : {&validation, &periodic_logs})
     *set = HandleGaps(std::move(*set), through, &gap_warnings);
   for (const auto* set : {&logs, &validation, &periodic_logs}) CheckInputUnits(*spec.model, *set);
+  for (const StageLog& log : logs)
+    if (a.options.skip_samples >= log.t_s.size())
+      throw InvalidArgument("--skip-samples " + std::to_string(a.options.skip_samples) +
+                            " is at or beyond the length of " + log.file + " (" +
+                            std::to_string(log.t_s.size()) + " samples): nothing is left to fit");
   CheckMemory(a, logs, {&logs, &validation, &periodic_logs}, spec);
   if (!a.report_dir.empty() && !GnuplotAvailable())
     throw InvalidArgument("--report needs gnuplot, which is not installed (gnuplot-nox)");

@@ -17,10 +17,10 @@ pzt_add_test(core_tests
           core/integrator_test.cpp core/exponential_collocation_test.cpp core/observer_test.cpp
           core/thesis_test.cpp
           core/jet_test.cpp core/metrics_test.cpp core/sampled_data_test.cpp core/validation_test.cpp
-          core/table_test.cpp core/parse_test.cpp
+          core/table_test.cpp core/output_files_test.cpp core/parse_test.cpp
   LIBS pzt::core Ceres::ceres)
 pzt_add_test(boucwen_tests SOURCES core/bouc_wen_oscillator_test.cpp LIBS pzt::core Ceres::ceres)
-pzt_add_test(cli_tests SOURCES cli/cli_test.cpp LIBS pzt::core)
+pzt_add_test(cli_tests SOURCES cli/cli_test.cpp cli/output_options_test.cpp LIBS pzt::core)
 add_dependencies(cli_tests pzt)
 pzt_add_test(commands_tests SOURCES cli/commands_test.cpp LIBS pzt::commands)
 pzt_add_test(tune_tests
@@ -58,7 +58,8 @@ pzt_add_test(bench_tests SOURCES bench/stats_test.cpp bench/sweep_test.cpp bench
 add_test(NAME fuzz_build COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh 0)
 set_tests_properties(fuzz_build PROPERTIES FIXTURES_SETUP pzt_fuzz SKIP_RETURN_CODE 77
   TIMEOUT 1500 ENVIRONMENT PZT_FUZZ_BUILD_DIR=${PROJECT_BINARY_DIR}/fuzz)
-foreach(target fuzz_log_reader fuzz_json_readers fuzz_runs_csv)
+foreach(target fuzz_log_reader fuzz_json_readers fuzz_runs_csv fuzz_options fuzz_suite_file
+               fuzz_check_readers)
   add_test(NAME ${target} COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh 10 ${target})
   set_tests_properties(${target} PROPERTIES FIXTURES_REQUIRED pzt_fuzz SKIP_RETURN_CODE 77
     TIMEOUT 300 ENVIRONMENT PZT_FUZZ_BUILD_DIR=${PROJECT_BINARY_DIR}/fuzz)
