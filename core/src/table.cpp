@@ -224,13 +224,13 @@ int FindColumn(const Table& t, const std::string& key) {
 
 double TimeColumnFactor(const Table& t, int column) {
   if (column < 0 || static_cast<size_t>(column) >= t.header.size()) return 1.0;
-  std::string name = t.header[column];
-  std::transform(name.begin(), name.end(), name.begin(), ::tolower);
-  const size_t cut = name.rfind('_');
-  const std::string suffix = cut == std::string::npos ? "" : name.substr(cut + 1);
-  if (suffix == "ms") return 1e-3;
-  if (suffix == "us") return 1e-6;
-  return 1.0;
+  const auto is_time_unit = [](const std::string& u) { return u == "s" || u == "ms" || u == "us"; };
+  const ColumnName name = SplitColumnName(t.header[column], is_time_unit);
+  if (name.unit == "ms") return 1e-3;
+  if (name.unit == "us") return 1e-6;
+  if (name.unit.empty() || name.unit == "s") return 1.0;
+  throw InputError(t.file, 0, ColumnLabel(t, static_cast<size_t>(column)),
+                   "declares the time unit '" + Printable(name.unit) + "'; pzt knows s, ms, us");
 }
 
 std::vector<double> TimeColumn_s(const Table& t, int column) {

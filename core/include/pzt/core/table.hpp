@@ -45,8 +45,9 @@ ColumnName SplitColumnName(const std::string& name,
 // lists the available columns.
 int FindColumn(const Table& table, const std::string& name_or_index);
 
-// The factor to seconds of a time column, from its header's suffix as `pzt identify` reads it:
-// t_ms 1e-3, t_us 1e-6, otherwise (t_s, time, no header) 1.
+// The factor to seconds of a time column, from the unit in its name as `pzt identify` reads it
+// (SplitColumnName): t_ms or "Time (ms)" 1e-3, us 1e-6, s or none 1; another declared unit
+// is an InputError.
 double TimeColumnFactor(const Table& table, int column);
 // The time column converted to seconds.
 std::vector<double> TimeColumn_s(const Table& table, int column);
