@@ -14,6 +14,8 @@ set(PZT_COMMAND_SOURCES
   cmd_pipeline.cpp
   pipeline.cpp
   pipeline_report.cpp
+  pipeline_gates.cpp
+  pipeline_plots.cpp
   cmd_bench.cpp
   bench_suite.cpp
   tune_options.cpp
@@ -26,6 +28,8 @@ target_include_directories(pzt_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pzt_commands
   PUBLIC pzt::core pzt::tune pzt::identify pzt::exporter CLI11::CLI11
   PRIVATE pzt_warnings)
+find_package(yaml-cpp REQUIRED)
+target_link_libraries(pzt_commands PRIVATE yaml-cpp)  # the pipeline's recipe.yaml
 target_link_libraries(pzt_commands PUBLIC pzt::sweep)  # bench/sweep, for pzt bench
 # pzt bench --suite NAME finds datasets/suites/NAME.json in the source tree from a build tree.
 target_compile_definitions(pzt_commands PRIVATE PZT_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")

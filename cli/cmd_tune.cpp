@@ -134,7 +134,9 @@ void Run(const TuneArgs& a, CLI::App* command) {
   const tune::PidAnalysis analysis = problem.Analyse({r.x[0], r.x[1], r.x[2]});
   nlohmann::json j = ResultJson(a, base, problem, r, analysis);
   if (target_problem)
-    j["target_run"] = TargetAnalysisJson(*target_problem, {r.x[0], r.x[1], r.x[2]});
+    j["target_run"] = TargetAnalysisJson(
+        *target_problem, {r.x[0], r.x[1], r.x[2]},
+        TargetDerivativeFilter(a.target, {r.x[0], r.x[1], r.x[2]}, base.model.d_m_per_V));
   if (robust) {
     j["robust"] = RobustJson(a.objective);
     j["robust"]["check"] = RobustCheckJson(a.objective, base, problem.options(), problem.bounds(),

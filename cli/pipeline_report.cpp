@@ -8,7 +8,6 @@
 #include <sstream>
 
 #include "pipeline.hpp"
-#include "plot.hpp"
 #include "pzt/core/json_io.hpp"
 #include "pzt/core/table.hpp"
 #include "pzt/export/gains_file.hpp"
@@ -33,20 +32,6 @@ double Number(const json& j, const std::string& key) {
 }
 
 }  // namespace
-
-void WriteStepPlot(const std::string& csv, const std::string& png) {
-  const Table t = ReadTable(csv);
-  const int tc = FindColumn(t, "t_s"), xc = FindColumn(t, "x_m"), uc = FindColumn(t, "u_V");
-  Series x{"x", {}, {}}, u{"u applied", {}, {}};
-  for (size_t i = 0; i < t.rows() && t.columns[tc][i] <= 0.02; ++i) {
-    x.x.push_back(t.columns[tc][i] * 1e3);
-    x.y.push_back(t.columns[xc][i] * 1e6);
-    u.x.push_back(t.columns[tc][i] * 1e3);
-    u.y.push_back(t.columns[uc][i]);
-  }
-  WritePng(png, {{"Tuned hybrid loop on the fitted stage: step response", "t [ms]", "x [um]", {x}},
-                 {"Applied voltage", "t [ms]", "u [V]", {u}}});
-}
 
 namespace {
 
@@ -78,7 +63,6 @@ std::vector<std::string> GainsOnBounds(const GainsFile& g) {
 std::string PipelineReport(const PipelineOptions& a, const PipelineResult& result) {
   const fs::path dir(a.out_dir);
   const json fit = ReadJsonFile((dir / "fit.json").string());
-  const GainsFile gains_file = ReadGainsFile((dir / "gains.json").string());
   const json verification = fs::exists(dir / "verification.json")
                                 ? ReadJsonFile((dir / "verification.json").string())
                                 : json();
@@ -86,7 +70,38 @@ std::string PipelineReport(const PipelineOptions& a, const PipelineResult& resul
   r << "# pzt report\n\n";
   r << "Stage log: `" << a.logs.front() << "`";
   if (!a.validate.empty()) r << ", validated on `" << a.validate.front() << "`";
-  r << ".\n\n## 1. The fitted stage\n\n";
+  r << ".\n\n## Verdict\n\n";
+  size_t warned = 0;
+  for (const GateVerdict& v : result.verdicts) warned += v.kind == GateVerdict::Kind::kWarn;
+  if (result.refused) {
+    r << "**REFUSED: no controller file was written.** ";
+    for (const GateVerdict& v : result.verdicts)
+      if (v.kind == GateVerdict::Kind::kRefuse)
+        r << "The " << v.name << " check failed: " << v.measured << " (limit: " << v.limit << "). "
+          << v.why << ". ";
+    r << "\n\n";
+  } else {
+    r << "**Passed every refusing check** (" << result.verdicts.size() << " checks, " << warned
+      << " warning" << (warned == 1 ? "" : "s") << "); the controller files are in section 4.\n\n";
+  }
+  if (warned || !result.fit_warnings.empty()) {
+    r << "Read before deploying:\n\n";
+    for (const GateVerdict& v : result.verdicts)
+      if (v.kind == GateVerdict::Kind::kWarn)
+        r << "- **" << v.name << "**: " << v.measured << ". " << v.why << ".\n";
+    for (const std::string& w : result.fit_warnings) r << "- the fit: " << w << "\n";
+    r << "\n";
+  }
+  for (const std::string& n : result.notes) r << "- " << n << "\n";
+  if (!result.notes.empty()) r << "\n";
+  r << "| check | measured | limit | verdict |\n|---|---|---|---|\n";
+  for (const GateVerdict& v : result.verdicts)
+    r << "| " << v.name << " | " << v.measured << " | " << v.limit << " | "
+      << (v.kind == GateVerdict::Kind::kPass   ? "pass"
+          : v.kind == GateVerdict::Kind::kWarn ? "**warn**"
+                                               : "**REFUSE**")
+      << " |\n";
+  r << "\n## 1. The fitted stage\n\n";
   if (fit.contains("parameters")) {
     r << "| parameter | value | std. error |\n|---|---|---|\n";
     for (auto it = fit["parameters"].begin(); it != fit["parameters"].end(); ++it) {
@@ -122,6 +137,18 @@ std::string PipelineReport(const PipelineOptions& a, const PipelineResult& resul
       if (e.path().extension() == ".png") plots.push_back(e.path().filename().string());
   std::sort(plots.begin(), plots.end());
   for (const auto& p : plots) r << "![" << p << "](identify/" << p << ")\n\n";
+  const auto how = [&] {
+    r << "\n## How this was made\n\nEach step is a pzt command you can run yourself (the "
+      << "whole run: `pzt pipeline --recipe " << (dir / "recipe.yaml").string()
+      << " --out NEW_DIR`):\n\n";
+    for (const auto& s : result.steps)
+      r << "1. " << s.title << ":\n\n       " << s.command << "\n\n";
+    return r.str();
+  };
+  const fs::path gains_path =
+      result.gains_file.empty() ? dir / "gains.json" : fs::path(result.gains_file);
+  if (!fs::exists(gains_path)) return how();
+  const GainsFile gains_file = ReadGainsFile(gains_path.string());
   const json& gains = gains_file.tuning;
   r << "## 2. The tuned controller\n\n";
   if (gains_file.target.is_object())
@@ -129,86 +156,119 @@ std::string PipelineReport(const PipelineOptions& a, const PipelineResult& resul
       << " law at Ts = " << Fmt(gains_file.target.value("sample_time_s", 0.0))
       << " s (the continuous stage under that discrete law, zero-order hold, from the "
       << (gains_file.initial_state == "rest" ? "stage at rest at 0 V" : "first command")
-      << ").\n\n";
+      << "), the sensor noise "
+      << Fmt(gains_file.target.contains("sensor")
+                 ? gains_file.target["sensor"].value("noise_rms_m", 0.0) * 1e9
+                 : 0.0)
+      << " nm RMS in every run.\n\n";
   r << "Tuner `" << gains.value("tuner", a.tuner) << "`, index " << gains.value("index", a.index)
     << ", cost " << Fmt(Number(gains, "cost"), "%.6g") << " after "
     << gains.value("evaluations", 0L) << " evaluations ("
     << gains.value("termination", std::string("?")) << ").\n\n";
-  r << "| Kp [V/V] | Ki [1/s] | Kd [s] |\n|---|---|---|\n| " << Fmt(gains_file.gains.kp, "%.6g")
-    << " | " << Fmt(gains_file.gains.ki, "%.6g") << " | " << Fmt(gains_file.gains.kd, "%.6g")
+  const json run = gains.value("target_run", json::object());
+  r << "| Kp [V/V] | Ki [1/s] | Kd [s] | Tf [s] |\n|---|---|---|---|\n| "
+    << Fmt(gains_file.gains.kp, "%.6g") << " | " << Fmt(gains_file.gains.ki, "%.6g") << " | "
+    << Fmt(gains_file.gains.kd, "%.6g") << " | " << Fmt(Number(run, "derivative_filter_s"), "%.3g")
     << " |\n\n";
   for (const auto& b : GainsOnBounds(gains_file))
-    r << "**" << b << "**: the optimum presses against the bound; widen --bounds to see "
-      << "whether it moves.\n\n";
-  if (gains.contains("step_metrics") && gains["step_metrics"].is_object()) {
-    const json& s = gains["step_metrics"];
-    r << "Step response: rise time " << Fmt(Number(s, "rise_time_ms")) << " ms, overshoot "
-      << Fmt(Number(s, "overshoot_pct")) << " %, settling time "
-      << Fmt(Number(s, "settling_time_ms")) << " ms.\n\n";
+    r << "**" << b << "**: the optimum presses against the bound.\n\n";
+  r << "Design constraints (of the deployed loop; docs/export.md#pipeline):\n\n"
+    << "| constraint | limit |\n|---|---|\n"
+    << "| phase margin | >= " << Fmt(a.min_phase_margin_deg) << " deg |\n"
+    << "| peak sensitivity Ms | <= " << Fmt(a.max_sensitivity) << " |\n"
+    << "| gain crossover | <= " << Fmt(Number(gains_file.target, "max_crossover_rad_per_s"))
+    << " rad/s |\n"
+    << "| command p-p after arrival (tuning) | <= "
+    << Fmt(Number(gains_file.target, "max_peak_to_peak_V")) << " V |\n"
+    << "| overshoot | "
+    << (std::isfinite(a.max_overshoot_pct) ? "<= " + Fmt(a.max_overshoot_pct) + " %" : "none")
+    << " |\n";
+  if (gains.contains("constraints") && gains["constraints"].contains("u_limit_V") &&
+      gains["constraints"]["u_limit_V"].is_array())
+    r << "| amplifier | " << Fmt(gains["constraints"]["u_limit_V"][0].get<double>()) << " .. "
+      << Fmt(gains["constraints"]["u_limit_V"][1].get<double>()) << " V ("
+      << gains["constraints"].value("anti_windup", std::string("?")) << ") |\n";
+  r << "\n";
+  const json& dep = result.deployed;
+  if (dep.is_object()) {
+    r << "## 3. The deployed loop\n\n"
+      << "Linearised at the step's final state (hysteresis as its local slope, the worse of the "
+      << "rising and the falling branch). *Deployed*: the " << a.target
+      << " law at Ts = " << Fmt(a.ts_s) << " s with its zero-order hold"
+      << (a.computation_delay ? " and one sample of computation delay" : "")
+      << " (the discrete loop on the unit circle); *continuous*: the design with the same "
+      << "gains and Tf.\n\n"
+      << "| | gain margin [dB] | phase margin [deg] | Ms | crossover [rad/s] | bandwidth [rad/s] | "
+         "stable |\n|---|---|---|---|---|---|---|\n";
+    for (const char* k : {"continuous", "deployed"}) {
+      const json& m = dep[k];
+      r << "| " << k << " | "
+        << (m["gain_margin_dB"].is_null() ? std::string("inf") : Fmt(Number(m, "gain_margin_dB")))
+        << " | " << Fmt(Number(m, "phase_margin_deg")) << " | "
+        << Fmt(Number(m, "sensitivity_peak_Ms")) << " | "
+        << Fmt(Number(m, "gain_crossover_rad_per_s")) << " | "
+        << Fmt(Number(m, "bandwidth_rad_per_s")) << " | "
+        << (m.value("closed_loop_stable", false) ? "yes" : "**no**") << " |\n";
+    }
+    r << "\n![Bode](bode.png)\n\n![Nyquist](nyquist.png)\n\n";
+    r << "Deployed under the sensor noise: arrives (2 % band) at " << Fmt(Number(dep, "arrival_ms"))
+      << " ms, overshoot " << Fmt(Number(dep, "overshoot_pct")) << " %, the command after arrival "
+      << Fmt(Number(dep, "ringing_pp_V"))
+      << " V peak to peak, once settled (the second half of the horizon) "
+      << Fmt(Number(dep, "chatter_pp_V")) << " V (" << Fmt(Number(dep, "chatter_pct"))
+      << " % of the drive range). The plot, step_response.csv (continuous design) and "
+      << "deployed.csv cover " << Fmt(Number(dep, "window_ms")) << " ms.\n\n"
+      << "![step response](step_response.png)\n\n";
   }
-  if (gains.contains("margins") && gains["margins"].is_object()) {
-    const json& m = gains["margins"];
-    const bool no_phase_crossing = !m.contains("gain_margin_dB") || m["gain_margin_dB"].is_null();
-    r << "Margins of the loop linearised at its final state (hysteresis as its local slope, the "
-      << "worse of the rising and the falling branch): gain margin "
-      << (no_phase_crossing ? std::string("infinite (the phase never reaches -180 deg)")
-                            : Fmt(Number(m, "gain_margin_dB")) + " dB")
-      << ", phase margin " << Fmt(Number(m, "phase_margin_deg")) << " deg, peak sensitivity Ms "
-      << Fmt(Number(m, "sensitivity_peak_Ms")) << ", closed-loop bandwidth "
-      << Fmt(Number(m, "bandwidth_rad_per_s")) << " rad/s"
-      << (m.value("saturated", false) ? "; the amplifier is saturated there" : "")
-      << (m.value("closed_loop_stable", true) ? "" : "; the linearised closed loop is UNSTABLE")
-      << ".\n\n";
-  }
-  if (gains.contains("constraints"))
-    r << "Constraints: `" << gains["constraints"].dump() << "`\n\n";
-  r << "![step response](step_response.png)\n\n";
-  r << "## 3. The exported controller\n\n";
+  r << "## 4. The exported controller\n\n";
+  if (result.exported.empty()) r << "None (refused).\n";
   for (const auto& f : result.exported) r << "- `" << f << "`\n";
-  if (!verification.is_null()) {
-    r << "\nVerification at Ts = " << Fmt(Number(verification, "sample_time_s"))
-      << " s: " << verification.value("index", std::string("IAE")) << " "
-      << Fmt(Number(verification["continuous"], verification.value("index", std::string("IAE"))),
-             "%.5g")
-      << " (continuous) against "
-      << Fmt(Number(verification["discrete"], verification.value("index", std::string("IAE"))),
-             "%.5g")
-      << " (the " << verification.value("target", std::string("pzt")) << " law, zero-order hold"
-      << (verification.value("initial_state", std::string()) == "rest"
-              ? ", the stage at rest at 0 V before the first command"
-              : "")
-      << "), a change of " << Fmt(Number(verification, "degradation_pct"), "%.1f") << " %";
-    if (verification.value("initial_state", std::string()) == "rest")
-      r << " (sampling alone: " << Fmt(Number(verification, "sampling_degradation_pct"), "%.1f")
-        << " %)";
-    r << "; " << (verification.value("stable", false) ? "stable" : "UNSTABLE") << ".";
-    if (verification.contains("suggested_sample_time_s"))
-      r << " **More than 10 % lost: Ts = " << Fmt(Number(verification, "suggested_sample_time_s"))
-        << " s holds the design** (or retune for the target: --target).";
+  const std::string verified =
+      verification.is_object() ? verification.value("target", std::string("pzt")) : std::string();
+  // pzt's law is the json, yaml, matlab and c-header files' law.
+  const std::string tuned_for = gains_file.target.is_object()
+                                    ? gains_file.target.value("format", std::string())
+                                    : std::string();
+  const bool tuned_for_verified =
+      tuned_for == verified ||
+      (tuned_for == "pzt" && (verified == "json" || verified == "yaml" || verified == "matlab" ||
+                              verified == "c-header"));
+  if (verification.is_object() && !result.exported.empty()) {
+    const std::string index = verification.value("index", std::string("IAE"));
+    const double continuous = Number(verification["continuous"], index);
+    r << "\nVerification of the " << verified
+      << " file's own law at Ts = " << Fmt(Number(verification, "sample_time_s")) << " s: " << index
+      << " " << Fmt(Number(verification["discrete"], index), "%.5g")
+      << (tuned_for_verified
+              ? " against " + Fmt(Number(run.value("indices", json::object()), index), "%.5g") +
+                    " as tuned for this law (under the sensor noise)"
+              : " against " + Fmt(continuous, "%.5g") + " of the continuous design")
+      << "; " << (verification.value("stable", false) ? "stable" : "UNSTABLE") << ".";
+    if (tuned_for_verified)
+      r << " The continuous design with the same gains gives " << Fmt(continuous, "%.5g")
+        << "; the gains were designed for the sampled law, so the difference is no loss.";
     r << "\n";
     const json& u = verification["applied_voltage_V"];
     if (u.is_array() && u.size() == 2)
       r << "\nApplied voltage " << Fmt(u[0].get<double>()) << " to " << Fmt(u[1].get<double>())
-        << " V";
-    const json& ring = verification["ringing_after_arrival"]["discrete"];
-    if (ring.is_object())
-      r << "; after arrival it varies by " << Fmt(Number(ring, "total_variation_V"))
-        << " V in total (" << Fmt(Number(ring, "peak_to_peak_V")) << " V peak to peak, RMS du/dt "
-        << Fmt(Number(ring, "du_rms_V_per_s")) << " V/s)";
-    r << ".\n";
+        << " V without sensor noise.\n";
     if (verification.contains("not_carried") && !verification["not_carried"].empty()) {
-      r << "\nThe " << verification.value("target", std::string("pzt"))
-        << " file cannot carry:\n\n";
+      r << "\nThe " << verified << " file cannot carry:\n\n";
       for (const auto& n : verification["not_carried"]) r << "- " << n.get<std::string>() << "\n";
     }
-    if (verification.contains("warnings") && !verification["warnings"].empty()) {
+    std::vector<std::string> warnings;
+    for (const auto& w : verification.value("warnings", json::array())) {
+      const std::string text = w.get<std::string>();
+      // Measured against the continuous design, which these gains were not designed for.
+      if (tuned_for_verified && text.find("retune") != std::string::npos) continue;
+      warnings.push_back(text);
+    }
+    if (!warnings.empty()) {
       r << "\nWarnings of the verification:\n\n";
-      for (const auto& w : verification["warnings"]) r << "- " << w.get<std::string>() << "\n";
+      for (const auto& w : warnings) r << "- " << w << "\n";
     }
   }
-  r << "\n## How this was made\n\nEach step is a pzt command you can run yourself:\n\n";
-  for (const auto& s : result.steps) r << "1. " << s.title << ":\n\n       " << s.command << "\n\n";
-  return r.str();
+  return how();
 }
 
 }  // namespace pzt::cli

@@ -14,6 +14,7 @@ pzt_add_library(pzt_tune pzt::tune
     src/parameters.cpp
     src/pid_problem.cpp
     src/loop_margins.cpp
+    src/sampled_margins.cpp
     src/robust_problem.cpp
     src/sampled_pid_problem.cpp
     src/problem.cpp

@@ -178,15 +178,17 @@ TEST_F(Cli, PipelineIdentifiesTunesExportsAndReports) {
                           "--formats json,c-header --out " + Path("run"));
   ASSERT_EQ(r.code, 0) << r.out;
   for (const char* f : {"fit.json", "gains.json", "controller.json", "controller.h",
-                        "verification.json", "step_response.png", "report.md"})
+                        "verification.json", "step_response.png", "bode.png", "nyquist.png",
+                        "deployed.csv", "recipe.yaml", "report.md"})
     EXPECT_TRUE(fs::exists(Path("run/") + f)) << f;
   std::ifstream in(Path("run/report.md"));
   std::stringstream text;
   text << in.rdbuf();
   for (const char* section :
-       {"## 1. The fitted stage", "## 2. The tuned controller", "## 3. The exported controller",
-        "pzt identify", "pzt tune", "pzt export", "Verification at Ts", "phase margin",
-        "peak sensitivity Ms", "closed-loop bandwidth"})
+       {"## Verdict", "## 1. The fitted stage", "## 2. The tuned controller",
+        "## 3. The deployed loop", "## 4. The exported controller", "pzt identify", "pzt tune",
+        "pzt export", "Verification of the json file's own law", "phase margin (deployed)",
+        "peak sensitivity Ms (deployed)", "bandwidth [rad/s]", "| deployed |", "| continuous |"})
     EXPECT_NE(text.str().find(section), std::string::npos) << section;
   EXPECT_EQ(text.str().find("phase margin n/a"), std::string::npos) << text.str();
   // The fit recovers the generated stage's d (truth 9.013e-7 m/V).
@@ -253,8 +255,10 @@ TEST_F(Cli, PipelineTunesForTheTargetAndVerifiesItsLawFirst) {
   std::stringstream text;
   text << in.rdbuf();
   for (const char* part : {"Tuned for the ros2 law", "--target ros2", "the ros2 law",
-                           "controller.ros2.yaml (ros2)", "cannot carry"})
+                           "controller.ros2.yaml (ros2)", "cannot carry", "as tuned for this law"})
     EXPECT_NE(text.str().find(part), std::string::npos) << part << "\n" << text.str();
+  // Tuned for the ros2 law, it is not told to retune for the target (like with like).
+  EXPECT_EQ(text.str().find("retune"), std::string::npos) << text.str();
   // The export of the ros2 file is listed first, with the verification.
   EXPECT_LT(text.str().find("--format ros2"), text.str().find("--format json"));
   // A bad target is refused before anything is written.

@@ -52,7 +52,7 @@ TEST_F(RunPipelineTest, ChecksEveryOptionBeforeTheFirstStep) {
   for (auto bad : {+[](PipelineOptions& p) { p.formats = "json,excel"; },
                    +[](PipelineOptions& p) { p.target = "plc"; },
                    +[](PipelineOptions& p) { p.tuner = "no-such-tuner"; },
-                   +[](PipelineOptions& p) { p.initial_state = "warm"; },
+                   +[](PipelineOptions& p) { p.loop_initial_state = "warm"; },
                    +[](PipelineOptions& p) { p.u_limit = "150"; }}) {
     PipelineOptions p = o;
     bad(p);

@@ -160,24 +160,30 @@ LinearLoop LineariseLoop(const LoopSpec<double>& spec, double plant_slope_m_per_
 }
 
 LoopMargins ComputeMargins(const LinearLoop& loop) {
-  constexpr double kLowestDecade = -2.0, kHighestDecade = 7.0;
+  return MarginsOfResponse([&](double w) { return loop.ReturnRatio(w); }, 1e-2, 1e7,
+                           loop.ClosedLoopStable());
+}
+
+LoopMargins MarginsOfResponse(const std::function<Complex(double)>& return_ratio, double w_lo,
+                              double w_hi, bool closed_loop_stable) {
   constexpr int kPerDecade = 40;
-  const int points = static_cast<int>((kHighestDecade - kLowestDecade) * kPerDecade) + 1;
+  const double decades = std::log10(w_hi / w_lo);
+  const int points = std::max(2, static_cast<int>(std::ceil(decades * kPerDecade)) + 1);
   std::vector<double> w(points);
   std::vector<Complex> l(points);
   for (int i = 0; i < points; ++i) {
-    w[i] = std::pow(10.0, kLowestDecade + static_cast<double>(i) / kPerDecade);
-    l[i] = loop.ReturnRatio(w[i]);
+    w[i] = i + 1 == points ? w_hi : w_lo * std::pow(10.0, static_cast<double>(i) / kPerDecade);
+    l[i] = return_ratio(w[i]);
   }
-  const auto magnitude_log = [&](double f) { return std::log(std::abs(loop.ReturnRatio(f))); };
-  const auto imaginary = [&](double f) { return loop.ReturnRatio(f).imag(); };
-  const auto sensitivity = [&](double f) { return 1.0 / std::abs(1.0 + loop.ReturnRatio(f)); };
+  const auto magnitude_log = [&](double f) { return std::log(std::abs(return_ratio(f))); };
+  const auto imaginary = [&](double f) { return return_ratio(f).imag(); };
+  const auto sensitivity = [&](double f) { return 1.0 / std::abs(1.0 + return_ratio(f)); };
   const auto complementary = [&](double f) {
-    const Complex r = loop.ReturnRatio(f);
+    const Complex r = return_ratio(f);
     return std::abs(r / (1.0 + r));
   };
   LoopMargins m;
-  m.closed_loop_stable = loop.ClosedLoopStable();
+  m.closed_loop_stable = closed_loop_stable;
   std::vector<double> s(points), t(points);
   for (int i = 0; i < points; ++i) {
     s[i] = 1.0 / std::abs(1.0 + l[i]);
@@ -189,12 +195,12 @@ LoopMargins ComputeMargins(const LinearLoop& loop) {
   for (int i = 0; i + 1 < points; ++i) {
     if ((std::abs(l[i]) - 1.0) * (std::abs(l[i + 1]) - 1.0) < 0) {
       const double wc = Bisect(magnitude_log, w[i], w[i + 1]);
-      const double pm = PhaseMarginDeg(loop.ReturnRatio(wc));
+      const double pm = PhaseMarginDeg(return_ratio(wc));
       if (!(pm >= m.phase_margin_deg)) m.phase_margin_deg = pm, m.gain_crossover_rad_per_s = wc;
     }
     if (l[i].imag() * l[i + 1].imag() < 0) {
       const double wp = Bisect(imaginary, w[i], w[i + 1]);
-      const Complex at = loop.ReturnRatio(wp);
+      const Complex at = return_ratio(wp);
       if (at.real() < 0 && 1.0 / std::abs(at) < m.gain_margin)
         m.gain_margin = 1.0 / std::abs(at), m.phase_crossover_rad_per_s = wp;
     }
@@ -204,6 +210,10 @@ LoopMargins ComputeMargins(const LinearLoop& loop) {
       bandwidth_found = true;
     }
   }
+  // A discrete loop's phase may reach -180 deg exactly at pi / Ts (L real there).
+  if (l.back().real() < 0 && std::abs(l.back().imag()) <= 1e-12 * std::abs(l.back()) &&
+      1.0 / std::abs(l.back()) < m.gain_margin)
+    m.gain_margin = 1.0 / std::abs(l.back()), m.phase_crossover_rad_per_s = w.back();
   if (t0 <= 0) m.bandwidth_rad_per_s = std::numeric_limits<double>::quiet_NaN();
   const double w_peak = GoldenMaximum(sensitivity, w[peak > 0 ? peak - 1 : 0],
                                       w[std::min<size_t>(peak + 1, points - 1)]);

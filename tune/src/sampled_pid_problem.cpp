@@ -7,6 +7,7 @@
 #include <random>
 
 #include "pzt/core/errors.hpp"
+#include "pzt/core/hysteresis.hpp"
 #include "pzt/tune/robust_problem.hpp"
 
 namespace pzt::tune {
@@ -29,6 +30,29 @@ SampledController WithSensor(SampledController law, const SensorOptions& sensor,
   };
 }
 
+double NoiseLimitedDerivativeFilter(double kd_s, double d_m_per_V, double noise_rms_m, double ts,
+                                    double budget_rms_V) {
+  if (!(budget_rms_V > 0)) ThrowViolation("derivative noise budget", budget_rms_V, "> 0");
+  const double sigma = noise_rms_m / std::abs(d_m_per_V);
+  const auto noise = [&](double tf) {
+    return std::abs(kd_s) / (tf + ts) * sigma * std::sqrt(2.0 / (1.0 + tf / (tf + ts)));
+  };
+  if (noise(ts) <= budget_rms_V) return ts;
+  double lo = ts, hi = ts;
+  while (noise(hi) > budget_rms_V && hi < 1e3) hi *= 2.0;
+  for (int i = 0; i < 60; ++i) {
+    const double mid = std::sqrt(lo * hi);
+    (noise(mid) > budget_rms_V ? lo : hi) = mid;
+  }
+  return hi;
+}
+
+double LateChatter_V(const Trace& trace, double target_m, double t_end_s) {
+  if (trace.t_s.empty()) return 0.0;
+  const double from = std::max(ArrivalTime(trace.t_s, trace.x_m, target_m), 0.5 * t_end_s);
+  return MeasureRinging(trace.t_s, trace.u_V, from).peak_to_peak_V;
+}
+
 void SampledObjectiveOptions::Validate() const {
   objective.Validate();
   sensor.Validate();
@@ -38,9 +62,18 @@ void SampledObjectiveOptions::Validate() const {
     ThrowViolation("SampledObjectiveOptions::max_du_rms_V_per_s", max_du_rms_V_per_s, "> 0");
   if (!(ringing_penalty > 0 && std::isfinite(ringing_penalty)))
     ThrowViolation("SampledObjectiveOptions::ringing_penalty", ringing_penalty, "finite and > 0");
+  if (!(max_peak_to_peak_V > 0))
+    ThrowViolation("SampledObjectiveOptions::max_peak_to_peak_V", max_peak_to_peak_V, "> 0");
+  if (!(max_crossover_rad_per_s > 0))
+    ThrowViolation("SampledObjectiveOptions::max_crossover_rad_per_s", max_crossover_rad_per_s,
+                   "> 0");
   for (const auto& s : objective.scenarios)
     if (!(s.t_end_s > sample_time_s))
       ThrowViolation("Scenario::t_end_s", s.t_end_s, "> the sample time");
+}
+
+bool SampledObjectiveOptions::HasMarginConstraints() const {
+  return objective.HasMarginConstraints() || std::isfinite(max_crossover_rad_per_s);
 }
 
 SampledPidProblem::SampledPidProblem(const StageParams& plant, double model_d_m_per_V,
@@ -72,15 +105,7 @@ SampledAnalysis SampledPidProblem::Analyse(const PidGains& gains) const {
   bool have_overshoot = false;
   for (size_t i = 0; i < references_.size(); ++i) {
     const Scenario& s = o.scenarios[i];
-    SimulationOptions sim;
-    sim.t_end_s = s.t_end_s;
-    sim.integrator = o.integrator;
-    // Each scenario has its own noise sequence, the same for every candidate.
-    const SampledController law = WithSensor(factory_(gains), options_.sensor,
-                                             options_.sensor.seed + 0x9E3779B97F4A7C15ull * i);
-    const SampledDataResult r =
-        SimulateSampledData(plant_, model_d_m_per_V_, references_[i], law, options_.sample_time_s,
-                            sim, options_.initial_state);
+    const SampledDataResult r = Run(gains, i);
     const double reached = r.trace.t_s.empty() ? 0.0 : r.trace.t_s.back() + options_.sample_time_s;
     if (r.status != IntegrationStatus::kSuccess || !std::isfinite(r.indices.iae)) {
       a.diverged = true;
@@ -90,6 +115,8 @@ SampledAnalysis SampledPidProblem::Analyse(const PidGains& gains) const {
     const Indices indices = r.indices.Scaled(factor);
     a.indices.push_back(indices);
     total += s.weight * indices.Get(o.index, o.weights);
+    if (i == 0 && !r.trace.t_s.empty())
+      a.final_state = {r.trace.h_m.back(), r.trace.hhat_m.back(), r.trace.u_V.back()};
     for (double u : r.trace.u_V) {
       a.u_min_seen_V = std::min(a.u_min_seen_V, u);
       a.u_max_seen_V = std::max(a.u_max_seen_V, u);
@@ -103,6 +130,7 @@ SampledAnalysis SampledPidProblem::Analyse(const PidGains& gains) const {
       const Ringing ringing =
           MeasureRinging(r.trace.t_s, r.trace.u_V, ArrivalTime(r.trace.t_s, r.trace.x_m, target_m));
       if (ringing.du_rms_V_per_s > a.ringing.du_rms_V_per_s) a.ringing = ringing;
+      a.chatter_V = std::max(a.chatter_V, LateChatter_V(r.trace, target_m, s.t_end_s));
     }
   }
   a.raw_cost = a.cost = total;
@@ -111,7 +139,60 @@ SampledAnalysis SampledPidProblem::Analyse(const PidGains& gains) const {
   if (a.ringing.du_rms_V_per_s > options_.max_du_rms_V_per_s)
     a.cost *= 1.0 + options_.ringing_penalty *
                         (a.ringing.du_rms_V_per_s / options_.max_du_rms_V_per_s - 1.0);
+  if (a.chatter_V > options_.max_peak_to_peak_V)
+    a.cost *= 1.0 + options_.ringing_penalty * (a.chatter_V / options_.max_peak_to_peak_V - 1.0);
+  if (options_.HasMarginConstraints()) {
+    a.margins = SampledMargins(gains, a.final_state);
+    a.has_margins = true;
+    const LoopMargins& m = a.margins;
+    if (!m.closed_loop_stable) {
+      a.cost = std::max(a.cost, kDivergedCost);
+      return a;
+    }
+    const double k = o.margin_penalty_per_pct * 100.0;
+    if (std::isfinite(o.min_phase_margin_deg) && m.phase_margin_deg < o.min_phase_margin_deg)
+      a.cost *= 1.0 + k * (o.min_phase_margin_deg - m.phase_margin_deg) / o.min_phase_margin_deg;
+    if (std::isfinite(o.max_sensitivity) && m.sensitivity_peak > o.max_sensitivity)
+      a.cost *= 1.0 + k * (m.sensitivity_peak - o.max_sensitivity) / o.max_sensitivity;
+    const double wc_max = options_.max_crossover_rad_per_s;
+    if (std::isfinite(wc_max) && m.gain_crossover_rad_per_s > wc_max)
+      a.cost *= 1.0 + k * (m.gain_crossover_rad_per_s - wc_max) / wc_max;
+  }
   return a;
+}
+
+SampledDataResult SampledPidProblem::Run(const PidGains& gains, size_t i) const {
+  const Scenario& s = options_.objective.scenarios.at(i);
+  SimulationOptions sim;
+  sim.t_end_s = s.t_end_s;
+  sim.integrator = options_.objective.integrator;
+  // Each scenario has its own noise sequence, the same for every candidate.
+  const SampledController law = WithSensor(factory_(gains), options_.sensor,
+                                           options_.sensor.seed + 0x9E3779B97F4A7C15ull * i);
+  return SimulateSampledData(plant_, model_d_m_per_V_, references_[i], law, options_.sample_time_s,
+                             sim, options_.initial_state);
+}
+
+LoopMargins SampledPidProblem::SampledMargins(const PidGains& gains, const OperatingPoint& point,
+                                              std::vector<SampledLoopResponse>* branches,
+                                              double memory_s) const {
+  const auto coefficients = HysteresisCoefficients<double>::FromStage(plant_);
+  const double u_ref = references_.front()->Value(options_.objective.scenarios.front().t_end_s);
+  const LawMaker make = [&] { return factory_(gains); };
+  LoopMargins worst;
+  if (branches) branches->clear();
+  for (const double sign : {1.0, -1.0}) {
+    const double slope = HysteresisSlope(coefficients, point.h_m, sign);
+    const SampledLoopResponse r =
+        LineariseSampledLoop(plant_, slope, make, u_ref, model_d_m_per_V_ * u_ref,
+                             options_.sample_time_s, sign, 0.05, memory_s);
+    LoopMargins m = ComputeSampledMargins(r);
+    m.plant_slope = slope;
+    m.branch = sign > 0 ? "rising" : "falling";
+    if (branches) branches->push_back(r);
+    worst = sign > 0 ? m : Worse(worst, m);
+  }
+  return worst;
 }
 
 double SampledPidProblem::Evaluate(const std::vector<double>& x, const EvaluationRequest&) const {

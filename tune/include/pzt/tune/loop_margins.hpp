@@ -19,6 +19,8 @@
 // (both are kept). A saturated amplifier at the operating point opens the loop; the margins are
 // then those of the unsaturated linearisation and `saturated` says so.
 
+#include <complex>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -75,6 +77,11 @@ LinearLoop LineariseLoop(const LoopSpec<double>& spec, double plant_slope_m_per_
 
 // Margins of L over 1e-2 .. 1e7 rad/s (40 points a decade, crossings and the peak refined).
 LoopMargins ComputeMargins(const LinearLoop& loop);
+// The same for any return ratio L(w) over [w_lo, w_hi] (a discrete loop: up to pi / Ts), its
+// closed loop's stability given.
+LoopMargins MarginsOfResponse(const std::function<std::complex<double>(double)>& return_ratio,
+                              double w_lo_rad_per_s, double w_hi_rad_per_s,
+                              bool closed_loop_stable);
 
 // Both hysteresis branches at the operating point; the worse of the two, both in *branches.
 LoopMargins MarginsAt(const LoopSpec<double>& spec, const OperatingPoint& point,

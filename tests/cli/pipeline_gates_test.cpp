@@ -1,0 +1,201 @@
+// The pipeline's gates: for each, a run that must be refused (exit 3 as UnusableResult, no
+// controller file, report.md saying which check failed) and one that passes. The logs are the
+// generated 10 kHz triangle (datasets/generated: the thesis-like stage with known truth),
+// rewritten as each case needs, so that every run takes about a second.
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "pipeline.hpp"
+#include "pipeline_gates.hpp"
+#include "support/scratch_dir.hpp"
+
+namespace pzt::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+class PipelineGates : public test_support::ScratchDirTest {
+ protected:
+  // The triangle log with every `keep`-th sample, the time scaled by time_factor and the
+  // header given.
+  std::string Log(const std::string& name, const std::string& header, double time_factor = 1.0,
+                  int keep = 1) const {
+    std::ifstream in(std::string(PZT_SOURCE_DIR) + "/datasets/generated/triangle.csv");
+    std::string line;
+    std::getline(in, line);
+    std::ostringstream out;
+    out.precision(12);
+    out << header << "\n";
+    for (int row = 0; std::getline(in, line); ++row) {
+      if (row % keep) continue;
+      std::stringstream cells(line);
+      std::string t, u, x;
+      std::getline(cells, t, ',');
+      std::getline(cells, u, ',');
+      std::getline(cells, x, ',');
+      out << std::stod(t) * time_factor << "," << u << "," << x << "\n";
+    }
+    return Write(name, out.str());
+  }
+
+  PipelineOptions Options(const std::string& log, const std::string& out) const {
+    PipelineOptions o;
+    o.logs = {log};
+    o.u_limit = "-30:150";
+    o.budget = 20;
+    o.formats = "json";
+    o.out_dir = Path(out);
+    return o;
+  }
+
+  // Runs the pipeline; true when it was refused. A refusal leaves no controller file and a
+  // report that names the failed check.
+  bool Refused(const PipelineOptions& o, const std::string& check) const {
+    bool refused = false;
+    try {
+      RunPipeline(o);
+    } catch (const UnusableResult& e) {
+      refused = true;
+      EXPECT_NE(std::string(e.what()).find(check), std::string::npos) << e.what();
+    }
+    std::ifstream in(o.out_dir + "/report.md");
+    std::stringstream report;
+    report << in.rdbuf();
+    EXPECT_FALSE(report.str().empty()) << "no report";
+    for (const auto& e : fs::directory_iterator(o.out_dir)) {
+      const std::string name = e.path().filename().string();
+      if (refused) EXPECT_EQ(name.find("controller"), std::string::npos) << name;
+    }
+    if (refused) {
+      EXPECT_NE(report.str().find("REFUSED"), std::string::npos) << report.str();
+      EXPECT_NE(report.str().find("The " + check + " check failed"), std::string::npos)
+          << report.str();
+    } else {
+      EXPECT_TRUE(fs::exists(o.out_dir + "/controller.json"));
+      EXPECT_NE(report.str().find("Passed every refusing check"), std::string::npos);
+    }
+    return refused;
+  }
+};
+
+TEST_F(PipelineGates, TimeInMillisecondsIsRefusedUntilTheUnitIsGiven) {
+  // A lab log: time in ms in a column named `Time` reads as seconds, a 10 Hz log.
+  const std::string log = Log("lab.csv", "Time,voltage_V,displacement_m", 1e3);
+  EXPECT_TRUE(Refused(Options(log, "bare"), "units"));
+  PipelineOptions o = Options(log, "ms");
+  o.time_unit = "ms";
+  EXPECT_FALSE(Refused(o, "units"));
+}
+
+TEST_F(PipelineGates, AStepTheAmplifierCannotReachIsRefused) {
+  const std::string log = Log("t.csv", "t_s,voltage_V,displacement_m");
+  PipelineOptions o = Options(log, "low");
+  o.u_limit = "0:10";  // the stage needs ~80 V for the 80 V step's position
+  o.scenario = "step:amplitude=80";
+  EXPECT_TRUE(Refused(o, "arrival"));
+  o.u_limit = "-30:150";
+  o.out_dir = Path("ok");
+  EXPECT_FALSE(Refused(o, "arrival"));
+}
+
+TEST_F(PipelineGates, ChatterUnderTheSensorNoiseIsRefused) {
+  const std::string log = Log("t.csv", "t_s,voltage_V,displacement_m");
+  PipelineOptions o = Options(log, "chatter");
+  // An unfiltered derivative (Tf = Ts) held high on 20 nm of sensor noise.
+  o.sensor_noise_m = 20e-9;
+  o.tf_s = 1e-4;
+  o.gain_bounds = "0:300,0:300,0.05:0.1";
+  o.min_phase_margin_deg = 1;  // only the chatter may refuse
+  o.max_sensitivity = 100;
+  EXPECT_TRUE(Refused(o, "ringing under the sensor noise"));
+  // Tf chosen from the same noise, the gains free.
+  PipelineOptions p = Options(log, "filtered");
+  p.sensor_noise_m = 20e-9;
+  EXPECT_FALSE(Refused(p, "ringing under the sensor noise"));
+}
+
+TEST_F(PipelineGates, ACrossoverBeyondTheLogsNyquistIsRefused) {
+  // 500 Hz: the log's Nyquist frequency is 1571 rad/s.
+  const std::string log = Log("slow.csv", "t_s,voltage_V,displacement_m", 1.0, 20);
+  PipelineOptions o = Options(log, "fast");
+  o.sensor_noise_m = 0;  // only the crossover may refuse
+  o.max_crossover_rad_per_s = 1e6;
+  EXPECT_TRUE(Refused(o, "data support"));
+  // By default the tuning keeps the crossover below half the log's Nyquist frequency.
+  PipelineOptions p = Options(log, "default");
+  p.sensor_noise_m = 0;
+  EXPECT_FALSE(Refused(p, "data support"));
+}
+
+TEST_F(PipelineGates, AFitWorseThanAStraightLineIsRefusedAndALeftoverResidualWarns) {
+  PipelineOptions o;
+  o.logs = {Log("t.csv", "t_s,voltage_V,displacement_m")};
+  nlohmann::json fit = {{"parameters",
+                         {{"m", 0.01},
+                          {"b", 1e3},
+                          {"k", 1e6},
+                          {"d", 1e-6},
+                          {"alpha", 0.3},
+                          {"beta", 0.5},
+                          {"gamma", 0.1}}},
+                        {"logs", {{{"file", "t.csv"}, {"rmse_m", 2e-7}}}},
+                        {"linear_baseline", {{"logs", {{{"file", "t.csv"}, {"rmse_m", 1e-7}}}}}},
+                        {"diagnostics", {{"rmse_over_noise", 3.0}, {"noise_m", 1e-9}}}};
+  auto kind_of = [](const std::vector<GateVerdict>& v, const std::string& name) {
+    for (const auto& g : v)
+      if (g.name == name) return g.kind;
+    ADD_FAILURE() << name;
+    return GateVerdict::Kind::kPass;
+  };
+  std::vector<GateVerdict> v = FitGates(o, fit);
+  EXPECT_EQ(kind_of(v, "fit explains the log"), GateVerdict::Kind::kRefuse);
+  EXPECT_EQ(kind_of(v, "fit leaves only noise"), GateVerdict::Kind::kWarn);
+  EXPECT_EQ(kind_of(v, "units"), GateVerdict::Kind::kPass);
+  fit["logs"][0]["rmse_m"] = 0.5e-7;
+  fit["diagnostics"]["rmse_over_noise"] = 1.0;
+  v = FitGates(o, fit);
+  EXPECT_EQ(kind_of(v, "fit explains the log"), GateVerdict::Kind::kPass);
+  EXPECT_EQ(kind_of(v, "fit leaves only noise"), GateVerdict::Kind::kPass);
+  EXPECT_FALSE(Refuses(v));
+}
+
+TEST_F(PipelineGates, AnUnstableOrDegradedVerificationIsRefused) {
+  PipelineOptions o;
+  const nlohmann::json tuned = {{"indices", {{"IAE", 0.30}}}};
+  nlohmann::json ver = {{"stable", true}, {"index", "IAE"}, {"discrete", {{"IAE", 0.33}}}};
+  EXPECT_EQ(VerificationGate(o, ver, tuned).kind, GateVerdict::Kind::kPass);  // +10 %
+  ver["discrete"]["IAE"] = 0.45;                                              // +50 %
+  EXPECT_EQ(VerificationGate(o, ver, tuned).kind, GateVerdict::Kind::kRefuse);
+  o.max_degradation_pct = 60;
+  EXPECT_EQ(VerificationGate(o, ver, tuned).kind, GateVerdict::Kind::kPass);
+  ver["stable"] = false;
+  EXPECT_EQ(VerificationGate(o, ver, tuned).kind, GateVerdict::Kind::kRefuse);
+}
+
+TEST_F(PipelineGates, TheRecipeRerunsTheRunExactly) {
+  const std::string log = Log("t.csv", "t_s,voltage_V,displacement_m");
+  RunCommandLine({"pipeline", log, "--u-limit", "-30:150", "--budget", "20", "--formats", "json",
+                  "--out", Path("first")});
+  RunCommandLine({"pipeline", "--recipe", Path("first/recipe.yaml"), "--out", Path("again")});
+  auto gains = [&](const std::string& dir) {
+    std::ifstream in(Path(dir + "/gains.json"));
+    const auto j = nlohmann::json::parse(in);
+    return std::vector<double>{j["Kp"], j["Ki"], j["Kd"]};
+  };
+  EXPECT_EQ(gains("first"), gains("again"));
+  // Beside a recipe only --out may be given; --initial-state is ambiguous here.
+  EXPECT_THROW(RunCommandLine({"pipeline", "--recipe", Path("first/recipe.yaml"), "--budget", "30",
+                               "--out", Path("x")}),
+               InvalidArgument);
+  EXPECT_THROW(RunCommandLine({"pipeline", log, "--initial-state", "rest", "--out", Path("y")}),
+               InvalidArgument);
+}
+
+}  // namespace
+}  // namespace pzt::cli
