@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include "pzt/core/errors.hpp"
 
@@ -95,9 +96,9 @@ namespace {
 // outwards around z = 1 when L has the integrator's pole there (so that the pole counts as
 // inside): zero when every closed-loop pole lies inside the unit circle. By conjugate
 // symmetry the arc from w_lo to pi / Ts is walked once and counted twice.
-int Winding(const SampledLoopResponse& loop, double w_lo) {
-  const double w_hi = loop.nyquist_rad_per_s();
-  const auto f = [&](double w) { return 1.0 + loop.ReturnRatio(w); };
+int Winding(const std::function<Complex(double)>& return_ratio, bool integral, double w_lo,
+            double w_hi) {
+  const auto f = [&](double w) { return 1.0 + return_ratio(w); };
   double change = 0.0;
   // Steps in log w, halved where the phase moves by more than a quarter turn.
   std::function<void(double, double, Complex, Complex, int)> walk =
@@ -122,7 +123,7 @@ int Winding(const SampledLoopResponse& loop, double w_lo) {
     w_prev = w, f_prev = fw;
   }
   // Around z = 1 the integrator's L ~ K / (z - 1) turns by -pi (half a turn clockwise).
-  const double detour = loop.integral_V_per_m != 0.0 ? -M_PI : 0.0;
+  const double detour = integral ? -M_PI : 0.0;
   return static_cast<int>(std::lround((2.0 * change + detour) / (2.0 * M_PI)));
 }
 
@@ -130,9 +131,16 @@ int Winding(const SampledLoopResponse& loop, double w_lo) {
 
 LoopMargins ComputeSampledMargins(const SampledLoopResponse& loop) {
   constexpr double kLowest_rad_per_s = 1e-2;
-  const bool stable = Winding(loop, kLowest_rad_per_s) == 0;
-  return MarginsOfResponse([&](double w) { return loop.ReturnRatio(w); }, kLowest_rad_per_s,
-                           loop.nyquist_rad_per_s(), stable);
+  // The winding walks the grid the margins start from: each L(w) is computed once (an
+  // evaluation costs the impulse response's length).
+  std::map<double, Complex> known;
+  const std::function<Complex(double)> cached = [&](double w) {
+    const auto it = known.find(w);
+    return it != known.end() ? it->second : known.emplace(w, loop.ReturnRatio(w)).first->second;
+  };
+  const double w_hi = loop.nyquist_rad_per_s();
+  const bool stable = Winding(cached, loop.integral_V_per_m != 0.0, kLowest_rad_per_s, w_hi) == 0;
+  return MarginsOfResponse(cached, kLowest_rad_per_s, w_hi, stable);
 }
 
 }  // namespace pzt::tune

@@ -185,7 +185,7 @@ LoopMargins SampledPidProblem::SampledMargins(const PidGains& gains, const Opera
     const double slope = HysteresisSlope(coefficients, point.h_m, sign);
     const SampledLoopResponse r =
         LineariseSampledLoop(plant_, slope, make, u_ref, model_d_m_per_V_ * u_ref,
-                             options_.sample_time_s, sign, 0.05, memory_s);
+                             options_.sample_time_s, sign, 0.02, memory_s);
     LoopMargins m = ComputeSampledMargins(r);
     m.plant_slope = slope;
     m.branch = sign > 0 ? "rising" : "falling";

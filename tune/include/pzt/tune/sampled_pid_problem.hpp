@@ -105,7 +105,7 @@ class SampledPidProblem : public Problem {
   // memory_s: how long the law's impulse response is followed (sampled_margins.hpp).
   LoopMargins SampledMargins(const PidGains& gains, const OperatingPoint& point,
                              std::vector<SampledLoopResponse>* branches = nullptr,
-                             double memory_s = 0.05) const;
+                             double memory_s = 0.02) const;
   const SampledObjectiveOptions& options() const { return options_; }
 
  private:
