@@ -31,9 +31,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string Number(double v) {
+std::string Number(double v, const char* format = "%.17g") {
   char buf[64];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
+  std::snprintf(buf, sizeof buf, format, v);
   return buf;
 }
 
@@ -143,7 +143,8 @@ std::vector<int> AtUpperBounds(const GainsFile& g, tune::Bounds* bounds) {
 
 std::string BoundsText(const tune::Bounds& b) {
   std::string s;
-  for (int i = 0; i < 3; ++i) s += (i ? "," : "") + Number(b.lower[i]) + ":" + Number(b.upper[i]);
+  for (int i = 0; i < 3; ++i)
+    s += (i ? "," : "") + Number(b.lower[i], "%.10g") + ":" + Number(b.upper[i], "%.10g");
   return s;
 }
 
@@ -279,8 +280,9 @@ PipelineResult RunPipeline(const PipelineOptions& a,
       result.notes.push_back(
           std::string("Gains at their upper bounds (") + BoundsText(old) +
           "): retuned with the bounds widened 4x (" + BoundsText(bounds) + "); the optimum " +
-          (moved ? "moved (cost " + Number(c1) + " -> " + Number(c2) + "): the widened run is used"
-                 : "did not move (cost " + Number(c1) + " -> " + Number(c2) +
+          (moved ? "moved (cost " + Number(c1, "%.6g") + " -> " + Number(c2, "%.6g") +
+                       "): the widened run is used"
+                 : "did not move (cost " + Number(c1, "%.6g") + " -> " + Number(c2, "%.6g") +
                        "): the constraints, not the bounds, hold it; the first run is used"));
       if (moved) gains = widened;
     }

@@ -178,6 +178,21 @@ TEST_F(PipelineGates, AnUnstableOrDegradedVerificationIsRefused) {
   EXPECT_EQ(VerificationGate(o, ver, tuned).kind, GateVerdict::Kind::kRefuse);
 }
 
+TEST_F(PipelineGates, GainsOnAnUpperBoundAreRetunedOnceWithItWidened) {
+  PipelineOptions o = Options(Log("t.csv", "t_s,voltage_V,displacement_m"), "capped");
+  o.gain_bounds = "0:2,0:300,0:0.1";  // Kp capped below what the loop takes
+  o.budget = 80;
+  EXPECT_FALSE(Refused(o, ""));
+  EXPECT_TRUE(fs::exists(o.out_dir + "/gains_widened.json"));
+  std::ifstream in(o.out_dir + "/report.md");
+  std::stringstream report;
+  report << in.rdbuf();
+  EXPECT_NE(report.str().find("retuned with the bounds widened 4x (0:8,0:300,0:0.1)"),
+            std::string::npos)
+      << report.str();
+  EXPECT_NE(report.str().find("the optimum "), std::string::npos);
+}
+
 TEST_F(PipelineGates, TheRecipeRerunsTheRunExactly) {
   const std::string log = Log("t.csv", "t_s,voltage_V,displacement_m");
   RunCommandLine({"pipeline", log, "--u-limit", "-30:150", "--budget", "20", "--formats", "json",
