@@ -78,7 +78,7 @@ void RegisterPipeline(CLI::App& app) {
       "sensor noise), check the deployed loop, export and verify the controller, and write\n"
       "DIR/report.md with plots and DIR/recipe.yaml (rerun it with --recipe). Each step runs\n"
       "the pzt command a user would run (in this process); the report lists those commands.\n"
-      "Gates (docs/export.md#pipeline) refuse a result that must not be deployed: exit 3, no\n"
+      "Gates (docs/export.md#pzt-pipeline) refuse a result that must not be deployed: exit 3, no\n"
       "controller file, and report.md says why. Exit 2 for a user error.");
   c->add_option("logs", a->logs, "Stage log(s) of voltage and displacement");
   c->add_option("--recipe", *recipe,

@@ -7,7 +7,7 @@
 // never arrives, chatter beyond the limit, margins or stability lost, a crossover the log
 // cannot have seen), and warns where the controller may be right but rests on less than it
 // should (a fit that leaves more than noise, a crossover above the log's excitation band,
-// gains pressed against their bounds). docs/export.md#pipeline lists them with their limits.
+// gains pressed against their bounds). docs/export.md#pzt-pipeline lists them with their limits.
 
 #include <string>
 #include <vector>

@@ -172,7 +172,7 @@ std::string PipelineReport(const PipelineOptions& a, const PipelineResult& resul
     << " |\n\n";
   for (const auto& b : GainsOnBounds(gains_file))
     r << "**" << b << "**: the optimum presses against the bound.\n\n";
-  r << "Design constraints (of the deployed loop; docs/export.md#pipeline):\n\n"
+  r << "Design constraints (of the deployed loop; docs/export.md#pzt-pipeline):\n\n"
     << "| constraint | limit |\n|---|---|\n"
     << "| phase margin | >= " << Fmt(a.min_phase_margin_deg) << " deg |\n"
     << "| peak sensitivity Ms | <= " << Fmt(a.max_sensitivity) << " |\n"
