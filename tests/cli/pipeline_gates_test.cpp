@@ -68,16 +68,16 @@ class PipelineGates : public test_support::ScratchDirTest {
     std::stringstream report;
     report << in.rdbuf();
     EXPECT_FALSE(report.str().empty()) << "no report";
-    for (const auto& e : fs::directory_iterator(o.out_dir)) {
-      const std::string name = e.path().filename().string();
-      if (refused) EXPECT_EQ(name.find("controller"), std::string::npos) << name;
-    }
+    int controllers = 0;
+    for (const auto& e : fs::directory_iterator(o.out_dir))
+      controllers += e.path().filename().string().find("controller") != std::string::npos;
+    EXPECT_EQ(controllers > 0, !refused);
     if (refused) {
       EXPECT_NE(report.str().find("REFUSED"), std::string::npos) << report.str();
       EXPECT_NE(report.str().find("The " + check + " check failed"), std::string::npos)
           << report.str();
     } else {
-      EXPECT_TRUE(fs::exists(o.out_dir + "/controller.json"));
+      EXPECT_TRUE(fs::exists(o.out_dir + "/verification.json"));
       EXPECT_NE(report.str().find("Passed every refusing check"), std::string::npos);
     }
     return refused;
@@ -191,6 +191,23 @@ TEST_F(PipelineGates, GainsOnAnUpperBoundAreRetunedOnceWithItWidened) {
             std::string::npos)
       << report.str();
   EXPECT_NE(report.str().find("the optimum "), std::string::npos);
+}
+
+TEST_F(PipelineGates, EachFormatGetsItsConsumersFileNameDistroAndUnit) {
+  PipelineOptions o = Options(Log("t.csv", "t_s,voltage_V,displacement_m"), "formats");
+  o.formats = "matlab,linuxcnc,ros2";
+  o.unit = "mm";
+  o.ros_distro = "humble";
+  EXPECT_FALSE(Refused(o, ""));
+  auto text = [&](const std::string& name) {
+    std::ifstream in(o.out_dir + "/" + name);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  };
+  EXPECT_NE(text("controller.m").find("error_unit=mm"), std::string::npos);
+  EXPECT_NE(text("controller.ini").find("machine unit mm"), std::string::npos);
+  EXPECT_NE(text("controller.ros2.yaml").find("ros_distro=humble"), std::string::npos);
 }
 
 TEST_F(PipelineGates, TheRecipeRerunsTheRunExactly) {
