@@ -22,7 +22,8 @@ pzt_add_test(core_tests
 pzt_add_test(boucwen_tests SOURCES core/bouc_wen_oscillator_test.cpp LIBS pzt::core Ceres::ceres)
 pzt_add_test(cli_tests SOURCES cli/cli_test.cpp cli/output_options_test.cpp LIBS pzt::core)
 add_dependencies(cli_tests pzt)
-pzt_add_test(commands_tests SOURCES cli/commands_test.cpp LIBS pzt::commands)
+pzt_add_test(commands_tests SOURCES cli/commands_test.cpp cli/pipeline_gates_test.cpp
+             LIBS pzt::commands)
 pzt_add_test(tune_tests
   SOURCES tune/budget_test.cpp
           tune/conformance_test.cpp
@@ -31,6 +32,7 @@ pzt_add_test(tune_tests
           tune/margins_test.cpp
           tune/robust_test.cpp
           tune/sampled_pid_problem_test.cpp
+          tune/sampled_margins_test.cpp
           tune/abandonment_test.cpp
   LIBS pzt::tune pzt::exporter)
 pzt_add_test(identify_tests
