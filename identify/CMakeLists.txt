@@ -20,6 +20,7 @@ pzt_add_library(pzt_identify pzt::identify
     src/fit_json.cpp
     src/generate.cpp
     src/truth_suite.cpp
+    src/impairments.cpp
   PUBLIC pzt::core Ceres::ceres
 )
 
@@ -30,3 +31,7 @@ target_link_libraries(pzt_make_identify_logs PRIVATE pzt::identify pzt_warnings)
 # The generated-truth acceptance suite (truth_suite.hpp; scripts/identify_suite.sh).
 add_executable(pzt_identify_suite tools/identify_suite.cpp)
 target_link_libraries(pzt_identify_suite PRIVATE pzt::identify pzt_warnings)
+
+# The impairment suite (impairments.hpp; scripts/identify_impairments.sh).
+add_executable(pzt_identify_impairments tools/identify_impairments.cpp)
+target_link_libraries(pzt_identify_impairments PRIVATE pzt::identify pzt_warnings)

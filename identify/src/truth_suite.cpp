@@ -59,16 +59,13 @@ const std::array<std::string, kIdentifiable>& IdentifiableNames() {
   return names;
 }
 
-namespace {
-
-std::array<double, kIdentifiable> Identifiable(const StageParams& s) {
+std::array<double, kIdentifiable> IdentifiableValues(const StageParams& s) {
   return {s.m_kg / s.k_N_per_m, s.b_Ns_per_m / s.k_N_per_m, s.d_m_per_V, s.alpha, s.beta_per_V,
           s.gamma_per_V};
 }
 
-// 95 % interval of identifiable parameter i from the result, marginal or simultaneous
-// (uncertainty.hpp), or false when it has none.
-bool Interval(const IdentifyResult& r, int i, bool simultaneous, double* low, double* high) {
+bool IdentifiableInterval(const IdentifyResult& r, int i, bool simultaneous, double* low,
+                          double* high) {
   const Uncertainty& u = r.uncertainty;
   if (!u.Reported()) return false;
   if (i < 2) {
@@ -87,8 +84,6 @@ bool Interval(const IdentifyResult& r, int i, bool simultaneous, double* low, do
     }
   return false;
 }
-
-}  // namespace
 
 ParameterSpec CaseSpec(const SuiteCase& c) {
   ParameterSpec spec;
@@ -127,7 +122,7 @@ IdentifyResult FitFromTruth(const SuiteCase& c, const StageLog& log, const Ident
 
 CoverageCount MeasureCoverage(const SuiteCase& c, int draws, const IdentifyOptions& options) {
   CoverageCount count;
-  const auto truth = Identifiable(c.truth);
+  const auto truth = IdentifiableValues(c.truth);
   for (int draw = 0; draw < draws; ++draw) {
     SuiteCase noisy = c;
     noisy.generate.noise_seed =
@@ -141,8 +136,8 @@ CoverageCount MeasureCoverage(const SuiteCase& c, int draws, const IdentifyOptio
     for (int i = 0; i < kIdentifiable; ++i) {
       for (const bool simultaneous : {false, true}) {
         double low = NAN, high = NAN;
-        const bool covered =
-            Interval(fit, i, simultaneous, &low, &high) && low <= truth[i] && truth[i] <= high;
+        const bool covered = IdentifiableInterval(fit, i, simultaneous, &low, &high) &&
+                             low <= truth[i] && truth[i] <= high;
         (simultaneous ? count.simultaneous : count.marginal)[i] += covered;
         (simultaneous ? all_simultaneous : all_marginal) &= covered;
       }
@@ -177,24 +172,24 @@ CaseVerdict JudgeCase(const SuiteCase& c, const IdentifyOptions& base) {
 
   const IdentifyResult floor = FitFromTruth(c, log, options);
 
-  const auto truth = Identifiable(c.truth);
-  const auto fitted = Identifiable(PiezoStage::Stage(fit.values.data()));
-  const auto floor_fit = Identifiable(PiezoStage::Stage(floor.values.data()));
+  const auto truth = IdentifiableValues(c.truth);
+  const auto fitted = IdentifiableValues(PiezoStage::Stage(fit.values.data()));
+  const auto floor_fit = IdentifiableValues(PiezoStage::Stage(floor.values.data()));
   v.right = v.right_marginal = true;
   for (int i = 0; i < kIdentifiable; ++i) {
     v.error[i] = fitted[i] / truth[i] - 1.0;
     v.floor_error[i] = floor_fit[i] / truth[i] - 1.0;
     double low = NAN, high = NAN, sim_low = NAN, sim_high = NAN, floor_low = NAN, floor_high = NAN;
-    const bool has_interval = Interval(fit, i, false, &low, &high);
+    const bool has_interval = IdentifiableInterval(fit, i, false, &low, &high);
     const double half = 0.5 * (high - low);
     v.half_widths[i] = has_interval && half > 0 ? std::abs(fitted[i] - truth[i]) / half : NAN;
     const bool within = std::abs(v.error[i]) <= 0.005;
     const bool covered = has_interval && low <= truth[i] && truth[i] <= high;
-    const bool covered_jointly =
-        Interval(fit, i, true, &sim_low, &sim_high) && sim_low <= truth[i] && truth[i] <= sim_high;
+    const bool covered_jointly = IdentifiableInterval(fit, i, true, &sim_low, &sim_high) &&
+                                 sim_low <= truth[i] && truth[i] <= sim_high;
     // The log cannot determine the parameter to 0.5 % when the fit from the truth is further
     // off, or its own 95 % interval is wider than that (or it has none).
-    const bool floor_interval = Interval(floor, i, false, &floor_low, &floor_high);
+    const bool floor_interval = IdentifiableInterval(floor, i, false, &floor_low, &floor_high);
     const bool undeterminable = std::abs(v.floor_error[i]) > 0.005 || !floor_interval ||
                                 0.5 * (floor_high - floor_low) > 0.005 * std::abs(truth[i]);
     // Coverage counts only for an interval about as narrow as the fit from the truth's: a fit

@@ -50,6 +50,12 @@ constexpr int kIdentifiable = 6;
 // local minimum in a flatter region of the cost has wider intervals).
 constexpr double kMaxIntervalInflation = 1.5;
 const std::array<std::string, kIdentifiable>& IdentifiableNames();  // m/k, b/k, d, ...
+// The identifiable parameters of a stage, in IdentifiableNames() order.
+std::array<double, kIdentifiable> IdentifiableValues(const StageParams& s);
+// The 95 % interval of identifiable parameter i from the result, marginal or simultaneous
+// (uncertainty.hpp), or false when it has none (withheld, rank-deficient, or not free).
+bool IdentifiableInterval(const IdentifyResult& r, int i, bool simultaneous, double* low,
+                          double* high);
 
 struct CaseVerdict {
   std::string label;

@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# The impairment suite of `pzt identify` (identify/include/pzt/identify/impairments.hpp;
+# docs/identify.md, "Impairments"): logs generated with known truth and one thing real sensors
+# and stacks do (filtered and 1/f noise, quantisation, hum, spikes, drift, delay, creep,
+# clipping, jittered, dropped and missing rows), several draws each, fitted by the default
+# command (or the remedy the case names) and judged: right, honest, confidently wrong, false
+# alarm. Exits 0 when none is confidently wrong and at most 2 % are false alarms.
+#
+#   scripts/identify_impairments.sh [DRAWS] [SEED] [-- extra pzt_identify_impairments options]
+#
+# DRAWS defaults to 6, SEED to 1. Examples: the table for docs/identify.md,
+#   scripts/identify_impairments.sh 6 1 -- --markdown
+# two impairments only:
+#   scripts/identify_impairments.sh 6 1 -- --only filtered-1k,creep-0.15%
+# Needs build/pzt_identify_impairments (cmake --build build --target pzt_identify_impairments).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+draws="${1:-6}"
+seed="${2:-1}"
+shift $(( $# >= 2 ? 2 : $# ))
+[[ "${1:-}" == "--" ]] && shift
+tool="${PZT_IDENTIFY_IMPAIRMENTS:-./build/pzt_identify_impairments}"
+[[ -x "$tool" ]] || { echo "identify_impairments.sh: $tool not built (cmake --build build --target pzt_identify_impairments)" >&2; exit 2; }
+echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)"
+"$tool" --draws "$draws" --seed "$seed" "$@"
