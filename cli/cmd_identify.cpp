@@ -147,8 +147,12 @@ void Run(IdentifyArgs a) {
   for (const LogFit& f : result.logs)
     std::cerr << "pzt: note: " << f.file << ": initial state "
               << InitialStateKindName(f.initial_state) << " (" << f.initial_state_reason << ")\n";
-  std::cerr << "pzt: note: RMSE / noise = " << result.diagnostics.rmse_over_noise << " (noise "
-            << result.diagnostics.noise_m << " m, estimated from the residual)\n";
+  std::cerr
+      << "pzt: note: RMSE / noise = " << result.diagnostics.rmse_over_noise << " (noise "
+      << result.diagnostics.noise_m
+      << " m, white-noise level from the residual's third differences: the top of the band)\n";
+  for (const LogFit& f : result.logs)
+    std::cerr << "pzt: note: " << f.file << ": noise model " << f.noise_model.Describe(1.0) << "\n";
   for (const std::string& w : warnings) std::cerr << "pzt: warning: " << w << "\n";
   if (!a.report_dir.empty()) {
     for (size_t l = 0; l < logs.size(); ++l) {

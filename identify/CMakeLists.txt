@@ -16,6 +16,8 @@ pzt_add_library(pzt_identify pzt::identify
     src/log_cost.cpp
     src/profile_intervals.cpp
     src/uncertainty.cpp
+    src/noise_model.cpp
+    src/misfit.cpp
     src/diagnostics.cpp
     src/fit_json.cpp
     src/generate.cpp

@@ -24,7 +24,7 @@ pzt_add_test(cli_tests SOURCES cli/cli_test.cpp LIBS pzt::core)
 add_dependencies(cli_tests pzt)
 pzt_add_test(commands_tests SOURCES cli/commands_test.cpp LIBS pzt::commands)
 pzt_add_test(tune_tests SOURCES tune/budget_test.cpp tune/conformance_test.cpp tune/objective_test.cpp tune/pid_problem_test.cpp tune/margins_test.cpp tune/robust_test.cpp tune/sampled_pid_problem_test.cpp LIBS pzt::tune pzt::exporter)
-pzt_add_test(identify_tests SOURCES identify/log_test.cpp identify/cost_test.cpp identify/accuracy_test.cpp identify/plausibility_test.cpp identify/truth_suite_test.cpp identify/exponent_test.cpp identify/uncertainty_test.cpp identify/diagnostics_test.cpp identify/profile_intervals_test.cpp cli/identify_cli_test.cpp LIBS pzt::identify)
+pzt_add_test(identify_tests SOURCES identify/log_test.cpp identify/cost_test.cpp identify/accuracy_test.cpp identify/plausibility_test.cpp identify/truth_suite_test.cpp identify/exponent_test.cpp identify/uncertainty_test.cpp identify/diagnostics_test.cpp identify/profile_intervals_test.cpp identify/noise_model_test.cpp identify/impairments_test.cpp cli/identify_cli_test.cpp LIBS pzt::identify)
 add_dependencies(identify_tests pzt)
 pzt_add_test(boucwen_identify_tests SOURCES identify/bouc_wen_model_test.cpp LIBS pzt::identify)
 pzt_add_test(export_tests SOURCES export/discrete_test.cpp export/formats_test.cpp export/gains_file_test.cpp export/consumers_test.cpp

@@ -1,6 +1,7 @@
 // GlobalSearch's last stages (global_search.hpp): the best fit's step refinement, its result,
 // and the profile-likelihood ends of its intervals.
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -8,7 +9,9 @@
 #include "global_search.hpp"
 #include "pzt/core/errors.hpp"
 #include "pzt/identify/diagnostics.hpp"
+#include "pzt/identify/misfit.hpp"
 #include "pzt/identify/model_cost.hpp"
+#include "pzt/identify/noise_model.hpp"
 #include "pzt/identify/profile_intervals.hpp"
 
 namespace pzt::identify::detail {
@@ -123,36 +126,33 @@ void GlobalSearch::RefineSteps() {
 // coordinates (in the best run's blocks).
 std::vector<FreeCoordinate> GlobalSearch::Finish() {
   result_.values = solver_.PhysicalValues(*best_);
-  std::vector<FreeCoordinate> free;
-  for (size_t i = 0; i < params_.size(); ++i) {
-    const std::string& name = params_[i].name;
-    (spec_.physical[i].free ? result_.free : result_.fixed).push_back(name);
-    if (spec_.physical[i].free)
-      free.push_back({best_->physical.data(), static_cast<int>(i), name, result_.values[i],
-                      params_[i].positive, params_[i].scale});
-  }
+  const std::vector<FreeCoordinate> free = solver_.FreeCoordinates(*best_, kinds_);
+  for (size_t i = 0; i < params_.size(); ++i)
+    (spec_.physical[i].free ? result_.free : result_.fixed).push_back(params_[i].name);
   const std::vector<std::string> nuisance_names = spec_.NuisanceNames();
-  for (size_t l = 0; l < logs_.size(); ++l) {
-    std::vector<double>& nu = best_->nuisance[l];
-    for (size_t i = 0; i < spec_.nuisance.size(); ++i) {
-      const std::string name = nuisance_names[i] + "[" + std::to_string(l) + "]";
-      const bool is_free = spec_.NuisanceFree(i, kinds_[l]);
-      (is_free ? result_.free : result_.fixed).push_back(name);
-      if (is_free)
-        free.push_back({nu.data(), static_cast<int>(i), name, nu[i] * solver_.NuisanceUnit(i),
-                        false, solver_.NuisanceUnit(i)});
-    }
-  }
-  result_.logs = solver_.ScoreLogs(*best_, kinds_);
+  for (size_t l = 0; l < logs_.size(); ++l)
+    for (size_t i = 0; i < spec_.nuisance.size(); ++i)
+      (spec_.NuisanceFree(i, kinds_[l]) ? result_.free : result_.fixed)
+          .push_back(nuisance_names[i] + "[" + std::to_string(l) + "]");
+  std::vector<std::vector<double>> predictions;
+  result_.logs = solver_.ScoreLogs(*best_, kinds_, &predictions);
   for (size_t l = 0; l < logs_.size(); ++l) result_.logs[l].initial_state_reason = reasons_[l];
   size_t samples = 0;
   for (const LogFit& f : result_.logs) samples += f.fitted_samples;
   result_.identifiability_note = spec_.IdentifiabilityNote();
-  double lag1 = 0.0;
-  for (const LogFit& f : result_.logs) lag1 = std::max(lag1, f.residual_lag1);
+  ResidualCheck check = solver_.CheckResidual(*best_, free, result_.logs, predictions);
+  result_.misfit = check.misfit;
+  result_.down_weighted = check.down_weighted;
+  std::vector<BlockNoise> noise;
+  for (size_t l = 0; l < check.blocks.size(); ++l) {
+    noise.push_back({&check.blocks[l].jacobian, check.noise[l]});
+    NoiseModel& in_m = result_.logs[l].noise_model = check.noise[l];
+    in_m.rms /= kResidualPerMetre;
+    in_m.innovation_rms /= kResidualPerMetre;
+  }
   result_.uncertainty =
       ComputeUncertainty(*best_->problem, free, samples, best_->summary.final_cost, model_,
-                         best_->physical.data(), lag1);
+                         best_->physical.data(), &noise);
   result_.termination = ceres::TerminationTypeToString(best_->summary.termination_type);
   result_.converged = best_->summary.termination_type == ceres::CONVERGENCE;
   result_.iterations = best_->iterations();

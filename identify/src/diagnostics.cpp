@@ -40,6 +40,12 @@ bool ResidualIsWhiteNoise(const std::vector<LogFit>& fits) {
   });
 }
 
+bool TopsAttenuated(const std::vector<LogFit>& fits) {
+  return !fits.empty() && std::all_of(fits.begin(), fits.end(), [](const LogFit& f) {
+    return f.noise_model.TopAttenuated();
+  });
+}
+
 void WithholdIntervals(Uncertainty* u, const std::string& because) {
   u->withheld = true;
   u->message = "withheld: " + because +
@@ -47,13 +53,33 @@ void WithholdIntervals(Uncertainty* u, const std::string& because) {
                ") are kept apart";
 }
 
+double RobustRmseOverNoise(const std::vector<LogFit>& fits) {
+  double ss = 0, noise2 = 0;
+  for (const LogFit& f : fits) {
+    const double n = double(f.fitted_samples ? f.fitted_samples : f.samples);
+    const double rms = f.noise_model.source == "residual" ? f.noise_model.rms : f.rmse_m;
+    ss += rms * rms * n;
+    noise2 += f.noise_m * f.noise_m * n;
+  }
+  return noise2 > 0 ? std::sqrt(ss / noise2) : INFINITY;
+}
+
+bool FarAboveTheNoise(const std::vector<LogFit>& fits) {
+  return !TopsAttenuated(fits) && RobustRmseOverNoise(fits) > kLargeRmseOverNoise;
+}
+
 void WithholdUntrustedIntervals(IdentifyResult* r) {
   Uncertainty& u = r->uncertainty;
-  if (!u.available || !(r->diagnostics.rmse_over_noise > kTrustedRmseOverNoise)) return;
-  WithholdIntervals(&u, "the fit does not explain the log(s) (RMSE " +
-                            Format(r->diagnostics.rmse_over_noise) +
-                            " times the noise), so intervals that assume the model right and "
-                            "the minimum global");
+  if (!u.available || !(r->misfit.Fired() || FarAboveTheNoise(r->logs))) return;
+  WithholdIntervals(&u,
+                    r->misfit.Fired()
+                        ? "the residual holds structure its noise model does not explain (see the "
+                          "warning), so intervals that assume the model right and the minimum "
+                          "global"
+                        : "the fit does not explain the log(s) (RMSE " +
+                              Format(RobustRmseOverNoise(r->logs)) +
+                              " times the white-noise level), so intervals that assume the model "
+                              "right and the minimum global");
 }
 
 double EstimateNoise_m(const std::vector<double>& r) {
@@ -81,13 +107,12 @@ Diagnostics Diagnose(const IdentifyResult& r, const ParameterSpec& spec,
                      const ModelOptions& options) {
   Diagnostics d;
   const Model& model = *r.model;
-  double noise2 = 0, n = 0, dt = INFINITY, lag1 = 0;
+  double noise2 = 0, n = 0, dt = INFINITY;
   for (const LogFit& f : r.logs) {
     const double fitted = double(f.fitted_samples ? f.fitted_samples : f.samples);
     noise2 += f.noise_m * f.noise_m * fitted;
     n += fitted;
     dt = std::min(dt, f.sample_interval_s);
-    lag1 = std::max(lag1, f.residual_lag1);
   }
   d.noise_m = std::sqrt(noise2 / n);
   d.rmse_over_noise = RmseOverNoise(r.logs);
@@ -117,20 +142,21 @@ Diagnostics Diagnose(const IdentifyResult& r, const ParameterSpec& spec,
   for (const ParameterSetting& s : spec.physical) free.push_back(s.free);
   for (const std::string& w : model.Warnings(r.values, free, dt)) warn(w);
 
-  // A residual well above the noise, or far from white, is model error or a local minimum.
-  if (d.rmse_over_noise > kTrustedRmseOverNoise)
-    warn("the RMSE is " + Format(d.rmse_over_noise) + " times the noise estimated from the " +
-         "residual (" + Format(d.noise_m) +
-         " m): a local minimum or a model that does not describe the log, so the parameters "
-         "are not trustworthy and no intervals are reported (fit.json keeps the ones that "
-         "assume the model right under conditional_uncertainty); try --multistart 10, other "
-         "terms (--free delay, --free drift, --initial-state) or a longer log");
-  else if (lag1 > 0.5 && d.rmse_over_noise > 1.1)
-    warn("the residual is far from white (lag-1 correlation " + Format(lag1) +
-         "): model error remains at low frequency");
+  // Structure in the residual beyond its noise model is model error or a local minimum.
+  if (r.misfit.Fired())
+    warn("the residual holds structure its noise model does not explain: " + r.misfit.Describe() +
+         ". The parameters are not trustworthy and no intervals are reported (fit.json keeps "
+         "the ones that assume the model right under conditional_uncertainty)");
+  else if (FarAboveTheNoise(r.logs))
+    warn("the RMSE is " + Format(RobustRmseOverNoise(r.logs)) +
+         " times the white-noise level at the top of the band (" + Format(d.noise_m) +
+         " m), which is not attenuated there: a local minimum or a model that does not describe "
+         "the log, so the parameters are not trustworthy and no intervals are reported; try "
+         "--multistart 10, other terms (--free delay, --free drift, --initial-state) or a "
+         "longer log");
   // Intervals: where the log does not determine a parameter, say so.
   const Uncertainty& u = r.uncertainty;
-  if (d.rmse_over_noise > kTrustedRmseOverNoise) {
+  if (r.misfit.Fired() || FarAboveTheNoise(r.logs)) {
     // the warning above says why there are no intervals
   } else if (!u.available) {
     warn("no intervals: " + u.message);

@@ -28,6 +28,16 @@ json LogFitToJson(const Model& model, const LogFit& f) {
     j["noise_m"] = f.noise_m;
     j["residual_lag1"] = f.residual_lag1;
   }
+  if (f.noise_model.source != "none")
+    j["noise_model"] = {
+        {"source", f.noise_model.source},
+        {"method", "AR model fitted to the residual by Burg's method, order by AIC"},
+        {"order", f.noise_model.order()},
+        {"ar", f.noise_model.ar},
+        {"rms_m", f.noise_model.rms},
+        {"innovation_rms_m", f.noise_model.innovation_rms},
+        {"bandwidth_Hz", f.noise_model.bandwidth_Hz()},
+        {"low_frequency_ratio", f.noise_model.low_frequency_ratio}};
   return j;
 }
 
@@ -130,10 +140,23 @@ json FitToJson(const IdentifyResult& r, const std::vector<LogFit>& validation,
                       {"rmse_over_noise", r.diagnostics.rmse_over_noise},
                       {"warnings", r.diagnostics.warnings}};
   j["diagnostics"] = diagnostics;
+  json misfit = json::array();
+  for (const MisfitFinding& f : r.misfit.findings)
+    misfit.push_back({{"log", f.log},
+                      {"kind", f.kind},
+                      {"statistic", f.statistic},
+                      {"dof", f.dof},
+                      {"critical", f.threshold},
+                      {"fired", f.fired}});
+  j["misfit"] = {{"fired", r.misfit.Fired()},
+                 {"level", kMisfitLevel},
+                 {"description", r.misfit.Describe()},
+                 {"tests", misfit}};
   j["initial_state"] = InitialStateChoiceName(options.initial_state);
   j["input_hold"] = InputHoldName(options.model.input_hold);
   j["skip_samples"] = options.skip_samples;
   j["loss"] = {{"kind", LossKindName(options.loss)}, {"scale_m", options.loss_scale_m}};
+  if (options.loss != LossKind::kNone) j["loss"]["down_weighted_samples"] = r.down_weighted;
   j["termination"] = r.termination;
   j["converged"] = r.converged;
   j["iterations"] = r.iterations;

@@ -20,8 +20,10 @@ bool SecondSearchFollows(const IdentifyOptions& options, const IdentifyResult& f
   });
   const bool may_estimate = options.initial_state == InitialStateChoice::kAuto ||
                             options.initial_state == InitialStateChoice::kEstimate;
+  const bool explained =
+      ResidualIsWhiteNoise(first.logs) || (TopsAttenuated(first.logs) && !first.misfit.Fired());
   return options.screening_starts > 0 && first.screened > 0 && windows && may_estimate &&
-         !ResidualIsWhiteNoise(first.logs);
+         !explained;
 }
 
 IdentifyResult GlobalSearch::SearchAndFit(const std::vector<StageLog>& logs,
@@ -123,15 +125,22 @@ void GlobalSearch::ProbeDefaultStart() {
     fits.clear();
   }
   const bool converged = best_ && best_->summary.termination_type == ceres::CONVERGENCE;
-  if (!options_.always_search && !fits.empty() && ResidualIsWhiteNoise(fits)) {
+  const bool white = !fits.empty() && ResidualIsWhiteNoise(fits);
+  if (!options_.always_search && !fits.empty() &&
+      (white || solver_.LeavesWhiteNoise(*best_, best_kinds_))) {
     result_.search_skipped = true;
     for (size_t l = 0; l < logs_.size(); ++l) {
       std::ostringstream why;
       why.precision(3);
-      why << "; no global search: the default start's fit leaves a residual like white noise "
-             "(RMSE "
-          << RmseOverNoise(fits) << " x the noise estimated from it, lag-1 correlation "
-          << fits[l].residual_lag1 << ")";
+      if (white)
+        why << "; no global search: the default start's fit leaves a residual like white noise "
+               "(RMSE "
+            << RmseOverNoise(fits) << " x the noise estimated from it, lag-1 correlation "
+            << fits[l].residual_lag1 << ")";
+      else
+        why << "; no global search: the default start's fit leaves only the noise of its noise "
+               "model (the top of the band attenuated, as by an anti-alias or decimation filter, "
+               "and no structure in the misfit test)";
       reasons_[l] += why.str();
     }
     if (!converged) {  // white within the probe's iterations: polished to convergence

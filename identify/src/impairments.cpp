@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <sstream>
 
@@ -276,6 +277,18 @@ ImpairmentResult JudgeImpairment(const ImpairmentCase& c, const IdentifyResult& 
   r.intervals = fit.uncertainty.Reported();
   r.warnings = static_cast<int>(fit.diagnostics.warnings.size());
   if (r.warnings > 0) r.first_warning = fit.diagnostics.warnings.front();
+  for (const MisfitFinding& f : fit.misfit.findings) {
+    char test[120];
+    std::snprintf(test, sizeof test, "%s%s %.3g/%.3g shift %.2f", r.tests.empty() ? "" : ", ",
+                  f.kind.c_str(), f.statistic, f.threshold, f.parameter_shift);
+    r.tests += test;
+  }
+  for (const LogFit& f : fit.logs) {
+    char model[80];
+    std::snprintf(model, sizeof model, "; AR(%d) low-frequency ratio %.3g", f.noise_model.order(),
+                  f.noise_model.low_frequency_ratio);
+    r.tests += model;
+  }
   const auto truth = IdentifiableValues(c.base.truth);
   const auto fitted = IdentifiableValues(PiezoStage::Stage(fit.values.data()));
   bool all_right = true, far_off = false;
@@ -320,6 +333,16 @@ std::array<double, kIdentifiable> CleanTolerance(const ImpairmentCase& c) {
     tolerance[i] = std::max(kTolerance, std::isfinite(half) ? half / std::abs(truth[i]) : 0.0);
   }
   return tolerance;
+}
+
+CoverageCount MeasureImpairmentCoverage(const std::string& impairment, int draws, uint64_t seed) {
+  CoverageCount count;
+  for (int d = 0; d < draws; ++d) {
+    const ImpairmentCase c = MakeImpairmentCase(impairment, d, seed);
+    CountCoverage(FitFromTruth(c.base, MakeImpairedLog(c), c.options),
+                  IdentifiableValues(c.base.truth), &count);
+  }
+  return count;
 }
 
 ImpairmentResult RunImpairment(const ImpairmentCase& c) {

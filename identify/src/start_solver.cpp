@@ -7,6 +7,7 @@
 #include "pzt/core/errors.hpp"
 #include "pzt/identify/log_cost.hpp"
 #include "pzt/identify/model_cost.hpp"
+#include "pzt/identify/uncertainty.hpp"
 
 namespace pzt::identify::detail {
 
@@ -273,7 +274,8 @@ std::vector<double> StartSolver::PhysicalValues(const Run& run) const {
 }
 
 std::vector<LogFit> StartSolver::ScoreLogs(const Run& run,
-                                           const std::vector<InitialStateKind>& kind) const {
+                                           const std::vector<InitialStateKind>& kind,
+                                           std::vector<std::vector<double>>* predictions) const {
   const std::vector<double> values = PhysicalValues(run);
   std::vector<LogFit> fits;
   for (size_t l = 0; l < logs_.size(); ++l) {
@@ -292,6 +294,7 @@ std::vector<LogFit> StartSolver::ScoreLogs(const Run& run,
       residual.push_back(logs_[l].y_m[i] - prediction[i]);
     fit.fitted_samples = residual.size();
     fit.noise_m = EstimateNoise_m(residual);
+    fit.noise_model = FitNoiseModel(residual, 1.0 / logs_[l].MedianInterval_s());
     fit.residual_lag1 = LagOneCorrelation(residual);
     fit.sample_interval_s = logs_[l].MedianInterval_s();
     fit.offset_m = si[kOffset];
@@ -303,14 +306,79 @@ std::vector<LogFit> StartSolver::ScoreLogs(const Run& run,
       fit.state0.push_back(
           spec_.NuisanceFree(i, kind[l]) || spec_.nuisance[i].HasValue() ? si[i] : std::nan(""));
     fits.push_back(fit);
+    if (predictions) predictions->push_back(prediction);
   }
   return fits;
+}
+
+std::vector<FreeCoordinate> StartSolver::FreeCoordinates(
+    const Run& run, const std::vector<InitialStateKind>& kind) const {
+  const std::vector<double> values = PhysicalValues(run);
+  std::vector<FreeCoordinate> free;
+  for (size_t i = 0; i < P_; ++i)
+    if (spec_.physical[i].free)
+      free.push_back({run.physical.data(), static_cast<int>(i), params_[i].name, values[i],
+                      params_[i].positive, params_[i].scale});
+  const std::vector<std::string> names = spec_.NuisanceNames();
+  for (size_t l = 0; l < logs_.size(); ++l)
+    for (size_t i = 0; i < Q_; ++i)
+      if (spec_.NuisanceFree(i, kind[l]))
+        free.push_back({run.nuisance[l].data(), static_cast<int>(i),
+                        names[i] + "[" + std::to_string(l) + "]",
+                        run.nuisance[l][i] * NuisanceUnit(i), false, NuisanceUnit(i)});
+  return free;
+}
+
+ResidualCheck StartSolver::CheckResidual(
+    const Run& run, const std::vector<FreeCoordinate>& free, const std::vector<LogFit>& fits,
+    const std::vector<std::vector<double>>& predictions) const {
+  ResidualCheck check;
+  std::vector<size_t> first_row;
+  for (size_t l = 0; l < logs_.size(); ++l)
+    first_row.push_back(logs_[l].size() - fits[l].fitted_samples);
+  try {
+    check.blocks = EvaluateBlocks(*run.problem, free, first_row);
+  } catch (const std::runtime_error&) {
+    return check;
+  }
+  std::vector<MisfitInput> misfit;
+  std::vector<bool> physical;
+  for (const FreeCoordinate& c : free) physical.push_back(c.block == run.physical.data());
+  const bool robust = options_.loss != LossKind::kNone;
+  for (size_t l = 0; l < check.blocks.size(); ++l) {
+    Eigen::VectorXd& r = check.blocks[l].residual;
+    if (robust && r.size() > 0) {
+      std::vector<double> magnitude(r.data(), r.data() + r.size());
+      for (double& v : magnitude) v = std::abs(v);
+      std::nth_element(magnitude.begin(), magnitude.begin() + r.size() / 2, magnitude.end());
+      const double clip = 3 * 1.4826 * magnitude[r.size() / 2];
+      const double scale = options_.loss_scale_m * kResidualPerMetre;
+      for (Eigen::Index i = 0; i < r.size(); ++i) {
+        check.down_weighted += std::abs(r(i)) > scale;
+        r(i) = std::clamp(r(i), -clip, clip);
+      }
+    }
+    check.noise.push_back(FitNoiseModel(std::vector<double>(r.data(), r.data() + r.size()),
+                                        1.0 / logs_[l].MedianInterval_s()));
+    const auto from = [&](const std::vector<double>& v) {
+      return std::vector<double>(v.begin() + long(first_row[l]), v.end());
+    };
+    misfit.push_back({logs_[l].file, &check.blocks[l].jacobian, &r, from(logs_[l].t_s),
+                      from(logs_[l].u_V), from(predictions[l]), check.noise[l], physical, robust});
+  }
+  check.misfit = TestMisfit(misfit);
+  return check;
 }
 
 bool StartSolver::LeavesWhiteNoise(const Run& run,
                                    const std::vector<InitialStateKind>& kind) const {
   try {
-    return ResidualIsWhiteNoise(ScoreLogs(run, kind));
+    std::vector<std::vector<double>> predictions;
+    const std::vector<LogFit> fits = ScoreLogs(run, kind, &predictions);
+    if (ResidualIsWhiteNoise(fits)) return true;
+    if (!TopsAttenuated(fits)) return false;
+    const ResidualCheck check = CheckResidual(run, FreeCoordinates(run, kind), fits, predictions);
+    return !check.blocks.empty() && !check.misfit.Fired();
   } catch (const InvalidArgument&) {
     return false;
   }

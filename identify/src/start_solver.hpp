@@ -65,6 +65,13 @@ struct SolveSettings {
   double abandon_margin = 1.5;  // EarlyAbandonment's margin over the cost to beat
 };
 
+struct ResidualCheck {
+  std::vector<BlockEvaluation> blocks;
+  std::vector<NoiseModel> noise;  // per log, in the cost's units
+  MisfitReport misfit;
+  size_t down_weighted = 0;  // samples beyond the robust loss's scale
+};
+
 // Solves starts on the logs as the spec and options say. The arguments are validated and
 // outlive the solver.
 class StartSolver {
@@ -107,9 +114,26 @@ class StartSolver {
   // The run's parameter values: fixed ones exactly as given, not through exp(log(v)).
   std::vector<double> PhysicalValues(const Run& run) const;
   // Per log, the fit's statistics at the run's solution (initial_state_reason left empty).
-  std::vector<LogFit> ScoreLogs(const Run& run, const std::vector<InitialStateKind>& kind) const;
-  // Whether the run leaves white noise at the noise level (ResidualIsWhiteNoise): nothing left
-  // for another start to find.
+  // predictions: each log's prediction, when not null.
+  std::vector<LogFit> ScoreLogs(const Run& run, const std::vector<InitialStateKind>& kind,
+                                std::vector<std::vector<double>>* predictions = nullptr) const;
+  // The free coordinates of run (the model's free parameters, then each log's free nuisance
+  // ones), as the covariance and the profile see them.
+  std::vector<FreeCoordinate> FreeCoordinates(const Run& run,
+                                              const std::vector<InitialStateKind>& kind) const;
+  // The residual of run (scored as fits, with predictions) against its noise models: the
+  // cost's Jacobian and residual of the fitted samples, the noise models fitted to them, and
+  // the misfit test. Under a robust loss the residual's outliers are clipped at 3 robust
+  // standard deviations (the Huber score), so that the noise model, the intervals and the
+  // test are the inliers'. No blocks (white-noise intervals, no test) when Ceres cannot
+  // evaluate the Jacobian.
+  ResidualCheck CheckResidual(const Run& run, const std::vector<FreeCoordinate>& free,
+                              const std::vector<LogFit>& fits,
+                              const std::vector<std::vector<double>>& predictions) const;
+  // Whether the run leaves only noise: white noise at the noise level (ResidualIsWhiteNoise),
+  // or, where the top of every log's band is attenuated (an anti-alias or decimation filter,
+  // for which the white-noise level reads low: NoiseModel::TopAttenuated), no structure in the
+  // misfit test. Nothing is then left for another start to find.
   bool LeavesWhiteNoise(const Run& run, const std::vector<InitialStateKind>& kind) const;
   // A start drawn around centre. A draw whose fastest pole is beyond max_pole_rad_per_s (the
   // samples' Nyquist frequency) is drawn again (up to 20 times): the log cannot resolve such a

@@ -127,25 +127,29 @@ CoverageCount MeasureCoverage(const SuiteCase& c, int draws, const IdentifyOptio
     SuiteCase noisy = c;
     noisy.generate.noise_seed =
         c.generate.seed * 7919 + 104729 + uint64_t(draw);  // not the suite's
-    const IdentifyResult fit =
-        FitFromTruth(noisy, GenerateLog(noisy.truth, noisy.generate), options);
-    ++count.draws;
-    if (!fit.uncertainty.Reported()) continue;
-    ++count.with_intervals;
-    bool all_marginal = true, all_simultaneous = true;
-    for (int i = 0; i < kIdentifiable; ++i) {
-      for (const bool simultaneous : {false, true}) {
-        double low = NAN, high = NAN;
-        const bool covered = IdentifiableInterval(fit, i, simultaneous, &low, &high) &&
-                             low <= truth[i] && truth[i] <= high;
-        (simultaneous ? count.simultaneous : count.marginal)[i] += covered;
-        (simultaneous ? all_simultaneous : all_marginal) &= covered;
-      }
-    }
-    count.all_marginal += all_marginal;
-    count.all_simultaneous += all_simultaneous;
+    CountCoverage(FitFromTruth(noisy, GenerateLog(noisy.truth, noisy.generate), options), truth,
+                  &count);
   }
   return count;
+}
+
+void CountCoverage(const IdentifyResult& fit, const std::array<double, kIdentifiable>& truth,
+                   CoverageCount* count) {
+  ++count->draws;
+  if (!fit.uncertainty.Reported()) return;
+  ++count->with_intervals;
+  bool all_marginal = true, all_simultaneous = true;
+  for (int i = 0; i < kIdentifiable; ++i) {
+    for (const bool simultaneous : {false, true}) {
+      double low = NAN, high = NAN;
+      const bool covered = IdentifiableInterval(fit, i, simultaneous, &low, &high) &&
+                           low <= truth[i] && truth[i] <= high;
+      (simultaneous ? count->simultaneous : count->marginal)[i] += covered;
+      (simultaneous ? all_simultaneous : all_marginal) &= covered;
+    }
+  }
+  count->all_marginal += all_marginal;
+  count->all_simultaneous += all_simultaneous;
 }
 
 CaseVerdict JudgeCase(const SuiteCase& c, const IdentifyOptions& base) {

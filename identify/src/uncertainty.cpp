@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 
 #include <ceres/ceres.h>
 
@@ -40,9 +41,44 @@ const Uncertainty::CombinationValue* Uncertainty::Combination(const std::string&
   return nullptr;
 }
 
+std::vector<BlockEvaluation> EvaluateBlocks(ceres::Problem& problem,
+                                            const std::vector<FreeCoordinate>& free,
+                                            const std::vector<size_t>& first_row) {
+  ceres::Problem::EvaluateOptions options;
+  for (const FreeCoordinate& c : free)
+    if (std::find(options.parameter_blocks.begin(), options.parameter_blocks.end(), c.block) ==
+        options.parameter_blocks.end())
+      options.parameter_blocks.push_back(const_cast<double*>(c.block));
+  problem.GetResidualBlocks(&options.residual_blocks);
+  std::vector<double> residuals;
+  ceres::CRSMatrix jacobian;
+  if (!problem.Evaluate(options, nullptr, &residuals, nullptr, &jacobian) ||
+      jacobian.num_cols != static_cast<int>(free.size()))
+    throw std::runtime_error("EvaluateBlocks: the Jacobian cannot be evaluated at the solution");
+  std::vector<BlockEvaluation> blocks;
+  int row = 0;
+  for (size_t b = 0; b < options.residual_blocks.size(); ++b) {
+    const int rows =
+        problem.GetCostFunctionForResidualBlock(options.residual_blocks[b])->num_residuals();
+    const int first = std::min(rows, static_cast<int>(b < first_row.size() ? first_row[b] : 0));
+    BlockEvaluation e;
+    e.jacobian = Eigen::MatrixXd::Zero(rows - first, jacobian.num_cols);
+    e.residual.resize(rows - first);
+    for (int i = first; i < rows; ++i) {
+      const int r = row + i;
+      e.residual(i - first) = residuals[r];
+      for (int k = jacobian.rows[r]; k < jacobian.rows[r + 1]; ++k)
+        e.jacobian(i - first, jacobian.cols[k]) = jacobian.values[k];
+    }
+    row += rows;
+    blocks.push_back(std::move(e));
+  }
+  return blocks;
+}
+
 Uncertainty ComputeUncertainty(ceres::Problem& problem, const std::vector<FreeCoordinate>& free,
                                size_t samples, double cost, const Model& model,
-                               const double* physical_block, double residual_lag1) {
+                               const double* physical_block, const std::vector<BlockNoise>* noise) {
   Uncertainty u;
   for (const FreeCoordinate& c : free) {
     u.names.push_back(c.name);
@@ -77,12 +113,9 @@ Uncertainty ComputeUncertainty(ceres::Problem& problem, const std::vector<FreeCo
         "of them";
     return u;
   }
-  // Internal covariance of the free coordinates, times the residual variance and the widening
-  // for a correlated residual (rho capped at 0.998: at most about 31 times wider).
-  const double rho = std::clamp(residual_lag1, 0.0, 0.998);
-  const double inflation = (1 + rho) / (1 - rho);
-  u.std_error_factor = std::sqrt(inflation);
-  const double sigma2 = inflation * 2.0 * cost / double(samples - p);
+  // Internal covariance of the free coordinates: (J' J)^-1 times the residual variance, or
+  // the sandwich under the noise models.
+  const double white_sigma2 = 2.0 * cost / double(samples - p);
   Eigen::MatrixXd c(p, p);
   for (size_t i = 0; i < p; ++i) {
     for (size_t j = 0; j < p; ++j) {
@@ -91,9 +124,23 @@ Uncertainty ComputeUncertainty(ceres::Problem& problem, const std::vector<FreeCo
       const int na = problem.ParameterBlockSize(a), nb = problem.ParameterBlockSize(b);
       std::vector<double> buffer(na * nb);
       covariance.GetCovarianceBlock(a, b, buffer.data());
-      c(i, j) = sigma2 * buffer[free[i].index * nb + free[j].index];
+      c(i, j) = buffer[free[i].index * nb + free[j].index];
     }
   }
+  double inflation = 1.0;
+  if (noise && !noise->empty()) {
+    Eigen::MatrixXd meat = Eigen::MatrixXd::Zero(p, p);
+    for (const BlockNoise& b : *noise) meat += CovarianceSandwich(b.noise, *b.jacobian);
+    const Eigen::MatrixXd sandwich = c * meat * c;
+    for (size_t i = 0; i < p; ++i)
+      if (free[i].block == physical_block && c(i, i) > 0)
+        inflation = std::max(inflation, sandwich(i, i) / (white_sigma2 * c(i, i)));
+    c = sandwich;
+  } else {
+    c *= white_sigma2;
+  }
+  u.std_error_factor = std::sqrt(inflation);
+  const double sigma2 = inflation * white_sigma2;
   u.correlation.resize(p, p);
   for (const FreeCoordinate& f : free) u.simultaneous_family += f.block == physical_block;
   u.simultaneous_z = BonferroniZ(u.simultaneous_family);
@@ -142,14 +189,16 @@ Uncertainty ComputeUncertainty(ceres::Problem& problem, const std::vector<FreeCo
   u.residual_variance = sigma2;
   u.profiled.assign(p, false);
   u.available = true;
-  u.message = "from the Jacobian at the solution, scaled by the residual variance";
-  if (u.std_error_factor > 1.05) {
-    char widened[200];
+  if (noise && !noise->empty()) {
+    char widened[300];
     std::snprintf(widened, sizeof widened,
-                  " and widened %.3g times for a residual correlated from sample to sample "
-                  "(lag-1 correlation %.3g)",
-                  u.std_error_factor, rho);
-    u.message += widened;
+                  "from the Jacobian at the solution under the logs' noise models (the sandwich "
+                  "(J'J)^-1 J' Sigma J (J'J)^-1 of least squares under correlated noise): up to "
+                  "%.3g times the white-noise standard errors",
+                  u.std_error_factor);
+    u.message = widened;
+  } else {
+    u.message = "from the Jacobian at the solution, scaled by the residual variance";
   }
   return u;
 }

@@ -1,5 +1,8 @@
 // The impairment suite of pzt identify (impairments.hpp), fit by fit:
 //   pzt_identify_impairments [--draws N] [--seed S] [--only NAME,NAME,...] [--markdown] [--list]
+//                            [--tests] [--coverage DRAWS]
+// (--tests: each fit's misfit tests and noise model too; --coverage DRAWS: instead, per
+// impairment, how often the intervals of DRAWS fits from the truth contain it)
 // prints one line per fit, then per impairment how many fits were right / honest / confidently
 // wrong / false alarms / near misses (a markdown table with --markdown), and the totals. Exit 0
 // when no fit is confidently wrong and at most 2 % are false alarms, 1 otherwise, 2 on bad
@@ -21,7 +24,7 @@ namespace {
 
 void Usage() {
   std::cerr << "usage: pzt_identify_impairments [--draws N] [--seed S] [--only NAME,...] "
-               "[--markdown] [--list]\n";
+               "[--markdown] [--list] [--tests] [--coverage DRAWS]\n";
 }
 
 std::vector<std::string> SplitCommas(const std::string& list) {
@@ -34,6 +37,39 @@ std::vector<std::string> SplitCommas(const std::string& list) {
   return out;
 }
 
+// Per impairment: of the fits from the truth with intervals, how many contain the truth
+// (marginal ci95 / simultaneous), per parameter and all six; then the totals.
+int PrintCoverage(const std::vector<std::string>& names, int draws, uint64_t seed) {
+  using namespace pzt::identify;
+  int intervals = 0, marginal = 0, simultaneous = 0, all_marginal = 0, all_simultaneous = 0;
+  int fits = 0;
+  for (const std::string& name : names) {
+    const CoverageCount n = MeasureImpairmentCoverage(name, draws, seed);
+    std::cout << name << ": " << n.with_intervals << "/" << n.draws
+              << " fits from the truth with intervals; containing the truth "
+                 "(marginal/simultaneous):";
+    for (int k = 0; k < kIdentifiable; ++k) {
+      std::cout << " " << IdentifiableNames()[k] << " " << n.marginal[k] << "/"
+                << n.simultaneous[k];
+      marginal += n.marginal[k];
+      simultaneous += n.simultaneous[k];
+    }
+    std::cout << "; all six " << n.all_marginal << "/" << n.all_simultaneous << "\n" << std::flush;
+    intervals += n.with_intervals;
+    fits += n.draws;
+    all_marginal += n.all_marginal;
+    all_simultaneous += n.all_simultaneous;
+  }
+  const double per = kIdentifiable * std::max(intervals, 1);
+  std::cout << "coverage over " << intervals << " fits with intervals (" << fits
+            << " fits): marginal ci95 " << 100.0 * marginal / per
+            << " % of the intervals (nominal 95 %), all six "
+            << 100.0 * all_marginal / std::max(intervals, 1) << " %; simultaneous "
+            << 100.0 * simultaneous / per << " %, all six "
+            << 100.0 * all_simultaneous / std::max(intervals, 1) << " % (nominal >= 95 %)\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -41,7 +77,8 @@ int main(int argc, char** argv) {
   FLAGS_minloglevel = google::GLOG_FATAL;  // Ceres' rank-deficiency notes: the verdicts say it
   int draws = 6;
   uint64_t seed = 1;
-  bool markdown = false;
+  bool markdown = false, tests = false;
+  int coverage = 0;
   std::vector<std::string> only = ImpairmentNames();
   try {
     for (int i = 1; i < argc; ++i) {
@@ -59,6 +96,10 @@ int main(int argc, char** argv) {
         for (const std::string& name : only) DescribeImpairment(name);  // throws if unknown
       } else if (a == "--markdown")
         markdown = true;
+      else if (a == "--coverage")
+        coverage = static_cast<int>(pzt::ToInteger(next(), "--coverage", 1, 100000));
+      else if (a == "--tests")
+        tests = true;
       else if (a == "--list") {
         for (const std::string& name : ImpairmentNames())
           std::cout << name << ": " << DescribeImpairment(name) << "\n";
@@ -71,6 +112,7 @@ int main(int argc, char** argv) {
     Usage();
     return 2;
   }
+  if (coverage > 0) return PrintCoverage(only, coverage, seed);
   struct Tally {
     int counts[5] = {0, 0, 0, 0, 0};
     double seconds = 0;
@@ -89,15 +131,17 @@ int main(int argc, char** argv) {
         r.verdict = ImpairmentVerdict::kHonest;
       }
       if (!r.label.empty()) {
-        char line[600];
+        char line[1200];
         std::snprintf(line, sizeof line,
                       "%-36s %-17s worst %-5s %+8.3f %% (%.1f simultaneous half-widths)  %s  "
-                      "warnings %d  %.2f s%s%.160s\n",
+                      "warnings %d  %.2f s%s%.700s\n",
                       r.label.c_str(), ImpairmentVerdictName(r.verdict).c_str(), r.worst.c_str(),
                       100 * r.worst_error, r.worst_half_widths,
                       r.intervals ? "intervals" : "no intervals", r.warnings, r.seconds,
                       r.warnings ? ": " : "", r.first_warning.c_str());
-        std::cout << line << std::flush;
+        std::cout << line;
+        if (tests) std::cout << "    tests: " << r.tests << "\n";
+        std::cout << std::flush;
       }
       Tally& t = tallies[name];
       ++t.counts[int(r.verdict)];

@@ -296,7 +296,8 @@ TEST(identify_Diagnostics, ReportTheNoiseAndWarnOnAFitFarAboveIt) {
   EXPECT_GT(bad.diagnostics.rmse_over_noise, 1.5);
   bool warned = false;
   for (const std::string& w : bad.diagnostics.warnings)
-    warned = warned || w.find("times the noise") != std::string::npos;
+    warned =
+        warned || w.find("holds structure its noise model does not explain") != std::string::npos;
   EXPECT_TRUE(warned);
 }
 

@@ -1,8 +1,10 @@
 #pragma once
-// What a fit cannot say about itself through its RMSE: the noise level of the logs (estimated
-// from the residual's high-frequency part), the RMSE over that noise, and the warnings a user
-// must see before trusting the parameters (walls, bounds, switched-off terms, undetermined
-// parameters, a residual that is not white). Reported in fit.json "diagnostics" and on stderr.
+// What a fit cannot say about itself through its RMSE: the white-noise level of the logs
+// (estimated from the residual's high-frequency part; the whole band's noise is the noise
+// model's, noise_model.hpp), the RMSE over that level, and the warnings a user must see before
+// trusting the parameters (walls, bounds, switched-off terms, undetermined parameters,
+// structure in the residual beyond its noise model: misfit.hpp). Reported in fit.json
+// "diagnostics" and on stderr.
 
 #include <string>
 #include <vector>
@@ -22,10 +24,17 @@ struct Diagnostics {
   std::vector<std::string> warnings;
 };
 
-// A fit explains its logs when its pooled RMSE is at most this many times the noise estimated
-// from its residual. A fit that does not is a local minimum or a model that does not describe
-// the log: its intervals, which assume the model right and the minimum global, are withheld.
+// The RMSE over the white-noise level beyond which a fit was once taken not to explain its
+// logs. It no longer gates anything: coloured noise (a filter, 1/f) reads far above it with a
+// right fit, and a systematic error of 46 % of the noise passes it at any length. The misfit
+// test (misfit.hpp) decides; the tests use this as a plain "far above the noise".
 constexpr double kTrustedRmseOverNoise = 1.1;
+// Where the top of the band is not attenuated (the white-noise level applies), a residual
+// more than this many times that level is withheld even when the misfit test is quiet: model
+// error outside the test's families (a local minimum far from the truth) looks like coloured
+// noise to a noise model fitted to it. 1/f noise, hum and quantisation of the impairment
+// suite read 1.1-1.9.
+constexpr double kLargeRmseOverNoise = 3.0;
 
 // A residual indistinguishable from white noise at the noise level: the pooled RMSE at most
 // kWhiteRmseOverNoise times the noise estimated from the residual, and in every log a lag-1
@@ -36,6 +45,16 @@ constexpr double kTrustedRmseOverNoise = 1.1;
 // global search is not needed (docs/identify.md, "Global search").
 constexpr double kWhiteRmseOverNoise = 1.05;
 bool ResidualIsWhiteNoise(const std::vector<LogFit>& fits);
+// Whether every log's noise model has the top of its band attenuated (NoiseModel::
+// TopAttenuated): the white-noise level and ResidualIsWhiteNoise do not apply, and the misfit
+// test decides whether a fit leaves only noise.
+bool TopsAttenuated(const std::vector<LogFit>& fits);
+// The pooled RMS of the residual the noise models were fitted to (under a robust loss, its
+// outliers clipped) over the pooled white-noise level; RmseOverNoise without a noise model.
+double RobustRmseOverNoise(const std::vector<LogFit>& fits);
+// Whether RobustRmseOverNoise exceeds kLargeRmseOverNoise where the white-noise level applies
+// (!TopsAttenuated).
+bool FarAboveTheNoise(const std::vector<LogFit>& fits);
 
 // Pooled RMSE over pooled noise estimate of fit logs (LogFit::noise_m filled); infinity when
 // the noise estimate is 0.
@@ -44,8 +63,7 @@ double RmseOverNoise(const std::vector<LogFit>& fits);
 // Moves the intervals out of the reported ones (Uncertainty::withheld), the message saying
 // why: "withheld: <because> would claim what the fit does not know; ...".
 void WithholdIntervals(Uncertainty* uncertainty, const std::string& because);
-// ... when the fit does not explain its logs (diagnostics.rmse_over_noise >
-// kTrustedRmseOverNoise).
+// ... when the misfit test fired (IdentifyResult::misfit).
 void WithholdUntrustedIntervals(IdentifyResult* result);
 
 // Standard deviation of white noise in `residual` from its third differences (which remove

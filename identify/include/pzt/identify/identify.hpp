@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "pzt/identify/diagnostics.hpp"
+#include "pzt/identify/misfit.hpp"
 #include "pzt/identify/model.hpp"
 #include "pzt/identify/parameter_spec.hpp"
 #include "pzt/identify/stage_log.hpp"
@@ -80,6 +81,8 @@ struct LogFit {
   // Of the residual (fit logs only): white-noise level from its third differences, lag-1
   // autocorrelation; and the median sample interval.
   double noise_m = 0.0, residual_lag1 = 0.0, sample_interval_s = 0.0;
+  // Fit logs: the noise over the whole band (noise_model.hpp), fitted to the residual, in m.
+  NoiseModel noise_model;
 };
 
 // The static linear model x = g u + offset, for comparison: g and offset by least squares on
@@ -119,6 +122,12 @@ struct IdentifyResult {
   double final_cost = 0.0;  // 1/2 sum of squared residuals in um^2
   double wall_time_s = 0.0;
   std::string solver_report;  // Ceres' brief report of the winning start
+  // The residual's structure against the noise models (misfit.hpp): when it fires, the
+  // intervals are withheld and the diagnostics say what kind of structure and what to do.
+  MisfitReport misfit;
+  // Under a robust loss: the fitted samples whose residual is beyond the loss scale (the loss
+  // down-weights them).
+  size_t down_weighted = 0;
   Diagnostics diagnostics;
 };
 

@@ -60,6 +60,9 @@ struct ImpairmentResult {
   double worst_half_widths = 0.0;  // |error| over its simultaneous half-width (NaN: none)
   double seconds = 0.0;
   std::string first_warning;
+  // Every misfit test: "slow 28.8/20.2 shift 1.7, creep ...", and the noise model's order and
+  // low-frequency ratio.
+  std::string tests;
 };
 
 // Judges a finished fit of the case against its truth with per-parameter tolerances.
@@ -69,5 +72,10 @@ ImpairmentResult JudgeImpairment(const ImpairmentCase& c, const IdentifyResult& 
 std::array<double, kIdentifiable> CleanTolerance(const ImpairmentCase& c);
 // Generates, fits and judges.
 ImpairmentResult RunImpairment(const ImpairmentCase& c);
+
+// How often the intervals of fits started at the truth contain it, over `draws` draws of the
+// impairment (a stage, excitation and noise each): the calibration of the intervals under
+// coloured noise, apart from the search.
+CoverageCount MeasureImpairmentCoverage(const std::string& impairment, int draws, uint64_t seed);
 
 }  // namespace pzt::identify

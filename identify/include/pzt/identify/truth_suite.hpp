@@ -97,6 +97,9 @@ struct CoverageCount {
   int all_marginal = 0, all_simultaneous = 0;
 };
 CoverageCount MeasureCoverage(const SuiteCase& c, int draws, const IdentifyOptions& options);
+// Counts one fit into count: a draw, with intervals or not, and which contain the truth.
+void CountCoverage(const IdentifyResult& fit, const std::array<double, kIdentifiable>& truth,
+                   CoverageCount* count);
 
 struct SuiteSummary {
   int cases = 0, right = 0, right_marginal = 0, confidently_wrong = 0, rmse_failures = 0;

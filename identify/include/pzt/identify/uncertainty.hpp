@@ -1,11 +1,12 @@
 #pragma once
 // Standard errors, 95 % intervals and correlations of the free parameters from the Jacobian at
-// the solution (ceres::Covariance), scaled by the residual variance 2 cost / (N - p), and
-// widened where the residual is not white: N samples of a residual whose lag-1 correlation is
-// rho carry the information of about N (1 - rho) / (1 + rho) independent ones (an AR(1)
-// residual), so the variances are multiplied by (1 + rho) / (1 - rho). Without this, a fit
-// with model error left in its residual (a local minimum, an unmodelled effect) prints
-// intervals far too tight around a wrong value.
+// the solution (ceres::Covariance). With white noise the covariance is the Jacobian's
+// (J' J)^-1 scaled by the residual variance 2 cost / (N - p). With the noise models of the
+// logs (noise_model.hpp), it is the sandwich (J' J)^-1 J' Sigma J (J' J)^-1, Sigma the noise
+// models' covariance: least squares under correlated noise has that covariance, and N samples
+// of noise concentrated where the Jacobian is (low frequency) carry the information of far
+// fewer. Without this, 1 kHz-filtered noise or 1/f noise gives intervals several times too
+// tight.
 
 #include <cmath>
 #include <string>
@@ -14,6 +15,7 @@
 #include <Eigen/Core>
 
 #include "pzt/identify/model.hpp"
+#include "pzt/identify/noise_model.hpp"
 
 namespace ceres {
 class Problem;
@@ -32,7 +34,9 @@ struct Uncertainty {
   bool Reported() const { return available && !withheld; }
   std::string message;
   std::vector<std::string> names;  // free parameters, in the order of the matrices
-  double std_error_factor = 1.0;   // the widening for a correlated residual (>= 1)
+  // The widening for correlated noise: the largest ratio, over the model's free parameters, of
+  // the standard error under the noise models to the white-noise one (1 without them).
+  double std_error_factor = 1.0;
   std::vector<double> value, std_error, ci_low, ci_high;
   Eigen::MatrixXd correlation;
   // Simultaneous 95 % intervals over the family of the model's free parameters (not the
@@ -57,8 +61,9 @@ struct Uncertainty {
   std::vector<CombinationValue> combinations;
   const CombinationValue* Combination(const std::string& name) const;
   // For profiling (profile_intervals.hpp): the covariance of the free coordinates in solver
-  // coordinates, already scaled by residual_variance, which is 2 cost / (N - p) widened (in
-  // the cost's units, um^2).
+  // coordinates (the sandwich under the noise models), and residual_variance, 2 cost / (N - p)
+  // times std_error_factor^2 (in the cost's units, um^2): the profile's threshold is widened
+  // as the intervals are.
   Eigen::MatrixXd solver_covariance;
   double residual_variance = 0.0;
   // Per free parameter: whether its interval ends are the profile likelihood's, not the
@@ -83,12 +88,31 @@ struct FreeCoordinate {
   double unit_factor;
 };
 
+// Per residual block of the problem (one per log, in the order added): the Jacobian of its
+// residuals from row first_row[b] on (columns: the free coordinates, in solver coordinates)
+// and those residuals. Throws std::runtime_error when Ceres cannot evaluate the problem.
+struct BlockEvaluation {
+  Eigen::MatrixXd jacobian;
+  Eigen::VectorXd residual;
+};
+std::vector<BlockEvaluation> EvaluateBlocks(ceres::Problem& problem,
+                                            const std::vector<FreeCoordinate>& free,
+                                            const std::vector<size_t>& first_row);
+
+// The noise of one residual block: its Jacobian (EvaluateBlocks) and noise model, fitted to
+// its residual in the cost's units.
+struct BlockNoise {
+  const Eigen::MatrixXd* jacobian;
+  NoiseModel noise;
+};
+
 // samples: residual count; cost: Ceres' final cost. ci95 of a logarithmic parameter is
 // exp(theta +- 1.96 sigma): asymmetric and positive. physical_block: the model's parameters in
-// solver coordinates, for the combinations. residual_lag1: the largest lag-1 correlation of
-// the logs' residuals (<= 0: no widening).
+// solver coordinates, for the combinations. noise: per residual block, for the sandwich (null
+// or empty: white noise).
 Uncertainty ComputeUncertainty(ceres::Problem& problem, const std::vector<FreeCoordinate>& free,
                                size_t samples, double cost, const Model& model,
-                               const double* physical_block, double residual_lag1 = 0.0);
+                               const double* physical_block,
+                               const std::vector<BlockNoise>* noise = nullptr);
 
 }  // namespace pzt::identify

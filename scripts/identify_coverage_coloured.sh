@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# Interval coverage of `pzt identify` under coloured noise (docs/identify.md, "Noise model"):
+# fits started at the truth of impairment-suite logs (identify/include/pzt/identify/
+# impairments.hpp; a random stage and excitation per draw) with filtered, 1/f or hum noise,
+# counting how often the marginal and simultaneous 95 % intervals contain the truth.
+#
+#   scripts/identify_coverage_coloured.sh [DRAWS] [SEED] [IMPAIRMENTS]
+#
+# DRAWS defaults to 20 per impairment, SEED to 1, IMPAIRMENTS to
+# filtered-1k,filtered-4k,1/f,faint-1/f,hum,white.
+# Needs build/pzt_identify_impairments (cmake --build build --target pzt_identify_impairments).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+draws="${1:-20}"
+seed="${2:-1}"
+which="${3:-filtered-1k,filtered-4k,1/f,faint-1/f,hum,white}"
+tool="${PZT_IDENTIFY_IMPAIRMENTS:-./build/pzt_identify_impairments}"
+[[ -x "$tool" ]] || { echo "identify_coverage_coloured.sh: $tool not built (cmake --build build --target pzt_identify_impairments)" >&2; exit 2; }
+echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)"
+"$tool" --coverage "$draws" --seed "$seed" --only "$which"
