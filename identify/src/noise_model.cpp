@@ -92,9 +92,10 @@ NoiseModel FitNoiseModel(const std::vector<double>& input, double rate_Hz, int m
 
 Eigen::MatrixXd Whiten(const NoiseModel& model, const Eigen::MatrixXd& x) {
   Eigen::MatrixXd w = x;
-  const int p = model.order();
-  for (Eigen::Index t = 0; t < x.rows(); ++t)
-    for (int k = 1; k <= p && k <= t; ++k) w.row(t) += model.ar[k - 1] * x.row(t - k);
+  const Eigen::Index n = x.rows();
+  // Column by column, lag by lag: contiguous and vectorised (Eigen is column-major).
+  for (int k = 1; k <= model.order() && k < n; ++k)
+    w.bottomRows(n - k) += model.ar[k - 1] * x.topRows(n - k);
   return w / std::max(model.innovation_rms, 1e-300);
 }
 
@@ -102,8 +103,14 @@ Eigen::MatrixXd CovarianceSandwich(const NoiseModel& model, const Eigen::MatrixX
   Eigen::MatrixXd z = jacobian;
   const Eigen::Index n = z.rows();
   const int p = model.order();
-  for (Eigen::Index t = n - 1; t >= 0; --t)
-    for (int k = 1; k <= p && t + k < n; ++k) z.row(t) -= model.ar[k - 1] * z.row(t + k);
+  for (Eigen::Index j = 0; j < z.cols(); ++j) {  // the recursion runs down each column
+    double* c = z.col(j).data();
+    for (Eigen::Index t = n - 1; t >= 0; --t) {
+      double sum = 0;
+      for (int k = 1; k <= p && t + k < n; ++k) sum += model.ar[k - 1] * c[t + k];
+      c[t] -= sum;
+    }
+  }
   const double s2 = model.innovation_rms * model.innovation_rms;
   return s2 * (z.transpose() * z);
 }
