@@ -45,6 +45,8 @@ pzt_add_test(identify_tests
           identify/uncertainty_test.cpp
           identify/diagnostics_test.cpp
           identify/profile_intervals_test.cpp
+          identify/noise_model_test.cpp
+          identify/impairments_test.cpp
           identify/gaps_test.cpp
           identify/lab_log_test.cpp
           cli/identify_cli_test.cpp

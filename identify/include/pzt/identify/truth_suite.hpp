@@ -50,6 +50,12 @@ constexpr int kIdentifiable = 6;
 // local minimum in a flatter region of the cost has wider intervals).
 constexpr double kMaxIntervalInflation = 1.5;
 const std::array<std::string, kIdentifiable>& IdentifiableNames();  // m/k, b/k, d, ...
+// The identifiable parameters of a stage, in IdentifiableNames() order.
+std::array<double, kIdentifiable> IdentifiableValues(const StageParams& s);
+// The 95 % interval of identifiable parameter i from the result, marginal or simultaneous
+// (uncertainty.hpp), or false when it has none (withheld, rank-deficient, or not free).
+bool IdentifiableInterval(const IdentifyResult& r, int i, bool simultaneous, double* low,
+                          double* high);
 
 struct CaseVerdict {
   std::string label;
@@ -91,6 +97,9 @@ struct CoverageCount {
   int all_marginal = 0, all_simultaneous = 0;
 };
 CoverageCount MeasureCoverage(const SuiteCase& c, int draws, const IdentifyOptions& options);
+// Counts one fit into count: a draw, with intervals or not, and which contain the truth.
+void CountCoverage(const IdentifyResult& fit, const std::array<double, kIdentifiable>& truth,
+                   CoverageCount* count);
 
 struct SuiteSummary {
   int cases = 0, right = 0, right_marginal = 0, confidently_wrong = 0, rmse_failures = 0;
