@@ -222,6 +222,33 @@ std::vector<std::vector<double>> StartSolver::NuisanceStart(
   return starts;
 }
 
+std::unique_ptr<ceres::Problem> StartSolver::BuildProblem(const LogSet& set,
+                                                          const std::vector<InitialStateKind>& kind,
+                                                          Run& run, int held, bool reduced) const {
+  auto problem = std::make_unique<ceres::Problem>(ceres::Problem::Options());
+  for (size_t l = 0; l < set.size(); ++l) {
+    const SampledSignal* input = &(*set.inputs)[l];
+    LogCostSpec cost_spec{input,       set.y_m[l], SimulationInput{input, kind[l], &set.model},
+                          with_delay_, set.skip,   model_options_.free_parameters};
+    for (size_t i = kNuisanceBase; i < Q_; ++i)
+      cost_spec.differentiated.push_back(spec_.NuisanceFree(i, kind[l]));
+    cost_spec.reduced = reduced;
+    ceres::CostFunction* cost = model_.MakeCost(cost_spec);
+    if (loss_) cost = new PerSampleLoss(cost, loss_);
+    problem->AddResidualBlock(cost, nullptr, run.physical.data(), run.nuisance[l].data());
+  }
+  Constrain(
+      *problem, run.physical, spec_.physical,
+      [&](int i) { return spec_.physical[i].free && i != held; },
+      [&](int i, double v) { return ToSolver(params_[i], v); });
+  for (size_t l = 0; l < set.size(); ++l)
+    Constrain(
+        *problem, run.nuisance[l], spec_.nuisance,
+        [&](int i) { return spec_.NuisanceFree(i, kind[l]); },
+        [&](int i, double v) { return v / NuisanceUnit(i); });
+  return problem;
+}
+
 std::unique_ptr<Run> StartSolver::Solve(const LogSet& set,
                                         const std::vector<InitialStateKind>& kind,
                                         const std::vector<double>& start_physical,
@@ -231,29 +258,10 @@ std::unique_ptr<Run> StartSolver::Solve(const LogSet& set,
   auto run = std::make_unique<Run>();
   for (size_t i = 0; i < P_; ++i) run->physical.push_back(ToSolver(params_[i], start_physical[i]));
   run->nuisance = nuisance;
-  ceres::Problem::Options problem_options;
-  run->problem = std::make_unique<ceres::Problem>(problem_options);
+  run->set = &set;
+  run->held = held;
+  run->problem = BuildProblem(set, kind, *run, held, !loss_);  // a robust loss weighs samples
   ceres::Problem& problem = *run->problem;
-  for (size_t l = 0; l < set.size(); ++l) {
-    const SampledSignal* input = &(*set.inputs)[l];
-    LogCostSpec cost_spec{input,       set.y_m[l], SimulationInput{input, kind[l], &set.model},
-                          with_delay_, set.skip,   model_options_.free_parameters};
-    for (size_t i = kNuisanceBase; i < Q_; ++i)
-      cost_spec.differentiated.push_back(spec_.NuisanceFree(i, kind[l]));
-    cost_spec.reduced = !loss_;  // a robust loss weighs single samples
-    ceres::CostFunction* cost = model_.MakeCost(cost_spec);
-    if (loss_) cost = new PerSampleLoss(cost, loss_);
-    problem.AddResidualBlock(cost, nullptr, run->physical.data(), run->nuisance[l].data());
-  }
-  Constrain(
-      problem, run->physical, spec_.physical,
-      [&](int i) { return spec_.physical[i].free && i != held; },
-      [&](int i, double v) { return ToSolver(params_[i], v); });
-  for (size_t l = 0; l < set.size(); ++l)
-    Constrain(
-        problem, run->nuisance[l], spec_.nuisance,
-        [&](int i) { return spec_.NuisanceFree(i, kind[l]); },
-        [&](int i, double v) { return v / NuisanceUnit(i); });
   ceres::Solver::Options solver;
   solver.linear_solver_type = ceres::DENSE_QR;
   solver.max_num_iterations = settings.max_iterations;
@@ -342,7 +350,16 @@ ResidualCheck StartSolver::CheckResidual(
   for (size_t l = 0; l < logs_.size(); ++l)
     first_row.push_back(logs_[l].size() - fits[l].fitted_samples);
   try {
-    check.blocks = EvaluateBlocks(*run.problem, free, first_row);
+    // The noise models and the misfit test need every sample's residual and Jacobian row, which
+    // a reduced problem (Run::problem) no longer has: a per-sample problem on the same
+    // parameter blocks gives them.
+    std::unique_ptr<ceres::Problem> per_sample;
+    if (!loss_ && run.set) {
+      std::vector<InitialStateKind> kind;
+      for (const LogFit& f : fits) kind.push_back(f.initial_state);
+      per_sample = BuildProblem(*run.set, kind, const_cast<Run&>(run), run.held, false);
+    }
+    check.blocks = EvaluateBlocks(per_sample ? *per_sample : *run.problem, free, first_row);
   } catch (const std::runtime_error&) {
     return check;
   }

@@ -37,7 +37,11 @@ struct LogSet {
 struct Run {
   std::vector<double> physical;  // solver coordinates
   std::vector<std::vector<double>> nuisance;
+  // The problem solved: each log's residuals reduced to a few rows unless the loss is robust
+  // (LogCostSpec::reduced), so the cost, J'J and J'r are the samples' but not the rows.
   std::unique_ptr<ceres::Problem> problem;
+  const LogSet* set = nullptr;  // the log set it was solved on
+  int held = -1;                // a free parameter held at its start (-1: none)
   ceres::Solver::Summary summary;
   // Ceres' iterations, not counting its evaluation of the start (iteration 0).
   int iterations() const { return static_cast<int>(summary.iterations.size()) - 1; }
@@ -115,6 +119,11 @@ class StartSolver {
                              const std::vector<std::vector<double>>& nuisance,
                              const SolveSettings& settings, int index, int starts, double best_cost,
                              int held = -1) const;
+  // The problem of run's parameters on set: each log's cost (its residuals reduced to a few rows
+  // when `reduced`), bounds, and manifolds holding the fixed coordinates (and `held`).
+  std::unique_ptr<ceres::Problem> BuildProblem(const LogSet& set,
+                                               const std::vector<InitialStateKind>& kind, Run& run,
+                                               int held, bool reduced) const;
   // The run's parameter values: fixed ones exactly as given, not through exp(log(v)).
   std::vector<double> PhysicalValues(const Run& run) const;
   // Per log, the fit's statistics at the run's solution (initial_state_reason left empty).

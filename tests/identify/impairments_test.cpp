@@ -4,7 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include "pzt/identify/identify.hpp"
 #include "pzt/identify/impairments.hpp"
+#include "pzt/identify/noise_model.hpp"
 
 namespace pzt::identify {
 namespace {
@@ -36,6 +38,21 @@ TEST(identify_Impairments, SpikesWithHuberAreRight) {
 // One sample of delay, fitted with the delay fixed at 0: the misfit test fires.
 TEST(identify_Impairments, AnUnmodelledDelayIsCalledOut) {
   EXPECT_EQ(Verdict("delay", 0), ImpairmentVerdict::kHonest);
+}
+
+// The noise model of a fit is fitted to every sample's residual, though Ceres solves on each
+// log's residuals reduced to a few rows (model_cost.hpp): 10 nm of 1 kHz-filtered noise reads
+// as 10 nm with a bandwidth near the filter's, not as the reduced rows' numbers.
+TEST(identify_Impairments, TheNoiseModelSeesEverySampleOfAReducedFit) {
+  const ImpairmentCase c = MakeImpairmentCase("filtered-1k", 1, 1);
+  const StageLog log = MakeImpairedLog(c);
+  const IdentifyResult fit = Identify({log}, c.spec, c.options);
+  ASSERT_EQ(fit.logs.size(), 1u);
+  const NoiseModel& noise = fit.logs[0].noise_model;
+  EXPECT_EQ(noise.source, "residual");
+  EXPECT_NEAR(noise.rms, 10e-9, 1.5e-9);
+  EXPECT_GT(noise.bandwidth_Hz(), 500.0);
+  EXPECT_LT(noise.bandwidth_Hz(), 2500.0);
 }
 
 }  // namespace

@@ -124,19 +124,27 @@ TEST(identify_TruthSuite, TheProfileIntervalContainsATruthTheJacobiansMisses) {
 }
 
 // Case 35 of seed 2 (a chirp window at 10 kHz): two basins of nearly equal depth along gamma.
-// The fit lands in neither's bottom; holding gamma away from it and refitting the rest reaches
-// a lower cost, so the fit says it is not the least-cost one and withholds its intervals (in
-// seed 3's case 8 they were tight around wrong values: confidently wrong).
+// The fit lands in neither's bottom, and says so in one of two ways: the misfit test finds the
+// structure a local minimum leaves in the residual, or (when that is quiet) holding gamma away
+// from the fit and refitting the rest reaches a lower cost. Either way it withholds its
+// intervals (in seed 3's case 8 they were tight around wrong values: confidently wrong). Which
+// one speaks depends on where Levenberg-Marquardt stops in this flat valley, which rounding
+// decides: with the reduced rows (model_cost.hpp) it stops at the iteration limit and the
+// misfit test fires first.
 TEST(identify_TruthSuite, ALowerCostAlongAParameterWithholdsTheIntervals) {
   const SuiteCase c = MakeSuiteCase(35, 2);
   const StageLog log = GenerateLog(c.truth, c.generate);
   const IdentifyResult fit = Identify({log}, CaseSpec(c), CaseOptions(c, IdentifyOptions{}));
   EXPECT_TRUE(fit.uncertainty.withheld) << fit.uncertainty.message;
-  EXPECT_NE(fit.uncertainty.message.find("lower cost"), std::string::npos);
-  bool warned = false;
-  for (const std::string& w : fit.diagnostics.warnings)
-    warned |= w.find("reached a lower cost") != std::string::npos;
-  EXPECT_TRUE(warned);
+  bool lower_cost = false, local_minimum = false;
+  std::string warnings;
+  for (const std::string& w : fit.diagnostics.warnings) {
+    lower_cost |= w.find("reached a lower cost") != std::string::npos;
+    local_minimum |= w.find("a local minimum") != std::string::npos;
+    warnings += w + "\n";
+  }
+  EXPECT_TRUE(lower_cost || local_minimum) << warnings;
+  if (lower_cost) EXPECT_NE(fit.uncertainty.message.find("lower cost"), std::string::npos);
 }
 
 TEST(identify_TruthSuite, CriterionRejectsAFitLeftAtTheDefaultStart) {
