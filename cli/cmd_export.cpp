@@ -74,11 +74,23 @@ void Run(const ExportArgs& a, CLI::App* command) {
     throw InvalidArgument(a.out + " exists; pass --force to replace it");
   const GainsFile gains = ReadGainsFile(a.gains_file);
   ExportPlan plan = PlanExport(gains, a.gains_file, BuildSettings(a, command));
+  // Formats that run the same law (json, yaml, matlab, c-header, ... all run pzt's) need no
+  // warning: only a different law does.
   if (gains.target.is_object() && gains.target.contains("format") &&
-      gains.target["format"] != ExportFormatName(format))
-    plan.warnings.push_back("the gains were tuned for the " +
-                            gains.target["format"].get<std::string>() + " law, not " +
-                            ExportFormatName(format) + "'s");
+      gains.target["format"].is_string()) {
+    const std::string tuned = gains.target["format"].get<std::string>();
+    const ExportFormatInfo& info = ExportFormatOf(format);
+    std::string tuned_law = tuned;  // an unknown name: a law of its own
+    if (tuned != "pzt") {
+      try {
+        tuned_law = ExportFormatOf(ParseExportFormat(tuned)).target_law;
+      } catch (const InvalidArgument&) {
+      }
+    }
+    if (tuned_law != info.target_law)
+      plan.warnings.push_back("the gains were tuned for the " + tuned + " law, not " +
+                              ExportFormatName(format) + "'s");
+  }
   for (const auto& w : plan.warnings) std::cerr << "pzt: warning: " << w << "\n";
 
   std::vector<std::pair<std::string, std::string>> outputs;

@@ -88,16 +88,6 @@ std::vector<std::string> ExportOrder(const PipelineOptions& a) {
   return formats;
 }
 
-// The file name each consumer expects. TODO(lead): replace by the export format registry's
-// extension once it has one.
-std::string ExtensionOf(const std::string& format) {
-  if (format == "c-header") return "h";
-  if (format == "ros2") return "ros2.yaml";
-  if (format == "matlab") return "m";
-  if (format == "linuxcnc") return "ini";
-  return format;
-}
-
 void Add(std::vector<std::string>* args, const char* flag, const std::string& value) {
   if (!value.empty()) args->insert(args->end(), {flag, value});
 }
@@ -315,7 +305,8 @@ PipelineResult RunPipeline(const PipelineOptions& a,
 
   bool first = true;
   for (const std::string& format : ExportOrder(a)) {
-    const std::string file = "controller." + ExtensionOf(format);
+    // The file name each consumer expects (.m, .ini, .ros2.yaml, ...): the format registry's.
+    const std::string file = "controller." + ExportFormatExtension(ParseExportFormat(format));
     // The verified file is written aside, and kept only if its verification passes.
     const std::string out = first ? d + "/.unverified." + file : d + "/" + file;
     std::vector<std::string> args = {"export",   "--gains", gains,  "--plant",      fit_file,
