@@ -155,7 +155,8 @@ void RegisterPipeline(CLI::App& app) {
   const char* law = "The deployed law";
   c->add_option("--ts", a->ts_s, "Controller sample period [s]")->capture_default_str()->group(law);
   c->add_option("--target", a->target,
-                "Whose law is tuned and verified first: pzt (json, yaml, matlab, c-header), ros2 "
+                "Whose law is tuned and verified first: pzt (json, yaml, matlab, c-header, python, "
+                "linuxcnc-hybrid), ros2 "
                 "or linuxcnc")
       ->capture_default_str()
       ->group(law);

@@ -10,10 +10,12 @@ namespace pzt::cli {
 
 void AddTargetOptions(CLI::App* c, TargetArgs* a) {
   const char* group = "Target (tune what will be deployed)";
-  c->add_option("--target", a->target,
-                "Tune the loop this export target runs: pzt (= json, yaml, matlab, c-header), "
-                "ros2 or linuxcnc; the stage under its discrete law at --ts with a zero-order "
-                "hold. Default: the continuous loop")
+  c->add_option(
+       "--target", a->target,
+       "Tune the loop this export target runs: pzt (= json, yaml, matlab, c-header, python, "
+       "linuxcnc-hybrid), "
+       "ros2 or linuxcnc; the stage under its discrete law at --ts with a zero-order "
+       "hold. Default: the continuous loop")
       ->group(group);
   c->add_option("--ts", a->ts_s, "Target sample period [s]")->capture_default_str()->group(group);
   c->add_flag("--computation-delay", a->computation_delay,
