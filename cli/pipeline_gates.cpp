@@ -205,7 +205,21 @@ std::vector<GateVerdict> FitGates(const PipelineOptions& a, const nlohmann::json
   }
   const nlohmann::json& diag = fit.value("diagnostics", nlohmann::json::object());
   const double ratio = diag.value("rmse_over_noise", std::nan(""));
-  if (std::isfinite(ratio))
+  // identify's own test (docs/identify.md): residual structure beyond its noise model, which
+  // scales with the data, where the fit has one; else the older RMSE / noise ratio.
+  const nlohmann::json& misfit = fit.value("misfit", nlohmann::json());
+  if (misfit.is_object() && misfit.contains("fired")) {
+    const bool fired = misfit.value("fired", false);
+    v.push_back(Verdict(
+        "fit leaves only noise",
+        fired ? "residual structure beyond the noise model (identify's misfit test)"
+              : "no residual structure beyond the noise model (identify's misfit test)",
+        "no structure at level " + Fmt(misfit.value("level", 0.0), "%.3g"), fired ? kWarn : kPass,
+        fired ? "the residual holds more than noise (model error or creep): the parameters carry "
+                "no intervals and the controller rests on a model that is only approximately "
+                "right; its margins are the guard"
+              : ""));
+  } else if (std::isfinite(ratio))
     v.push_back(Verdict("fit leaves only noise", "RMSE " + Fmt(ratio) + " x the noise estimate",
                         "<= 1.1", ratio > 1.1 ? kWarn : kPass,
                         ratio > 1.1

@@ -163,6 +163,15 @@ TEST_F(PipelineGates, AFitWorseThanAStraightLineIsRefusedAndALeftoverResidualWar
   EXPECT_EQ(kind_of(v, "fit explains the log"), GateVerdict::Kind::kPass);
   EXPECT_EQ(kind_of(v, "fit leaves only noise"), GateVerdict::Kind::kPass);
   EXPECT_FALSE(Refuses(v));
+  // A fit with identify's misfit test is judged by it, not by the ratio: filtered noise reads
+  // well above 1.1 x a third-difference estimate while the test is quiet, and a small creep
+  // fires the test at a ratio near 1.
+  fit["diagnostics"]["rmse_over_noise"] = 10.5;
+  fit["misfit"] = {{"fired", false}, {"level", 1e-3}};
+  EXPECT_EQ(kind_of(FitGates(o, fit), "fit leaves only noise"), GateVerdict::Kind::kPass);
+  fit["diagnostics"]["rmse_over_noise"] = 1.02;
+  fit["misfit"]["fired"] = true;
+  EXPECT_EQ(kind_of(FitGates(o, fit), "fit leaves only noise"), GateVerdict::Kind::kWarn);
 }
 
 TEST_F(PipelineGates, AnUnstableOrDegradedVerificationIsRefused) {
