@@ -76,7 +76,7 @@ OscillatorParams OscillatorFromJson(const nlohmann::json& j_in, const std::strin
   if (!j.is_object()) throw InputError(file, 0, "parameters", "expected an object");
   if (j_in.contains("model") && j_in.at("model") != kOscillatorModelTag)
     throw InputError(file, 0, "model",
-                     "is " + j_in.at("model").dump() + "; expected \"" + kOscillatorModelTag +
+                     "is " + JsonForMessage(j_in.at("model")) + "; expected \"" + kOscillatorModelTag +
                          "\" (the file describes another model)");
   OscillatorParams p;
   const auto& names = OscillatorParameterNames();

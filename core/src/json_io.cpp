@@ -20,10 +20,15 @@ nlohmann::json StageToJson(const StageParams& p) {
           {"alpha", p.alpha}, {"beta", p.beta_per_V}, {"gamma", p.gamma_per_V}, {"n", p.n}};
 }
 
+std::string JsonForMessage(const json& value) {
+  return Printable(value.dump(-1, ' ', false, json::error_handler_t::replace));
+}
+
 double RequireNumber(const json& j, const std::string& key, const std::string& file) {
   if (!j.contains(key)) throw InputError(file, 0, key, "missing");
   const json& v = j.at(key);
-  if (!v.is_number()) throw InputError(file, 0, key, "expected a number, found " + v.dump());
+  if (!v.is_number())
+    throw InputError(file, 0, key, "expected a number, found " + JsonForMessage(v));
   const double x = v.get<double>();
   if (!std::isfinite(x)) throw InputError(file, 0, key, "not finite");
   return x;
@@ -35,8 +40,9 @@ StageParams StageFromJson(const json& j_in, const std::string& file) {
   const json& j = j_in.contains("parameters") ? j_in.at("parameters") : j_in;
   if (!j.is_object()) throw InputError(file, 0, "parameters", "expected an object");
   if (j_in.contains("model") && j_in.at("model") != "piezo-stage")
-    throw InputError(file, 0, "model",
-                     "is " + j_in.at("model").dump() + "; only \"piezo-stage\" drives this loop");
+    throw InputError(
+        file, 0, "model",
+        "is " + JsonForMessage(j_in.at("model")) + "; only \"piezo-stage\" drives this loop");
   StageParams p;
   for (auto it = j.begin(); it != j.end(); ++it) {
     const auto& names = StageParameterNames();

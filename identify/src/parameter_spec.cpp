@@ -162,7 +162,7 @@ void ApplySpecJson(const nlohmann::json& j, const std::string& file, ParameterSp
       if (!v.is_array()) throw InputError(file, 0, key, "expected an array of names");
       for (const auto& name : v) {
         if (!name.is_string())
-          throw InputError(file, 0, key, "expected names, found " + name.dump());
+          throw InputError(file, 0, key, "expected names, found " + JsonForMessage(name));
         guarded(key, [&] { spec->Free(name.get<std::string>()); });
       }
     } else if (key == "fix" || key == "start") {

@@ -80,6 +80,14 @@ TEST(JsonIo, StageRoundTripsAndRejectsUnknownKeys) {
   EXPECT_THROW(StageFromJson({{"m", -2.0}}, "p.json"), InputError);
   EXPECT_THROW(StageFromJson({{"model", "oscillator"}}, "p.json"), InputError);
   EXPECT_THROW(GainsFromJson({{"Kp", 1.0}}, "g.json"), InputError);
+  // A string of invalid UTF-8 (read from a damaged YAML file; fuzz_check_readers found it)
+  // is an InputError that shows it, not an exception from the JSON library's dump.
+  try {
+    GainsFromJson({{"Kp", std::string("\xff\xfe")}, {"Ki", 1.0}, {"Kd", 0.0}}, "g.yaml");
+    ADD_FAILURE() << "a string was read as a gain";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("expected a number"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -17,6 +17,8 @@ find_package(nlohmann_json 3.10 REQUIRED)
 # costs: those sources come along, plainly built.
 find_package(Ceres 2.0 REQUIRED)
 find_package(yaml-cpp REQUIRED)  # export --check reads YAML back
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)  # .mat logs (core/src/mat_table.cpp)
 
 # Coverage for libFuzzer, and the sanitizers that turn silent corruption into a finding.
 set(PZT_FUZZ_FLAGS -g -O1 -fno-omit-frame-pointer -fsanitize=address,undefined
@@ -50,7 +52,7 @@ add_library(pzt_fuzz_kernel STATIC ${PZT_CORE_SOURCES})
 target_compile_options(pzt_fuzz_kernel PRIVATE -O0 -g0)
 target_include_directories(pzt_fuzz_kernel PUBLIC ${PZT_INCLUDES})
 target_link_libraries(pzt_fuzz_kernel PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Ceres::ceres
-                                             yaml-cpp)
+                                             yaml-cpp PkgConfig::MATIO)
 
 add_library(pzt_fuzz_readers STATIC ${PZT_READER_SOURCES})
 target_compile_options(pzt_fuzz_readers PUBLIC ${PZT_FUZZ_FLAGS} PRIVATE -fsanitize=fuzzer-no-link)
@@ -60,8 +62,10 @@ target_link_libraries(pzt_fuzz_readers PUBLIC pzt_fuzz_kernel)
 foreach(target fuzz_log_reader fuzz_json_readers fuzz_runs_csv fuzz_options fuzz_suite_file
                fuzz_check_readers)
   add_executable(${target} ${target}.cpp)
-  # The models in the kernel call back into the log reader: the two archives form a cycle.
+  # The models in the kernel call back into the log reader, and the table reader into the
+  # kernel's .mat reader: the two archives form a cycle, given to the linker until it closes.
   target_link_libraries(${target} PRIVATE pzt_fuzz_readers pzt_fuzz_kernel
-                                          $<TARGET_FILE:pzt_fuzz_readers>)
+                                          $<TARGET_FILE:pzt_fuzz_readers>
+                                          $<TARGET_FILE:pzt_fuzz_kernel> PkgConfig::MATIO)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)
 endforeach()

@@ -16,6 +16,10 @@ namespace pzt {
 
 // {"m": .., "b": .., "k": .., "d": .., "alpha": .., "beta": .., "gamma": .., "n": ..} in SI
 // units (kg, N s/m, N/m, m/V, -, 1/V, 1/V, -).
+// A value as a message shows it: its JSON text, invalid UTF-8 (a string read from a damaged
+// YAML or CSV file) replaced rather than thrown, cut to a readable length.
+std::string JsonForMessage(const nlohmann::json& value);
+
 nlohmann::json StageToJson(const StageParams& params);
 // Reads either such an object or a fit file ({"parameters": {...}}). Missing parameters keep
 // the thesis defaults; unknown keys and non-numbers are errors naming the file and field.
