@@ -400,9 +400,9 @@ void RegisterIdentify(CLI::App& app) {
   c->add_option("--max-memory", args->max_memory,
                 "Refuse, before the fit, logs whose fit would take more memory than this (2G,\n"
                 "500M, bytes) with the logs read, or 'available': more than the memory\n"
-                "available now (MemAvailable). Measured: 89 bytes per sample with the log on a\n"
-                "10M-sample log, 135 on 1M (docs/identify.md, \"Long logs\"); the estimate\n"
-                "allows ~125, ~320 with --free delay and ~570 with a robust --loss")
+                "available now (MemAvailable). Measured: ~2.2 KB per sample, most of it the final\n"
+                "residual check's per-sample Jacobian (docs/identify.md, \"Long logs\"); the\n"
+                "estimate allows ~2.5 KB, more with --free delay or a robust --loss")
       ->capture_default_str();
   c->add_option("--out", args->out_json, "Write the fit to this JSON file");
   c->add_option("--report", args->report_dir,

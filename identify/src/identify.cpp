@@ -181,13 +181,17 @@ double IdentifyMemory_bytes(const std::vector<StageLog>& logs, const ParameterSp
   // each); a robust loss, Ceres' per-sample Jacobian (both blocks, before and after the
   // manifold, the solver's copy and its QR: ~ 4 x 14 doubles) and residual vectors.
   constexpr double kBase_bytes = 96.0, kDelay_bytes = 2 * 12 * 8.0, kRobust_bytes = 4 * 14 * 8.0;
+  // The final residual check (noise models, sandwich, misfit test) evaluates every sample's
+  // residual and Jacobian row (StartSolver::CheckResidual): ~2.2 KB per sample measured on the
+  // 1M- and 300k-sample triangles (scripts/identify_long.sh), allowed 2.4 KB.
+  constexpr double kResidualCheck_bytes = 2400.0;
   // The program, Ceres, the decimated screening copies (~48 MB measured). The estimate is
   // high: the 10M-sample triangle measured ~52 bytes per sample besides the log and the fixed
   // part (scripts/identify_long.sh), so a refusal is not a close call.
   constexpr double kFixed_bytes = 64e6;
   double samples = 0.0;
   for (const StageLog& log : logs) samples += double(log.size());
-  double per_sample = kBase_bytes;
+  double per_sample = kBase_bytes + kResidualCheck_bytes;
   if (spec.nuisance[kDelay].free) per_sample += kDelay_bytes;
   if (options.loss != LossKind::kNone) per_sample += kRobust_bytes;
   return kFixed_bytes + samples * per_sample;
