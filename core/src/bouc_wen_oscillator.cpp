@@ -76,8 +76,8 @@ OscillatorParams OscillatorFromJson(const nlohmann::json& j_in, const std::strin
   if (!j.is_object()) throw InputError(file, 0, "parameters", "expected an object");
   if (j_in.contains("model") && j_in.at("model") != kOscillatorModelTag)
     throw InputError(file, 0, "model",
-                     "is " + JsonForMessage(j_in.at("model")) + "; expected \"" + kOscillatorModelTag +
-                         "\" (the file describes another model)");
+                     "is " + JsonForMessage(j_in.at("model")) + "; expected \"" +
+                         kOscillatorModelTag + "\" (the file describes another model)");
   OscillatorParams p;
   const auto& names = OscillatorParameterNames();
   for (auto it = j.begin(); it != j.end(); ++it) {

@@ -43,7 +43,8 @@ GainsFile GainsFileFromJson(const json& j, const std::string& path) {
                      "this is an exported controller, not a gains file; pass the gains.json of "
                      "'pzt tune' (or check it with 'pzt export --check')");
   if (j.contains("format") && j["format"] != "pzt-gains")
-    throw InputError(path, 0, "format", "is " + JsonForMessage(j["format"]) + ", expected \"pzt-gains\"");
+    throw InputError(path, 0, "format",
+                     "is " + JsonForMessage(j["format"]) + ", expected \"pzt-gains\"");
   GainsFile g;
   g.version = j.contains("format") ? static_cast<int>(RequireNumber(j, "version", path)) : 1;
   if (g.version < 1 || g.version > kGainsFileVersion)
@@ -53,8 +54,9 @@ GainsFile GainsFileFromJson(const json& j, const std::string& path) {
   // Version 1 wrote the observer's parameters under "model"; version 2 keeps "model" a tag.
   const bool model_is_params = g.version == 1 && j.contains("model") && j["model"].is_object();
   if (j.contains("model") && !model_is_params && j["model"] != "piezo-stage")
-    throw InputError(path, 0, "model",
-                     "is " + JsonForMessage(j["model"]) + ": these gains are not for the piezo-stage model");
+    throw InputError(
+        path, 0, "model",
+        "is " + JsonForMessage(j["model"]) + ": these gains are not for the piezo-stage model");
   g.gains = GainsFromJson(j, path);
   try {
     Validate(g.gains);

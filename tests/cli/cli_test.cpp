@@ -185,9 +185,9 @@ TEST_F(Cli, PipelineIdentifiesTunesExportsAndReports) {
   const Result r = RunPzt("pipeline " + log + " --multistart 1 --budget 40 --u-limit -30:150 " +
                           "--formats json,c-header --out " + Path("run"));
   ASSERT_EQ(r.code, 0) << r.out;
-  for (const char* f : {"fit.json", "gains.json", "controller.json", "controller.h",
-                        "verification.json", "step_response.png", "bode.png", "nyquist.png",
-                        "deployed.csv", "recipe.yaml", "report.md"})
+  for (const char* f :
+       {"fit.json", "gains.json", "controller.json", "controller.h", "verification.json",
+        "step_response.png", "bode.png", "nyquist.png", "deployed.csv", "recipe.yaml", "report.md"})
     EXPECT_TRUE(fs::exists(Path("run/") + f)) << f;
   std::ifstream in(Path("run/report.md"));
   std::stringstream text;

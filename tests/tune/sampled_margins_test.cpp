@@ -60,15 +60,14 @@ LawMaker PiLaw(double kp, double ki) {
 }
 
 LoopMargins Margins(double kp, double ki) {
-  const SampledLoopResponse r =
-      LineariseSampledLoop(Stage(), 0.0, PiLaw(kp, ki), 10.0, 10.0 * Stage().d_m_per_V, kTs, 1.0,
-                           0.01, 0.5);
+  const SampledLoopResponse r = LineariseSampledLoop(Stage(), 0.0, PiLaw(kp, ki), 10.0,
+                                                     10.0 * Stage().d_m_per_V, kTs, 1.0, 0.01, 0.5);
   return ComputeSampledMargins(r);
 }
 
 TEST(SampledMargins, ThePlantsDcGainIsTheStages) {
-  const SampledLoopResponse r = LineariseSampledLoop(Stage(), 0.0, PiLaw(1.0, 0.0), 10.0,
-                                                     10.0 * Stage().d_m_per_V, kTs, 1.0);
+  const SampledLoopResponse r =
+      LineariseSampledLoop(Stage(), 0.0, PiLaw(1.0, 0.0), 10.0, 10.0 * Stage().d_m_per_V, kTs, 1.0);
   EXPECT_NEAR(std::abs(r.Plant(1e-3)), Stage().d_m_per_V, 1e-6 * Stage().d_m_per_V);
   // A proportional law's impulse response is -kp / d at n = 0 and nothing after.
   EXPECT_NEAR(r.impulse_V_per_m[0], -1.0 / Stage().d_m_per_V, 1e-3 / Stage().d_m_per_V);

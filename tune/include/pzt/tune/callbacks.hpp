@@ -19,9 +19,9 @@ enum class CallbackAction { kContinue, kStop };
 struct EvaluationEvent {
   long evaluations = 0;  // including this one
   long budget = 0;
-  double value = 0.0;  // of this evaluation (penalised, finite)
+  double value = 0.0;      // of this evaluation (penalised, finite)
   bool abandoned = false;  // value is a lower bound: the evaluation stopped once past its bound
-  double best = 0.0;   // best so far, this one included
+  double best = 0.0;       // best so far, this one included
   bool improved = false;
   double elapsed_s = 0.0;
   const std::vector<double>* x = nullptr;
