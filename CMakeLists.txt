@@ -43,13 +43,15 @@ function(pzt_add_library name alias)
                         $<BUILD_INTERFACE:pzt_warnings>)
 endfunction()
 
+# The rooms, lower first (docs/architecture.md says what each may include).
 add_subdirectory(core)
+add_subdirectory(io)
+add_subdirectory(models)
 add_subdirectory(identify)
 add_subdirectory(tune)
+add_subdirectory(thesis)
 add_subdirectory(export)
-# The tuner-comparison library behind `pzt bench`; the CLI needs it whether or not the Google
-# Benchmark suite is built.
-add_subdirectory(bench/sweep)
+add_subdirectory(sweep)
 add_subdirectory(cli)
 include(cmake/install.cmake)
 

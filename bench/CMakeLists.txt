@@ -5,7 +5,7 @@ add_executable(pzt_benchmarks
   boucwen_benchmarks.cpp
   tune_benchmarks.cpp
 )
-target_link_libraries(pzt_benchmarks PRIVATE pzt::core pzt::identify pzt::tune pzt::exporter
+target_link_libraries(pzt_benchmarks PRIVATE pzt::core pzt::models pzt::identify pzt::identify_testing pzt::tune pzt::thesis pzt::exporter
                                              benchmark::benchmark
                                              benchmark::benchmark_main pzt_warnings)
 # The Bouc-Wen benchmarks read the shipped benchmark data.

@@ -10,10 +10,10 @@
 #include <benchmark/benchmark.h>
 #include <ceres/jet.h>
 
-#include "pzt/core/bouc_wen_oscillator.hpp"
 #include "pzt/identify/bouc_wen_oscillator_model.hpp"
 #include "pzt/identify/identify.hpp"
 #include "pzt/identify/model_cost.hpp"
+#include "pzt/models/bouc_wen_oscillator.hpp"
 
 namespace {
 

@@ -6,11 +6,11 @@
 
 #include <benchmark/benchmark.h>
 
-#include "pzt/identify/generate.hpp"
 #include "pzt/identify/identify.hpp"
 #include "pzt/identify/model_cost.hpp"
 #include "pzt/identify/piezo_stage.hpp"
 #include "pzt/identify/stage_log.hpp"
+#include "pzt/identify/testing/generate.hpp"
 
 namespace {
 

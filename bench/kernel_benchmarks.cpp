@@ -12,8 +12,8 @@
 #include "pzt/core/hysteresis.hpp"
 #include "pzt/core/sampled_data.hpp"
 #include "pzt/core/simulation.hpp"
-#include "pzt/core/thesis.hpp"
 #include "pzt/export/discrete.hpp"
+#include "pzt/thesis/thesis.hpp"
 
 namespace pzt {
 namespace {

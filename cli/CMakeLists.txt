@@ -29,11 +29,11 @@ add_library(pzt_commands STATIC ${PZT_COMMAND_SOURCES})
 add_library(pzt::commands ALIAS pzt_commands)
 target_include_directories(pzt_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pzt_commands
-  PUBLIC pzt::core pzt::tune pzt::identify pzt::exporter CLI11::CLI11
+  PUBLIC pzt::core pzt::io pzt::models pzt::tune pzt::thesis pzt::identify pzt::exporter CLI11::CLI11
   PRIVATE pzt_warnings)
 find_package(yaml-cpp REQUIRED)
 target_link_libraries(pzt_commands PRIVATE yaml-cpp)  # the pipeline's recipe.yaml
-target_link_libraries(pzt_commands PUBLIC pzt::sweep)  # bench/sweep, for pzt bench
+target_link_libraries(pzt_commands PUBLIC pzt::sweep)  # for pzt bench
 # pzt bench --suite NAME finds datasets/suites/NAME.json in the source tree from a build tree.
 target_compile_definitions(pzt_commands PRIVATE PZT_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")
 

@@ -7,8 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include "bench.hpp"
-#include "pzt/export/gains_file.hpp"
 #include "pzt/sweep/summary.hpp"
+#include "pzt/tune/gains_file.hpp"
 
 namespace pzt::cli {
 

@@ -9,7 +9,7 @@
 
 #include "bench.hpp"
 #include "pzt/core/errors.hpp"
-#include "pzt/core/table.hpp"
+#include "pzt/io/table.hpp"
 #include "pzt/sweep/suite.hpp"
 
 namespace pzt::cli {

@@ -7,11 +7,12 @@
 #include "commands.hpp"
 #include "loop_options.hpp"
 #include "pzt/core/errors.hpp"
-#include "pzt/core/json_io.hpp"
-#include "pzt/core/table.hpp"
 #include "pzt/export/controller_export.hpp"
 #include "pzt/export/export_job.hpp"
 #include "pzt/export/verify.hpp"
+#include "pzt/io/json_io.hpp"
+#include "pzt/io/signal_spec.hpp"
+#include "pzt/io/table.hpp"
 #include "tune_target.hpp"
 
 namespace pzt::cli {

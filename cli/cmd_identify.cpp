@@ -10,13 +10,13 @@
 #include "commands.hpp"
 #include "plot.hpp"
 #include "pzt/core/errors.hpp"
-#include "pzt/core/json_io.hpp"
-#include "pzt/core/table.hpp"
 #include "pzt/identify/fit_json.hpp"
 #include "pzt/identify/identify.hpp"
 #include "pzt/identify/periodic_validation.hpp"
 #include "pzt/identify/piezo_stage.hpp"
 #include "pzt/identify/plausibility.hpp"
+#include "pzt/io/json_io.hpp"
+#include "pzt/io/table.hpp"
 
 namespace pzt::cli {
 

@@ -6,9 +6,9 @@
 
 #include "commands.hpp"
 #include "plot.hpp"
-#include "pzt/core/json_io.hpp"
-#include "pzt/core/table.hpp"
-#include "pzt/core/thesis.hpp"
+#include "pzt/io/json_io.hpp"
+#include "pzt/io/table.hpp"
+#include "pzt/thesis/thesis.hpp"
 
 namespace pzt::cli {
 

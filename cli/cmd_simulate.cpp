@@ -5,11 +5,12 @@
 
 #include "commands.hpp"
 #include "loop_options.hpp"
-#include "pzt/core/bouc_wen_oscillator.hpp"
 #include "pzt/core/errors.hpp"
-#include "pzt/core/json_io.hpp"
 #include "pzt/core/step_metrics.hpp"
-#include "pzt/core/table.hpp"
+#include "pzt/io/json_io.hpp"
+#include "pzt/io/signal_spec.hpp"
+#include "pzt/io/table.hpp"
+#include "pzt/models/bouc_wen_oscillator.hpp"
 #include "simulate_oscillator.hpp"
 #include "tune_options.hpp"
 

@@ -7,8 +7,8 @@
 
 #include "commands.hpp"
 #include "pzt/core/errors.hpp"
-#include "pzt/core/json_io.hpp"
-#include "pzt/export/gains_file.hpp"
+#include "pzt/io/json_io.hpp"
+#include "pzt/tune/gains_file.hpp"
 #include "tune_options.hpp"
 #include "tune_target.hpp"
 

@@ -6,9 +6,9 @@
 #include <sstream>
 
 #include "pzt/core/errors.hpp"
-#include "pzt/core/json_io.hpp"
-#include "pzt/core/parse.hpp"
-#include "pzt/export/gains_file.hpp"
+#include "pzt/io/json_io.hpp"
+#include "pzt/io/parse.hpp"
+#include "pzt/tune/gains_file.hpp"
 
 namespace pzt::cli {
 

@@ -17,7 +17,7 @@
 #include <string>
 
 #include "pzt/core/errors.hpp"
-#include "pzt/core/parse.hpp"
+#include "pzt/io/parse.hpp"
 
 namespace pzt::cli {
 

@@ -7,7 +7,7 @@
 // - an output directory that holds files needs --force (bench directories are resumed: exempt);
 // - an output directory the command created is removed again when the command fails before
 //   writing anything into it.
-// The writer itself (core/src/output_files.cpp) handles symlinks, devices and temporaries.
+// The writer itself (io/src/output_files.cpp) handles symlinks, devices and temporaries.
 
 #include "output_policy.hpp"
 
@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "pzt/core/errors.hpp"
-#include "pzt/core/parse.hpp"
+#include "pzt/io/parse.hpp"
 
 namespace pzt::cli {
 

@@ -15,14 +15,15 @@
 #include "pipeline_plots.hpp"
 #include "pzt/core/errors.hpp"
 #include "pzt/core/indices.hpp"
-#include "pzt/core/json_io.hpp"
 #include "pzt/core/sampled_data.hpp"
 #include "pzt/core/signals.hpp"
-#include "pzt/core/table.hpp"
 #include "pzt/export/controller_export.hpp"
-#include "pzt/export/gains_file.hpp"
 #include "pzt/export/targets.hpp"
 #include "pzt/identify/stage_log.hpp"
+#include "pzt/io/json_io.hpp"
+#include "pzt/io/signal_spec.hpp"
+#include "pzt/io/table.hpp"
+#include "pzt/tune/gains_file.hpp"
 #include "pzt/tune/tuner.hpp"
 
 namespace pzt::cli {

@@ -7,11 +7,12 @@
 #include <cstdio>
 
 #include "pzt/core/hysteresis.hpp"
-#include "pzt/core/json_io.hpp"
 #include "pzt/core/signals.hpp"
-#include "pzt/export/gains_file.hpp"
 #include "pzt/identify/plausibility.hpp"
 #include "pzt/identify/stage_log.hpp"
+#include "pzt/io/json_io.hpp"
+#include "pzt/io/signal_spec.hpp"
+#include "pzt/tune/gains_file.hpp"
 #include "tune_options.hpp"
 #include "tune_target.hpp"
 

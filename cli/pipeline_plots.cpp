@@ -7,7 +7,8 @@
 
 #include "plot.hpp"
 #include "pzt/core/signals.hpp"
-#include "pzt/core/table.hpp"
+#include "pzt/io/signal_spec.hpp"
+#include "pzt/io/table.hpp"
 
 namespace pzt::cli {
 

@@ -8,9 +8,9 @@
 #include <sstream>
 
 #include "pipeline.hpp"
-#include "pzt/core/json_io.hpp"
-#include "pzt/core/table.hpp"
-#include "pzt/export/gains_file.hpp"
+#include "pzt/io/json_io.hpp"
+#include "pzt/io/table.hpp"
+#include "pzt/tune/gains_file.hpp"
 
 namespace pzt::cli {
 

@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "pzt/core/errors.hpp"
-#include "pzt/core/table.hpp"
+#include "pzt/io/table.hpp"
 
 namespace pzt::cli {
 

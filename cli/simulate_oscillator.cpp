@@ -6,14 +6,15 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "pzt/core/band_limited_input.hpp"
-#include "pzt/core/bouc_wen_oscillator.hpp"
-#include "pzt/core/decimation_filter.hpp"
 #include "pzt/core/errors.hpp"
-#include "pzt/core/json_io.hpp"
 #include "pzt/core/periodic.hpp"
 #include "pzt/core/signals.hpp"
-#include "pzt/core/table.hpp"
+#include "pzt/io/json_io.hpp"
+#include "pzt/io/signal_spec.hpp"
+#include "pzt/io/table.hpp"
+#include "pzt/models/band_limited_input.hpp"
+#include "pzt/models/bouc_wen_oscillator.hpp"
+#include "pzt/models/decimation_filter.hpp"
 
 namespace pzt::cli {
 

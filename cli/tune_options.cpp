@@ -5,8 +5,9 @@
 #include <limits>
 
 #include "pzt/core/errors.hpp"
-#include "pzt/core/json_io.hpp"
 #include "pzt/core/step_metrics.hpp"
+#include "pzt/io/json_io.hpp"
+#include "pzt/io/signal_spec.hpp"
 
 namespace pzt::cli {
 

@@ -3,8 +3,9 @@
 #include <cmath>
 
 #include "pzt/core/errors.hpp"
-#include "pzt/core/json_io.hpp"
 #include "pzt/export/export_job.hpp"
+#include "pzt/io/json_io.hpp"
+#include "pzt/io/signal_spec.hpp"
 
 namespace pzt::cli {
 

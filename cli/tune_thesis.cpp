@@ -5,8 +5,8 @@
 #include <iostream>
 
 #include "commands.hpp"
-#include "pzt/core/json_io.hpp"
-#include "pzt/tune/thesis_flow.hpp"
+#include "pzt/io/json_io.hpp"
+#include "pzt/thesis/thesis_flow.hpp"
 #include "tune_options.hpp"
 
 namespace pzt::cli {
@@ -15,11 +15,11 @@ namespace {
 
 struct ThesisArgs {
   ObjectiveArgs objective;
-  std::vector<std::string> tuners = tune::DefaultComparisonTuners();
+  std::vector<std::string> tuners = thesis::DefaultComparisonTuners();
   std::string json_file;
 };
 
-nlohmann::json RunJson(const tune::PsoRun& run) {
+nlohmann::json RunJson(const thesis::PsoRun& run) {
   nlohmann::json j = {{"Kp", run.result.x[0]},
                       {"Ki", run.result.x[1]},
                       {"Kd", run.result.x[2]},
@@ -30,7 +30,7 @@ nlohmann::json RunJson(const tune::PsoRun& run) {
   return j;
 }
 
-void PrintGains(const tune::ThesisFlowResult& r) {
+void PrintGains(const thesis::ThesisFlowResult& r) {
   std::printf("Gains and cost (%s over the scenario; table 5.3 beside the thesis PSO rerun)\n",
               "our index");
   std::printf("%-8s | %-32s %11s | %-32s %11s | %-32s %11s\n", "index", "thesis table 5.3", "cost",
@@ -47,7 +47,7 @@ void PrintGains(const tune::ThesisFlowResult& r) {
   }
 }
 
-void PrintMetrics(const tune::ThesisFlowResult& r) {
+void PrintMetrics(const thesis::ThesisFlowResult& r) {
   std::printf(
       "\nStep metrics: thesis table 5.4 / our kernel with the thesis gains / thesis PSO "
       "(uniform init) gains\n");
@@ -67,7 +67,7 @@ void PrintMetrics(const tune::ThesisFlowResult& r) {
   }
 }
 
-void PrintComparison(const tune::ThesisFlowResult& r, long budget) {
+void PrintComparison(const thesis::ThesisFlowResult& r, long budget) {
   std::printf(
       "\nTuners against the thesis gains (%ld evaluations each; local tuners start from "
       "the thesis gains)\n",
@@ -85,7 +85,7 @@ void PrintComparison(const tune::ThesisFlowResult& r, long budget) {
 }
 
 void Run(const ThesisArgs& a, CLI::App* command) {
-  tune::ThesisFlowOptions o;
+  thesis::ThesisFlowOptions o;
   o.base = BuildLoopSpec(a.objective.loop, command);
   o.objective = BuildObjective(a.objective);
   o.bounds = BuildBounds(a.objective);
@@ -95,7 +95,7 @@ void Run(const ThesisArgs& a, CLI::App* command) {
   o.comparison_budget = a.objective.budget;
   const auto owned = BuildCallbacks(a.objective);
   const std::vector<tune::Callback*> callbacks = Pointers(owned);
-  const tune::ThesisFlowResult r = tune::RunThesisFlow(o, callbacks);
+  const thesis::ThesisFlowResult r = thesis::RunThesisFlow(o, callbacks);
   PrintGains(r);
   PrintMetrics(r);
   PrintComparison(r, o.comparison_budget);

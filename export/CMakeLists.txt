@@ -6,12 +6,11 @@ pzt_add_library(pzt_export pzt::exporter
     src/controller_export.cpp
     src/discrete.cpp
     src/export_job.cpp
-    src/gains_file.cpp
     src/python.cpp
     src/readers.cpp
     src/render.cpp
     src/targets.cpp
     src/verify.cpp
-  PUBLIC pzt::core
+  PUBLIC pzt::core pzt::io pzt::tune
   PRIVATE yaml-cpp
 )

@@ -20,20 +20,7 @@ pzt_add_library(pzt_identify pzt::identify
     src/misfit.cpp
     src/diagnostics.cpp
     src/fit_json.cpp
-    src/generate.cpp
-    src/truth_suite.cpp
-    src/impairments.cpp
-  PUBLIC pzt::core Ceres::ceres
+  PUBLIC pzt::core pzt::io pzt::models Ceres::ceres
 )
 
-# Writes the generated logs under datasets/generated (see datasets/generated/README.md).
-add_executable(pzt_make_identify_logs tools/make_identify_logs.cpp)
-target_link_libraries(pzt_make_identify_logs PRIVATE pzt::identify pzt_warnings)
-
-# The generated-truth acceptance suite (truth_suite.hpp; scripts/identify_suite.sh).
-add_executable(pzt_identify_suite tools/identify_suite.cpp)
-target_link_libraries(pzt_identify_suite PRIVATE pzt::identify pzt_warnings)
-
-# The impairment suite (impairments.hpp; scripts/identify_impairments.sh).
-add_executable(pzt_identify_impairments tools/identify_impairments.cpp)
-target_link_libraries(pzt_identify_impairments PRIVATE pzt::identify pzt_warnings)
+add_subdirectory(testing)

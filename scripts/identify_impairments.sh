@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The impairment suite of `pzt identify` (identify/include/pzt/identify/impairments.hpp;
+# The impairment suite of `pzt identify` (identify/testing/include/pzt/identify/testing/impairments.hpp;
 # docs/identify.md, "Impairments"): logs generated with known truth and one thing real sensors
 # and stacks do (filtered and 1/f noise, quantisation, hum, spikes, drift, delay, creep,
 # clipping, jittered, dropped and missing rows), several draws each, fitted by the default

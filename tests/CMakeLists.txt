@@ -15,11 +15,13 @@ endfunction()
 pzt_add_test(core_tests
   SOURCES core/hysteresis_test.cpp core/signals_test.cpp core/mechanics_test.cpp
           core/integrator_test.cpp core/exponential_collocation_test.cpp core/observer_test.cpp
-          core/thesis_test.cpp
           core/jet_test.cpp core/metrics_test.cpp core/sampled_data_test.cpp core/validation_test.cpp
-          core/table_test.cpp core/output_files_test.cpp core/parse_test.cpp
-  LIBS pzt::core Ceres::ceres)
-pzt_add_test(boucwen_tests SOURCES core/bouc_wen_oscillator_test.cpp LIBS pzt::core Ceres::ceres)
+  LIBS pzt::core pzt::io Ceres::ceres)
+pzt_add_test(io_tests SOURCES io/table_test.cpp io/output_files_test.cpp io/parse_test.cpp
+             LIBS pzt::io)
+pzt_add_test(thesis_tests SOURCES thesis/thesis_test.cpp thesis/thesis_flow_test.cpp
+             LIBS pzt::thesis)
+pzt_add_test(boucwen_tests SOURCES models/bouc_wen_oscillator_test.cpp LIBS pzt::models Ceres::ceres)
 pzt_add_test(cli_tests SOURCES cli/cli_test.cpp cli/output_options_test.cpp LIBS pzt::core)
 add_dependencies(cli_tests pzt)
 pzt_add_test(commands_tests SOURCES cli/commands_test.cpp cli/pipeline_gates_test.cpp
@@ -34,7 +36,8 @@ pzt_add_test(tune_tests
           tune/sampled_pid_problem_test.cpp
           tune/sampled_margins_test.cpp
           tune/abandonment_test.cpp
-  LIBS pzt::tune pzt::exporter)
+          tune/gains_file_test.cpp
+  LIBS pzt::tune pzt::thesis pzt::exporter)
 pzt_add_test(identify_tests
   SOURCES identify/log_test.cpp
           identify/cost_test.cpp
@@ -50,23 +53,29 @@ pzt_add_test(identify_tests
           identify/gaps_test.cpp
           identify/lab_log_test.cpp
           cli/identify_cli_test.cpp
-  LIBS pzt::identify)
+  LIBS pzt::identify pzt::identify_testing)
 add_dependencies(identify_tests pzt)
-pzt_add_test(boucwen_identify_tests SOURCES identify/bouc_wen_model_test.cpp LIBS pzt::identify)
-pzt_add_test(export_tests SOURCES export/discrete_test.cpp export/formats_test.cpp export/gains_file_test.cpp export/consumers_test.cpp
+pzt_add_test(boucwen_identify_tests SOURCES identify/bouc_wen_model_test.cpp
+             LIBS pzt::identify pzt::identify_testing)
+pzt_add_test(export_tests SOURCES export/discrete_test.cpp export/formats_test.cpp export/consumers_test.cpp
           export/targets_test.cpp export/schema_test.cpp export/linuxcnc_test.cpp LIBS pzt::exporter yaml-cpp)
 pzt_add_test(bench_tests SOURCES bench/stats_test.cpp bench/sweep_test.cpp bench/cli_bench_test.cpp bench/suite_test.cpp LIBS pzt::sweep)
 
-# The libFuzzer targets (tests/fuzz), built with clang by scripts/fuzz.sh into build/fuzz and run
-# for 10 s each; skipped (exit 77) when clang++ is not installed. scripts/fuzz.sh 600 fuzzes longer.
-add_test(NAME fuzz_build COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh 0)
-set_tests_properties(fuzz_build PROPERTIES FIXTURES_SETUP pzt_fuzz SKIP_RETURN_CODE 77
-  TIMEOUT 1500 ENVIRONMENT PZT_FUZZ_BUILD_DIR=${PROJECT_BINARY_DIR}/fuzz)
-foreach(target fuzz_log_reader fuzz_json_readers fuzz_runs_csv fuzz_options fuzz_suite_file
-               fuzz_check_readers)
-  add_test(NAME ${target} COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh 10 ${target})
-  set_tests_properties(${target} PROPERTIES FIXTURES_REQUIRED pzt_fuzz SKIP_RETURN_CODE 77
-    TIMEOUT 300 ENVIRONMENT PZT_FUZZ_BUILD_DIR=${PROJECT_BINARY_DIR}/fuzz)
+# The fuzz targets (tests/fuzz) replay their committed seeds in the regular build: each target's
+# LLVMFuzzerTestOneInput, built with g++ and linked with replay_main.cpp, must keep its contract
+# on every seed. The fuzzing itself (clang, libFuzzer, ASan, UBSan) is scripts/fuzz.sh, outside
+# CTest: its build of the instrumented readers is cached in build/fuzz.
+foreach(pair fuzz_log_reader:log fuzz_json_readers:json fuzz_runs_csv:runs fuzz_options:options
+             fuzz_suite_file:suite fuzz_check_readers:check)
+  string(REPLACE ":" ";" pair ${pair})
+  list(GET pair 0 target)
+  list(GET pair 1 seeds)
+  add_executable(${target}_replay fuzz/${target}.cpp fuzz/replay_main.cpp)
+  target_link_libraries(${target}_replay PRIVATE pzt::commands pzt_warnings)
+  target_include_directories(${target}_replay PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/fuzz)
+  add_test(NAME ${target}_replay
+           COMMAND ${target}_replay ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/seeds/${seeds})
+  set_tests_properties(${target}_replay PROPERTIES ENVIRONMENT TMPDIR=${CMAKE_CURRENT_BINARY_DIR})
 endforeach()
 
 # The installed CMake package, used by an outside project (tests/package/check.sh).

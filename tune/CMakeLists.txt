@@ -25,7 +25,7 @@ pzt_add_library(pzt_tune pzt::tune
     src/ipopt_tuner.cpp
     src/pagmo_tuner.cpp
     src/observer_pid_problem.cpp
-    src/thesis_flow.cpp
-  PUBLIC pzt::core Threads::Threads
+    src/gains_file.cpp
+  PUBLIC pzt::core pzt::io Threads::Threads
   PRIVATE NLopt::nlopt PkgConfig::IPOPT Ceres::ceres Pagmo::pagmo
 )

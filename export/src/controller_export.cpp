@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "pzt/core/errors.hpp"
-#include "pzt/core/json_io.hpp"
+#include "pzt/io/json_io.hpp"
 #include "render.hpp"
 
 namespace pzt {

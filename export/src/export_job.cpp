@@ -6,7 +6,8 @@
 #include <sstream>
 
 #include "pzt/core/errors.hpp"
-#include "pzt/core/json_io.hpp"
+#include "pzt/io/json_io.hpp"
+#include "pzt/io/signal_spec.hpp"
 
 namespace pzt {
 

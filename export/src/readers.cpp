@@ -7,8 +7,8 @@
 #include <regex>
 
 #include "pzt/core/errors.hpp"
-#include "pzt/core/json_io.hpp"
-#include "pzt/core/parse.hpp"
+#include "pzt/io/json_io.hpp"
+#include "pzt/io/parse.hpp"
 #include "render.hpp"
 
 namespace pzt::render {

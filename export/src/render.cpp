@@ -11,8 +11,8 @@
 
 #include "pzt/core/errors.hpp"
 #include "pzt/core/observer.hpp"
-#include "pzt/core/parse.hpp"
 #include "pzt/core/stage.hpp"
+#include "pzt/io/parse.hpp"
 
 namespace pzt::render {
 

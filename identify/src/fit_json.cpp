@@ -3,7 +3,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "pzt/core/json_io.hpp"
+#include "pzt/io/json_io.hpp"
 
 namespace pzt::identify {
 

@@ -4,8 +4,8 @@
 #include <sstream>
 
 #include "pzt/core/errors.hpp"
-#include "pzt/core/json_io.hpp"
-#include "pzt/core/parse.hpp"
+#include "pzt/io/json_io.hpp"
+#include "pzt/io/parse.hpp"
 
 namespace pzt::identify {
 

@@ -8,8 +8,8 @@
 #include <Eigen/Dense>
 
 #include "pzt/core/errors.hpp"
-#include "pzt/core/json_io.hpp"
 #include "pzt/identify/model_cost.hpp"
+#include "pzt/io/json_io.hpp"
 
 namespace pzt::identify {
 

@@ -7,8 +7,8 @@
 #include <sstream>
 
 #include "pzt/core/errors.hpp"
-#include "pzt/core/parse.hpp"
-#include "pzt/core/table.hpp"
+#include "pzt/io/parse.hpp"
+#include "pzt/io/table.hpp"
 
 namespace pzt::identify {
 

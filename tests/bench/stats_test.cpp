@@ -6,7 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "pzt/core/errors.hpp"
-#include "pzt/core/table.hpp"
+#include "pzt/io/table.hpp"
 #include "pzt/sweep/records.hpp"
 #include "pzt/sweep/stats.hpp"
 #include "pzt/sweep/summary.hpp"

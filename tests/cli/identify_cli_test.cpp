@@ -8,7 +8,7 @@
 
 #include <gtest/gtest.h>
 
-#include "pzt/core/json_io.hpp"
+#include "pzt/io/json_io.hpp"
 
 namespace {
 

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "pzt/core/errors.hpp"
+#include "pzt/io/signal_spec.hpp"
 
 namespace pzt {
 namespace {

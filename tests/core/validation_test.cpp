@@ -3,8 +3,8 @@
 #include <gtest/gtest.h>
 
 #include "pzt/core/errors.hpp"
-#include "pzt/core/json_io.hpp"
 #include "pzt/core/simulation.hpp"
+#include "pzt/io/json_io.hpp"
 
 namespace pzt {
 namespace {

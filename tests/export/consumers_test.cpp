@@ -17,9 +17,9 @@
 
 #include "pzt/core/errors.hpp"
 #include "pzt/core/sampled_data.hpp"
-#include "pzt/core/table.hpp"
 #include "pzt/export/controller_export.hpp"
 #include "pzt/export/verify.hpp"
+#include "pzt/io/table.hpp"
 #include "support/scratch_dir.hpp"
 
 namespace pzt {

@@ -10,8 +10,8 @@
 #include <gtest/gtest.h>
 
 #include "pzt/core/errors.hpp"
-#include "pzt/core/table.hpp"
 #include "pzt/export/controller_export.hpp"
+#include "pzt/io/table.hpp"
 #include "support/scratch_dir.hpp"
 
 namespace pzt {

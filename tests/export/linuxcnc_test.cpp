@@ -22,8 +22,8 @@
 
 #include "pzt/core/sampled_data.hpp"
 #include "pzt/core/stage.hpp"
-#include "pzt/core/table.hpp"
 #include "pzt/export/controller_export.hpp"
+#include "pzt/io/table.hpp"
 #include "support/scratch_dir.hpp"
 
 namespace pzt {

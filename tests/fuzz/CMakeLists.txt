@@ -18,7 +18,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Ceres 2.0 REQUIRED)
 find_package(yaml-cpp REQUIRED)  # export --check reads YAML back
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)  # .mat logs (core/src/mat_table.cpp)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)  # .mat logs (io/src/mat_table.cpp)
 
 # Coverage for libFuzzer, and the sanitizers that turn silent corruption into a finding.
 set(PZT_FUZZ_FLAGS -g -O1 -fno-omit-frame-pointer -fsanitize=address,undefined
@@ -27,25 +27,28 @@ set(PZT_FUZZ_FLAGS -g -O1 -fno-omit-frame-pointer -fsanitize=address,undefined
 # The reader sources, instrumented; the rest of the kernel they link against (the simulation
 # behind a few names) is built plainly and unoptimised, which keeps the build short.
 set(PZT_READER_SOURCES
-  ${PZT_ROOT}/core/src/table.cpp
-  ${PZT_ROOT}/core/src/parse.cpp
-  ${PZT_ROOT}/core/src/json_io.cpp
+  ${PZT_ROOT}/io/src/table.cpp
+  ${PZT_ROOT}/io/src/parse.cpp
+  ${PZT_ROOT}/io/src/json_io.cpp
   ${PZT_ROOT}/core/src/stage.cpp
   ${PZT_ROOT}/core/src/indices.cpp
   ${PZT_ROOT}/identify/src/stage_log.cpp
   ${PZT_ROOT}/identify/src/parameter_spec.cpp
-  ${PZT_ROOT}/bench/sweep/records.cpp
-  ${PZT_ROOT}/bench/sweep/stats.cpp
-  ${PZT_ROOT}/bench/sweep/suite.cpp
+  ${PZT_ROOT}/sweep/src/records.cpp
+  ${PZT_ROOT}/sweep/src/stats.cpp
+  ${PZT_ROOT}/sweep/src/suite.cpp
   ${PZT_ROOT}/export/src/controller_export.cpp
   ${PZT_ROOT}/export/src/render.cpp
   ${PZT_ROOT}/cli/option_checks.cpp)
 file(GLOB PZT_CORE_SOURCES CONFIGURE_DEPENDS "${PZT_ROOT}/core/src/*.cpp"
+     "${PZT_ROOT}/io/src/*.cpp" "${PZT_ROOT}/models/src/*.cpp"
      "${PZT_ROOT}/identify/src/*.cpp" "${PZT_ROOT}/export/src/*.cpp")
-list(APPEND PZT_CORE_SOURCES ${PZT_ROOT}/bench/sweep/summary.cpp)
+list(APPEND PZT_CORE_SOURCES ${PZT_ROOT}/tune/src/gains_file.cpp)
+list(APPEND PZT_CORE_SOURCES ${PZT_ROOT}/sweep/src/summary.cpp)
 list(REMOVE_ITEM PZT_CORE_SOURCES ${PZT_READER_SOURCES})
-set(PZT_INCLUDES ${PZT_ROOT}/core/include ${PZT_ROOT}/identify/include ${PZT_ROOT}/tune/include
-                 ${PZT_ROOT}/bench/sweep/include ${PZT_ROOT}/export/include
+set(PZT_INCLUDES ${PZT_ROOT}/core/include ${PZT_ROOT}/io/include ${PZT_ROOT}/models/include
+                 ${PZT_ROOT}/identify/include ${PZT_ROOT}/tune/include
+                 ${PZT_ROOT}/sweep/include ${PZT_ROOT}/export/include
                  ${PZT_ROOT}/export/src ${PZT_ROOT}/cli)
 
 add_library(pzt_fuzz_kernel STATIC ${PZT_CORE_SOURCES})

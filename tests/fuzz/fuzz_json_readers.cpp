@@ -6,8 +6,8 @@
 
 #include "fuzz_input.hpp"
 #include "pzt/core/errors.hpp"
-#include "pzt/core/json_io.hpp"
 #include "pzt/identify/parameter_spec.hpp"
+#include "pzt/io/json_io.hpp"
 #include "pzt/sweep/records.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -6,8 +6,8 @@
 
 #include "fuzz_input.hpp"
 #include "pzt/core/errors.hpp"
-#include "pzt/core/table.hpp"
 #include "pzt/identify/stage_log.hpp"
+#include "pzt/io/table.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string path = pzt::fuzz::WriteInput(data, size, ".csv");

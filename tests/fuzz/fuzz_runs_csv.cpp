@@ -6,7 +6,7 @@
 
 #include "fuzz_input.hpp"
 #include "pzt/core/errors.hpp"
-#include "pzt/core/table.hpp"
+#include "pzt/io/table.hpp"
 #include "pzt/sweep/records.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -10,13 +10,13 @@
 #include <random>
 #include <string>
 
-#include "pzt/core/band_limited_input.hpp"
-#include "pzt/core/bouc_wen_oscillator.hpp"
-#include "pzt/core/table.hpp"
 #include "pzt/identify/bouc_wen_oscillator_model.hpp"
 #include "pzt/identify/identify.hpp"
 #include "pzt/identify/model_cost.hpp"
 #include "pzt/identify/periodic_validation.hpp"
+#include "pzt/io/table.hpp"
+#include "pzt/models/band_limited_input.hpp"
+#include "pzt/models/bouc_wen_oscillator.hpp"
 
 namespace pzt::identify {
 namespace {

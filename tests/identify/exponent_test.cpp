@@ -10,7 +10,7 @@
 
 #include "identify_test_util.hpp"
 #include "pzt/core/hysteresis.hpp"
-#include "pzt/identify/piezo_stage_system.hpp"
+#include "pzt/models/piezo_stage_system.hpp"
 
 namespace pzt::identify {
 namespace {

@@ -6,9 +6,9 @@
 
 #include <gtest/gtest.h>
 
-#include "pzt/identify/generate.hpp"
 #include "pzt/identify/identify.hpp"
 #include "pzt/identify/piezo_stage.hpp"
+#include "pzt/identify/testing/generate.hpp"
 
 namespace pzt::identify::testing {
 

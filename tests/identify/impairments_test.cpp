@@ -5,8 +5,8 @@
 #include <gtest/gtest.h>
 
 #include "pzt/identify/identify.hpp"
-#include "pzt/identify/impairments.hpp"
 #include "pzt/identify/noise_model.hpp"
+#include "pzt/identify/testing/impairments.hpp"
 
 namespace pzt::identify {
 namespace {

@@ -2,8 +2,8 @@
 
 #include <gtest/gtest.h>
 
-#include "pzt/core/bouc_wen_oscillator.hpp"
 #include "pzt/core/errors.hpp"
+#include "pzt/models/bouc_wen_oscillator.hpp"
 
 namespace pzt::identify {
 namespace {

@@ -9,7 +9,7 @@
 
 #include "pzt/identify/diagnostics.hpp"
 #include "pzt/identify/piezo_stage.hpp"
-#include "pzt/identify/truth_suite.hpp"
+#include "pzt/identify/testing/truth_suite.hpp"
 #include "pzt/identify/uncertainty.hpp"
 
 namespace pzt::identify {

@@ -9,7 +9,7 @@
 
 #include "pzt/core/signals.hpp"
 #include "pzt/core/simulation.hpp"
-#include "pzt/core/thesis.hpp"
+#include "pzt/thesis/thesis.hpp"
 #include "pzt/tune/pid_problem.hpp"
 #include "pzt/tune/pso.hpp"
 #include "pzt/tune/tuner.hpp"

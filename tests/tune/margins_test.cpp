@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "pzt/core/simulation.hpp"
+#include "pzt/io/signal_spec.hpp"
 #include "pzt/tune/loop_margins.hpp"
 #include "pzt/tune/pid_problem.hpp"
 

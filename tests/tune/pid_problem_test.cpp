@@ -5,10 +5,9 @@
 #include <gtest/gtest.h>
 
 #include "pzt/core/errors.hpp"
-#include "pzt/core/thesis.hpp"
+#include "pzt/thesis/thesis.hpp"
 #include "pzt/tune/ipopt_tuner.hpp"
 #include "pzt/tune/pid_problem.hpp"
-#include "pzt/tune/thesis_flow.hpp"
 #include "pzt/tune/tuner.hpp"
 #include "tune_test_util.hpp"
 
@@ -164,27 +163,6 @@ TEST(tune_PidProblem, InvalidOptionsNameTheField) {
   EXPECT_THROW(ParseGainBounds("0:300,0:300"), InvalidArgument);
   EXPECT_THROW(ParseGainBounds("0:300,5:1,0:0.1"), InvalidArgument);
   EXPECT_EQ(ParseGainBounds("0:300,0:300,0:0.1").upper[2], 0.1);
-}
-
-TEST(tune_ThesisFlow, RowsMatchTheThesisAndLocalTunersNeverLoseTheirStart) {
-  ThesisFlowOptions o;
-  o.comparison_tuners = {"nlopt:LN_BOBYQA"};
-  o.comparison_budget = 40;
-  const ThesisFlowResult r = RunThesisFlow(o);
-  ASSERT_EQ(r.rows.size(), ThesisStepTable().size());
-  ASSERT_EQ(r.comparison.size(), r.rows.size());
-  for (size_t i = 0; i < r.rows.size(); ++i) {
-    const auto& row = r.rows[i];
-    const StepRowResult reference = RunThesisStep(row.published.index, row.published.gains);
-    const double expected = reference.indices.Get(row.published.index);
-    EXPECT_NEAR(row.thesis_cost, expected, 5e-6 * expected);  // expcol against dp45, as above
-    EXPECT_NEAR(row.thesis_info.rise_time_0_90_s, reference.info.rise_time_0_90_s, 1e-9);
-    EXPECT_EQ(row.thesis_init.result.evaluations, 80);
-    EXPECT_EQ(row.uniform.result.evaluations, 80);
-    // The local tuner starts at the thesis gains, so it can only match or beat them.
-    EXPECT_LE(r.comparison[i].result.value, row.thesis_cost);
-    EXPECT_GE(r.comparison[i].improvement_pct(), 0.0);
-  }
 }
 
 }  // namespace

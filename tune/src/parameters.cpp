@@ -5,7 +5,7 @@
 #include <sstream>
 
 #include "pzt/core/errors.hpp"
-#include "pzt/core/parse.hpp"
+#include "pzt/io/parse.hpp"
 
 namespace pzt::tune {
 

@@ -9,7 +9,8 @@
 #include <type_traits>
 
 #include "pzt/core/errors.hpp"
-#include "pzt/core/parse.hpp"
+#include "pzt/io/parse.hpp"
+#include "pzt/io/signal_spec.hpp"
 
 namespace pzt::tune {
 

@@ -8,8 +8,8 @@
 #include <random>
 
 #include "pzt/core/errors.hpp"
-#include "pzt/core/json_io.hpp"
-#include "pzt/core/parse.hpp"
+#include "pzt/io/json_io.hpp"
+#include "pzt/io/parse.hpp"
 
 namespace pzt::tune {
 

@@ -8,6 +8,7 @@
 
 #include "pzt/core/errors.hpp"
 #include "pzt/core/hysteresis.hpp"
+#include "pzt/io/signal_spec.hpp"
 #include "pzt/tune/robust_problem.hpp"
 
 namespace pzt::tune {

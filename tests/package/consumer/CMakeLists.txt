@@ -8,5 +8,5 @@ set(PZT_WANTED_VERSION 0.1 CACHE STRING "the pzt version this project asks for")
 find_package(pzt ${PZT_WANTED_VERSION} REQUIRED)
 
 add_executable(pzt_consumer main.cpp)
-target_link_libraries(pzt_consumer PRIVATE pzt::core pzt::identify pzt::tune pzt::exporter)
+target_link_libraries(pzt_consumer PRIVATE pzt::core pzt::identify pzt::tune pzt::thesis pzt::exporter)
 target_compile_definitions(pzt_consumer PRIVATE PZT_INSTALLED_EXECUTABLE="${PZT_EXECUTABLE}")

@@ -4,9 +4,9 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "pzt/core/thesis.hpp"
 #include "pzt/export/controller_export.hpp"
 #include "pzt/identify/model.hpp"
+#include "pzt/thesis/thesis.hpp"
 #include "pzt/tune/tuner.hpp"
 
 namespace {
@@ -22,7 +22,7 @@ void Check(bool ok, const char* what) {
 
 int main() {
   // pzt::core: the thesis' 80 V hybrid step under its IAE gains, rise time within 2 % of the
-  // published one (the tolerance tests/core/thesis_test.cpp uses).
+  // published one (the tolerance tests/thesis/thesis_test.cpp uses).
   const pzt::PublishedStepRow& row = pzt::ThesisStepTable().front();
   const pzt::StepRowResult step = pzt::RunThesisStep(row.index, row.gains);
   const double rise_ms = step.info.rise_time_0_90_s * 1e3;

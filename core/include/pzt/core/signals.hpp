@@ -102,6 +102,9 @@ class ChirpSignal : public Signal {
   double amplitude_V_, f0_Hz_, f1_Hz_, duration_s_, offset_V_;
 };
 
+// A sampled input between its samples: linear interpolation, or held (a DAC's zero-order hold).
+enum class InputHold { kLinear, kZeroOrderHold };
+
 // Piecewise linear through logged samples (strictly increasing times); holds the first value
 // before the first sample and the last value after the last one. Every sample is a breakpoint.
 class SampledSignal : public Signal {
@@ -117,12 +120,5 @@ class SampledSignal : public Signal {
   std::vector<double> t_s_, values_;
   std::string source_;
 };
-
-// Builds a signal from a spec "kind:key=value,key=value", e.g. "step:amplitude=80",
-// "triangle:amplitude=80,frequency=1", "sine:amplitude=40,frequency=5,offset=40",
-// "multisine:amplitudes=10;5,frequencies=1;7", "chirp:amplitude=40,f0=0.5,f1=50,duration=2",
-// "sampled:file=log.csv,column=2". Unknown kinds or keys are errors that list the valid ones.
-SignalPtr ParseSignalSpec(const std::string& spec);
-std::string SignalSpecHelp();
 
 }  // namespace pzt

@@ -15,8 +15,8 @@
 
 #include "pzt/core/indices.hpp"
 #include "pzt/export/discrete.hpp"
-#include "pzt/export/gains_file.hpp"
 #include "pzt/export/targets.hpp"
+#include "pzt/tune/gains_file.hpp"
 
 namespace pzt {
 

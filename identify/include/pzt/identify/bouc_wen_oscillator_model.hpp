@@ -14,10 +14,10 @@
 #include <limits>
 #include <vector>
 
-#include "pzt/core/band_limited_input.hpp"
-#include "pzt/core/bouc_wen_oscillator.hpp"
 #include "pzt/core/integrator.hpp"
 #include "pzt/identify/model.hpp"
+#include "pzt/models/band_limited_input.hpp"
+#include "pzt/models/bouc_wen_oscillator.hpp"
 
 namespace pzt::identify {
 

@@ -59,8 +59,7 @@ enum class InitialStateKind {
 };
 std::string InitialStateKindName(InitialStateKind kind);  // rest, zero-history, estimate
 
-// The input between samples: linear interpolation, or held (a DAC's zero-order hold).
-enum class InputHold { kLinear, kZeroOrderHold };
+// InputHold (pzt/core/signals.hpp): linear between samples, or a DAC's zero-order hold.
 InputHold ParseInputHold(const std::string& name);  // linear|zoh
 std::string InputHoldName(InputHold hold);
 

@@ -15,7 +15,7 @@
 #include "pzt/core/integrator.hpp"
 #include "pzt/core/stage.hpp"
 #include "pzt/identify/model.hpp"
-#include "pzt/identify/piezo_stage_system.hpp"
+#include "pzt/models/piezo_stage_system.hpp"
 
 namespace pzt::identify {
 
