@@ -2,7 +2,7 @@
 // hybrid 80 V step; its MATLAB/Simulink run took ~155 s) and a 40-particle swarm on 1 and 2
 // threads, which shows what batch evaluation buys; the _Full variants run without early
 // abandonment (the baseline of its speed-up, in the same process). Each reports its evaluations and
-// best cost, so a faster run that searches less is visible. Figures: docs/tune.md.
+// best cost, so a faster run that searches less is visible. Figures: notes/tune.md.
 
 #include <benchmark/benchmark.h>
 

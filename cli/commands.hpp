@@ -1,5 +1,7 @@
 #pragma once
-// Each subcommand lives in its own cmd_*.cpp and registers itself with one line in main.cpp.
+// Each subcommand lives in its own cmd_*.cpp; RegisterCommands (actions.cpp) adds them all to
+// the program, whose main.cpp only calls it.
+// TODO(lead-arch): point to the subcommand recipe in docs/architecture.md.
 
 #include <functional>
 #include <ostream>

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# Reruns the fit-time figures of docs/boucwen.md: the Bouc-Wen oscillator's whole fit of the
-# dynoNet training realisation (BM_OscillatorFit), one cost evaluation (residuals, Jacobian) and
-# the Jet simulation inside it, now (fixed-step RK4, Jets of the 6 parameters) against what the
-# fit used before (adaptive Dormand-Prince at 1e-8, Jets of 12 slots), in the same run.
+# Reruns the fit-time figures of docs/boucwen.md and notes/boucwen.md: the Bouc-Wen oscillator's
+# whole fit of the dynoNet training realisation (BM_OscillatorFit), one cost evaluation (residuals,
+# Jacobian) and the Jet simulation inside it, now (fixed-step RK4, Jets of the 6 parameters)
+# against what the fit used before (adaptive Dormand-Prince at 1e-8, Jets of 12 slots), in the same
+# run.
 # 3 repetitions, medians of CPU time, with the machine.
 # Usage: bash scripts/boucwen_benchmarks.sh [BUILD_DIR]   (default build; needs its
 # pzt_benchmarks: cmake --build build --target pzt_benchmarks)

@@ -3,7 +3,7 @@
 # (scripts/identify_suite.sh) refitted from the truth on DRAWS fresh noise draws each (the same
 # excitation), counting how often the marginal ci95 and the simultaneous (Bonferroni) interval
 # of each identifiable parameter contain the truth, and how often all six do at once
-# (docs/identify.md, "Acceptance on generated truth").
+# (notes/identify-measurements.md, "Acceptance on generated truth").
 #
 #   scripts/identify_coverage.sh [CASES] [DRAWS] [SEED]
 #

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# Interval coverage of `pzt identify` under coloured noise (docs/identify.md, "Noise model"):
-# fits started at the truth of impairment-suite logs (identify/include/pzt/identify/
-# impairments.hpp; a random stage and excitation per draw) with filtered, 1/f or hum noise,
-# counting how often the marginal and simultaneous 95 % intervals contain the truth.
+# Interval coverage of `pzt identify` under coloured noise (notes/identify-measurements.md,
+# "Impairments"): fits started at the truth of impairment-suite logs
+# (identify/include/pzt/identify/impairments.hpp; a random stage and excitation per draw) with
+# filtered, 1/f or hum noise, counting how often the marginal and simultaneous 95 % intervals
+# contain the truth.
 #
 #   scripts/identify_coverage_coloured.sh [DRAWS] [SEED] [IMPAIRMENTS]
 #

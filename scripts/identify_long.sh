@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
-# Long logs (docs/identify.md "Long logs", docs/benchmarks.md): the default `pzt identify` on
-# the thesis triangle at 10 kHz with 10 nm noise for each SAMPLES given (default 1000001),
-# printed as markdown rows: CPU seconds (user + system) and peak RSS (/usr/bin/time), bytes per
-# sample, the fit's RMSE and d. With PZT_BASE set, the same for that binary in the same session
-# (the two alternated), for a before/after table.
+# Long logs (docs/identify.md "Long logs", notes/identify-measurements.md): the default `pzt
+# identify` on the thesis triangle at 10 kHz with 10 nm noise for each SAMPLES given (default
+# 1000001), printed as markdown rows: CPU seconds (user + system) and peak RSS (/usr/bin/time),
+# bytes per sample, the fit's RMSE and d. With PZT_BASE set, the same for that binary in the same
+# session (the two alternated), for a before/after table.
 # Usage: bash scripts/identify_long.sh [SAMPLES...] [-- extra pzt identify options...]
 # Env: PZT (default build/pzt), PZT_BASE (optional), MAKE_LOGS (default
 #      build/pzt_make_identify_logs), LONG_LOG_DIR (default a temporary directory).

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The PI P-885.91 table of docs/identify.md ("Measured data"): the documented command (no
-# --multistart) with the exponent n fixed at 1 (the default) and with `--free n`, each printed
+# The PI P-885.91 table of notes/identify-measurements.md ("PI P-885.91"): the documented command
+# (no --multistart) with the exponent n fixed at 1 (the default) and with `--free n`, each printed
 # as a markdown row with its fit-log and validation RMSE, n, the linear model's figures from the
 # same fit.json, and the CPU time of the run (user + system, /usr/bin/time).
 # Usage: bash scripts/identify_pi.sh [extra pzt identify options...]

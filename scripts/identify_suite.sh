@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # The generated-truth acceptance suite of `pzt identify` (identify/include/pzt/identify/
-# truth_suite.hpp; docs/identify.md, "Acceptance on generated truth"): random stage parameters,
-# four excitations, starts at rest / zero-history / a window cut mid-motion, 10 kHz and 2 kHz,
-# held (ZOH) inputs, delays, drifts and sensor offsets, each fitted by the default command and
-# judged against the truth. Prints one line per case and the verdict; exits 0 when at least
+# truth_suite.hpp; notes/identify-measurements.md, "Acceptance on generated truth"): random stage
+# parameters, four excitations, starts at rest / zero-history / a window cut mid-motion, 10 kHz and
+# 2 kHz, held (ZOH) inputs, delays, drifts and sensor offsets, each fitted by the default command
+# and judged against the truth. Prints one line per case and the verdict; exits 0 when at least
 # 95 % of the fits are right and none is confidently wrong.
 #
 #   scripts/identify_suite.sh [CASES] [SEED] [-- extra pzt_identify_suite options]

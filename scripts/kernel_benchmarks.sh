@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Reruns the kernel table of docs/benchmarks.md: the kernel benchmarks, 5 repetitions, medians
+# Reruns the kernel table of notes/benchmarks.md: the kernel benchmarks, 5 repetitions, medians
 # of CPU time, with the machine. Usage: bash scripts/kernel_benchmarks.sh [BUILD_DIR]
 # (default build; configures and builds pzt_benchmarks there if needed).
 set -euo pipefail

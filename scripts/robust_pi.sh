@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Robust tuning on the PI P-885.91 stage as fitted (datasets/piezo-pi-p885/fit.json, with its
-# standard errors and correlation): the same tuner and budget minimising the nominal cost and
-# the mean, worst and CVaR over N plants drawn from the fit, each result checked on a fresh
-# draw of M plants (another seed). Prints the markdown table of docs/tune.md#robust-tuning.
+# standard errors and correlation): the same tuner and budget minimising the nominal cost and the
+# mean, worst and CVaR over N plants drawn from the fit, each result checked on a fresh draw of M
+# plants (another seed). Prints the markdown table of docs/tune.md#robust-tuning---robust-n.
 # Usage: bash scripts/robust_pi.sh [N=16] [M=40]
 # Env: PZT (default build/pzt), TUNER (default nlopt:LN_BOBYQA), BUDGET (default 300).
 set -euo pipefail

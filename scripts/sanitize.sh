@@ -6,7 +6,7 @@
 # test that caused it. Usage:
 #   scripts/sanitize.sh [CTEST_ARGS...]     e.g. scripts/sanitize.sh -R '^Thesis'
 #   PZT_SANITIZE_TARGETS="core_tests" scripts/sanitize.sh    build (and test) only those targets
-# Build in build-sanitize/ (PZT_SANITIZE_BUILD_DIR). Duration: docs/usage.md#fuzzing-and-sanitizers.
+# Build in build-sanitize/ (PZT_SANITIZE_BUILD_DIR). Duration: notes/testing.md#sanitizers.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build="${PZT_SANITIZE_BUILD_DIR:-build-sanitize}"

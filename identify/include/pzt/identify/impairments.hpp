@@ -1,6 +1,6 @@
 #pragma once
-// The impairment suite of `pzt identify` (docs/identify.md, "Impairments"): logs generated
-// with known truth (10 kHz, 1 s, start at rest, a random stage per draw as in the
+// The impairment suite of `pzt identify` (notes/identify-measurements.md, "Impairments"):
+// logs generated with known truth (10 kHz, 1 s, start at rest, a random stage per draw as in the
 // generated-truth suite, 10 nm white noise unless the impairment replaces it) with one of the
 // things real sensors and stacks do to a log: coloured noise, 1/f, quantisation, hum, spikes,
 // drift, delay, creep, clipping, jittered, dropped or missing rows. Each fit (the default

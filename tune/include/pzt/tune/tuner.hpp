@@ -1,7 +1,6 @@
 #pragma once
 // The one interface every tuner implements, and the registry that finds tuners by name.
-// Adding a tuner is one file (its options, its loop, a MakeX factory) and one line in
-// registry.cpp; the conformance tests and the CLI pick it up from the registry.
+// TODO(lead-arch): point to the tuner recipe, with its measured places, in docs/architecture.md.
 
 #include <functional>
 #include <map>
