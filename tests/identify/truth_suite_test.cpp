@@ -42,8 +42,8 @@ INSTANTIATE_TEST_SUITE_P(Seeded, identify_TruthSuite, ::testing::Values(1, 9, 11
 
 // The global search is skipped only when the default start's fit leaves white noise. Case 28
 // (a triangle from zero history, a 2-sample delay) is the suite's trap: the default start alone
-// ends in a local minimum with m/k 4.4x the truth's at 1.07x the noise, below the 1.1 that
-// withholds intervals; both halves of the white test reject it. (The fit here runs to
+// ends in a local minimum with m/k 4.4x the truth's at 1.07x the noise, an RMSE that alone
+// looks explained; both halves of the white test reject it. (The fit here runs to
 // convergence; the probe that decides the skip stops at 30 iterations, at no lower a cost.)
 TEST(identify_TruthSuite, ALocalMinimumNearTheNoiseIsNotTakenForWhiteNoise) {
   const SuiteCase c = MakeSuiteCase(28, kSuiteSeed);
