@@ -1,6 +1,6 @@
 // pzt bench: tuners against one another at equal budgets of objective evaluations, many
 // seeded runs each (COCO style); `pzt bench merge` combines shard directories. The sweep
-// itself is pzt::sweep (bench/sweep); the plots live here because they go through plot.hpp.
+// itself is pzt::sweep (sweep/); the plots live here because they go through plot.hpp.
 
 #include <algorithm>
 #include <cmath>
