@@ -6,7 +6,7 @@
 #                                           fuzz_options fuzz_suite_file fuzz_check_readers
 # Exit 0 when nothing was found, 1 on a finding (the input is saved as
 # $PZT_FUZZ_BUILD_DIR/artifacts/TARGET-crash-*; rerun it with `BUILD/TARGET FILE`, then make it a
-# regression test), 77 when clang++ is not installed (CTest reports the test as skipped).
+# regression test), 77 when clang++ is not installed.
 # PZT_FUZZ_BUILD_DIR (default build/fuzz) holds the build and the growing corpus.
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -18,8 +18,7 @@ esac
 packages=(cmake g++ make pkg-config libeigen3-dev libceres-dev libnlopt-cxx-dev coinor-libipopt-dev
           libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev libyaml-cpp-dev libmatio-dev
           gnuplot-nox libpagmo-dev octave octave-control  # octave: the MATLAB export test
-          linuxcnc-uspace linuxcnc-uspace-dev python3-yaml python3-scipy  # export consumer tests
-          clang-14 libfuzzer-14-dev libclang-rt-14-dev)  # the fuzz tests (scripts/fuzz.sh)
+          linuxcnc-uspace linuxcnc-uspace-dev python3-yaml python3-scipy)  # export consumer tests
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -1,6 +1,6 @@
 # libFuzzer targets for pzt's readers, a project of its own so that only the code under fuzz is
-# built with clang's instrumentation. scripts/fuzz.sh configures, builds and runs it; CTest runs
-# it briefly (tests/CMakeLists.txt, fuzz_*).
+# built with clang's instrumentation. scripts/fuzz.sh configures, builds and runs it; CTest only
+# replays the seeds through the targets built plainly (tests/CMakeLists.txt, fuzz_*_replay).
 cmake_minimum_required(VERSION 3.18)
 project(pzt_fuzz LANGUAGES CXX)
 
