@@ -5,7 +5,9 @@ set(PZT_COMMAND_SOURCES
   actions.cpp
   option_checks.cpp
   output_policy.cpp
+  log_read_options.cpp
   loop_options.cpp
+  step_options.cpp
   plot.cpp
   cmd_simulate.cpp
   simulate_oscillator.cpp
@@ -21,6 +23,7 @@ set(PZT_COMMAND_SOURCES
   cmd_bench.cpp
   bench_suite.cpp
   bench_best.cpp
+  bench_plots.cpp
   tune_options.cpp
   tune_target.cpp
   tune_thesis.cpp

@@ -50,6 +50,10 @@ void SetAction(CLI::App* command, std::function<void()> action) {
   Actions()[command] = std::move(action);
 }
 
+void ForgetActions(const CLI::App& app) {
+  for (const CLI::App* sub : app.get_subcommands({})) Actions().erase(sub);
+}
+
 void RunSelected(CLI::App& app, bool nested) {
   for (CLI::App* sub : app.get_subcommands()) {
     auto it = Actions().find(sub);
@@ -92,9 +96,7 @@ void RunCommandLine(const std::vector<std::string>& args, std::ostream* out) {
   RegisterCommands(app);
   struct Forget {  // the actions registered above die with `app`
     CLI::App& app;
-    ~Forget() {
-      for (CLI::App* sub : app.get_subcommands({})) Actions().erase(sub);
-    }
+    ~Forget() { ForgetActions(app); }
   } forget{app};
   std::vector<std::string> reversed(args.rbegin(), args.rend());  // as CLI11 consumes them
   try {

@@ -62,6 +62,12 @@ std::vector<std::string> WriteBestGains(const std::string& dir,
 void WarnConvergedFarFromBest(const std::vector<sweep::RunRecord>& runs,
                               const sweep::BestKnown& best_known);
 
+// convergence.png and ecdf.png of the runs in dir (bench_plots.cpp); returns the files
+// written (none, with a warning, without gnuplot).
+std::vector<std::string> WriteBenchPlots(const std::string& dir,
+                                         const std::vector<sweep::RunRecord>& runs,
+                                         const sweep::SweepSettings& settings);
+
 // pzt bench --suite NAME (command: the bench command, to tell given options from defaults).
 void RunSuite(const BenchArgs& a, CLI::App* command);
 void ListSuites();

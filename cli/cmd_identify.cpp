@@ -8,15 +8,14 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "log_read_options.hpp"
 #include "plot.hpp"
 #include "pzt/core/errors.hpp"
 #include "pzt/core/json_io.hpp"
 #include "pzt/core/table.hpp"
-#include "pzt/identify/fit_json.hpp"
 #include "pzt/identify/identify.hpp"
-#include "pzt/identify/periodic_validation.hpp"
 #include "pzt/identify/piezo_stage.hpp"
-#include "pzt/identify/plausibility.hpp"
+#include "pzt/identify/workflow.hpp"
 
 namespace pzt::cli {
 
@@ -26,14 +25,12 @@ using namespace pzt::identify;
 
 struct IdentifyArgs {
   std::vector<std::string> logs, validate, validate_periodic;
-  LogReadOptions read;
-  GapOptions gaps;
-  std::string gap_handling = "split";
+  LogReadArgs log;
   std::vector<std::string> free, fix, bounds, start;
   std::string spec_file;
   std::string loss = "none";
   std::string model = kDefaultModel, initial_state = "auto", input_hold = "linear";
-  IdentifyOptions options;
+  IdentifyWorkflowOptions options;
   std::string out_json, report_dir;
   std::string max_memory = "available";
 };
@@ -111,7 +108,7 @@ void CheckMemory(const IdentifyArgs& a, const std::vector<StageLog>& logs,
   const double limit =
       available ? AvailableMemory_bytes() : ParseBytes(a.max_memory, "--max-memory");
   if (!(limit > 0)) return;  // unknown: nothing to check against
-  const double fit = IdentifyMemory_bytes(logs, spec, a.options);
+  const double fit = IdentifyMemory_bytes(logs, spec, a.options.fit);
   size_t samples = 0;
   double read = 0.0;
   for (const StageLog& log : logs) samples += log.size();
@@ -158,124 +155,43 @@ void Run(IdentifyArgs a) {
   // Ceres logs a rank-deficient covariance through glog as an error; the fit reports it in its
   // own words (rank_deficient, uncertainty_note), so glog stays quiet below fatal.
   FLAGS_minloglevel = google::GLOG_FATAL;
-  a.options.loss = ParseLossKind(a.loss);
-  a.options.initial_state = ParseInitialStateChoice(a.initial_state);
-  a.options.model.input_hold = ParseInputHold(a.input_hold);
-  a.options.progress_stream = &std::cerr;
-  a.options.Validate();
-  a.gaps.handling = ParseGapHandling(a.gap_handling);
-  a.gaps.min_segment_samples = a.read.min_samples;
-  a.gaps.Validate();
+  IdentifyWorkflowOptions& options = a.options;
+  options.fit.loss = ParseLossKind(a.loss);
+  options.fit.initial_state = ParseInitialStateChoice(a.initial_state);
+  options.fit.model.input_hold = ParseInputHold(a.input_hold);
+  options.fit.progress_stream = &std::cerr;
+  options.fit.Validate();
+  options.gaps = a.log.Gaps();
   const ParameterSpec spec = BuildSpec(a);
   // Every file is read and checked before the fit, so a bad validation log fails fast.
-  std::vector<StageLog> logs, validation;
-  for (const std::string& file : a.logs) logs.push_back(ReadStageLog(file, a.read));
-  for (const std::string& file : a.validate) validation.push_back(ReadStageLog(file, a.read));
-  std::vector<StageLog> periodic_logs;
-  for (const std::string& file : a.validate_periodic)
-    periodic_logs.push_back(ReadStageLog(file, a.read));
-  // Gaps: the fit logs as --gaps says; a prediction from the input alone cannot restart after
-  // a gap, so validation logs are only refused or noted.
-  // Gaps integrated through are warnings; split ones, notes.
-  std::vector<std::string> gap_notes, gap_warnings;
-  logs = HandleGaps(std::move(logs), a.gaps,
-                    a.gaps.handling == GapHandling::kIgnore ? &gap_warnings : &gap_notes);
-  GapOptions through = a.gaps;
-  if (through.handling == GapHandling::kSplit) {
-    through.handling = GapHandling::kIgnore;
-    through.ignored_because =
-        "a validation log is predicted from its input alone, so it is not split; --gaps refuse "
-        "refuses it";
-  }
-  for (auto* set : {&validation, &periodic_logs})
-    *set = HandleGaps(std::move(*set), through, &gap_warnings);
-  for (const auto* set : {&logs, &validation, &periodic_logs}) CheckInputUnits(*spec.model, *set);
-  for (const StageLog& log : logs)
-    if (a.options.skip_samples >= log.t_s.size())
-      throw InvalidArgument("--skip-samples " + std::to_string(a.options.skip_samples) +
-                            " is at or beyond the length of " + log.file + " (" +
-                            std::to_string(log.t_s.size()) + " samples): nothing is left to fit");
-  CheckMemory(a, logs, {&logs, &validation, &periodic_logs}, spec);
+  IdentifyLogs read;
+  for (const auto& [files, logs] : {std::pair{&a.logs, &read.fit},
+                                    {&a.validate, &read.validation},
+                                    {&a.validate_periodic, &read.periodic}})
+    for (const std::string& file : *files) logs->push_back(ReadStageLog(file, a.log.read));
+  const PreparedIdentifyLogs prepared = PrepareIdentifyLogs(std::move(read), *spec.model, options);
+  const IdentifyLogs& logs = prepared.logs;
+  CheckMemory(a, logs.fit, {&logs.fit, &logs.validation, &logs.periodic}, spec);
   if (!a.report_dir.empty() && !GnuplotAvailable())
     throw InvalidArgument("--report needs gnuplot, which is not installed (gnuplot-nox)");
   if (!a.report_dir.empty()) CreateOutputDirectory(a.report_dir, "--report");
 
-  IdentifyResult result = Identify(logs, spec, a.options);
-  const Model& model = *result.model;
-  result.linear = FitLinearBaseline(logs, validation);
-  const double delay_s = result.logs.front().delay_s;
-  std::vector<LogFit> validation_fits;
-  std::vector<std::vector<double>> validation_predictions(validation.size());
-  for (size_t v = 0; v < validation.size(); ++v) {
-    std::string reason;
-    const InitialStateKind kind = ChooseInitialState(
-        validation[v],
-        a.options.initial_state == InitialStateChoice::kEstimate ? InitialStateChoice::kAuto
-                                                                 : a.options.initial_state,
-        &reason);
-    validation_fits.push_back(EvaluateOnLog(model, result.values, validation[v], delay_s, kind,
-                                            result.model_options, &validation_predictions[v]));
-    validation_fits.back().initial_state_reason = reason;
-  }
-  std::vector<std::string>& warnings = result.diagnostics.warnings;
-  for (const std::string& w : gap_warnings) warnings.push_back(w);
-  for (const std::string& w : ValidationWarnings(result, spec, validation_fits))
-    warnings.push_back(w);
-  if (result.logs.front().rmse_m > result.linear.logs.front().rmse_m)
-    warnings.push_back(
-        "the fit is worse than the static linear model x = g u + offset (a local minimum); try "
-        "--multistart 10");
-  for (const std::string& w : ImplausibleUnitWarnings(*result.model, result.values, logs))
-    warnings.push_back(w);
-  nlohmann::json fit = FitToJson(result, validation_fits, a.options);
-  fit["validation_periodic"] = nlohmann::json::array();
-  for (const StageLog& log : periodic_logs) {
-    const PeriodicLogFit p = EvaluatePeriodicOnLog(model, result.values, log, result.model_options);
-    nlohmann::json entry = LogFitToJson(model, p.fit);
-    entry["warmup_periods"] = p.warmup_periods;
-    entry["period_change_m"] = p.period_change_m;
-    entry["periodic_converged"] = p.converged;
-    fit["validation_periodic"].push_back(entry);
-    if (!p.converged)
-      std::cerr << "pzt: warning: " << log.file << ": no periodic steady state after "
-                << p.warmup_periods << " warm-up periods (the last two differ by "
-                << p.period_change_m << " m RMS); its RMSE includes a transient\n";
-  }
-
-  fit["gaps"] = nlohmann::json::array();
-  for (const auto* list : {&gap_notes, &gap_warnings})
-    for (const std::string& text : *list) fit["gaps"].push_back(text);
-  for (const std::string& note : gap_notes) std::cerr << "pzt: note: " << note << "\n";
-  if (!result.identifiability_note.empty())
-    std::cerr << "pzt: note: " << result.identifiability_note << "\n";
-  for (const LogFit& f : result.logs)
-    std::cerr << "pzt: note: " << f.file << ": initial state "
-              << InitialStateKindName(f.initial_state) << " (" << f.initial_state_reason << ")\n";
-  std::cerr
-      << "pzt: note: RMSE / noise = " << result.diagnostics.rmse_over_noise << " (noise "
-      << result.diagnostics.noise_m
-      << " m, white-noise level from the residual's third differences: the top of the band)\n";
-  for (const LogFit& f : result.logs)
-    std::cerr << "pzt: note: " << f.file << ": noise model " << f.noise_model.Describe(1.0) << "\n";
-  for (const std::string& w : warnings) std::cerr << "pzt: warning: " << w << "\n";
+  const IdentifyWorkflowResult result = RunIdentifyWorkflow(prepared, spec, options);
+  for (const IdentifyMessage& m : result.summary.messages)
+    std::cerr << (m.kind == IdentifyMessage::Kind::kNote ? "pzt: note: " : "pzt: warning: ")
+              << m.text << "\n";
   if (!a.report_dir.empty()) {
-    for (size_t l = 0; l < logs.size(); ++l) {
-      const LogFit& f = result.logs[l];
-      std::vector<double> nuisance = {f.offset_m, f.drift_m_per_s, f.delay_s};
-      nuisance.insert(nuisance.end(), f.state0.begin(), f.state0.end());
-      PlotLog(a.report_dir + "/fit_" + std::to_string(l + 1) + ".png", "fit " + logs[l].file,
-              logs[l],
-              PredictOutput(model, result.values, logs[l], nuisance, f.initial_state,
-                            result.model_options),
-              model.InputUnit());
-    }
-    for (size_t v = 0; v < validation.size(); ++v)
+    const std::string unit = result.fit.model->InputUnit();
+    for (size_t l = 0; l < logs.fit.size(); ++l)
+      PlotLog(a.report_dir + "/fit_" + std::to_string(l + 1) + ".png", "fit " + logs.fit[l].file,
+              logs.fit[l], FitLogPrediction_m(result.fit, logs.fit[l], l), unit);
+    for (size_t v = 0; v < logs.validation.size(); ++v)
       PlotLog(a.report_dir + "/validation_" + std::to_string(v + 1) + ".png",
-              "validation " + validation[v].file, validation[v], validation_predictions[v],
-              model.InputUnit());
+              "validation " + logs.validation[v].file, logs.validation[v],
+              result.validation_predictions_m[v], unit);
   }
-  if (!a.out_json.empty()) WriteJsonFile(a.out_json, fit);
-  std::cout << fit.dump(2) << "\n";
+  if (!a.out_json.empty()) WriteJsonFile(a.out_json, result.fit_json);
+  std::cout << result.fit_json.dump(2) << "\n";
 }
 
 }  // namespace
@@ -314,37 +230,10 @@ void RegisterIdentify(CLI::App& app) {
                 "Input between samples: linear (a smooth input sampled fast enough) or zoh (a\n"
                 "DAC holding each sample until the next)")
       ->capture_default_str();
-  c->add_option("--skip-samples", args->options.skip_samples,
+  c->add_option("--skip-samples", args->options.fit.skip_samples,
                 "Simulate but do not fit the first N samples of every log (a transient)")
       ->capture_default_str();
-  c->add_option("--gaps", args->gap_handling,
-                "Time steps above --gap-factor times the median (lost rows, a paused\n"
-                "recording): split (fit the segments between gaps as separate logs sharing the\n"
-                "parameters, each after a gap with its own estimated initial state; segments\n"
-                "shorter than 20 samples are left out), refuse (exit 2 naming the file and\n"
-                "line), or ignore (integrate through, the input interpolated across the gap).\n"
-                "Validation logs are never split: split notes their gaps. fit.json \"gaps\"\n"
-                "says what was found and done")
-      ->capture_default_str();
-  c->add_option("--gap-factor", args->gaps.gap_factor,
-                "A time step above this many times the log's median step is a gap (5: up to\n"
-                "four consecutive dropped rows are integrated through)")
-      ->capture_default_str();
-  c->add_option("--time-col", args->read.time_column,
-                "Time column, header name or 1-based index (default: t_s, time, ...)");
-  c->add_option("--input-col", args->read.input_column,
-                "Voltage column (default: voltage_V, u_V, u, input, ...)");
-  c->add_option("--output-col", args->read.output_column,
-                "Displacement column (default: displacement_m, x_m, y, position, ...)");
-  c->add_option("--rate", args->read.rate_Hz, "Sample rate [Hz] of logs without a time column");
-  c->add_option("--time-unit", args->read.time_unit,
-                "s, ms or us (default: header suffix, else s)");
-  c->add_option("--input-unit", args->read.input_unit,
-                "V, mV or kV (a voltage: piezo-stage) or N, mN or kN (a force:\n"
-                "bouc-wen-oscillator); default: the header suffix (u_V, u_N), else the model's;\n"
-                "a log of the other quantity than the model's input is refused");
-  c->add_option("--output-unit", args->read.output_unit,
-                "m, mm, um or nm (default: header suffix, else m)");
+  AddLogReadOptions(c, &args->log);
   c->add_option("--free", args->free,
                 "Free these parameters (comma-separated, repeatable): m b k d alpha beta gamma\n"
                 "n (the Bouc-Wen exponent, fixed at 1 by default; bounded to [1, 4], slower to\n"
@@ -362,10 +251,10 @@ void RegisterIdentify(CLI::App& app) {
                 "{name: [lo, hi]}}, applied before the options above");
   c->add_option("--loss", args->loss, "Robust loss per sample: none, huber or cauchy")
       ->capture_default_str();
-  c->add_option("--loss-scale", args->options.loss_scale_m,
+  c->add_option("--loss-scale", args->options.fit.loss_scale_m,
                 "Residual [m] beyond which the robust loss down-weights a sample")
       ->capture_default_str();
-  c->add_option("--screening-starts", args->options.screening_starts,
+  c->add_option("--screening-starts", args->options.fit.screening_starts,
                 "Global search: this many seeded random starts besides the default one are\n"
                 "screened by a short fit on a decimated copy of the logs (under every initial\n"
                 "state --initial-state auto considers); the best two (and a window's default\n"
@@ -373,21 +262,21 @@ void RegisterIdentify(CLI::App& app) {
                 "default start's fit leaves a residual like white noise (fit.json\n"
                 "search_skipped; docs/identify.md). 0: the default start only")
       ->capture_default_str();
-  c->add_flag("--always-search", args->options.always_search,
+  c->add_flag("--always-search", args->options.fit.always_search,
               "Run the global search even when the default start's fit leaves a residual like\n"
               "white noise (the search then cannot do better than chance, but a local minimum\n"
               "within 1.5 % of the noise's RMSE on 10,000 samples, 3.5 % on 2,000, would pass\n"
               "the test)");
-  c->add_option("--multistart", args->options.multistart,
+  c->add_option("--multistart", args->options.fit.multistart,
                 "Extra full fits from random starts around the default start (after the\n"
                 "screened ones); the best fit wins. For hard cases; the screening is cheaper")
       ->capture_default_str();
-  c->add_option("--seed", args->options.seed,
+  c->add_option("--seed", args->options.fit.seed,
                 "Seed of the screening and multi-start draws (same seed, same fit)")
       ->capture_default_str();
-  c->add_option("--max-iterations", args->options.max_iterations, "Iterations per start")
+  c->add_option("--max-iterations", args->options.fit.max_iterations, "Iterations per start")
       ->capture_default_str();
-  c->add_option("--threads", args->options.threads, "Ceres threads")->capture_default_str();
+  c->add_option("--threads", args->options.fit.threads, "Ceres threads")->capture_default_str();
   c->add_option("--validate", args->validate,
                 "Simulate the fitted model on this log from its input alone (repeatable); its "
                 "offset is fitted, h0 = 0")

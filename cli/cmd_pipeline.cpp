@@ -7,8 +7,10 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "log_read_options.hpp"
 #include "pipeline.hpp"
 #include "pzt/core/errors.hpp"
+#include "step_options.hpp"
 
 namespace pzt::cli {
 
@@ -28,7 +30,8 @@ std::vector<std::pair<std::string, std::string>> GivenOptions(CLI::App* c) {
       continue;
     }
     // Files as absolute paths, so that the recipe reruns from anywhere.
-    const bool file = name == "logs" || name == "--validate";
+    const bool file =
+        name == "logs" || name == "--validate" || name == "--validate-periodic" || name == "--spec";
     for (const std::string& v : o->results())
       out.emplace_back(name, file ? std::filesystem::absolute(v).string() : v);
   }
@@ -85,73 +88,62 @@ void RegisterPipeline(CLI::App& app) {
                 "Rerun a recipe.yaml of an earlier run exactly (only --out may be given beside)");
   const char* read = "Reading the logs (as pzt identify)";
   c->add_option("--validate", a->validate, "Log(s) to validate the fit on")->group(read);
-  c->add_option("--time-col", a->time_col, "Time column (name or 1-based index)")->group(read);
-  c->add_option("--input-col", a->input_col, "Voltage column")->group(read);
-  c->add_option("--output-col", a->output_col, "Displacement column")->group(read);
-  c->add_option("--rate", a->rate_Hz, "Sample rate [Hz] of logs without a time column")
-      ->group(read);
-  c->add_option("--time-unit", a->time_unit, "Unit of the time column (s, ms, us)")->group(read);
-  c->add_option("--input-unit", a->input_unit, "Unit of the voltage column")->group(read);
-  c->add_option("--output-unit", a->output_unit, "Unit of the displacement column (m, um, ...)")
-      ->group(read);
-  const char* fit = "Identification (pzt identify's options)";
-  c->add_option("--multistart", a->multistart,
-                "Extra identification starts (0: identify's default, which searches globally "
-                "only when the default start's fit needs it)")
-      ->capture_default_str()
-      ->group(fit);
-  c->add_option("--free", a->free, "identify --free (repeatable)")->group(fit);
-  c->add_option("--fix", a->fix, "identify --fix name=value (repeatable)")->group(fit);
-  c->add_option("--fit-bounds", a->fit_bounds, "identify --bounds name=lo:hi (repeatable)")
-      ->group(fit);
-  c->add_option("--fit-initial-state", a->fit_initial_state,
-                "identify --initial-state: the stage's state at the start of the log")
-      ->group(fit);
-  const char* tune = "Tuning (pzt tune's options)";
+  AddLogReadOptions(c, &a->log, read);
+  // identify's flags that tune has too take "fit-".
+  auto identify = std::make_shared<StepOptions>(
+      c, StepOptions::Spec{RegisterIdentify,
+                           "identify",
+                           "Identification (pzt identify's options)",
+                           {"--out", "--report", "--model"},
+                           {{"--bounds", "--fit-bounds"},
+                            {"--initial-state", "--fit-initial-state"},
+                            {"--seed", "--fit-seed"},
+                            {"--threads", "--fit-threads"}}});
+  const char* tuning = "Tuning (pzt tune's options)";
   c->add_option("--scenario", a->scenario,
                 "Tuning and verification reference (default: a step to 80 % of the log's largest "
                 "input)")
-      ->group(tune);
+      ->group(tuning);
   c->add_option("--tuner", a->tuner, "Tuner (see pzt tune --help)")
       ->capture_default_str()
-      ->group(tune);
-  c->add_option("--index", a->index, "Index to minimise")->capture_default_str()->group(tune);
+      ->group(tuning);
+  c->add_option("--index", a->index, "Index to minimise")->capture_default_str()->group(tuning);
   c->add_option("--u-limit", a->u_limit, "Amplifier limits LO:HI [V] for tuning and export")
-      ->group(tune);
+      ->group(tuning);
   c->add_option("--bounds", a->gain_bounds,
                 "Gain bounds KP_LO:KP_HI,KI_LO:KI_HI,KD_LO:KD_HI (tune --bounds); gains that end "
                 "on an upper bound are retuned once with it widened 4x")
-      ->group(tune);
-  c->add_option("--budget", a->budget, "Tuning evaluations")->capture_default_str()->group(tune);
-  c->add_option("--seed", a->seed, "Tuning seed")->capture_default_str()->group(tune);
+      ->group(tuning);
+  c->add_option("--budget", a->budget, "Tuning evaluations")->capture_default_str()->group(tuning);
+  c->add_option("--seed", a->seed, "Tuning seed")->capture_default_str()->group(tuning);
   c->add_option("--robust", a->robust, "Tune over N plants drawn from the fit's uncertainty")
-      ->group(tune);
-  c->add_option("--max-overshoot", a->max_overshoot_pct, "Maximum overshoot [%]")->group(tune);
+      ->group(tuning);
+  c->add_option("--max-overshoot", a->max_overshoot_pct, "Maximum overshoot [%]")->group(tuning);
   c->add_option("--min-phase-margin", a->min_phase_margin_deg,
                 "Phase margin of the deployed loop at least this [deg]; a tuning constraint and "
                 "a gate")
       ->capture_default_str()
-      ->group(tune);
+      ->group(tuning);
   c->add_option("--max-sensitivity", a->max_sensitivity,
                 "Peak sensitivity Ms of the deployed loop at most this; a tuning constraint and "
                 "a gate")
       ->capture_default_str()
-      ->group(tune);
+      ->group(tuning);
   c->add_option("--max-crossover", a->max_crossover_rad_per_s,
                 "Gain crossover of the deployed loop at most this [rad/s]; 0: half the "
                 "identification log's Nyquist frequency (what the log can show)")
       ->capture_default_str()
-      ->group(tune);
+      ->group(tuning);
   c->add_option("--loop-initial-state", a->loop_initial_state,
                 "The stage when the first command arrives, in tuning and verification (tune "
                 "--initial-state): rest (at rest at 0 V) or first-command (h = 0 there)")
       ->capture_default_str()
       ->check(CLI::IsMember({"rest", "first-command"}))
-      ->group(tune);
+      ->group(tuning);
   c->add_option("--initial-state", *ambiguous,
                 "Refused: say --fit-initial-state (identify's) or "
                 "--loop-initial-state (tune's)")
-      ->group(tune);
+      ->group(tuning);
   const char* law = "The deployed law";
   c->add_option("--ts", a->ts_s, "Controller sample period [s]")->capture_default_str()->group(law);
   c->add_option("--target", a->target,
@@ -192,8 +184,16 @@ void RegisterPipeline(CLI::App& app) {
                 "The verified file's law at most this % worse than the law tuned")
       ->capture_default_str()
       ->group(gates);
+  // Every other option of tune's, but those the pipeline sets from the fit and the gates.
+  auto tune = std::make_shared<StepOptions>(
+      c, StepOptions::Spec{RegisterTune,
+                           "tune",
+                           "Tuning (pzt tune's options)",
+                           {"--out", "--plant", "--quiet", "--mode", "--gains",
+                            "--derivative-noise", "--max-ringing-pp"},
+                           {}});
   c->add_option("--out", a->out_dir, "Output directory")->required();
-  SetAction(c, [a, c, recipe, ambiguous] {
+  SetAction(c, [a, c, recipe, ambiguous, identify, tune] {
     if (!ambiguous->empty())
       throw InvalidArgument(
           "--initial-state is ambiguous in the pipeline: --fit-initial-state is identify's (the "
@@ -207,6 +207,8 @@ void RegisterPipeline(CLI::App& app) {
       return;
     }
     if (a->logs.empty()) throw InvalidArgument("give the stage log(s) to work on, or --recipe");
+    a->identify_arguments = identify->Arguments();
+    a->tune_arguments = tune->Arguments();
     const PipelineResult r = RunPipeline(*a, GivenOptions(c));
     std::cout << "pzt pipeline: report in " << r.report_file << "\n";
   });

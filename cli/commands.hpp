@@ -32,6 +32,9 @@ class UnusableResult : public std::runtime_error {
 // (output_policy.hpp) first; `nested`: a step of another command (RunCommandLine).
 void SetAction(CLI::App* command, std::function<void()> action);
 void RunSelected(CLI::App& app, bool nested = false);
+// Drops the actions of app's subcommands: a parser that dies before it runs (one built to run a
+// command line in this process, or to read a command's options).
+void ForgetActions(const CLI::App& app);
 
 // Every subcommand, as `pzt` offers them (CLI11 double options refuse nan, inf, 1e400).
 void RegisterCommands(CLI::App& app);

@@ -96,19 +96,10 @@ std::vector<std::string> IdentifyCommand(const PipelineOptions& a, const std::st
                                          const std::string& report_dir) {
   std::vector<std::string> c = {"identify"};
   c.insert(c.end(), a.logs.begin(), a.logs.end());
-  Add(&c, "--time-col", a.time_col);
-  Add(&c, "--input-col", a.input_col);
-  Add(&c, "--output-col", a.output_col);
-  Add(&c, "--input-unit", a.input_unit);
-  Add(&c, "--output-unit", a.output_unit);
-  Add(&c, "--time-unit", a.time_unit);
-  if (a.rate_Hz > 0) Add(&c, "--rate", Number(a.rate_Hz));
+  const std::vector<std::string> read = LogReadArguments(a.log);
+  c.insert(c.end(), read.begin(), read.end());
   for (const auto& v : a.validate) Add(&c, "--validate", v);
-  for (const auto& f : a.free) Add(&c, "--free", f);
-  for (const auto& f : a.fix) Add(&c, "--fix", f);
-  for (const auto& b : a.fit_bounds) Add(&c, "--bounds", b);
-  Add(&c, "--initial-state", a.fit_initial_state);
-  if (a.multistart > 0) Add(&c, "--multistart", std::to_string(a.multistart));
+  c.insert(c.end(), a.identify_arguments.begin(), a.identify_arguments.end());
   c.insert(c.end(), {"--out", fit, "--report", report_dir});
   return c;
 }
@@ -168,7 +159,6 @@ void PipelineOptions::Validate() const {
   ParseRosDistro(ros_distro);
   ParseLengthUnit(unit);
   ParseSampledStart(loop_initial_state);
-  if (multistart < 0) ThrowViolation("--multistart", multistart, ">= 0");
   if (budget <= 0) ThrowViolation("--budget", budget, "> 0");
   if (robust < 0) ThrowViolation("--robust", robust, ">= 0");
   if (tf_s < 0) ThrowViolation("--tf", tf_s, ">= 0");
@@ -247,6 +237,7 @@ PipelineResult RunPipeline(const PipelineOptions& a,
     if (std::isfinite(a.max_overshoot_pct)) Add(&t, "--max-overshoot", Number(a.max_overshoot_pct));
     Add(&t, "--bounds", bounds);
     if (a.robust > 0) Add(&t, "--robust", std::to_string(a.robust));
+    t.insert(t.end(), a.tune_arguments.begin(), a.tune_arguments.end());
     t.insert(t.end(), {"--scenario", scenario, "--budget", std::to_string(a.budget), "--seed",
                        std::to_string(a.seed), "--quiet", "--out", out});
     return t;

@@ -73,17 +73,7 @@ double Rmse(const nlohmann::json& entry) {
 
 }  // namespace
 
-identify::LogReadOptions LogReadOptionsOf(const PipelineOptions& a) {
-  identify::LogReadOptions o;
-  o.time_column = a.time_col;
-  o.input_column = a.input_col;
-  o.output_column = a.output_col;
-  o.input_unit = a.input_unit;
-  o.output_unit = a.output_unit;
-  o.time_unit = a.time_unit;
-  o.rate_Hz = a.rate_Hz;
-  return o;
-}
+identify::LogReadOptions LogReadOptionsOf(const PipelineOptions& a) { return a.log.read; }
 
 bool Refuses(const std::vector<GateVerdict>& verdicts) {
   return std::any_of(verdicts.begin(), verdicts.end(),

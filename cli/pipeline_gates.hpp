@@ -14,7 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "pipeline.hpp"
+#include "pipeline_options.hpp"
 #include "pzt/core/simulation.hpp"
 #include "pzt/identify/stage_log.hpp"
 #include "pzt/tune/loop_margins.hpp"

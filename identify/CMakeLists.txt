@@ -9,7 +9,10 @@ pzt_add_library(pzt_identify pzt::identify
     src/piezo_stage.cpp
     src/bouc_wen_oscillator_model.cpp
     src/periodic_validation.cpp
+    src/fit_types.cpp
+    src/log_prediction.cpp
     src/identify.cpp
+    src/workflow.cpp
     src/start_solver.cpp
     src/global_search.cpp
     src/best_fit.cpp

@@ -49,13 +49,14 @@ pzt_add_test(identify_tests
           identify/impairments_test.cpp
           identify/gaps_test.cpp
           identify/lab_log_test.cpp
+          identify/workflow_test.cpp
           cli/identify_cli_test.cpp
   LIBS pzt::identify)
 add_dependencies(identify_tests pzt)
 pzt_add_test(boucwen_identify_tests SOURCES identify/bouc_wen_model_test.cpp LIBS pzt::identify)
 pzt_add_test(export_tests SOURCES export/discrete_test.cpp export/formats_test.cpp export/gains_file_test.cpp export/consumers_test.cpp
           export/targets_test.cpp export/schema_test.cpp export/linuxcnc_test.cpp LIBS pzt::exporter yaml-cpp)
-pzt_add_test(bench_tests SOURCES bench/stats_test.cpp bench/sweep_test.cpp bench/cli_bench_test.cpp bench/suite_test.cpp LIBS pzt::sweep)
+pzt_add_test(bench_tests SOURCES bench/stats_test.cpp bench/sweep_test.cpp bench/sweep_checks_test.cpp bench/cli_bench_test.cpp bench/suite_test.cpp LIBS pzt::sweep)
 
 # The libFuzzer targets (tests/fuzz), built with clang by scripts/fuzz.sh into build/fuzz and run
 # for 10 s each; skipped (exit 77) when clang++ is not installed. scripts/fuzz.sh 600 fuzzes longer.

@@ -3,6 +3,7 @@ pzt_add_library(pzt_sweep pzt::sweep
   SOURCES
     stats.cpp
     records.cpp
+    plan.cpp
     runs_file.cpp
     summary.cpp
     sweep.cpp

@@ -17,7 +17,7 @@
 #include "pzt/core/errors.hpp"
 #include "pzt/tune/objective.hpp"
 
-#include "pzt/sweep/sweep.hpp"
+#include "pzt/sweep/plan.hpp"
 #include "pzt/tune/tuner.hpp"
 
 namespace pzt::sweep {

@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "pzt/sweep/plan.hpp"
 #include "pzt/sweep/records.hpp"
-#include "pzt/sweep/sweep.hpp"
 #include "pzt/tune/problem.hpp"
 
 namespace pzt::sweep {

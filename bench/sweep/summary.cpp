@@ -1,5 +1,6 @@
 #include "pzt/sweep/summary.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -219,6 +220,22 @@ std::vector<double> RuntimeEcdf(const std::vector<const RunRecord*>& runs, const
     ecdf.push_back(pairs == 0 ? 0.0 : static_cast<double>(reached) / static_cast<double>(pairs));
   }
   return ecdf;
+}
+
+double BestCost(const std::vector<RunRecord>& runs, IndexKind index, const BestKnown& best_known) {
+  const auto known = best_known.find(index);
+  double best = known == best_known.end() ? std::numeric_limits<double>::infinity() : known->second;
+  for (const auto& r : runs)
+    if (r.key.index == index) best = std::min(best, r.best_cost);
+  return best;
+}
+
+std::vector<std::string> TunersOf(const std::vector<RunRecord>& runs) {
+  std::vector<std::string> tuners;
+  for (const auto& r : runs)
+    if (std::find(tuners.begin(), tuners.end(), r.key.tuner) == tuners.end())
+      tuners.push_back(r.key.tuner);
+  return tuners;
 }
 
 }  // namespace pzt::sweep

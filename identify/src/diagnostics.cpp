@@ -4,7 +4,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "pzt/identify/identify.hpp"
+#include "pzt/identify/fit_types.hpp"
 
 namespace pzt::identify {
 

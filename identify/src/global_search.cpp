@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "pzt/core/errors.hpp"
+#include "pzt/identify/diagnostics.hpp"
 
 namespace pzt::identify::detail {
 

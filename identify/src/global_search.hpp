@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "pzt/identify/identify.hpp"
+#include "pzt/identify/log_prediction.hpp"
 #include "start_solver.hpp"
 
 namespace pzt::identify::detail {

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "pzt/core/errors.hpp"
+#include "pzt/identify/diagnostics.hpp"
 #include "pzt/identify/log_cost.hpp"
 #include "pzt/identify/model_cost.hpp"
 #include "pzt/identify/uncertainty.hpp"

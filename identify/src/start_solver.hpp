@@ -12,7 +12,7 @@
 
 #include <ceres/ceres.h>
 
-#include "pzt/identify/identify.hpp"
+#include "pzt/identify/log_prediction.hpp"
 
 namespace pzt::identify::detail {
 

@@ -3,6 +3,8 @@
 // step that fails.
 
 #include <filesystem>
+#include <map>
+#include <set>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -11,6 +13,7 @@
 #include "commands.hpp"
 #include "pipeline.hpp"
 #include "pzt/core/errors.hpp"
+#include "pzt/core/json_io.hpp"
 #include "support/scratch_dir.hpp"
 
 namespace pzt::cli {
@@ -75,6 +78,53 @@ TEST_F(RunPipelineTest, AFailingStepIsNamed) {
         << e.what();
     EXPECT_NE(std::string(e.what()).find("missing.csv"), std::string::npos) << e.what();
   }
+}
+
+// Every option of pzt identify and pzt tune is the pipeline's too (under its own name where
+// the two steps share a flag), but those the pipeline sets itself.
+TEST(PipelineOptions, OfferEveryOptionOfItsSteps) {
+  CLI::App app;
+  RegisterCommands(app);
+  const CLI::App* pipeline = app.get_subcommand("pipeline");
+  const std::map<std::string, std::set<std::string>> set_by_the_pipeline = {
+      {"identify", {"--out", "--report", "--model", "--force", "--help"}},
+      {"tune",
+       {"--out", "--plant", "--quiet", "--mode", "--gains", "--derivative-noise",
+        "--max-ringing-pp", "--force", "--help"}}};
+  const std::map<std::string, std::string> identify_renamed = {
+      {"--bounds", "--fit-bounds"},
+      {"--initial-state", "--fit-initial-state"},
+      {"--seed", "--fit-seed"},
+      {"--threads", "--fit-threads"}};
+  for (const auto& [step, skipped] : set_by_the_pipeline)
+    for (const CLI::Option* o : app.get_subcommand(step)->get_options()) {
+      if (!o->nonpositional() || skipped.count(o->get_name())) continue;
+      std::string name = o->get_name();
+      if (step == "identify" && identify_renamed.count(name)) name = identify_renamed.at(name);
+      EXPECT_NE(pipeline->get_option_no_throw(name), nullptr) << step << " " << o->get_name();
+    }
+  ForgetActions(app);
+}
+
+// Options the pipeline once dropped reach their steps: identify's robust loss is in the fit
+// it writes, and tune refuses a --max-du-rms that is not > 0 on a command line that carries
+// --sensor-quantum too.
+TEST_F(RunPipelineTest, PassesStepOptionsOnAsGiven) {
+  const std::string log = std::string(PZT_SOURCE_DIR) + "/datasets/generated/triangle.csv";
+  try {
+    RunCommandLine({"pipeline", log, "--loss", "huber", "--loss-scale", "3e-8",
+                    "--screening-starts", "0", "--max-du-rms", "-1", "--sensor-quantum", "1e-9",
+                    "--budget", "10", "--out", Path("run")});
+    ADD_FAILURE() << "no error";
+  } catch (const InvalidArgument& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("pipeline step 'tune"), std::string::npos) << what;
+    EXPECT_NE(what.find("--max-du-rms -1"), std::string::npos) << what;
+    EXPECT_NE(what.find("--sensor-quantum 1e-9"), std::string::npos) << what;
+  }
+  const nlohmann::json fit = ReadJsonFile(Path("run/fit.json"));
+  EXPECT_EQ(fit["loss"]["kind"], "huber");
+  EXPECT_EQ(fit["loss"]["scale_m"].get<double>(), 3e-8);
 }
 
 }  // namespace

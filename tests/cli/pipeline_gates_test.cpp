@@ -89,7 +89,7 @@ TEST_F(PipelineGates, TimeInMillisecondsIsRefusedUntilTheUnitIsGiven) {
   const std::string log = Log("lab.csv", "Time,voltage_V,displacement_m", 1e3);
   EXPECT_TRUE(Refused(Options(log, "bare"), "units"));
   PipelineOptions o = Options(log, "ms");
-  o.time_unit = "ms";
+  o.log.read.time_unit = "ms";
   EXPECT_FALSE(Refused(o, "units"));
 }
 

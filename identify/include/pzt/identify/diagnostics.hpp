@@ -9,20 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "pzt/identify/model.hpp"
+#include "pzt/identify/fit_types.hpp"
 
 namespace pzt::identify {
-
-struct IdentifyResult;
-struct LogFit;
-struct ParameterSpec;
-struct Uncertainty;
-
-struct Diagnostics {
-  double noise_m = 0.0;          // pooled estimate over the fit logs
-  double rmse_over_noise = 0.0;  // pooled RMSE / noise: ~1 when the model explains the data
-  std::vector<std::string> warnings;
-};
 
 // The RMSE over the white-noise level beyond which a fit was once taken not to explain its
 // logs. It no longer gates anything: coloured noise (a filter, 1/f) reads far above it with a

@@ -5,7 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "pzt/identify/identify.hpp"
+#include "pzt/identify/fit_types.hpp"
 
 namespace pzt::identify {
 

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "pzt/core/periodic.hpp"
-#include "pzt/identify/identify.hpp"
+#include "pzt/identify/log_prediction.hpp"
 
 namespace pzt::identify {
 

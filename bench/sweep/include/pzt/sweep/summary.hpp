@@ -58,4 +58,9 @@ ConvergenceBand Convergence(const std::vector<const RunRecord*>& runs, long budg
 std::vector<double> RuntimeEcdf(const std::vector<const RunRecord*>& runs, const Targets& targets,
                                 long budget);
 
+// The lowest cost of index's runs, or its best known value when lower (+infinity: neither).
+double BestCost(const std::vector<RunRecord>& runs, IndexKind index, const BestKnown& best_known);
+// The tuners of the runs, in the order they first appear.
+std::vector<std::string> TunersOf(const std::vector<RunRecord>& runs);
+
 }  // namespace pzt::sweep

@@ -1,0 +1,71 @@
+#include "pzt/identify/fit_types.hpp"
+
+#include <cmath>
+
+#include "pzt/core/errors.hpp"
+
+namespace pzt::identify {
+
+LossKind ParseLossKind(const std::string& name) {
+  if (name == "none") return LossKind::kNone;
+  if (name == "huber") return LossKind::kHuber;
+  if (name == "cauchy") return LossKind::kCauchy;
+  throw InvalidArgument("unknown loss '" + name + "'; valid: none, huber, cauchy");
+}
+
+std::string LossKindName(LossKind kind) {
+  switch (kind) {
+    case LossKind::kHuber:
+      return "huber";
+    case LossKind::kCauchy:
+      return "cauchy";
+    case LossKind::kNone:
+      break;
+  }
+  return "none";
+}
+
+InitialStateChoice ParseInitialStateChoice(const std::string& name) {
+  for (InitialStateChoice c : {InitialStateChoice::kAuto, InitialStateChoice::kRest,
+                               InitialStateChoice::kZeroHistory, InitialStateChoice::kEstimate})
+    if (InitialStateChoiceName(c) == name) return c;
+  throw InvalidArgument("unknown --initial-state '" + name +
+                        "'; valid: auto, rest, zero-history, estimate");
+}
+
+std::string InitialStateChoiceName(InitialStateChoice choice) {
+  switch (choice) {
+    case InitialStateChoice::kAuto:
+      return "auto";
+    case InitialStateChoice::kRest:
+      return InitialStateKindName(InitialStateKind::kRest);
+    case InitialStateChoice::kZeroHistory:
+      return InitialStateKindName(InitialStateKind::kZeroHistory);
+    case InitialStateChoice::kEstimate:
+      return InitialStateKindName(InitialStateKind::kEstimate);
+  }
+  return "?";
+}
+
+void IdentifyOptions::Validate() const {
+  if (!(loss_scale_m > 0 && std::isfinite(loss_scale_m)))
+    ThrowViolation("IdentifyOptions::loss_scale_m", loss_scale_m, "loss_scale_m > 0");
+  if (multistart < 0) ThrowViolation("IdentifyOptions::multistart", multistart, ">= 0");
+  if (screening_starts < 0)
+    ThrowViolation("IdentifyOptions::screening_starts", screening_starts, ">= 0");
+  if (abandon_after_iterations < 0)
+    ThrowViolation("IdentifyOptions::abandon_after_iterations", abandon_after_iterations, ">= 0");
+  if (!(multistart_spread > 1))
+    ThrowViolation("IdentifyOptions::multistart_spread", multistart_spread, "> 1");
+  if (max_iterations < 0) ThrowViolation("IdentifyOptions::max_iterations", max_iterations, ">= 0");
+  if (!(function_tolerance >= 0))
+    ThrowViolation("IdentifyOptions::function_tolerance", function_tolerance, ">= 0");
+  if (!(parameter_tolerance >= 0))
+    ThrowViolation("IdentifyOptions::parameter_tolerance", parameter_tolerance, ">= 0");
+  if (!(gradient_tolerance >= 0))
+    ThrowViolation("IdentifyOptions::gradient_tolerance", gradient_tolerance, ">= 0");
+  if (threads < 1) ThrowViolation("IdentifyOptions::threads", threads, ">= 1");
+  model.Validate();
+}
+
+}  // namespace pzt::identify
