@@ -3,6 +3,7 @@
 # call them; the program is main.cpp alone.
 set(PZT_COMMAND_SOURCES
   actions.cpp
+  command_help.cpp
   option_checks.cpp
   output_policy.cpp
   log_read_options.cpp

@@ -286,17 +286,7 @@ void RegisterBench(CLI::App& app) {
   auto args = std::make_shared<BenchArgs>();
   auto merge_args = std::make_shared<MergeArgs>();
   args->objective.budget = 400;
-  CLI::App* c = app.add_subcommand(
-      "bench",
-      "Compare tuners on the PID objective the way COCO does: every (tuner, index, seed) run\n"
-      "gets the same budget of objective evaluations; targets per index are the best cost of\n"
-      "any run x (1 + 1e-1, 1e-2, 1e-3). Writes into --out: runs.csv (one row per run with\n"
-      "its history), summary.csv (median and IQR of the final cost, success rate and ERT per\n"
-      "target, median wall time), report.md, designs.csv (margins, Ms, bandwidth and overshoot of\n"
-      "every run's best point), convergence.png and ecdf.png. Rerunning into the\n"
-      "same directory skips the recorded runs; --shard K/N runs a slice, and\n"
-      "'pzt bench merge' combines slices. Local tuners start at a point drawn from the run's\n"
-      "seed; population tuners use --threads inside each run; --jobs runs go at once.");
+  CLI::App* c = app.add_subcommand("bench", CommandHelp("bench"));
   const std::vector<CLI::Option*> sweep_options = {
       c->add_option("--tuners", args->tuners, "Tuners, comma-separated: " + TunerList())
           ->delimiter(','),
@@ -329,10 +319,7 @@ void RegisterBench(CLI::App& app) {
   for (CLI::Option* option : sweep_options) option->capture_default_str()->group("Sweep");
   AddBenchObjectiveOptions(c, &args->objective, &args->observer_pole_range, &args->target);
 
-  CLI::App* m = c->add_subcommand(
-      "merge",
-      "Combine the directories of 'pzt bench --shard K/N' runs (same settings) into one\n"
-      "report, exactly as one run of the whole sweep would give.");
+  CLI::App* m = c->add_subcommand("merge", CommandHelp("bench merge"));
   m->add_option("dirs", merge_args->dirs, "Shard directories")
       ->required()
       ->check(CLI::ExistingDirectory);

@@ -6,6 +6,7 @@
 
 #include "commands.hpp"
 #include "loop_options.hpp"
+#include "option_group.hpp"
 #include "pzt/core/errors.hpp"
 #include "pzt/core/json_io.hpp"
 #include "pzt/core/table.hpp"
@@ -127,16 +128,8 @@ void Run(const ExportArgs& a, CLI::App* command) {
 
 void RegisterExport(CLI::App& app) {
   auto a = std::make_shared<ExportArgs>();
-  CLI::App* c = app.add_subcommand(
-      "export",
-      "Export tuned gains (gains.json of 'pzt tune') into a controller's config file, converted\n"
-      "to the controller's displacement unit and discretised at its sample time. --verify runs\n"
-      "the continuous plant under the exported discrete controller and compares it with the\n"
-      "continuous design. --check FILE reads an exported file back and prints its gains, limits,\n"
-      "anti-windup and derivative filter.\n"
-      "The limits, anti-windup and observer come from the gains file; flags replace them.\n"
-      "--verify runs the target's own law: ros2 = control_toolbox Pid + pid_controller, linuxcnc\n"
-      "= pid.c, the others = pzt's discrete controller.");
+  CLI::App* c = app.add_subcommand("export", CommandHelp("export"));
+  const OptionGroup options(c, "");
   c->add_option("--gains", a->gains_file, "Gains JSON with Kp, Ki, Kd (on the error in volts)");
   std::string formats;
   for (const ExportFormatInfo& f : ExportFormats())
@@ -147,27 +140,23 @@ void RegisterExport(CLI::App& app) {
   c->add_option("--check", a->check_file,
                 "Read an exported file back and print its gains, d, Ts, limits, anti-windup and "
                 "derivative filter (from the format's own fields)");
-  c->add_option("--ts", a->ts_s, "Controller sample period [s]")->capture_default_str();
-  c->add_option("--integral-method", a->integral_method,
-                "forward-euler, backward-euler or tustin (MATLAB IFormula)")
-      ->capture_default_str();
-  c->add_option("--derivative-method", a->derivative_method,
-                "forward-euler, backward-euler or tustin (MATLAB DFormula)")
-      ->capture_default_str();
+  options.Add("--ts", a->ts_s, "Controller sample period [s]");
+  options.Add("--integral-method", a->integral_method,
+              "forward-euler, backward-euler or tustin (MATLAB IFormula)");
+  options.Add("--derivative-method", a->derivative_method,
+              "forward-euler, backward-euler or tustin (MATLAB DFormula)");
   c->add_option("--tf", a->tf_s,
                 "Derivative filter time constant [s]; 0 = default Tf = Ts, with a warning");
-  c->add_option("--unit", a->unit,
-                "Controller's displacement unit: m, um, mm or inch (LinuxCNC machine units)")
-      ->capture_default_str();
-  c->add_option("--ros-distro", a->ros_distro,
-                "ROS 2 distribution of the ros2 file: humble, jazzy or kilted")
-      ->capture_default_str();
+  options.Add("--unit", a->unit,
+              "Controller's displacement unit: m, um, mm or inch (LinuxCNC machine units)");
+  options.Add("--ros-distro", a->ros_distro,
+              "ROS 2 distribution of the ros2 file: humble, jazzy or kilted");
   c->add_flag("--error-previous-target", a->error_previous_target,
               "linuxcnc: set pid.N.error-previous-target (error against the previous command, "
               "as motion's following error; one sample late)");
   c->add_flag("--computation-delay", a->computation_delay,
               "--verify: the command of a sample is applied one sample later");
-  c->add_option("--dof", a->dof, "Joint / dof name in the ros2 file")->capture_default_str();
+  options.Add("--dof", a->dof, "Joint / dof name in the ros2 file");
   c->add_option("--plant", a->plant_file,
                 "Stage parameters or fit.json (default: the gains file's plant, else the thesis')");
   c->add_option("--mode", a->mode,
@@ -185,13 +174,12 @@ void RegisterExport(CLI::App& app) {
   c->add_option("--scenario", a->scenario,
                 "Verification reference (default: the gains file's tuning scenario, else an 80 V "
                 "step); also the reference range the ros2 clamps hold for");
-  c->add_option("--t-end", a->t_end_s, "Verification horizon [s]")->capture_default_str();
-  c->add_option("--index", a->index, "Index compared by --verify")->capture_default_str();
-  c->add_option("--max-degradation", a->max_degradation_pct,
-                "--verify: exit 3 (the file is still written) when the index degrades by more "
-                "than this many percent under the target's law, or the loop is unstable; the "
-                "warning comes at 10 %")
-      ->capture_default_str();
+  options.Add("--t-end", a->t_end_s, "Verification horizon [s]");
+  options.Add("--index", a->index, "Index compared by --verify");
+  options.Add("--max-degradation", a->max_degradation_pct,
+              "--verify: exit 3 (the file is still written) when the index degrades by more "
+              "than this many percent under the target's law, or the loop is unstable; the "
+              "warning comes at 10 %");
   AddInitialStateOption(c, &a->initial_state, "");
   SetAction(c, [a, c] { Run(*a, c); });
 }

@@ -198,24 +198,7 @@ void Run(IdentifyArgs a) {
 
 void RegisterIdentify(CLI::App& app) {
   auto args = std::make_shared<IdentifyArgs>();
-  CLI::App* c = app.add_subcommand(
-      "identify",
-      "Fit a model (default the piezo stage: Bouc-Wen, docs/model.md#the-stage) to logs of applied "
-      "voltage "
-      "and\n"
-      "measured displacement by output-error least squares (Ceres, autodiff through the same\n"
-      "kernel simulate runs). Prints the fit as JSON; --out writes it, and\n"
-      "'pzt simulate --plant FIT.json' uses it as the plant.\n\n"
-      "Identifiability: from voltage and displacement only m/k and b/k are identifiable, so k is\n"
-      "fixed (3e5 N/m) unless you fix m or b instead; freeing all three is refused.\n"
-      "Free by default: m b d alpha beta gamma, and per log: offset (sensor zero) and h0 (the\n"
-      "hysteresis at the first sample). delay (output lag [s]) is fixed at 0 unless --free "
-      "delay.\n\n"
-      "Example (the PI P-885.91 data shipped in datasets/):\n"
-      "  pzt identify datasets/piezo-pi-p885/Model_Vi_Do.dat --input-col 1 --output-col 5\n"
-      "      --output-unit um --rate 200\n"
-      "      --validate datasets/piezo-pi-p885/Test_Vi_Do_Di.cols1-5.dat\n"
-      "      --out fit.json --report report/");
+  CLI::App* c = app.add_subcommand("identify", CommandHelp("identify"));
   c->add_option("logs", args->logs, "Logs to fit together (shared physical parameters)")
       ->required();
   c->add_option("--model", args->model, "Model to fit: " + ModelTags())->capture_default_str();

@@ -8,6 +8,7 @@
 
 #include "commands.hpp"
 #include "log_read_options.hpp"
+#include "option_group.hpp"
 #include "pipeline.hpp"
 #include "pzt/core/errors.hpp"
 #include "step_options.hpp"
@@ -74,21 +75,13 @@ void RegisterPipeline(CLI::App& app) {
   auto a = std::make_shared<PipelineOptions>();
   auto recipe = std::make_shared<std::string>();
   auto ambiguous = std::make_shared<std::string>();
-  CLI::App* c = app.add_subcommand(
-      "pipeline",
-      "pzt's whole job on a stage log: identify the stage, tune its hybrid controller for the\n"
-      "law it will run (the target's discrete law at --ts, zero-order hold, under the fit's\n"
-      "sensor noise), check the deployed loop, export and verify the controller, and write\n"
-      "DIR/report.md with plots and DIR/recipe.yaml (rerun it with --recipe). Each step runs\n"
-      "the pzt command a user would run (in this process); the report lists those commands.\n"
-      "Gates (docs/export.md#pzt-pipeline) refuse a result that must not be deployed: exit 3, no\n"
-      "controller file, and report.md says why. Exit 2 for a user error.");
+  CLI::App* c = app.add_subcommand("pipeline", CommandHelp("pipeline"));
   c->add_option("logs", a->logs, "Stage log(s) of voltage and displacement");
   c->add_option("--recipe", *recipe,
                 "Rerun a recipe.yaml of an earlier run exactly (only --out may be given beside)");
-  const char* read = "Reading the logs (as pzt identify)";
-  c->add_option("--validate", a->validate, "Log(s) to validate the fit on")->group(read);
-  AddLogReadOptions(c, &a->log, read);
+  const OptionGroup read(c, "Reading the logs (as pzt identify)");
+  read.Plain("--validate", a->validate, "Log(s) to validate the fit on");
+  AddLogReadOptions(c, &a->log, read.name());
   // identify's flags that tune has too take "fit-".
   auto identify = std::make_shared<StepOptions>(
       c, StepOptions::Spec{RegisterIdentify,
@@ -99,91 +92,62 @@ void RegisterPipeline(CLI::App& app) {
                             {"--initial-state", "--fit-initial-state"},
                             {"--seed", "--fit-seed"},
                             {"--threads", "--fit-threads"}}});
-  const char* tuning = "Tuning (pzt tune's options)";
-  c->add_option("--scenario", a->scenario,
-                "Tuning and verification reference (default: a step to 80 % of the log's largest "
-                "input)")
-      ->group(tuning);
-  c->add_option("--tuner", a->tuner, "Tuner (see pzt tune --help)")
-      ->capture_default_str()
-      ->group(tuning);
-  c->add_option("--index", a->index, "Index to minimise")->capture_default_str()->group(tuning);
-  c->add_option("--u-limit", a->u_limit, "Amplifier limits LO:HI [V] for tuning and export")
-      ->group(tuning);
-  c->add_option("--bounds", a->gain_bounds,
-                "Gain bounds KP_LO:KP_HI,KI_LO:KI_HI,KD_LO:KD_HI (tune --bounds); gains that end "
-                "on an upper bound are retuned once with it widened 4x")
-      ->group(tuning);
-  c->add_option("--budget", a->budget, "Tuning evaluations")->capture_default_str()->group(tuning);
-  c->add_option("--seed", a->seed, "Tuning seed")->capture_default_str()->group(tuning);
-  c->add_option("--robust", a->robust, "Tune over N plants drawn from the fit's uncertainty")
-      ->group(tuning);
-  c->add_option("--max-overshoot", a->max_overshoot_pct, "Maximum overshoot [%]")->group(tuning);
-  c->add_option("--min-phase-margin", a->min_phase_margin_deg,
-                "Phase margin of the deployed loop at least this [deg]; a tuning constraint and "
-                "a gate")
-      ->capture_default_str()
-      ->group(tuning);
-  c->add_option("--max-sensitivity", a->max_sensitivity,
-                "Peak sensitivity Ms of the deployed loop at most this; a tuning constraint and "
-                "a gate")
-      ->capture_default_str()
-      ->group(tuning);
-  c->add_option("--max-crossover", a->max_crossover_rad_per_s,
-                "Gain crossover of the deployed loop at most this [rad/s]; 0: half the "
-                "identification log's Nyquist frequency (what the log can show)")
-      ->capture_default_str()
-      ->group(tuning);
+  const OptionGroup tuning(c, "Tuning (pzt tune's options)");
+  tuning.Plain("--scenario", a->scenario,
+               "Tuning and verification reference (default: a step to 80 % of the log's largest "
+               "input)");
+  tuning.Add("--tuner", a->tuner, "Tuner (see pzt tune --help)");
+  tuning.Add("--index", a->index, "Index to minimise");
+  tuning.Plain("--u-limit", a->u_limit, "Amplifier limits LO:HI [V] for tuning and export");
+  tuning.Plain("--bounds", a->gain_bounds,
+               "Gain bounds KP_LO:KP_HI,KI_LO:KI_HI,KD_LO:KD_HI (tune --bounds); gains that end "
+               "on an upper bound are retuned once with it widened 4x");
+  tuning.Add("--budget", a->budget, "Tuning evaluations");
+  tuning.Add("--seed", a->seed, "Tuning seed");
+  tuning.Plain("--robust", a->robust, "Tune over N plants drawn from the fit's uncertainty");
+  tuning.Plain("--max-overshoot", a->max_overshoot_pct, "Maximum overshoot [%]");
+  tuning.Add("--min-phase-margin", a->min_phase_margin_deg,
+             "Phase margin of the deployed loop at least this [deg]; a tuning constraint and "
+             "a gate");
+  tuning.Add("--max-sensitivity", a->max_sensitivity,
+             "Peak sensitivity Ms of the deployed loop at most this; a tuning constraint and "
+             "a gate");
+  tuning.Add("--max-crossover", a->max_crossover_rad_per_s,
+             "Gain crossover of the deployed loop at most this [rad/s]; 0: half the "
+             "identification log's Nyquist frequency (what the log can show)");
   c->add_option("--loop-initial-state", a->loop_initial_state,
                 "The stage when the first command arrives, in tuning and verification (tune "
                 "--initial-state): rest (at rest at 0 V) or first-command (h = 0 there)")
       ->capture_default_str()
       ->check(CLI::IsMember({"rest", "first-command"}))
-      ->group(tuning);
-  c->add_option("--initial-state", *ambiguous,
-                "Refused: say --fit-initial-state (identify's) or "
-                "--loop-initial-state (tune's)")
-      ->group(tuning);
-  const char* law = "The deployed law";
-  c->add_option("--ts", a->ts_s, "Controller sample period [s]")->capture_default_str()->group(law);
-  c->add_option("--target", a->target,
-                "Whose law is tuned and verified first: pzt (json, yaml, matlab, c-header, python, "
-                "linuxcnc-hybrid), ros2 "
-                "or linuxcnc")
-      ->capture_default_str()
-      ->group(law);
-  c->add_flag("--computation-delay", a->computation_delay,
-              "The command of a sample is applied one sample later")
-      ->group(law);
-  c->add_option("--tf", a->tf_s,
-                "Derivative filter Tf [s]; 0: chosen from the sensor noise (the derivative adds "
-                "at most a quarter of --max-ringing, as an RMS, to the command)")
-      ->capture_default_str()
-      ->group(law);
-  c->add_option("--sensor-noise", a->sensor_noise_m,
-                "RMS sensor noise [m] in tuning and the checks (default: the fit's noise "
-                "estimate)")
-      ->group(law);
-  c->add_option("--ros-distro", a->ros_distro, "ros2 file: humble, jazzy or kilted")
-      ->capture_default_str()
-      ->group(law);
-  c->add_option("--unit", a->unit, "The controller's displacement unit: m, um, mm or inch")
-      ->capture_default_str()
-      ->group(law);
-  c->add_option("--dof", a->dof, "Joint name in the ros2 file")->capture_default_str()->group(law);
-  c->add_option("--formats", a->formats, "Export formats, comma-separated")
-      ->capture_default_str()
-      ->group(law);
-  const char* gates = "Gates";
-  c->add_option("--max-ringing", a->max_ringing_pct,
-                "Peak to peak of the command after arrival under the sensor noise, at most this "
-                "% of the drive range (--u-limit, else the log's voltage range)")
-      ->capture_default_str()
-      ->group(gates);
-  c->add_option("--max-degradation", a->max_degradation_pct,
-                "The verified file's law at most this % worse than the law tuned")
-      ->capture_default_str()
-      ->group(gates);
+      ->group(tuning.name());
+  tuning.Plain("--initial-state", *ambiguous,
+               "Refused: say --fit-initial-state (identify's) or "
+               "--loop-initial-state (tune's)");
+  const OptionGroup law(c, "The deployed law");
+  law.Add("--ts", a->ts_s, "Controller sample period [s]");
+  law.Add("--target", a->target,
+          "Whose law is tuned and verified first: pzt (json, yaml, matlab, c-header, python, "
+          "linuxcnc-hybrid), ros2 "
+          "or linuxcnc");
+  law.Flag("--computation-delay", a->computation_delay,
+           "The command of a sample is applied one sample later");
+  law.Add("--tf", a->tf_s,
+          "Derivative filter Tf [s]; 0: chosen from the sensor noise (the derivative adds "
+          "at most a quarter of --max-ringing, as an RMS, to the command)");
+  law.Plain("--sensor-noise", a->sensor_noise_m,
+            "RMS sensor noise [m] in tuning and the checks (default: the fit's noise "
+            "estimate)");
+  law.Add("--ros-distro", a->ros_distro, "ros2 file: humble, jazzy or kilted");
+  law.Add("--unit", a->unit, "The controller's displacement unit: m, um, mm or inch");
+  law.Add("--dof", a->dof, "Joint name in the ros2 file");
+  law.Add("--formats", a->formats, "Export formats, comma-separated");
+  const OptionGroup gates(c, "Gates");
+  gates.Add("--max-ringing", a->max_ringing_pct,
+            "Peak to peak of the command after arrival under the sensor noise, at most this "
+            "% of the drive range (--u-limit, else the log's voltage range)");
+  gates.Add("--max-degradation", a->max_degradation_pct,
+            "The verified file's law at most this % worse than the law tuned");
   // Every other option of tune's, but those the pipeline sets from the fit and the gates.
   auto tune = std::make_shared<StepOptions>(
       c, StepOptions::Spec{RegisterTune,

@@ -209,10 +209,7 @@ void Run(const ReproduceArgs& a) {
 
 void RegisterReproduce(CLI::App& app) {
   auto args = std::make_shared<ReproduceArgs>();
-  CLI::App* c = app.add_subcommand(
-      "reproduce",
-      "Rerun the thesis experiments (open-loop, feedforward and hybrid triangles, the observer,\n"
-      "the hybrid steps of tables 5.3/5.4) and print thesis beside pzt beside the difference.");
+  CLI::App* c = app.add_subcommand("reproduce", CommandHelp("reproduce"));
   c->add_option("--json", args->json_file, "Write the results as JSON to this file");
   c->add_option("--out", args->out_dir,
                 "Write PNG plots (gnuplot) and reproduce.json into this directory");

@@ -146,14 +146,7 @@ void Run(const SimulateArgs& a, CLI::App* command) {
 
 void RegisterSimulate(CLI::App& app) {
   auto args = std::make_shared<SimulateArgs>();
-  CLI::App* c = app.add_subcommand(
-      "simulate",
-      "Simulate the stage in open loop, feedforward, PID or hybrid control. Prints a JSON\n"
-      "summary (indices, step metrics, tracking error); --out writes the trace as CSV with\n"
-      "columns t_s, u_ref_V, u_V, x_m, h_m, hhat_m, e_V. Exit code 3 if the run diverged.\n"
-      "--model bouc-wen-oscillator simulates the classical Bouc-Wen oscillator instead\n"
-      "(docs/boucwen.md): force from --input-log or --signal [N], parameters from --plant\n"
-      "(default: the Noel-Schoukens benchmark's), trace columns t_s, u_N, y_m, v_m_per_s, z_N.");
+  CLI::App* c = app.add_subcommand("simulate", CommandHelp("simulate"));
   AddLoopOptions(c, &args->loop);
   c->get_option("--model")->description(
       "bouc-wen-oscillator: simulate that model instead of the stage; otherwise a JSON file "

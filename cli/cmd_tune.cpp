@@ -183,11 +183,7 @@ void RegisterTune(CLI::App& app) {
   auto args = std::make_shared<TuneArgs>();
   std::string names;
   for (const auto& n : tune::TunerNames()) names += (names.empty() ? "" : ", ") + n;
-  CLI::App* c = app.add_subcommand(
-      "tune",
-      "Tune the PID gains of the loop (default: hybrid thesis loop, 80 V step over [0, 1] s,\n"
-      "no voltage limit) by minimising an index with a chosen tuner. Writes gains.json for\n"
-      "'pzt simulate --gains'. Explicit --kp/--ki/--kd or --gains start the local tuners.");
+  CLI::App* c = app.add_subcommand("tune", CommandHelp("tune"));
   c->add_option("--tuner", args->tuner, "Tuner: " + names)->required()->group("Tuner");
   c->add_option("--param", args->params,
                 "Hyperparameters of the tuner, key=value (repeatable or comma-separated), "

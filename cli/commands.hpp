@@ -19,6 +19,10 @@ void RegisterExport(CLI::App& app);
 void RegisterPipeline(CLI::App& app);
 void RegisterBench(CLI::App& app);
 
+// The description `pzt COMMAND --help` opens with (command_help.cpp), for "simulate",
+// "identify", ..., "bench merge".
+const std::string& CommandHelp(const std::string& command);
+
 // The command ran and wrote its outputs, but the result is unusable: the simulation diverged,
 // the best gains found still diverge. main exits with code 3 (not 0: a script must not use the
 // result; not 2: the input was valid).

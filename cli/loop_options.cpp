@@ -5,6 +5,7 @@
 #include <limits>
 #include <sstream>
 
+#include "option_group.hpp"
 #include "pzt/core/errors.hpp"
 #include "pzt/core/json_io.hpp"
 #include "pzt/core/parse.hpp"
@@ -13,64 +14,41 @@
 namespace pzt::cli {
 
 void AddLoopOptions(CLI::App* c, LoopArgs* a) {
-  c->add_option("--plant", a->plant_file,
-                "Stage parameters: JSON {\"m\",\"b\",\"k\",\"d\",\"alpha\",\"beta\",\"gamma\"} "
-                "or a fit.json of 'pzt identify' (default: thesis table 4.1)")
-      ->group("Plant");
-  c->add_option("--model", a->model_file,
-                "Parameters the observer and feedforward assume (default: the plant's)")
-      ->group("Plant");
-  c->add_option("--mode", a->mode, "Loop: open-loop, feedforward, pid or hybrid")
-      ->capture_default_str()
-      ->group("Controller");
-  c->add_option("--gains", a->gains_file,
-                "Gains JSON with Kp, Ki, Kd; a gains.json of 'pzt tune' also gives the "
-                "controller it was tuned with (limits, anti-windup, derivative, observer), "
-                "which the options here replace one by one")
-      ->group("Controller");
-  c->add_option("--kp", a->kp, "Proportional gain [V/V] on e = u_ref - x/d")
-      ->capture_default_str()
-      ->group("Controller");
-  c->add_option("--ki", a->ki, "Integral gain [1/s]")->capture_default_str()->group("Controller");
-  c->add_option("--kd", a->kd, "Derivative gain [s]")->capture_default_str()->group("Controller");
-  c->add_option("--derivative-on", a->derivative_on,
-                "Derivative of the error or of the measurement")
-      ->capture_default_str()
-      ->group("Controller");
-  c->add_option("--derivative-filter", a->derivative_filter_s,
-                "Derivative filter time constant Tf [s]; 0 = ideal derivative")
-      ->capture_default_str()
-      ->group("Controller");
-  c->add_option("--u-limit", a->u_limit, "Amplifier output limits LO:HI [V], e.g. -30:150")
-      ->group("Controller");
-  c->add_option("--anti-windup", a->anti_windup, "none, clamping or back-calculation")
-      ->capture_default_str()
-      ->group("Controller");
-  c->add_option("--slew-rate", a->slew_rate_V_per_s, "Amplifier slew-rate limit [V/s]; 0 = none")
-      ->capture_default_str()
-      ->group("Controller");
-  c->add_option("--observer-drive", a->observer_drive,
-                "Observer input: reference (thesis) or applied (the amplifier output)")
-      ->capture_default_str()
-      ->group("Controller");
-  c->add_option("--observer-poles", a->observer_poles,
-                "Observer poles [rad/s], three, comma-separated")
-      ->capture_default_str()
-      ->group("Controller");
-  c->add_option(
-       "--integrator", a->integrator,
-       "expcol (default: adaptive exponential collocation, exact on the loop's linear part, "
-       "--tolerance; runs dp45 instead for limits, slew, an observer on the applied voltage, a "
-       "reference that is not made of steps, or a uniform output grid), dp45 "
-       "(adaptive Dormand-Prince, --tolerance), ros34 (adaptive Rosenbrock-W, "
-       "linearly implicit, --tolerance) or rk4 (fixed --step)")
-      ->capture_default_str()
-      ->group("Integrator");
-  c->add_option("--tolerance", a->tolerance,
-                "Relative and absolute tolerance of expcol, dp45 and ros34")
-      ->capture_default_str()
-      ->group("Integrator");
-  c->add_option("--step", a->step_s, "Step of rk4 [s]")->capture_default_str()->group("Integrator");
+  const OptionGroup plant(c, "Plant"), controller(c, "Controller"), integrator(c, "Integrator");
+  plant.Plain("--plant", a->plant_file,
+              "Stage parameters: JSON {\"m\",\"b\",\"k\",\"d\",\"alpha\",\"beta\",\"gamma\"} "
+              "or a fit.json of 'pzt identify' (default: thesis table 4.1)");
+  plant.Plain("--model", a->model_file,
+              "Parameters the observer and feedforward assume (default: the plant's)");
+  controller.Add("--mode", a->mode, "Loop: open-loop, feedforward, pid or hybrid");
+  controller.Plain("--gains", a->gains_file,
+                   "Gains JSON with Kp, Ki, Kd; a gains.json of 'pzt tune' also gives the "
+                   "controller it was tuned with (limits, anti-windup, derivative, observer), "
+                   "which the options here replace one by one");
+  controller.Add("--kp", a->kp, "Proportional gain [V/V] on e = u_ref - x/d");
+  controller.Add("--ki", a->ki, "Integral gain [1/s]");
+  controller.Add("--kd", a->kd, "Derivative gain [s]");
+  controller.Add("--derivative-on", a->derivative_on,
+                 "Derivative of the error or of the measurement");
+  controller.Add("--derivative-filter", a->derivative_filter_s,
+                 "Derivative filter time constant Tf [s]; 0 = ideal derivative");
+  controller.Plain("--u-limit", a->u_limit, "Amplifier output limits LO:HI [V], e.g. -30:150");
+  controller.Add("--anti-windup", a->anti_windup, "none, clamping or back-calculation");
+  controller.Add("--slew-rate", a->slew_rate_V_per_s, "Amplifier slew-rate limit [V/s]; 0 = none");
+  controller.Add("--observer-drive", a->observer_drive,
+                 "Observer input: reference (thesis) or applied (the amplifier output)");
+  controller.Add("--observer-poles", a->observer_poles,
+                 "Observer poles [rad/s], three, comma-separated");
+  integrator.Add(
+      "--integrator", a->integrator,
+      "expcol (default: adaptive exponential collocation, exact on the loop's linear part, "
+      "--tolerance; runs dp45 instead for limits, slew, an observer on the applied voltage, a "
+      "reference that is not made of steps, or a uniform output grid), dp45 "
+      "(adaptive Dormand-Prince, --tolerance), ros34 (adaptive Rosenbrock-W, "
+      "linearly implicit, --tolerance) or rk4 (fixed --step)");
+  integrator.Add("--tolerance", a->tolerance,
+                 "Relative and absolute tolerance of expcol, dp45 and ros34");
+  integrator.Add("--step", a->step_s, "Step of rk4 [s]");
 }
 
 std::pair<double, double> ParseRange(const std::string& text, const std::string& what) {

@@ -4,6 +4,7 @@
 #include <iostream>
 #include <limits>
 
+#include "option_group.hpp"
 #include "pzt/core/errors.hpp"
 #include "pzt/core/json_io.hpp"
 #include "pzt/core/step_metrics.hpp"
@@ -11,92 +12,58 @@
 namespace pzt::cli {
 
 void AddObjectiveOptions(CLI::App* c, ObjectiveArgs* a, bool with_index) {
+  const OptionGroup objective(c, "Objective"), tuner(c, "Tuner"), robust(c, "Robust");
   AddLoopOptions(c, &a->loop);
   if (with_index)
     c->add_option("--index", a->index, "IAE, ISE, ITAE, ITSE or ITSE+AE")
         ->required()
         ->group("Objective");
-  c->add_option("--index-unit", a->index_unit, "Unit of e in the index: V (thesis), m or um")
-      ->capture_default_str()
-      ->group("Objective");
-  c->add_option("--itse-weight", a->itse_weight, "Weight of ITSE in ITSE+AE")
-      ->capture_default_str()
-      ->group("Objective");
-  c->add_option("--iae-weight", a->iae_weight, "Weight of IAE in ITSE+AE")
-      ->capture_default_str()
-      ->group("Objective");
-  c->add_option("--scenario", a->scenarios,
-                "Reference of a scenario (repeatable), kind:key=value,...; default: the "
-                "thesis' step:amplitude=80\n" +
-                    SignalSpecHelp())
-      ->group("Objective");
+  objective.Add("--index-unit", a->index_unit, "Unit of e in the index: V (thesis), m or um");
+  objective.Add("--itse-weight", a->itse_weight, "Weight of ITSE in ITSE+AE");
+  objective.Add("--iae-weight", a->iae_weight, "Weight of IAE in ITSE+AE");
+  objective.Plain("--scenario", a->scenarios,
+                  "Reference of a scenario (repeatable), kind:key=value,...; default: the "
+                  "thesis' step:amplitude=80\n" +
+                      SignalSpecHelp());
   c->add_option("--scenario-weights", a->scenario_weights,
                 "Weights of the scenarios, one per --scenario (default 1 each)")
       ->delimiter(',')
       ->group("Objective");
-  c->add_option("--t-end", a->t_end_s, "Horizon of every scenario [s]")
-      ->capture_default_str()
-      ->group("Objective");
-  c->add_option("--bounds", a->bounds,
-                "Gain bounds KP_LO:KP_HI,KI_LO:KI_HI,KD_LO:KD_HI (default 0:300,0:300,0:0.1)")
-      ->group("Objective");
-  c->add_option("--max-overshoot", a->max_overshoot_pct,
-                "Maximum overshoot of step scenarios [%]; a constraint for ipopt, a penalty "
-                "for the other tuners")
-      ->group("Objective");
-  c->add_option("--overshoot-penalty", a->overshoot_penalty_per_pct,
-                "Penalised form: cost x (1 + this x excess overshoot in %)")
-      ->capture_default_str()
-      ->group("Objective");
-  c->add_option("--min-phase-margin", a->min_phase_margin_deg,
-                "Phase margin at least this [deg] (0..180), of the loop linearised at the final "
-                "state of every scenario, both hysteresis branches; a constraint for ipopt, a "
-                "penalty for the other tuners")
-      ->group("Objective");
-  c->add_option("--max-sensitivity", a->max_sensitivity,
-                "Peak sensitivity Ms = max |1/(1+L)| at most this (> 1; 1.4..2 is usual), as "
-                "--min-phase-margin")
-      ->group("Objective");
-  c->add_option("--margin-penalty", a->margin_penalty_per_pct,
-                "Penalised form: cost x (1 + this x margin violation in % of its limit)")
-      ->capture_default_str()
-      ->group("Objective");
-  c->add_option("--budget", a->budget, "Evaluations of the objective allowed")
-      ->capture_default_str()
-      ->group("Tuner");
-  c->add_option("--seed", a->seed, "Seed of every random draw")
-      ->capture_default_str()
-      ->group("Tuner");
-  c->add_option("--threads", a->threads, "Threads for the candidates of one iteration")
-      ->capture_default_str()
-      ->group("Tuner");
-  c->add_option("--time-limit", a->time_limit_s, "Wall-clock limit [s]; 0 = none")
-      ->capture_default_str()
-      ->group("Tuner");
-  c->add_option("--patience", a->patience,
-                "Stop after this many evaluations without a relative improvement of 1e-6; "
-                "0 = off")
-      ->capture_default_str()
-      ->group("Tuner");
-  c->add_flag("--quiet", a->quiet, "No progress bar on stderr")->group("Tuner");
-  c->add_option("--robust", a->robust_plants,
-                "Tune over N plants drawn from the uncertainty of the --plant fit (fit.json of "
-                "'pzt identify': std_error and correlation, positive parameters lognormal); 0 = "
-                "the nominal plant only")
-      ->capture_default_str()
-      ->group("Robust");
-  c->add_option("--robust-stat", a->robust_stat,
-                "What is minimised over the N plants: mean, worst, cvar:ALPHA (mean of the worst "
-                "ALPHA fraction) or nominal (the baseline: nominal plant, spread reported)")
-      ->capture_default_str()
-      ->group("Robust");
-  c->add_option("--robust-seed", a->robust_seed, "Seed of the plant draw (apart from --seed)")
-      ->capture_default_str()
-      ->group("Robust");
-  c->add_option("--robust-check", a->robust_check,
-                "Plants of the fresh draw (another seed) the result is checked on")
-      ->capture_default_str()
-      ->group("Robust");
+  objective.Add("--t-end", a->t_end_s, "Horizon of every scenario [s]");
+  objective.Plain("--bounds", a->bounds,
+                  "Gain bounds KP_LO:KP_HI,KI_LO:KI_HI,KD_LO:KD_HI (default 0:300,0:300,0:0.1)");
+  objective.Plain("--max-overshoot", a->max_overshoot_pct,
+                  "Maximum overshoot of step scenarios [%]; a constraint for ipopt, a penalty "
+                  "for the other tuners");
+  objective.Add("--overshoot-penalty", a->overshoot_penalty_per_pct,
+                "Penalised form: cost x (1 + this x excess overshoot in %)");
+  objective.Plain("--min-phase-margin", a->min_phase_margin_deg,
+                  "Phase margin at least this [deg] (0..180), of the loop linearised at the final "
+                  "state of every scenario, both hysteresis branches; a constraint for ipopt, a "
+                  "penalty for the other tuners");
+  objective.Plain("--max-sensitivity", a->max_sensitivity,
+                  "Peak sensitivity Ms = max |1/(1+L)| at most this (> 1; 1.4..2 is usual), as "
+                  "--min-phase-margin");
+  objective.Add("--margin-penalty", a->margin_penalty_per_pct,
+                "Penalised form: cost x (1 + this x margin violation in % of its limit)");
+  tuner.Add("--budget", a->budget, "Evaluations of the objective allowed");
+  tuner.Add("--seed", a->seed, "Seed of every random draw");
+  tuner.Add("--threads", a->threads, "Threads for the candidates of one iteration");
+  tuner.Add("--time-limit", a->time_limit_s, "Wall-clock limit [s]; 0 = none");
+  tuner.Add("--patience", a->patience,
+            "Stop after this many evaluations without a relative improvement of 1e-6; "
+            "0 = off");
+  tuner.Flag("--quiet", a->quiet, "No progress bar on stderr");
+  robust.Add("--robust", a->robust_plants,
+             "Tune over N plants drawn from the uncertainty of the --plant fit (fit.json of "
+             "'pzt identify': std_error and correlation, positive parameters lognormal); 0 = "
+             "the nominal plant only");
+  robust.Add("--robust-stat", a->robust_stat,
+             "What is minimised over the N plants: mean, worst, cvar:ALPHA (mean of the worst "
+             "ALPHA fraction) or nominal (the baseline: nominal plant, spread reported)");
+  robust.Add("--robust-seed", a->robust_seed, "Seed of the plant draw (apart from --seed)");
+  robust.Add("--robust-check", a->robust_check,
+             "Plants of the fresh draw (another seed) the result is checked on");
 }
 
 tune::PidObjectiveOptions BuildObjective(const ObjectiveArgs& a) {

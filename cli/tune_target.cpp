@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "option_group.hpp"
 #include "pzt/core/errors.hpp"
 #include "pzt/core/json_io.hpp"
 #include "pzt/export/export_job.hpp"
@@ -9,63 +10,42 @@
 namespace pzt::cli {
 
 void AddTargetOptions(CLI::App* c, TargetArgs* a) {
-  const char* group = "Target (tune what will be deployed)";
-  c->add_option(
-       "--target", a->target,
-       "Tune the loop this export target runs: pzt (= json, yaml, matlab, c-header, python, "
-       "linuxcnc-hybrid), "
-       "ros2 or linuxcnc; the stage under its discrete law at --ts with a zero-order "
-       "hold. Default: the continuous loop")
-      ->group(group);
-  c->add_option("--ts", a->ts_s, "Target sample period [s]")->capture_default_str()->group(group);
-  c->add_flag("--computation-delay", a->computation_delay,
-              "The command of a sample is applied one sample later")
-      ->group(group);
-  c->add_option("--ros-distro", a->ros_distro, "ros2 target: humble, jazzy or kilted")
-      ->capture_default_str()
-      ->group(group);
-  c->add_flag("--error-previous-target", a->error_previous_target,
-              "linuxcnc target: pid's error against the previous command")
-      ->group(group);
-  c->add_option("--tf", a->tf_s,
-                "pzt target: discrete derivative filter Tf [s]; 0 = the loop's "
-                "--derivative-filter, else Ts")
-      ->capture_default_str()
-      ->group(group);
-  c->add_option("--max-du-rms", a->max_du_rms_V_per_s,
-                "Ringing limit: RMS of du/dt of the applied voltage after arrival [V/s]; "
-                "above it the cost grows by --ringing-penalty x the relative excess")
-      ->group(group);
-  c->add_option("--max-ringing-pp", a->max_peak_to_peak_V,
-                "Ringing limit: peak to peak of the applied voltage after arrival [V]; above it "
-                "the cost grows by --ringing-penalty x the relative excess")
-      ->group(group);
-  c->add_option("--max-crossover", a->max_crossover_rad_per_s,
-                "The deployed loop's gain crossover at most this [rad/s] (e.g. what the "
-                "identification log supports), penalised as --min-phase-margin")
-      ->group(group);
-  c->add_option("--derivative-noise", a->derivative_noise_V,
-                "pzt target without --tf: choose Tf for every candidate so that the sensor "
-                "noise (--sensor-noise) through the derivative adds at most this RMS [V] to "
-                "the command; 0 = off")
-      ->capture_default_str()
-      ->group(group);
-  c->add_option("--ringing-penalty", a->ringing_penalty, "Weight of the ringing penalty")
-      ->capture_default_str()
-      ->group(group);
-  c->add_option("--sensor-noise", a->sensor_noise_m,
-                "White measurement noise the law sees, RMS [m] per sample (the indices are of "
-                "the true x); the same sequence for every candidate")
-      ->capture_default_str()
-      ->group(group);
-  c->add_option("--sensor-quantum", a->sensor_quantum_m,
-                "Quantisation step of the measurement [m] (ADC or encoder); 0 = none")
-      ->capture_default_str()
-      ->group(group);
-  c->add_option("--sensor-seed", a->sensor_seed, "Seed of the measurement noise")
-      ->capture_default_str()
-      ->group(group);
-  AddInitialStateOption(c, &a->initial_state, group);
+  const OptionGroup group(c, "Target (tune what will be deployed)");
+  group.Plain("--target", a->target,
+              "Tune the loop this export target runs: pzt (= json, yaml, matlab, c-header, python, "
+              "linuxcnc-hybrid), "
+              "ros2 or linuxcnc; the stage under its discrete law at --ts with a zero-order "
+              "hold. Default: the continuous loop");
+  group.Add("--ts", a->ts_s, "Target sample period [s]");
+  group.Flag("--computation-delay", a->computation_delay,
+             "The command of a sample is applied one sample later");
+  group.Add("--ros-distro", a->ros_distro, "ros2 target: humble, jazzy or kilted");
+  group.Flag("--error-previous-target", a->error_previous_target,
+             "linuxcnc target: pid's error against the previous command");
+  group.Add("--tf", a->tf_s,
+            "pzt target: discrete derivative filter Tf [s]; 0 = the loop's "
+            "--derivative-filter, else Ts");
+  group.Plain("--max-du-rms", a->max_du_rms_V_per_s,
+              "Ringing limit: RMS of du/dt of the applied voltage after arrival [V/s]; "
+              "above it the cost grows by --ringing-penalty x the relative excess");
+  group.Plain("--max-ringing-pp", a->max_peak_to_peak_V,
+              "Ringing limit: peak to peak of the applied voltage after arrival [V]; above it "
+              "the cost grows by --ringing-penalty x the relative excess");
+  group.Plain("--max-crossover", a->max_crossover_rad_per_s,
+              "The deployed loop's gain crossover at most this [rad/s] (e.g. what the "
+              "identification log supports), penalised as --min-phase-margin");
+  group.Add("--derivative-noise", a->derivative_noise_V,
+            "pzt target without --tf: choose Tf for every candidate so that the sensor "
+            "noise (--sensor-noise) through the derivative adds at most this RMS [V] to "
+            "the command; 0 = off");
+  group.Add("--ringing-penalty", a->ringing_penalty, "Weight of the ringing penalty");
+  group.Add("--sensor-noise", a->sensor_noise_m,
+            "White measurement noise the law sees, RMS [m] per sample (the indices are of "
+            "the true x); the same sequence for every candidate");
+  group.Add("--sensor-quantum", a->sensor_quantum_m,
+            "Quantisation step of the measurement [m] (ADC or encoder); 0 = none");
+  group.Add("--sensor-seed", a->sensor_seed, "Seed of the measurement noise");
+  AddInitialStateOption(c, &a->initial_state, group.name());
 }
 
 void AddInitialStateOption(CLI::App* c, std::string* initial_state, const std::string& group) {

@@ -146,12 +146,7 @@ void Run(const ThesisArgs& a, CLI::App* command) {
 
 void RegisterTuneThesis(CLI::App& app) {
   auto args = std::make_shared<ThesisArgs>();
-  CLI::App* c = app.add_subcommand(
-      "tune-thesis",
-      "Rerun the thesis' tuning flow: its PSO (4 particles x 20 iterations, c1 = c2 = 1.4,\n"
-      "inertia 0.9 -> 0.4) for IAE, ITAE, ISE, ITSE and ITSE+AE, beside tables 5.3 and 5.4,\n"
-      "with the cost of the thesis' gains under our index; then which tuners beat the\n"
-      "thesis' gains under the same scenario and bounds (--budget evaluations each).");
+  CLI::App* c = app.add_subcommand("tune-thesis", CommandHelp("tune-thesis"));
   c->add_option("--tuners", args->tuners, "Tuners of the comparison")
       ->delimiter(',')
       ->capture_default_str();
