@@ -1,5 +1,6 @@
 #pragma once
-// Each subcommand lives in its own cmd_*.cpp and registers itself with one line in main.cpp.
+// Each subcommand lives in its own cmd_*.cpp (its options and its action), registers with one
+// line in RegisterCommands (actions.cpp), and has its --help text in command_help.cpp.
 
 #include <functional>
 #include <ostream>
