@@ -1,7 +1,6 @@
 #pragma once
-// Each subcommand lives in its own cmd_*.cpp; RegisterCommands (actions.cpp) adds them all to
-// the program, whose main.cpp only calls it.
-// TODO(lead-arch): point to the subcommand recipe in docs/architecture.md.
+// Each subcommand lives in its own cmd_*.cpp (its options and its action), registers with one
+// line in RegisterCommands (actions.cpp), and has its --help text in command_help.cpp.
 
 #include <functional>
 #include <ostream>
@@ -21,6 +20,10 @@ void RegisterExport(CLI::App& app);
 void RegisterPipeline(CLI::App& app);
 void RegisterBench(CLI::App& app);
 
+// The description `pzt COMMAND --help` opens with (command_help.cpp), for "simulate",
+// "identify", ..., "bench merge".
+const std::string& CommandHelp(const std::string& command);
+
 // The command ran and wrote its outputs, but the result is unusable: the simulation diverged,
 // the best gains found still diverge. main exits with code 3 (not 0: a script must not use the
 // result; not 2: the input was valid).
@@ -34,6 +37,9 @@ class UnusableResult : public std::runtime_error {
 // (output_policy.hpp) first; `nested`: a step of another command (RunCommandLine).
 void SetAction(CLI::App* command, std::function<void()> action);
 void RunSelected(CLI::App& app, bool nested = false);
+// Drops the actions of app's subcommands: a parser that dies before it runs (one built to run a
+// command line in this process, or to read a command's options).
+void ForgetActions(const CLI::App& app);
 
 // Every subcommand, as `pzt` offers them (CLI11 double options refuse nan, inf, 1e400).
 void RegisterCommands(CLI::App& app);

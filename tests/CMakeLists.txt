@@ -52,6 +52,7 @@ pzt_add_test(identify_tests
           identify/impairments_test.cpp
           identify/gaps_test.cpp
           identify/lab_log_test.cpp
+          identify/workflow_test.cpp
           cli/identify_cli_test.cpp
   LIBS pzt::identify pzt::identify_testing)
 add_dependencies(identify_tests pzt)
@@ -59,7 +60,7 @@ pzt_add_test(boucwen_identify_tests SOURCES identify/bouc_wen_model_test.cpp
              LIBS pzt::identify pzt::identify_testing)
 pzt_add_test(export_tests SOURCES export/discrete_test.cpp export/formats_test.cpp export/consumers_test.cpp
           export/targets_test.cpp export/schema_test.cpp export/linuxcnc_test.cpp LIBS pzt::exporter yaml-cpp)
-pzt_add_test(bench_tests SOURCES bench/stats_test.cpp bench/sweep_test.cpp bench/cli_bench_test.cpp bench/suite_test.cpp LIBS pzt::sweep)
+pzt_add_test(bench_tests SOURCES bench/stats_test.cpp bench/sweep_test.cpp bench/sweep_checks_test.cpp bench/cli_bench_test.cpp bench/suite_test.cpp LIBS pzt::sweep)
 
 # The fuzz targets (tests/fuzz) replay their committed seeds in the regular build: each target's
 # LLVMFuzzerTestOneInput, built with g++ and linked with replay_main.cpp, must keep its contract
