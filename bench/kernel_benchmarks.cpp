@@ -43,7 +43,7 @@ double ConvergedIae(const LoopSpec<double>& spec) {
   SimulationOptions o;
   o.integrator.method = IntegratorMethod::kDormandPrince45;
   o.integrator.relative_tolerance = o.integrator.absolute_tolerance = 1e-12;
-  return SimulateLoop(spec, o).indices.iae;
+  return SimulateLoop(spec, o).indices[IndexKind::kIAE];
 }
 
 void RunSimulation(benchmark::State& state, const LoopSpec<double>& spec,
@@ -52,9 +52,9 @@ void RunSimulation(benchmark::State& state, const LoopSpec<double>& spec,
   SimulationResult r;
   for (auto _ : state) {
     r = SimulateLoop(spec, options);
-    Keep(r.indices.iae);
+    Keep(r.indices[IndexKind::kIAE]);
   }
-  state.counters["iae_rel_error"] = std::abs(r.indices.iae - reference) / reference;
+  state.counters["iae_rel_error"] = std::abs(r.indices[IndexKind::kIAE] - reference) / reference;
   state.counters["steps"] = static_cast<double>(r.stats.steps);
   state.counters["derivative_evaluations"] = static_cast<double>(r.stats.derivative_evaluations);
   state.counters["rejected"] = static_cast<double>(r.stats.rejected_steps);
@@ -117,9 +117,9 @@ void BM_SampledDataHybrid10kHz_1s(benchmark::State& state) {
         StageParams{}, design.model.d_m_per_V, reference,
         [&](double, double u_ref, double y) { return controller.Step(u_ref, y); },
         discretization.sample_time_s, SimulationOptions{});
-    Keep(r.indices.iae);
+    Keep(r.indices[IndexKind::kIAE]);
   }
-  state.counters["iae"] = r.indices.iae;
+  state.counters["iae"] = r.indices[IndexKind::kIAE];
   state.counters["samples"] = static_cast<double>(r.trace.size());
 }
 BENCHMARK(BM_SampledDataHybrid10kHz_1s)->Unit(benchmark::kMicrosecond);
@@ -146,7 +146,7 @@ void BM_HybridStep80V_1s_GainGradient(benchmark::State& state) {
   SimulationResultT<J> r;
   for (auto _ : state) {
     r = SimulateLoop(spec, SimulationOptions{});
-    Keep(r.indices.iae.v);
+    Keep(r.indices[IndexKind::kIAE].v);
   }
   state.counters["steps"] = static_cast<double>(r.stats.steps);
 }

@@ -412,8 +412,7 @@ void RegisterBench(CLI::App& app) {
   const std::vector<CLI::Option*> sweep_options = {
       c->add_option("--tuners", args->tuners, "Tuners, comma-separated: " + TunerList())
           ->delimiter(','),
-      c->add_option("--indices", args->indices,
-                    "Indices, comma-separated: iae, ise, itae, itse, itse+ae")
+      c->add_option("--indices", args->indices, "Indices, comma-separated: " + IndexNameList())
           ->delimiter(','),
       c->add_option("--seeds", args->seeds, "Runs per (tuner, index), seeds 1..N"),
       c->add_option("--jobs", args->jobs,

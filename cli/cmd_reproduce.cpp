@@ -63,7 +63,8 @@ void PrintTable(const ThesisReproduction& r) {
     Row("settling time (2 %)", p.settling_time_ms, s.info.settling_time_s * 1e3, "ms");
     Row("steady-state error", p.steady_state_error_nm, s.steady_state_error_nm, "nm");
     std::printf("  %-34s IAE %.6g  ISE %.6g  ITAE %.6g  ITSE %.6g  ITSE+AE %.6g\n",
-                "indices (e in V)", s.indices.iae, s.indices.ise, s.indices.itae, s.indices.itse,
+                "indices (e in V)", s.indices[IndexKind::kIAE], s.indices[IndexKind::kISE],
+                s.indices[IndexKind::kITAE], s.indices[IndexKind::kITSE],
                 s.indices.Get(IndexKind::kITSEPlusAE));
   }
   std::printf(

@@ -13,9 +13,7 @@ namespace pzt::cli {
 void AddObjectiveOptions(CLI::App* c, ObjectiveArgs* a, bool with_index) {
   AddLoopOptions(c, &a->loop);
   if (with_index)
-    c->add_option("--index", a->index, "IAE, ISE, ITAE, ITSE or ITSE+AE")
-        ->required()
-        ->group("Objective");
+    c->add_option("--index", a->index, IndexNameList(" or "))->required()->group("Objective");
   c->add_option("--index-unit", a->index_unit, "Unit of e in the index: V (thesis), m or um")
       ->capture_default_str()
       ->group("Objective");

@@ -18,6 +18,7 @@ pzt_add_test(core_tests
           core/thesis_test.cpp
           core/jet_test.cpp core/metrics_test.cpp core/sampled_data_test.cpp core/validation_test.cpp
           core/table_test.cpp core/output_files_test.cpp core/parse_test.cpp
+          core/every_index_test.cpp
   LIBS pzt::core Ceres::ceres)
 pzt_add_test(boucwen_tests SOURCES core/bouc_wen_oscillator_test.cpp LIBS pzt::core Ceres::ceres)
 pzt_add_test(cli_tests SOURCES cli/cli_test.cpp cli/output_options_test.cpp LIBS pzt::core)

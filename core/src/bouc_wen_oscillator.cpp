@@ -6,6 +6,7 @@
 
 #include "pzt/core/errors.hpp"
 #include "pzt/core/json_io.hpp"
+#include "pzt/core/named_fields.hpp"
 
 namespace pzt {
 
@@ -21,17 +22,14 @@ void RequirePositive(const std::string& name, double value) {
   if (!(value > 0)) ThrowViolation("OscillatorParams::" + name, value, name + " > 0");
 }
 
-template <typename P>
-auto& Field(P& p, const std::string& name) {
-  if (name == "m") return p.m_kg;
-  if (name == "c") return p.c_Ns_per_m;
-  if (name == "k") return p.k_N_per_m;
-  if (name == "alpha") return p.alpha_N_per_m;
-  if (name == "beta_gamma") return p.beta_gamma_per_m;
-  if (name == "beta_delta") return p.beta_delta_per_m;
-  throw InvalidArgument("unknown oscillator parameter '" + name +
-                        "'; valid: m, c, k, alpha, beta_gamma, beta_delta");
-}
+const NamedField<OscillatorParams> kOscillatorFields[] = {
+    {"m", &OscillatorParams::m_kg},
+    {"c", &OscillatorParams::c_Ns_per_m},
+    {"k", &OscillatorParams::k_N_per_m},
+    {"alpha", &OscillatorParams::alpha_N_per_m},
+    {"beta_gamma", &OscillatorParams::beta_gamma_per_m},
+    {"beta_delta", &OscillatorParams::beta_delta_per_m},
+};
 
 }  // namespace
 
@@ -48,17 +46,16 @@ void Validate(const OscillatorParams& p) {
 }
 
 const std::vector<std::string>& OscillatorParameterNames() {
-  static const std::vector<std::string> names = {"m",     "c",          "k",
-                                                 "alpha", "beta_gamma", "beta_delta"};
+  static const std::vector<std::string> names = FieldNames(kOscillatorFields);
   return names;
 }
 
 double GetOscillatorParameter(const OscillatorParams& p, const std::string& name) {
-  return Field(p, name);
+  return FieldByName(p, kOscillatorFields, name, "oscillator parameter");
 }
 
 void SetOscillatorParameter(OscillatorParams& p, const std::string& name, double value) {
-  Field(p, name) = value;
+  FieldByName(p, kOscillatorFields, name, "oscillator parameter") = value;
 }
 
 nlohmann::json OscillatorToJson(const OscillatorParams& p) {

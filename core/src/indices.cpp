@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <sstream>
 
 #include "pzt/core/errors.hpp"
 
@@ -23,34 +24,39 @@ void CompositeWeights::Validate() const {
   if (itse + iae <= 0) ThrowViolation("CompositeWeights::itse + iae", itse + iae, "> 0");
 }
 
+void ThrowCompositeIndexAccess(IndexKind kind) {
+  throw InvalidArgument("index " + IndexName(kind) +
+                        " is a composite: read it with Get(kind, weights), not operator[]");
+}
+
 const std::vector<IndexKind>& AllIndexKinds() {
-  static const std::vector<IndexKind> kinds = {IndexKind::kIAE, IndexKind::kISE, IndexKind::kITAE,
-                                               IndexKind::kITSE, IndexKind::kITSEPlusAE};
+  static const std::vector<IndexKind> kinds = [] {
+    std::vector<IndexKind> out;
+    for (const IndexSpec& s : kIndexSpecs) out.push_back(s.kind);
+    return out;
+  }();
   return kinds;
 }
 
-std::string IndexName(IndexKind kind) {
-  switch (kind) {
-    case IndexKind::kIAE:
-      return "IAE";
-    case IndexKind::kISE:
-      return "ISE";
-    case IndexKind::kITAE:
-      return "ITAE";
-    case IndexKind::kITSE:
-      return "ITSE";
-    case IndexKind::kITSEPlusAE:
-      return "ITSE+AE";
-  }
-  return "?";
+std::string IndexName(IndexKind kind) { return std::string(Spec(kind).name); }
+
+std::string IndexNameList(const std::string& last) {
+  std::string out;
+  for (int i = 0; i < kIndexCount; ++i)
+    out += (i == 0 ? "" : i + 1 == kIndexCount ? last : ", ") + std::string(kIndexSpecs[i].name);
+  return out;
 }
 
 IndexKind ParseIndexKind(const std::string& name) {
   const std::string n = Lower(name);
-  for (IndexKind k : AllIndexKinds())
-    if (Lower(IndexName(k)) == n) return k;
-  if (n == "itseae" || n == "itse_ae" || n == "itse-ae") return IndexKind::kITSEPlusAE;
-  throw InvalidArgument("unknown index '" + name + "'; valid: IAE, ISE, ITAE, ITSE, ITSE+AE");
+  for (const IndexSpec& s : kIndexSpecs)
+    if (Lower(std::string(s.name)) == n) return s.kind;
+  for (const IndexSpec& s : kIndexSpecs) {
+    std::istringstream aliases{std::string(s.aliases)};
+    for (std::string alias; aliases >> alias;)
+      if (alias == n) return s.kind;
+  }
+  throw InvalidArgument("unknown index '" + name + "'; valid: " + IndexNameList());
 }
 
 ErrorUnit ParseErrorUnit(const std::string& name) {
@@ -90,10 +96,12 @@ Indices IndicesFromSamples(const std::vector<double>& t, const std::vector<doubl
   Indices out;
   for (size_t i = 1; i < t.size(); ++i) {
     const double dt = t[i] - t[i - 1];
-    out.iae += 0.5 * dt * (std::abs(e[i]) + std::abs(e[i - 1]));
-    out.ise += 0.5 * dt * (e[i] * e[i] + e[i - 1] * e[i - 1]);
-    out.itae += 0.5 * dt * (t[i] * std::abs(e[i]) + t[i - 1] * std::abs(e[i - 1]));
-    out.itse += 0.5 * dt * (t[i] * e[i] * e[i] + t[i - 1] * e[i - 1] * e[i - 1]);
+    for (int slot = 0; slot < kIntegralIndexCount; ++slot) {
+      const IndexSpec& spec = IntegralSpec(slot);
+      out.integral[slot] += 0.5 * dt *
+                            (WeightedIntegrand(spec, 1.0, t[i], e[i]) +
+                             WeightedIntegrand(spec, 1.0, t[i - 1], e[i - 1]));
+    }
   }
   return out;
 }

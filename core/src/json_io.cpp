@@ -71,11 +71,9 @@ PidGains GainsFromJson(const json& j, const std::string& file) {
 }
 
 nlohmann::json IndicesToJson(const Indices& i, const CompositeWeights& w) {
-  return {{"IAE", i.iae},
-          {"ISE", i.ise},
-          {"ITAE", i.itae},
-          {"ITSE", i.itse},
-          {"ITSE+AE", i.Get(IndexKind::kITSEPlusAE, w)}};
+  json out = json::object();
+  for (const IndexSpec& spec : kIndexSpecs) out[std::string(spec.name)] = i.Get(spec.kind, w);
+  return out;
 }
 
 nlohmann::json StepInfoToJson(const StepInfo& s) {

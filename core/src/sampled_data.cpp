@@ -66,6 +66,12 @@ struct Flow {
   }
 };
 
+bool AllFinite(const Indices& indices) {
+  for (double v : indices.integral)
+    if (!std::isfinite(v)) return false;
+  return true;
+}
+
 struct ErrorIntegrand {
   const Signal& reference;
   double inv_d;
@@ -73,10 +79,15 @@ struct ErrorIntegrand {
 };
 
 void AddNode(double t, double e, double weight, Indices& out) {
-  out.iae += weight * std::abs(e);
-  out.ise += weight * e * e;
-  out.itae += weight * t * std::abs(e);
-  out.itse += weight * t * e * e;
+  for (int slot = 0; slot < kIntegralIndexCount; ++slot)
+    out.integral[slot] += WeightedIntegrand(IntegralSpec(slot), weight, t, e);
+}
+
+// The highest time power among the indices: the moments the closed form needs.
+constexpr int MaxTimePower() {
+  int k = 0;
+  for (const IndexSpec& s : kIndexSpecs) k = s.time_power > k ? s.time_power : k;
+  return k;
 }
 
 // Any interval [t0, t1] on which the drive is held: pieces of at most kPieceLength, split at
@@ -151,9 +162,12 @@ Eigen::RowVector2d FlowRow(const HeldPlant& plant, double tau_s) {
 //
 // With the drive held, x(tau) = x_eq + Phi(tau)_0 [x0 - x_eq, v0] (x_eq the equilibrium of the
 // held drive), so e(tau) = w(tau) . z with z = [r - x_eq / d, x0 - x_eq, v0] and
-// w = [1, -Phi_00 / d, -Phi_01 / d]. Where e keeps its sign, the four indices are moments of w
-// (M_k = int tau^k w, G_k = int tau^k w w^T), computed once for Ts:
-//   IAE = |M_0 z|, ITAE = t0 IAE + sgn(M_0 z) M_1 z, ISE = z' G_0 z, ITSE = t0 ISE + z' G_1 z.
+// w = [1, -Phi_00 / d, -Phi_01 / d]. Where e keeps its sign, the indices are moments of w
+// (M_k = int tau^k w, G_k = int tau^k w w^T), computed once for Ts: with
+// (t0 + tau)^k = sum_j C(k, j) t0^(k - j) tau^j,
+//   int t^k |e| = sum_j C(k, j) t0^(k - j) sgn(M_0 z) M_j z,
+//   int t^k e^2 = sum_j C(k, j) t0^(k - j) z' G_j z
+// (IAE = |M_0 z|, ITAE = t0 IAE + sgn(M_0 z) M_1 z, ISE = z' G_0 z, ITSE = t0 ISE + z' G_1 z).
 // Measured from the equilibrium, z is small in the steady state, so the quadratic forms do not
 // cancel large terms. Returns false, adding nothing, when e changes sign at a checkpoint.
 class ClosedFormSample {
@@ -165,14 +179,17 @@ class ClosedFormSample {
     // Gauss-Legendre on pieces of the sample: w is smooth, so 3 nodes on pieces of a quarter
     // of the fastest time constant are exact to rounding (as in AddGeneral).
     const int pieces = 4 * plant.PiecesFor(ts);
-    m0_.setZero(), m1_.setZero(), g0_.setZero(), g1_.setZero();
+    for (int k = 0; k < kMoments; ++k) m_[k].setZero(), g_[k].setZero();
     for (int p = 0; p < pieces; ++p)
       for (int j = 0; j < kNodes; ++j) {
         const double tau = ts * (p + kNode[j]) / pieces, weight = ts / pieces * kWeight[j];
         Eigen::Vector3d w;
         w << 1.0, (-inv_d * FlowRow(plant, tau)).transpose();
-        m0_ += weight * w, m1_ += weight * tau * w;
-        g0_ += weight * w * w.transpose(), g1_ += weight * tau * w * w.transpose();
+        double factor = weight;  // weight tau^k
+        for (int k = 0; k < kMoments; ++k, factor *= tau) {
+          m_[k] += factor * w;
+          g_[k] += factor * w * w.transpose();
+        }
       }
   }
 
@@ -184,12 +201,26 @@ class ClosedFormSample {
     for (const Eigen::RowVector2d& row : check_)
       if ((e_eq + row[0] * dx + row[1] * v < 0) != negative) return false;
     const Eigen::Vector3d z(e_eq, dx, v);
-    const double mean = m0_.dot(z), iae = std::abs(mean);
-    const double ise = std::max(0.0, z.dot(g0_ * z));
-    out.iae += iae;
-    out.itae += t0 * iae + (mean < 0 ? -m1_.dot(z) : m1_.dot(z));
-    out.ise += ise;
-    out.itse += t0 * ise + z.dot(g1_ * z);
+    const double mean = m_[0].dot(z);
+    // The moments int tau^j |e| and int tau^j e^2 (the zeroth clamped at 0 against rounding).
+    double abs_moment[kMoments], square_moment[kMoments];
+    for (int j = 0; j < kMoments; ++j) {
+      abs_moment[j] = j == 0 ? std::abs(mean) : mean < 0 ? -m_[j].dot(z) : m_[j].dot(z);
+      square_moment[j] = j == 0 ? std::max(0.0, z.dot(g_[0] * z)) : z.dot(g_[j] * z);
+    }
+    for (int slot = 0; slot < kIntegralIndexCount; ++slot) {
+      const IndexSpec& spec = IntegralSpec(slot);
+      const double* moment = spec.error_power == 2 ? square_moment : abs_moment;
+      const int k = spec.time_power;
+      double sum = 0.0, binomial = 1.0;  // C(k, j)
+      for (int j = k; j >= 0; --j) {     // from tau^k down: the highest t0 power last
+        double t0_power = 1.0;
+        for (int i = j; i < k; ++i) t0_power *= t0;
+        sum = j == k ? moment[j] : sum + binomial * t0_power * moment[j];
+        binomial = binomial * j / (k - j + 1);
+      }
+      out.integral[slot] += sum;
+    }
     const double x_end = end_(0, 0) * dx + end_(0, 1) * v + x_eq;
     const double v_end = end_(1, 0) * dx + end_(1, 1) * v;
     *x1 = Eigen::Vector2d(x_end, v_end);
@@ -200,8 +231,9 @@ class ClosedFormSample {
   double inv_d_, inv_ax_;
   Eigen::Matrix2d end_;
   std::vector<Eigen::RowVector2d> check_;  // -Phi(tau)_0 / d at the checkpoints
-  Eigen::Vector3d m0_, m1_;
-  Eigen::Matrix3d g0_, g1_;
+  static constexpr int kMoments = MaxTimePower() + 1;
+  Eigen::Vector3d m_[kMoments];
+  Eigen::Matrix3d g_[kMoments];
 };
 
 // A regular sample under any reference, with the flows to its quadrature nodes precomputed.
@@ -308,15 +340,11 @@ SampledDataResult SimulateSampledData(const StageParams& plant, double model_d_m
       x_next = AddGeneral(held, e, t0, t1, x, c, sample);
     }
     x = x_next;
-    if (!x.allFinite() || std::abs(x[0]) > options.divergence_limit_m ||
-        !std::isfinite(sample.itse + sample.itae)) {
+    if (!x.allFinite() || std::abs(x[0]) > options.divergence_limit_m || !AllFinite(sample)) {
       out.status = IntegrationStatus::kDiverged;  // the indices up to the last finite sample
       break;
     }
-    out.indices.iae += sample.iae;
-    out.indices.ise += sample.ise;
-    out.indices.itae += sample.itae;
-    out.indices.itse += sample.itse;
+    out.indices += sample;
   }
   return out;
 }

@@ -1,6 +1,7 @@
 #include "pzt/core/signals.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <sstream>
@@ -212,8 +213,10 @@ struct SpecArgs {
   std::string kind;
   std::map<std::string, std::string> values;
   std::string spec;
+  std::vector<std::string> keys;  // the keys the kind asked for, in order: the valid ones
 
   double Number(const std::string& key, double fallback, bool required = false) {
+    keys.push_back(key);
     auto it = values.find(key);
     if (it == values.end()) {
       if (required) throw InvalidArgument("signal '" + spec + "': missing '" + key + "='");
@@ -225,8 +228,11 @@ struct SpecArgs {
     values.erase(it);
     return v;
   }
-  std::vector<double> List(const std::string& key) {
+  // A ';'-separated list; `fallback` where the key is absent (none: required).
+  std::vector<double> List(const std::string& key, const std::vector<double>* fallback = nullptr) {
+    keys.push_back(key);
     auto it = values.find(key);
+    if (it == values.end() && fallback) return *fallback;
     if (it == values.end()) throw InvalidArgument("signal '" + spec + "': missing '" + key + "='");
     std::vector<double> out;
     std::stringstream in(it->second);
@@ -242,16 +248,28 @@ struct SpecArgs {
     return out;
   }
   std::string Text(const std::string& key, const std::string& fallback) {
+    keys.push_back(key);
     auto it = values.find(key);
     if (it == values.end()) return fallback;
     std::string v = it->second;
     values.erase(it);
     return v;
   }
-  void RequireConsumed(const std::string& valid) {
-    if (!values.empty())
-      throw InvalidArgument("signal '" + spec + "': unknown key '" + values.begin()->first +
-                            "' for " + kind + "; valid keys: " + valid);
+  // The numbers of `keys` in order (each its default where absent), with no other key left.
+  template <size_t N>
+  std::array<double, N> Numbers(const std::pair<const char*, double> (&defaults)[N]) {
+    std::array<double, N> out;
+    for (size_t i = 0; i < N; ++i) out[i] = Number(defaults[i].first, defaults[i].second);
+    RequireConsumed();
+    return out;
+  }
+
+  void RequireConsumed() const {
+    if (values.empty()) return;
+    std::string valid;
+    for (const std::string& key : keys) valid += (valid.empty() ? "" : ", ") + key;
+    throw InvalidArgument("signal '" + spec + "': unknown key '" + values.begin()->first +
+                          "' for " + kind + "; valid keys: " + valid);
   }
 };
 
@@ -273,84 +291,99 @@ SpecArgs Tokenize(const std::string& spec) {
   return args;
 }
 
+SignalPtr MakeStep(SpecArgs& a) {
+  const auto [amp, time, initial] =
+      a.Numbers({{"amplitude", 80.0}, {"time", 0.0}, {"initial", 0.0}});
+  return std::make_shared<StepSignal>(amp, time, initial);
+}
+
+SignalPtr MakeTriangle(SpecArgs& a) {
+  const auto [amp, f, offset] =
+      a.Numbers({{"amplitude", 80.0}, {"frequency", 1.0}, {"offset", 0.0}});
+  return std::make_shared<TriangleSignal>(amp, f, offset);
+}
+
+SignalPtr MakeSine(SpecArgs& a) {
+  const auto [amp, f, phase, offset] =
+      a.Numbers({{"amplitude", 40.0}, {"frequency", 1.0}, {"phase", 0.0}, {"offset", 0.0}});
+  return std::make_shared<MultisineSignal>(std::vector<SineComponent>{{amp, f, phase}}, offset);
+}
+
+SignalPtr MakeMultisine(SpecArgs& a) {
+  const std::vector<double> amps = a.List("amplitudes");
+  const std::vector<double> freqs = a.List("frequencies");
+  const std::vector<double> zero_phases(amps.size(), 0.0);
+  const std::vector<double> phases = a.List("phases", &zero_phases);
+  const double offset = a.Number("offset", 0.0);
+  a.RequireConsumed();
+  if (freqs.size() != amps.size() || phases.size() != amps.size())
+    throw InvalidArgument("signal '" + a.spec + "': amplitudes, frequencies and phases need " +
+                          "the same number of items");
+  std::vector<SineComponent> comps;
+  for (size_t i = 0; i < amps.size(); ++i) comps.push_back({amps[i], freqs[i], phases[i]});
+  return std::make_shared<MultisineSignal>(comps, offset);
+}
+
+SignalPtr MakeChirp(SpecArgs& a) {
+  const auto [amp, f0, f1, duration, offset] = a.Numbers(
+      {{"amplitude", 40.0}, {"f0", 0.5}, {"f1", 50.0}, {"duration", 1.0}, {"offset", 0.0}});
+  return std::make_shared<ChirpSignal>(amp, f0, f1, duration, offset);
+}
+
+SignalPtr MakeSampled(SpecArgs& a) {
+  const std::string file = a.Text("file", "");
+  if (file.empty()) throw InvalidArgument("signal '" + a.spec + "': missing 'file='");
+  const std::string time_col = a.Text("time", "1");
+  const std::string value_col = a.Text("column", "2");
+  a.RequireConsumed();
+  const Table table = ReadTable(file);
+  const int tc = FindColumn(table, time_col);
+  const int vc = FindColumn(table, value_col);
+  const std::vector<double> t = TimeColumn_s(table, tc);  // t_ms, t_us as identify reads them
+  for (size_t i = 1; i < t.size(); ++i)
+    if (!(t[i] > t[i - 1]))
+      throw InputError(file, table.line_of_row[i], "time", "time does not increase");
+  return std::make_shared<SampledSignal>(t, table.columns[vc], file);
+}
+
+// The signal kinds: name, help (keys with their defaults), and the factory reading the keys.
+struct SignalKind {
+  const char* name;
+  const char* help;
+  SignalPtr (*make)(SpecArgs&);
+};
+const SignalKind kSignalKinds[] = {
+    {"step", "step:amplitude=80[,time=0,initial=0]", MakeStep},
+    {"triangle", "triangle:amplitude=80[,frequency=1,offset=0]     0 -> A -> 0 once per period",
+     MakeTriangle},
+    {"sine", "sine:amplitude=40[,frequency=1,offset=0,phase=0]", MakeSine},
+    {"multisine", "multisine:amplitudes=10;5,frequencies=1;7[,phases=0;0,offset=0]", MakeMultisine},
+    {"chirp", "chirp:amplitude=40,f0=0.5,f1=50,duration=2[,offset=0]", MakeChirp},
+    {"sampled",
+     "sampled:file=log.csv[,time=1,column=2]          piecewise linear through a log\n"
+     "                                                  (time in s; a t_ms or t_us header in "
+     "ms, us)",
+     MakeSampled},
+};
+
 }  // namespace
 
 std::string SignalSpecHelp() {
-  return "Signals are given as kind:key=value,...  (voltages in V, times in s, frequencies in Hz)\n"
-         "  step:amplitude=80[,time=0,initial=0]\n"
-         "  triangle:amplitude=80[,frequency=1,offset=0]     0 -> A -> 0 once per period\n"
-         "  sine:amplitude=40[,frequency=1,offset=0,phase=0]\n"
-         "  multisine:amplitudes=10;5,frequencies=1;7[,phases=0;0,offset=0]\n"
-         "  chirp:amplitude=40,f0=0.5,f1=50,duration=2[,offset=0]\n"
-         "  sampled:file=log.csv[,time=1,column=2]          piecewise linear through a log\n"
-         "                                                  (time in s; a t_ms or t_us header in "
-         "ms, us)";
+  std::string help =
+      "Signals are given as kind:key=value,...  (voltages in V, times in s, frequencies in Hz)";
+  for (const SignalKind& kind : kSignalKinds) help += std::string("\n  ") + kind.help;
+  return help;
 }
 
 SignalPtr ParseSignalSpec(const std::string& spec) {
   SpecArgs a = Tokenize(spec);
-  SignalPtr out;
-  if (a.kind == "step") {
-    const double amp = a.Number("amplitude", 80.0);
-    const double time = a.Number("time", 0.0);
-    const double initial = a.Number("initial", 0.0);
-    a.RequireConsumed("amplitude, time, initial");
-    out = std::make_shared<StepSignal>(amp, time, initial);
-  } else if (a.kind == "triangle") {
-    const double amp = a.Number("amplitude", 80.0);
-    const double f = a.Number("frequency", 1.0);
-    const double offset = a.Number("offset", 0.0);
-    a.RequireConsumed("amplitude, frequency, offset");
-    out = std::make_shared<TriangleSignal>(amp, f, offset);
-  } else if (a.kind == "sine") {
-    SineComponent c;
-    c.amplitude_V = a.Number("amplitude", 40.0);
-    c.frequency_Hz = a.Number("frequency", 1.0);
-    c.phase_rad = a.Number("phase", 0.0);
-    const double offset = a.Number("offset", 0.0);
-    a.RequireConsumed("amplitude, frequency, phase, offset");
-    out = std::make_shared<MultisineSignal>(std::vector<SineComponent>{c}, offset);
-  } else if (a.kind == "multisine") {
-    const std::vector<double> amps = a.List("amplitudes");
-    const std::vector<double> freqs = a.List("frequencies");
-    std::vector<double> phases(amps.size(), 0.0);
-    if (a.values.count("phases")) phases = a.List("phases");
-    const double offset = a.Number("offset", 0.0);
-    a.RequireConsumed("amplitudes, frequencies, phases, offset");
-    if (freqs.size() != amps.size() || phases.size() != amps.size())
-      throw InvalidArgument("signal '" + spec + "': amplitudes, frequencies and phases need " +
-                            "the same number of items");
-    std::vector<SineComponent> comps;
-    for (size_t i = 0; i < amps.size(); ++i) comps.push_back({amps[i], freqs[i], phases[i]});
-    out = std::make_shared<MultisineSignal>(comps, offset);
-  } else if (a.kind == "chirp") {
-    const double amp = a.Number("amplitude", 40.0);
-    const double f0 = a.Number("f0", 0.5);
-    const double f1 = a.Number("f1", 50.0);
-    const double duration = a.Number("duration", 1.0);
-    const double offset = a.Number("offset", 0.0);
-    a.RequireConsumed("amplitude, f0, f1, duration, offset");
-    out = std::make_shared<ChirpSignal>(amp, f0, f1, duration, offset);
-  } else if (a.kind == "sampled") {
-    const std::string file = a.Text("file", "");
-    if (file.empty()) throw InvalidArgument("signal '" + spec + "': missing 'file='");
-    const std::string time_col = a.Text("time", "1");
-    const std::string value_col = a.Text("column", "2");
-    a.RequireConsumed("file, time, column");
-    const Table table = ReadTable(file);
-    const int tc = FindColumn(table, time_col);
-    const int vc = FindColumn(table, value_col);
-    const std::vector<double> t = TimeColumn_s(table, tc);  // t_ms, t_us as identify reads them
-    for (size_t i = 1; i < t.size(); ++i)
-      if (!(t[i] > t[i - 1]))
-        throw InputError(file, table.line_of_row[i], "time", "time does not increase");
-    out = std::make_shared<SampledSignal>(t, table.columns[vc], file);
-  } else {
-    throw InvalidArgument("unknown signal kind '" + a.kind +
-                          "'; valid: step, triangle, sine, multisine, chirp, sampled\n" +
-                          SignalSpecHelp());
-  }
-  return out;
+  for (const SignalKind& kind : kSignalKinds)
+    if (a.kind == kind.name) return kind.make(a);
+  std::string valid;
+  for (const SignalKind& kind : kSignalKinds)
+    valid += (valid.empty() ? "" : ", ") + std::string(kind.name);
+  throw InvalidArgument("unknown signal kind '" + a.kind + "'; valid: " + valid + "\n" +
+                        SignalSpecHelp());
 }
 
 }  // namespace pzt

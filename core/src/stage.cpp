@@ -4,6 +4,7 @@
 #include <string>
 
 #include "pzt/core/errors.hpp"
+#include "pzt/core/named_fields.hpp"
 
 namespace pzt {
 
@@ -42,30 +43,29 @@ double HysteresisSaturation_m(const StageParams& p) {
   return p.alpha * p.d_m_per_V / (p.beta_per_V + p.gamma_per_V);
 }
 
+namespace {
+const NamedField<StageParams> kStageFields[] = {
+    {"m", &StageParams::m_kg},
+    {"b", &StageParams::b_Ns_per_m},
+    {"k", &StageParams::k_N_per_m},
+    {"d", &StageParams::d_m_per_V},
+    {"alpha", &StageParams::alpha},
+    {"beta", &StageParams::beta_per_V},
+    {"gamma", &StageParams::gamma_per_V},
+    {"n", &StageParams::n},
+};
+}  // namespace
+
 const std::vector<std::string>& StageParameterNames() {
-  static const std::vector<std::string> names = {"m", "b", "k", "d", "alpha", "beta", "gamma", "n"};
+  static const std::vector<std::string> names = FieldNames(kStageFields);
   return names;
 }
 
-namespace {
-template <typename P>
-auto& Field(P& p, const std::string& name) {
-  if (name == "m") return p.m_kg;
-  if (name == "b") return p.b_Ns_per_m;
-  if (name == "k") return p.k_N_per_m;
-  if (name == "d") return p.d_m_per_V;
-  if (name == "alpha") return p.alpha;
-  if (name == "beta") return p.beta_per_V;
-  if (name == "gamma") return p.gamma_per_V;
-  if (name == "n") return p.n;
-  throw InvalidArgument("unknown stage parameter '" + name +
-                        "'; valid: m, b, k, d, alpha, beta, gamma, n");
+double GetStageParameter(const StageParams& p, const std::string& name) {
+  return FieldByName(p, kStageFields, name, "stage parameter");
 }
-}  // namespace
-
-double GetStageParameter(const StageParams& p, const std::string& name) { return Field(p, name); }
 void SetStageParameter(StageParams& p, const std::string& name, double value) {
-  Field(p, name) = value;
+  FieldByName(p, kStageFields, name, "stage parameter") = value;
 }
 
 }  // namespace pzt

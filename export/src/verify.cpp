@@ -29,7 +29,8 @@ DiscreteRun RunDiscrete(const ExportSpec& spec, const StageParams& plant, const 
                           DeployedLaw(o.target, spec, o.computation_delay, record),
                           spec.design.discretization.sample_time_s, sim, start);
   // A diverged run is unstable; VerifyExport also checks the final error.
-  const bool stable = r.status == IntegrationStatus::kSuccess && std::isfinite(r.indices.iae);
+  const bool stable =
+      r.status == IntegrationStatus::kSuccess && std::isfinite(r.indices[IndexKind::kIAE]);
   return {r.indices, stable, r.trace, *record};
 }
 

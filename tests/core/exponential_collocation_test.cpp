@@ -32,7 +32,7 @@ SimulationResult Reference(const LoopSpec<double>& spec) {
 }
 
 // d index / d gain j by central differences of tolerance-1e-12 runs.
-double GainDerivative(const LoopSpec<double>& d, int j, double Indices::*index) {
+double GainDerivative(const LoopSpec<double>& d, int j, IndexKind index) {
   const double gains[3] = {d.gains.kp, d.gains.ki, d.gains.kd};
   const double step = 1e-4 * std::max(gains[j], j == 2 ? 1e-3 : 1.0);
   auto at = [&](double delta) {
@@ -40,7 +40,7 @@ double GainDerivative(const LoopSpec<double>& d, int j, double Indices::*index) 
     double shifted[3] = {gains[0], gains[1], gains[2]};
     shifted[j] += delta;
     s.gains = {shifted[0], shifted[1], shifted[2]};
-    return Reference(s).indices.*index;
+    return Reference(s).indices[index];
   };
   return (at(step) - at(-step)) / (2 * step);
 }
@@ -57,7 +57,8 @@ TEST(ExponentialCollocation, OpenLoopStepMatchesTheClosedForm) {
   const double l1 = (-b + std::sqrt(b * b - 4 * k)) / 2, l2 = (-b - std::sqrt(b * b - 4 * k)) / 2;
   // e(t) = 80 (l2 e^{l1 t} - l1 e^{l2 t}) / (l2 - l1) > 0.
   const double iae = 80 * (l2 / l1 * std::expm1(l1) - l1 / l2 * std::expm1(l2)) / (l2 - l1);
-  EXPECT_TRUE(RelativelyNear(r.indices.iae, iae, 1e-9)) << r.indices.iae << " vs " << iae;
+  EXPECT_TRUE(RelativelyNear(r.indices[IndexKind::kIAE], iae, 1e-9))
+      << r.indices[IndexKind::kIAE] << " vs " << iae;
   EXPECT_TRUE(RelativelyNear(
       r.final_x_m, p.d_m_per_V * 80 * (1 - (l2 * std::exp(l1) - l1 * std::exp(l2)) / (l2 - l1)),
       1e-9));
@@ -74,13 +75,20 @@ void ExpectConvergence(const LoopSpec<double>& spec) {
     EXPECT_EQ(r.stats.method, IntegratorMethod::kExponentialCollocation);
     // Down to an error floor of ~2e-8 relative (docs/model.md#the-integrator).
     const double bound = 10 * std::max(tol, 3e-9);
-    const double error = std::abs(r.indices.iae - reference.indices.iae) / reference.indices.iae;
+    const double error = std::abs(r.indices[IndexKind::kIAE] - reference.indices[IndexKind::kIAE]) /
+                         reference.indices[IndexKind::kIAE];
     EXPECT_LT(error, bound) << tol;
     EXPECT_LE(error, std::max(previous, 3e-8)) << tol;
     previous = error;
-    EXPECT_TRUE(RelativelyNear(r.indices.ise, reference.indices.ise, bound)) << tol;
-    EXPECT_TRUE(RelativelyNear(r.indices.itae, reference.indices.itae, bound)) << tol;
-    EXPECT_TRUE(RelativelyNear(r.indices.itse, reference.indices.itse, bound)) << tol;
+    EXPECT_TRUE(
+        RelativelyNear(r.indices[IndexKind::kISE], reference.indices[IndexKind::kISE], bound))
+        << tol;
+    EXPECT_TRUE(
+        RelativelyNear(r.indices[IndexKind::kITAE], reference.indices[IndexKind::kITAE], bound))
+        << tol;
+    EXPECT_TRUE(
+        RelativelyNear(r.indices[IndexKind::kITSE], reference.indices[IndexKind::kITSE], bound))
+        << tol;
     EXPECT_TRUE(RelativelyNear(r.final_x_m, reference.final_x_m, bound)) << tol;
   }
 }
@@ -129,8 +137,9 @@ TEST(ExponentialCollocation, RandomStagesAndGainsMatchTheReference) {
     ASSERT_TRUE(r.ok()) << "case " << i << ": " << IntegrationStatusName(r.stats.status);
     ASSERT_EQ(r.stats.method, IntegratorMethod::kExponentialCollocation);
     auto error = [&](const SimulationResult& x) {
-      return std::max(std::abs(x.indices.iae / reference.indices.iae - 1),
-                      std::abs(x.indices.itse / reference.indices.itse - 1));
+      return std::max(
+          std::abs(x.indices[IndexKind::kIAE] / reference.indices[IndexKind::kIAE] - 1),
+          std::abs(x.indices[IndexKind::kITSE] / reference.indices[IndexKind::kITSE] - 1));
     };
     const double e = error(r), e_dp45 = error(dp45);
     EXPECT_TRUE(e < 1e-4 || e < 3 * e_dp45) << "case " << i << ": " << e << " vs " << e_dp45;
@@ -176,13 +185,14 @@ TEST(ExponentialCollocation, JetGradientsOnRandomGainsMatchCentralDifferences) {
     stayed += r.stats.method == IntegratorMethod::kExponentialCollocation;
     const double gains[3] = {g.kp, g.ki, g.kd};
     for (int j = 0; j < 3; ++j) {
-      const double difference = GainDerivative(d, j, &Indices::iae);
+      const double difference = GainDerivative(d, j, IndexKind::kIAE);
       const double scale =
-          std::abs(difference) + 1e-3 * value.indices.iae / std::max(gains[j], 1e-3);
-      const double error = std::abs(r.indices.iae.v[j] - difference) / scale;
+          std::abs(difference) + 1e-3 * value.indices[IndexKind::kIAE] / std::max(gains[j], 1e-3);
+      const double error = std::abs(r.indices[IndexKind::kIAE].v[j] - difference) / scale;
       EXPECT_LT(error, 2e-2) << "case " << i << " gain " << j;
       worst = std::max(worst, error);
-      worst_dp45 = std::max(worst_dp45, std::abs(dp45.indices.iae.v[j] - difference) / scale);
+      worst_dp45 =
+          std::max(worst_dp45, std::abs(dp45.indices[IndexKind::kIAE].v[j] - difference) / scale);
     }
     steps += r.stats.steps, steps_double += value.stats.steps;
   }
@@ -203,7 +213,7 @@ TEST(ExponentialCollocation, StiffGainsCostFewMoreSteps) {
   ASSERT_TRUE(a.ok() && b.ok());
   EXPECT_LT(b.stats.steps, 2 * a.stats.steps) << a.stats.steps << " " << b.stats.steps;
   const auto reference = Reference(stiff);
-  EXPECT_TRUE(RelativelyNear(b.indices.iae, reference.indices.iae, 1e-6));
+  EXPECT_TRUE(RelativelyNear(b.indices[IndexKind::kIAE], reference.indices[IndexKind::kIAE], 1e-6));
 }
 
 // With Jets (gradients for the gradient-based tuners) expcol runs too: the indices' |e| is
@@ -216,14 +226,15 @@ TEST(ExponentialCollocation, WithJetsTheGainGradientMatchesCentralDifferences) {
   const LoopSpec<J> spec =
       LoopSpecWithGains<J>(d, {J(d.gains.kp, 0), J(d.gains.ki, 1), J(d.gains.kd, 2)});
   double difference[3];
-  for (int j = 0; j < 3; ++j) difference[j] = GainDerivative(d, j, &Indices::itse);
+  for (int j = 0; j < 3; ++j) difference[j] = GainDerivative(d, j, IndexKind::kITSE);
   for (const auto& [tolerance, gradient_error] : {std::pair{1e-7, 1e-3}, std::pair{1e-9, 3e-5}}) {
     const auto r = SimulateLoop(spec, Method(IntegratorMethod::kExponentialCollocation, tolerance));
     ASSERT_TRUE(r.ok()) << IntegrationStatusName(r.stats.status) << " at " << r.stats.t_end_s;
     EXPECT_EQ(r.stats.method, IntegratorMethod::kExponentialCollocation);
     for (int j = 0; j < 3; ++j)
-      EXPECT_TRUE(RelativelyNear(r.indices.itse.v[j], difference[j], gradient_error))
-          << tolerance << " gain " << j << ": " << r.indices.itse.v[j] << " vs " << difference[j];
+      EXPECT_TRUE(RelativelyNear(r.indices[IndexKind::kITSE].v[j], difference[j], gradient_error))
+          << tolerance << " gain " << j << ": " << r.indices[IndexKind::kITSE].v[j] << " vs "
+          << difference[j];
   }
 }
 
@@ -253,7 +264,7 @@ TEST(ExponentialCollocation, ReportsDivergence) {
   const auto r = SimulateLoop(spec, Method(IntegratorMethod::kExponentialCollocation, 1e-7));
   EXPECT_EQ(r.stats.method, IntegratorMethod::kExponentialCollocation);
   EXPECT_EQ(r.stats.status, IntegrationStatus::kDiverged);
-  EXPECT_TRUE(std::isfinite(r.indices.iae));
+  EXPECT_TRUE(std::isfinite(r.indices[IndexKind::kIAE]));
 }
 
 }  // namespace

@@ -138,17 +138,19 @@ TEST(Integrator, HybridStepIndicesConverge) {
   const auto r2 = SimulateLoop(spec, fine);
   fine.integrator.fixed_step_s = 1e-6;
   const auto r1 = SimulateLoop(spec, fine);
-  EXPECT_TRUE(RelativelyNear(r2.indices.iae, r1.indices.iae, 1e-7));
+  EXPECT_TRUE(RelativelyNear(r2.indices[IndexKind::kIAE], r1.indices[IndexKind::kIAE], 1e-7));
   const auto adaptive = SimulateLoop(spec, SimulationOptions{});
-  EXPECT_TRUE(RelativelyNear(adaptive.indices.iae, r1.indices.iae, 1e-5));
-  EXPECT_TRUE(RelativelyNear(adaptive.indices.ise, r1.indices.ise, 1e-5));
-  EXPECT_TRUE(RelativelyNear(adaptive.indices.itae, r1.indices.itae, 1e-5));
-  EXPECT_TRUE(RelativelyNear(adaptive.indices.itse, r1.indices.itse, 1e-5));
+  EXPECT_TRUE(RelativelyNear(adaptive.indices[IndexKind::kIAE], r1.indices[IndexKind::kIAE], 1e-5));
+  EXPECT_TRUE(RelativelyNear(adaptive.indices[IndexKind::kISE], r1.indices[IndexKind::kISE], 1e-5));
+  EXPECT_TRUE(
+      RelativelyNear(adaptive.indices[IndexKind::kITAE], r1.indices[IndexKind::kITAE], 1e-5));
+  EXPECT_TRUE(
+      RelativelyNear(adaptive.indices[IndexKind::kITSE], r1.indices[IndexKind::kITSE], 1e-5));
   // Tightening the tolerance moves the result towards the reference.
   SimulationOptions tight;
   tight.integrator.relative_tolerance = tight.integrator.absolute_tolerance = 1e-10;
   const auto t = SimulateLoop(spec, tight);
-  EXPECT_TRUE(RelativelyNear(t.indices.iae, r1.indices.iae, 1e-6));
+  EXPECT_TRUE(RelativelyNear(t.indices[IndexKind::kIAE], r1.indices[IndexKind::kIAE], 1e-6));
 }
 
 // The Rosenbrock method on the hybrid step converges to the tolerance-1e-12 reference of the
@@ -166,11 +168,13 @@ TEST(Integrator, RosenbrockHybridStepConvergesToTheReference) {
     o.integrator.relative_tolerance = o.integrator.absolute_tolerance = tol;
     const auto ros = SimulateLoop(spec, o);
     ASSERT_TRUE(ros.ok());
-    const double error = std::abs(ros.indices.iae - r.indices.iae) / r.indices.iae;
+    const double error = std::abs(ros.indices[IndexKind::kIAE] - r.indices[IndexKind::kIAE]) /
+                         r.indices[IndexKind::kIAE];
     EXPECT_LT(error, 100 * tol) << tol;
     EXPECT_LT(error, previous) << tol;
     previous = error;
-    EXPECT_TRUE(RelativelyNear(ros.indices.itse, r.indices.itse, 100 * tol));
+    EXPECT_TRUE(
+        RelativelyNear(ros.indices[IndexKind::kITSE], r.indices[IndexKind::kITSE], 100 * tol));
   }
 }
 
@@ -205,7 +209,7 @@ TEST(Integrator, ReportsDivergence) {
       testing::ThesisLoop(LoopMode::kHybrid, std::make_shared<StepSignal>(80.0), {-5.0, 0.0, 0.0});
   const auto r = SimulateLoop(spec, SimulationOptions{});
   EXPECT_EQ(r.stats.status, IntegrationStatus::kDiverged);
-  EXPECT_TRUE(std::isfinite(r.indices.iae));
+  EXPECT_TRUE(std::isfinite(r.indices[IndexKind::kIAE]));
 }
 
 }  // namespace

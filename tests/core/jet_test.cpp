@@ -27,7 +27,7 @@ SimulationOptions Tight() {
 double IaeFor(const LoopSpec<double>& base, const PidGains& g, const SimulationOptions& o) {
   LoopSpec<double> s = base;
   s.gains = g;
-  return SimulateLoop(s, o).indices.iae;
+  return SimulateLoop(s, o).indices[IndexKind::kIAE];
 }
 
 // dIAE/dKp, dKi, dKd by central differences of tight runs, with steps of 1e-5 of each gain:
@@ -60,16 +60,18 @@ TEST(Jet, HybridStepAgreesWithDoubleAndDifferentiatesTheGains) {
   // The Jet run also controls the error of the derivatives, so it takes its own (smaller)
   // steps: values agree to the tolerance, not to rounding.
   EXPECT_GE(jet.stats.steps, dbl.stats.steps);
-  EXPECT_NEAR(jet.indices.iae.a, dbl.indices.iae, 1e-6 * dbl.indices.iae);
-  EXPECT_NEAR(jet.indices.itse.a, dbl.indices.itse, 1e-6 * dbl.indices.itse);
+  EXPECT_NEAR(jet.indices[IndexKind::kIAE].a, dbl.indices[IndexKind::kIAE],
+              1e-6 * dbl.indices[IndexKind::kIAE]);
+  EXPECT_NEAR(jet.indices[IndexKind::kITSE].a, dbl.indices[IndexKind::kITSE],
+              1e-6 * dbl.indices[IndexKind::kITSE]);
   // The derivative is that of the discrete solution; it converges with the tolerance to the
   // derivative of the exact one, which central differences of tight runs approximate.
   const auto tight = SimulateLoop(JetSpec(spec, g), Tight());
   const auto fd = CentralDifferences(spec, g);
   for (int i = 0; i < 3; ++i) {
-    const double scale = GradientScale(fd[i], dbl.indices.iae, g, i);
-    EXPECT_NEAR(tight.indices.iae.v[i], fd[i], 1e-3 * scale) << "gain " << i;
-    EXPECT_NEAR(jet.indices.iae.v[i], fd[i], 2e-3 * scale) << "gain " << i;
+    const double scale = GradientScale(fd[i], dbl.indices[IndexKind::kIAE], g, i);
+    EXPECT_NEAR(tight.indices[IndexKind::kIAE].v[i], fd[i], 1e-3 * scale) << "gain " << i;
+    EXPECT_NEAR(jet.indices[IndexKind::kIAE].v[i], fd[i], 2e-3 * scale) << "gain " << i;
   }
 }
 
@@ -81,7 +83,8 @@ TEST(Jet, GradientStaysAccurateForLargeGains) {
   const auto jet = SimulateLoop(JetSpec(spec, g), SimulationOptions{});
   const auto fd = CentralDifferences(spec, g);
   for (int i = 0; i < 3; ++i)
-    EXPECT_NEAR(jet.indices.iae.v[i], fd[i], 1e-2 * GradientScale(fd[i], jet.indices.iae.a, g, i))
+    EXPECT_NEAR(jet.indices[IndexKind::kIAE].v[i], fd[i],
+                1e-2 * GradientScale(fd[i], jet.indices[IndexKind::kIAE].a, g, i))
         << "gain " << i;
 }
 
@@ -97,7 +100,8 @@ TEST(Jet, RosenbrockDifferentiatesTheGains) {
   ASSERT_TRUE(jet.ok());
   const auto fd = CentralDifferences(spec, g);
   for (int i = 0; i < 3; ++i)
-    EXPECT_NEAR(jet.indices.iae.v[i], fd[i], 2e-3 * GradientScale(fd[i], jet.indices.iae.a, g, i))
+    EXPECT_NEAR(jet.indices[IndexKind::kIAE].v[i], fd[i],
+                2e-3 * GradientScale(fd[i], jet.indices[IndexKind::kIAE].a, g, i))
         << "gain " << i;
 }
 

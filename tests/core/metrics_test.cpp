@@ -75,15 +75,16 @@ TEST(Indices, TrapezoidalIndicesOfAnExponentialError) {
   for (size_t i = 0; i < t.size(); ++i) e[i] = std::exp(-t[i]);
   const Indices ix = IndicesFromSamples(t, e);
   const double T = 2.0;
-  EXPECT_NEAR(ix.iae, 1 - std::exp(-T), 1e-8);
-  EXPECT_NEAR(ix.ise, 0.5 * (1 - std::exp(-2 * T)), 1e-8);
-  EXPECT_NEAR(ix.itae, 1 - (1 + T) * std::exp(-T), 1e-8);
-  EXPECT_NEAR(ix.itse, 0.25 * (1 - (1 + 2 * T) * std::exp(-2 * T)), 1e-8);
+  EXPECT_NEAR(ix[IndexKind::kIAE], 1 - std::exp(-T), 1e-8);
+  EXPECT_NEAR(ix[IndexKind::kISE], 0.5 * (1 - std::exp(-2 * T)), 1e-8);
+  EXPECT_NEAR(ix[IndexKind::kITAE], 1 - (1 + T) * std::exp(-T), 1e-8);
+  EXPECT_NEAR(ix[IndexKind::kITSE], 0.25 * (1 - (1 + 2 * T) * std::exp(-2 * T)), 1e-8);
   CompositeWeights w{2.0, 3.0};
-  EXPECT_NEAR(ix.Get(IndexKind::kITSEPlusAE, w), 2 * ix.itse + 3 * ix.iae, 1e-15);
-  EXPECT_NEAR(ix.Get(IndexKind::kITSEPlusAE), ix.itse + ix.iae, 1e-15);
+  EXPECT_NEAR(ix.Get(IndexKind::kITSEPlusAE, w), 2 * ix[IndexKind::kITSE] + 3 * ix[IndexKind::kIAE],
+              1e-15);
+  EXPECT_NEAR(ix.Get(IndexKind::kITSEPlusAE), ix[IndexKind::kITSE] + ix[IndexKind::kIAE], 1e-15);
   const Indices um = ix.Scaled(0.5);
-  EXPECT_NEAR(um.ise, 0.25 * ix.ise, 1e-15);
+  EXPECT_NEAR(um[IndexKind::kISE], 0.25 * ix[IndexKind::kISE], 1e-15);
 }
 
 TEST(ErrorStats, MinMaxAndRms) {
@@ -104,7 +105,12 @@ TEST(IndexNames, ParseAndReject) {
     FAIL();
   } catch (const InvalidArgument& e) {
     EXPECT_NE(std::string(e.what()).find("ITSE+AE"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("IT2AE"), std::string::npos);
   }
+  EXPECT_EQ(ParseIndexKind("it2ae"), IndexKind::kIT2AE);
+  EXPECT_EQ(ParseIndexKind("itse_ae"), IndexKind::kITSEPlusAE);
+  EXPECT_EQ(IndexNameList(" or "), "IAE, ISE, ITAE, ITSE, ITSE+AE or IT2AE");
+  EXPECT_THROW(Indices()[IndexKind::kITSEPlusAE], InvalidArgument);  // a composite: Get
 }
 
 }  // namespace

@@ -79,7 +79,12 @@ Indices Reference(const StageParams& plant, SignalPtr reference, double ts, doub
     Integrate(stage, y, t0, t1, tight, {}, [](double, Side, const HeldInputStage::State&) {});
   }
   *final_x_m = y[0];
-  return {y[2], y[3], y[4], y[5]};
+  Indices out;
+  out[IndexKind::kIAE] = y[2];
+  out[IndexKind::kISE] = y[3];
+  out[IndexKind::kITAE] = y[4];
+  out[IndexKind::kITSE] = y[5];
+  return out;
 }
 
 void ExpectExact(SignalPtr reference, double ts, double t_end_s) {
@@ -91,10 +96,10 @@ void ExpectExact(SignalPtr reference, double ts, double t_end_s) {
   const auto r = SimulateSampledData(plant, plant.d_m_per_V, reference,
                                      PiController(ts, 1.0 / plant.d_m_per_V), ts, o);
   ASSERT_EQ(r.status, IntegrationStatus::kSuccess);
-  EXPECT_TRUE(RelativelyNear(r.indices.iae, expected.iae, 1e-8));
-  EXPECT_TRUE(RelativelyNear(r.indices.ise, expected.ise, 1e-8));
-  EXPECT_TRUE(RelativelyNear(r.indices.itae, expected.itae, 1e-8));
-  EXPECT_TRUE(RelativelyNear(r.indices.itse, expected.itse, 1e-8));
+  EXPECT_TRUE(RelativelyNear(r.indices[IndexKind::kIAE], expected[IndexKind::kIAE], 1e-8));
+  EXPECT_TRUE(RelativelyNear(r.indices[IndexKind::kISE], expected[IndexKind::kISE], 1e-8));
+  EXPECT_TRUE(RelativelyNear(r.indices[IndexKind::kITAE], expected[IndexKind::kITAE], 1e-8));
+  EXPECT_TRUE(RelativelyNear(r.indices[IndexKind::kITSE], expected[IndexKind::kITSE], 1e-8));
   EXPECT_EQ(r.trace.size(), static_cast<size_t>(std::ceil(t_end_s / ts - 1e-9)));
 }
 
@@ -121,7 +126,7 @@ TEST(SampledData, ReportsDivergence) {
   const auto r = SimulateSampledData(plant, plant.d_m_per_V, std::make_shared<StepSignal>(80.0),
                                      unstable, 1e-3, o);
   EXPECT_EQ(r.status, IntegrationStatus::kDiverged);
-  EXPECT_TRUE(std::isfinite(r.indices.iae));
+  EXPECT_TRUE(std::isfinite(r.indices[IndexKind::kIAE]));
 }
 
 TEST(SampledData, FromRestTheFirstHeldVoltageIsAStepFromZero) {

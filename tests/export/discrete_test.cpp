@@ -122,7 +122,8 @@ TEST(DiscreteController, ConvergesToTheContinuousLoopAsTsShrinks) {
   for (double ts : {1e-4, 1e-5, 1e-6}) {
     const VerifyResult r = Verify(g, ts, 1e9);
     ASSERT_TRUE(r.stable);
-    const double rel = std::abs(r.discrete.iae - r.continuous.iae) / r.continuous.iae;
+    const double rel = std::abs(r.discrete[IndexKind::kIAE] - r.continuous[IndexKind::kIAE]) /
+                       r.continuous[IndexKind::kIAE];
     EXPECT_LT(rel, previous / 5) << ts;  // first order in Ts: ~x10 per decade
     previous = rel;
   }
@@ -141,7 +142,8 @@ TEST(DiscreteController, BackCalculationConvergesToTheContinuousLoopAsTsShrinks)
   for (double ts : {1e-4, 1e-5, 1e-6}) {
     const VerifyResult r = Verify(g, ts, 1e9, c);
     ASSERT_TRUE(r.stable);
-    const double rel = std::abs(r.discrete.iae - r.continuous.iae) / r.continuous.iae;
+    const double rel = std::abs(r.discrete[IndexKind::kIAE] - r.continuous[IndexKind::kIAE]) /
+                       r.continuous[IndexKind::kIAE];
     EXPECT_LT(rel, previous / 5) << ts;
     previous = rel;
   }
@@ -150,8 +152,9 @@ TEST(DiscreteController, BackCalculationConvergesToTheContinuousLoopAsTsShrinks)
   clamping.anti_windup = AntiWindup::kClamping;
   const VerifyResult substituted = Verify(g, 1e-6, 1e9, clamping);
   const VerifyResult continuous_back = Verify(g, 1e-6, 1e9, c);
-  EXPECT_GT(std::abs(substituted.discrete.iae - continuous_back.continuous.iae),
-            10 * previous * continuous_back.continuous.iae);
+  EXPECT_GT(
+      std::abs(substituted.discrete[IndexKind::kIAE] - continuous_back.continuous[IndexKind::kIAE]),
+      10 * previous * continuous_back.continuous[IndexKind::kIAE]);
   EXPECT_TRUE(continuous_back.not_carried.empty());
 }
 

@@ -114,7 +114,7 @@ TEST(Ros2Law, HumbleWithAntiWindupMatchesTheIndependentLawInClosedLoop) {
   ASSERT_EQ(mine.trace.u_V.size(), theirs.trace.u_V.size());
   for (size_t k = 0; k < mine.trace.u_V.size(); ++k)
     ASSERT_NEAR(mine.trace.u_V[k], theirs.trace.u_V[k], 1e-9 * 150) << "sample " << k;
-  EXPECT_NEAR(mine.indices.iae, theirs.indices.iae, 1e-12);
+  EXPECT_NEAR(mine.indices[IndexKind::kIAE], theirs.indices[IndexKind::kIAE], 1e-12);
   // The integral acts: the final error is below the offset of the same loop without it (the
   // integral's slow zero, Ki / Kp ~ 1.3 rad/s, removes about a third of it in 0.3 s).
   ExportSpec pd = s;
@@ -128,7 +128,8 @@ TEST(Ros2Law, HumbleWithAntiWindupMatchesTheIndependentLawInClosedLoop) {
   VerifyOptions v;
   v.t_end_s = 0.3;
   v.target = "ros2";
-  EXPECT_NEAR(VerifyExport(s, StageParams{}, v).discrete.iae, theirs.indices.iae, 1e-12);
+  EXPECT_NEAR(VerifyExport(s, StageParams{}, v).discrete[IndexKind::kIAE],
+              theirs.indices[IndexKind::kIAE], 1e-12);
 }
 
 TEST(Ros2Law, ClampsKeepTheTotalInsideTheLimitsOverTheReferenceRange) {
@@ -200,7 +201,7 @@ TEST(VerifyExport, EveryTargetsAppliedVoltageStaysInsideTheLimits) {
     EXPECT_TRUE(r.stable) << target;
     EXPECT_GE(r.applied_min_V, -30) << target;
     EXPECT_LE(r.applied_max_V, 150) << target;
-    EXPECT_GT(r.discrete.iae, 0) << target;
+    EXPECT_GT(r.discrete[IndexKind::kIAE], 0) << target;
     EXPECT_EQ(r.not_carried.empty(), std::string(target) == "pzt") << target;
   }
 }
@@ -235,8 +236,8 @@ TEST(VerifyExport, SeparatesTheStartAtRestFromTheSampling) {
   const VerifyResult rest = VerifyExport(s, StageParams{}, v);
   EXPECT_DOUBLE_EQ(first.sampling_degradation, first.degradation);
   EXPECT_DOUBLE_EQ(rest.sampling_degradation, first.degradation);
-  EXPECT_GT(rest.discrete.iae, first.discrete.iae);
-  EXPECT_DOUBLE_EQ(rest.continuous.iae, first.continuous.iae);
+  EXPECT_GT(rest.discrete[IndexKind::kIAE], first.discrete[IndexKind::kIAE]);
+  EXPECT_DOUBLE_EQ(rest.continuous[IndexKind::kIAE], first.continuous[IndexKind::kIAE]);
 }
 
 TEST(VerifyExport, RefusesHorizonsTheSampleTimeCannotHold) {

@@ -37,15 +37,14 @@ TEST(tune_EarlyAbandonment, RunningIndicesNeverDecrease) {
     L::State state = loop.Initialize();
     Indices last;
     long decreases = 0, steps = 0;
-    const auto result =
-        Integrate(loop, state, 0.0, sim.t_end_s, sim.integrator, sim.output,
-                  [&](double, Side, const L::State& y) {
-                    const Indices now{y[L::kIae], y[L::kIse], y[L::kItae], y[L::kItse]};
-                    decreases += now.iae < last.iae || now.ise < last.ise || now.itae < last.itae ||
-                                 now.itse < last.itse;
-                    last = now;
-                    ++steps;
-                  });
+    const auto result = Integrate(loop, state, 0.0, sim.t_end_s, sim.integrator, sim.output,
+                                  [&](double, Side, const L::State& y) {
+                                    const Indices now = L::IndicesOf(y);
+                                    for (int slot = 0; slot < kIntegralIndexCount; ++slot)
+                                      decreases += now.integral[slot] < last.integral[slot];
+                                    last = now;
+                                    ++steps;
+                                  });
     EXPECT_EQ(result.status, IntegrationStatus::kSuccess);
     EXPECT_GT(steps, 10);
     EXPECT_EQ(decreases, 0) << "Kp " << gains.kp;
@@ -57,19 +56,19 @@ TEST(tune_EarlyAbandonment, AnAbandonedRunStopsAboveItsBoundAndBelowTheFullRun) 
   SimulationOptions sim;
   const SimulationResult full = SimulateLoop(spec, sim);
   ASSERT_TRUE(full.ok());
-  const double bound = 0.5 * full.indices.iae;
+  const double bound = 0.5 * full.indices[IndexKind::kIAE];
   sim.output.every_step = true;
   sim.abandonment.above_value = bound;
   const SimulationResult stopped = SimulateLoop(spec, sim);
   EXPECT_TRUE(stopped.abandoned);
-  EXPECT_GT(stopped.indices.iae, bound);
-  EXPECT_LE(stopped.indices.iae, full.indices.iae);
+  EXPECT_GT(stopped.indices[IndexKind::kIAE], bound);
+  EXPECT_LE(stopped.indices[IndexKind::kIAE], full.indices[IndexKind::kIAE]);
   EXPECT_LT(stopped.stats.t_end_s, sim.t_end_s);
   // A bound above the full run's index never stops it, and changes nothing.
-  sim.abandonment.above_value = 1.01 * full.indices.iae;
+  sim.abandonment.above_value = 1.01 * full.indices[IndexKind::kIAE];
   const SimulationResult unstopped = SimulateLoop(spec, sim);
   EXPECT_FALSE(unstopped.abandoned);
-  EXPECT_EQ(unstopped.indices.iae, full.indices.iae);
+  EXPECT_EQ(unstopped.indices[IndexKind::kIAE], full.indices[IndexKind::kIAE]);
 }
 
 TEST(tune_EarlyAbandonment, ThePidCostIsALowerBoundAboveTheBoundWhenAbandoned) {

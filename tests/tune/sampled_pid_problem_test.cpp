@@ -58,8 +58,8 @@ TEST(SampledPidProblem, AStillLoopCostsTheClosedFormIndicesOfItsScenarios) {
   EXPECT_NEAR(p.Evaluate({1, 1, 0}, {}), expected, 1e-12 * expected);
   const SampledAnalysis a = p.Analyse({1, 1, 0});
   ASSERT_EQ(a.indices.size(), 2u);
-  EXPECT_NEAR(a.indices[0].itae, um_per_V * 80 * 0.05 * 0.05 / 2, 1e-9);
-  EXPECT_NEAR(a.indices[1].ise, um_per_V * um_per_V * 20 * 20 * 0.02, 1e-9);
+  EXPECT_NEAR(a.indices[0][IndexKind::kITAE], um_per_V * 80 * 0.05 * 0.05 / 2, 1e-9);
+  EXPECT_NEAR(a.indices[1][IndexKind::kISE], um_per_V * um_per_V * 20 * 20 * 0.02, 1e-9);
   EXPECT_FALSE(a.diverged);
   EXPECT_EQ(a.u_min_seen_V, 0.0);
   EXPECT_EQ(a.u_max_seen_V, 0.0);

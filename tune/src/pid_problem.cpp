@@ -215,13 +215,12 @@ T PidProblem::Cost(const PidGainsT<T>& gains, const IntegratorOptions& integrato
     if (final_state_gradients) {
       Eigen::Matrix<double, 2, 3> rows = Eigen::Matrix<double, 2, 3>::Zero();
       if constexpr (!std::is_same_v<T, double>)
-        rows << last_h.v.transpose(), last_hhat.v.transpose();
+        rows << ScalarDerivatives(last_h).transpose(), ScalarDerivatives(last_hhat).transpose();
       final_state_gradients->push_back(rows);
     }
     const IndicesT<T> indices = result.indices.Scaled(factor);
     if (analysis) {
-      analysis->indices.push_back({ScalarValue(indices.iae), ScalarValue(indices.ise),
-                                   ScalarValue(indices.itae), ScalarValue(indices.itse)});
+      analysis->indices.push_back(IndexValues(indices));
     }
     total += s.weight * indices.Get(options_.index, options_.weights);
     if (track_peak) {
@@ -272,22 +271,23 @@ double PidProblem::Evaluate(const std::vector<double>& x, const EvaluationReques
     // (integrator.hpp), so the gradient is that of an accurate solution.
     std::vector<Eigen::Matrix<double, 2, 3>> state_gradients;
     const J f = Cost(gains, options_.integrator, &os, nullptr, states, &state_gradients);
-    const bool penalty = f.a >= kDivergedCost;
+    const bool penalty = ScalarValue(f) >= kDivergedCost;
     // Constraint rows: the overshoot's from its Jet; the margins' by the chain rule: central
     // differences (margins are cheap linear algebra) in the gains with the final states held,
     // plus those in the final states times the states' Jet derivatives.
-    std::vector<double> g = ConstraintValues(at, os.a, final_states);
+    std::vector<double> g = ConstraintValues(at, ScalarValue(os), final_states);
     std::vector<Eigen::Vector3d> rows(m, Eigen::Vector3d::Zero());
     for (size_t k = 0; k < m && !penalty; ++k)
-      if (constraints_[k] == Constraint::kOvershoot) rows[k] = Eigen::Vector3d(os.v);
+      if (constraints_[k] == Constraint::kOvershoot)
+        rows[k] = Eigen::Vector3d(ScalarDerivatives(os));
     if (margins && !penalty) {
       for (int i = 0; i < 3; ++i) {
         const double h = 1e-6 * (bounds_.upper[i] - bounds_.lower[i]);
         std::vector<double> hi = x, lo = x;
         hi[i] += h;
         lo[i] = std::max(bounds_.lower[i], x[i] - h);
-        const auto g_hi = ConstraintValues({hi[0], hi[1], hi[2]}, os.a, final_states);
-        const auto g_lo = ConstraintValues({lo[0], lo[1], lo[2]}, os.a, final_states);
+        const auto g_hi = ConstraintValues({hi[0], hi[1], hi[2]}, ScalarValue(os), final_states);
+        const auto g_lo = ConstraintValues({lo[0], lo[1], lo[2]}, ScalarValue(os), final_states);
         for (size_t k = 0; k < m; ++k)
           if (constraints_[k] != Constraint::kOvershoot)
             rows[k][i] = (g_hi[k] - g_lo[k]) / (hi[i] - lo[i]);
@@ -300,8 +300,8 @@ double PidProblem::Evaluate(const std::vector<double>& x, const EvaluationReques
           const double h = 1e-7 * std::max(std::abs(v_up), 1e-7);
           v_up += h;
           v_down -= h;
-          const auto g_up = ConstraintValues(at, os.a, up),
-                     g_down = ConstraintValues(at, os.a, down);
+          const auto g_up = ConstraintValues(at, ScalarValue(os), up),
+                     g_down = ConstraintValues(at, ScalarValue(os), down);
           for (size_t k = 0; k < m; ++k)
             if (constraints_[k] != Constraint::kOvershoot)
               rows[k] += (g_up[k] - g_down[k]) / (2 * h) * state_gradients[p].row(s).transpose();
@@ -312,8 +312,8 @@ double PidProblem::Evaluate(const std::vector<double>& x, const EvaluationReques
     if (!request.constraints && !penalty) {
       // d/dx of f * prod (1 + w_k max(0, g_k)) with the rows above.
       const double product = Penalised(1.0, g.data(), x);
-      const double value = f.a * product;
-      Eigen::Vector3d grad = Eigen::Vector3d(f.v) * product;
+      const double value = ScalarValue(f) * product;
+      Eigen::Vector3d grad = Eigen::Vector3d(ScalarDerivatives(f)) * product;
       for (size_t k = 0; k < m; ++k) {
         if (g[k] <= 0) continue;
         std::vector<double> one(m, 0.0);
@@ -323,17 +323,17 @@ double PidProblem::Evaluate(const std::vector<double>& x, const EvaluationReques
             value / factor * (factor - 1.0) / g[k] * rows[k];  // f prod w_k g_k' / (1 + w_k g_k)
       }
       penalised = J(value);
-      for (int i = 0; i < 3; ++i) penalised.v[i] = grad[i];
+      for (int i = 0; i < 3; ++i) ScalarTraits<J>::SetDerivative(penalised, i, grad[i]);
     }
     if (request.gradient)
-      for (int i = 0; i < 3; ++i) request.gradient[i] = penalised.v[i];
+      for (int i = 0; i < 3; ++i) request.gradient[i] = ScalarTraits<J>::Derivative(penalised, i);
     if (request.constraints) {
       for (size_t k = 0; k < m; ++k) request.constraints[k] = g[k];
       if (request.constraint_jacobian)
         for (size_t k = 0; k < m; ++k)
           for (int i = 0; i < 3; ++i) request.constraint_jacobian[k * 3 + i] = rows[k][i];
     }
-    return penalised.a;
+    return ScalarValue(penalised);
   }
   double os = 0.0;
   bool abandoned = false;

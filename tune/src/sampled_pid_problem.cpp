@@ -107,7 +107,7 @@ SampledAnalysis SampledPidProblem::Analyse(const PidGains& gains) const {
     const Scenario& s = o.scenarios[i];
     const SampledDataResult r = Run(gains, i);
     const double reached = r.trace.t_s.empty() ? 0.0 : r.trace.t_s.back() + options_.sample_time_s;
-    if (r.status != IntegrationStatus::kSuccess || !std::isfinite(r.indices.iae)) {
+    if (r.status != IntegrationStatus::kSuccess || !std::isfinite(r.indices[IndexKind::kIAE])) {
       a.diverged = true;
       a.cost = a.raw_cost = kDivergedCost * (2.0 - std::clamp(reached / s.t_end_s, 0.0, 1.0));
       return a;

@@ -49,11 +49,9 @@ struct DormandPrince45 {
     double input_rate_start = input_rate_at_start();
 
     while (!run.Done()) {
-      if (stats.steps + stats.rejected_steps >= opt.max_steps)
-        return run.Finish(IntegrationStatus::kStepLimit);
       bool hits_breakpoint;
-      h = run.Clip(std::min(h, opt.max_step_s), /*stop_at_outputs=*/false, &hits_breakpoint);
-      if (h < opt.min_step_s) return run.Finish(IntegrationStatus::kStepTooSmall);
+      IntegrationStatus stop;
+      if (!run.BeginStep(opt, &h, &hits_breakpoint, &stop)) return run.Finish(stop);
       const double t = run.t();
       // Stages. Those at the end of the step see the inputs' left limit at a breakpoint.
       const Side end_input_side = hits_breakpoint ? Side::kLeft : Side::kRight;

@@ -14,8 +14,9 @@
 //
 // Step sizes are the dyadic ladder of exponential_ladder.hpp (one matrix product per new
 // size), aligned so that steps tile each segment between breakpoints exactly. Quadrature states
-// (integrals of t^a |q|^b of an affine output q, the performance indices) are integrated
-// exactly over the quartic through q's node values, split where it changes sign, so that the
+// (integrals of t^k |q| or t^k q^2 of an affine output q, k <= kMaxIndexTimePower: the
+// performance indices) are integrated exactly over the quartic through q's node values
+// (collocation_polynomial.hpp), split where it changes sign, so that the
 // kink of |q| at a zero costs no accuracy (nor, with Jets, the jump of sgn(q) dq/dp); the
 // cubic through the nodes 0, 1/4, 1/2 and 1 gives their error. A reversal of u inside a step
 // (where the memory's slope jumps) counts as error in proportion to how far u turns back.
@@ -35,147 +36,15 @@
 #include <array>
 #include <cmath>
 #include <memory>
+#include <string>
 #include <vector>
 
+#include "pzt/core/collocation_polynomial.hpp"
 #include "pzt/core/errors.hpp"
 #include "pzt/core/exponential_ladder.hpp"
 #include "pzt/core/integrator_base.hpp"
 
 namespace pzt {
-
-namespace detail {
-
-// Solves a x = b for 4 unknowns by Gaussian elimination with partial pivoting (on values).
-template <typename T>
-bool SolveSmall(std::array<std::array<T, 4>, 4>& a, std::array<T, 4>& b) {
-  constexpr int n = 4;
-  for (int col = 0; col < n; ++col) {
-    int pivot = col;
-    for (int r = col + 1; r < n; ++r)
-      if (std::abs(ScalarValue(a[r][col])) > std::abs(ScalarValue(a[pivot][col]))) pivot = r;
-    if (ScalarValue(a[pivot][col]) == 0.0) return false;
-    if (pivot != col) {
-      std::swap(a[pivot], a[col]);
-      std::swap(b[pivot], b[col]);
-    }
-    const T inverse = 1.0 / a[col][col];
-    a[col][col] = inverse;
-    for (int r = col + 1; r < n; ++r) {
-      const T f = a[r][col] * inverse;
-      for (int c = col + 1; c < n; ++c) a[r][c] -= f * a[col][c];
-      b[r] -= f * b[col];
-    }
-  }
-  for (int r = n - 1; r >= 0; --r) {
-    for (int c = r + 1; c < n; ++c) b[r] -= a[r][c] * b[c];
-    b[r] *= a[r][r];  // the stored inverse of the pivot
-  }
-  return true;
-}
-
-// The polynomial p(s) = sum_j c_j s^j on s in [0, 1] through an output's values at the step's
-// nodes s = i / 4 (coefficients = basis * values; the cubic's basis ignores node 3).
-constexpr int kMaxSignChanges = 4;  // of a quartic
-template <typename T>
-struct OutputMoments;
-
-template <typename T>
-class NodePolynomial {
- public:
-  template <class Basis>
-  NodePolynomial(const Basis& basis, const T* values) {
-    for (int j = 0; j < 5; ++j) {
-      c_[j] = T(0.0);
-      for (int i = 0; i < 5; ++i) c_[j] += basis(j, i) * values[i];
-    }
-  }
-
-  double Value(double s) const {
-    double v = ScalarValue(c_[4]);
-    for (int j = 3; j >= 0; --j) v = v * s + ScalarValue(c_[j]);
-    return v;
-  }
-
-  // Splits [0, 1] where p changes sign: breaks[0] = 0 < ... < breaks[pieces] = 1. Found on a
-  // grid of sixteenths and refined by bisection; two sign changes within one sixteenth are
-  // missed, which errs by twice the integral of the small |p| between them.
-  int SignPieces(double* breaks) const {
-    int pieces = 0;
-    breaks[0] = 0.0;
-    double left = Value(0.0);
-    for (int k = 1; k <= 16 && pieces < kMaxSignChanges; ++k) {
-      const double right = Value(k / 16.0);
-      if ((left < 0.0 && right > 0.0) || (left > 0.0 && right < 0.0)) {
-        double lo = (k - 1) / 16.0, hi = k / 16.0;
-        const bool rising = left < 0.0;
-        for (int iteration = 0; iteration < 30; ++iteration) {  // to 2^-34: |p| error ~1e-20
-          const double mid = 0.5 * (lo + hi);
-          ((Value(mid) < 0.0) == rising ? lo : hi) = mid;
-        }
-        breaks[++pieces] = 0.5 * (lo + hi);
-      }
-      left = right;
-    }
-    breaks[++pieces] = 1.0;
-    return pieces;
-  }
-
-  // Integrals over [0, 1] of |p|, s |p| (with the signs of `signs`, default this polynomial,
-  // constant on the pieces), p^2 and s p^2.
-  OutputMoments<T> Moments(const double* breaks, int pieces,
-                           const NodePolynomial* signs = nullptr) const;
-
- private:
-  std::array<T, 5> c_;
-};
-
-template <typename T>
-struct OutputMoments {
-  T abs0, abs1, square0, square1;
-  // The integral of t^time |q|^output over a step of length h from t0, where t = t0 + h s.
-  T Integral(const QuadraturePowers& powers, double t0_s, double h_s) const {
-    const T& m0 = powers.output == 2 ? square0 : abs0;
-    const T& m1 = powers.output == 2 ? square1 : abs1;
-    return powers.time == 1 ? T(h_s * (t0_s * m0 + h_s * m1)) : T(h_s * m0);
-  }
-};
-
-template <typename T>
-OutputMoments<T> NodePolynomial<T>::Moments(const double* breaks, int pieces,
-                                            const NodePolynomial* signs) const {
-  static constexpr double kInverse[11] = {0.0,     1.0,     1.0 / 2, 1.0 / 3, 1.0 / 4, 1.0 / 5,
-                                          1.0 / 6, 1.0 / 7, 1.0 / 8, 1.0 / 9, 1.0 / 10};
-  if (!signs) signs = this;
-  OutputMoments<T> m{T(0.0), T(0.0), T(0.0), T(0.0)};
-  for (int piece = 0; piece < pieces; ++piece) {
-    const double a = breaks[piece], b = breaks[piece + 1];
-    const double sign = signs->Value(0.5 * (a + b)) < 0.0 ? -1.0 : 1.0;
-    // Powers a^(j+1), b^(j+1) grow along j: the integrals of s^j and s^(j+1).
-    double a_power = a, b_power = b;
-    for (int j = 0; j < 5; ++j) {
-      const double integral_j = (b_power - a_power) * kInverse[j + 1];
-      a_power *= a;
-      b_power *= b;
-      const double integral_j1 = (b_power - a_power) * kInverse[j + 2];
-      m.abs0 += (sign * integral_j) * c_[j];
-      m.abs1 += (sign * integral_j1) * c_[j];
-    }
-  }
-  // p^2 = sum_k square_k s^k.
-  T square[9];
-  for (int k = 0; k < 9; ++k) square[k] = T(0.0);
-  for (int i = 0; i < 5; ++i) {
-    square[2 * i] += c_[i] * c_[i];
-    for (int j = i + 1; j < 5; ++j) square[i + j] += 2.0 * (c_[i] * c_[j]);
-  }
-  for (int k = 0; k < 9; ++k) {
-    m.square0 += square[k] * kInverse[k + 1];
-    m.square1 += square[k] * kInverse[k + 2];
-  }
-  return m;
-}
-
-}  // namespace detail
 
 template <class Run>
 class ExponentialCollocationStepper {
@@ -197,6 +66,16 @@ class ExponentialCollocationStepper {
       atol_[i] = opt.absolute_tolerance * sys.ErrorScale(i);
       (sys.IsQuadrature(i) ? quadrature_ : linear_).push_back(i);
     }
+    for (int k : quadrature_) {
+      const QuadraturePowers powers = sys.QuadratureIntegrand(k);
+      if (powers.output < 1 || powers.output > 2 || powers.time < 0 ||
+          powers.time > kMaxIndexTimePower)
+        throw InvalidArgument("ExponentialCollocation: state " + std::to_string(k) +
+                              " integrates t^" + std::to_string(powers.time) + " |q|^" +
+                              std::to_string(powers.output) + "; it integrates t^k |q| and " +
+                              "t^k q^2 for k <= " + std::to_string(kMaxIndexTimePower) + " only");
+      max_time_ = std::max(max_time_, powers.time);
+    }
     n_ = static_cast<int>(linear_.size());
     if (n_ > kMaxLinear) throw InvalidArgument("ExponentialCollocation: too many linear states");
     for (int i = 0; i < n_; ++i) {
@@ -205,20 +84,7 @@ class ExponentialCollocationStepper {
     }
     size_ = n_ + 1 + kChain;
     h_scale_ = sys.MemoryScale();
-    // Lagrange -> power basis on the nodes: coefficients a = V^-1 h of sum_j a_j sigma^j, for
-    // the quartic through all nodes and the cubic through 0, 1/4, 1/2, 1.
-    Eigen::Matrix<double, kNodes, kNodes> v;
-    for (int i = 0; i < kNodes; ++i)
-      for (int j = 0; j < kNodes; ++j) v(i, j) = std::pow(i / 4.0, j);
-    quartic_ = v.inverse();
-    Eigen::Matrix4d v3;
-    const int cubic_nodes[4] = {0, 1, 2, 4};
-    for (int i = 0; i < 4; ++i)
-      for (int j = 0; j < 4; ++j) v3(i, j) = std::pow(cubic_nodes[i] / 4.0, j);
-    const Eigen::Matrix4d v3_inverse = v3.inverse();
-    cubic_.setZero();
-    for (int j = 0; j < 4; ++j)
-      for (int i = 0; i < 4; ++i) cubic_(j, cubic_nodes[i]) = v3_inverse(j, i);
+    detail::NodeBases(&quartic_, &cubic_);
   }
 
   IntegrationStats Integrate() {
@@ -475,8 +341,8 @@ class ExponentialCollocationStepper {
       const detail::NodePolynomial<T> fine(quartic_, q), coarse(cubic_, q);
       double breaks[detail::kMaxSignChanges + 2];
       const int pieces = fine.SignPieces(breaks);
-      const detail::OutputMoments<T> m_fine = fine.Moments(breaks, pieces),
-                                     m_coarse = coarse.Moments(breaks, pieces, &fine);
+      const detail::OutputMoments<T> m_fine = fine.Moments(breaks, pieces, max_time_),
+                                     m_coarse = coarse.Moments(breaks, pieces, max_time_, &fine);
       for (int k : quadrature_) {
         const QuadraturePowers powers = sys.QuadratureIntegrand(k);
         const T integral = m_fine.Integral(powers, t, h);
@@ -539,6 +405,7 @@ class ExponentialCollocationStepper {
   Run& run_;
   const IntegratorOptions& opt_;
   int active_ = 0, n_ = 0, size_ = 0;
+  int max_time_ = 0;  // the highest time power of the quadratures' integrands
   std::vector<int> linear_, quadrature_;
   std::array<double, System::kStates> atol_{};
   double h_scale_ = 1.0, unit_s_ = 0.0, segment_end_ = 0.0;

@@ -63,6 +63,19 @@ inline bool MayReachZero(double h, double x, double gain, double du) {
   return !(gain > 0) || std::abs(du) * gain * std::max(1.0, 1.0 - x) >= std::abs(h);
 }
 
+// h after `substeps` classical Runge-Kutta 4 steps of `step` in u along dh/du = slope(h).
+template <typename T, class Slope>
+T RungeKuttaSubsteps(const Slope& slope, T h, const T& step, int substeps) {
+  for (int i = 0; i < substeps; ++i) {
+    const T k1 = slope(h);
+    const T k2 = slope(h + 0.5 * step * k1);
+    const T k3 = slope(h + 0.5 * step * k2);
+    const T k4 = slope(h + step * k3);
+    h += step / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  }
+  return h;
+}
+
 // dh/du = gain - (beta s sgn(h) + gamma) |h|^n, integrated in u by RK4 on sub-increments small
 // against the voltage scale 1 / (beta + gamma) of the loop.
 template <typename T>
@@ -84,14 +97,7 @@ T AdvanceGeneralExponent(const HysteresisCoefficients<T>& c, T h, const T& du) {
   const double count = std::ceil(std::abs(ScalarValue(du)) / scale_V);
   const int substeps = static_cast<int>(std::clamp(count, 1.0, 1e6));
   const T step = du / double(substeps);
-  for (int i = 0; i < substeps; ++i) {
-    const T k1 = slope(h);
-    const T k2 = slope(h + 0.5 * step * k1);
-    const T k3 = slope(h + 0.5 * step * k2);
-    const T k4 = slope(h + step * k3);
-    h += step / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-  }
-  return h;
+  return RungeKuttaSubsteps(slope, h, step, substeps);
 }
 
 }  // namespace detail

@@ -72,8 +72,9 @@ struct IntegrationStats {
   long reversals_inside_shortest_steps = 0;
 };
 
-// QuadraturePowers: a quadrature state's integrand t^time |q|^output of an output q (time 0
-// or 1, output 1 or 2), the form the exponential method integrates exactly along a step.
+// QuadraturePowers: a quadrature state's integrand t^time |q|^output of an output q (time
+// 0..kMaxIndexTimePower, output 1 or 2), the form the exponential method integrates exactly
+// along a step.
 // OutputSchedule (below): when the output callback is called: at t0, then every interval_s
 // (through dense output for the adaptive methods), or after every accepted step; and at t1.
 struct QuadraturePowers {
@@ -88,35 +89,33 @@ struct OutputSchedule {
 
 namespace detail {
 
-// Adds (err / (atol + rtol max(|y0|, |y1|)))^2 of one component to sums[0] (values) or
-// sums[1] (derivative parts of a Jet), counting them in counts[].
+// Adds (err / (atol + rtol max(|y0|, |y1|)))^2 of one component to sums[0] (its value) and
+// sums[1] (the derivative parts of a Jet), counting them in counts[].
 template <typename T>
-void AddScaledError(const T& err, const T& y0, const T& y1, double atol, double rtol,
-                    bool derivative, double* sums, int* counts) {
-  if constexpr (std::is_arithmetic_v<T>) {
-    const double sc = atol + rtol * std::max(std::abs(y0), std::abs(y1));
-    const double r = err / sc;
-    sums[derivative] += r * r;
-    ++counts[derivative];
-  } else {
-    AddScaledError(err.a, y0.a, y1.a, atol, rtol, derivative, sums, counts);
-    for (int j = 0; j < static_cast<int>(err.v.size()); ++j)
-      AddScaledError(err.v[j], y0.v[j], y1.v[j], atol, rtol, true, sums, counts);
+void AddScaledError(const T& err, const T& y0, const T& y1, double atol, double rtol, double* sums,
+                    int* counts) {
+  for (int p = 0; p < kScalarParts<T>; ++p) {
+    const double sc =
+        atol + rtol * std::max(std::abs(ScalarPart(y0, p)), std::abs(ScalarPart(y1, p)));
+    const double r = ScalarPart(err, p) / sc;
+    sums[p > 0] += r * r;
+    ++counts[p > 0];
   }
 }
 
 // RMS over states of the scaled local error. For Jets the derivative parts are controlled too
 // (the larger of the two RMS norms counts): the steps of a closed stage loop are limited by
 // stability, and sensitivities left out of the error control grow without bound at the
-// stability edge even while the values stay accurate.
+// stability edge even while the values stay accurate. States whose error scale is infinite
+// (System::ErrorScale) are integrated but do not count.
 template <class State, size_t N>
 double ScaledErrorNorm(const std::array<double, N>& absolute_tolerance, double relative_tolerance,
                        const State& y0, const State& y1, const State& err, int n) {
   double sums[2] = {0.0, 0.0};
   int counts[2] = {0, 0};
   for (int i = 0; i < n; ++i)
-    AddScaledError(err[i], y0[i], y1[i], absolute_tolerance[i], relative_tolerance, false, sums,
-                   counts);
+    if (std::isfinite(absolute_tolerance[i]))  // an infinite error scale: not controlled
+      AddScaledError(err[i], y0[i], y1[i], absolute_tolerance[i], relative_tolerance, sums, counts);
   const double values = std::sqrt(sums[0] / std::max(1, counts[0]));
   const double derivatives = std::sqrt(sums[1] / std::max(1, counts[1]));
   return std::max(values, derivatives);
@@ -135,9 +134,11 @@ template <class System, class State>
 double InitialStep(const System& sys, const State& y, const State& dy, double span_s,
                    const IntegratorOptions& opt) {
   if (opt.initial_step_s > 0) return opt.initial_step_s;
-  const int n = sys.ActiveStates();
+  int n = 0;
   double d = 0, yy = 0;
-  for (int i = 0; i < n; ++i) {
+  for (int i = 0; i < sys.ActiveStates(); ++i) {
+    if (!std::isfinite(sys.ErrorScale(i))) continue;  // not controlled
+    ++n;
     const double sc = opt.absolute_tolerance * sys.ErrorScale(i) +
                       opt.relative_tolerance * std::abs(ScalarValue(y[i]));
     d += std::pow(ScalarValue(dy[i]) / sc, 2);
@@ -236,6 +237,23 @@ class StepSequence {
     if (stop_at_outputs && schedule_.interval_s > 0) h = std::min(h, next_output_ - t_);
     if (t_ + h >= t1_ - t_eps_) h = t1_ - t_;
     return h;
+  }
+
+  // Before each try of an adaptive step: false, with the status to finish with, at the step
+  // limit or when h, clipped to max_step_s, the next breakpoint and t1 (*at_breakpoint says
+  // whether it ends on a breakpoint), is shorter than min_step_s.
+  bool BeginStep(const IntegratorOptions& opt, double* h, bool* at_breakpoint,
+                 IntegrationStatus* stop) const {
+    if (stats_.steps + stats_.rejected_steps >= opt.max_steps) {
+      *stop = IntegrationStatus::kStepLimit;
+      return false;
+    }
+    *h = Clip(std::min(*h, opt.max_step_s), /*stop_at_outputs=*/false, at_breakpoint);
+    if (*h < opt.min_step_s) {
+      *stop = IntegrationStatus::kStepTooSmall;
+      return false;
+    }
+    return true;
   }
 
   // Ends an accepted step of length h whose end state is y_new. dense(t) returns the state at

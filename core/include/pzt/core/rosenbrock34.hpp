@@ -26,25 +26,6 @@ namespace pzt {
 
 namespace detail {
 
-// A scalar as real parts: the value of a double; the value and derivative parts of a Jet.
-template <typename T, typename = void>
-struct ScalarParts {
-  static constexpr int kCount = 1;
-  static double Get(const T& x, int) { return x; }
-  static void Set(T& x, int, double value) { x = value; }
-};
-template <typename T>
-struct ScalarParts<T, std::void_t<decltype(T::DIMENSION)>> {
-  static constexpr int kCount = 1 + T::DIMENSION;
-  static double Get(const T& x, int p) { return p == 0 ? x.a : x.v[p - 1]; }
-  static void Set(T& x, int p, double value) {
-    if (p == 0)
-      x.a = value;
-    else
-      x.v[p - 1] = value;
-  }
-};
-
 // The method's matrices and stage vectors for one run.
 template <class System>
 class Rosenbrock34Stepper {
@@ -52,7 +33,7 @@ class Rosenbrock34Stepper {
   using State = typename System::State;
   using Scalar = typename System::Scalar;
   static constexpr int kStates = System::kStates;
-  static constexpr int kParts = detail::ScalarParts<Scalar>::kCount;
+  static constexpr int kParts = kScalarParts<Scalar>;
   static constexpr int kJacobianRefreshSteps = 16;
 
   Rosenbrock34Stepper(System& sys, const IntegratorOptions& opt)
@@ -78,11 +59,9 @@ class Rosenbrock34Stepper {
     Parts g = Parts::Zero();
 
     while (!run.Done()) {
-      if (stats.steps + stats.rejected_steps >= opt_.max_steps)
-        return run.Finish(IntegrationStatus::kStepLimit);
       bool hits_breakpoint;
-      h = run.Clip(std::min(h, opt_.max_step_s), /*stop_at_outputs=*/false, &hits_breakpoint);
-      if (h < opt_.min_step_s) return run.Finish(IntegrationStatus::kStepTooSmall);
+      IntegrationStatus stop;
+      if (!run.BeginStep(opt_, &h, &hits_breakpoint, &stop)) return run.Finish(stop);
       const double t = run.t();
       if (need_jacobian) {
         EvaluateJacobian(t, y, f0, stats);
@@ -112,7 +91,7 @@ class Rosenbrock34Stepper {
       rhs_ = lu_.solve((b1 - bhat1) * k1_ + (b2 - bhat2) * k2_ + (b3 - bhat3) * k3_ +
                        (b4 - bhat4) * k4_);
       for (int i = 0; i < n_; ++i)
-        for (int p = 0; p < kParts; ++p) detail::ScalarParts<Scalar>::Set(err[i], p, rhs_(i, p));
+        for (int p = 0; p < kParts; ++p) SetScalarPart(err[i], p, rhs_(i, p));
       double err_norm = detail::ScaledErrorNorm(atol_, opt_.relative_tolerance, y, ynew, err, n_);
       if (!std::isfinite(err_norm)) err_norm = 1e10;
       if (err_norm > 1.0) {
@@ -189,28 +168,33 @@ class Rosenbrock34Stepper {
 
   static void ToParts(const State& s, int n, Parts& out) {
     for (int i = 0; i < n; ++i)
-      for (int p = 0; p < kParts; ++p) out(i, p) = detail::ScalarParts<Scalar>::Get(s[i], p);
+      for (int p = 0; p < kParts; ++p) out(i, p) = ScalarPart(s[i], p);
   }
   // out = base + increment, part by part.
   static void AddParts(const State& base, const Parts& increment, int n, State& out) {
     for (int i = 0; i < n; ++i)
       for (int p = 0; p < kParts; ++p)
-        detail::ScalarParts<Scalar>::Set(
-            out[i], p, detail::ScalarParts<Scalar>::Get(base[i], p) + increment(i, p));
+        SetScalarPart(out[i], p, ScalarPart(base[i], p) + increment(i, p));
   }
 
   // Forward differences of the values at (t, y), where the derivatives are dy.
+  // States whose error is not controlled (an infinite error scale: the quadratures of indices
+  // that do not steer the steps) are integrated explicitly: their rows and columns of J stay
+  // zero (a W-method keeps its order whatever matrix stands in for J), so they do not enter
+  // the others' linear algebra.
   void EvaluateJacobian(double t, const State& y, const State& dy, IntegrationStats& stats) {
     State y_shift = y, dy_shift;
     for (int j = 0; j < n_; ++j) {
+      if (!std::isfinite(sys_.ErrorScale(j))) continue;
       const double delta = 1e-8 * std::max(std::abs(ScalarValue(y[j])), sys_.ErrorScale(j));
       y_shift[j] = y[j] + delta;
       sys_.Derivatives(t, Side::kRight, y_shift, dy_shift);
+      ++stats.derivative_evaluations;
       for (int i = 0; i < n_; ++i)
-        J_(i, j) = (ScalarValue(dy_shift[i]) - ScalarValue(dy[i])) / delta;
+        if (std::isfinite(sys_.ErrorScale(i)))
+          J_(i, j) = (ScalarValue(dy_shift[i]) - ScalarValue(dy[i])) / delta;
       y_shift[j] = y[j];
     }
-    stats.derivative_evaluations += n_;
     ++stats.jacobians;
     steps_with_jacobian_ = 0;
   }

@@ -60,9 +60,6 @@ SimulationResultT<T> SimulateLoop(const LoopSpec<T>& spec, const SimulationOptio
   StageLoop<T> loop(spec, options.divergence_limit_m);
   using State = typename StageLoop<T>::State;
   using L = StageLoop<T>;
-  auto indices_of = [](const State& state) {
-    return IndicesT<T>{state[L::kIae], state[L::kIse], state[L::kItae], state[L::kItse]};
-  };
   State y = loop.Initialize();
   SimulationResultT<T> result;
   const EarlyAbandonment& abandon = options.abandonment;
@@ -72,7 +69,7 @@ SimulationResultT<T> SimulateLoop(const LoopSpec<T>& spec, const SimulationOptio
         [&](double t, Side side, const State& state) {
           on_sample(loop.Sample(t, side, state));
           if (!abandon.active()) return;
-          const IndicesT<T> running = indices_of(state);
+          const IndicesT<T> running = L::IndicesOf(state);
           if (ScalarValue(running.Scaled(abandon.scale).Get(abandon.index, abandon.weights)) >
               abandon.above_value) {
             result.indices = running;
@@ -85,7 +82,7 @@ SimulationResultT<T> SimulateLoop(const LoopSpec<T>& spec, const SimulationOptio
     result.abandoned = true;
     return result;
   }
-  result.indices = indices_of(y);
+  result.indices = L::IndicesOf(y);
   result.final_x_m = y[L::kX];
   return result;
 }

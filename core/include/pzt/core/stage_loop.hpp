@@ -17,11 +17,13 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 
 #include <Eigen/Core>
 
 #include "pzt/core/controller.hpp"
 #include "pzt/core/hysteresis.hpp"
+#include "pzt/core/indices.hpp"
 #include "pzt/core/integrator_base.hpp"
 #include "pzt/core/scalar.hpp"
 #include "pzt/core/signals.hpp"
@@ -72,13 +74,10 @@ class StageLoop {
     kXhat,                // observer displacement [m]
     kVhat,                // observer velocity [m/s]
     kObserverHysteresis,  // hhat (reference drive) [m]
-    kIae,
-    kIse,
-    kItae,
-    kItse,  // indices of e in volts
+    kFirstIndex,          // the integral indices of e in volts, by IntegralSlot (indices.hpp)
     // States only some configurations use; the integrator skips them when none is needed.
-    kDerivativeFilter,    // filtered derivative state [V]
-    kAmplifier,           // slew-limited amplifier output [V]
+    kDerivativeFilter = kFirstIndex + kIntegralIndexCount,  // filtered derivative state [V]
+    kAmplifier,                                             // slew-limited amplifier output [V]
     kObserverCorrection,  // int L3 (y - xhat) over the current step (applied drive) [m]
     kCount
   };
@@ -127,7 +126,7 @@ class StageLoop {
     return !c.Saturates() && !c.SlewLimited() && c.observer_drive == ObserverDrive::kReference &&
            spec_.reference->PiecewiseConstant();
   }
-  bool IsQuadrature(int i) const { return i >= kIae && i <= kItse; }
+  bool IsQuadrature(int i) const { return i >= kFirstIndex && i < kDerivativeFilter; }
   T DerivativesWithMemory(double t, Side side, const State& y, const T& h, State& dy) const {
     Evaluation ev = Evaluate(t, side, y, /*with_plant_hysteresis=*/false);
     ev.h = h;
@@ -140,7 +139,15 @@ class StageLoop {
   }
   // The indices' integrands t^time |e|^output.
   static QuadraturePowers QuadratureIntegrand(int i) {
-    return {i == kItae || i == kItse ? 1 : 0, i == kIse || i == kItse ? 2 : 1};
+    const IndexSpec& spec = IntegralSpec(i - kFirstIndex);
+    return {spec.time_power, spec.error_power};
+  }
+  // The indices at a state.
+  static IndicesT<T> IndicesOf(const State& y) {
+    IndicesT<T> out;
+    for (int slot = 0; slot < kIntegralIndexCount; ++slot)
+      out.integral[slot] = y[kFirstIndex + slot];
+    return out;
   }
   T Memory(const T& u) const { return Hysteresis(h_path_, T(u - u_anchor_)); }
   const T& MemoryAnchor() const { return h_path_.anchor(); }
@@ -174,7 +181,11 @@ class StageLoop {
 
   double ErrorScale(int i) const {
     // Displacements to 1 um (about 1 V of error), velocities to 1 mm/s, voltages to 1 V,
-    // indices to 1 mV s so that a small IAE is still integrated to many digits.
+    // indices to 1 mV s so that a small IAE is still integrated to many digits; an index that
+    // does not control the steps (IndexSpec::controls_steps) has an infinite scale.
+    if (IsQuadrature(i))
+      return IntegralSpec(i - kFirstIndex).controls_steps ? 1e-3
+                                                          : std::numeric_limits<double>::infinity();
     switch (i) {
       case kX:
       case kXhat:
@@ -183,12 +194,6 @@ class StageLoop {
         return 1e-6;
       case kV:
       case kVhat:
-        return 1e-3;
-      case kIae:
-      case kItae:
-        return 1e-3;
-      case kIse:
-      case kItse:
         return 1e-3;
       default:
         return 1.0;
@@ -255,9 +260,11 @@ class StageLoop {
     }
     using std::abs;
     const T abs_e = abs(ev.e);
-    for (int i = kIae; i <= kItse; ++i) {
+    for (int i = kFirstIndex; i < kDerivativeFilter; ++i) {
       const QuadraturePowers p = QuadratureIntegrand(i);
-      dy[i] = (p.output == 2 ? T(ev.e * ev.e) : abs_e) * (p.time == 1 ? t : 1.0);
+      double time_power = 1.0;
+      for (int k = 0; k < p.time; ++k) time_power *= t;
+      dy[i] = (p.output == 2 ? T(ev.e * ev.e) : abs_e) * time_power;
     }
   }
 

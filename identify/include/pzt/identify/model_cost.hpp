@@ -138,13 +138,14 @@ double Derivative(const T&, int) {
 }
 template <int N>
 double Derivative(const ceres::Jet<double, N>& x, int slot) {
-  return slot >= 0 && slot < N ? x.v[slot] : 0.0;
+  return slot >= 0 && slot < N ? ScalarTraits<ceres::Jet<double, N>>::Derivative(x, slot) : 0.0;
 }
 template <typename T>
 void Seed(T&, int, double) {}
 template <int N>
 void Seed(ceres::Jet<double, N>& x, int slot, double derivative) {
-  if (slot >= 0 && slot < N) x.v[slot] = derivative;
+  if (slot >= 0 && slot < N)
+    ScalarTraits<ceres::Jet<double, N>>::SetDerivative(x, slot, derivative);
 }
 
 // d/dtime of InterpolateOutput's value (0 where it holds the first or last sample).

@@ -57,14 +57,7 @@ T AdvanceWithExponent(const HysteresisCoefficients<T>& c, const T& n, T h, const
   const double count = std::ceil(std::abs(du_value) / scale_V);
   const int substeps = count >= 1 ? static_cast<int>(std::min<double>(count, max_substeps)) : 1;
   const T step = du / double(substeps);
-  for (int i = 0; i < substeps; ++i) {
-    const T k1 = slope(h);
-    const T k2 = slope(h + 0.5 * step * k1);
-    const T k3 = slope(h + 0.5 * step * k2);
-    const T k4 = slope(h + step * k3);
-    h += step / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-  }
-  return h;
+  return pzt::detail::RungeKuttaSubsteps(slope, h, step, substeps);
 }
 
 template <typename T>
