@@ -16,7 +16,7 @@ void AddObjectiveOptions(CLI::App* c, ObjectiveArgs* a, bool with_index) {
   const OptionGroup objective(c, "Objective"), tuner(c, "Tuner"), robust(c, "Robust");
   AddLoopOptions(c, &a->loop);
   if (with_index)
-    c->add_option("--index", a->index, "IAE, ISE, ITAE, ITSE or ITSE+AE")
+    c->add_option("--index", a->index, IndexNameList(" or "))
         ->required()
         ->group("Objective");
   objective.Add("--index-unit", a->index_unit, "Unit of e in the index: V (thesis), m or um");

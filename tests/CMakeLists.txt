@@ -16,6 +16,7 @@ pzt_add_test(core_tests
   SOURCES core/hysteresis_test.cpp core/signals_test.cpp core/mechanics_test.cpp
           core/integrator_test.cpp core/exponential_collocation_test.cpp core/observer_test.cpp
           core/jet_test.cpp core/metrics_test.cpp core/sampled_data_test.cpp core/validation_test.cpp
+          core/every_index_test.cpp
   LIBS pzt::core pzt::io Ceres::ceres)
 pzt_add_test(io_tests SOURCES io/table_test.cpp io/output_files_test.cpp io/parse_test.cpp
              LIBS pzt::io)

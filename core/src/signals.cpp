@@ -1,6 +1,7 @@
 #include "pzt/core/signals.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <sstream>
