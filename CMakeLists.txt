@@ -4,6 +4,7 @@ project(pzt VERSION 0.1.0 LANGUAGES CXX)
 # Every dependency comes from Debian's packages; nothing is downloaded at configure time.
 option(PZT_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PZT_BUILD_BENCHMARKS "Build the Google Benchmark executable pzt_benchmarks" ON)
+option(PZT_BUILD_PYTHON "Build the Python module pzt (python/, pybind11)" ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -64,4 +65,9 @@ endif()
 if(PZT_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
+endif()
+
+# After the tests: its pytest suite registers with CTest.
+if(PZT_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()

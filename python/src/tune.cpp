@@ -1,0 +1,223 @@
+// pzt.tune and pzt.Gains: PID gains of the continuous stage loop by a tuner chosen by name, as
+// `pzt tune` computes them (tune/pid_problem.hpp, tune/tuner.hpp); Gains.to_dict() is the
+// gains.json the program writes, its tuning record the run's result (the program's record adds
+// the constraint report and the margins).
+
+#include <pybind11/functional.h>
+#include <pybind11/stl.h>
+
+#include <limits>
+
+#include "bindings.hpp"
+#include "pzt/core/errors.hpp"
+#include "pzt/io/json_io.hpp"
+#include "pzt/tune/callbacks.hpp"
+#include "pzt/tune/pid_problem.hpp"
+#include "pzt/tune/tuner.hpp"
+
+namespace pzt::python {
+
+namespace {
+
+struct Gains {
+  GainsFile file;
+};
+
+// progress(evaluations, budget, best) after every evaluation; returning False stops the run.
+// Tuners may evaluate on worker threads: the call takes the interpreter lock, and the first
+// exception it raises stops the run and is raised again by tune().
+class PythonProgress : public tune::Callback {
+ public:
+  explicit PythonProgress(py::function progress) : progress_(std::move(progress)) {}
+  tune::CallbackAction OnEvaluation(const tune::EvaluationEvent& event) override {
+    py::gil_scoped_acquire locked;
+    if (error_) return tune::CallbackAction::kStop;
+    try {
+      const py::object answer = progress_(event.evaluations, event.budget, event.best);
+      if (!answer.is_none() && !answer.cast<bool>()) return tune::CallbackAction::kStop;
+    } catch (py::error_already_set& e) {
+      error_ = std::make_unique<py::error_already_set>(std::move(e));
+      return tune::CallbackAction::kStop;
+    }
+    return tune::CallbackAction::kContinue;
+  }
+  void RaiseIfFailed() {
+    if (error_) throw *error_;
+  }
+
+ private:
+  py::function progress_;
+  std::unique_ptr<py::error_already_set> error_;
+};
+
+std::string JoinParams(py::handle params) {
+  if (params.is_none()) return "";
+  if (py::isinstance<py::str>(params)) return params.cast<std::string>();
+  std::string joined;
+  if (py::isinstance<py::dict>(params)) {
+    for (const auto& [key, value] : params.cast<py::dict>())
+      joined += (joined.empty() ? "" : ",") + py::str(key).cast<std::string>() + "=" +
+                py::str(value).cast<std::string>();
+    return joined;
+  }
+  for (py::handle item : params)
+    joined += (joined.empty() ? "" : ",") + py::str(item).cast<std::string>();
+  return joined;
+}
+
+std::shared_ptr<Gains> RunTune(py::handle plant, py::handle model, const std::string& tuner_name,
+                               const std::string& index, long budget, std::uint64_t seed,
+                               int threads, py::handle params, const std::string& bounds,
+                               py::handle u_limit, const std::string& anti_windup,
+                               const std::string& mode, const std::vector<std::string>& scenarios,
+                               double t_end_s, const std::string& index_unit,
+                               double max_overshoot_pct, py::object progress) {
+  LoopSpec<double> base;
+  if (!plant.is_none()) base.plant = PlantFrom(plant);
+  base.model = model.is_none() ? base.plant : PlantFrom(model);
+  ControllerOptions& c = base.controller;
+  c.mode = ParseLoopMode(mode);
+  c.anti_windup = ParseAntiWindup(anti_windup);
+  if (!u_limit.is_none()) {
+    const auto range = u_limit.cast<std::pair<py::object, py::object>>();
+    const double inf = std::numeric_limits<double>::infinity();
+    c.u_min_V = range.first.is_none() ? -inf : range.first.cast<double>();
+    c.u_max_V = range.second.is_none() ? inf : range.second.cast<double>();
+    if (!(c.u_min_V < c.u_max_V)) throw InvalidArgument("u_limit: needs lo < hi");
+  }
+  tune::PidObjectiveOptions objective;
+  objective.index = ParseIndexKind(index);
+  objective.error_unit = ParseErrorUnit(index_unit);
+  objective.scenarios.clear();
+  for (const std::string& text :
+       scenarios.empty() ? std::vector<std::string>{tune::Scenario{}.spec} : scenarios) {
+    tune::Scenario s;
+    s.spec = text;
+    s.t_end_s = t_end_s;
+    objective.scenarios.push_back(s);
+  }
+  objective.max_overshoot_pct = max_overshoot_pct;
+  objective.integrator.relative_tolerance = objective.integrator.absolute_tolerance =
+      IntegratorOptions{}.relative_tolerance;  // as the program's --tolerance sets both
+  objective.Validate();
+  const tune::PidProblem problem(
+      base, objective, bounds.empty() ? tune::DefaultGainBounds() : tune::ParseGainBounds(bounds));
+  tune::TuneOptions options;
+  options.seed = seed;
+  options.max_evaluations = budget;
+  options.threads = threads;
+  options.Validate(3);
+  const auto tuner = tune::CreateTuner(tuner_name, tune::Parameters::Parse(JoinParams(params)),
+                                       options.max_evaluations);
+  std::unique_ptr<PythonProgress> callback;
+  std::vector<tune::Callback*> callbacks;
+  if (!progress.is_none()) {
+    callback = std::make_unique<PythonProgress>(progress.cast<py::function>());
+    callbacks.push_back(callback.get());
+  }
+  tune::TuneResult r;
+  {
+    py::gil_scoped_release unlocked;
+    r = tune::Minimize(*tuner, problem, options, callbacks);
+  }
+  if (callback) callback->RaiseIfFailed();
+  auto gains = std::make_shared<Gains>();
+  GainsFile& g = gains->file;
+  g.gains = {r.x[0], r.x[1], r.x[2]};
+  g.controller = base.controller;
+  g.has_plant = g.has_observer_model = true;
+  g.plant = base.plant;
+  g.observer_model = base.model;
+  g.initial_state = "first-command";  // the continuous loop starts h = 0 at its first command
+  nlohmann::json history = nlohmann::json::array(), scenario_list = nlohmann::json::array();
+  for (const auto& h : r.history)
+    history.push_back({{"evaluations", h.evaluations}, {"best", h.best}});
+  for (const auto& s : objective.scenarios) scenario_list.push_back(s.ToJson());
+  g.tuning = {
+      {"index", IndexName(objective.index)},
+      {"cost", r.value},
+      {"tuner", tuner_name},
+      {"seed", seed},
+      {"threads", threads},
+      {"budget", budget},
+      {"evaluations", r.evaluations},
+      {"termination", tune::TerminationName(r.termination)},
+      {"message", r.message},
+      {"wall_time_s", r.wall_time_s},
+      {"history", history},
+      {"scenario",
+       {{"error_unit", ErrorUnitName(objective.error_unit)}, {"scenarios", scenario_list}}}};
+  return gains;
+}
+
+}  // namespace
+
+GainsFile GainsFrom(py::handle gains, std::string* path) {
+  if (py::isinstance<Gains>(gains)) {
+    *path = "<pzt.Gains>";
+    return gains.cast<const Gains&>().file;
+  }
+  if (py::isinstance<py::dict>(gains)) {
+    *path = "<gains dict>";
+    return GainsFileFromJson(ToJson(gains), *path);
+  }
+  *path = PathOf(gains);
+  return ReadGainsFile(*path);
+}
+
+void RegisterTune(py::module_& m) {
+  py::class_<Gains, std::shared_ptr<Gains>>(
+      m, "Gains", "Tuned gains with the controller and plant they were tuned on (gains.json)")
+      .def_property_readonly("kp", [](const Gains& g) { return g.file.gains.kp; })
+      .def_property_readonly("ki", [](const Gains& g) { return g.file.gains.ki; })
+      .def_property_readonly("kd", [](const Gains& g) { return g.file.gains.kd; })
+      .def_property_readonly(
+          "cost",
+          [](const Gains& g) { return ToPython(g.file.tuning.value("cost", nlohmann::json())); })
+      .def_property_readonly(
+          "history",
+          [](const Gains& g) {
+            std::vector<double> evaluations, best;
+            for (const auto& h : g.file.tuning.value("history", nlohmann::json::array())) {
+              evaluations.push_back(h.at("evaluations").get<double>());
+              best.push_back(h.at("best").get<double>());
+            }
+            return py::make_tuple(ToArray(std::move(evaluations)), ToArray(std::move(best)));
+          },
+          "(evaluations, best): the best cost after each improvement")
+      .def("to_dict", [](const Gains& g) { return ToPython(GainsFileToJson(g.file)); })
+      .def(
+          "save", [](const Gains& g, py::handle path) { WriteGainsFile(PathOf(path), g.file); },
+          py::arg("path"), "Write gains.json (for pzt export / simulate --gains)")
+      .def_static(
+          "load",
+          [](py::handle path) {
+            std::string where;
+            return std::make_shared<Gains>(Gains{GainsFrom(path, &where)});
+          },
+          py::arg("path"))
+      .def("__repr__", [](const Gains& g) {
+        return "<pzt.Gains Kp " + std::to_string(g.file.gains.kp) + " Ki " +
+               std::to_string(g.file.gains.ki) + " Kd " + std::to_string(g.file.gains.kd) + ">";
+      });
+  m.def("tuner_names", &tune::TunerNames);
+  m.def("tune", &RunTune, py::kw_only(), py::arg("plant") = py::none(),
+        py::arg("model") = py::none(), py::arg("tuner"), py::arg("index"),
+        py::arg("budget") = tune::TuneOptions{}.max_evaluations,
+        py::arg("seed") = tune::TuneOptions{}.seed, py::arg("threads") = 1,
+        py::arg("params") = py::none(), py::arg("bounds") = "", py::arg("u_limit") = py::none(),
+        py::arg("anti_windup") = "clamping", py::arg("mode") = "hybrid",
+        py::arg("scenarios") = std::vector<std::string>{}, py::arg("t_end") = 1.0,
+        py::arg("index_unit") = "V",
+        py::arg("max_overshoot") = std::numeric_limits<double>::infinity(),
+        py::arg("progress") = py::none(),
+        "Tune the PID gains of the stage loop as `pzt tune` does (same seed, same gains).\n"
+        "plant / model: a pzt.Fit, a fit.json or stage file, or a dict (default: the thesis\n"
+        "stage; model: what the observer assumes, default the plant). tuner: pzt.tuner_names().\n"
+        "params: the tuner's hyperparameters ({name: value} or 'k=v,...'). bounds:\n"
+        "'KP_LO:KP_HI,KI_LO:KI_HI,KD_LO:KD_HI'. u_limit: (lo, hi) [V]. scenarios: reference\n"
+        "specs ('step:amplitude=80'). progress(evaluations, budget, best): called after every\n"
+        "evaluation; returning False stops the run.");
+}
+
+}  // namespace pzt::python

@@ -1,0 +1,60 @@
+"""pzt.tune against `pzt tune`: the same gains, cost and history for the same seed."""
+
+import pytest
+
+import pzt
+from conftest import P885, read_json, run_program
+
+PLANT = P885 / "fit.json"
+RUNS = [("pso", "IAE", 120, 3), ("ga", "ITSE", 100, 5), ("nlopt:LN_BOBYQA", "IAE", 60, 1)]
+
+
+@pytest.mark.parametrize("tuner,index,budget,seed", RUNS)
+def test_same_gains_as_the_program(tmp_path, tuner, index, budget, seed):
+    out = tmp_path / "gains.json"
+    run_program("tune", "--tuner", tuner, "--index", index, "--budget", budget, "--seed", seed,
+                "--plant", PLANT, "--u-limit", "-30:150", "--quiet", "--out", out)
+    expected = read_json(out)
+    gains = pzt.tune(plant=PLANT, tuner=tuner, index=index, budget=budget, seed=seed,
+                     u_limit=(-30, 150))
+    assert (gains.kp, gains.ki, gains.kd) == (expected["Kp"], expected["Ki"], expected["Kd"])
+    record = gains.to_dict()
+    for key in ("Kp", "Ki", "Kd", "controller", "plant", "observer_model", "initial_state"):
+        assert record[key] == expected[key], key
+    for key in ("cost", "evaluations", "termination", "history", "scenario", "index", "seed"):
+        assert record[key] == expected[key], key
+
+
+def test_a_fit_object_is_a_plant():
+    fit_json = read_json(PLANT)
+    by_path = pzt.tune(plant=PLANT, tuner="pso", index="IAE", budget=40, seed=2)
+    by_dict = pzt.tune(plant=fit_json["parameters"], tuner="pso", index="IAE", budget=40, seed=2)
+    assert (by_path.kp, by_path.ki, by_path.kd) == (by_dict.kp, by_dict.ki, by_dict.kd)
+
+
+def test_progress_sees_every_evaluation_and_can_stop_the_run():
+    seen = []
+    gains = pzt.tune(tuner="pso", index="IAE", budget=60, seed=1,
+                     progress=lambda n, budget, best: seen.append((n, budget, best)))
+    assert [n for n, _, _ in seen] == list(range(1, 61))
+    assert seen[-1][2] == gains.cost
+    assert all(b2 <= b1 for (_, _, b1), (_, _, b2) in zip(seen, seen[1:]))
+    stopped = pzt.tune(tuner="pso", index="IAE", budget=60, seed=1, progress=lambda n, budget, best: n < 10)
+    record = stopped.to_dict()
+    assert record["evaluations"] == 10 and record["termination"] == "callback-stop"
+
+
+def test_an_exception_in_progress_reaches_the_caller():
+    def fail(n, budget, best):
+        raise KeyError("stop here")
+
+    with pytest.raises(KeyError, match="stop here"):
+        pzt.tune(tuner="pso", index="IAE", budget=30, progress=fail)
+
+
+def test_bad_arguments_raise_the_programs_message():
+    with pytest.raises(ValueError) as caught:
+        pzt.tune(tuner="no-such-tuner", index="IAE", budget=10)
+    done = run_program("tune", "--tuner", "no-such-tuner", "--index", "IAE", "--budget", 10, "--out", "/nonexistent/g.json",
+                       check=False)
+    assert done.returncode == 2 and str(caught.value) in done.stderr
