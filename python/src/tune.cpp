@@ -50,19 +50,18 @@ class PythonProgress : public tune::Callback {
   std::unique_ptr<py::error_already_set> error_;
 };
 
-std::string JoinParams(py::handle params) {
-  if (params.is_none()) return "";
-  if (py::isinstance<py::str>(params)) return params.cast<std::string>();
-  std::string joined;
+// The tuner's hyperparameters as the program's --param values: "k=v" pieces.
+std::vector<std::string> ParamList(py::handle params) {
+  std::vector<std::string> list;
+  if (params.is_none()) return list;
+  if (py::isinstance<py::str>(params)) return {params.cast<std::string>()};
   if (py::isinstance<py::dict>(params)) {
     for (const auto& [key, value] : params.cast<py::dict>())
-      joined += (joined.empty() ? "" : ",") + py::str(key).cast<std::string>() + "=" +
-                py::str(value).cast<std::string>();
-    return joined;
+      list.push_back(py::str(key).cast<std::string>() + "=" + py::str(value).cast<std::string>());
+    return list;
   }
-  for (py::handle item : params)
-    joined += (joined.empty() ? "" : ",") + py::str(item).cast<std::string>();
-  return joined;
+  for (py::handle item : params) list.push_back(py::str(item).cast<std::string>());
+  return list;
 }
 
 std::shared_ptr<Gains> RunTune(py::handle plant, py::handle model, const std::string& tuner_name,
@@ -107,8 +106,11 @@ std::shared_ptr<Gains> RunTune(py::handle plant, py::handle model, const std::st
   options.max_evaluations = budget;
   options.threads = threads;
   options.Validate(3);
-  const auto tuner = tune::CreateTuner(tuner_name, tune::Parameters::Parse(JoinParams(params)),
-                                       options.max_evaluations);
+  const std::vector<std::string> param_list = ParamList(params);
+  std::string joined;
+  for (const std::string& p : param_list) joined += (joined.empty() ? "" : ",") + p;
+  const auto tuner =
+      tune::CreateTuner(tuner_name, tune::Parameters::Parse(joined), options.max_evaluations);
   std::unique_ptr<PythonProgress> callback;
   std::vector<tune::Callback*> callbacks;
   if (!progress.is_none()) {
@@ -137,16 +139,23 @@ std::shared_ptr<Gains> RunTune(py::handle plant, py::handle model, const std::st
       {"index", IndexName(objective.index)},
       {"cost", r.value},
       {"tuner", tuner_name},
+      {"tuner_parameters", param_list},
       {"seed", seed},
       {"threads", threads},
       {"budget", budget},
       {"evaluations", r.evaluations},
+      {"gradient_evaluations", r.gradient_evaluations},
+      {"non_finite_evaluations", r.non_finite_evaluations},
+      {"native_code", r.native_code},
       {"termination", tune::TerminationName(r.termination)},
       {"message", r.message},
       {"wall_time_s", r.wall_time_s},
       {"history", history},
       {"scenario",
        {{"error_unit", ErrorUnitName(objective.error_unit)}, {"scenarios", scenario_list}}}};
+  const tune::PidAnalysis analysis = problem.Analyse(g.gains);
+  if (!analysis.indices.empty())
+    g.tuning["indices"] = IndicesToJson(analysis.indices.front(), objective.weights);
   return gains;
 }
 

@@ -6,22 +6,26 @@ import pzt
 from conftest import P885, read_json, run_program
 
 PLANT = P885 / "fit.json"
-RUNS = [("pso", "IAE", 120, 3), ("ga", "ITSE", 100, 5), ("nlopt:LN_BOBYQA", "IAE", 60, 1)]
+RUNS = [("pso", "IAE", 120, 3, []), ("ga", "ITSE", 100, 5, ["population=20"]),
+        ("nlopt:LN_BOBYQA", "IAE", 60, 1, [])]
 
 
-@pytest.mark.parametrize("tuner,index,budget,seed", RUNS)
-def test_same_gains_as_the_program(tmp_path, tuner, index, budget, seed):
+@pytest.mark.parametrize("tuner,index,budget,seed,params", RUNS)
+def test_same_gains_as_the_program(tmp_path, tuner, index, budget, seed, params):
     out = tmp_path / "gains.json"
     run_program("tune", "--tuner", tuner, "--index", index, "--budget", budget, "--seed", seed,
+                *[a for p in params for a in ("--param", p)],
                 "--plant", PLANT, "--u-limit", "-30:150", "--quiet", "--out", out)
     expected = read_json(out)
     gains = pzt.tune(plant=PLANT, tuner=tuner, index=index, budget=budget, seed=seed,
-                     u_limit=(-30, 150))
+                     params=params, u_limit=(-30, 150))
     assert (gains.kp, gains.ki, gains.kd) == (expected["Kp"], expected["Ki"], expected["Kd"])
     record = gains.to_dict()
     for key in ("Kp", "Ki", "Kd", "controller", "plant", "observer_model", "initial_state"):
         assert record[key] == expected[key], key
-    for key in ("cost", "evaluations", "termination", "history", "scenario", "index", "seed"):
+    for key in ("cost", "evaluations", "gradient_evaluations", "non_finite_evaluations",
+                "native_code", "termination", "message", "history", "scenario", "index", "seed",
+                "threads", "budget", "tuner", "tuner_parameters", "indices"):
         assert record[key] == expected[key], key
 
 
@@ -39,6 +43,12 @@ def test_progress_sees_every_evaluation_and_can_stop_the_run():
     assert [n for n, _, _ in seen] == list(range(1, 61))
     assert seen[-1][2] == gains.cost
     assert all(b2 <= b1 for (_, _, b1), (_, _, b2) in zip(seen, seen[1:]))
+    # Two threads: the callback runs on the tuner's threads, and the seed gives the same gains.
+    seen_two = []
+    two = pzt.tune(tuner="pso", index="IAE", budget=60, seed=1, threads=2,
+                   progress=lambda n, budget, best: seen_two.append(n))
+    assert (two.kp, two.ki, two.kd, two.cost) == (gains.kp, gains.ki, gains.kd, gains.cost)
+    assert sorted(seen_two) == list(range(1, 61))
     stopped = pzt.tune(tuner="pso", index="IAE", budget=60, seed=1, progress=lambda n, budget, best: n < 10)
     record = stopped.to_dict()
     assert record["evaluations"] == 10 and record["termination"] == "callback-stop"
