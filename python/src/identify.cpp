@@ -1,8 +1,7 @@
 // pzt.identify and pzt.Fit: the fit `pzt identify` makes (identify/identify.hpp), with the
 // same validation, baseline and warnings, so that Fit.to_dict() is the program's fit.json
 // (without the periodic validation, the memory check and the plots, which stay the program's).
-// The workflow here is the program's, step by step; it belongs in the identify library, and
-// this file is where the module switches to it.
+// Both run the identify library's workflow (pzt/identify/workflow.hpp).
 
 #include <glog/logging.h>
 #include <pybind11/stl.h>
@@ -14,7 +13,8 @@
 #include "pzt/core/errors.hpp"
 #include "pzt/identify/fit_json.hpp"
 #include "pzt/identify/identify.hpp"
-#include "pzt/identify/plausibility.hpp"
+#include "pzt/identify/log_prediction.hpp"
+#include "pzt/identify/workflow.hpp"
 #include "pzt/io/json_io.hpp"
 
 namespace pzt::python {
@@ -150,61 +150,22 @@ std::shared_ptr<Fit> RunIdentify(py::handle logs_arg, const py::kwargs& kwargs) 
   r.gap_options.min_segment_samples = read.min_samples;
   r.gap_options.Validate();
   const ParameterSpec spec = BuildSpec(r);
-  std::vector<StageLog> logs = LogsFrom(logs_arg, read, "logs");
-  std::vector<StageLog> validation;
-  if (!r.validate.is_none()) validation = LogsFrom(r.validate, read, "validate");
-  std::vector<std::string> gap_notes, gap_warnings;
-  const bool ignore = r.gap_options.handling == GapHandling::kIgnore;
-  logs = HandleGaps(std::move(logs), r.gap_options, ignore ? &gap_warnings : &gap_notes);
-  GapOptions through = r.gap_options;
-  if (through.handling == GapHandling::kSplit) {
-    through.handling = GapHandling::kIgnore;
-    through.ignored_because =
-        "a validation log is predicted from its input alone, so it is not split; --gaps refuse "
-        "refuses it";
-  }
-  validation = HandleGaps(std::move(validation), through, &gap_warnings);
-  CheckInputUnits(*spec.model, logs);
-  CheckInputUnits(*spec.model, validation);
-  for (const StageLog& log : logs)
-    if (options.skip_samples >= log.size())
-      throw InvalidArgument("skip_samples " + std::to_string(options.skip_samples) +
-                            " is at or beyond the length of " + log.file);
-
+  IdentifyLogs logs;
+  logs.fit = LogsFrom(logs_arg, read, "logs");
+  if (!r.validate.is_none()) logs.validation = LogsFrom(r.validate, read, "validate");
+  IdentifyWorkflowOptions workflow;
+  workflow.fit = options;
+  workflow.gaps = r.gap_options;
+  workflow.Validate();
+  const PreparedIdentifyLogs prepared = PrepareIdentifyLogs(std::move(logs), *spec.model, workflow);
   auto fit = std::make_shared<Fit>();
+  IdentifyWorkflowResult run;
   {
     py::gil_scoped_release unlocked;
-    fit->result = Identify(logs, spec, options);
+    run = RunIdentifyWorkflow(prepared, spec, workflow);
   }
-  IdentifyResult& result = fit->result;
-  result.linear = FitLinearBaseline(logs, validation);
-  std::vector<LogFit> validation_fits;
-  const InitialStateChoice validation_choice =
-      options.initial_state == InitialStateChoice::kEstimate ? InitialStateChoice::kAuto
-                                                             : options.initial_state;
-  for (const StageLog& log : validation) {
-    std::string reason;
-    const InitialStateKind kind = ChooseInitialState(log, validation_choice, &reason);
-    validation_fits.push_back(EvaluateOnLog(*result.model, result.values, log,
-                                            result.logs.front().delay_s, kind,
-                                            result.model_options));
-    validation_fits.back().initial_state_reason = reason;
-  }
-  std::vector<std::string>& warnings = result.diagnostics.warnings;
-  warnings.insert(warnings.end(), gap_warnings.begin(), gap_warnings.end());
-  for (const std::string& w : ValidationWarnings(result, spec, validation_fits))
-    warnings.push_back(w);
-  if (result.logs.front().rmse_m > result.linear.logs.front().rmse_m)
-    warnings.push_back(
-        "the fit is worse than the static linear model x = g u + offset (a local minimum); try "
-        "--multistart 10");
-  for (const std::string& w : ImplausibleUnitWarnings(*result.model, result.values, logs))
-    warnings.push_back(w);
-  fit->json = FitToJson(result, validation_fits, options);
-  fit->json["validation_periodic"] = nlohmann::json::array();
-  fit->json["gaps"] = nlohmann::json::array();
-  for (const auto* list : {&gap_notes, &gap_warnings})
-    for (const std::string& text : *list) fit->json["gaps"].push_back(text);
+  fit->result = std::move(run.fit);
+  fit->json = std::move(run.fit_json);
   return fit;
 }
 
