@@ -256,11 +256,10 @@ std::map<std::string, tune::Parameters> TunerParameters(const std::vector<std::s
 void ListTuners(long budget) {
   std::cout << "Tuners (hyperparameters as a run of budget " << budget << " uses them):\n";
   for (const auto& info : tune::TunerRegistry()) {
-    const std::string example =
-        info.conformance_names.size() > 1 ? info.conformance_names.front() : info.name;
+    const std::string example = info.has_variants ? info.conformance.front().name : info.name;
     std::cout << "\n"
-              << (info.conformance_names.size() > 1 ? info.name + ":ALGO" : info.name) << "  "
-              << info.summary << "\n  budget: " << info.budget_rule << "\n";
+              << (info.has_variants ? info.name + ":ALGO" : info.name) << "  " << info.summary
+              << "\n  budget: " << info.budget_rule << "\n";
     if (!info.concurrent_runs) std::cout << "  runs never overlap (process-wide state)\n";
     std::cout << "  " << (example == info.name ? "" : example + ": ");
     std::string line;

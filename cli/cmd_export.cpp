@@ -36,7 +36,7 @@ struct ExportArgs {
 
 void Check(const std::string& path) {
   const ReadBack r = ReadExportFile(path);
-  nlohmann::json j = {{"file", path}, {"format", ExportFormatName(r.format)}};
+  nlohmann::json j = {{"file", path}, {"format", r.format}};
   j.update(ReadBackToJson(r));
   std::cout << j.dump(2) << "\n";
 }
@@ -69,7 +69,7 @@ void Run(const ExportArgs& a, CLI::App* command) {
   if (a.out.empty()) throw InvalidArgument("--out is required");
   if (!a.verification_file.empty() && !a.verify)
     throw InvalidArgument("--verification FILE records a verification: add --verify");
-  const ExportFormat format = ParseExportFormat(a.format);
+  const ExportFormatInfo& format = FindExportFormat(a.format);
   if (std::filesystem::exists(a.out) && !a.force)
     throw InvalidArgument(a.out + " exists; pass --force to replace it");
   const GainsFile gains = ReadGainsFile(a.gains_file);
@@ -79,17 +79,16 @@ void Run(const ExportArgs& a, CLI::App* command) {
   if (gains.target.is_object() && gains.target.contains("format") &&
       gains.target["format"].is_string()) {
     const std::string tuned = gains.target["format"].get<std::string>();
-    const ExportFormatInfo& info = ExportFormatOf(format);
     std::string tuned_law = tuned;  // an unknown name: a law of its own
     if (tuned != "pzt") {
       try {
-        tuned_law = ExportFormatOf(ParseExportFormat(tuned)).target_law;
+        tuned_law = FindExportFormat(tuned).target_law;
       } catch (const InvalidArgument&) {
       }
     }
-    if (tuned_law != info.target_law)
-      plan.warnings.push_back("the gains were tuned for the " + tuned + " law, not " +
-                              ExportFormatName(format) + "'s");
+    if (tuned_law != format.target_law)
+      plan.warnings.push_back("the gains were tuned for the " + tuned + " law, not " + format.name +
+                              "'s");
   }
   for (const auto& w : plan.warnings) std::cerr << "pzt: warning: " << w << "\n";
 
@@ -100,7 +99,7 @@ void Run(const ExportArgs& a, CLI::App* command) {
     v.scenario = plan.reference;
     v.t_end_s = a.t_end_s;
     v.index = ParseIndexKind(a.index);
-    v.target = ExportFormatName(format);
+    v.target = format.name;
     v.computation_delay = a.computation_delay;
     v.initial_state = ParseSampledStart(a.initial_state);
     const VerifyResult r = VerifyExport(plan.spec, plan.plant, v);
@@ -116,9 +115,9 @@ void Run(const ExportArgs& a, CLI::App* command) {
                  " % under the " + v.target + " law, beyond --max-degradation " +
                  std::to_string(a.max_degradation_pct) + " %";
   }
-  outputs.emplace_back(a.out, RenderExport(format, plan.spec));
+  outputs.emplace_back(a.out, format.write(plan.spec));
   WriteFilesAtomically(outputs);
-  std::cerr << "pzt: wrote " << a.out << " (" << ExportFormatName(format) << ")\n";
+  std::cerr << "pzt: wrote " << a.out << " (" << format.name << ")\n";
   // Written for inspection, but not usable as verified: exit 3.
   if (!unusable.empty()) throw UnusableResult(unusable);
 }
@@ -149,18 +148,19 @@ void RegisterExport(CLI::App& app) {
                 "derivative filter (from the format's own fields)");
   c->add_option("--ts", a->ts_s, "Controller sample period [s]")->capture_default_str();
   c->add_option("--integral-method", a->integral_method,
-                "forward-euler, backward-euler or tustin (MATLAB IFormula)")
+                JoinNames(kDiscreteMethodOptionNames, ", ", " or ") + " (MATLAB IFormula)")
       ->capture_default_str();
   c->add_option("--derivative-method", a->derivative_method,
-                "forward-euler, backward-euler or tustin (MATLAB DFormula)")
+                JoinNames(kDiscreteMethodOptionNames, ", ", " or ") + " (MATLAB DFormula)")
       ->capture_default_str();
   c->add_option("--tf", a->tf_s,
                 "Derivative filter time constant [s]; 0 = default Tf = Ts, with a warning");
   c->add_option("--unit", a->unit,
-                "Controller's displacement unit: m, um, mm or inch (LinuxCNC machine units)")
+                "Controller's displacement unit: " + JoinNames(kLengthUnitNames, ", ", " or ") +
+                    " (LinuxCNC machine units)")
       ->capture_default_str();
   c->add_option("--ros-distro", a->ros_distro,
-                "ROS 2 distribution of the ros2 file: humble, jazzy or kilted")
+                "ROS 2 distribution of the ros2 file: " + JoinNames(kRosDistroNames, ", ", " or "))
       ->capture_default_str();
   c->add_flag("--error-previous-target", a->error_previous_target,
               "linuxcnc: set pid.N.error-previous-target (error against the previous command, "
@@ -173,11 +173,11 @@ void RegisterExport(CLI::App& app) {
   c->add_option("--mode", a->mode,
                 "Controller: feedforward, pid or hybrid (default: the gains file's)");
   c->add_option("--observer-drive", a->observer_drive,
-                "reference or applied (default: the gains file's)");
+                JoinNames(kObserverDriveNames, ", ", " or ") + " (default: the gains file's)");
   c->add_option("--u-limit", a->u_limit,
                 "Output limits LO:HI [V] (default: the limits the gains were tuned with)");
   c->add_option("--anti-windup", a->anti_windup,
-                "none, clamping or back-calculation (default: the gains file's)");
+                JoinNames(kAntiWindupNames, ", ", " or ") + " (default: the gains file's)");
   c->add_flag("--verify", a->verify, "Simulate the exported discrete controller on the plant");
   c->add_option("--verification", a->verification_file,
                 "With --verify: also write the verification record (printed on stdout) to this "

@@ -360,7 +360,8 @@ void RegisterIdentify(CLI::App& app) {
   c->add_option("--spec", args->spec_file,
                 "JSON spec {\"free\": [..], \"fix\": {..}, \"start\": {..}, \"bounds\": "
                 "{name: [lo, hi]}}, applied before the options above");
-  c->add_option("--loss", args->loss, "Robust loss per sample: none, huber or cauchy")
+  c->add_option("--loss", args->loss,
+                "Robust loss per sample: " + JoinNames(identify::kLossKindNames, ", ", " or "))
       ->capture_default_str();
   c->add_option("--loss-scale", args->options.loss_scale_m,
                 "Residual [m] beyond which the robust loss down-weights a sample")

@@ -9,6 +9,7 @@
 #include "commands.hpp"
 #include "pipeline.hpp"
 #include "pzt/core/errors.hpp"
+#include "pzt/export/targets.hpp"
 
 namespace pzt::cli {
 
@@ -155,9 +156,7 @@ void RegisterPipeline(CLI::App& app) {
   const char* law = "The deployed law";
   c->add_option("--ts", a->ts_s, "Controller sample period [s]")->capture_default_str()->group(law);
   c->add_option("--target", a->target,
-                "Whose law is tuned and verified first: pzt (json, yaml, matlab, c-header, python, "
-                "linuxcnc-hybrid), ros2 "
-                "or linuxcnc")
+                "Whose law is tuned and verified first: " + TargetNamesByLaw())
       ->capture_default_str()
       ->group(law);
   c->add_flag("--computation-delay", a->computation_delay,
@@ -172,10 +171,12 @@ void RegisterPipeline(CLI::App& app) {
                 "RMS sensor noise [m] in tuning and the checks (default: the fit's noise "
                 "estimate)")
       ->group(law);
-  c->add_option("--ros-distro", a->ros_distro, "ros2 file: humble, jazzy or kilted")
+  c->add_option("--ros-distro", a->ros_distro,
+                "ros2 file: " + JoinNames(kRosDistroNames, ", ", " or "))
       ->capture_default_str()
       ->group(law);
-  c->add_option("--unit", a->unit, "The controller's displacement unit: m, um, mm or inch")
+  c->add_option("--unit", a->unit,
+                "The controller's displacement unit: " + JoinNames(kLengthUnitNames, ", ", " or "))
       ->capture_default_str()
       ->group(law);
   c->add_option("--dof", a->dof, "Joint name in the ros2 file")->capture_default_str()->group(law);

@@ -20,7 +20,7 @@ void AddLoopOptions(CLI::App* c, LoopArgs* a) {
   c->add_option("--model", a->model_file,
                 "Parameters the observer and feedforward assume (default: the plant's)")
       ->group("Plant");
-  c->add_option("--mode", a->mode, "Loop: open-loop, feedforward, pid or hybrid")
+  c->add_option("--mode", a->mode, "Loop: " + JoinNames(kLoopModeNames, ", ", " or "))
       ->capture_default_str()
       ->group("Controller");
   c->add_option("--gains", a->gains_file,
@@ -43,7 +43,7 @@ void AddLoopOptions(CLI::App* c, LoopArgs* a) {
       ->group("Controller");
   c->add_option("--u-limit", a->u_limit, "Amplifier output limits LO:HI [V], e.g. -30:150")
       ->group("Controller");
-  c->add_option("--anti-windup", a->anti_windup, "none, clamping or back-calculation")
+  c->add_option("--anti-windup", a->anti_windup, JoinNames(kAntiWindupNames, ", ", " or "))
       ->capture_default_str()
       ->group("Controller");
   c->add_option("--slew-rate", a->slew_rate_V_per_s, "Amplifier slew-rate limit [V/s]; 0 = none")

@@ -157,7 +157,7 @@ void PipelineOptions::Validate() const {
   if (logs.empty()) throw InvalidArgument("give the stage log to work on");
   if (out_dir.empty()) throw InvalidArgument("--out DIR is required");
   if (formats.empty()) throw InvalidArgument("--formats is empty; e.g. json,c-header");
-  for (const std::string& format : SplitFormats(formats)) ParseExportFormat(format);
+  for (const std::string& format : SplitFormats(formats)) FindExportFormat(format);
   tune::CreateTuner(tuner);
   ParseIndexKind(index);
   if (!u_limit.empty()) ParseRange(u_limit, "--u-limit");
@@ -306,7 +306,7 @@ PipelineResult RunPipeline(const PipelineOptions& a,
   bool first = true;
   for (const std::string& format : ExportOrder(a)) {
     // The file name each consumer expects (.m, .ini, .ros2.yaml, ...): the format registry's.
-    const std::string file = "controller." + ExportFormatExtension(ParseExportFormat(format));
+    const std::string file = "controller." + FindExportFormat(format).extension;
     // The verified file is written aside, and kept only if its verification passes.
     const std::string out = first ? d + "/.unverified." + file : d + "/" + file;
     std::vector<std::string> args = {"export",   "--gains", gains,  "--plant",      fit_file,

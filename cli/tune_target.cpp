@@ -12,16 +12,16 @@ void AddTargetOptions(CLI::App* c, TargetArgs* a) {
   const char* group = "Target (tune what will be deployed)";
   c->add_option(
        "--target", a->target,
-       "Tune the loop this export target runs: pzt (= json, yaml, matlab, c-header, python, "
-       "linuxcnc-hybrid), "
-       "ros2 or linuxcnc; the stage under its discrete law at --ts with a zero-order "
-       "hold. Default: the continuous loop")
+       "Tune the loop this export target runs: " + TargetNamesByLaw("= ") +
+           "; the stage under its discrete law at --ts with a zero-order hold. Default: the "
+           "continuous loop")
       ->group(group);
   c->add_option("--ts", a->ts_s, "Target sample period [s]")->capture_default_str()->group(group);
   c->add_flag("--computation-delay", a->computation_delay,
               "The command of a sample is applied one sample later")
       ->group(group);
-  c->add_option("--ros-distro", a->ros_distro, "ros2 target: humble, jazzy or kilted")
+  c->add_option("--ros-distro", a->ros_distro,
+                "ros2 target: " + JoinNames(kRosDistroNames, ", ", " or "))
       ->capture_default_str()
       ->group(group);
   c->add_flag("--error-previous-target", a->error_previous_target,

@@ -6,6 +6,7 @@
 
 #include "pzt/core/errors.hpp"
 #include "pzt/core/json_io.hpp"
+#include "pzt/core/named_values.hpp"
 
 namespace pzt {
 
@@ -30,7 +31,7 @@ auto& Field(P& p, const std::string& name) {
   if (name == "beta_gamma") return p.beta_gamma_per_m;
   if (name == "beta_delta") return p.beta_delta_per_m;
   throw InvalidArgument("unknown oscillator parameter '" + name +
-                        "'; valid: m, c, k, alpha, beta_gamma, beta_delta");
+                        "'; valid: " + JoinNames(OscillatorParameterNames()));
 }
 
 }  // namespace
@@ -82,9 +83,9 @@ OscillatorParams OscillatorFromJson(const nlohmann::json& j_in, const std::strin
   const auto& names = OscillatorParameterNames();
   for (auto it = j.begin(); it != j.end(); ++it) {
     if (std::find(names.begin(), names.end(), it.key()) == names.end())
-      throw InputError(file, 0, (fit_file ? "parameters." : "") + it.key(),
-                       "unknown oscillator parameter; valid: m, c, k, alpha, beta_gamma, "
-                       "beta_delta");
+      throw InputError(
+          file, 0, (fit_file ? "parameters." : "") + it.key(),
+          "unknown oscillator parameter; valid: " + JoinNames(OscillatorParameterNames()));
     SetOscillatorParameter(p, it.key(), RequireNumber(j, it.key(), file));
   }
   try {

@@ -31,45 +31,19 @@ void Validate(const PidGains& g) {
   if (!std::isfinite(g.kd)) ThrowViolation("PidGains::kd", g.kd, "finite");
 }
 
-namespace {
-template <typename E, size_t N>
-E ParseName(const std::string& what, const std::string& name, const char* const (&names)[N],
-            const E (&values)[N]) {
-  std::string valid;
-  for (size_t i = 0; i < N; ++i) {
-    if (name == names[i]) return values[i];
-    valid += (i ? ", " : "") + std::string(names[i]);
-  }
-  throw InvalidArgument("unknown " + what + " '" + name + "'; valid: " + valid);
-}
-
-const char* const kModeNames[] = {"open-loop", "feedforward", "pid", "hybrid"};
-const LoopMode kModes[] = {LoopMode::kOpenLoop, LoopMode::kFeedforward, LoopMode::kPid,
-                           LoopMode::kHybrid};
-const char* const kDerivativeNames[] = {"error", "measurement"};
-const DerivativeOn kDerivatives[] = {DerivativeOn::kError, DerivativeOn::kMeasurement};
-const char* const kAntiWindupNames[] = {"none", "clamping", "back-calculation"};
-const AntiWindup kAntiWindups[] = {AntiWindup::kNone, AntiWindup::kClamping,
-                                   AntiWindup::kBackCalculation};
-const char* const kDriveNames[] = {"reference", "applied"};
-const ObserverDrive kDrives[] = {ObserverDrive::kReference, ObserverDrive::kAppliedVoltage};
-}  // namespace
-
-std::string LoopModeName(LoopMode m) { return kModeNames[static_cast<int>(m)]; }
-LoopMode ParseLoopMode(const std::string& n) {
-  return ParseName("loop mode", n, kModeNames, kModes);
-}
-std::string DerivativeOnName(DerivativeOn d) { return kDerivativeNames[static_cast<int>(d)]; }
+std::string LoopModeName(LoopMode m) { return NameOf(kLoopModeNames, m); }
+LoopMode ParseLoopMode(const std::string& n) { return ParseName(kLoopModeNames, "loop mode", n); }
+std::string DerivativeOnName(DerivativeOn d) { return NameOf(kDerivativeOnNames, d); }
 DerivativeOn ParseDerivativeOn(const std::string& n) {
-  return ParseName("derivative input", n, kDerivativeNames, kDerivatives);
+  return ParseName(kDerivativeOnNames, "derivative input", n);
 }
-std::string AntiWindupName(AntiWindup a) { return kAntiWindupNames[static_cast<int>(a)]; }
+std::string AntiWindupName(AntiWindup a) { return NameOf(kAntiWindupNames, a); }
 AntiWindup ParseAntiWindup(const std::string& n) {
-  return ParseName("anti-windup", n, kAntiWindupNames, kAntiWindups);
+  return ParseName(kAntiWindupNames, "anti-windup", n);
 }
-std::string ObserverDriveName(ObserverDrive d) { return kDriveNames[static_cast<int>(d)]; }
+std::string ObserverDriveName(ObserverDrive d) { return NameOf(kObserverDriveNames, d); }
 ObserverDrive ParseObserverDrive(const std::string& n) {
-  return ParseName("observer drive", n, kDriveNames, kDrives);
+  return ParseName(kObserverDriveNames, "observer drive", n);
 }
 
 double TrackingTime(const ControllerOptions& c, double ki, double kd) {

@@ -5,6 +5,7 @@
 #include <Eigen/Dense>
 
 #include "pzt/core/errors.hpp"
+#include "pzt/core/named_values.hpp"
 
 namespace pzt {
 
@@ -83,7 +84,8 @@ const std::vector<std::string>& OutputFilterNames() {
 ZeroPhaseFir OutputFilterByName(const std::string& name) {
   if (name == "none") return ZeroPhaseFir({});
   if (name == "benchmark-decimation") return DecimationChainEquivalent({2, 2, 5});
-  throw InvalidArgument("unknown output filter '" + name + "'; valid: none, benchmark-decimation");
+  throw InvalidArgument("unknown output filter '" + name +
+                        "'; valid: " + JoinNames(OutputFilterNames()));
 }
 
 }  // namespace pzt

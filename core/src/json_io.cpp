@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "pzt/core/errors.hpp"
+#include "pzt/core/named_values.hpp"
 #include "pzt/core/parse.hpp"
 #include "pzt/core/table.hpp"
 
@@ -48,7 +49,7 @@ StageParams StageFromJson(const json& j_in, const std::string& file) {
     const auto& names = StageParameterNames();
     if (std::find(names.begin(), names.end(), it.key()) == names.end())
       throw InputError(file, 0, (j_in.contains("parameters") ? "parameters." : "") + it.key(),
-                       "unknown stage parameter; valid: m, b, k, d, alpha, beta, gamma, n");
+                       "unknown stage parameter; valid: " + JoinNames(names));
     SetStageParameter(p, it.key(), RequireNumber(j, it.key(), file));
   }
   try {

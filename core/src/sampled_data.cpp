@@ -244,16 +244,9 @@ class RegularSample {
 
 }  // namespace
 
-std::string SampledStartName(SampledStart start) {
-  return start == SampledStart::kRestAtZero ? "rest" : "first-command";
-}
-
+std::string SampledStartName(SampledStart start) { return NameOf(kSampledStartNames, start); }
 SampledStart ParseSampledStart(const std::string& name) {
-  if (name == "rest") return SampledStart::kRestAtZero;
-  if (name == "first-command") return SampledStart::kFirstCommand;
-  throw InvalidArgument("unknown initial state '" + name +
-                        "'; valid: rest (at rest at 0 V before the first command), "
-                        "first-command (h = 0 at the first command, as the continuous loop)");
+  return ParseName(kSampledStartNames, "initial state", name);
 }
 
 SampledDataResult SimulateSampledData(const StageParams& plant, double model_d_m_per_V,

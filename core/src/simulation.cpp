@@ -24,39 +24,13 @@ void IntegratorOptions::Validate() const {
 }
 
 std::string IntegratorMethodName(IntegratorMethod method) {
-  switch (method) {
-    case IntegratorMethod::kDormandPrince45:
-      return "dp45";
-    case IntegratorMethod::kRosenbrock34:
-      return "ros34";
-    case IntegratorMethod::kRungeKutta4:
-      return "rk4";
-    case IntegratorMethod::kExponentialCollocation:
-      return "expcol";
-  }
-  return "?";
+  return NameOf(kIntegratorMethodNames, method);
 }
-
 IntegratorMethod ParseIntegratorMethod(const std::string& name) {
-  for (IntegratorMethod m :
-       {IntegratorMethod::kExponentialCollocation, IntegratorMethod::kDormandPrince45,
-        IntegratorMethod::kRosenbrock34, IntegratorMethod::kRungeKutta4})
-    if (name == IntegratorMethodName(m)) return m;
-  throw InvalidArgument("unknown integrator '" + name + "'; valid: expcol, dp45, ros34, rk4");
+  return ParseName(kIntegratorMethodNames, "integrator", name);
 }
-
-std::string IntegrationStatusName(IntegrationStatus s) {
-  switch (s) {
-    case IntegrationStatus::kSuccess:
-      return "success";
-    case IntegrationStatus::kDiverged:
-      return "diverged";
-    case IntegrationStatus::kStepLimit:
-      return "step-limit";
-    case IntegrationStatus::kStepTooSmall:
-      return "step-too-small";
-  }
-  return "?";
+std::string IntegrationStatusName(IntegrationStatus status) {
+  return NameOf(kIntegrationStatusNames, status);
 }
 
 void SimulationOptions::Validate() const {

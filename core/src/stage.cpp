@@ -4,6 +4,7 @@
 #include <string>
 
 #include "pzt/core/errors.hpp"
+#include "pzt/core/named_values.hpp"
 
 namespace pzt {
 
@@ -59,7 +60,7 @@ auto& Field(P& p, const std::string& name) {
   if (name == "gamma") return p.gamma_per_V;
   if (name == "n") return p.n;
   throw InvalidArgument("unknown stage parameter '" + name +
-                        "'; valid: m, b, k, d, alpha, beta, gamma, n");
+                        "'; valid: " + JoinNames(StageParameterNames()));
 }
 }  // namespace
 

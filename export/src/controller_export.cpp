@@ -8,6 +8,7 @@
 
 #include "pzt/core/errors.hpp"
 #include "pzt/core/json_io.hpp"
+#include "pzt/core/named_values.hpp"
 #include "render.hpp"
 
 namespace pzt {
@@ -15,73 +16,51 @@ namespace pzt {
 using nlohmann::json;
 
 const std::vector<ExportFormatInfo>& ExportFormats() {
-  using F = ExportFormat;
+  // One row per format, in the order --help and the errors list them.
   static const std::vector<ExportFormatInfo> formats = {
-      {F::kJson, "json", "json", "pzt",
+      {"json", "json", "pzt",
        "everything pzt knows: gains, discrete coefficients, limits, observer, plant, tuning",
        [](const ExportSpec& s) { return ExportDocument(s).dump(2) + "\n"; },
        [](const std::string&, const std::string& path) {
-         return render::ReadDocument(ReadJsonFile(path), path, F::kJson);
+         return render::ReadDocument(ReadJsonFile(path), path);
        }},
-      {F::kYaml, "yaml", "yaml", "pzt", "the json tree as YAML (floats typed in YAML 1.1 and 1.2)",
+      {"yaml", "yaml", "pzt", "the json tree as YAML (floats typed in YAML 1.1 and 1.2)",
        [](const ExportSpec& s) { return render::Yaml(ExportDocument(s)); },
        [](const std::string& text, const std::string& path) {
-         return render::ReadDocument(render::ParseYaml(text, path), path, F::kYaml);
+         return render::ReadDocument(render::ParseYaml(text, path), path);
        }},
-      {F::kRos2, "ros2", "ros2.yaml", "ros2",
-       "ros2_control pid_controller parameters (--ros-distro)", render::Ros2, render::ReadRos2},
-      {F::kLinuxCnc, "linuxcnc", "ini", "linuxcnc",
+      {"ros2", "ros2.yaml", "ros2", "ros2_control pid_controller parameters (--ros-distro)",
+       render::Ros2, render::ReadRos2},
+      {"linuxcnc", "ini", "linuxcnc",
        "LinuxCNC pid INI section with its HAL lines (--unit: the machine unit)", render::LinuxCnc,
        render::ReadLinuxCnc},
-      {F::kLinuxCncHybrid, "linuxcnc-hybrid", "comp", "pzt",
+      {"linuxcnc-hybrid", "comp", "pzt",
        "LinuxCNC HAL component of the whole hybrid law (halcompile; name it pzt_hybrid.comp)",
-       render::LinuxCncComponent,
-       [](const std::string& text, const std::string& path) {
-         ReadBack r = render::ReadCHeader(text, path);
-         r.format = F::kLinuxCncHybrid;
-         return r;
-       }},
-      {F::kMatlab, "matlab", "m", "pzt", "MATLAB / Octave script (control package)", render::Matlab,
+       render::LinuxCncComponent, render::ReadCHeader},
+      {"matlab", "m", "pzt", "MATLAB / Octave script (control package)", render::Matlab,
        render::ReadMatlab},
-      {F::kPython, "python", "py", "pzt",
+      {"python", "py", "pzt",
        "Python module: C and the stage's G as scipy.signal dlti (python-control: tf / ss)",
        render::Python, render::ReadPython},
-      {F::kCHeader, "c-header", "h", "pzt", "self-contained C99 / C++17 header (link with -lm)",
-       render::CHeader, render::ReadCHeader},
+      {"c-header", "h", "pzt", "self-contained C99 / C++17 header (link with -lm)", render::CHeader,
+       render::ReadCHeader},
   };
   return formats;
 }
 
-const ExportFormatInfo& ExportFormatOf(ExportFormat format) {
-  for (const ExportFormatInfo& f : ExportFormats())
-    if (f.format == format) return f;
-  throw InvalidArgument("ExportFormatOf: unregistered format");
-}
-
-std::string ExportFormatNames() {
-  std::string names;
-  for (const ExportFormatInfo& f : ExportFormats()) names += (names.empty() ? "" : ", ") + f.name;
+std::vector<std::string> ExportFormatNameList() {
+  std::vector<std::string> names;
+  for (const ExportFormatInfo& f : ExportFormats()) names.push_back(f.name);
   return names;
 }
+
+std::string ExportFormatNames() { return JoinNames(ExportFormatNameList()); }
 
 const ExportFormatInfo& FindExportFormat(const std::string& name) {
   for (const ExportFormatInfo& f : ExportFormats())
     if (f.name == name) return f;
   throw InvalidArgument("unknown export format '" + name + "'; valid: " + ExportFormatNames());
 }
-
-const std::vector<ExportFormat>& AllExportFormats() {
-  static const std::vector<ExportFormat> all = [] {
-    std::vector<ExportFormat> v;
-    for (const ExportFormatInfo& f : ExportFormats()) v.push_back(f.format);
-    return v;
-  }();
-  return all;
-}
-
-std::string ExportFormatName(ExportFormat f) { return ExportFormatOf(f).name; }
-ExportFormat ParseExportFormat(const std::string& name) { return FindExportFormat(name).format; }
-std::string ExportFormatExtension(ExportFormat f) { return ExportFormatOf(f).extension; }
 nlohmann::json ReadBackToJson(const ReadBack& r) { return render::ReadBackToJson(r); }
 
 double ErrorFactor(const ExportSpec& s) {
@@ -172,8 +151,8 @@ json ExportDocument(const ExportSpec& s) {
   return doc;
 }
 
-std::string RenderExport(ExportFormat format, const ExportSpec& s) {
-  return ExportFormatOf(format).write(s);
+std::string RenderExport(const std::string& format, const ExportSpec& s) {
+  return FindExportFormat(format).write(s);
 }
 
 namespace {
@@ -186,17 +165,25 @@ std::string Slurp(const std::string& path) {
   return b.str();
 }
 
+// Which format a file is in: JSON by its '{', the others by their marker line.
+const ExportFormatInfo& FormatOfFile(const std::string& text, const std::string& path) {
+  if (!text.empty() && text[0] == '{') return FindExportFormat("json");
+  const std::string head = text.substr(0, text.find('\n'));
+  for (const ExportFormatInfo& f : ExportFormats())
+    if (head.find("pzt export: " + f.name + " ") != std::string::npos) return f;
+  throw InputError(path, 1, "",
+                   "not a file written by 'pzt export' (no 'pzt export: FORMAT' marker on its "
+                   "first line)");
+}
+
 }  // namespace
 
 ReadBack ReadExportFile(const std::string& path) {
   const std::string text = Slurp(path);
-  if (!text.empty() && text[0] == '{') return ExportFormatOf(ExportFormat::kJson).read(text, path);
-  const std::string head = text.substr(0, text.find('\n'));
-  for (const ExportFormatInfo& f : ExportFormats())
-    if (head.find("pzt export: " + f.name + " ") != std::string::npos) return f.read(text, path);
-  throw InputError(path, 1, "",
-                   "not a file written by 'pzt export' (no 'pzt export: FORMAT' marker on its "
-                   "first line)");
+  const ExportFormatInfo& format = FormatOfFile(text, path);
+  ReadBack r = format.read(text, path);
+  r.format = format.name;
+  return r;
 }
 
 }  // namespace pzt

@@ -11,28 +11,21 @@
 
 namespace pzt {
 
-std::string DiscreteMethodName(DiscreteMethod m) {
-  switch (m) {
-    case DiscreteMethod::kForwardEuler:
-      return "ForwardEuler";
-    case DiscreteMethod::kBackwardEuler:
-      return "BackwardEuler";
-    case DiscreteMethod::kTrapezoidal:
-      return "Trapezoidal";
-  }
-  return "?";
-}
+std::string DiscreteMethodName(DiscreteMethod m) { return NameOf(kDiscreteMethodNames, m); }
 
 DiscreteMethod ParseDiscreteMethod(const std::string& name) {
-  std::string n;
-  for (char c : name)
-    if (c != '-' && c != '_') n += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  if (n == "forwardeuler") return DiscreteMethod::kForwardEuler;
-  if (n == "backwardeuler") return DiscreteMethod::kBackwardEuler;
-  if (n == "trapezoidal" || n == "tustin") return DiscreteMethod::kTrapezoidal;
+  const auto normalised = [](const std::string& text) {
+    std::string n;
+    for (char c : text)
+      if (c != '-' && c != '_') n += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return n;
+  };
+  for (const auto* table : {&kDiscreteMethodOptionNames, &kDiscreteMethodNames})
+    for (const NamedValue<DiscreteMethod>& entry : *table)
+      if (normalised(name) == normalised(entry.name)) return entry.value;
   throw InvalidArgument("unknown discretisation '" + name +
-                        "'; valid: forward-euler, backward-euler, tustin (ForwardEuler, "
-                        "BackwardEuler, Trapezoidal)");
+                        "'; valid: " + JoinNames(kDiscreteMethodOptionNames) + " (" +
+                        JoinNames(kDiscreteMethodNames) + ")");
 }
 
 void DiscretizationOptions::Validate() const {

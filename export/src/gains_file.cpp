@@ -2,6 +2,7 @@
 
 #include "pzt/core/errors.hpp"
 #include "pzt/core/json_io.hpp"
+#include "pzt/core/sampled_data.hpp"
 
 namespace pzt {
 
@@ -80,11 +81,12 @@ GainsFile GainsFileFromJson(const json& j, const std::string& path) {
   if (j.contains("target")) g.target = j["target"];
   if (j.contains("initial_state")) {
     if (!j["initial_state"].is_string())
-      throw InputError(path, 0, "initial_state", "expected \"rest\" or \"first-command\"");
-    g.initial_state = j["initial_state"].get<std::string>();
-    if (g.initial_state != "rest" && g.initial_state != "first-command")
       throw InputError(path, 0, "initial_state",
-                       "is \"" + g.initial_state + "\"; valid: rest, first-command");
+                       "expected \"" + JoinNames(kSampledStartNames, "\", \"", "\" or \"") + "\"");
+    g.initial_state = j["initial_state"].get<std::string>();
+    if (!FindName(kSampledStartNames, g.initial_state))
+      throw InputError(path, 0, "initial_state",
+                       "is \"" + g.initial_state + "\"; valid: " + JoinNames(kSampledStartNames));
   } else if (g.version == 1) {
     g.initial_state = "first-command";  // what version 1 simulated
   }

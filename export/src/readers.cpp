@@ -18,7 +18,6 @@ using nlohmann::json;
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-const std::string kNumber = "([-+0-9.eEinfINFHUGE_VAL]+)";
 
 double ParseField(const std::string& value, const std::string& path, const std::string& field) {
   if (value == "HUGE_VAL") return kInf;
@@ -28,6 +27,8 @@ double ParseField(const std::string& value, const std::string& path, const std::
   if (!problem.empty()) throw InputError(path, 0, field, problem);
   return std::abs(v) >= 1e308 ? std::copysign(kInf, v) : v;  // Num writes +-1e308 for none
 }
+
+}  // namespace
 
 double RegexNumber(const std::string& text, const std::string& pattern, const std::string& path,
                    const std::string& field) {
@@ -44,27 +45,27 @@ std::string RegexText(const std::string& text, const std::string& pattern, const
 }
 
 // d, Ts and the unit factor f (e_unit = f e_V) of the marker line.
-ReadBack FromMarker(const std::string& text, const std::string& path, ExportFormat format,
-                    double* f) {
+ReadBack FromMarker(const std::string& text, const std::string& path, double* f) {
   ReadBack r;
-  r.format = format;
   r.d_m_per_V = RegexNumber(text, "d_m_per_V=" + kNumber, path, "d_m_per_V");
   r.sample_time_s = RegexNumber(text, "Ts_s=" + kNumber, path, "Ts_s");
   std::smatch m;
-  if (!std::regex_search(text, m, std::regex("error_unit=(m|um|mm|inch)\\b")))
+  if (!std::regex_search(text, m,
+                         std::regex("error_unit=(" + JoinNames(kLengthUnitNames, "|") + ")\\b")))
     throw InputError(path, 1, "error_unit", "missing from the 'pzt export:' line");
   *f = r.d_m_per_V * LengthUnitPerMetre(ParseLengthUnit(m[1]));
   return r;
 }
+
+namespace {
 
 json LimitOrNull(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 double NullIsNone(const json& j, double none) { return j.is_null() ? none : j.get<double>(); }
 
 }  // namespace
 
-ReadBack ReadDocument(const json& doc, const std::string& path, ExportFormat format) {
+ReadBack ReadDocument(const json& doc, const std::string& path) {
   ReadBack r;
-  r.format = format;
   if (!doc.contains("gains_on_error_in_V"))
     throw InputError(path, 0, "gains_on_error_in_V", "missing");
   r.gains_V = GainsFromJson(doc["gains_on_error_in_V"], path);
@@ -85,7 +86,7 @@ ReadBack ReadDocument(const json& doc, const std::string& path, ExportFormat for
 
 ReadBack ReadRos2(const std::string& text, const std::string& path) {
   double f = 0;
-  ReadBack r = FromMarker(text, path, ExportFormat::kRos2, &f);
+  ReadBack r = FromMarker(text, path, &f);
   const json doc = ParseYaml(text, path);
   try {
     const json& params = doc.at("pid_controller").at("ros__parameters");
@@ -112,7 +113,7 @@ ReadBack ReadRos2(const std::string& text, const std::string& path) {
 
 ReadBack ReadLinuxCnc(const std::string& text, const std::string& path) {
   double f = 0;
-  ReadBack r = FromMarker(text, path, ExportFormat::kLinuxCnc, &f);
+  ReadBack r = FromMarker(text, path, &f);
   const std::string n = "\\n";
   r.gains_V = {RegexNumber(text, n + "P = " + kNumber, path, "P") * f,
                RegexNumber(text, n + "I = " + kNumber, path, "I") * f,
@@ -128,7 +129,7 @@ ReadBack ReadLinuxCnc(const std::string& text, const std::string& path) {
 
 ReadBack ReadMatlab(const std::string& text, const std::string& path) {
   double f = 0;
-  ReadBack r = FromMarker(text, path, ExportFormat::kMatlab, &f);
+  ReadBack r = FromMarker(text, path, &f);
   r.gains_V = {RegexNumber(text, "\\nKp = " + kNumber + ";", path, "Kp") * f,
                RegexNumber(text, "\\nKi = " + kNumber + ";", path, "Ki") * f,
                RegexNumber(text, "\\nKd = " + kNumber + ";", path, "Kd") * f};
@@ -141,7 +142,7 @@ ReadBack ReadMatlab(const std::string& text, const std::string& path) {
 
 ReadBack ReadCHeader(const std::string& text, const std::string& path) {
   double f = 0;
-  ReadBack r = FromMarker(text, path, ExportFormat::kCHeader, &f);
+  ReadBack r = FromMarker(text, path, &f);
   auto define = [&](const std::string& name) {
     return RegexNumber(text, "#define " + name + " \\(" + kNumber + "\\)", path, name);
   };
@@ -157,7 +158,7 @@ ReadBack ReadCHeader(const std::string& text, const std::string& path) {
 
 ReadBack ReadPython(const std::string& text, const std::string& path) {
   double f = 0;
-  ReadBack r = FromMarker(text, path, ExportFormat::kPython, &f);
+  ReadBack r = FromMarker(text, path, &f);
   r.gains_V = {RegexNumber(text, "\\nKp = " + kNumber, path, "Kp") * f,
                RegexNumber(text, "\\nKi = " + kNumber, path, "Ki") * f,
                RegexNumber(text, "\\nKd = " + kNumber, path, "Kd") * f};

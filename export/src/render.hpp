@@ -21,13 +21,24 @@ std::string LinuxCncComponent(const ExportSpec& spec);
 
 // The readers (readers.cpp): the gains, limits, anti-windup and Tf from the format's own
 // fields; d, the unit and Ts from the "pzt export:" marker line of the non-JSON formats.
-ReadBack ReadDocument(const nlohmann::json& doc, const std::string& path, ExportFormat format);
+ReadBack ReadDocument(const nlohmann::json& doc, const std::string& path);
 ReadBack ReadRos2(const std::string& text, const std::string& path);
 ReadBack ReadLinuxCnc(const std::string& text, const std::string& path);
 ReadBack ReadMatlab(const std::string& text, const std::string& path);
 ReadBack ReadCHeader(const std::string& text, const std::string& path);
 ReadBack ReadPython(const std::string& text, const std::string& path);
 nlohmann::json ReadBackToJson(const ReadBack& read_back);
+
+// The readers' tools (readers.cpp), for every format's reader. kNumber: a regex group that
+// matches what Num writes (and the C header's HUGE_VAL).
+inline const std::string kNumber = "([-+0-9.eEinfINFHUGE_VAL]+)";
+// The number / text of pattern's first group; InputError "missing" naming field without one.
+double RegexNumber(const std::string& text, const std::string& pattern, const std::string& path,
+                   const std::string& field);
+std::string RegexText(const std::string& text, const std::string& pattern, const std::string& path,
+                      const std::string& field);
+// d, Ts and the unit factor f (e_unit = f e_V) from the "pzt export:" marker line.
+ReadBack FromMarker(const std::string& text, const std::string& path, double* f);
 
 // The shortest %g form that reads back to the same double; infinities become +-1e308.
 std::string Num(double v);

@@ -23,43 +23,13 @@ std::pair<double, double> ReferenceRange(const ExportSpec& s) {
 }
 }  // namespace
 
-std::string RosDistroName(RosDistro d) {
-  switch (d) {
-    case RosDistro::kHumble:
-      return "humble";
-    case RosDistro::kJazzy:
-      return "jazzy";
-    case RosDistro::kKilted:
-      return "kilted";
-  }
-  return "?";
-}
-
+std::string RosDistroName(RosDistro d) { return NameOf(kRosDistroNames, d); }
 RosDistro ParseRosDistro(const std::string& name) {
-  for (RosDistro d : {RosDistro::kHumble, RosDistro::kJazzy, RosDistro::kKilted})
-    if (RosDistroName(d) == name) return d;
-  throw InvalidArgument("unknown ROS 2 distribution '" + name + "'; valid: humble, jazzy, kilted");
+  return ParseName(kRosDistroNames, "ROS 2 distribution", name);
 }
-
-std::string LengthUnitName(LengthUnit u) {
-  switch (u) {
-    case LengthUnit::kMetre:
-      return "m";
-    case LengthUnit::kMicrometre:
-      return "um";
-    case LengthUnit::kMillimetre:
-      return "mm";
-    case LengthUnit::kInch:
-      return "inch";
-  }
-  return "?";
-}
-
+std::string LengthUnitName(LengthUnit u) { return NameOf(kLengthUnitNames, u); }
 LengthUnit ParseLengthUnit(const std::string& name) {
-  for (LengthUnit u :
-       {LengthUnit::kMetre, LengthUnit::kMicrometre, LengthUnit::kMillimetre, LengthUnit::kInch})
-    if (LengthUnitName(u) == name) return u;
-  throw InvalidArgument("unknown displacement unit '" + name + "'; valid: m, um, mm, inch");
+  return ParseName(kLengthUnitNames, "displacement unit", name);
 }
 
 double LengthUnitPerMetre(LengthUnit u) {
@@ -227,6 +197,31 @@ const std::vector<std::string>& TargetNames() {
 }
 
 namespace {
+// The laws a target can run, by the name ExportFormatInfo::target_law gives.
+using LawFactory = std::unique_ptr<TargetLaw> (*)(const ExportSpec& spec);
+struct LawEntry {
+  const char* name;
+  LawFactory make;
+};
+const LawEntry kTargetLaws[] = {
+    {"pzt",
+     [](const ExportSpec& s) -> std::unique_ptr<TargetLaw> {
+       return std::make_unique<PztLaw>(s.design);
+     }},
+    {"ros2",
+     [](const ExportSpec& s) -> std::unique_ptr<TargetLaw> {
+       return std::make_unique<Ros2Law>(Ros2ParametersFor(s), ErrorFactor(s),
+                                        LengthUnitPerMetre(s.unit),
+                                        s.design.discretization.sample_time_s);
+     }},
+    {"linuxcnc",
+     [](const ExportSpec& s) -> std::unique_ptr<TargetLaw> {
+       return std::make_unique<LinuxCncLaw>(LinuxCncParametersFor(s), ErrorFactor(s),
+                                            LengthUnitPerMetre(s.unit),
+                                            s.design.discretization.sample_time_s);
+     }},
+};
+
 // The law a target runs: "pzt" or a format's target_law.
 std::string LawOf(const std::string& target) {
   CheckTargetName(target);
@@ -234,24 +229,31 @@ std::string LawOf(const std::string& target) {
 }
 }  // namespace
 
+std::string TargetNamesByLaw(const std::string& before_formats) {
+  std::vector<std::string> laws;
+  for (const LawEntry& law : kTargetLaws) {
+    std::vector<std::string> formats;
+    for (const ExportFormatInfo& f : ExportFormats())
+      if (f.target_law == law.name && f.name != law.name) formats.push_back(f.name);
+    laws.push_back(law.name +
+                   (formats.empty() ? "" : " (" + before_formats + JoinNames(formats) + ")"));
+  }
+  return JoinNames(laws, ", ", " or ");
+}
+
 void CheckTargetName(const std::string& name) {
   const auto& n = TargetNames();
   if (std::find(n.begin(), n.end(), name) == n.end())
-    throw InvalidArgument("unknown target '" + name + "'; valid: pzt, " + ExportFormatNames());
+    throw InvalidArgument("unknown target '" + name + "'; valid: " + JoinNames(n));
 }
 
 std::unique_ptr<TargetLaw> MakeTargetLaw(const std::string& target, const ExportSpec& s) {
   const std::string law = LawOf(target);
-  const double unit_per_m = LengthUnitPerMetre(s.unit);
-  const double unit_per_V = ErrorFactor(s);
-  const double ts = s.design.discretization.sample_time_s;
-  if (law == "ros2")
-    return std::make_unique<Ros2Law>(Ros2ParametersFor(s), unit_per_V, unit_per_m, ts);
-  if (law == "linuxcnc")
-    return std::make_unique<LinuxCncLaw>(LinuxCncParametersFor(s), unit_per_V, unit_per_m, ts);
-  return std::make_unique<PztLaw>(s.design);
+  for (const LawEntry& entry : kTargetLaws)
+    if (law == entry.name) return entry.make(s);
+  throw InvalidArgument("export format '" + target + "' names the unregistered target law '" + law +
+                        "'");
 }
-
 bool BeyondLimits(double command, double lo, double hi) {
   const auto slack = [](double limit) { return 1e-9 * std::max(1.0, std::abs(limit)); };
   return command < lo - slack(lo) || command > hi + slack(hi);

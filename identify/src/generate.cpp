@@ -10,26 +10,9 @@
 namespace pzt::identify {
 
 Excitation ParseExcitation(const std::string& name) {
-  for (Excitation e : {Excitation::kTriangle, Excitation::kRandomTriangles, Excitation::kMultisine,
-                       Excitation::kChirp})
-    if (ExcitationName(e) == name) return e;
-  throw InvalidArgument("unknown excitation '" + name +
-                        "'; valid: triangle, random-triangles, multisine, chirp");
+  return ParseName(kExcitationNames, "excitation", name);
 }
-
-std::string ExcitationName(Excitation kind) {
-  switch (kind) {
-    case Excitation::kTriangle:
-      return "triangle";
-    case Excitation::kRandomTriangles:
-      return "random-triangles";
-    case Excitation::kMultisine:
-      return "multisine";
-    case Excitation::kChirp:
-      return "chirp";
-  }
-  return "?";
-}
+std::string ExcitationName(Excitation kind) { return NameOf(kExcitationNames, kind); }
 
 void GenerateOptions::Validate() const {
   if (!(rate_Hz > 0 && std::isfinite(rate_Hz)))
@@ -99,24 +82,9 @@ class HeldSamples : public Signal {
 }  // namespace
 
 GeneratedStart ParseGeneratedStart(const std::string& name) {
-  for (GeneratedStart g :
-       {GeneratedStart::kRest, GeneratedStart::kZeroHistory, GeneratedStart::kWindow})
-    if (GeneratedStartName(g) == name) return g;
-  throw InvalidArgument("unknown generated start '" + name +
-                        "'; valid: rest, zero-history, window");
+  return ParseName(kGeneratedStartNames, "generated start", name);
 }
-
-std::string GeneratedStartName(GeneratedStart start) {
-  switch (start) {
-    case GeneratedStart::kRest:
-      return "rest";
-    case GeneratedStart::kZeroHistory:
-      return "zero-history";
-    case GeneratedStart::kWindow:
-      return "window";
-  }
-  return "?";
-}
+std::string GeneratedStartName(GeneratedStart start) { return NameOf(kGeneratedStartNames, start); }
 
 StageLog GenerateLog(const StageParams& truth, const GenerateOptions& o) {
   o.Validate();

@@ -10,45 +10,14 @@
 
 namespace pzt::identify {
 
-LossKind ParseLossKind(const std::string& name) {
-  if (name == "none") return LossKind::kNone;
-  if (name == "huber") return LossKind::kHuber;
-  if (name == "cauchy") return LossKind::kCauchy;
-  throw InvalidArgument("unknown loss '" + name + "'; valid: none, huber, cauchy");
-}
-
-std::string LossKindName(LossKind kind) {
-  switch (kind) {
-    case LossKind::kHuber:
-      return "huber";
-    case LossKind::kCauchy:
-      return "cauchy";
-    case LossKind::kNone:
-      break;
-  }
-  return "none";
-}
+LossKind ParseLossKind(const std::string& name) { return ParseName(kLossKindNames, "loss", name); }
+std::string LossKindName(LossKind kind) { return NameOf(kLossKindNames, kind); }
 
 InitialStateChoice ParseInitialStateChoice(const std::string& name) {
-  for (InitialStateChoice c : {InitialStateChoice::kAuto, InitialStateChoice::kRest,
-                               InitialStateChoice::kZeroHistory, InitialStateChoice::kEstimate})
-    if (InitialStateChoiceName(c) == name) return c;
-  throw InvalidArgument("unknown --initial-state '" + name +
-                        "'; valid: auto, rest, zero-history, estimate");
+  return ParseName(kInitialStateChoiceNames, "--initial-state", name);
 }
-
 std::string InitialStateChoiceName(InitialStateChoice choice) {
-  switch (choice) {
-    case InitialStateChoice::kAuto:
-      return "auto";
-    case InitialStateChoice::kRest:
-      return InitialStateKindName(InitialStateKind::kRest);
-    case InitialStateChoice::kZeroHistory:
-      return InitialStateKindName(InitialStateKind::kZeroHistory);
-    case InitialStateChoice::kEstimate:
-      return InitialStateKindName(InitialStateKind::kEstimate);
-  }
-  return "?";
+  return NameOf(kInitialStateChoiceNames, choice);
 }
 
 void IdentifyOptions::Validate() const {

@@ -255,19 +255,7 @@ StageLog MakeImpairedLog(const ImpairmentCase& c) {
 }
 
 std::string ImpairmentVerdictName(ImpairmentVerdict v) {
-  switch (v) {
-    case ImpairmentVerdict::kRight:
-      return "right";
-    case ImpairmentVerdict::kHonest:
-      return "honest";
-    case ImpairmentVerdict::kConfidentlyWrong:
-      return "CONFIDENTLY WRONG";
-    case ImpairmentVerdict::kFalseAlarm:
-      return "false alarm";
-    case ImpairmentVerdict::kNearMiss:
-      return "near miss";
-  }
-  return "?";
+  return NameOf(kImpairmentVerdictNames, v);
 }
 
 ImpairmentResult JudgeImpairment(const ImpairmentCase& c, const IdentifyResult& fit,

@@ -40,26 +40,12 @@ const std::array<std::string, kNuisanceBase>& BaseNuisanceNames() {
 }
 
 std::string InitialStateKindName(InitialStateKind kind) {
-  switch (kind) {
-    case InitialStateKind::kRest:
-      return "rest";
-    case InitialStateKind::kZeroHistory:
-      return "zero-history";
-    case InitialStateKind::kEstimate:
-      return "estimate";
-  }
-  return "?";
+  return NameOf(kInitialStateKindNames, kind);
 }
-
 InputHold ParseInputHold(const std::string& name) {
-  if (name == "linear") return InputHold::kLinear;
-  if (name == "zoh") return InputHold::kZeroOrderHold;
-  throw InvalidArgument("unknown --input-hold '" + name + "'; valid: linear, zoh");
+  return ParseName(kInputHoldNames, "--input-hold", name);
 }
-
-std::string InputHoldName(InputHold hold) {
-  return hold == InputHold::kZeroOrderHold ? "zoh" : "linear";
-}
+std::string InputHoldName(InputHold hold) { return NameOf(kInputHoldNames, hold); }
 
 void ModelOptions::Validate() const {
   if (!(stability_fraction > 0 && stability_fraction <= 2.5))

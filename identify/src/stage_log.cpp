@@ -206,22 +206,9 @@ StageLog ReadStageLog(const std::string& path, const LogReadOptions& options) {
 }
 
 GapHandling ParseGapHandling(const std::string& name) {
-  for (GapHandling g : {GapHandling::kSplit, GapHandling::kRefuse, GapHandling::kIgnore})
-    if (GapHandlingName(g) == name) return g;
-  throw InvalidArgument("unknown --gaps '" + name + "'; valid: split, refuse, ignore");
+  return ParseName(kGapHandlingNames, "--gaps", name);
 }
-
-std::string GapHandlingName(GapHandling handling) {
-  switch (handling) {
-    case GapHandling::kSplit:
-      return "split";
-    case GapHandling::kRefuse:
-      return "refuse";
-    case GapHandling::kIgnore:
-      return "ignore";
-  }
-  return "?";
-}
+std::string GapHandlingName(GapHandling handling) { return NameOf(kGapHandlingNames, handling); }
 
 void GapOptions::Validate() const {
   if (!(gap_factor > 1 && std::isfinite(gap_factor)))

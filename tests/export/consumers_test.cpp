@@ -107,7 +107,7 @@ TEST_F(ConsumerTest, MatlabFileRunsInOctaveAndMatchesPztsDiscreteController) {
         DesignDiscreteController(controller, {62.61, 80.0102, 0.0301}, StageParams{}, disc);
     spec.unit = c.unit;
     spec.source = "gains.json";
-    WriteFileAtomically(Path("controller.m"), RenderExport(ExportFormat::kMatlab, spec));
+    WriteFileAtomically(Path("controller.m"), RenderExport("matlab", spec));
     const double f = ErrorFactor(spec);
     WriteColumn(Path("e.txt"), e_V, f);
     // Derivative on the error: u = C e. On the measurement with u_ref = 0: e = -y, so
@@ -156,13 +156,13 @@ TEST_F(ConsumerTest, YamlFilesKeepTheirTypesInPyYaml) {
     controller.u_max_V = 150;
     controller.anti_windup = AntiWindup::kBackCalculation;
     ExportSpec spec = ThesisSpec(controller, ts);
-    WriteFileAtomically(Path("c.yaml"), RenderExport(ExportFormat::kYaml, spec));
-    WriteFileAtomically(Path("c.json"), RenderExport(ExportFormat::kJson, spec));
+    WriteFileAtomically(Path("c.yaml"), RenderExport("yaml", spec));
+    WriteFileAtomically(Path("c.json"), RenderExport("json", spec));
     const std::string run = Python() + " " + script + " ";
     EXPECT_EQ(std::system((run + Path("c.yaml") + " " + Path("c.json")).c_str()), 0) << ts;
     for (RosDistro distro : {RosDistro::kHumble, RosDistro::kJazzy, RosDistro::kKilted}) {
       spec.ros_distro = distro;
-      WriteFileAtomically(Path("c.ros2.yaml"), RenderExport(ExportFormat::kRos2, spec));
+      WriteFileAtomically(Path("c.ros2.yaml"), RenderExport("ros2", spec));
       EXPECT_EQ(std::system((run + Path("c.ros2.yaml")).c_str()), 0)
           << ts << " " << RosDistroName(distro);
     }
@@ -180,7 +180,7 @@ TEST_F(ConsumerTest, ALoopBuiltFromTheMatlabFileReproducesTheVerification) {
     controller.u_max_V = 100;
     controller.anti_windup = aw;
     const ExportSpec spec = ThesisSpec(controller, 1e-4);
-    WriteFileAtomically(Path("controller.m"), RenderExport(ExportFormat::kMatlab, spec));
+    WriteFileAtomically(Path("controller.m"), RenderExport("matlab", spec));
     const double f = ErrorFactor(spec);
     auto log = std::make_shared<std::ofstream>(Path("trace.txt"));
     const SampledController law = DeployedLaw("matlab", spec, false);
@@ -241,7 +241,7 @@ TEST_F(ConsumerTest, ALoopBuiltFromTheMatlabFileReproducesTheVerification) {
 TEST_F(ConsumerTest, TheMatlabFileDefinesThePlantSoThatMarginWorks) {
   ASSERT_EQ(std::system("command -v octave >/dev/null 2>&1"), 0) << "GNU Octave is needed";
   const ExportSpec spec = ThesisSpec(PidOnly(), 1e-4, 3e-4);
-  WriteFileAtomically(Path("controller.m"), RenderExport(ExportFormat::kMatlab, spec));
+  WriteFileAtomically(Path("controller.m"), RenderExport("matlab", spec));
   std::ofstream(Path("plant_margin.m"))
       << "source('controller.m');\n"
       << "[gm, pm] = margin(C * G);\n"
@@ -269,7 +269,7 @@ TEST_F(ConsumerTest, PythonFileGivesScipyDltiOfTheControllerAndThePlant) {
   const int n = 300;
   const std::vector<double> e_V = ErrorSequence_V(n);
   const ExportSpec spec = ThesisSpec(PidOnly(), 1e-4, 3e-4);
-  WriteFileAtomically(Path("controller.py"), RenderExport(ExportFormat::kPython, spec));
+  WriteFileAtomically(Path("controller.py"), RenderExport("python", spec));
   const double f = ErrorFactor(spec);
   WriteColumn(Path("e.txt"), e_V, f);
   std::ofstream(Path("run.py")) << "import runpy, numpy as np\nfrom scipy import signal\n"

@@ -38,23 +38,23 @@ TEST_F(ExportTest, EveryFormatReadsBackToTheSameGains) {
   for (LengthUnit unit :
        {LengthUnit::kMetre, LengthUnit::kMicrometre, LengthUnit::kMillimetre, LengthUnit::kInch}) {
     const ExportSpec spec = Spec(unit);
-    for (ExportFormat f : AllExportFormats()) {
-      const std::string path = Path("ctl." + ExportFormatName(f));
+    for (const std::string& f : ExportFormatNameList()) {
+      const std::string path = Path("ctl." + f);
       WriteFileAtomically(path, RenderExport(f, spec));
       const ReadBack r = ReadExportFile(path);
       EXPECT_EQ(r.format, f);
-      EXPECT_NEAR(r.gains_V.kp, 62.61, 1e-12 * 62.61) << ExportFormatName(f);
-      EXPECT_NEAR(r.gains_V.ki, 80.0102, 1e-12 * 80.0102) << ExportFormatName(f);
-      EXPECT_NEAR(r.gains_V.kd, 0.0301, 1e-12 * 0.0301) << ExportFormatName(f);
-      EXPECT_EQ(r.d_m_per_V, 9.013e-7) << ExportFormatName(f);
-      EXPECT_EQ(r.sample_time_s, 5e-5) << ExportFormatName(f);
+      EXPECT_NEAR(r.gains_V.kp, 62.61, 1e-12 * 62.61) << f;
+      EXPECT_NEAR(r.gains_V.ki, 80.0102, 1e-12 * 80.0102) << f;
+      EXPECT_NEAR(r.gains_V.kd, 0.0301, 1e-12 * 0.0301) << f;
+      EXPECT_EQ(r.d_m_per_V, 9.013e-7) << f;
+      EXPECT_EQ(r.sample_time_s, 5e-5) << f;
     }
   }
 }
 
 TEST_F(ExportTest, GainsAreConvertedToTheControllersUnit) {
   const ExportSpec spec = Spec(LengthUnit::kMicrometre);
-  const std::string ros2 = RenderExport(ExportFormat::kRos2, spec);
+  const std::string ros2 = RenderExport("ros2", spec);
   // Kp per um = Kp / (d 1e6) = 62.61 / 0.9013.
   const size_t p = ros2.find("        p: ");
   ASSERT_NE(p, std::string::npos) << ros2;
@@ -63,12 +63,12 @@ TEST_F(ExportTest, GainsAreConvertedToTheControllersUnit) {
   for (const char* field : {"i_clamp_max", "i_clamp_min", "u_clamp_max: 0.0", "u_clamp_min: -30.0",
                             "antiwindup_strategy", "dof_names: [stage_x]"})
     EXPECT_NE(ros2.find(field), std::string::npos) << field;
-  const std::string ini = RenderExport(ExportFormat::kLinuxCnc, spec);
+  const std::string ini = RenderExport("linuxcnc", spec);
   for (const char* field : {"\nP = ", "\nI = ", "\nD = ", "\nFF0 = ", "\nFF1 = ", "\nBIAS = -60\n",
                             "\nDEADBAND = ", "\nMAX_OUTPUT = 90\n", "\nOFFSET = 60\n",
                             "setp pzt-offset.offset [PZT_PID]OFFSET"})
     EXPECT_NE(ini.find(field), std::string::npos) << field;
-  const std::string m = RenderExport(ExportFormat::kMatlab, spec);
+  const std::string m = RenderExport("matlab", spec);
   for (const char* field : {"'IFormula', 'Trapezoidal', 'DFormula', 'BackwardEuler'",
                             "C = C_pi + C_d;", "pkg load control", "Phi = [", "L = ["})
     EXPECT_NE(m.find(field), std::string::npos) << field;
@@ -88,7 +88,7 @@ TEST_F(ExportTest, BadFilesAreRejectedWithTheField) {
   EXPECT_THROW(ReadGainsFile(Path("t.json")), InputError);
   std::ofstream(Path("x.txt")) << "hello\n";
   EXPECT_THROW(ReadExportFile(Path("x.txt")), InputError);
-  WriteFileAtomically(Path("c.ros2"), RenderExport(ExportFormat::kRos2, Spec(LengthUnit::kMetre)));
+  WriteFileAtomically(Path("c.ros2"), RenderExport("ros2", Spec(LengthUnit::kMetre)));
   std::string text;
   {
     std::ifstream in(Path("c.ros2"));
@@ -109,7 +109,7 @@ TEST_F(ExportTest, CHeaderCompilesAndMatchesTheLibrary) {
     ControllerOptions c;
     c.observer_drive = drive;
     const ExportSpec spec = Spec(LengthUnit::kMicrometre, c);
-    WriteFileAtomically(Path("pzt_controller.h"), RenderExport(ExportFormat::kCHeader, spec));
+    WriteFileAtomically(Path("pzt_controller.h"), RenderExport("c-header", spec));
     // A scripted run: a triangle setpoint and a lagging, slightly noisy measurement.
     const int n = 400;
     std::ofstream(Path("main.c"))

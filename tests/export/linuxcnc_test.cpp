@@ -254,10 +254,10 @@ TEST_F(HalTest, PidSoBesideAnExistingPidLoadRunsTheVerifiedLoop) {
         DesignDiscreteController(controller, {62.61, 80.0102, 0.0301}, StageParams{}, disc);
     spec.unit = unit;
     spec.source = "gains.json";
-    const std::string ini = RenderExport(ExportFormat::kLinuxCnc, spec);
+    const std::string ini = RenderExport("linuxcnc", spec);
     Write("pzt.ini", ini);
     ASSERT_NE(ini.find("names=pid.0,...,pid.N-1,pzt-pid"), std::string::npos);
-    Write("pzt_controller.h", RenderExport(ExportFormat::kCHeader, spec));
+    Write("pzt_controller.h", RenderExport("c-header", spec));
     const std::string plant_module = Module("pzt_plant"), plant = Hal(plant_module);
     if (installed_.empty())
       Install(plant_module,
@@ -298,12 +298,12 @@ TEST_F(HalTest, TheHybridComponentRunsTheVerifiedLaw) {
   spec.design = DesignDiscreteController(controller, {62.61, 80.0102, 0.0301}, StageParams{}, disc);
   spec.unit = LengthUnit::kMicrometre;
   spec.source = "gains.json";
-  Write("pzt_controller.h", RenderExport(ExportFormat::kCHeader, spec));
+  Write("pzt_controller.h", RenderExport("c-header", spec));
   const std::string plant_module = Module("pzt_plant"), plant = Hal(plant_module);
   Install(plant_module, PlantComponent(plant_module, StageParams{}, ts, Path("pzt_controller.h")));
   // The exported component, renamed for this test process (a user's pzt_hybrid stays).
   const std::string hybrid_module = Module("pzt_hybrid"), hybrid = Hal(hybrid_module);
-  Install(hybrid_module, std::regex_replace(RenderExport(ExportFormat::kLinuxCncHybrid, spec),
+  Install(hybrid_module, std::regex_replace(RenderExport("linuxcnc-hybrid", spec),
                                             std::regex("component pzt_hybrid "),
                                             "component " + hybrid_module + " "));
   const LoopRun pzt = VerifiedRun("linuxcnc-hybrid", spec, n);

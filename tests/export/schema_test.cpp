@@ -115,7 +115,7 @@ TEST(Ros2Schema, EveryFieldExistsEveryDoubleIsAFloatRequiredFieldsPresent) {
       ExportSpec spec = Spec(LoopMode::kHybrid, lo, hi);
       spec.ros_distro = distro;
       const std::string name = RosDistroName(distro) + (std::isinf(lo) ? " unlimited" : "");
-      const YAML::Node doc = YAML::Load(RenderExport(ExportFormat::kRos2, spec));
+      const YAML::Node doc = YAML::Load(RenderExport("ros2", spec));
       const DistroSchema schema = SchemaOf(distro);
       // controller_manager: update_rate is an integer [Hz]; the controller's type.
       const YAML::Node cm = doc["controller_manager"]["ros__parameters"];
@@ -212,7 +212,7 @@ TEST(Ros2Schema, TheGainsPassControlToolboxsValidationForAnyLimitsAndReferenceRa
       spec.ros_distro = distro;
       const std::string name = RosDistroName(distro) + " " + LoopModeName(c.mode) + " " +
                                std::to_string(c.u_min) + ":" + std::to_string(c.u_max);
-      const YAML::Node doc = YAML::Load(RenderExport(ExportFormat::kRos2, spec));
+      const YAML::Node doc = YAML::Load(RenderExport("ros2", spec));
       const YAML::Node g = doc["pid_controller"]["ros__parameters"]["gains"]["stage_x"];
       for (const std::string& problem : ConfigureProblems(distro, g))
         ADD_FAILURE() << name << ": " << problem;
@@ -247,7 +247,7 @@ void ExpectSameTypes(const YAML::Node& y, const nlohmann::json& j, const std::st
 
 TEST(YamlExport, TypesAreStableUnderAStrictTypedRead) {
   const ExportSpec spec = Spec(LoopMode::kHybrid, -30, 150);
-  const YAML::Node y = YAML::Load(RenderExport(ExportFormat::kYaml, spec));
+  const YAML::Node y = YAML::Load(RenderExport("yaml", spec));
   ExpectSameTypes(y, ExportDocument(spec), "");
   EXPECT_EQ(y["limits"]["u_max_V"].Scalar(), "150.0");
 }

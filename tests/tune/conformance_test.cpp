@@ -12,34 +12,33 @@
 #include "tune_test_util.hpp"
 
 namespace pzt::tune {
+
+// gtest names a failing case by its tuner (ADL finds this beside ConformanceCase).
+void PrintTo(const ConformanceCase& c, std::ostream* os) { *os << c.name; }
+
 namespace {
 
-// NLopt's ESCH (an evolution strategy) does not get within 1 % on Rosenbrock or the PID
-// problem even with five times the budget; it is held to 20 % there and listed in
-// docs/tune.md. Every other test applies to it unchanged.
-::testing::AssertionResult WithinOnePercentFor(const std::string& tuner, double value,
-                                               double optimum, double floor) {
-  if (tuner == "nlopt:GN_ESCH")
-    return testing::WithinOnePercent(optimum + (value - optimum) / 20.0, optimum, floor);
-  return testing::WithinOnePercent(value, optimum, floor);
-}
-
-std::vector<std::string> AllConformanceNames() {
-  std::vector<std::string> names;
+// Every conformance case of every registered tuner, with the allowances its TunerInfo gives.
+std::vector<ConformanceCase> AllConformanceCases() {
+  std::vector<ConformanceCase> cases;
   for (const auto& info : TunerRegistry())
-    names.insert(names.end(), info.conformance_names.begin(), info.conformance_names.end());
-  return names;
+    cases.insert(cases.end(), info.conformance.begin(), info.conformance.end());
+  return cases;
 }
 
-class Conformance : public ::testing::TestWithParam<std::string> {
+class Conformance : public ::testing::TestWithParam<ConformanceCase> {
  protected:
-  // The evolution strategies ISRES and ESCH converge slowly near an optimum; "within its
-  // budget" gives them five times the others'.
-  static long BudgetFor(long budget) {
-    const std::string& name = GetParam();
-    return name == "nlopt:GN_ISRES" || name == "nlopt:GN_ESCH" ? 5 * budget : budget;
+  const std::string& Name() const { return GetParam().name; }
+  // "Within its budget": the case's budget_factor times the test's.
+  static long BudgetFor(long budget) { return GetParam().budget_factor * budget; }
+  // Within 1 % of the optimum, or optimum_gap_factor times that for a case that allows more.
+  static ::testing::AssertionResult NearOptimum(double value, double optimum, double floor) {
+    const double factor = GetParam().optimum_gap_factor;
+    if (factor != 1.0)
+      return testing::WithinOnePercent(optimum + (value - optimum) / factor, optimum, floor);
+    return testing::WithinOnePercent(value, optimum, floor);
   }
-  std::unique_ptr<Tuner> Make(long budget) const { return CreateTuner(GetParam(), {}, budget); }
+  std::unique_ptr<Tuner> Make(long budget) const { return CreateTuner(Name(), {}, budget); }
   TuneResult Run(const Problem& problem, long budget, std::vector<double> start = {},
                  int threads = 1, std::uint64_t seed = 7) const {
     budget = BudgetFor(budget);
@@ -59,21 +58,21 @@ TEST_P(Conformance, Sphere) {
   std::vector<double> start = sphere.known_minimum();
   for (double& v : start) v += 1.0;
   const TuneResult r = Run(sphere, 4000, start);
-  EXPECT_TRUE(WithinOnePercentFor(GetParam(), r.value, 0.0, 1.0)) << r.BriefReport();
+  EXPECT_TRUE(NearOptimum(r.value, 0.0, 1.0)) << r.BriefReport();
   EXPECT_LE(r.evaluations, BudgetFor(4000));
 }
 
 TEST_P(Conformance, Rosenbrock) {
   const RosenbrockProblem rosenbrock(2);
   const TuneResult r = Run(rosenbrock, 6000, {0.5, 0.5});
-  EXPECT_TRUE(WithinOnePercentFor(GetParam(), r.value, 0.0, 1.0)) << r.BriefReport();
+  EXPECT_TRUE(NearOptimum(r.value, 0.0, 1.0)) << r.BriefReport();
 }
 
 TEST_P(Conformance, SmallPidProblem) {
   const auto& optimum = testing::SmallPidOptimum();
   // Local tuners start where a designer would: moderate gains near the thesis' ratios.
   const TuneResult r = Run(testing::SmallPidProblem(), 800, {150.0, 30.0, 0.03}, 2);
-  EXPECT_TRUE(WithinOnePercentFor(GetParam(), r.value, optimum.value, 0.0))
+  EXPECT_TRUE(NearOptimum(r.value, optimum.value, 0.0))
       << r.BriefReport() << " at Kp " << r.x[0] << " Ki " << r.x[1] << " Kd " << r.x[2]
       << "; optimum at Kp " << optimum.x[0] << " Ki " << optimum.x[1] << " Kd " << optimum.x[2];
   EXPECT_TRUE(testing::SmallPidProblem().bounds().Contains(r.x));
@@ -126,21 +125,21 @@ TEST_P(Conformance, ExceptionsInsideTheObjectiveReachTheCaller) {
 }
 
 TEST_P(Conformance, InvalidHyperparametersAreRejectedByName) {
-  const std::vector<std::string> keys = TunerParameterNames(GetParam());
+  const std::vector<std::string> keys = TunerParameterNames(Name());
   EXPECT_FALSE(keys.empty());
   for (const auto& key : keys) {
     Parameters p;
     p.Set(key, "not-a-value");
     try {
-      CreateTuner(GetParam(), p);
-      ADD_FAILURE() << GetParam() << " accepted " << key << " = not-a-value";
+      CreateTuner(Name(), p);
+      ADD_FAILURE() << Name() << " accepted " << key << " = not-a-value";
     } catch (const InvalidArgument& e) {
       EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
     }
   }
   Parameters unknown;
   unknown.Set("no_such_option", "1");
-  EXPECT_THROW(CreateTuner(GetParam(), unknown), InvalidArgument);
+  EXPECT_THROW(CreateTuner(Name(), unknown), InvalidArgument);
 }
 
 TEST_P(Conformance, InvalidCommonOptionsAreRejectedByName) {
@@ -155,9 +154,9 @@ TEST_P(Conformance, InvalidCommonOptionsAreRejectedByName) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(tune, Conformance, ::testing::ValuesIn(AllConformanceNames()),
-                         [](const ::testing::TestParamInfo<std::string>& info) {
-                           std::string name = info.param;
+INSTANTIATE_TEST_SUITE_P(tune, Conformance, ::testing::ValuesIn(AllConformanceCases()),
+                         [](const ::testing::TestParamInfo<ConformanceCase>& info) {
+                           std::string name = info.param.name;
                            for (char& c : name)
                              if (c == ':') c = '_';
                            return name;

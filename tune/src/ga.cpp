@@ -16,25 +16,25 @@ void GaOptions::Validate() const {
     ThrowViolation("GaOptions::tournament_size", tournament_size, "1 <= size <= population");
   if (crossover != "sbx" && crossover != "blx")
     ThrowViolation("GaOptions::crossover", crossover, "sbx or blx");
-  if (!(crossover_probability >= 0 && crossover_probability <= 1))
-    ThrowViolation("GaOptions::crossover_probability", crossover_probability, "in [0, 1]");
-  if (!(sbx_eta >= 0 && std::isfinite(sbx_eta)))
-    ThrowViolation("GaOptions::sbx_eta", sbx_eta, ">= 0, finite");
-  if (!(blx_alpha >= 0 && std::isfinite(blx_alpha)))
-    ThrowViolation("GaOptions::blx_alpha", blx_alpha, ">= 0, finite");
+  const auto probability = [](const char* field, double v) {
+    if (!(v >= 0 && v <= 1)) ThrowViolation(std::string("GaOptions::") + field, v, "in [0, 1]");
+  };
+  const auto finite_non_negative = [](const char* field, double v) {
+    if (!(v >= 0 && std::isfinite(v)))
+      ThrowViolation(std::string("GaOptions::") + field, v, ">= 0, finite");
+  };
+  probability("crossover_probability", crossover_probability);
+  finite_non_negative("sbx_eta", sbx_eta);
+  finite_non_negative("blx_alpha", blx_alpha);
   if (mutation != "polynomial" && mutation != "gaussian")
     ThrowViolation("GaOptions::mutation", mutation, "polynomial or gaussian");
-  if (!(mutation_probability >= 0 && mutation_probability <= 1))
-    ThrowViolation("GaOptions::mutation_probability", mutation_probability, "in [0, 1]");
-  if (!(polynomial_eta >= 0 && std::isfinite(polynomial_eta)))
-    ThrowViolation("GaOptions::polynomial_eta", polynomial_eta, ">= 0, finite");
+  probability("mutation_probability", mutation_probability);
+  finite_non_negative("polynomial_eta", polynomial_eta);
   if (!(gaussian_sigma > 0 && std::isfinite(gaussian_sigma)))
     ThrowViolation("GaOptions::gaussian_sigma", gaussian_sigma, "> 0, finite");
   if (elite_count < 0 || elite_count >= population)
     ThrowViolation("GaOptions::elite_count", elite_count, "0 <= elite_count < population");
 }
-
-Ga::Ga(GaOptions options) : options_(std::move(options)) { options_.Validate(); }
 
 namespace {
 
@@ -161,29 +161,19 @@ TunerInfo GaInfo() {
       "generations sized so that population + (generations - 1) (population - elite_count) "
       ">= budget unless given; the budget ends the run part-way through the last generation; "
       "no convergence test";
-  info.conformance_names = {"ga"};
-  info.make = [](const std::string& variant, Parameters& p, long budget) -> std::unique_ptr<Tuner> {
-    if (!variant.empty()) throw InvalidArgument("ga takes no variant, got 'ga:" + variant + "'");
-    GaOptions o;
-    p.Read("population", &o.population);
-    p.Read("tournament_size", &o.tournament_size);
-    p.Read("crossover", &o.crossover);
-    p.Read("crossover_probability", &o.crossover_probability);
-    p.Read("sbx_eta", &o.sbx_eta);
-    p.Read("blx_alpha", &o.blx_alpha);
-    p.Read("mutation", &o.mutation);
-    p.Read("mutation_probability", &o.mutation_probability);
-    p.Read("polynomial_eta", &o.polynomial_eta);
-    p.Read("gaussian_sigma", &o.gaussian_sigma);
-    p.Read("elite_count", &o.elite_count);
+  info.conformance = {{"ga"}};
+  info.make = OptionsFactory<Ga, GaOptions>("ga", [](Parameters& p, long budget, GaOptions* o) {
+    p.Read("population", &o->population, "tournament_size", &o->tournament_size, "crossover",
+           &o->crossover, "crossover_probability", &o->crossover_probability, "sbx_eta",
+           &o->sbx_eta, "blx_alpha", &o->blx_alpha, "mutation", &o->mutation,
+           "mutation_probability", &o->mutation_probability, "polynomial_eta", &o->polynomial_eta,
+           "gaussian_sigma", &o->gaussian_sigma, "elite_count", &o->elite_count);
     // Sized after population and elite_count are known; each generation after the first
     // evaluates population - elite_count children.
-    if (budget > 0 && !p.Has("generations") && o.elite_count < o.population)
-      o.generations = 1 + RoundsForBudget(budget, o.population, o.population - o.elite_count);
-    p.Read("generations", &o.generations);
-    p.CheckAllRead("ga");
-    return std::make_unique<Ga>(o);
-  };
+    if (budget > 0 && !p.Has("generations") && o->elite_count < o->population)
+      o->generations = 1 + RoundsForBudget(budget, o->population, o->population - o->elite_count);
+    p.Read("generations", &o->generations);
+  });
   return info;
 }
 

@@ -9,6 +9,7 @@
 
 #include "common.hpp"
 #include "pzt/core/errors.hpp"
+#include "pzt/core/named_values.hpp"
 
 namespace pzt::tune {
 
@@ -18,8 +19,6 @@ void IpoptOptions::Validate() const {
   if (print_level < 0 || print_level > 12)
     ThrowViolation("IpoptOptions::print_level", print_level, "in [0, 12]");
 }
-
-IpoptTuner::IpoptTuner(IpoptOptions options) : options_(options) { options_.Validate(); }
 
 namespace {
 
@@ -161,25 +160,19 @@ class Nlp : public Ipopt::TNLP {
   bool have_gradient_ = false;
 };
 
+constexpr NamedValue<Ipopt::ApplicationReturnStatus> kStatusNames[] = {
+    {Ipopt::Solve_Succeeded, "Solve_Succeeded"},
+    {Ipopt::Solved_To_Acceptable_Level, "Solved_To_Acceptable_Level"},
+    {Ipopt::Search_Direction_Becomes_Too_Small, "Search_Direction_Becomes_Too_Small"},
+    {Ipopt::User_Requested_Stop, "User_Requested_Stop"},
+    {Ipopt::Maximum_Iterations_Exceeded, "Maximum_Iterations_Exceeded"},
+    {Ipopt::Restoration_Failed, "Restoration_Failed"},
+    {Ipopt::Unrecoverable_Exception,
+     "Unrecoverable_Exception (an evaluation failed where Ipopt cannot back off)"}};
+
 std::string StatusName(Ipopt::ApplicationReturnStatus s) {
-  switch (s) {
-    case Ipopt::Solve_Succeeded:
-      return "Solve_Succeeded";
-    case Ipopt::Solved_To_Acceptable_Level:
-      return "Solved_To_Acceptable_Level";
-    case Ipopt::Search_Direction_Becomes_Too_Small:
-      return "Search_Direction_Becomes_Too_Small";
-    case Ipopt::User_Requested_Stop:
-      return "User_Requested_Stop";
-    case Ipopt::Maximum_Iterations_Exceeded:
-      return "Maximum_Iterations_Exceeded";
-    case Ipopt::Restoration_Failed:
-      return "Restoration_Failed";
-    case Ipopt::Unrecoverable_Exception:
-      return "Unrecoverable_Exception (an evaluation failed where Ipopt cannot back off)";
-    default:
-      return "status " + std::to_string(static_cast<int>(s));
-  }
+  if (const auto* entry = FindValue(kStatusNames, s)) return entry->name;
+  return "status " + std::to_string(static_cast<int>(s));
 }
 
 Termination MapStatus(Ipopt::ApplicationReturnStatus s) {
@@ -238,20 +231,15 @@ TunerInfo IpoptInfo() {
       "so the budget or Ipopt's convergence test (tolerance: converged) ends the run";
   // Ipopt 3.11's MUMPS linear solver keeps global state: one Ipopt solve at a time.
   info.concurrent_runs = false;
-  info.conformance_names = {"ipopt"};
-  info.make = [](const std::string& variant, Parameters& p, long budget) -> std::unique_ptr<Tuner> {
-    if (!variant.empty())
-      throw InvalidArgument("ipopt takes no variant, got 'ipopt:" + variant + "'");
-    IpoptOptions o;
-    p.Read("tolerance", &o.tolerance);
-    if (budget > 0 && !p.Has("max_iterations"))
-      o.max_iterations = static_cast<int>(std::min<long>(budget, 1L << 30));
-    p.Read("max_iterations", &o.max_iterations);
-    p.Read("use_constraints", &o.use_constraints);
-    p.Read("print_level", &o.print_level);
-    p.CheckAllRead("ipopt");
-    return std::make_unique<IpoptTuner>(o);
-  };
+  info.conformance = {{"ipopt"}};
+  info.make = OptionsFactory<IpoptTuner, IpoptOptions>(
+      "ipopt", [](Parameters& p, long budget, IpoptOptions* o) {
+        p.Read("tolerance", &o->tolerance);
+        if (budget > 0 && !p.Has("max_iterations"))
+          o->max_iterations = static_cast<int>(std::min<long>(budget, 1L << 30));
+        p.Read("max_iterations", &o->max_iterations, "use_constraints", &o->use_constraints,
+               "print_level", &o->print_level);
+      });
   return info;
 }
 

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "pzt/core/errors.hpp"
+#include "pzt/core/named_values.hpp"
 
 namespace pzt::tune {
 
@@ -19,27 +20,19 @@ void TuneOptions::Validate(size_t dimension) const {
     if (!std::isfinite(v)) ThrowViolation("TuneOptions::initial_point", v, "finite");
 }
 
-std::string TerminationName(Termination t) {
-  switch (t) {
-    case Termination::kNotRun:
-      return "not-run";
-    case Termination::kBudget:
-      return "budget";
-    case Termination::kTimeLimit:
-      return "time-limit";
-    case Termination::kTarget:
-      return "target";
-    case Termination::kConverged:
-      return "converged";
-    case Termination::kIterations:
-      return "iterations";
-    case Termination::kCallbackStop:
-      return "callback-stop";
-    case Termination::kFailure:
-      return "failure";
-  }
-  return "unknown";
-}
+namespace {
+constexpr NamedValue<Termination> kTerminationNames[] = {
+    {Termination::kNotRun, "not-run"},
+    {Termination::kBudget, "budget"},
+    {Termination::kTimeLimit, "time-limit"},
+    {Termination::kTarget, "target"},
+    {Termination::kConverged, "converged"},
+    {Termination::kIterations, "iterations"},
+    {Termination::kCallbackStop, "callback-stop"},
+    {Termination::kFailure, "failure"}};
+}  // namespace
+
+std::string TerminationName(Termination t) { return NameOf(kTerminationNames, t); }
 
 std::string TuneResult::BriefReport() const {
   std::ostringstream out;

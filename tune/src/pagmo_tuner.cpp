@@ -20,6 +20,7 @@
 #include <pagmo/problem.hpp>
 
 #include "pzt/core/errors.hpp"
+#include "pzt/core/named_values.hpp"
 
 namespace pzt::tune {
 
@@ -81,10 +82,8 @@ const std::vector<AlgorithmSpec>& Specs() {
 const AlgorithmSpec& Spec(const std::string& name) {
   for (const auto& s : Specs())
     if (s.name == name) return s;
-  std::string list;
-  for (const auto& n : PagmoAlgorithmNames()) list += (list.empty() ? "" : ", ") + n;
   throw InvalidArgument("PagmoOptions::algorithm = '" + name +
-                        "' is not supported; valid: " + list);
+                        "' is not supported; valid: " + JoinNames(PagmoAlgorithmNames()));
 }
 
 pagmo::algorithm MakeAlgorithm(const PagmoOptions& o, unsigned generations, unsigned seed) {
@@ -147,8 +146,6 @@ void PagmoOptions::Validate() const {
     ThrowViolation("PagmoOptions::start_temperature", start_temperature, "> final_temperature > 0");
 }
 
-PagmoTuner::PagmoTuner(PagmoOptions options) : options_(std::move(options)) { options_.Validate(); }
-
 TunerOutcome PagmoTuner::Run(Objective& objective, const TuneOptions& options,
                              std::mt19937_64& rng) const {
   (void)options;
@@ -182,36 +179,27 @@ TunerOutcome PagmoTuner::Run(Objective& objective, const TuneOptions& options,
 TunerInfo PagmoInfo() {
   TunerInfo info;
   info.name = "pagmo";
-  info.summary = "pagmo2 algorithms, pagmo:ALGO (" + [] {
-    std::string list;
-    for (const auto& n : PagmoAlgorithmNames()) list += (list.empty() ? "" : ", ") + n;
-    return list;
-  }() + ")";
+  info.summary = "pagmo2 algorithms, pagmo:ALGO (" + JoinNames(PagmoAlgorithmNames()) + ")";
   info.budget_rule =
       "generations = 0 sizes the generation count to the budget at the start of the run, so "
       "the budget ends it; ftol / xtol (cmaes, xnes, sade, de1220; 0 = off) may end it "
       "earlier, reported as converged";
-  info.conformance_names = {"pagmo:cmaes", "pagmo:xnes", "pagmo:sade", "pagmo:pso_gen"};
+  info.has_variants = true;
+  info.conformance = {{"pagmo:cmaes"}, {"pagmo:xnes"}, {"pagmo:sade"}, {"pagmo:pso_gen"}};
   info.make = [](const std::string& variant, Parameters& p, long budget) -> std::unique_ptr<Tuner> {
     (void)budget;  // sized in Run(), where the dimension is known
-    if (variant.empty())
-      throw InvalidArgument("pagmo needs an algorithm: pagmo:ALGO, e.g. pagmo:cmaes");
+    RequireVariant("pagmo", variant, "pagmo:cmaes");
     PagmoOptions o;
     o.algorithm = variant;
     Spec(variant);  // unknown names list the valid ones
-    p.Read("population", &o.population);
-    p.Read("generations", &o.generations);
+    p.Read("population", &o.population, "generations", &o.generations);
     if (variant == "cmaes" || variant == "xnes") p.Read("sigma0", &o.sigma0);
-    if (variant == "cmaes" || variant == "xnes" || variant == "sade" || variant == "de1220") {
-      p.Read("ftol", &o.ftol);
-      p.Read("xtol", &o.xtol);
-    }
+    if (variant == "cmaes" || variant == "xnes" || variant == "sade" || variant == "de1220")
+      p.Read("ftol", &o.ftol, "xtol", &o.xtol);
     if (variant == "sade" || variant == "pso_gen") p.Read("variant", &o.variant);
     if (variant == "bee_colony") p.Read("limit", &o.limit);
-    if (variant == "simulated_annealing") {
-      p.Read("start_temperature", &o.start_temperature);
-      p.Read("final_temperature", &o.final_temperature);
-    }
+    if (variant == "simulated_annealing")
+      p.Read("start_temperature", &o.start_temperature, "final_temperature", &o.final_temperature);
     p.CheckAllRead("pagmo:" + variant);
     return std::make_unique<PagmoTuner>(o);
   };

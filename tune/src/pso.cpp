@@ -37,8 +37,6 @@ PsoOptions ThesisPsoOptions() {
   return o;
 }
 
-Pso::Pso(PsoOptions options) : options_(std::move(options)) { options_.Validate(); }
-
 TunerOutcome Pso::Run(Objective& objective, const TuneOptions& options,
                       std::mt19937_64& rng) const {
   (void)options;
@@ -116,27 +114,19 @@ TunerInfo PsoInfo() {
       "iterations = ceil(budget / swarm_size) unless given, so the budget ends the run "
       "part-way through the last iteration; no convergence test (a given, shorter "
       "iterations ends it as 'iterations')";
-  info.conformance_names = {"pso"};
-  info.make = [](const std::string& variant, Parameters& p, long budget) -> std::unique_ptr<Tuner> {
-    if (!variant.empty()) throw InvalidArgument("pso takes no variant, got 'pso:" + variant + "'");
+  info.conformance = {{"pso"}};
+  info.make = OptionsFactory<Pso, PsoOptions>("pso", [](Parameters& p, long budget, PsoOptions* o) {
     bool thesis = false;
     p.Read("thesis", &thesis);
-    PsoOptions o = thesis ? ThesisPsoOptions() : PsoOptions{};
-    p.Read("swarm_size", &o.swarm_size);
+    if (thesis) *o = ThesisPsoOptions();
+    p.Read("swarm_size", &o->swarm_size);
     // The initial swarm counts as the first iteration.
-    if (budget > 0 && !p.Has("iterations") && o.swarm_size >= 1)
-      o.iterations = 1 + RoundsForBudget(budget, o.swarm_size, o.swarm_size);
-    p.Read("iterations", &o.iterations);
-    p.Read("inertia_start", &o.inertia_start);
-    p.Read("inertia_end", &o.inertia_end);
-    p.Read("c1", &o.c1);
-    p.Read("c2", &o.c2);
-    p.Read("velocity_clamp", &o.velocity_clamp);
-    p.Read("bound_handling", &o.bound_handling);
-    p.Read("initialization", &o.initialization);
-    p.CheckAllRead("pso");
-    return std::make_unique<Pso>(o);
-  };
+    if (budget > 0 && !p.Has("iterations") && o->swarm_size >= 1)
+      o->iterations = 1 + RoundsForBudget(budget, o->swarm_size, o->swarm_size);
+    p.Read("iterations", &o->iterations, "inertia_start", &o->inertia_start, "inertia_end",
+           &o->inertia_end, "c1", &o->c1, "c2", &o->c2, "velocity_clamp", &o->velocity_clamp,
+           "bound_handling", &o->bound_handling, "initialization", &o->initialization);
+  });
   return info;
 }
 

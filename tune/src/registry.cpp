@@ -2,12 +2,19 @@
 #include <limits>
 
 #include "pzt/core/errors.hpp"
+#include "pzt/core/named_values.hpp"
 #include "pzt/tune/tuner.hpp"
 
 namespace pzt::tune {
 
+// The registered tuners: one factory each, defined in the tuner's file.
+TunerInfo PsoInfo();
+TunerInfo GaInfo();
+TunerInfo NloptInfo();
+TunerInfo IpoptInfo();
+TunerInfo PagmoInfo();
+
 const std::vector<TunerInfo>& TunerRegistry() {
-  // One line per tuner.
   static const std::vector<TunerInfo> registry = {
       PsoInfo(), GaInfo(), NloptInfo(), IpoptInfo(), PagmoInfo(),
   };
@@ -17,7 +24,7 @@ const std::vector<TunerInfo>& TunerRegistry() {
 std::vector<std::string> TunerNames() {
   std::vector<std::string> names;
   for (const auto& info : TunerRegistry())
-    names.push_back(info.conformance_names.size() > 1 ? info.name + ":ALGO" : info.name);
+    names.push_back(info.has_variants ? info.name + ":ALGO" : info.name);
   return names;
 }
 
@@ -28,9 +35,18 @@ std::string FamilyOf(const std::string& name) { return name.substr(0, name.find(
 const TunerInfo& FindTuner(const std::string& name) {
   for (const auto& info : TunerRegistry())
     if (info.name == FamilyOf(name)) return info;
-  std::string list;
-  for (const auto& n : TunerNames()) list += (list.empty() ? "" : ", ") + n;
-  throw InvalidArgument("unknown tuner '" + name + "'; valid: " + list);
+  throw InvalidArgument("unknown tuner '" + name + "'; valid: " + JoinNames(TunerNames()));
+}
+
+void RequireNoVariant(const std::string& tuner, const std::string& variant) {
+  if (!variant.empty())
+    throw InvalidArgument(tuner + " takes no variant, got '" + tuner + ":" + variant + "'");
+}
+
+void RequireVariant(const std::string& tuner, const std::string& variant,
+                    const std::string& example) {
+  if (variant.empty())
+    throw InvalidArgument(tuner + " needs an algorithm: " + tuner + ":ALGO, e.g. " + example);
 }
 
 std::unique_ptr<Tuner> CreateTuner(const std::string& name, const Parameters& params, long budget,

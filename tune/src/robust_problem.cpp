@@ -9,6 +9,7 @@
 
 #include "pzt/core/errors.hpp"
 #include "pzt/core/json_io.hpp"
+#include "pzt/core/named_values.hpp"
 #include "pzt/core/parse.hpp"
 
 namespace pzt::tune {
@@ -149,31 +150,31 @@ std::vector<StageParams> PlantDistribution::Draw(int count, std::uint64_t seed) 
   return plants;
 }
 
+namespace {
+using Kind = RobustStatistic::Kind;
+// cvar's row is for messages: it is parsed and named with its alpha.
+constexpr NamedValue<Kind> kRobustStatisticNames[] = {{Kind::kMean, "mean"},
+                                                      {Kind::kWorst, "worst"},
+                                                      {Kind::kCvar, "cvar:ALPHA", "0 < ALPHA <= 1"},
+                                                      {Kind::kNominal, "nominal"}};
+}  // namespace
+
 RobustStatistic RobustStatistic::Parse(const std::string& text) {
   RobustStatistic s;
-  if (text == "mean") return s;
-  if (text == "worst") return s.kind = Kind::kWorst, s;
-  if (text == "nominal") return s.kind = Kind::kNominal, s;
   if (text.rfind("cvar:", 0) == 0) {
     s.kind = Kind::kCvar;
     const std::string problem = ParseDouble(text.substr(5), &s.alpha);
     if (problem.empty() && s.alpha > 0 && s.alpha <= 1) return s;
+  } else if (const auto* entry = FindName(kRobustStatisticNames, text)) {
+    s.kind = entry->value;
+    return s;
   }
-  throw InvalidArgument("--robust-stat '" + Printable(text) +
-                        "': expected mean, worst, cvar:ALPHA (0 < ALPHA <= 1) or nominal");
+  throw InvalidArgument("--robust-stat '" + Printable(text) + "': expected " +
+                        ValidNames(kRobustStatisticNames, " or "));
 }
 
 std::string RobustStatistic::Name() const {
-  switch (kind) {
-    case Kind::kMean:
-      return "mean";
-    case Kind::kWorst:
-      return "worst";
-    case Kind::kNominal:
-      return "nominal";
-    case Kind::kCvar:
-      break;
-  }
+  if (kind != Kind::kCvar) return NameOf(kRobustStatisticNames, kind);
   char text[32];
   std::snprintf(text, sizeof text, "cvar:%g", alpha);
   return text;

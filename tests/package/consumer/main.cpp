@@ -33,7 +33,7 @@ int main() {
   Check(pzt::identify::FindModel("piezo-stage") != nullptr,
         "pzt::identify has the piezo-stage model");
   Check(!pzt::tune::TunerNames().empty(), "pzt::tune lists its tuners");
-  Check(!pzt::AllExportFormats().empty(), "pzt::exporter lists its formats");
+  Check(!pzt::ExportFormats().empty(), "pzt::exporter lists its formats");
   Check(std::filesystem::is_regular_file(PZT_INSTALLED_EXECUTABLE),
         "the package names the installed pzt program");
   return failures == 0 ? 0 : 1;

@@ -10,6 +10,8 @@
 #include <limits>
 #include <string>
 
+#include "pzt/core/named_values.hpp"
+
 namespace pzt {
 
 enum class LoopMode { kOpenLoop, kFeedforward, kPid, kHybrid };
@@ -21,6 +23,19 @@ enum class AntiWindup { kNone, kClamping, kBackCalculation };
 // The thesis drives the observer with the reference voltage (its numbers come out that way);
 // driving it with the applied voltage makes hhat equal h up to the tiny gain L3.
 enum class ObserverDrive { kReference, kAppliedVoltage };
+
+inline constexpr NamedValue<LoopMode> kLoopModeNames[] = {{LoopMode::kOpenLoop, "open-loop"},
+                                                          {LoopMode::kFeedforward, "feedforward"},
+                                                          {LoopMode::kPid, "pid"},
+                                                          {LoopMode::kHybrid, "hybrid"}};
+inline constexpr NamedValue<DerivativeOn> kDerivativeOnNames[] = {
+    {DerivativeOn::kError, "error"}, {DerivativeOn::kMeasurement, "measurement"}};
+inline constexpr NamedValue<AntiWindup> kAntiWindupNames[] = {
+    {AntiWindup::kNone, "none"},
+    {AntiWindup::kClamping, "clamping"},
+    {AntiWindup::kBackCalculation, "back-calculation"}};
+inline constexpr NamedValue<ObserverDrive> kObserverDriveNames[] = {
+    {ObserverDrive::kReference, "reference"}, {ObserverDrive::kAppliedVoltage, "applied"}};
 
 template <typename T>
 struct PidGainsT {

@@ -13,6 +13,7 @@
 #include <string>
 #include <type_traits>
 
+#include "pzt/core/named_values.hpp"
 #include "pzt/core/scalar.hpp"
 #include "pzt/core/signals.hpp"
 
@@ -29,7 +30,12 @@ enum class IntegratorMethod {
   kExponentialCollocation,
 };
 
-// "dp45", "ros34", "rk4"; Parse throws InvalidArgument naming the valid values.
+// Parse throws InvalidArgument naming the valid values (in this order).
+inline constexpr NamedValue<IntegratorMethod> kIntegratorMethodNames[] = {
+    {IntegratorMethod::kExponentialCollocation, "expcol"},
+    {IntegratorMethod::kDormandPrince45, "dp45"},
+    {IntegratorMethod::kRosenbrock34, "ros34"},
+    {IntegratorMethod::kRungeKutta4, "rk4"}};
 std::string IntegratorMethodName(IntegratorMethod method);
 IntegratorMethod ParseIntegratorMethod(const std::string& name);
 
@@ -55,6 +61,11 @@ struct IntegratorOptions {
 };
 
 enum class IntegrationStatus { kSuccess, kDiverged, kStepLimit, kStepTooSmall };
+inline constexpr NamedValue<IntegrationStatus> kIntegrationStatusNames[] = {
+    {IntegrationStatus::kSuccess, "success"},
+    {IntegrationStatus::kDiverged, "diverged"},
+    {IntegrationStatus::kStepLimit, "step-limit"},
+    {IntegrationStatus::kStepTooSmall, "step-too-small"}};
 std::string IntegrationStatusName(IntegrationStatus status);
 
 struct IntegrationStats {

@@ -13,6 +13,7 @@
 #include <functional>
 #include <string>
 
+#include "pzt/core/named_values.hpp"
 #include "pzt/core/simulation.hpp"
 
 namespace pzt {
@@ -29,7 +30,11 @@ enum class SampledStart {
   // that the two compare like for like).
   kFirstCommand,
 };
-std::string SampledStartName(SampledStart start);  // "rest", "first-command"
+inline constexpr NamedValue<SampledStart> kSampledStartNames[] = {
+    {SampledStart::kRestAtZero, "rest", "at rest at 0 V before the first command"},
+    {SampledStart::kFirstCommand, "first-command",
+     "h = 0 at the first command, as the continuous loop"}};
+std::string SampledStartName(SampledStart start);
 SampledStart ParseSampledStart(const std::string& name);
 
 struct SampledDataResult {

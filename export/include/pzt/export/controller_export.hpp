@@ -20,24 +20,13 @@
 
 namespace pzt {
 
-enum class ExportFormat {
-  kJson,
-  kYaml,
-  kRos2,
-  kLinuxCnc,
-  kLinuxCncHybrid,
-  kMatlab,
-  kPython,
-  kCHeader
-};
-
 struct ExportSpec;
 struct ReadBack;
 
 // One export format, registered in ExportFormats() (controller_export.cpp): a format is one
-// row there, with its writer and reader.
+// row there, with its writer and reader. Its name is the one name of the format everywhere
+// (--format, --target, RenderExport, ReadBack::format, the "pzt export: NAME" marker).
 struct ExportFormatInfo {
-  ExportFormat format;
   std::string name;  // --format
   // The file name's suffix after the stem, without the leading dot; distinct across formats
   // so that one directory holds them all ("controller." + extension).
@@ -45,18 +34,14 @@ struct ExportFormatInfo {
   std::string target_law;  // MakeTargetLaw's name of the law its consumer runs
   std::string summary;     // one line for --help
   std::string (*write)(const ExportSpec& spec);
+  // The file's fields read back; ReadExportFile sets ReadBack::format.
   ReadBack (*read)(const std::string& text, const std::string& path);
 };
 const std::vector<ExportFormatInfo>& ExportFormats();
-const ExportFormatInfo& ExportFormatOf(ExportFormat format);
 // Throws InvalidArgument naming the valid formats unless `name` is one.
 const ExportFormatInfo& FindExportFormat(const std::string& name);
-std::string ExportFormatNames();  // "json, yaml, ros2, ..." for messages and help
-
-const std::vector<ExportFormat>& AllExportFormats();
-std::string ExportFormatName(ExportFormat format);  // "json", "yaml", "ros2", ...
-ExportFormat ParseExportFormat(const std::string& name);
-std::string ExportFormatExtension(ExportFormat format);  // "json", "yaml", "ros2.yaml", "m", ...
+std::vector<std::string> ExportFormatNameList();  // {"json", "yaml", "ros2", ...}
+std::string ExportFormatNames();                  // "json, yaml, ros2, ..." for messages and help
 
 struct ExportSpec {
   DiscreteControllerDesign design;
@@ -76,8 +61,8 @@ struct ExportSpec {
 double ErrorFactor(const ExportSpec& spec);
 std::string UnitName(const ExportSpec& spec);  // "m", "um", "mm" or "inch"
 
-// The whole file in the given format.
-std::string RenderExport(ExportFormat format, const ExportSpec& spec);
+// The whole file in the named format (FindExportFormat's errors for an unknown name).
+std::string RenderExport(const std::string& format, const ExportSpec& spec);
 // The anti-windup rule of the discrete law, in words (as every pzt-law file states it).
 std::string AntiWindupLaw(const DiscreteControllerDesign& design);
 // Everything pzt knows, as JSON (the json format; yaml is the same tree).
@@ -88,7 +73,7 @@ nlohmann::json ExportDocument(const ExportSpec& spec);
 // the total, as ros2's clamps act on the PID alone, pid_clamp_V), the anti-windup (pzt's
 // names) and the derivative filter Tf [s] (0: the consumer differentiates unfiltered).
 struct ReadBack {
-  ExportFormat format;
+  std::string format;  // ExportFormatInfo::name
   PidGains gains_V;
   double d_m_per_V = 0, sample_time_s = 0;
   double u_min_V = std::numeric_limits<double>::quiet_NaN();

@@ -10,14 +10,25 @@
 
 #include "pzt/core/controller.hpp"
 #include "pzt/core/hysteresis.hpp"
+#include "pzt/core/named_values.hpp"
 #include "pzt/core/stage.hpp"
 
 namespace pzt {
 
 // Named as MATLAB's pid object names them (IFormula, DFormula).
 enum class DiscreteMethod { kForwardEuler, kBackwardEuler, kTrapezoidal };
-std::string DiscreteMethodName(DiscreteMethod method);  // "ForwardEuler", ...
-// Accepts the MATLAB names and forward-euler, backward-euler, tustin, trapezoidal.
+inline constexpr NamedValue<DiscreteMethod> kDiscreteMethodNames[] = {
+    {DiscreteMethod::kForwardEuler, "ForwardEuler"},
+    {DiscreteMethod::kBackwardEuler, "BackwardEuler"},
+    {DiscreteMethod::kTrapezoidal, "Trapezoidal"}};
+// The names the CLI offers (--integral-method, --derivative-method).
+inline constexpr NamedValue<DiscreteMethod> kDiscreteMethodOptionNames[] = {
+    {DiscreteMethod::kForwardEuler, "forward-euler"},
+    {DiscreteMethod::kBackwardEuler, "backward-euler"},
+    {DiscreteMethod::kTrapezoidal, "tustin"}};
+std::string DiscreteMethodName(DiscreteMethod method);  // kDiscreteMethodNames
+// Accepts either table's names in any case, with or without '-' and '_' (so also
+// "trapezoidal", "forward_euler").
 DiscreteMethod ParseDiscreteMethod(const std::string& name);
 
 struct DiscretizationOptions {

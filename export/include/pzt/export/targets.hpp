@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "pzt/core/named_values.hpp"
 #include "pzt/core/sampled_data.hpp"
 #include "pzt/export/discrete.hpp"
 
@@ -21,12 +22,18 @@ struct ExportSpec;
 
 enum class RosDistro { kHumble, kJazzy, kKilted };
 constexpr RosDistro kDefaultRosDistro = RosDistro::kJazzy;  // the LTS most people run
-std::string RosDistroName(RosDistro distro);                // "humble", ...
+inline constexpr NamedValue<RosDistro> kRosDistroNames[] = {
+    {RosDistro::kHumble, "humble"}, {RosDistro::kJazzy, "jazzy"}, {RosDistro::kKilted, "kilted"}};
+std::string RosDistroName(RosDistro distro);
 RosDistro ParseRosDistro(const std::string& name);
 
 // The controller's displacement unit: e_unit = LengthUnitPerMetre(u) * d * e_V.
 enum class LengthUnit { kMetre, kMicrometre, kMillimetre, kInch };
-std::string LengthUnitName(LengthUnit unit);  // "m", "um", "mm", "inch"
+inline constexpr NamedValue<LengthUnit> kLengthUnitNames[] = {{LengthUnit::kMetre, "m"},
+                                                              {LengthUnit::kMicrometre, "um"},
+                                                              {LengthUnit::kMillimetre, "mm"},
+                                                              {LengthUnit::kInch, "inch"}};
+std::string LengthUnitName(LengthUnit unit);
 LengthUnit ParseLengthUnit(const std::string& name);
 double LengthUnitPerMetre(LengthUnit unit);
 
@@ -105,6 +112,9 @@ class LinuxCncLaw : public TargetLaw {
 
 // "pzt" and every export format's name (ExportFormats()).
 const std::vector<std::string>& TargetNames();
+// The targets grouped by the law they run, for --help: "pzt (json, yaml, ...), ros2 or
+// linuxcnc"; before_formats goes before each group's formats ("= ").
+std::string TargetNamesByLaw(const std::string& before_formats = "");
 // Throws InvalidArgument naming the valid targets unless `name` is one.
 void CheckTargetName(const std::string& name);
 

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <string>
 
+#include "pzt/core/named_values.hpp"
 #include "pzt/core/signals.hpp"
 #include "pzt/core/stage.hpp"
 #include "pzt/identify/model.hpp"
@@ -15,7 +16,12 @@
 namespace pzt::identify {
 
 enum class Excitation { kTriangle, kRandomTriangles, kMultisine, kChirp };
-Excitation ParseExcitation(const std::string& name);  // triangle|random-triangles|multisine|chirp
+inline constexpr NamedValue<Excitation> kExcitationNames[] = {
+    {Excitation::kTriangle, "triangle"},
+    {Excitation::kRandomTriangles, "random-triangles"},
+    {Excitation::kMultisine, "multisine"},
+    {Excitation::kChirp, "chirp"}};
+Excitation ParseExcitation(const std::string& name);
 std::string ExcitationName(Excitation kind);
 
 // How the generated log begins (docs/identify.md, "Initial state"):
@@ -25,7 +31,11 @@ std::string ExcitationName(Excitation kind);
 // window: a window cut from a longer run, the log starting window_lead_s after the faded-in
 //   excitation began, mid-motion with hysteresis memory.
 enum class GeneratedStart { kRest, kZeroHistory, kWindow };
-GeneratedStart ParseGeneratedStart(const std::string& name);  // rest|zero-history|window
+inline constexpr NamedValue<GeneratedStart> kGeneratedStartNames[] = {
+    {GeneratedStart::kRest, "rest"},
+    {GeneratedStart::kZeroHistory, "zero-history"},
+    {GeneratedStart::kWindow, "window"}};
+GeneratedStart ParseGeneratedStart(const std::string& name);
 std::string GeneratedStartName(GeneratedStart start);
 
 struct GenerateOptions {

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "pzt/core/named_values.hpp"
 #include "pzt/identify/diagnostics.hpp"
 #include "pzt/identify/misfit.hpp"
 #include "pzt/identify/model.hpp"
@@ -18,13 +19,20 @@
 namespace pzt::identify {
 
 enum class LossKind { kNone, kHuber, kCauchy };
-LossKind ParseLossKind(const std::string& name);  // none|huber|cauchy; others list the valid
+inline constexpr NamedValue<LossKind> kLossKindNames[] = {
+    {LossKind::kNone, "none"}, {LossKind::kHuber, "huber"}, {LossKind::kCauchy, "cauchy"}};
+LossKind ParseLossKind(const std::string& name);  // others list the valid
 std::string LossKindName(LossKind kind);
 
 // How each log's initial state is chosen: auto decides per log from the data (see
 // ChooseInitialState), the others apply to every log.
 enum class InitialStateChoice { kAuto, kRest, kZeroHistory, kEstimate };
-InitialStateChoice ParseInitialStateChoice(const std::string& name);  // auto|rest|...
+inline constexpr NamedValue<InitialStateChoice> kInitialStateChoiceNames[] = {
+    {InitialStateChoice::kAuto, "auto"},
+    {InitialStateChoice::kRest, kInitialStateKindNames[0].name},
+    {InitialStateChoice::kZeroHistory, kInitialStateKindNames[1].name},
+    {InitialStateChoice::kEstimate, kInitialStateKindNames[2].name}};
+InitialStateChoice ParseInitialStateChoice(const std::string& name);
 std::string InitialStateChoiceName(InitialStateChoice choice);
 
 struct IdentifyOptions {

@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "pzt/core/named_values.hpp"
 #include "pzt/identify/truth_suite.hpp"
 
 namespace pzt::identify {
@@ -48,6 +49,12 @@ constexpr double kTolerance = 0.005;
 constexpr double kFarOffHalfWidths = 2.0;
 
 enum class ImpairmentVerdict { kRight, kHonest, kConfidentlyWrong, kFalseAlarm, kNearMiss };
+inline constexpr NamedValue<ImpairmentVerdict> kImpairmentVerdictNames[] = {
+    {ImpairmentVerdict::kRight, "right"},
+    {ImpairmentVerdict::kHonest, "honest"},
+    {ImpairmentVerdict::kConfidentlyWrong, "CONFIDENTLY WRONG"},
+    {ImpairmentVerdict::kFalseAlarm, "false alarm"},
+    {ImpairmentVerdict::kNearMiss, "near miss"}};
 std::string ImpairmentVerdictName(ImpairmentVerdict v);
 
 struct ImpairmentResult {

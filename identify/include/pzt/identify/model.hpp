@@ -18,6 +18,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "pzt/core/named_values.hpp"
 #include "pzt/core/signals.hpp"
 #include "pzt/identify/stage_log.hpp"
 
@@ -57,11 +58,17 @@ enum class InitialStateKind {
   kZeroHistory,  // at rest at zero input with no history; the input jumps to u(0) at t0
   kEstimate,     // every state at the first sample estimated as a nuisance parameter
 };
-std::string InitialStateKindName(InitialStateKind kind);  // rest, zero-history, estimate
+inline constexpr NamedValue<InitialStateKind> kInitialStateKindNames[] = {
+    {InitialStateKind::kRest, "rest"},
+    {InitialStateKind::kZeroHistory, "zero-history"},
+    {InitialStateKind::kEstimate, "estimate"}};
+std::string InitialStateKindName(InitialStateKind kind);
 
 // The input between samples: linear interpolation, or held (a DAC's zero-order hold).
 enum class InputHold { kLinear, kZeroOrderHold };
-InputHold ParseInputHold(const std::string& name);  // linear|zoh
+inline constexpr NamedValue<InputHold> kInputHoldNames[] = {{InputHold::kLinear, "linear"},
+                                                            {InputHold::kZeroOrderHold, "zoh"}};
+InputHold ParseInputHold(const std::string& name);
 std::string InputHoldName(InputHold hold);
 
 struct ModelOptions {

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "pzt/core/named_values.hpp"
+
 namespace pzt::identify {
 
 struct StageLog {
@@ -61,7 +63,10 @@ struct TimeGap {
 // segments fitted as separate logs with their own initial states, refuse the log, or integrate
 // through the gap with the input interpolated across it.
 enum class GapHandling { kSplit, kRefuse, kIgnore };
-GapHandling ParseGapHandling(const std::string& name);  // split|refuse|ignore
+inline constexpr NamedValue<GapHandling> kGapHandlingNames[] = {{GapHandling::kSplit, "split"},
+                                                                {GapHandling::kRefuse, "refuse"},
+                                                                {GapHandling::kIgnore, "ignore"}};
+GapHandling ParseGapHandling(const std::string& name);
 std::string GapHandlingName(GapHandling handling);
 
 struct GapOptions {

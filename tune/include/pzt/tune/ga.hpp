@@ -33,16 +33,11 @@ struct GaOptions {
   void Validate() const;
 };
 
-class Ga : public Tuner {
+class Ga : public TunerWith<GaOptions> {
  public:
-  explicit Ga(GaOptions options = {});
-  std::string name() const override { return "ga"; }
-  bool is_global() const override { return true; }
+  explicit Ga(GaOptions options = {}) : TunerWith(std::move(options), "ga", true) {}
   TunerOutcome Run(Objective& objective, const TuneOptions& options,
                    std::mt19937_64& rng) const override;
-
- private:
-  GaOptions options_;
 };
 
 }  // namespace pzt::tune

@@ -23,16 +23,11 @@ struct IpoptOptions {
   void Validate() const;
 };
 
-class IpoptTuner : public Tuner {
+class IpoptTuner : public TunerWith<IpoptOptions> {
  public:
-  explicit IpoptTuner(IpoptOptions options = {});
-  std::string name() const override { return "ipopt"; }
-  bool is_global() const override { return false; }
+  explicit IpoptTuner(IpoptOptions options = {}) : TunerWith(options, "ipopt", false) {}
   TunerOutcome Run(Objective& objective, const TuneOptions& options,
                    std::mt19937_64& rng) const override;
-
- private:
-  IpoptOptions options_;
 };
 
 }  // namespace pzt::tune

@@ -32,16 +32,14 @@ struct NloptOptions {
 // Every algorithm name NLopt knows ("GN_DIRECT", ..., without the NLOPT_ prefix).
 std::vector<std::string> NloptAlgorithmNames();
 
-class NloptTuner : public Tuner {
+// GN_, GD_ and the G_MLSL meta-algorithms search the box; LN_, LD_ and AUGLAG are local.
+class NloptTuner : public TunerWith<NloptOptions> {
  public:
-  explicit NloptTuner(NloptOptions options);
-  std::string name() const override { return "nlopt:" + options_.algorithm; }
-  bool is_global() const override;
+  explicit NloptTuner(const NloptOptions& options)
+      : TunerWith(options, "nlopt:" + options.algorithm,
+                  !options.algorithm.empty() && options.algorithm[0] == 'G') {}
   TunerOutcome Run(Objective& objective, const TuneOptions& options,
                    std::mt19937_64& rng) const override;
-
- private:
-  NloptOptions options_;
 };
 
 }  // namespace pzt::tune

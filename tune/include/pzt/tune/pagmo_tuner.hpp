@@ -36,16 +36,12 @@ struct PagmoOptions {
 
 std::vector<std::string> PagmoAlgorithmNames();
 
-class PagmoTuner : public Tuner {
+class PagmoTuner : public TunerWith<PagmoOptions> {
  public:
-  explicit PagmoTuner(PagmoOptions options);
-  std::string name() const override { return "pagmo:" + options_.algorithm; }
-  bool is_global() const override { return true; }
+  explicit PagmoTuner(const PagmoOptions& options)
+      : TunerWith(options, "pagmo:" + options.algorithm, true) {}
   TunerOutcome Run(Objective& objective, const TuneOptions& options,
                    std::mt19937_64& rng) const override;
-
- private:
-  PagmoOptions options_;
 };
 
 }  // namespace pzt::tune

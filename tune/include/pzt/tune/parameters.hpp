@@ -29,6 +29,12 @@ class Parameters {
   void Read(const std::string& key, long* value);
   void Read(const std::string& key, bool* value);
   void Read(const std::string& key, std::string* value);
+  // Several keys in order: Read("a", &o.a, "b", &o.b, ...).
+  template <typename T, typename... More>
+  void Read(const std::string& key, T* value, const std::string& next_key, More... more) {
+    Read(key, value);
+    Read(next_key, more...);
+  }
   // A string that must be one of choices.
   void ReadChoice(const std::string& key, const std::vector<std::string>& choices,
                   std::string* value);

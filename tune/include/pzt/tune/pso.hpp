@@ -42,17 +42,11 @@ struct PsoOptions {
 // The thesis' settings: 4 particles, 20 iterations, its initialisation.
 PsoOptions ThesisPsoOptions();
 
-class Pso : public Tuner {
+class Pso : public TunerWith<PsoOptions> {
  public:
-  explicit Pso(PsoOptions options = {});
-  std::string name() const override { return "pso"; }
-  bool is_global() const override { return true; }
+  explicit Pso(PsoOptions options = {}) : TunerWith(std::move(options), "pso", true) {}
   TunerOutcome Run(Objective& objective, const TuneOptions& options,
                    std::mt19937_64& rng) const override;
-  const PsoOptions& options() const { return options_; }
-
- private:
-  PsoOptions options_;
 };
 
 }  // namespace pzt::tune
