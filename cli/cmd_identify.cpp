@@ -11,11 +11,11 @@
 #include "log_read_options.hpp"
 #include "plot.hpp"
 #include "pzt/core/errors.hpp"
-#include "pzt/io/json_io.hpp"
-#include "pzt/io/table.hpp"
 #include "pzt/identify/identify.hpp"
 #include "pzt/identify/piezo_stage.hpp"
 #include "pzt/identify/workflow.hpp"
+#include "pzt/io/json_io.hpp"
+#include "pzt/io/table.hpp"
 
 namespace pzt::cli {
 
@@ -232,7 +232,8 @@ void RegisterIdentify(CLI::App& app) {
   c->add_option("--spec", args->spec_file,
                 "JSON spec {\"free\": [..], \"fix\": {..}, \"start\": {..}, \"bounds\": "
                 "{name: [lo, hi]}}, applied before the options above");
-  c->add_option("--loss", args->loss, "Robust loss per sample: none, huber or cauchy")
+  c->add_option("--loss", args->loss,
+                "Robust loss per sample: " + JoinNames(identify::kLossKindNames, ", ", " or "))
       ->capture_default_str();
   c->add_option("--loss-scale", args->options.fit.loss_scale_m,
                 "Residual [m] beyond which the robust loss down-weights a sample")

@@ -11,6 +11,7 @@
 #include "option_group.hpp"
 #include "pipeline.hpp"
 #include "pzt/core/errors.hpp"
+#include "pzt/export/targets.hpp"
 #include "step_options.hpp"
 
 namespace pzt::cli {
@@ -126,10 +127,7 @@ void RegisterPipeline(CLI::App& app) {
                "--loop-initial-state (tune's)");
   const OptionGroup law(c, "The deployed law");
   law.Add("--ts", a->ts_s, "Controller sample period [s]");
-  law.Add("--target", a->target,
-          "Whose law is tuned and verified first: pzt (json, yaml, matlab, c-header, python, "
-          "linuxcnc-hybrid), ros2 "
-          "or linuxcnc");
+  law.Add("--target", a->target, "Whose law is tuned and verified first: " + TargetNamesByLaw());
   law.Flag("--computation-delay", a->computation_delay,
            "The command of a sample is applied one sample later");
   law.Add("--tf", a->tf_s,
@@ -138,8 +136,9 @@ void RegisterPipeline(CLI::App& app) {
   law.Plain("--sensor-noise", a->sensor_noise_m,
             "RMS sensor noise [m] in tuning and the checks (default: the fit's noise "
             "estimate)");
-  law.Add("--ros-distro", a->ros_distro, "ros2 file: humble, jazzy or kilted");
-  law.Add("--unit", a->unit, "The controller's displacement unit: m, um, mm or inch");
+  law.Add("--ros-distro", a->ros_distro, "ros2 file: " + JoinNames(kRosDistroNames, ", ", " or "));
+  law.Add("--unit", a->unit,
+          "The controller's displacement unit: " + JoinNames(kLengthUnitNames, ", ", " or "));
   law.Add("--dof", a->dof, "Joint name in the ros2 file");
   law.Add("--formats", a->formats, "Export formats, comma-separated");
   const OptionGroup gates(c, "Gates");

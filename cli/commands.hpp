@@ -1,6 +1,7 @@
 #pragma once
-// Each subcommand lives in its own cmd_*.cpp (its options and its action), registers with one
-// line in RegisterCommands (actions.cpp), and has its --help text in command_help.cpp.
+// Each subcommand lives in its own cmd_*.cpp (its options and its action), is declared here,
+// called by RegisterCommands (actions.cpp) and has its --help text in command_help.cpp
+// (docs/architecture.md, "A subcommand").
 
 #include <functional>
 #include <ostream>

@@ -20,7 +20,7 @@ void AddLoopOptions(CLI::App* c, LoopArgs* a) {
               "or a fit.json of 'pzt identify' (default: thesis table 4.1)");
   plant.Plain("--model", a->model_file,
               "Parameters the observer and feedforward assume (default: the plant's)");
-  controller.Add("--mode", a->mode, "Loop: open-loop, feedforward, pid or hybrid");
+  controller.Add("--mode", a->mode, "Loop: " + JoinNames(kLoopModeNames, ", ", " or "));
   controller.Plain("--gains", a->gains_file,
                    "Gains JSON with Kp, Ki, Kd; a gains.json of 'pzt tune' also gives the "
                    "controller it was tuned with (limits, anti-windup, derivative, observer), "
@@ -33,7 +33,7 @@ void AddLoopOptions(CLI::App* c, LoopArgs* a) {
   controller.Add("--derivative-filter", a->derivative_filter_s,
                  "Derivative filter time constant Tf [s]; 0 = ideal derivative");
   controller.Plain("--u-limit", a->u_limit, "Amplifier output limits LO:HI [V], e.g. -30:150");
-  controller.Add("--anti-windup", a->anti_windup, "none, clamping or back-calculation");
+  controller.Add("--anti-windup", a->anti_windup, JoinNames(kAntiWindupNames, ", ", " or "));
   controller.Add("--slew-rate", a->slew_rate_V_per_s, "Amplifier slew-rate limit [V/s]; 0 = none");
   controller.Add("--observer-drive", a->observer_drive,
                  "Observer input: reference (thesis) or applied (the amplifier output)");

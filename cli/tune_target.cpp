@@ -5,6 +5,7 @@
 #include "option_group.hpp"
 #include "pzt/core/errors.hpp"
 #include "pzt/export/export_job.hpp"
+#include "pzt/export/targets.hpp"
 #include "pzt/io/json_io.hpp"
 #include "pzt/io/signal_spec.hpp"
 
@@ -13,14 +14,14 @@ namespace pzt::cli {
 void AddTargetOptions(CLI::App* c, TargetArgs* a) {
   const OptionGroup group(c, "Target (tune what will be deployed)");
   group.Plain("--target", a->target,
-              "Tune the loop this export target runs: pzt (= json, yaml, matlab, c-header, python, "
-              "linuxcnc-hybrid), "
-              "ros2 or linuxcnc; the stage under its discrete law at --ts with a zero-order "
-              "hold. Default: the continuous loop");
+              "Tune the loop this export target runs: " + TargetNamesByLaw("= ") +
+                  "; the stage under its discrete law at --ts with a zero-order hold. Default: "
+                  "the continuous loop");
   group.Add("--ts", a->ts_s, "Target sample period [s]");
   group.Flag("--computation-delay", a->computation_delay,
              "The command of a sample is applied one sample later");
-  group.Add("--ros-distro", a->ros_distro, "ros2 target: humble, jazzy or kilted");
+  group.Add("--ros-distro", a->ros_distro,
+            "ros2 target: " + JoinNames(kRosDistroNames, ", ", " or "));
   group.Flag("--error-previous-target", a->error_previous_target,
              "linuxcnc target: pid's error against the previous command");
   group.Add("--tf", a->tf_s,

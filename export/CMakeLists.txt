@@ -6,6 +6,7 @@ pzt_add_library(pzt_export pzt::exporter
     src/controller_export.cpp
     src/discrete.cpp
     src/export_job.cpp
+    src/formats.cpp
     src/python.cpp
     src/readers.cpp
     src/render.cpp

@@ -10,7 +10,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 tests=build/tests/export_tests
 [ -x "$tests" ] || cmake --build build -j2 --target export_tests
-filter='ConsumerTest.*:HalTest.*:Ros2Schema.*:ExportTest.CHeaderCompilesAndMatchesTheLibrary'
-filter+=':Ros2Law.HumbleWithAntiWindupMatchesTheIndependentLawInClosedLoop'
-filter+=':DiscreteController.BackCalculationConvergesToTheContinuousLoopAsTsShrinks'
+filter='export_ConsumerTest.*:export_HalTest.*:export_Ros2Schema.*:export_ExportTest.CHeaderCompilesAndMatchesTheLibrary'
+filter+=':export_Ros2Law.HumbleWithAntiWindupMatchesTheIndependentLawInClosedLoop'
+filter+=':export_DiscreteController.BackCalculationConvergesToTheContinuousLoopAsTsShrinks'
 "$tests" --gtest_filter="$filter" 2>&1 | grep -E '^\[( +OK|  FAILED|  PASSED|  SKIPPED) ' | sort -u

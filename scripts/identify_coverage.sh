@@ -12,10 +12,11 @@
 # Needs build/pzt_identify_suite (bash scripts/quickstart.sh build).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source scripts/lib.sh
 cases="${1:-12,21,23,34,38,39}"
 draws="${2:-100}"
 seed="${3:-1}"
 suite="${PZT_IDENTIFY_SUITE:-./build/pzt_identify_suite}"
-[[ -x "$suite" ]] || { echo "identify_coverage.sh: $suite not built (cmake --build build --target pzt_identify_suite)" >&2; exit 2; }
-echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)"
+require_tool identify_coverage.sh "$suite" pzt_identify_suite
+print_machine
 "$suite" --only "$cases" --coverage "$draws" --seed "$seed"

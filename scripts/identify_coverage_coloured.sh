@@ -12,10 +12,11 @@
 # Needs build/pzt_identify_impairments (cmake --build build --target pzt_identify_impairments).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source scripts/lib.sh
 draws="${1:-20}"
 seed="${2:-1}"
 which="${3:-filtered-1k,filtered-4k,1/f,faint-1/f,hum,white}"
 tool="${PZT_IDENTIFY_IMPAIRMENTS:-./build/pzt_identify_impairments}"
-[[ -x "$tool" ]] || { echo "identify_coverage_coloured.sh: $tool not built (cmake --build build --target pzt_identify_impairments)" >&2; exit 2; }
-echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)"
+require_tool identify_coverage_coloured.sh "$tool" pzt_identify_impairments
+print_machine
 "$tool" --coverage "$draws" --seed "$seed" --only "$which"

@@ -16,11 +16,12 @@
 # Needs build/pzt_identify_impairments (cmake --build build --target pzt_identify_impairments).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source scripts/lib.sh
 draws="${1:-6}"
 seed="${2:-1}"
 shift $(( $# >= 2 ? 2 : $# ))
 [[ "${1:-}" == "--" ]] && shift
 tool="${PZT_IDENTIFY_IMPAIRMENTS:-./build/pzt_identify_impairments}"
-[[ -x "$tool" ]] || { echo "identify_impairments.sh: $tool not built (cmake --build build --target pzt_identify_impairments)" >&2; exit 2; }
-echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)"
+require_tool identify_impairments.sh "$tool" pzt_identify_impairments
+print_machine
 "$tool" --draws "$draws" --seed "$seed" "$@"

@@ -19,11 +19,12 @@
 # Needs build/pzt_identify_suite (bash scripts/quickstart.sh build).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source scripts/lib.sh
 cases="${1:-48}"
 seed="${2:-1}"
 shift $(( $# >= 2 ? 2 : $# ))
 [[ "${1:-}" == "--" ]] && shift
 suite="${PZT_IDENTIFY_SUITE:-./build/pzt_identify_suite}"
-[[ -x "$suite" ]] || { echo "identify_suite.sh: $suite not built (cmake --build build --target pzt_identify_suite)" >&2; exit 2; }
-echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)"
+require_tool identify_suite.sh "$suite" pzt_identify_suite
+print_machine
 "$suite" --cases "$cases" --seed "$seed" "$@"

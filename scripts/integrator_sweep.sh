@@ -20,5 +20,5 @@ case "$kind" in
     ;;
   *) echo "integrator_sweep.sh: the third argument is values or gradients, not '$kind'" >&2; exit 2 ;;
 esac
-"$build/tests/core_tests" --gtest_filter="ExponentialCollocation.$test" |
+"$build/tests/core_tests" --gtest_filter="core_ExponentialCollocation.$test" |
   grep -E 'sweep|OK|FAILED|Failure|case'

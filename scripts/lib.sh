@@ -9,3 +9,14 @@ ensure_built() {
     cmake --build "$build" -j"$(nproc)" --target "$target" >/dev/null
   fi
 }
+
+# require_tool SCRIPT PATH TARGET: exits 2, naming the build command, unless PATH is built.
+require_tool() {
+  [[ -x "$2" ]] ||
+    { echo "$1: $2 not built (cmake --build build --target $3)" >&2; exit 2; }
+}
+
+# print_machine: the line that heads every measurement (cores and CPU model).
+print_machine() {
+  echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)"
+}

@@ -85,3 +85,11 @@ add_test(NAME InstalledPackageBuildsAnOutsideProject
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/check.sh ${PROJECT_BINARY_DIR}
           ${PROJECT_BINARY_DIR}/package-test)
 set_tests_properties(InstalledPackageBuildsAnOutsideProject PROPERTIES TIMEOUT 600)
+
+# The house's rules (docs/architecture.md): rooms include only the rooms below them, no include
+# runs back up inside a library, no source file over 450 lines. And every link of the manual
+# and the notes resolves.
+add_test(NAME ArchitectureRules COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/architecture.py
+                                        ${PROJECT_SOURCE_DIR})
+add_test(NAME DocLinksResolve COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check_doc_links.py
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

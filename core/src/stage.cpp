@@ -5,6 +5,7 @@
 
 #include "pzt/core/errors.hpp"
 #include "pzt/core/named_fields.hpp"
+#include "pzt/core/named_values.hpp"
 
 namespace pzt {
 

@@ -12,22 +12,12 @@
 #include "pzt/core/errors.hpp"
 #include "pzt/core/observer.hpp"
 #include "pzt/core/stage.hpp"
+#include "pzt/export/targets.hpp"
 #include "pzt/io/parse.hpp"
 
 namespace pzt::render {
 
 using nlohmann::json;
-
-std::string Num(double v) {
-  if (std::isinf(v)) return v > 0 ? "1e308" : "-1e308";
-  char buf[40];
-  // The shortest form that reads back to the same double.
-  for (int digits = 15; digits <= 17; ++digits) {
-    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-    if (std::strtod(buf, nullptr) == v) break;
-  }
-  return buf;
-}
 
 std::string YamlFloat(double v) {
   if (std::isinf(v)) return v > 0 ? ".inf" : "-.inf";

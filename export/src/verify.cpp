@@ -7,6 +7,7 @@
 #include "pzt/core/errors.hpp"
 #include "pzt/core/sampled_data.hpp"
 #include "pzt/core/simulation.hpp"
+#include "pzt/export/targets.hpp"
 
 namespace pzt {
 

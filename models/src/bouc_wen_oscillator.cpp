@@ -6,6 +6,7 @@
 
 #include "pzt/core/errors.hpp"
 #include "pzt/core/named_fields.hpp"
+#include "pzt/core/named_values.hpp"
 #include "pzt/io/json_io.hpp"
 
 namespace pzt {
@@ -79,9 +80,9 @@ OscillatorParams OscillatorFromJson(const nlohmann::json& j_in, const std::strin
   const auto& names = OscillatorParameterNames();
   for (auto it = j.begin(); it != j.end(); ++it) {
     if (std::find(names.begin(), names.end(), it.key()) == names.end())
-      throw InputError(file, 0, (fit_file ? "parameters." : "") + it.key(),
-                       "unknown oscillator parameter; valid: m, c, k, alpha, beta_gamma, "
-                       "beta_delta");
+      throw InputError(
+          file, 0, (fit_file ? "parameters." : "") + it.key(),
+          "unknown oscillator parameter; valid: " + JoinNames(OscillatorParameterNames()));
     SetOscillatorParameter(p, it.key(), RequireNumber(j, it.key(), file));
   }
   try {

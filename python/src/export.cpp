@@ -25,7 +25,7 @@ std::string Export(py::handle gains_arg, const std::string& format_name, double 
                    const std::optional<std::string>& anti_windup,
                    const std::optional<std::pair<double, double>>& u_limit, py::handle plant,
                    const std::string& scenario, double t_end_s) {
-  const ExportFormat format = ParseExportFormat(format_name);
+  const std::string format = FindExportFormat(format_name).name;  // an unknown name throws here
   std::string path;
   const GainsFile gains = GainsFrom(gains_arg, &path);
   ExportSettings s;

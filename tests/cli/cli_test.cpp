@@ -21,9 +21,9 @@ namespace fs = std::filesystem;
 using Result = pzt::test_support::PztResult;
 using pzt::test_support::RunPzt;
 
-using Cli = pzt::test_support::ScratchDirTest;
+using cli_Cli = pzt::test_support::ScratchDirTest;
 
-TEST_F(Cli, ReproduceWritesTheDocumentedJson) {
+TEST_F(cli_Cli, ReproduceWritesTheDocumentedJson) {
   const Result r = RunPzt("reproduce --json " + Path("r.json"));
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("thesis"), std::string::npos);
@@ -46,7 +46,7 @@ TEST_F(Cli, ReproduceWritesTheDocumentedJson) {
   EXPECT_EQ(j["step"][0]["index"], "IAE");
 }
 
-TEST_F(Cli, SimulateWritesTraceAndSummary) {
+TEST_F(cli_Cli, SimulateWritesTraceAndSummary) {
   const Result r =
       RunPzt("simulate --signal triangle:amplitude=80,frequency=1 --mode open-loop --out " +
              Path("t.csv") + " --json " + Path("s.json") + " --sample-interval 1e-3");
@@ -64,7 +64,7 @@ TEST_F(Cli, SimulateWritesTraceAndSummary) {
   EXPECT_TRUE(j["indices"]["IAE"].is_number());
 }
 
-TEST_F(Cli, SimulateStepReportsStepMetricsAndReplaysGains) {
+TEST_F(cli_Cli, SimulateStepReportsStepMetricsAndReplaysGains) {
   std::ofstream(Path("g.json")) << R"({"Kp": 80.0408, "Ki": 79.1211, "Kd": 0.0251, "tuner": "x"})";
   const Result r = RunPzt("simulate --gains " + Path("g.json"));
   ASSERT_EQ(r.code, 0) << r.out;
@@ -73,7 +73,7 @@ TEST_F(Cli, SimulateStepReportsStepMetricsAndReplaysGains) {
   EXPECT_EQ(j["gains"]["Kp"], 80.0408);
 }
 
-TEST_F(Cli, BadInputExitsWithTwoAndWritesNothing) {
+TEST_F(cli_Cli, BadInputExitsWithTwoAndWritesNothing) {
   Result r = RunPzt("simulate --kp abc --out " + Path("t.csv"));
   EXPECT_EQ(r.code, 2) << r.out;
   r = RunPzt("simulate --no-such-option");
@@ -99,7 +99,7 @@ TEST_F(Cli, BadInputExitsWithTwoAndWritesNothing) {
 }
 
 // Cases of a probe that once ended as "internal error" (exit 1), ran for minutes, or left files.
-TEST_F(Cli, UserErrorsExitTwoWithALocatedMessage) {
+TEST_F(cli_Cli, UserErrorsExitTwoWithALocatedMessage) {
   std::ofstream(Path("g.json")) << "{\"Kp\": 62.61,\n \"Ki\": 1e400, \"Kd\": 0}";
   Result r = RunPzt("simulate --gains " + Path("g.json"));
   EXPECT_EQ(r.code, 2) << r.out;
@@ -128,7 +128,7 @@ TEST_F(Cli, UserErrorsExitTwoWithALocatedMessage) {
   }
 }
 
-TEST_F(Cli, APlantFileThatLeavesParametersOutSaysWhich) {
+TEST_F(cli_Cli, APlantFileThatLeavesParametersOutSaysWhich) {
   std::ofstream(Path("p.json")) << R"({"d": 1e-6, "k": 3e5, "n": 1})";
   Result r = RunPzt("simulate --t-end 0.01 --plant " + Path("p.json"));
   ASSERT_EQ(r.code, 0) << r.out;
@@ -142,7 +142,7 @@ TEST_F(Cli, APlantFileThatLeavesParametersOutSaysWhich) {
   EXPECT_EQ(r.out.find("does not give"), std::string::npos) << r.out;
 }
 
-TEST_F(Cli, ExportWritesVerifiesAndChecks) {
+TEST_F(cli_Cli, ExportWritesVerifiesAndChecks) {
   std::ofstream(Path("g.json")) << R"({"Kp": 62.61, "Ki": 80.0102, "Kd": 0.0})";
   Result r = RunPzt("export --gains " + Path("g.json") +
                     " --format ros2 --ts 1e-5 --verify --t-end 0.1 --out " + Path("c.yaml"));
@@ -160,7 +160,7 @@ TEST_F(Cli, ExportWritesVerifiesAndChecks) {
   EXPECT_FALSE(fs::exists(Path("x")));
 }
 
-TEST_F(Cli, ExportVerifyExitsThreeForAnUnstableLoopAndCheckReadsTheLimits) {
+TEST_F(cli_Cli, ExportVerifyExitsThreeForAnUnstableLoopAndCheckReadsTheLimits) {
   std::ofstream(Path("g.json")) << R"({"Kp": 62.61, "Ki": 80.0102, "Kd": 0.0})";
   // Unstable at Ts = 2 ms: exit 3, the file and the record still written for inspection.
   Result r = RunPzt("export --gains " + Path("g.json") +
@@ -180,7 +180,7 @@ TEST_F(Cli, ExportVerifyExitsThreeForAnUnstableLoopAndCheckReadsTheLimits) {
   EXPECT_EQ(j["derivative_filter_s"].get<double>(), 2e-4) << r.out;
 }
 
-TEST_F(Cli, PipelineIdentifiesTunesExportsAndReports) {
+TEST_F(cli_Cli, PipelineIdentifiesTunesExportsAndReports) {
   const std::string log = std::string(PZT_SOURCE_DIR) + "/datasets/generated/triangle.csv";
   const Result r = RunPzt("pipeline " + log + " --multistart 1 --budget 40 --u-limit -30:150 " +
                           "--formats json,c-header --out " + Path("run"));
@@ -207,7 +207,7 @@ TEST_F(Cli, PipelineIdentifiesTunesExportsAndReports) {
   EXPECT_EQ(bad.code, 2) << bad.out;
 }
 
-TEST_F(Cli, SimulateReplaysTheLimitsTheGainsWereTunedWith) {
+TEST_F(cli_Cli, SimulateReplaysTheLimitsTheGainsWereTunedWith) {
   Result r = RunPzt(
       "tune --tuner pso --index IAE --budget 20 --t-end 0.05 --u-limit -30:150 --quiet --out " +
       Path("g.json"));
@@ -241,7 +241,7 @@ TEST_F(Cli, SimulateReplaysTheLimitsTheGainsWereTunedWith) {
   EXPECT_NEAR(max_applied(Path("t2.csv")), 100.0, 1e-9);
 }
 
-TEST_F(Cli, PipelineTunesForTheTargetAndVerifiesItsLawFirst) {
+TEST_F(cli_Cli, PipelineTunesForTheTargetAndVerifiesItsLawFirst) {
   const std::string log = std::string(PZT_SOURCE_DIR) + "/datasets/generated/triangle.csv";
   const Result r = RunPzt("pipeline " + log + " --multistart 1 --budget 20 --u-limit -30:150 " +
                           "--target ros2 --formats json --out " + Path("run"));
@@ -275,7 +275,7 @@ TEST_F(Cli, PipelineTunesForTheTargetAndVerifiesItsLawFirst) {
   EXPECT_FALSE(fs::exists(Path("run2")));
 }
 
-TEST_F(Cli, HelpExplainsTheCommands) {
+TEST_F(cli_Cli, HelpExplainsTheCommands) {
   const Result r = RunPzt("--help");
   EXPECT_EQ(r.code, 0);
   EXPECT_NE(r.out.find("simulate"), std::string::npos);
@@ -286,7 +286,7 @@ TEST_F(Cli, HelpExplainsTheCommands) {
 
 // pzt tune --robust on the PI fit (with its uncertainty) and a phase-margin constraint: the
 // record holds the margins and the fresh-draw check; misuse exits 2.
-TEST_F(Cli, TuneRobustlyRecordsMarginsAndTheFreshDrawCheck) {
+TEST_F(cli_Cli, TuneRobustlyRecordsMarginsAndTheFreshDrawCheck) {
   const std::string fit = std::string(PZT_SOURCE_DIR) + "/datasets/piezo-pi-p885/fit.json";
   const std::string base =
       "tune --tuner nlopt:LN_BOBYQA --index ITAE --quiet --budget 12 "

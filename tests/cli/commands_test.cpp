@@ -21,9 +21,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-using RunPipelineTest = test_support::ScratchDirTest;
+using cli_RunPipelineTest = test_support::ScratchDirTest;
 
-TEST(RunCommandLine, RunsACommandAndCapturesItsStdout) {
+TEST(cli_RunCommandLine, RunsACommandAndCapturesItsStdout) {
   std::ostringstream out;
   RunCommandLine({"simulate", "--t-end", "0.01", "--sample-interval", "1e-3"}, &out);
   const auto j = nlohmann::json::parse(out.str());
@@ -31,7 +31,7 @@ TEST(RunCommandLine, RunsACommandAndCapturesItsStdout) {
   EXPECT_TRUE(j["indices"]["IAE"].is_number());
 }
 
-TEST(RunCommandLine, ErrorsKeepTheirExitClass) {
+TEST(cli_RunCommandLine, ErrorsKeepTheirExitClass) {
   std::ostringstream out;
   // A parse error (exit 2 in a shell).
   EXPECT_THROW(RunCommandLine({"simulate", "--no-such-option"}, &out), InvalidArgument);
@@ -42,13 +42,13 @@ TEST(RunCommandLine, ErrorsKeepTheirExitClass) {
       UnusableResult);
 }
 
-TEST(CommandLineText, QuotesWhatAShellWouldSplit) {
+TEST(cli_CommandLineText, QuotesWhatAShellWouldSplit) {
   EXPECT_EQ(CommandLineText({"export", "--out", "my dir/c.h", "--scenario", "step:amplitude=8"}),
             "pzt export --out 'my dir/c.h' --scenario step:amplitude=8");
   EXPECT_EQ(CommandLineText({"x", "it's"}), "pzt x 'it'\\''s'");
 }
 
-TEST_F(RunPipelineTest, ChecksEveryOptionBeforeTheFirstStep) {
+TEST_F(cli_RunPipelineTest, ChecksEveryOptionBeforeTheFirstStep) {
   PipelineOptions o;
   o.logs = {std::string(PZT_SOURCE_DIR) + "/datasets/generated/triangle.csv"};
   o.out_dir = Path("run");
@@ -64,7 +64,7 @@ TEST_F(RunPipelineTest, ChecksEveryOptionBeforeTheFirstStep) {
   }
 }
 
-TEST_F(RunPipelineTest, AFailingStepIsNamed) {
+TEST_F(cli_RunPipelineTest, AFailingStepIsNamed) {
   PipelineOptions o;
   o.logs = {std::string(PZT_SOURCE_DIR) + "/datasets/generated/triangle.csv"};
   o.validate = {Path("missing.csv")};
@@ -82,7 +82,7 @@ TEST_F(RunPipelineTest, AFailingStepIsNamed) {
 
 // Every option of pzt identify and pzt tune is the pipeline's too (under its own name where
 // the two steps share a flag), but those the pipeline sets itself.
-TEST(PipelineOptions, OfferEveryOptionOfItsSteps) {
+TEST(cli_PipelineOptions, OfferEveryOptionOfItsSteps) {
   CLI::App app;
   RegisterCommands(app);
   const CLI::App* pipeline = app.get_subcommand("pipeline");
@@ -109,7 +109,7 @@ TEST(PipelineOptions, OfferEveryOptionOfItsSteps) {
 // Options the pipeline once dropped reach their steps: identify's robust loss is in the fit
 // it writes, and tune refuses a --max-du-rms that is not > 0 on a command line that carries
 // --sensor-quantum too.
-TEST_F(RunPipelineTest, PassesStepOptionsOnAsGiven) {
+TEST_F(cli_RunPipelineTest, PassesStepOptionsOnAsGiven) {
   const std::string log = std::string(PZT_SOURCE_DIR) + "/datasets/generated/triangle.csv";
   try {
     RunCommandLine({"pipeline", log, "--loss", "huber", "--loss-scale", "3e-8",

@@ -36,7 +36,7 @@ CommandResult Pzt(const std::string& args) {
 
 const std::string kData = std::string(PZT_SOURCE_DIR) + "/datasets/generated/";
 
-TEST(identify_IdentifyCli, RecoversTheShippedTruthAndSimulateReadsTheFit) {
+TEST(cli_IdentifyCli, RecoversTheShippedTruthAndSimulateReadsTheFit) {
   const std::string fit = ::testing::TempDir() + "/pzt_identify_fit.json";
   std::filesystem::remove(fit);
   const CommandResult r = Pzt("identify " + kData + "random-triangles.csv --validate " + kData +
@@ -64,13 +64,13 @@ TEST(identify_IdentifyCli, RecoversTheShippedTruthAndSimulateReadsTheFit) {
               j["parameters"]["d"].get<double>(), 1e-15);
 }
 
-TEST(identify_IdentifyCli, FreeingMBAndKIsRefusedWithTheReason) {
+TEST(cli_IdentifyCli, FreeingMBAndKIsRefusedWithTheReason) {
   const CommandResult r = Pzt("identify " + kData + "triangle.csv --free k");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("m/k and b/k"), std::string::npos) << r.err;
 }
 
-TEST(identify_IdentifyCli, BadInputExitsTwoAndWritesNothing) {
+TEST(cli_IdentifyCli, BadInputExitsTwoAndWritesNothing) {
   const std::string fit = ::testing::TempDir() + "/pzt_identify_bad.json";
   std::filesystem::remove(fit);
   const CommandResult missing =
@@ -90,7 +90,7 @@ TEST(identify_IdentifyCli, BadInputExitsTwoAndWritesNothing) {
 // t = 0.1 s taken out: a 2.1 ms gap before file line 992 of the new file. Refused with --gaps
 // refuse (exit 2, the file and line named, nothing written); split by default into two fitted
 // segments.
-TEST(identify_IdentifyCli, AGapIsSplitByDefaultAndRefusedByOption) {
+TEST(cli_IdentifyCli, AGapIsSplitByDefaultAndRefusedByOption) {
   const std::string log = ::testing::TempDir() + "/pzt_identify_gap.csv";
   {
     std::ifstream in(kData + "triangle.csv");
@@ -117,7 +117,7 @@ TEST(identify_IdentifyCli, AGapIsSplitByDefaultAndRefusedByOption) {
   EXPECT_EQ(j["logs"][1]["initial_state"]["kind"], "estimate");
 }
 
-TEST(identify_IdentifyCli, AFitThatWouldNotFitInMaxMemoryIsRefusedUpFront) {
+TEST(cli_IdentifyCli, AFitThatWouldNotFitInMaxMemoryIsRefusedUpFront) {
   const std::string fit = ::testing::TempDir() + "/pzt_identify_memory.json";
   std::filesystem::remove(fit);
   const CommandResult r = Pzt("identify " + kData + "triangle.csv --max-memory 20M --out " + fit);

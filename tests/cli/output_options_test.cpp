@@ -34,9 +34,9 @@ const std::string kLog = std::string(PZT_SOURCE_DIR) + "/datasets/generated/tria
 const std::string kFit = std::string(PZT_SOURCE_DIR) + "/datasets/piezo-pi-p885/fit.json";
 const std::string kShortRun = "simulate --mode open-loop --t-end 0.002 --sample-interval 1e-3 ";
 
-using OutputPolicy = pzt::test_support::ScratchDirTest;
+using cli_OutputPolicy = pzt::test_support::ScratchDirTest;
 
-TEST_F(OutputPolicy, AnExistingFileIsReplacedOnlyWithForce) {
+TEST_F(cli_OutputPolicy, AnExistingFileIsReplacedOnlyWithForce) {
   Write("t.csv", "keep me\n");
   Result r = RunPzt(kShortRun + "--out " + Path("t.csv"));
   EXPECT_EQ(r.code, 2) << r.out;
@@ -56,7 +56,7 @@ TEST_F(OutputPolicy, AnExistingFileIsReplacedOnlyWithForce) {
   EXPECT_EQ(r.code, 2) << r.out;
 }
 
-TEST_F(OutputPolicy, AnOutputIsNeverAnInputOfTheSameRun) {
+TEST_F(cli_OutputPolicy, AnOutputIsNeverAnInputOfTheSameRun) {
   fs::copy_file(kLog, Path("log.csv"));
   const std::string log = Slurp(Path("log.csv"));
   Result r = RunPzt("identify " + Path("log.csv") + " --force --out " + Path("log.csv"));
@@ -83,7 +83,7 @@ TEST_F(OutputPolicy, AnOutputIsNeverAnInputOfTheSameRun) {
   EXPECT_FALSE(fs::exists(Path("a")));
 }
 
-TEST_F(OutputPolicy, SymlinksDevicesAndDirectories) {
+TEST_F(cli_OutputPolicy, SymlinksDevicesAndDirectories) {
   Write("target.csv", "old\n");
   fs::create_symlink("target.csv", Path("link.csv"));
   Result r = RunPzt(kShortRun + "--force --out " + Path("link.csv"));
@@ -108,7 +108,7 @@ TEST_F(OutputPolicy, SymlinksDevicesAndDirectories) {
   EXPECT_NE(r.out.find("is a directory"), std::string::npos) << r.out;
 }
 
-TEST_F(OutputPolicy, AFailedCommandLeavesNoOutputDirectory) {
+TEST_F(cli_OutputPolicy, AFailedCommandLeavesNoOutputDirectory) {
   Write("bad.csv", "t_s,voltage_V,displacement_m\n0,1,x\n");
   Result r = RunPzt("pipeline " + Path("bad.csv") + " --out " + Path("run/deep"));
   EXPECT_EQ(r.code, 2) << r.out;
@@ -125,10 +125,10 @@ TEST_F(OutputPolicy, AFailedCommandLeavesNoOutputDirectory) {
   EXPECT_NE(r.out.find("holds files already; pass --force"), std::string::npos) << r.out;
 }
 
-using Options = pzt::test_support::ScratchDirTest;
+using cli_Options = pzt::test_support::ScratchDirTest;
 
 // Each case: exit 2, the option named by its flag, nothing written.
-TEST_F(Options, NumbersAreReadWholeDecimalAndInRange) {
+TEST_F(cli_Options, NumbersAreReadWholeDecimalAndInRange) {
   const struct {
     const char* args;
     const char* message;
@@ -151,7 +151,7 @@ TEST_F(Options, NumbersAreReadWholeDecimalAndInRange) {
     const Result r = RunPzt(std::string(c.args) + " --out " + Path("x"));
     EXPECT_EQ(r.code, 2) << c.args << "\n" << r.out;
     EXPECT_NE(r.out.find(c.message), std::string::npos) << c.args << "\n" << r.out;
-    EXPECT_EQ(r.out.find("Options::"), std::string::npos) << c.args << "\n" << r.out;
+    EXPECT_EQ(r.out.find("cli_Options::"), std::string::npos) << c.args << "\n" << r.out;
     EXPECT_FALSE(fs::exists(Path("x"))) << c.args;
   }
   // Leading zeros are decimal (CLI11 alone reads 010 as octal 8).
@@ -160,7 +160,7 @@ TEST_F(Options, NumbersAreReadWholeDecimalAndInRange) {
   EXPECT_NE(r.out.find("as a run of budget 10 uses them"), std::string::npos) << r.out;
 }
 
-TEST_F(Options, ContradictionsAreRefusedUpFront) {
+TEST_F(cli_Options, ContradictionsAreRefusedUpFront) {
   Result r = RunPzt("identify " + kLog + " --input-col 2 --output-col 2 --out " + Path("x"));
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("--input-col and --output-col both name column '2'"), std::string::npos)
@@ -182,7 +182,7 @@ TEST_F(Options, ContradictionsAreRefusedUpFront) {
 }
 
 // A sampled: signal reads t_ms as milliseconds, as identify does.
-TEST_F(Options, SampledSignalsHonourTheTimeUnitOfTheHeader) {
+TEST_F(cli_Options, SampledSignalsHonourTheTimeUnitOfTheHeader) {
   Write("ref_ms.csv", "t_ms,u_V\n0,0\n10,10\n");
   Write("ref_s.csv", "t_s,u_V\n0,0\n0.01,10\n");
   for (const char* file : {"ref_ms.csv", "ref_s.csv"}) {

@@ -20,7 +20,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class PipelineGates : public test_support::ScratchDirTest {
+class cli_PipelineGates : public test_support::ScratchDirTest {
  protected:
   // The triangle log with every `keep`-th sample, the time scaled by time_factor and the
   // header given.
@@ -84,7 +84,7 @@ class PipelineGates : public test_support::ScratchDirTest {
   }
 };
 
-TEST_F(PipelineGates, TimeInMillisecondsIsRefusedUntilTheUnitIsGiven) {
+TEST_F(cli_PipelineGates, TimeInMillisecondsIsRefusedUntilTheUnitIsGiven) {
   // A lab log: time in ms in a column named `Time` reads as seconds, a 10 Hz log.
   const std::string log = Log("lab.csv", "Time,voltage_V,displacement_m", 1e3);
   EXPECT_TRUE(Refused(Options(log, "bare"), "units"));
@@ -93,7 +93,7 @@ TEST_F(PipelineGates, TimeInMillisecondsIsRefusedUntilTheUnitIsGiven) {
   EXPECT_FALSE(Refused(o, "units"));
 }
 
-TEST_F(PipelineGates, AStepTheAmplifierCannotReachIsRefused) {
+TEST_F(cli_PipelineGates, AStepTheAmplifierCannotReachIsRefused) {
   const std::string log = Log("t.csv", "t_s,voltage_V,displacement_m");
   PipelineOptions o = Options(log, "low");
   o.u_limit = "0:10";  // the stage needs ~80 V for the 80 V step's position
@@ -104,7 +104,7 @@ TEST_F(PipelineGates, AStepTheAmplifierCannotReachIsRefused) {
   EXPECT_FALSE(Refused(o, "arrival"));
 }
 
-TEST_F(PipelineGates, ChatterUnderTheSensorNoiseIsRefused) {
+TEST_F(cli_PipelineGates, ChatterUnderTheSensorNoiseIsRefused) {
   const std::string log = Log("t.csv", "t_s,voltage_V,displacement_m");
   PipelineOptions o = Options(log, "chatter");
   // An unfiltered derivative (Tf = Ts) held high on 20 nm of sensor noise.
@@ -120,7 +120,7 @@ TEST_F(PipelineGates, ChatterUnderTheSensorNoiseIsRefused) {
   EXPECT_FALSE(Refused(p, "ringing under the sensor noise"));
 }
 
-TEST_F(PipelineGates, ACrossoverBeyondTheLogsNyquistIsRefused) {
+TEST_F(cli_PipelineGates, ACrossoverBeyondTheLogsNyquistIsRefused) {
   // 500 Hz: the log's Nyquist frequency is 1571 rad/s.
   const std::string log = Log("slow.csv", "t_s,voltage_V,displacement_m", 1.0, 20);
   PipelineOptions o = Options(log, "fast");
@@ -133,7 +133,7 @@ TEST_F(PipelineGates, ACrossoverBeyondTheLogsNyquistIsRefused) {
   EXPECT_FALSE(Refused(p, "data support"));
 }
 
-TEST_F(PipelineGates, AFitWorseThanAStraightLineIsRefusedAndALeftoverResidualWarns) {
+TEST_F(cli_PipelineGates, AFitWorseThanAStraightLineIsRefusedAndALeftoverResidualWarns) {
   PipelineOptions o;
   o.logs = {Log("t.csv", "t_s,voltage_V,displacement_m")};
   nlohmann::json fit = {{"parameters",
@@ -174,7 +174,7 @@ TEST_F(PipelineGates, AFitWorseThanAStraightLineIsRefusedAndALeftoverResidualWar
   EXPECT_EQ(kind_of(FitGates(o, fit), "fit leaves only noise"), GateVerdict::Kind::kWarn);
 }
 
-TEST_F(PipelineGates, AnUnstableOrDegradedVerificationIsRefused) {
+TEST_F(cli_PipelineGates, AnUnstableOrDegradedVerificationIsRefused) {
   PipelineOptions o;
   const nlohmann::json tuned = {{"indices", {{"IAE", 0.30}}}};
   nlohmann::json ver = {{"stable", true}, {"index", "IAE"}, {"discrete", {{"IAE", 0.33}}}};
@@ -187,7 +187,7 @@ TEST_F(PipelineGates, AnUnstableOrDegradedVerificationIsRefused) {
   EXPECT_EQ(VerificationGate(o, ver, tuned).kind, GateVerdict::Kind::kRefuse);
 }
 
-TEST_F(PipelineGates, GainsOnAnUpperBoundAreRetunedOnceWithItWidened) {
+TEST_F(cli_PipelineGates, GainsOnAnUpperBoundAreRetunedOnceWithItWidened) {
   PipelineOptions o = Options(Log("t.csv", "t_s,voltage_V,displacement_m"), "capped");
   o.gain_bounds = "0:2,0:300,0:0.1";  // Kp capped below what the loop takes
   o.budget = 80;
@@ -202,7 +202,7 @@ TEST_F(PipelineGates, GainsOnAnUpperBoundAreRetunedOnceWithItWidened) {
   EXPECT_NE(report.str().find("the optimum "), std::string::npos);
 }
 
-TEST_F(PipelineGates, EachFormatGetsItsConsumersFileNameDistroAndUnit) {
+TEST_F(cli_PipelineGates, EachFormatGetsItsConsumersFileNameDistroAndUnit) {
   PipelineOptions o = Options(Log("t.csv", "t_s,voltage_V,displacement_m"), "formats");
   o.formats = "matlab,linuxcnc,ros2";
   o.unit = "mm";
@@ -219,7 +219,7 @@ TEST_F(PipelineGates, EachFormatGetsItsConsumersFileNameDistroAndUnit) {
   EXPECT_NE(text("controller.ros2.yaml").find("ros_distro=humble"), std::string::npos);
 }
 
-TEST_F(PipelineGates, TheRecipeRerunsTheRunExactly) {
+TEST_F(cli_PipelineGates, TheRecipeRerunsTheRunExactly) {
   const std::string log = Log("t.csv", "t_s,voltage_V,displacement_m");
   RunCommandLine({"pipeline", log, "--u-limit", "-30:150", "--budget", "20", "--formats", "json",
                   "--out", Path("first")});

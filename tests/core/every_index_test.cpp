@@ -54,7 +54,7 @@ double Expected(const TestRow& row, const std::function<double(int, int)>& integ
   return sum;
 }
 
-TEST(EveryIndex, IndexTableHasATestRow) {
+TEST(core_EveryIndex, IndexTableHasATestRow) {
   for (const IndexSpec& spec : kIndexSpecs) {
     const TestRow& row = RowOf(spec.kind);
     if (row.terms.empty()) {
@@ -169,9 +169,9 @@ Indices Trapezoid(const std::function<double(double)>& e, double t_end_s, long n
   return out;
 }
 
-class EveryIndexOnEveryIntegrator : public ::testing::TestWithParam<Path> {};
+class core_EveryIndexOnEveryIntegrator : public ::testing::TestWithParam<Path> {};
 
-TEST_P(EveryIndexOnEveryIntegrator, OpenLoopStepMatchesTheClosedForm) {
+TEST_P(core_EveryIndexOnEveryIntegrator, OpenLoopStepMatchesTheClosedForm) {
   const Path path = GetParam();
   const OpenLoopTruth truth;
   const auto reference = std::make_shared<StepSignal>(kStepV);
@@ -210,7 +210,7 @@ TEST_P(EveryIndexOnEveryIntegrator, OpenLoopStepMatchesTheClosedForm) {
 // The hybrid loop's step (the thesis' ITSE+AE gains), whose error changes sign: every stage
 // loop path against the extrapolated trapezoidal rule on a tolerance-1e-12 Dormand-Prince
 // trace (e sampled at 4e-8 s).
-TEST_P(EveryIndexOnEveryIntegrator, ClosedLoopStepMatchesTheTraceOfATightRun) {
+TEST_P(core_EveryIndexOnEveryIntegrator, ClosedLoopStepMatchesTheTraceOfATightRun) {
   const Path path = GetParam();
   if (!IsStageLoopPath(path)) GTEST_SKIP() << "the open-loop test covers this path";
   constexpr double kT = 0.01;
@@ -243,7 +243,7 @@ TEST_P(EveryIndexOnEveryIntegrator, ClosedLoopStepMatchesTheTraceOfATightRun) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Paths, EveryIndexOnEveryIntegrator,
+INSTANTIATE_TEST_SUITE_P(Paths, core_EveryIndexOnEveryIntegrator,
                          ::testing::Values(Path::kExponentialCollocation, Path::kDormandPrince45,
                                            Path::kRosenbrock34, Path::kRungeKutta4,
                                            Path::kSampledData, Path::kTrapezoid),

@@ -47,7 +47,7 @@ double GainDerivative(const LoopSpec<double>& d, int j, IndexKind index) {
 
 // Open loop, a step to 80 V at t = 0: the hysteresis starts at the step's voltage with h = 0
 // and stays there, so m x'' + b x' + k x = k d u is linear and e = u - x / d has a closed form.
-TEST(ExponentialCollocation, OpenLoopStepMatchesTheClosedForm) {
+TEST(core_ExponentialCollocation, OpenLoopStepMatchesTheClosedForm) {
   const auto spec = testing::ThesisLoop(LoopMode::kOpenLoop, std::make_shared<StepSignal>(80.0));
   const auto r = SimulateLoop(spec, Method(IntegratorMethod::kExponentialCollocation, 1e-10));
   ASSERT_TRUE(r.ok());
@@ -93,11 +93,11 @@ void ExpectConvergence(const LoopSpec<double>& spec) {
   }
 }
 
-TEST(ExponentialCollocation, HybridStepConvergesToTheReference) {
+TEST(core_ExponentialCollocation, HybridStepConvergesToTheReference) {
   ExpectConvergence(testing::ThesisLoop(LoopMode::kHybrid, std::make_shared<StepSignal>(80.0)));
 }
 
-TEST(ExponentialCollocation, StepsInsideTheHorizonConvergeToTheReference) {
+TEST(core_ExponentialCollocation, StepsInsideTheHorizonConvergeToTheReference) {
   ExpectConvergence(
       testing::ThesisLoop(LoopMode::kHybrid, std::make_shared<StepSignal>(80.0, 0.25, 10.0)));
   ExpectConvergence(
@@ -111,7 +111,7 @@ TEST(ExponentialCollocation, StepsInsideTheHorizonConvergeToTheReference) {
 // and ITSE errors are below 1e-4 relative or within 3x Dormand-Prince's at the same tolerance
 // (which on the hardest of these loops is itself 0.36 off). PZT_EXPCOL_SWEEP_CASES sets the
 // number of cases (48; scripts/integrator_sweep.sh runs 400 and prints the summary).
-TEST(ExponentialCollocation, RandomStagesAndGainsMatchTheReference) {
+TEST(core_ExponentialCollocation, RandomStagesAndGainsMatchTheReference) {
   const char* cases_env = std::getenv("PZT_EXPCOL_SWEEP_CASES");
   const int cases = cases_env ? std::atoi(cases_env) : 48;
   std::mt19937 rng(20261216);
@@ -163,7 +163,7 @@ TEST(ExponentialCollocation, RandomStagesAndGainsMatchTheReference) {
 // tolerance-1e-12 runs (on the scale |gradient| + 1e-3 IAE / gain; Dormand-Prince's is printed).
 // PZT_EXPCOL_GRADIENT_CASES sets the number of cases (6; `scripts/integrator_sweep.sh build
 // 24 gradients` runs 24 and prints the summary).
-TEST(ExponentialCollocation, JetGradientsOnRandomGainsMatchCentralDifferences) {
+TEST(core_ExponentialCollocation, JetGradientsOnRandomGainsMatchCentralDifferences) {
   using J = ceres::Jet<double, 3>;
   const char* cases_env = std::getenv("PZT_EXPCOL_GRADIENT_CASES");
   const int cases = cases_env ? std::atoi(cases_env) : 6;
@@ -204,7 +204,7 @@ TEST(ExponentialCollocation, JetGradientsOnRandomGainsMatchCentralDifferences) {
 
 // Stiff gains (the corner of the default box) cost the exact propagation nothing: the step
 // count stays within twice the thesis gains', where Dormand-Prince needs ~2.7 times as many.
-TEST(ExponentialCollocation, StiffGainsCostFewMoreSteps) {
+TEST(core_ExponentialCollocation, StiffGainsCostFewMoreSteps) {
   const auto thesis = testing::ThesisLoop(LoopMode::kHybrid, std::make_shared<StepSignal>(80.0));
   const auto stiff = testing::ThesisLoop(LoopMode::kHybrid, std::make_shared<StepSignal>(80.0),
                                          {300.0, 300.0, 0.1});
@@ -220,7 +220,7 @@ TEST(ExponentialCollocation, StiffGainsCostFewMoreSteps) {
 // integrated split at e = 0, so the jump of sgn(e) de/dp there costs no steps. The gradient with
 // respect to the gains is that of the discrete solution; it matches central differences of
 // tolerance-1e-12 runs to ~1e-4 at the default tolerance and converges with the tolerance.
-TEST(ExponentialCollocation, WithJetsTheGainGradientMatchesCentralDifferences) {
+TEST(core_ExponentialCollocation, WithJetsTheGainGradientMatchesCentralDifferences) {
   using J = ceres::Jet<double, 3>;
   const auto d = testing::ThesisLoop(LoopMode::kHybrid, std::make_shared<StepSignal>(80.0));
   const LoopSpec<J> spec =
@@ -240,7 +240,7 @@ TEST(ExponentialCollocation, WithJetsTheGainGradientMatchesCentralDifferences) {
 
 // Where the loop is not affine apart from h, or a uniform output grid is asked for, expcol
 // runs Dormand-Prince and says so.
-TEST(ExponentialCollocation, FallsBackToDormandPrince) {
+TEST(core_ExponentialCollocation, FallsBackToDormandPrince) {
   const SimulationOptions expcol = Method(IntegratorMethod::kExponentialCollocation, 1e-7);
   auto limited = testing::ThesisLoop(LoopMode::kHybrid, std::make_shared<StepSignal>(80.0));
   limited.controller.u_max_V = 150.0;
@@ -258,7 +258,7 @@ TEST(ExponentialCollocation, FallsBackToDormandPrince) {
 }
 
 // An unstable loop ends as diverged with finite indices, as with the other methods.
-TEST(ExponentialCollocation, ReportsDivergence) {
+TEST(core_ExponentialCollocation, ReportsDivergence) {
   const auto spec =
       testing::ThesisLoop(LoopMode::kHybrid, std::make_shared<StepSignal>(80.0), {-5.0, 0.0, 0.0});
   const auto r = SimulateLoop(spec, Method(IntegratorMethod::kExponentialCollocation, 1e-7));

@@ -41,9 +41,9 @@ void PrintTo(const Segment& s, std::ostream* os) {
   *os << "h0 " << s.h0_um << " um, du " << s.du_V << " V";
 }
 
-class MonotoneSegment : public ::testing::TestWithParam<Segment> {};
+class core_MonotoneSegment : public ::testing::TestWithParam<Segment> {};
 
-TEST_P(MonotoneSegment, ExactUpdateMatchesFineIntegration) {
+TEST_P(core_MonotoneSegment, ExactUpdateMatchesFineIntegration) {
   const StageParams p;
   const auto c = HysteresisCoefficients<double>::FromStage(p);
   const double h0 = GetParam().h0_um * 1e-6;
@@ -56,7 +56,7 @@ TEST_P(MonotoneSegment, ExactUpdateMatchesFineIntegration) {
 }
 
 // Rising and falling, from both signs of h, including runs through h = 0 and into saturation.
-INSTANTIATE_TEST_SUITE_P(Segments, MonotoneSegment,
+INSTANTIATE_TEST_SUITE_P(Segments, core_MonotoneSegment,
                          ::testing::Values(Segment{0, 80}, Segment{0, -80}, Segment{2, 30},
                                            Segment{-2, 30}, Segment{-4, 200}, Segment{4, -200},
                                            Segment{3, -5}, Segment{-1, 0.5}, Segment{1.5, 1e-4},
@@ -64,7 +64,7 @@ INSTANTIATE_TEST_SUITE_P(Segments, MonotoneSegment,
 
 // Increments just short of and just past the one that takes h to zero against the motion, from
 // both signs: the update decides cheaply whether the zero can be reached, and must not miss it.
-TEST(Hysteresis, IncrementsAroundTheZeroCrossingMatchFineIntegration) {
+TEST(core_Hysteresis, IncrementsAroundTheZeroCrossingMatchFineIntegration) {
   const StageParams p;
   const auto c = HysteresisCoefficients<double>::FromStage(p);
   for (double h0 : {-2e-6, 3e-6}) {
@@ -82,7 +82,7 @@ TEST(Hysteresis, IncrementsAroundTheZeroCrossingMatchFineIntegration) {
 }
 
 // The stages of a step evaluate one anchor in both directions, through h = 0 and not.
-TEST(Hysteresis, OneAnchorServesIncrementsInBothDirections) {
+TEST(core_Hysteresis, OneAnchorServesIncrementsInBothDirections) {
   const StageParams p;
   const auto c = HysteresisCoefficients<double>::FromStage(p);
   const double h0 = 2e-6;
@@ -93,7 +93,7 @@ TEST(Hysteresis, OneAnchorServesIncrementsInBothDirections) {
   }
 }
 
-TEST(Hysteresis, SaturatesAtAlphaDOverBetaPlusGamma) {
+TEST(core_Hysteresis, SaturatesAtAlphaDOverBetaPlusGamma) {
   const StageParams p;
   const auto c = HysteresisCoefficients<double>::FromStage(p);
   const double h_sat = p.alpha * p.d_m_per_V / (p.beta_per_V + p.gamma_per_V);
@@ -105,7 +105,7 @@ TEST(Hysteresis, SaturatesAtAlphaDOverBetaPlusGamma) {
   EXPECT_NEAR(AdvanceHysteresis(c, 0.0, 80.0) * 1e6, 5.40, 0.005);
 }
 
-TEST(Hysteresis, ConsecutiveIncrementsCompose) {
+TEST(core_Hysteresis, ConsecutiveIncrementsCompose) {
   const auto c = HysteresisCoefficients<double>::FromStage(StageParams{});
   for (double h0 : {-3e-6, 0.0, 2e-6}) {
     for (double s : {1.0, -1.0}) {
@@ -116,7 +116,7 @@ TEST(Hysteresis, ConsecutiveIncrementsCompose) {
   }
 }
 
-TEST(Hysteresis, GeneralExponentPathAgreesWithExactForNEqualOne) {
+TEST(core_Hysteresis, GeneralExponentPathAgreesWithExactForNEqualOne) {
   // The general path integrates in u by RK4; the kink of |h| at h = 0 limits it to ~1e-6
   // relative when a segment crosses zero, 1e-8 otherwise.
   auto c = HysteresisCoefficients<double>::FromStage(StageParams{});
@@ -131,7 +131,7 @@ TEST(Hysteresis, GeneralExponentPathAgreesWithExactForNEqualOne) {
 // A fitted exponent far from 1 comes with beta and gamma scaled for it (~1e7 here, so that h
 // still saturates at a few um): the update's sub-increments follow h's own voltage scale, and
 // it agrees with a fine RK4 integration in u.
-TEST(Hysteresis, GeneralExponentWithItsOwnShapeScaleIsExact) {
+TEST(core_Hysteresis, GeneralExponentWithItsOwnShapeScaleIsExact) {
   StageParams p;
   p.n = 2.5;
   const double gain = p.alpha * p.d_m_per_V, h_sat_target = 4e-6;
@@ -150,7 +150,7 @@ TEST(Hysteresis, GeneralExponentWithItsOwnShapeScaleIsExact) {
   }
 }
 
-TEST(Hysteresis, GeneralExponentSaturatesWhereTheSlopeVanishes) {
+TEST(core_Hysteresis, GeneralExponentSaturatesWhereTheSlopeVanishes) {
   StageParams p;
   p.n = 2.0;
   const auto c = HysteresisCoefficients<double>::FromStage(p);
@@ -159,7 +159,7 @@ TEST(Hysteresis, GeneralExponentSaturatesWhereTheSlopeVanishes) {
   EXPECT_TRUE(RelativelyNear(AdvanceHysteresis(c, 0.0, 1e6), h_sat, 1e-6));
 }
 
-TEST(Hysteresis, IsRateIndependentInTheStageLoop) {
+TEST(core_Hysteresis, IsRateIndependentInTheStageLoop) {
   // The same 0 -> 80 -> 0 V loop at 1 Hz and 10 Hz: h against u is identical when sampled at
   // the same phases.
   Trace slow, fast;

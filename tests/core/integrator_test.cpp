@@ -53,7 +53,7 @@ double OscillatorError(const IntegratorOptions& opt) {
   return std::abs(y[0] - std::cos(osc.w * 0.8));
 }
 
-TEST(Integrator, RungeKutta4ConvergesAtFourthOrder) {
+TEST(core_Integrator, RungeKutta4ConvergesAtFourthOrder) {
   IntegratorOptions opt;
   opt.method = IntegratorMethod::kRungeKutta4;
   opt.fixed_step_s = 1e-2;
@@ -77,11 +77,11 @@ void ExpectErrorFollowsTheTolerance(IntegratorMethod method) {
   }
 }
 
-TEST(Integrator, DormandPrinceErrorFollowsTheTolerance) {
+TEST(core_Integrator, DormandPrinceErrorFollowsTheTolerance) {
   ExpectErrorFollowsTheTolerance(IntegratorMethod::kDormandPrince45);
 }
 
-TEST(Integrator, RosenbrockErrorFollowsTheTolerance) {
+TEST(core_Integrator, RosenbrockErrorFollowsTheTolerance) {
   ExpectErrorFollowsTheTolerance(IntegratorMethod::kRosenbrock34);
 }
 
@@ -99,7 +99,7 @@ struct ProtheroRobinson : PlainOde {
   int ActiveStates() const { return kStates; }
 };
 
-TEST(Integrator, RosenbrockIsNotLimitedByStiffness) {
+TEST(core_Integrator, RosenbrockIsNotLimitedByStiffness) {
   ProtheroRobinson system;
   ProtheroRobinson::State y{0.0};
   IntegratorOptions opt;
@@ -111,7 +111,7 @@ TEST(Integrator, RosenbrockIsNotLimitedByStiffness) {
   EXPECT_NEAR(y[0], std::sin(2.0), 1e-6);
 }
 
-TEST(Integrator, DenseOutputAgreesWithTheSolution) {
+TEST(core_Integrator, DenseOutputAgreesWithTheSolution) {
   Oscillator osc;
   Oscillator::State y{1.0, 0.0};
   IntegratorOptions opt;
@@ -130,7 +130,7 @@ TEST(Integrator, DenseOutputAgreesWithTheSolution) {
 
 // The hybrid 80 V step: the adaptive run at the default tolerance gives IAE within 1e-5 of a
 // fine fixed-step reference, and the reference itself has converged.
-TEST(Integrator, HybridStepIndicesConverge) {
+TEST(core_Integrator, HybridStepIndicesConverge) {
   const auto spec = testing::ThesisLoop(LoopMode::kHybrid, std::make_shared<StepSignal>(80.0));
   SimulationOptions fine;
   fine.integrator.method = IntegratorMethod::kRungeKutta4;
@@ -155,7 +155,7 @@ TEST(Integrator, HybridStepIndicesConverge) {
 
 // The Rosenbrock method on the hybrid step converges to the tolerance-1e-12 reference of the
 // explicit method (an independent integration), and lands on the corners of a triangle.
-TEST(Integrator, RosenbrockHybridStepConvergesToTheReference) {
+TEST(core_Integrator, RosenbrockHybridStepConvergesToTheReference) {
   const auto spec = testing::ThesisLoop(LoopMode::kHybrid, std::make_shared<StepSignal>(80.0));
   SimulationOptions reference;
   reference.integrator.method = IntegratorMethod::kDormandPrince45;
@@ -178,7 +178,7 @@ TEST(Integrator, RosenbrockHybridStepConvergesToTheReference) {
   }
 }
 
-TEST(Integrator, LandsOnBreakpoints) {
+TEST(core_Integrator, LandsOnBreakpoints) {
   // A triangle's corners are breakpoints: every one must be a step end.
   LoopSpec<double> spec =
       testing::ThesisLoop(LoopMode::kOpenLoop, std::make_shared<TriangleSignal>(80.0, 3.0));
@@ -194,7 +194,7 @@ TEST(Integrator, LandsOnBreakpoints) {
   }
 }
 
-TEST(Integrator, StopsWithStepLimit) {
+TEST(core_Integrator, StopsWithStepLimit) {
   const auto spec = testing::ThesisLoop(LoopMode::kHybrid, std::make_shared<StepSignal>(80.0));
   SimulationOptions opt;
   opt.integrator.max_steps = 10;
@@ -203,7 +203,7 @@ TEST(Integrator, StopsWithStepLimit) {
   EXPECT_LT(r.stats.t_end_s, 1.0);
 }
 
-TEST(Integrator, ReportsDivergence) {
+TEST(core_Integrator, ReportsDivergence) {
   // A negative proportional gain large enough to make the loop unstable.
   const auto spec =
       testing::ThesisLoop(LoopMode::kHybrid, std::make_shared<StepSignal>(80.0), {-5.0, 0.0, 0.0});

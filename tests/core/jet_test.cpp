@@ -52,7 +52,7 @@ double GradientScale(double fd, double iae, const PidGains& g, int i) {
   return std::max(std::abs(fd), iae / gains[i]);
 }
 
-TEST(Jet, HybridStepAgreesWithDoubleAndDifferentiatesTheGains) {
+TEST(core_Jet, HybridStepAgreesWithDoubleAndDifferentiatesTheGains) {
   const PidGains g{62.61, 80.0102, 0.0301};
   const auto spec = testing::ThesisLoop(LoopMode::kHybrid, std::make_shared<StepSignal>(80.0), g);
   const auto dbl = SimulateLoop(spec, SimulationOptions{});
@@ -75,7 +75,7 @@ TEST(Jet, HybridStepAgreesWithDoubleAndDifferentiatesTheGains) {
   }
 }
 
-TEST(Jet, GradientStaysAccurateForLargeGains) {
+TEST(core_Jet, GradientStaysAccurateForLargeGains) {
   // Kp = 300 makes the loop stiff enough that sensitivities left out of the error control blow
   // up (1e66 where central differences give 1e-4): the integrator controls them too.
   const PidGains g{300.0, 0.0365, 0.0503};
@@ -88,7 +88,7 @@ TEST(Jet, GradientStaysAccurateForLargeGains) {
         << "gain " << i;
 }
 
-TEST(Jet, RosenbrockDifferentiatesTheGains) {
+TEST(core_Jet, RosenbrockDifferentiatesTheGains) {
   // The W-method solves the derivative parts with the values' Jacobian; with their error
   // controlled they converge to the derivative of the exact solution as the values do.
   const PidGains g{62.61, 80.0102, 0.0301};
@@ -105,7 +105,7 @@ TEST(Jet, RosenbrockDifferentiatesTheGains) {
         << "gain " << i;
 }
 
-TEST(Jet, HysteresisUpdateDifferentiatesTheParameters) {
+TEST(core_Jet, HysteresisUpdateDifferentiatesTheParameters) {
   using J1 = ceres::Jet<double, 1>;
   for (double du : {80.0, -30.0, 5.0}) {
     for (double h0 : {-2e-6, 0.0, 3e-6}) {
@@ -124,7 +124,7 @@ TEST(Jet, HysteresisUpdateDifferentiatesTheParameters) {
   }
 }
 
-TEST(Jet, OpenLoopTriangleDifferentiatesD) {
+TEST(core_Jet, OpenLoopTriangleDifferentiatesD) {
   using J1 = ceres::Jet<double, 1>;
   const auto spec =
       testing::ThesisLoop(LoopMode::kOpenLoop, std::make_shared<TriangleSignal>(80.0, 1.0));

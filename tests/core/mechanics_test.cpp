@@ -27,7 +27,7 @@ LoopSpec<double> LinearStage(SignalPtr reference) {
   return PrepareLoopSpec(spec);
 }
 
-TEST(Mechanics, OpenLoopStepMatchesTheClosedForm) {
+TEST(core_Mechanics, OpenLoopStepMatchesTheClosedForm) {
   const auto spec = LinearStage(std::make_shared<StepSignal>(80.0));
   Trace trace;
   SimulateTrace(spec, testing::TraceEvery(1e-4, 0.1), &trace);
@@ -39,7 +39,7 @@ TEST(Mechanics, OpenLoopStepMatchesTheClosedForm) {
   EXPECT_LT(worst / (spec.plant.d_m_per_V * 80.0), 1e-6);
 }
 
-TEST(Mechanics, StepAtLaterTimeIsAJump) {
+TEST(core_Mechanics, StepAtLaterTimeIsAJump) {
   const double t0 = 0.02;
   const auto spec = LinearStage(std::make_shared<StepSignal>(80.0, t0));
   Trace trace;
@@ -51,7 +51,7 @@ TEST(Mechanics, StepAtLaterTimeIsAJump) {
   }
 }
 
-TEST(Mechanics, OpenLoopPolesAreThoseOfModelMd) {
+TEST(core_Mechanics, OpenLoopPolesAreThoseOfModelMd) {
   const StageParams p;
   const double a = p.b_Ns_per_m / p.m_kg, w2 = p.k_N_per_m / p.m_kg;
   const double disc = std::sqrt(a * a / 4 - w2);

@@ -16,7 +16,7 @@ std::vector<double> Times(double t_end, int n) {
   return t;
 }
 
-TEST(StepInfo, FirstOrderResponseHasAnalyticRiseAndSettling) {
+TEST(core_StepInfo, FirstOrderResponseHasAnalyticRiseAndSettling) {
   const double tau = 0.01;
   const auto t = Times(0.2, 200000);
   std::vector<double> y(t.size());
@@ -31,7 +31,7 @@ TEST(StepInfo, FirstOrderResponseHasAnalyticRiseAndSettling) {
   EXPECT_NEAR(s.steady_state_error, std::exp(-20.0), 1e-12);
 }
 
-TEST(StepInfo, UnderdampedSecondOrderHasAnalyticOvershootAndPeakTime) {
+TEST(core_StepInfo, UnderdampedSecondOrderHasAnalyticOvershootAndPeakTime) {
   const double zeta = 0.3, wn = 100.0, wd = wn * std::sqrt(1 - zeta * zeta);
   const auto t = Times(0.5, 500000);
   std::vector<double> y(t.size());
@@ -45,7 +45,7 @@ TEST(StepInfo, UnderdampedSecondOrderHasAnalyticOvershootAndPeakTime) {
   EXPECT_GT(s.settling_time_s, s.peak_time_s);
 }
 
-TEST(StepInfo, ConfigurableLimitsAndBand) {
+TEST(core_StepInfo, ConfigurableLimitsAndBand) {
   const auto t = Times(1.0, 100000);
   std::vector<double> y(t.size());
   for (size_t i = 0; i < t.size(); ++i) y[i] = std::min(1.0, t[i] / 0.5);  // ramp to 1 at 0.5 s
@@ -60,7 +60,7 @@ TEST(StepInfo, ConfigurableLimitsAndBand) {
   EXPECT_THROW(o.Validate(), InvalidArgument);
 }
 
-TEST(StepInfo, UndershootOfANonMinimumPhaseResponse) {
+TEST(core_StepInfo, UndershootOfANonMinimumPhaseResponse) {
   const auto t = Times(1.0, 100000);
   std::vector<double> y(t.size());
   for (size_t i = 0; i < t.size(); ++i)
@@ -69,7 +69,7 @@ TEST(StepInfo, UndershootOfANonMinimumPhaseResponse) {
   EXPECT_GT(s.undershoot_pct, 0.0);
 }
 
-TEST(Indices, TrapezoidalIndicesOfAnExponentialError) {
+TEST(core_Indices, TrapezoidalIndicesOfAnExponentialError) {
   const auto t = Times(2.0, 200000);
   std::vector<double> e(t.size());
   for (size_t i = 0; i < t.size(); ++i) e[i] = std::exp(-t[i]);
@@ -87,7 +87,7 @@ TEST(Indices, TrapezoidalIndicesOfAnExponentialError) {
   EXPECT_NEAR(um[IndexKind::kISE], 0.25 * ix[IndexKind::kISE], 1e-15);
 }
 
-TEST(ErrorStats, MinMaxAndRms) {
+TEST(core_ErrorStats, MinMaxAndRms) {
   const auto t = Times(1.0, 100000);
   std::vector<double> e(t.size());
   for (size_t i = 0; i < t.size(); ++i) e[i] = std::sin(2 * M_PI * t[i]);
@@ -97,7 +97,7 @@ TEST(ErrorStats, MinMaxAndRms) {
   EXPECT_NEAR(s.rms, 1 / std::sqrt(2.0), 1e-8);
 }
 
-TEST(IndexNames, ParseAndReject) {
+TEST(core_IndexNames, ParseAndReject) {
   EXPECT_EQ(ParseIndexKind("itse+ae"), IndexKind::kITSEPlusAE);
   EXPECT_EQ(ParseIndexKind("IAE"), IndexKind::kIAE);
   try {

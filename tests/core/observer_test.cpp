@@ -9,7 +9,7 @@
 namespace pzt {
 namespace {
 
-TEST(Observer, GainPlacesTheRequestedPoles) {
+TEST(core_Observer, GainPlacesTheRequestedPoles) {
   const ObserverDesign d = DesignObserver(StageParams{}, {-10, -11, -12});
   EXPECT_NEAR(d.eigenvalues[0].real(), -10, 1e-4);
   EXPECT_NEAR(d.eigenvalues[1].real(), -11, 1e-4);
@@ -22,17 +22,17 @@ TEST(Observer, GainPlacesTheRequestedPoles) {
   EXPECT_NEAR(d.L[2], -0.009548, 1e-6);
 }
 
-TEST(Observer, PlacesOtherPolesToo) {
+TEST(core_Observer, PlacesOtherPolesToo) {
   const ObserverDesign d = DesignObserver(StageParams{}, {-500, -800, -1200});
   const double poles[] = {-500, -800, -1200};
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(d.eigenvalues[i].real(), poles[i], 1e-3 * -poles[i]);
 }
 
-TEST(Observer, RejectsRepeatedPoles) {
+TEST(core_Observer, RejectsRepeatedPoles) {
   EXPECT_THROW(DesignObserver(StageParams{}, {-10, -10, -12}), InvalidArgument);
 }
 
-TEST(Observer, DrivenByTheAppliedVoltageItTracksTheHysteresis) {
+TEST(core_Observer, DrivenByTheAppliedVoltageItTracksTheHysteresis) {
   // docs/model.md#observer-and-feedforward: the estimate then equals h and the feedforward error is
   // the mechanical lag only,
   // +-2.10 um on the 1 Hz triangle.

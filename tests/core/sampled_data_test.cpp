@@ -103,21 +103,21 @@ void ExpectExact(SignalPtr reference, double ts, double t_end_s) {
   EXPECT_EQ(r.trace.size(), static_cast<size_t>(std::ceil(t_end_s / ts - 1e-9)));
 }
 
-TEST(SampledData, ExactPropagationAgreesWithATightIntegration) {
+TEST(core_SampledData, ExactPropagationAgreesWithATightIntegration) {
   ExpectExact(std::make_shared<StepSignal>(80.0), 1e-4, 0.2);
 }
 
-TEST(SampledData, SlowSamplingAndAnOffGridBreakpointStayExact) {
+TEST(core_SampledData, SlowSamplingAndAnOffGridBreakpointStayExact) {
   // Ts = 1 ms is two plant time constants; the step at 2.345 ms and the horizon end fall
   // between samples.
   ExpectExact(std::make_shared<StepSignal>(80.0, 2.345e-3, 10.0), 1e-3, 0.0505);
 }
 
-TEST(SampledData, TriangleReference) {
+TEST(core_SampledData, TriangleReference) {
   ExpectExact(std::make_shared<TriangleSignal>(80.0, 10.0), 2e-4, 0.1);
 }
 
-TEST(SampledData, ReportsDivergence) {
+TEST(core_SampledData, ReportsDivergence) {
   const StageParams plant;
   SimulationOptions o;
   const auto unstable = [](double, double u_ref, double y_m) {
@@ -129,7 +129,7 @@ TEST(SampledData, ReportsDivergence) {
   EXPECT_TRUE(std::isfinite(r.indices[IndexKind::kIAE]));
 }
 
-TEST(SampledData, FromRestTheFirstHeldVoltageIsAStepFromZero) {
+TEST(core_SampledData, FromRestTheFirstHeldVoltageIsAStepFromZero) {
   // 80 V held in open loop. From rest the hysteresis takes the 0 -> 80 V step (5.40 um on the
   // thesis stage, docs/model.md) and the stage settles at d u - h; from the first command the
   // path starts at 80 V (h = 0) and the stage settles at d u.

@@ -10,14 +10,14 @@
 namespace pzt {
 namespace {
 
-TEST(StepSignal, AtTimeZeroHoldsItsValueFromTheStart) {
+TEST(core_StepSignal, AtTimeZeroHoldsItsValueFromTheStart) {
   StepSignal step(80.0);
   EXPECT_EQ(step.Value(0.0, Side::kLeft), 80.0);
   EXPECT_EQ(step.Value(0.0, Side::kRight), 80.0);
   EXPECT_EQ(step.NextBreakpoint(0.0), kNoBreakpoint);
 }
 
-TEST(StepSignal, LaterStepIsAJumpWithABreakpoint) {
+TEST(core_StepSignal, LaterStepIsAJumpWithABreakpoint) {
   StepSignal step(80.0, 0.3, 10.0);
   EXPECT_EQ(step.Value(0.2), 10.0);
   EXPECT_EQ(step.Value(0.3, Side::kLeft), 10.0);
@@ -26,7 +26,7 @@ TEST(StepSignal, LaterStepIsAJumpWithABreakpoint) {
   EXPECT_EQ(step.NextBreakpoint(0.3), kNoBreakpoint);
 }
 
-TEST(TriangleSignal, RisesToTheAmplitudeAtHalfPeriodAndReturns) {
+TEST(core_TriangleSignal, RisesToTheAmplitudeAtHalfPeriodAndReturns) {
   TriangleSignal tri(80.0, 2.0);  // period 0.5 s
   EXPECT_DOUBLE_EQ(tri.Value(0.0), 0.0);
   EXPECT_DOUBLE_EQ(tri.Value(0.125), 40.0);
@@ -43,7 +43,7 @@ TEST(TriangleSignal, RisesToTheAmplitudeAtHalfPeriodAndReturns) {
   EXPECT_DOUBLE_EQ(tri.NextBreakpoint(0.26), 0.5);
 }
 
-TEST(MultisineSignal, SlopeIsTheDerivative) {
+TEST(core_MultisineSignal, SlopeIsTheDerivative) {
   MultisineSignal ms({{10.0, 3.0, 0.2}, {4.0, 17.0, -1.0}}, 5.0);
   for (double t : {0.0, 0.013, 0.4}) {
     const double h = 1e-6;
@@ -53,7 +53,7 @@ TEST(MultisineSignal, SlopeIsTheDerivative) {
   EXPECT_NEAR(ms.Value(0.0), 5.0 + 10.0 * std::sin(0.2) + 4.0 * std::sin(-1.0), 1e-12);
 }
 
-TEST(ChirpSignal, InstantaneousFrequencySweepsLinearly) {
+TEST(core_ChirpSignal, InstantaneousFrequencySweepsLinearly) {
   ChirpSignal chirp(1.0, 1.0, 21.0, 2.0);
   // At t = 1 s the frequency is 11 Hz: the slope amplitude is 2 pi 11.
   const double t = 1.0, h = 1e-7;
@@ -64,7 +64,7 @@ TEST(ChirpSignal, InstantaneousFrequencySweepsLinearly) {
   EXPECT_NEAR(peak, 2 * M_PI * 11.0, 0.05 * 2 * M_PI * 11.0);
 }
 
-TEST(SampledSignal, InterpolatesLinearlyAndHoldsTheEnds) {
+TEST(core_SampledSignal, InterpolatesLinearlyAndHoldsTheEnds) {
   SampledSignal s({0.0, 1.0, 3.0}, {0.0, 10.0, 0.0});
   EXPECT_DOUBLE_EQ(s.Value(0.5), 5.0);
   EXPECT_DOUBLE_EQ(s.Value(2.0), 5.0);
@@ -77,7 +77,7 @@ TEST(SampledSignal, InterpolatesLinearlyAndHoldsTheEnds) {
   EXPECT_THROW(SampledSignal({0.0, 0.0}, {1.0, 2.0}), InvalidArgument);
 }
 
-TEST(SignalSpec, BuildsEveryKind) {
+TEST(core_SignalSpec, BuildsEveryKind) {
   EXPECT_DOUBLE_EQ(ParseSignalSpec("step:amplitude=40")->Value(0.0), 40.0);
   EXPECT_DOUBLE_EQ(ParseSignalSpec("triangle:amplitude=80,frequency=1")->Value(0.5), 80.0);
   EXPECT_NEAR(ParseSignalSpec("sine:amplitude=2,frequency=1,offset=3")->Value(0.25), 5.0, 1e-12);
@@ -86,7 +86,7 @@ TEST(SignalSpec, BuildsEveryKind) {
   EXPECT_EQ(ParseSignalSpec("chirp:amplitude=1,f0=1,f1=5,duration=1")->ToJson()["kind"], "chirp");
 }
 
-TEST(SignalSpec, RejectsBadSpecsWithTheValidChoices) {
+TEST(core_SignalSpec, RejectsBadSpecsWithTheValidChoices) {
   try {
     ParseSignalSpec("square:amplitude=1");
     FAIL();

@@ -19,7 +19,7 @@ std::string MessageOf(F&& f) {
   return "";
 }
 
-TEST(Validation, StageParametersNameTheValue) {
+TEST(core_Validation, StageParametersNameTheValue) {
   for (const char* name : {"m", "k", "d", "alpha"}) {
     StageParams p;
     SetStageParameter(p, name, -1.0);
@@ -36,7 +36,7 @@ TEST(Validation, StageParametersNameTheValue) {
   EXPECT_THROW(GetStageParameter(p, "mass"), InvalidArgument);
 }
 
-TEST(Validation, ControllerOptions) {
+TEST(core_Validation, ControllerOptions) {
   ControllerOptions c;
   c.u_min_V = 10;
   c.u_max_V = 0;
@@ -50,7 +50,7 @@ TEST(Validation, ControllerOptions) {
   EXPECT_THROW(ParseLoopMode("closed"), InvalidArgument);
 }
 
-TEST(Validation, SimulationAndIntegratorOptions) {
+TEST(core_Validation, SimulationAndIntegratorOptions) {
   SimulationOptions s;
   s.t_end_s = 0;
   EXPECT_NE(MessageOf([&] { s.Validate(); }).find("t_end_s"), std::string::npos);
@@ -62,12 +62,12 @@ TEST(Validation, SimulationAndIntegratorOptions) {
   EXPECT_THROW(s.Validate(), InvalidArgument);
 }
 
-TEST(Validation, LoopSpecNeedsAReference) {
+TEST(core_Validation, LoopSpecNeedsAReference) {
   LoopSpec<double> spec;
   EXPECT_THROW(PrepareLoopSpec(spec), InvalidArgument);
 }
 
-TEST(JsonIo, StageRoundTripsAndRejectsUnknownKeys) {
+TEST(core_JsonIo, StageRoundTripsAndRejectsUnknownKeys) {
   StageParams p;
   p.m_kg = 3.0;
   EXPECT_EQ(StageFromJson(StageToJson(p), "x.json").m_kg, 3.0);

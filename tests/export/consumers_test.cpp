@@ -18,6 +18,7 @@
 #include "pzt/core/errors.hpp"
 #include "pzt/core/sampled_data.hpp"
 #include "pzt/export/controller_export.hpp"
+#include "pzt/export/targets.hpp"
 #include "pzt/export/verify.hpp"
 #include "pzt/io/table.hpp"
 #include "support/scratch_dir.hpp"
@@ -27,7 +28,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-using ConsumerTest = test_support::ScratchDirTest;
+using export_ConsumerTest = test_support::ScratchDirTest;
 
 // The error sequence starts at zero (a stage at rest), where pzt's start rule and zero initial
 // states agree; it then exercises every coefficient: a ramp, a step and a sine.
@@ -81,7 +82,7 @@ std::string Octave(const fs::path& dir, const std::string& script, const std::st
   return std::system(cmd.c_str()) == 0 ? "" : "octave failed: " + Slurp((dir / log).string());
 }
 
-TEST_F(ConsumerTest, MatlabFileRunsInOctaveAndMatchesPztsDiscreteController) {
+TEST_F(export_ConsumerTest, MatlabFileRunsInOctaveAndMatchesPztsDiscreteController) {
   ASSERT_EQ(std::system("command -v octave >/dev/null 2>&1"), 0)
       << "GNU Octave is needed: apt-get install octave octave-control (scripts/quickstart.sh "
          "installs them)";
@@ -107,7 +108,7 @@ TEST_F(ConsumerTest, MatlabFileRunsInOctaveAndMatchesPztsDiscreteController) {
         DesignDiscreteController(controller, {62.61, 80.0102, 0.0301}, StageParams{}, disc);
     spec.unit = c.unit;
     spec.source = "gains.json";
-    WriteFileAtomically(Path("controller.m"), RenderExport(ExportFormat::kMatlab, spec));
+    WriteFileAtomically(Path("controller.m"), RenderExport("matlab", spec));
     const double f = ErrorFactor(spec);
     WriteColumn(Path("e.txt"), e_V, f);
     // Derivative on the error: u = C e. On the measurement with u_ref = 0: e = -y, so
@@ -144,7 +145,7 @@ std::string Python() {
   return std::system("test -x /usr/bin/python3") == 0 ? "/usr/bin/python3" : "python3";
 }
 
-TEST_F(ConsumerTest, YamlFilesKeepTheirTypesInPyYaml) {
+TEST_F(export_ConsumerTest, YamlFilesKeepTheirTypesInPyYaml) {
   ASSERT_EQ(std::system((Python() + " -c 'import yaml' >/dev/null 2>&1").c_str()), 0)
       << "PyYAML is needed: apt-get install python3-yaml (scripts/quickstart.sh installs it)";
   const std::string script =
@@ -156,13 +157,13 @@ TEST_F(ConsumerTest, YamlFilesKeepTheirTypesInPyYaml) {
     controller.u_max_V = 150;
     controller.anti_windup = AntiWindup::kBackCalculation;
     ExportSpec spec = ThesisSpec(controller, ts);
-    WriteFileAtomically(Path("c.yaml"), RenderExport(ExportFormat::kYaml, spec));
-    WriteFileAtomically(Path("c.json"), RenderExport(ExportFormat::kJson, spec));
+    WriteFileAtomically(Path("c.yaml"), RenderExport("yaml", spec));
+    WriteFileAtomically(Path("c.json"), RenderExport("json", spec));
     const std::string run = Python() + " " + script + " ";
     EXPECT_EQ(std::system((run + Path("c.yaml") + " " + Path("c.json")).c_str()), 0) << ts;
     for (RosDistro distro : {RosDistro::kHumble, RosDistro::kJazzy, RosDistro::kKilted}) {
       spec.ros_distro = distro;
-      WriteFileAtomically(Path("c.ros2.yaml"), RenderExport(ExportFormat::kRos2, spec));
+      WriteFileAtomically(Path("c.ros2.yaml"), RenderExport("ros2", spec));
       EXPECT_EQ(std::system((run + Path("c.ros2.yaml")).c_str()), 0)
           << ts << " " << RosDistroName(distro);
     }
@@ -172,7 +173,7 @@ TEST_F(ConsumerTest, YamlFilesKeepTheirTypesInPyYaml) {
 // A loop built in Octave from what the .m describes (its coefficients, limits and anti-windup
 // rule) gives, fed the measurements of pzt's verification run, the commands of that run: the
 // same closed loop. Both anti-windup rules, driven into saturation.
-TEST_F(ConsumerTest, ALoopBuiltFromTheMatlabFileReproducesTheVerification) {
+TEST_F(export_ConsumerTest, ALoopBuiltFromTheMatlabFileReproducesTheVerification) {
   ASSERT_EQ(std::system("command -v octave >/dev/null 2>&1"), 0) << "GNU Octave is needed";
   for (AntiWindup aw : {AntiWindup::kClamping, AntiWindup::kBackCalculation}) {
     ControllerOptions controller = PidOnly();
@@ -180,7 +181,7 @@ TEST_F(ConsumerTest, ALoopBuiltFromTheMatlabFileReproducesTheVerification) {
     controller.u_max_V = 100;
     controller.anti_windup = aw;
     const ExportSpec spec = ThesisSpec(controller, 1e-4);
-    WriteFileAtomically(Path("controller.m"), RenderExport(ExportFormat::kMatlab, spec));
+    WriteFileAtomically(Path("controller.m"), RenderExport("matlab", spec));
     const double f = ErrorFactor(spec);
     auto log = std::make_shared<std::ofstream>(Path("trace.txt"));
     const SampledController law = DeployedLaw("matlab", spec, false);
@@ -238,10 +239,10 @@ TEST_F(ConsumerTest, ALoopBuiltFromTheMatlabFileReproducesTheVerification) {
 // The .m's plant G beside its controller C: margin(C * G) runs in Octave, G's static gain is
 // the stage's at rest (d (1 - alpha) per volt) and the sampled loop it predicts is stable with
 // a positive phase margin, as pzt's verification of the same loop finds.
-TEST_F(ConsumerTest, TheMatlabFileDefinesThePlantSoThatMarginWorks) {
+TEST_F(export_ConsumerTest, TheMatlabFileDefinesThePlantSoThatMarginWorks) {
   ASSERT_EQ(std::system("command -v octave >/dev/null 2>&1"), 0) << "GNU Octave is needed";
   const ExportSpec spec = ThesisSpec(PidOnly(), 1e-4, 3e-4);
-  WriteFileAtomically(Path("controller.m"), RenderExport(ExportFormat::kMatlab, spec));
+  WriteFileAtomically(Path("controller.m"), RenderExport("matlab", spec));
   std::ofstream(Path("plant_margin.m"))
       << "source('controller.m');\n"
       << "[gm, pm] = margin(C * G);\n"
@@ -263,13 +264,13 @@ TEST_F(ConsumerTest, TheMatlabFileDefinesThePlantSoThatMarginWorks) {
 
 // The python export in scipy: C as a dlti gives pzt's discrete PID on an error sequence
 // (from zero, as the Octave test), G's static gain is the stage's at rest.
-TEST_F(ConsumerTest, PythonFileGivesScipyDltiOfTheControllerAndThePlant) {
+TEST_F(export_ConsumerTest, PythonFileGivesScipyDltiOfTheControllerAndThePlant) {
   ASSERT_EQ(std::system((Python() + " -c 'import scipy.signal' >/dev/null 2>&1").c_str()), 0)
       << "scipy is needed: apt-get install python3-scipy (scripts/quickstart.sh installs it)";
   const int n = 300;
   const std::vector<double> e_V = ErrorSequence_V(n);
   const ExportSpec spec = ThesisSpec(PidOnly(), 1e-4, 3e-4);
-  WriteFileAtomically(Path("controller.py"), RenderExport(ExportFormat::kPython, spec));
+  WriteFileAtomically(Path("controller.py"), RenderExport("python", spec));
   const double f = ErrorFactor(spec);
   WriteColumn(Path("e.txt"), e_V, f);
   std::ofstream(Path("run.py")) << "import runpy, numpy as np\nfrom scipy import signal\n"

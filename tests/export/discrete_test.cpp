@@ -40,7 +40,7 @@ double IntegralOfRamp(DiscreteMethod m, int steps) {
   return integral;
 }
 
-TEST(DiscretePid, IntegralMethodsOnARamp) {
+TEST(export_DiscretePid, IntegralMethodsOnARamp) {
   const int n = 100;
   const double exact = 2.0 * std::pow(n * 1e-3, 2) / 2;
   EXPECT_NEAR(IntegralOfRamp(DiscreteMethod::kTrapezoidal, n), exact, 1e-15);
@@ -50,7 +50,7 @@ TEST(DiscretePid, IntegralMethodsOnARamp) {
               1e-15);
 }
 
-TEST(DiscretePid, FilteredDerivativeOfAUnitStepHasAreaKd) {
+TEST(export_DiscretePid, FilteredDerivativeOfAUnitStepHasAreaKd) {
   // The impulse response of Kd s / (Tf s + 1) to a unit step of e has area Kd, for every method.
   for (DiscreteMethod m : {DiscreteMethod::kForwardEuler, DiscreteMethod::kBackwardEuler,
                            DiscreteMethod::kTrapezoidal}) {
@@ -69,7 +69,7 @@ TEST(DiscretePid, FilteredDerivativeOfAUnitStepHasAreaKd) {
   }
 }
 
-TEST(DiscretePid, RejectsUnstableOrMissingFilters) {
+TEST(export_DiscretePid, RejectsUnstableOrMissingFilters) {
   DiscretizationOptions o =
       Methods(DiscreteMethod::kTrapezoidal, DiscreteMethod::kForwardEuler, 1e-3, 1e-4);
   EXPECT_THROW(o.Validate(), InvalidArgument);  // forward Euler needs Tf >= Ts / 2
@@ -82,7 +82,7 @@ TEST(DiscretePid, RejectsUnstableOrMissingFilters) {
   EXPECT_EQ(ParseDiscreteMethod("tustin"), DiscreteMethod::kTrapezoidal);
 }
 
-TEST(DiscreteObserver, ZeroOrderHoldMatchesAFineIntegration) {
+TEST(export_DiscreteObserver, ZeroOrderHoldMatchesAFineIntegration) {
   const StageParams p;
   const Eigen::Vector3d L = DesignObserver(p, {-10, -11, -12}).L;
   const double ts = 1e-4, u = 35.0, y = 2e-5;
@@ -116,7 +116,7 @@ VerifyResult Verify(const PidGains& g, double ts, double allowed = 0.10,
                               StageParams{}, v);
 }
 
-TEST(DiscreteController, ConvergesToTheContinuousLoopAsTsShrinks) {
+TEST(export_DiscreteController, ConvergesToTheContinuousLoopAsTsShrinks) {
   const PidGains g{62.61, 80.0102, 0.0};
   double previous = 1e9;
   for (double ts : {1e-4, 1e-5, 1e-6}) {
@@ -130,7 +130,7 @@ TEST(DiscreteController, ConvergesToTheContinuousLoopAsTsShrinks) {
   EXPECT_LT(previous, 0.005);
 }
 
-TEST(DiscreteController, BackCalculationConvergesToTheContinuousLoopAsTsShrinks) {
+TEST(export_DiscreteController, BackCalculationConvergesToTheContinuousLoopAsTsShrinks) {
   // Driven into the limits, the discrete back-calculation tends to the continuous one; the
   // conditional integration it once fell back to stays a different loop at any Ts.
   ControllerOptions c;
@@ -158,7 +158,7 @@ TEST(DiscreteController, BackCalculationConvergesToTheContinuousLoopAsTsShrinks)
   EXPECT_TRUE(continuous_back.not_carried.empty());
 }
 
-TEST(DiscreteController, VerifyWarnsAndSuggestsASampleTime) {
+TEST(export_DiscreteController, VerifyWarnsAndSuggestsASampleTime) {
   // The thesis gains lean on an ideal derivative: at 10 kHz the discrete loop loses > 10 %.
   const VerifyResult r = Verify({62.61, 80.0102, 0.0301}, 1e-4);
   EXPECT_TRUE(r.stable);
@@ -172,7 +172,7 @@ TEST(DiscreteController, VerifyWarnsAndSuggestsASampleTime) {
   EXPECT_TRUE(s.warnings.empty());
 }
 
-TEST(DiscreteController, VerifyFlagsAnUnstableSampleTime) {
+TEST(export_DiscreteController, VerifyFlagsAnUnstableSampleTime) {
   const VerifyResult r = Verify({62.61, 80.0102, 0.0}, 2e-3);
   EXPECT_FALSE(r.stable);
   ASSERT_EQ(r.warnings.size(), 1u);

@@ -23,6 +23,7 @@
 #include "pzt/core/sampled_data.hpp"
 #include "pzt/core/stage.hpp"
 #include "pzt/export/controller_export.hpp"
+#include "pzt/export/targets.hpp"
 #include "pzt/io/table.hpp"
 #include "support/scratch_dir.hpp"
 
@@ -40,7 +41,7 @@ std::string Slurp(const std::string& path) {
   return b.str();
 }
 
-class HalTest : public test_support::ScratchDirTest {
+class export_HalTest : public test_support::ScratchDirTest {
  protected:
   void SetUp() override {
     ScratchDirTest::SetUp();
@@ -240,7 +241,7 @@ void ExpectSameRun(const LoopRun& hal, const LoopRun& pzt, int n, const std::str
   EXPECT_GT(x_scale, 0) << what;
 }
 
-TEST_F(HalTest, PidSoBesideAnExistingPidLoadRunsTheVerifiedLoop) {
+TEST_F(export_HalTest, PidSoBesideAnExistingPidLoadRunsTheVerifiedLoop) {
   const double ts = 1e-4;
   const int n = 400;
   for (const LengthUnit unit : {LengthUnit::kMillimetre, LengthUnit::kMicrometre}) {
@@ -254,10 +255,10 @@ TEST_F(HalTest, PidSoBesideAnExistingPidLoadRunsTheVerifiedLoop) {
         DesignDiscreteController(controller, {62.61, 80.0102, 0.0301}, StageParams{}, disc);
     spec.unit = unit;
     spec.source = "gains.json";
-    const std::string ini = RenderExport(ExportFormat::kLinuxCnc, spec);
+    const std::string ini = RenderExport("linuxcnc", spec);
     Write("pzt.ini", ini);
     ASSERT_NE(ini.find("names=pid.0,...,pid.N-1,pzt-pid"), std::string::npos);
-    Write("pzt_controller.h", RenderExport(ExportFormat::kCHeader, spec));
+    Write("pzt_controller.h", RenderExport("c-header", spec));
     const std::string plant_module = Module("pzt_plant"), plant = Hal(plant_module);
     if (installed_.empty())
       Install(plant_module,
@@ -283,7 +284,7 @@ TEST_F(HalTest, PidSoBesideAnExistingPidLoadRunsTheVerifiedLoop) {
   }
 }
 
-TEST_F(HalTest, TheHybridComponentRunsTheVerifiedLaw) {
+TEST_F(export_HalTest, TheHybridComponentRunsTheVerifiedLaw) {
   // The whole hybrid law (observer, feedforward, PID, limits, anti-windup) as the exported
   // component, built by halcompile and run by halrun, against --verify's run of the same law.
   const double ts = 1e-4;
@@ -298,12 +299,12 @@ TEST_F(HalTest, TheHybridComponentRunsTheVerifiedLaw) {
   spec.design = DesignDiscreteController(controller, {62.61, 80.0102, 0.0301}, StageParams{}, disc);
   spec.unit = LengthUnit::kMicrometre;
   spec.source = "gains.json";
-  Write("pzt_controller.h", RenderExport(ExportFormat::kCHeader, spec));
+  Write("pzt_controller.h", RenderExport("c-header", spec));
   const std::string plant_module = Module("pzt_plant"), plant = Hal(plant_module);
   Install(plant_module, PlantComponent(plant_module, StageParams{}, ts, Path("pzt_controller.h")));
   // The exported component, renamed for this test process (a user's pzt_hybrid stays).
   const std::string hybrid_module = Module("pzt_hybrid"), hybrid = Hal(hybrid_module);
-  Install(hybrid_module, std::regex_replace(RenderExport(ExportFormat::kLinuxCncHybrid, spec),
+  Install(hybrid_module, std::regex_replace(RenderExport("linuxcnc-hybrid", spec),
                                             std::regex("component pzt_hybrid "),
                                             "component " + hybrid_module + " "));
   const LoopRun pzt = VerifiedRun("linuxcnc-hybrid", spec, n);

@@ -108,14 +108,14 @@ ExportSpec Spec(LoopMode mode, double u_min, double u_max) {
   return s;
 }
 
-TEST(Ros2Schema, EveryFieldExistsEveryDoubleIsAFloatRequiredFieldsPresent) {
+TEST(export_Ros2Schema, EveryFieldExistsEveryDoubleIsAFloatRequiredFieldsPresent) {
   const double inf = std::numeric_limits<double>::infinity();
   for (RosDistro distro : {RosDistro::kHumble, RosDistro::kJazzy, RosDistro::kKilted}) {
     for (const auto& [lo, hi] : {std::pair{-30.0, 150.0}, std::pair{-inf, inf}}) {
       ExportSpec spec = Spec(LoopMode::kHybrid, lo, hi);
       spec.ros_distro = distro;
       const std::string name = RosDistroName(distro) + (std::isinf(lo) ? " unlimited" : "");
-      const YAML::Node doc = YAML::Load(RenderExport(ExportFormat::kRos2, spec));
+      const YAML::Node doc = YAML::Load(RenderExport("ros2", spec));
       const DistroSchema schema = SchemaOf(distro);
       // controller_manager: update_rate is an integer [Hz]; the controller's type.
       const YAML::Node cm = doc["controller_manager"]["ros__parameters"];
@@ -193,7 +193,7 @@ std::vector<std::string> ConfigureProblems(RosDistro distro, const YAML::Node& g
   return problems;
 }
 
-TEST(Ros2Schema, TheGainsPassControlToolboxsValidationForAnyLimitsAndReferenceRange) {
+TEST(export_Ros2Schema, TheGainsPassControlToolboxsValidationForAnyLimitsAndReferenceRange) {
   // u_min above the reference's lowest voltage, or u_max below its highest, once put the
   // integral's room on one side of 0 (i_clamp_min > 0 or i_clamp_max < 0).
   struct Case {
@@ -212,7 +212,7 @@ TEST(Ros2Schema, TheGainsPassControlToolboxsValidationForAnyLimitsAndReferenceRa
       spec.ros_distro = distro;
       const std::string name = RosDistroName(distro) + " " + LoopModeName(c.mode) + " " +
                                std::to_string(c.u_min) + ":" + std::to_string(c.u_max);
-      const YAML::Node doc = YAML::Load(RenderExport(ExportFormat::kRos2, spec));
+      const YAML::Node doc = YAML::Load(RenderExport("ros2", spec));
       const YAML::Node g = doc["pid_controller"]["ros__parameters"]["gains"]["stage_x"];
       for (const std::string& problem : ConfigureProblems(distro, g))
         ADD_FAILURE() << name << ": " << problem;
@@ -245,9 +245,9 @@ void ExpectSameTypes(const YAML::Node& y, const nlohmann::json& j, const std::st
   }
 }
 
-TEST(YamlExport, TypesAreStableUnderAStrictTypedRead) {
+TEST(export_YamlExport, TypesAreStableUnderAStrictTypedRead) {
   const ExportSpec spec = Spec(LoopMode::kHybrid, -30, 150);
-  const YAML::Node y = YAML::Load(RenderExport(ExportFormat::kYaml, spec));
+  const YAML::Node y = YAML::Load(RenderExport("yaml", spec));
   ExpectSameTypes(y, ExportDocument(spec), "");
   EXPECT_EQ(y["limits"]["u_max_V"].Scalar(), "150.0");
 }

@@ -37,7 +37,7 @@ ExportSpec Spec(LoopMode mode, double u_min, double u_max, AntiWindup aw = AntiW
   return s;
 }
 
-TEST(Ros2Law, JazzyIntegratesAfterTheOutputAndAddsTheFeedforwardAfterTheClamp) {
+TEST(export_Ros2Law, JazzyIntegratesAfterTheOutputAndAddsTheFeedforwardAfterTheClamp) {
   ExportSpec s = Spec(LoopMode::kHybrid, -1e3, 1e3, AntiWindup::kNone);
   const Ros2Parameters p = Ros2ParametersFor(s);
   EXPECT_DOUBLE_EQ(p.p, 62.61 / (kD * 1e6));
@@ -53,7 +53,7 @@ TEST(Ros2Law, JazzyIntegratesAfterTheOutputAndAddsTheFeedforwardAfterTheClamp) {
               p.feedforward_gain * r0 + p.p * e1 + p.i * kTs * e0 + p.d * (e1 - e0) / kTs, 1e-9);
 }
 
-TEST(Ros2Law, HumbleIntegratesFirstAndClampsOnlyTheIntegral) {
+TEST(export_Ros2Law, HumbleIntegratesFirstAndClampsOnlyTheIntegral) {
   ExportSpec s = Spec(LoopMode::kPid, -30, 150, AntiWindup::kNone);
   s.ros_distro = RosDistro::kHumble;
   const Ros2Parameters p = Ros2ParametersFor(s);
@@ -88,7 +88,7 @@ struct HumblePidReference {
   }
 };
 
-TEST(Ros2Law, HumbleWithAntiWindupMatchesTheIndependentLawInClosedLoop) {
+TEST(export_Ros2Law, HumbleWithAntiWindupMatchesTheIndependentLawInClosedLoop) {
   // The integral must act (it was clamped to 0 by a dangling reference): the closed loop under
   // pzt's humble law and under the test's own transcription give the same run, and the
   // integral removes the steady-state error a P+D loop leaves.
@@ -132,7 +132,7 @@ TEST(Ros2Law, HumbleWithAntiWindupMatchesTheIndependentLawInClosedLoop) {
               theirs.indices[IndexKind::kIAE], 1e-12);
 }
 
-TEST(Ros2Law, ClampsKeepTheTotalInsideTheLimitsOverTheReferenceRange) {
+TEST(export_Ros2Law, ClampsKeepTheTotalInsideTheLimitsOverTheReferenceRange) {
   for (RosDistro distro : {RosDistro::kJazzy, RosDistro::kKilted}) {
     ExportSpec s = Spec(LoopMode::kHybrid, -30, 150);
     s.ros_distro = distro;
@@ -152,7 +152,7 @@ TEST(Ros2Law, ClampsKeepTheTotalInsideTheLimitsOverTheReferenceRange) {
   EXPECT_THROW(Ros2ParametersFor(s), InvalidArgument);
 }
 
-TEST(LinuxCncLaw, FollowsPidCAndHoldsAsymmetricLimitsExactly) {
+TEST(export_LinuxCncLaw, FollowsPidCAndHoldsAsymmetricLimitsExactly) {
   ExportSpec s = Spec(LoopMode::kHybrid, -30, 150);
   s.unit = LengthUnit::kMillimetre;
   const LinuxCncParameters p = LinuxCncParametersFor(s);
@@ -191,7 +191,7 @@ TEST(LinuxCncLaw, FollowsPidCAndHoldsAsymmetricLimitsExactly) {
   EXPECT_THROW(LinuxCncParametersFor(one_sided), InvalidArgument);
 }
 
-TEST(VerifyExport, EveryTargetsAppliedVoltageStaysInsideTheLimits) {
+TEST(export_VerifyExport, EveryTargetsAppliedVoltageStaysInsideTheLimits) {
   for (const char* target : {"pzt", "ros2", "linuxcnc"}) {
     ExportSpec s = Spec(LoopMode::kHybrid, -30, 150);
     VerifyOptions v;
@@ -206,7 +206,7 @@ TEST(VerifyExport, EveryTargetsAppliedVoltageStaysInsideTheLimits) {
   }
 }
 
-TEST(VerifyExport, CommandsAtALimitUpToRoundingAreInside) {
+TEST(export_VerifyExport, CommandsAtALimitUpToRoundingAreInside) {
   EXPECT_FALSE(BeyondLimits(80.00000000000001 + 40, -30, 120));
   EXPECT_FALSE(BeyondLimits(-30 - 1e-14, -30, 120));
   EXPECT_TRUE(BeyondLimits(120.001, -30, 120));
@@ -224,7 +224,7 @@ TEST(VerifyExport, CommandsAtALimitUpToRoundingAreInside) {
     EXPECT_EQ(w.find("outside the limits"), std::string::npos) << w;
 }
 
-TEST(VerifyExport, SeparatesTheStartAtRestFromTheSampling) {
+TEST(export_VerifyExport, SeparatesTheStartAtRestFromTheSampling) {
   // The design starts h = 0 at its first command; the stage at rest at 0 V sees the 0 -> 80 V
   // step's hysteresis first. The sampling part is the like-for-like comparison.
   ExportSpec s = Spec(LoopMode::kHybrid, -30, 150);
@@ -240,7 +240,7 @@ TEST(VerifyExport, SeparatesTheStartAtRestFromTheSampling) {
   EXPECT_DOUBLE_EQ(rest.continuous[IndexKind::kIAE], first.continuous[IndexKind::kIAE]);
 }
 
-TEST(VerifyExport, RefusesHorizonsTheSampleTimeCannotHold) {
+TEST(export_VerifyExport, RefusesHorizonsTheSampleTimeCannotHold) {
   ExportSpec s = Spec(LoopMode::kHybrid, -30, 150);
   VerifyOptions v;
   v.t_end_s = kTs / 2;
@@ -249,7 +249,7 @@ TEST(VerifyExport, RefusesHorizonsTheSampleTimeCannotHold) {
   EXPECT_THROW(VerifyExport(s, StageParams{}, v), InvalidArgument);
 }
 
-TEST(Ringing, MeasuresAnAlternatingVoltage) {
+TEST(export_Ringing, MeasuresAnAlternatingVoltage) {
   std::vector<double> t, u;
   for (int k = 0; k < 101; ++k) {
     t.push_back(k * 1e-3);

@@ -33,7 +33,7 @@ StageLog BenchmarkMultisine() {
   return log;
 }
 
-TEST(BoucWenModelTest, RecoversTheTruthFromTheDefaultStart) {
+TEST(identify_BoucWenModelTest, RecoversTheTruthFromTheDefaultStart) {
   StageLog log = BenchmarkMultisine();  // its force, from rest: a transient, then a period
   const OscillatorParams truth;
   const BandLimitedInput input(0.0, 1 / 750.0, log.u_V);
@@ -64,7 +64,7 @@ TEST(BoucWenModelTest, RecoversTheTruthFromTheDefaultStart) {
 
 // The cost's Jacobian (Jets over the parameters and, from rest, the initial states; offset,
 // drift and delay in closed form) against central differences of its residuals.
-TEST(BoucWenModelTest, CostJacobianMatchesCentralDifferences) {
+TEST(identify_BoucWenModelTest, CostJacobianMatchesCentralDifferences) {
   StageLog log = BenchmarkMultisine();
   log.t_s.resize(1500);
   log.u_V.resize(1500);
@@ -130,7 +130,7 @@ TEST(BoucWenModelTest, CostJacobianMatchesCentralDifferences) {
   }
 }
 
-TEST(BoucWenModelTest, PeriodicValidationOfTheTestSetWithTheTrueParameters) {
+TEST(identify_BoucWenModelTest, PeriodicValidationOfTheTestSetWithTheTrueParameters) {
   const StageLog log = BenchmarkMultisine();
   const OscillatorParams truth;
   const std::vector<double> values = {

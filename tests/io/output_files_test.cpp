@@ -43,9 +43,9 @@ int Entries(const fs::path& dir) {
   return n;
 }
 
-using OutputFiles = test_support::ScratchDirTest;
+using io_OutputFiles = test_support::ScratchDirTest;
 
-TEST_F(OutputFiles, ASymlinkKeepsPointingAtTheReplacedFileWhichKeepsItsMode) {
+TEST_F(io_OutputFiles, ASymlinkKeepsPointingAtTheReplacedFileWhichKeepsItsMode) {
   Write("target.txt", "old");
   ASSERT_EQ(::chmod(Path("target.txt").c_str(), 0640), 0);
   fs::create_symlink("target.txt", Path("link.txt"));
@@ -58,7 +58,7 @@ TEST_F(OutputFiles, ASymlinkKeepsPointingAtTheReplacedFileWhichKeepsItsMode) {
   EXPECT_EQ(Entries(dir_), 2) << "a temporary was left";
 }
 
-TEST_F(OutputFiles, AFifoIsWrittenThroughAndADirectoryRefused) {
+TEST_F(io_OutputFiles, AFifoIsWrittenThroughAndADirectoryRefused) {
   ASSERT_EQ(::mkfifo(Path("fifo").c_str(), 0600), 0);
   EXPECT_THROW(WriteFileAtomically(Path("fifo"), "x"), InputError);  // no reader: refused
   std::string received;
@@ -82,7 +82,7 @@ TEST_F(OutputFiles, AFifoIsWrittenThroughAndADirectoryRefused) {
   EXPECT_TRUE(fs::is_directory(Path("d")));
 }
 
-TEST_F(OutputFiles, PlantedTemporariesAreNotFollowedAndStaleOnesAreRemoved) {
+TEST_F(io_OutputFiles, PlantedTemporariesAreNotFollowedAndStaleOnesAreRemoved) {
   Write("victim.txt", "precious");
   // Where a writer of the old naming (.NAME.tmp.PID) would have written.
   fs::create_symlink(Path("victim.txt"), Path(".out.csv.tmp." + std::to_string(::getpid())));
@@ -99,7 +99,7 @@ TEST_F(OutputFiles, PlantedTemporariesAreNotFollowedAndStaleOnesAreRemoved) {
   EXPECT_TRUE(fs::is_symlink(Path(".out.csv.tmp." + std::to_string(::getpid()))));
 }
 
-TEST_F(OutputFiles, AllOrNothingAndNoNameTwice) {
+TEST_F(io_OutputFiles, AllOrNothingAndNoNameTwice) {
   EXPECT_THROW(WriteFilesAtomically({{Path("a"), "1"}, {Path("no/such/dir/b"), "2"}}), InputError);
   EXPECT_EQ(Entries(dir_), 0);
   EXPECT_THROW(WriteFilesAtomically({{Path("a"), "1"}, {Path("./a"), "2"}}), InputError);
@@ -108,7 +108,7 @@ TEST_F(OutputFiles, AllOrNothingAndNoNameTwice) {
 
 // pzt ... --out /dev/stdout > trace.csv: the file the shell opened is written through its
 // descriptor, not replaced by a rename (which would leave the shell writing to a deleted file).
-TEST_F(OutputFiles, AFileNamedThroughDevFdIsWrittenThrough) {
+TEST_F(io_OutputFiles, AFileNamedThroughDevFdIsWrittenThrough) {
   const std::string path = Path("redirected.csv");
   const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   ASSERT_GE(fd, 0);

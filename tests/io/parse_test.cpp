@@ -17,7 +17,7 @@ namespace {
 
 using namespace std::string_literals;
 
-TEST(core_Parse, ANumberIsTheWholeTextOrAnError) {
+TEST(io_Parse, ANumberIsTheWholeTextOrAnError) {
   double v = -1.0;
   EXPECT_EQ(ParseDouble("0.333", &v), "");
   EXPECT_EQ(v, 0.333);
@@ -38,7 +38,7 @@ TEST(core_Parse, ANumberIsTheWholeTextOrAnError) {
   EXPECT_NE(ParseDouble("1e400", &v).find("beyond the range of a double"), std::string::npos);
 }
 
-TEST(core_Parse, TinySubnormalNumbersAreNumbers) {
+TEST(io_Parse, TinySubnormalNumbersAreNumbers) {
   double v = 0.0;
   EXPECT_EQ(ParseDouble("1e-320", &v), "");
   EXPECT_GT(v, 0.0);
@@ -47,7 +47,7 @@ TEST(core_Parse, TinySubnormalNumbersAreNumbers) {
   EXPECT_LT(v, 0.0);
 }
 
-TEST(core_Parse, IntegersAreDigitsInRange) {
+TEST(io_Parse, IntegersAreDigitsInRange) {
   long long v = 0;
   EXPECT_EQ(ParseInteger("-42", &v), "");
   EXPECT_EQ(v, -42);
@@ -70,7 +70,7 @@ TEST(core_Parse, IntegersAreDigitsInRange) {
   }
 }
 
-TEST(core_Parse, PrintableEscapesWhatATerminalWouldInterpret) {
+TEST(io_Parse, PrintableEscapesWhatATerminalWouldInterpret) {
   EXPECT_EQ(Printable("t_s,u_V"), "t_s,u_V");
   EXPECT_EQ(Printable("a\0b"s), "a\\x00b");
   EXPECT_EQ(Printable("\x1b[31mred"), "\\x1B[31mred");
@@ -83,7 +83,7 @@ TEST(core_Parse, PrintableEscapesWhatATerminalWouldInterpret) {
   EXPECT_NE(NotTextProblem("t\0_\0s\0"s).find("NUL"), std::string::npos);
 }
 
-class ReaderMessages : public test_support::ScratchDirTest {
+class io_ReaderMessages : public test_support::ScratchDirTest {
  protected:
   template <typename F>
   std::string ErrorOf(F read) {
@@ -96,7 +96,7 @@ class ReaderMessages : public test_support::ScratchDirTest {
   }
 };
 
-TEST_F(ReaderMessages, TableReadsBomAndSubnormalsAndRefusesUtf16) {
+TEST_F(io_ReaderMessages, TableReadsBomAndSubnormalsAndRefusesUtf16) {
   const Table t = ReadTable(Write("bom.csv", "\xEF\xBB\xBFt_s,u_V\n0,1e-320\n1,2\n"));
   EXPECT_EQ(t.header[0], "t_s");
   EXPECT_EQ(FindColumn(t, "t_s"), 0);
@@ -110,7 +110,7 @@ TEST_F(ReaderMessages, TableReadsBomAndSubnormalsAndRefusesUtf16) {
   EXPECT_NE(msg.find("iconv"), std::string::npos) << msg;
 }
 
-TEST_F(ReaderMessages, TableEscapesControlCharactersAndNamesTheCell) {
+TEST_F(io_ReaderMessages, TableEscapesControlCharactersAndNamesTheCell) {
   const std::string msg =
       ErrorOf([&] { ReadTable(Write("esc.csv", "t,u\n0,1\n1,\x1b]0;pwned\x07\n")); });
   EXPECT_EQ(msg.find('\x1b'), std::string::npos) << msg;
@@ -122,7 +122,7 @@ TEST_F(ReaderMessages, TableEscapesControlCharactersAndNamesTheCell) {
   EXPECT_NE(big.find("beyond the range"), std::string::npos) << big;
 }
 
-TEST_F(ReaderMessages, JsonOverflowNamesTheFileLineAndKey) {
+TEST_F(io_ReaderMessages, JsonOverflowNamesTheFileLineAndKey) {
   const std::string gains =
       Write("gains.json", "{\n  \"Kp\": 1.0,\n  \"Ki\": 1e400,\n  \"Kd\": 0\n}\n");
   std::string msg = ErrorOf([&] { ReadJsonFile(gains); });

@@ -11,7 +11,7 @@
 namespace pzt {
 namespace {
 
-class TableTest : public test_support::ScratchDirTest {
+class io_TableTest : public test_support::ScratchDirTest {
  protected:
   std::string ErrorOf(const std::string& path) {
     try {
@@ -23,7 +23,7 @@ class TableTest : public test_support::ScratchDirTest {
   }
 };
 
-TEST_F(TableTest, ReadsHeaderedCsvAndHeaderlessWhitespace) {
+TEST_F(io_TableTest, ReadsHeaderedCsvAndHeaderlessWhitespace) {
   const Table a = ReadTable(Write("a.csv", "# comment\nt_s,voltage_V\n0,1\n0.1,2.5\n"));
   ASSERT_EQ(a.rows(), 2u);
   EXPECT_EQ(a.header[1], "voltage_V");
@@ -38,7 +38,7 @@ TEST_F(TableTest, ReadsHeaderedCsvAndHeaderlessWhitespace) {
   EXPECT_EQ(c.columns[1][1], 4.0);
 }
 
-TEST_F(TableTest, ReadsTheDelimitersCommentsQuotesAndDecimalCommasOfLabFiles) {
+TEST_F(io_TableTest, ReadsTheDelimitersCommentsQuotesAndDecimalCommasOfLabFiles) {
   // Names with spaces: the tab separates them; the values' decimal commas follow.
   const Table tab = ReadTable(Write("tab.txt", "% DAQ export\nTime (ms)\tPos (um)\n0,5\t1,25\n"));
   ASSERT_EQ(tab.header.size(), 2u);
@@ -56,7 +56,7 @@ TEST_F(TableTest, ReadsTheDelimitersCommentsQuotesAndDecimalCommasOfLabFiles) {
   EXPECT_EQ(ReadTable(Write("comma.csv", "1,5\n2,6\n")).columns.size(), 2u);
 }
 
-TEST(Table, SplitColumnNameReadsUnitsInBracketsSuffixesAndMicroSigns) {
+TEST(io_Table, SplitColumnNameReadsUnitsInBracketsSuffixesAndMicroSigns) {
   const auto is_unit = [](const std::string& u) { return u == "ms" || u == "um" || u == "v"; };
   const ColumnName paren = SplitColumnName("Time (ms)", is_unit);
   EXPECT_EQ(paren.base, "time");
@@ -71,7 +71,7 @@ TEST(Table, SplitColumnNameReadsUnitsInBracketsSuffixesAndMicroSigns) {
   EXPECT_EQ(plain.unit, "");
 }
 
-TEST_F(TableTest, ErrorsNameFileLineAndColumn) {
+TEST_F(io_TableTest, ErrorsNameFileLineAndColumn) {
   std::string msg = ErrorOf(Write("bad.csv", "t,u\n0,1\n0.1,abc\n"));
   EXPECT_NE(msg.find("bad.csv:3"), std::string::npos) << msg;
   EXPECT_NE(msg.find("column 2 (u)"), std::string::npos) << msg;
@@ -87,7 +87,7 @@ TEST_F(TableTest, ErrorsNameFileLineAndColumn) {
   EXPECT_THROW(FindColumn(t, "3"), InputError);
 }
 
-TEST_F(TableTest, AtomicWriteLeavesNoTemporaryFiles) {
+TEST_F(io_TableTest, AtomicWriteLeavesNoTemporaryFiles) {
   const std::string path = Path("out.csv");
   std::vector<double> a{1, 2}, b{3, 4};
   WriteCsvAtomically(path, {"a", "b"}, {&a, &b});

@@ -73,7 +73,7 @@ std::vector<double> Simulate(const OscillatorParams& p, const BandLimitedInput& 
   return y;
 }
 
-TEST(BandLimitedInputTest, RecoversASineAtAFifthOfTheRateBetweenSamples) {
+TEST(models_BandLimitedInputTest, RecoversASineAtAFifthOfTheRateBetweenSamples) {
   std::vector<double> u(2000);
   const double f = 0.2 * kRate_Hz;
   for (size_t i = 0; i < u.size(); ++i) u[i] = std::sin(2 * kPi * f * i / kRate_Hz + 0.3);
@@ -84,7 +84,7 @@ TEST(BandLimitedInputTest, RecoversASineAtAFifthOfTheRateBetweenSamples) {
   EXPECT_LT(max_error, 1e-5);  // linear interpolation: 0.19
 }
 
-TEST(BandLimitedInputTest, PeriodicExtensionRepeatsTheLog) {
+TEST(models_BandLimitedInputTest, PeriodicExtensionRepeatsTheLog) {
   std::vector<double> u(64);
   for (size_t i = 0; i < u.size(); ++i) u[i] = std::cos(2 * kPi * 3 * i / 64.0);
   const BandLimitedInput input(1.0, 0.5, u, BandLimitedInput::Extension::kPeriodic);
@@ -92,7 +92,7 @@ TEST(BandLimitedInputTest, PeriodicExtensionRepeatsTheLog) {
   EXPECT_NEAR(input.Value(1.0 + 0.25), std::cos(2 * kPi * 3 * 0.5 / 64.0), 1e-6);
 }
 
-TEST(BoucWenOscillatorTest, MatchesAFineTimeDomainSolution) {
+TEST(models_BoucWenOscillatorTest, MatchesAFineTimeDomainSolution) {
   const OscillatorParams truth;  // the benchmark's parameters: strongly hysteretic at 40 N
   const size_t samples = 1500;   // 2 s
   std::vector<double> u(samples);
@@ -110,7 +110,7 @@ TEST(BoucWenOscillatorTest, MatchesAFineTimeDomainSolution) {
   EXPECT_GT(Rms(Simulate(linear, input, samples), reference), 1e-4);
 }
 
-TEST(BoucWenOscillatorTest, FixedStepsEndingAtReversalsConvergeAtFourthOrder) {
+TEST(models_BoucWenOscillatorTest, FixedStepsEndingAtReversalsConvergeAtFourthOrder) {
   const size_t samples = 1500;
   std::vector<double> u(samples);
   for (size_t i = 0; i < samples; ++i) u[i] = TestForce_N(i / kRate_Hz);
@@ -130,7 +130,7 @@ TEST(BoucWenOscillatorTest, FixedStepsEndingAtReversalsConvergeAtFourthOrder) {
   EXPECT_LT(e4, 5e-9);
 }
 
-TEST(BoucWenOscillatorTest, JetDerivativesMatchCentralDifferences) {
+TEST(models_BoucWenOscillatorTest, JetDerivativesMatchCentralDifferences) {
   using Jet = ceres::Jet<double, 6>;
   std::vector<double> u(300);
   for (size_t i = 0; i < u.size(); ++i) u[i] = TestForce_N(i / kRate_Hz + 0.2);
@@ -163,7 +163,7 @@ TEST(BoucWenOscillatorTest, JetDerivativesMatchCentralDifferences) {
   EXPECT_NEAR(y_end.a, Simulate(p, input, u.size(), options).back(), 1e-12);
 }
 
-TEST(DecimationFilterTest, EquivalentMatchesTheChainBelowFourTenthsOfTheRate) {
+TEST(models_DecimationFilterTest, EquivalentMatchesTheChainBelowFourTenthsOfTheRate) {
   const ZeroPhaseFir fir = OutputFilterByName("benchmark-decimation");
   EXPECT_NEAR(fir.Response(0.0), 1.0, 1e-12);
   for (double f_Hz : {35.0, 150.0, 250.0, 300.0})
@@ -186,7 +186,7 @@ BenchmarkLog ReadBenchmark(const std::string& name) {
 
 // Reference figures (the true parameters through an RK4 simulator, with the
 // benchmark's decimation filter): multisine ~1.2e-7 m, sine sweep ~2.35e-6 m.
-TEST(BoucWenBenchmarkTest, TrueParametersPredictTheMultisineTestSet) {
+TEST(models_BoucWenBenchmarkTest, TrueParametersPredictTheMultisineTestSet) {
   const BenchmarkLog log = ReadBenchmark("test_multisine.csv");
   const BandLimitedInput input(0.0, 1 / kRate_Hz, log.u, BandLimitedInput::Extension::kPeriodic);
   const OscillatorParams truth;
@@ -206,7 +206,7 @@ TEST(BoucWenBenchmarkTest, TrueParametersPredictTheMultisineTestSet) {
   EXPECT_GT(Rms(Simulate(truth, input, log.u.size()), log.y), 1e-5);
 }
 
-TEST(BoucWenBenchmarkTest, TrueParametersPredictTheSineSweepTestSet) {
+TEST(models_BoucWenBenchmarkTest, TrueParametersPredictTheSineSweepTestSet) {
   const BenchmarkLog log = ReadBenchmark("test_sinesweep.csv");
   const BandLimitedInput input(0.0, 1 / kRate_Hz, log.u);
   std::vector<double> filtered;

@@ -13,40 +13,40 @@ namespace {
 
 using testing::RelativelyNear;
 
-TEST(Thesis, OpenLoopTriangleErrorRangeWithinOnePercent) {
+TEST(thesis_Thesis, OpenLoopTriangleErrorRangeWithinOnePercent) {
   const auto r = RunThesisTriangle(LoopMode::kOpenLoop, {});
   EXPECT_TRUE(RelativelyNear(r.errors.error_min_um, -7.4332, 0.01));
   EXPECT_TRUE(RelativelyNear(r.errors.error_max_um, 7.5000, 0.01));
   EXPECT_TRUE(RelativelyNear(r.errors.max_error_pct, 10.402, 0.01));
 }
 
-TEST(Thesis, FeedforwardTriangleErrorRangeWithinOnePercent) {
+TEST(thesis_Thesis, FeedforwardTriangleErrorRangeWithinOnePercent) {
   const auto r = RunThesisTriangle(LoopMode::kFeedforward, {});
   EXPECT_TRUE(RelativelyNear(r.errors.error_min_um, -3.2537, 0.01));
   EXPECT_TRUE(RelativelyNear(r.errors.error_max_um, 3.2488, 0.01));
   EXPECT_TRUE(RelativelyNear(r.errors.max_error_pct, 4.507, 0.01));
 }
 
-TEST(Thesis, HybridTriangleMinimumWithinThreePercent) {
+TEST(thesis_Thesis, HybridTriangleMinimumWithinThreePercent) {
   const auto r = RunThesisTriangle(LoopMode::kHybrid, ThesisTriangleGains());
   EXPECT_TRUE(RelativelyNear(r.errors.error_min_um, ThesisHybridTriangle().error_min_um, 0.03));
 }
 
 // Not the thesis' figure: its +0.071 um maximum appears only in later periods (pzt reproduce
 // prints both); in the first period an independent simulation peaks at +0.0451 um.
-TEST(HybridTriangle, FirstPeriodMaximumMatchesAnIndependentSimulation) {
+TEST(thesis_HybridTriangle, FirstPeriodMaximumMatchesAnIndependentSimulation) {
   const auto r = RunThesisTriangle(LoopMode::kHybrid, ThesisTriangleGains());
   EXPECT_TRUE(RelativelyNear(r.errors.error_min_um, -0.0783, 0.03));
   EXPECT_TRUE(RelativelyNear(r.errors.error_max_um, 0.0451, 0.03));
 }
 
-TEST(Thesis, OpenLoopStepStartsWithTheFullError) {
+TEST(thesis_Thesis, OpenLoopStepStartsWithTheFullError) {
   const auto r = ReproduceThesis();
   EXPECT_NEAR(r.open_loop_step_initial_error_um, 72.104, 0.001);
   ASSERT_EQ(r.steps.size(), 5u);
 }
 
-TEST(Thesis, HybridStepStartsAtAbout5088Volts) {
+TEST(thesis_Thesis, HybridStepStartsAtAbout5088Volts) {
   const auto spec = testing::ThesisLoop(LoopMode::kHybrid, std::make_shared<StepSignal>(80.0));
   SimulationOptions opt;
   opt.t_end_s = 1e-4;
@@ -58,7 +58,7 @@ TEST(Thesis, HybridStepStartsAtAbout5088Volts) {
   EXPECT_NEAR(u0, 80.0 + 62.61 * 80.0, 1e-9);
 }
 
-TEST(Thesis, RiseTimesOfIaeAndItaeMatchZeroToNinetyPercent) {
+TEST(thesis_Thesis, RiseTimesOfIaeAndItaeMatchZeroToNinetyPercent) {
   for (const auto& row : ThesisStepTable()) {
     if (row.index != IndexKind::kIAE && row.index != IndexKind::kITAE) continue;
     const auto r = RunThesisStep(row.index, row.gains);
@@ -67,7 +67,7 @@ TEST(Thesis, RiseTimesOfIaeAndItaeMatchZeroToNinetyPercent) {
   }
 }
 
-TEST(Thesis, OvershootsAreOrderedAsInTable54) {
+TEST(thesis_Thesis, OvershootsAreOrderedAsInTable54) {
   std::map<IndexKind, double> overshoot;
   for (const auto& row : ThesisStepTable())
     overshoot[row.index] = RunThesisStep(row.index, row.gains).info.overshoot_pct;
@@ -77,7 +77,7 @@ TEST(Thesis, OvershootsAreOrderedAsInTable54) {
   EXPECT_GT(overshoot[IndexKind::kIAE], overshoot[IndexKind::kITSEPlusAE]);
 }
 
-TEST(Thesis, IndicesFallAsTheGainsGrowWithoutAVoltageLimit) {
+TEST(thesis_Thesis, IndicesFallAsTheGainsGrowWithoutAVoltageLimit) {
   // docs/model.md#no-voltage-limit: doubling an index's thesis gains lowers IAE (IAE row) to x0.73
   // and ITSE (ITSE row) to x0.50, so without a voltage limit no finite optimum exists.
   for (const auto& row : ThesisStepTable()) {

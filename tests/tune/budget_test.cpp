@@ -18,9 +18,9 @@ TuneResult RunWithBudget(const std::string& tuner, long budget, const Parameters
   return Minimize(*CreateTuner(tuner, params, budget), problem, o);
 }
 
-class Budget : public ::testing::TestWithParam<std::tuple<std::string, long>> {};
+class tune_Budget : public ::testing::TestWithParam<std::tuple<std::string, long>> {};
 
-TEST_P(Budget, PopulationTunersUseExactlyTheBudget) {
+TEST_P(tune_Budget, PopulationTunersUseExactlyTheBudget) {
   const auto& [tuner, budget] = GetParam();
   const TuneResult r = RunWithBudget(tuner, budget);
   EXPECT_EQ(r.evaluations, budget) << r.BriefReport();
@@ -29,7 +29,7 @@ TEST_P(Budget, PopulationTunersUseExactlyTheBudget) {
   EXPECT_LE(r.history.back().evaluations, budget);
 }
 
-INSTANTIATE_TEST_SUITE_P(tune, Budget,
+INSTANTIATE_TEST_SUITE_P(tune, tune_Budget,
                          ::testing::Combine(::testing::Values("pso", "ga"),
                                             ::testing::Values(1500L, 2500L)),
                          [](const auto& info) {

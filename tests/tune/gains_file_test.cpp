@@ -30,7 +30,7 @@ GainsFile Tuned() {
   return g;
 }
 
-TEST(GainsFile, EveryControllerOptionSurvivesTheRoundTrip) {
+TEST(tune_GainsFile, EveryControllerOptionSurvivesTheRoundTrip) {
   const json j = GainsFileToJson(Tuned());
   EXPECT_EQ(j["format"], "pzt-gains");
   EXPECT_EQ(j["version"], kGainsFileVersion);
@@ -53,7 +53,7 @@ TEST(GainsFile, EveryControllerOptionSurvivesTheRoundTrip) {
   EXPECT_FALSE(r.tuning.contains("Kp"));
 }
 
-TEST(GainsFile, NoLimitIsNullAndReadsBackAsInfinite) {
+TEST(tune_GainsFile, NoLimitIsNullAndReadsBackAsInfinite) {
   GainsFile g = Tuned();
   g.controller.u_min_V = -std::numeric_limits<double>::infinity();
   const json j = GainsFileToJson(g);
@@ -62,7 +62,7 @@ TEST(GainsFile, NoLimitIsNullAndReadsBackAsInfinite) {
             -std::numeric_limits<double>::infinity());
 }
 
-TEST(GainsFile, VersionOneFilesReadAndSayWhatTheyLack) {
+TEST(tune_GainsFile, VersionOneFilesReadAndSayWhatTheyLack) {
   // Version 1: no format, the observer's parameters under "model".
   const json v1 = {{"Kp", 1.0}, {"Ki", 2.0}, {"Kd", 0.0}, {"model", {{"alpha", 0.7}}}};
   const GainsFile r = GainsFileFromJson(v1, "old.json");
@@ -83,7 +83,7 @@ std::string ErrorOf(const json& j) {
   return "";
 }
 
-TEST(GainsFile, BadFieldsAreNamed) {
+TEST(tune_GainsFile, BadFieldsAreNamed) {
   json j = GainsFileToJson(Tuned());
   j["controller"]["u_max"] = 3;
   EXPECT_NE(ErrorOf(j).find("controller.u_max"), std::string::npos) << ErrorOf(j);

@@ -65,7 +65,7 @@ LoopMargins Margins(double kp, double ki) {
   return ComputeSampledMargins(r);
 }
 
-TEST(SampledMargins, ThePlantsDcGainIsTheStages) {
+TEST(tune_SampledMargins, ThePlantsDcGainIsTheStages) {
   const SampledLoopResponse r =
       LineariseSampledLoop(Stage(), 0.0, PiLaw(1.0, 0.0), 10.0, 10.0 * Stage().d_m_per_V, kTs, 1.0);
   EXPECT_NEAR(std::abs(r.Plant(1e-3)), Stage().d_m_per_V, 1e-6 * Stage().d_m_per_V);
@@ -74,7 +74,7 @@ TEST(SampledMargins, ThePlantsDcGainIsTheStages) {
   EXPECT_EQ(r.integral_V_per_m, 0.0);
 }
 
-TEST(SampledMargins, TheGainMarginIsWhereTheSampledLoopGoesUnstable) {
+TEST(tune_SampledMargins, TheGainMarginIsWhereTheSampledLoopGoesUnstable) {
   for (const auto& [kp, ki] : {std::pair{1.0, 0.0}, {0.5, 400.0}, {2.0, 2000.0}}) {
     const LoopMargins m = Margins(kp, ki);
     ASSERT_TRUE(std::isfinite(m.gain_margin)) << kp << " " << ki;

@@ -40,7 +40,7 @@ SampledLawFactory PztFactory(const ControllerOptions& controller) {
   };
 }
 
-TEST(SampledPidProblem, AStillLoopCostsTheClosedFormIndicesOfItsScenarios) {
+TEST(tune_SampledPidProblem, AStillLoopCostsTheClosedFormIndicesOfItsScenarios) {
   // A law that commands 0 V leaves the stage at rest: e = u_ref, so IAE = A T per scenario,
   // ITAE = A T^2 / 2, and the cost is their weighted sum, in the error unit asked for.
   SampledObjectiveOptions o = Options(0.05);
@@ -65,7 +65,7 @@ TEST(SampledPidProblem, AStillLoopCostsTheClosedFormIndicesOfItsScenarios) {
   EXPECT_EQ(a.u_max_seen_V, 0.0);
 }
 
-TEST(SampledPidProblem, PztsLawInPidModeIsTheDiscretePiWrittenOut) {
+TEST(tune_SampledPidProblem, PztsLawInPidModeIsTheDiscretePiWrittenOut) {
   // Mode pid, Kd = 0, Tustin integral: u_k = Kp e_k + I_k, I_k = I_(k-1) + Ki Ts (e_k +
   // e_(k-1)) / 2 from I_0 = 0, clamped to [-30, 150] V with conditional integration.
   ControllerOptions c;
@@ -97,7 +97,7 @@ TEST(SampledPidProblem, PztsLawInPidModeIsTheDiscretePiWrittenOut) {
   EXPECT_GT(pzt.Analyse(g).u_max_seen_V, 80.0);  // the loop moves: not a trivially equal pair
 }
 
-TEST(SampledPidProblem, ConvergesToTheContinuousDesignAsTsShrinks) {
+TEST(tune_SampledPidProblem, ConvergesToTheContinuousDesignAsTsShrinks) {
   // Hybrid PI with its observer: the sampled cost tends to the continuous loop's (an adaptive
   // integration of the continuous controller) at first order in Ts.
   const PidGains g{62.61, 80.0102, 0.0};
@@ -125,7 +125,7 @@ TEST(SampledPidProblem, ConvergesToTheContinuousDesignAsTsShrinks) {
   EXPECT_LT(previous, 0.005);
 }
 
-TEST(SampledPidProblem, StartingAtRestCostsTheHysteresisOfTheFirstStep) {
+TEST(tune_SampledPidProblem, StartingAtRestCostsTheHysteresisOfTheFirstStep) {
   // Open loop at 80 V held: from rest the hysteresis takes the 0 -> 80 V step (5.40 um,
   // docs/model.md), so the stage settles at d u - h instead of d u, and the error there is
   // h / d; from the first command it settles on the reference.
@@ -142,7 +142,7 @@ TEST(SampledPidProblem, StartingAtRestCostsTheHysteresisOfTheFirstStep) {
   EXPECT_NEAR((j_rest - j_first) / 0.5, h_V, 0.03 * h_V);
 }
 
-TEST(SampledPidProblem, DivergenceCostsAFinitePenalty) {
+TEST(tune_SampledPidProblem, DivergenceCostsAFinitePenalty) {
   const StageParams plant;
   // Positive feedback: u = u_ref - 5000 e.
   const SampledLawFactory unstable = [](const PidGains&) -> SampledController {
@@ -158,7 +158,7 @@ TEST(SampledPidProblem, DivergenceCostsAFinitePenalty) {
   EXPECT_TRUE(p.Analyse({0, 0, 0}).diverged);
 }
 
-TEST(SampledPidProblem, RingingAndOvershootPenaltiesAreTheDocumentedFactors) {
+TEST(tune_SampledPidProblem, RingingAndOvershootPenaltiesAreTheDocumentedFactors) {
   // Thesis gains with their derivative at Ts: the applied voltage rings after arrival.
   const PidGains g{62.61, 80.0102, 0.0301};
   SampledObjectiveOptions o = Options(0.05);

@@ -12,23 +12,14 @@
 #include <string>
 #include <vector>
 
+#include "pzt/core/named_values.hpp"
 #include "pzt/core/sampled_data.hpp"
+#include "pzt/export/consumer_settings.hpp"
 #include "pzt/export/discrete.hpp"
 
 namespace pzt {
 
 struct ExportSpec;
-
-enum class RosDistro { kHumble, kJazzy, kKilted };
-constexpr RosDistro kDefaultRosDistro = RosDistro::kJazzy;  // the LTS most people run
-std::string RosDistroName(RosDistro distro);                // "humble", ...
-RosDistro ParseRosDistro(const std::string& name);
-
-// The controller's displacement unit: e_unit = LengthUnitPerMetre(u) * d * e_V.
-enum class LengthUnit { kMetre, kMicrometre, kMillimetre, kInch };
-std::string LengthUnitName(LengthUnit unit);  // "m", "um", "mm", "inch"
-LengthUnit ParseLengthUnit(const std::string& name);
-double LengthUnitPerMetre(LengthUnit unit);
 
 // One dof of pid_controller: gains in the controller's unit, clamps in V.
 struct Ros2Parameters {
@@ -105,6 +96,9 @@ class LinuxCncLaw : public TargetLaw {
 
 // "pzt" and every export format's name (ExportFormats()).
 const std::vector<std::string>& TargetNames();
+// The targets grouped by the law they run, for --help: "pzt (json, yaml, ...), ros2 or
+// linuxcnc"; before_formats goes before each group's formats ("= ").
+std::string TargetNamesByLaw(const std::string& before_formats = "");
 // Throws InvalidArgument naming the valid targets unless `name` is one.
 void CheckTargetName(const std::string& name);
 

@@ -8,9 +8,11 @@
 
 #include "pzt/core/indices.hpp"
 #include "pzt/core/ringing.hpp"
+#include "pzt/core/sampled_data.hpp"
 #include "pzt/core/signals.hpp"
 #include "pzt/core/step_metrics.hpp"
 #include "pzt/export/controller_export.hpp"
+#include "pzt/export/targets.hpp"
 
 namespace pzt {
 

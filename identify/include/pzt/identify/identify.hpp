@@ -5,6 +5,7 @@
 
 #include <vector>
 
+#include "pzt/core/named_values.hpp"
 #include "pzt/identify/diagnostics.hpp"
 #include "pzt/identify/fit_types.hpp"
 #include "pzt/identify/log_prediction.hpp"

@@ -16,7 +16,8 @@
 //   };
 //   ModelPtr MakeMyModel() { return std::make_shared<ModelFor<MyModel>>(); }
 //
-// and one line in model_registry.cpp.
+// and its include and entry in model_registry.cpp (docs/architecture.md, "An identification
+// model").
 
 #include <algorithm>
 #include <array>
