@@ -13,10 +13,5 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/lib.sh
-cases="${1:-12,21,23,34,38,39}"
-draws="${2:-100}"
-seed="${3:-1}"
-suite="${PZT_IDENTIFY_SUITE:-./build/pzt_identify_suite}"
-require_tool identify_coverage.sh "$suite" pzt_identify_suite
-print_machine
-"$suite" --only "$cases" --coverage "$draws" --seed "$seed"
+run_coverage identify_coverage.sh pzt_identify_suite "${PZT_IDENTIFY_SUITE:-./build/pzt_identify_suite}" \
+  "${1:-12,21,23,34,38,39}" "${2:-100}" "${3:-1}"

@@ -13,10 +13,6 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/lib.sh
-draws="${1:-20}"
-seed="${2:-1}"
-which="${3:-filtered-1k,filtered-4k,1/f,faint-1/f,hum,white}"
-tool="${PZT_IDENTIFY_IMPAIRMENTS:-./build/pzt_identify_impairments}"
-require_tool identify_coverage_coloured.sh "$tool" pzt_identify_impairments
-print_machine
-"$tool" --coverage "$draws" --seed "$seed" --only "$which"
+run_coverage identify_coverage_coloured.sh pzt_identify_impairments \
+  "${PZT_IDENTIFY_IMPAIRMENTS:-./build/pzt_identify_impairments}" \
+  "${3:-filtered-1k,filtered-4k,1/f,faint-1/f,hum,white}" "${1:-20}" "${2:-1}"

@@ -17,11 +17,5 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/lib.sh
-draws="${1:-6}"
-seed="${2:-1}"
-shift $(( $# >= 2 ? 2 : $# ))
-[[ "${1:-}" == "--" ]] && shift
-tool="${PZT_IDENTIFY_IMPAIRMENTS:-./build/pzt_identify_impairments}"
-require_tool identify_impairments.sh "$tool" pzt_identify_impairments
-print_machine
-"$tool" --draws "$draws" --seed "$seed" "$@"
+run_suite_tool identify_impairments.sh pzt_identify_impairments \
+  "${PZT_IDENTIFY_IMPAIRMENTS:-./build/pzt_identify_impairments}" --draws 6 "$@"

@@ -20,11 +20,5 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/lib.sh
-cases="${1:-48}"
-seed="${2:-1}"
-shift $(( $# >= 2 ? 2 : $# ))
-[[ "${1:-}" == "--" ]] && shift
-suite="${PZT_IDENTIFY_SUITE:-./build/pzt_identify_suite}"
-require_tool identify_suite.sh "$suite" pzt_identify_suite
-print_machine
-"$suite" --cases "$cases" --seed "$seed" "$@"
+run_suite_tool identify_suite.sh pzt_identify_suite "${PZT_IDENTIFY_SUITE:-./build/pzt_identify_suite}" \
+  --cases 48 "$@"

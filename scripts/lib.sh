@@ -20,3 +20,25 @@ require_tool() {
 print_machine() {
   echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)"
 }
+
+# run_suite_tool SCRIPT TARGET BINARY COUNT_FLAG COUNT_DEFAULT [COUNT [SEED [-- EXTRA...]]]:
+# what the suite scripts share: COUNT (default COUNT_DEFAULT) and SEED (default 1) from the
+# command line, the machine line, then BINARY COUNT_FLAG COUNT --seed SEED EXTRA...
+run_suite_tool() {
+  local script=$1 target=$2 binary=$3 count_flag=$4 count_default=$5
+  shift 5
+  local count="${1:-$count_default}" seed="${2:-1}"
+  shift $(($# >= 2 ? 2 : $#))
+  [[ "${1:-}" == "--" ]] && shift
+  require_tool "$script" "$binary" "$target"
+  print_machine
+  "$binary" "$count_flag" "$count" --seed "$seed" "$@"
+}
+
+# run_coverage SCRIPT TARGET BINARY ONLY DRAWS SEED: the coverage scripts' run of BINARY's
+# interval coverage over ONLY (cases or impairments), DRAWS noise draws each, seeded.
+run_coverage() {
+  require_tool "$1" "$3" "$2"
+  print_machine
+  "$3" --only "$4" --coverage "$5" --seed "$6"
+}

@@ -31,8 +31,9 @@ TEST(bench_Suite, EveryShippedSuiteLoadsWithBestKnownCosts) {
       EXPECT_TRUE(std::isfinite(p.best_known)) << p.name;
       EXPECT_FALSE(p.hard.empty()) << p.name;
       for (size_t a = 0; a + 1 < p.args.size(); ++a)
-        if (p.args[a] == "--plant" || p.args[a] == "--model")
+        if (p.args[a] == "--plant" || p.args[a] == "--model") {
           EXPECT_TRUE(fs::exists(p.args[a + 1])) << p.args[a + 1];
+        }
     }
   }
   EXPECT_EQ(fs::path(FindSuiteFile("tuning-v1", {kSuites})).filename(), "tuning-v1.json");

@@ -23,6 +23,12 @@ using pzt::test_support::RunPzt;
 
 using cli_Cli = pzt::test_support::ScratchDirTest;
 
+// The thesis' Kp and Ki with Kd = 0, as a gains file at `path`.
+std::string WriteThesisPiGains(const std::string& path) {
+  std::ofstream(path) << R"({"Kp": 62.61, "Ki": 80.0102, "Kd": 0.0})";
+  return path;
+}
+
 TEST_F(cli_Cli, ReproduceWritesTheDocumentedJson) {
   const Result r = RunPzt("reproduce --json " + Path("r.json"));
   ASSERT_EQ(r.code, 0) << r.out;
@@ -143,32 +149,32 @@ TEST_F(cli_Cli, APlantFileThatLeavesParametersOutSaysWhich) {
 }
 
 TEST_F(cli_Cli, ExportWritesVerifiesAndChecks) {
-  std::ofstream(Path("g.json")) << R"({"Kp": 62.61, "Ki": 80.0102, "Kd": 0.0})";
-  Result r = RunPzt("export --gains " + Path("g.json") +
+  const std::string gains = WriteThesisPiGains(Path("g.json"));
+  Result r = RunPzt("export --gains " + gains +
                     " --format ros2 --ts 1e-5 --verify --t-end 0.1 --out " + Path("c.yaml"));
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("degradation_pct"), std::string::npos) << r.out;
-  r = RunPzt("export --gains " + Path("g.json") + " --format ros2 --out " + Path("c.yaml"));
+  r = RunPzt("export --gains " + gains + " --format ros2 --out " + Path("c.yaml"));
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("--force"), std::string::npos) << r.out;
   r = RunPzt("export --check " + Path("c.yaml"));
   ASSERT_EQ(r.code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out.substr(r.out.find('{')));
   EXPECT_NEAR(j["gains_on_error_in_V"]["Kp"].get<double>(), 62.61, 1e-9);
-  r = RunPzt("export --gains " + Path("g.json") + " --format excel --out " + Path("x"));
+  r = RunPzt("export --gains " + gains + " --format excel --out " + Path("x"));
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_FALSE(fs::exists(Path("x")));
 }
 
 TEST_F(cli_Cli, ExportVerifyExitsThreeForAnUnstableLoopAndCheckReadsTheLimits) {
-  std::ofstream(Path("g.json")) << R"({"Kp": 62.61, "Ki": 80.0102, "Kd": 0.0})";
+  const std::string gains = WriteThesisPiGains(Path("g.json"));
   // Unstable at Ts = 2 ms: exit 3, the file and the record still written for inspection.
-  Result r = RunPzt("export --gains " + Path("g.json") +
+  Result r = RunPzt("export --gains " + gains +
                     " --format c-header --ts 2e-3 --verify --t-end 0.2 --out " + Path("c.h"));
   EXPECT_EQ(r.code, 3) << r.out;
   EXPECT_NE(r.out.find("unstable"), std::string::npos) << r.out;
   EXPECT_TRUE(fs::exists(Path("c.h")));
-  r = RunPzt("export --gains " + Path("g.json") +
+  r = RunPzt("export --gains " + gains +
              " --format matlab --u-limit -30:150 --anti-windup back-calculation --tf 2e-4 --out " +
              Path("c.m"));
   ASSERT_EQ(r.code, 0) << r.out;

@@ -111,21 +111,13 @@ enum class Path {
 };
 
 std::string PathName(Path path) {
-  switch (path) {
-    case Path::kExponentialCollocation:
-      return "ExponentialCollocation";
-    case Path::kDormandPrince45:
-      return "DormandPrince45";
-    case Path::kRosenbrock34:
-      return "Rosenbrock34";
-    case Path::kRungeKutta4:
-      return "RungeKutta4";
-    case Path::kSampledData:
-      return "SampledData";
-    case Path::kTrapezoid:
-      return "Trapezoid";
-  }
-  return "?";
+  static const char* const kNames[] = {"ExponentialCollocation",
+                                       "DormandPrince45",
+                                       "Rosenbrock34",
+                                       "RungeKutta4",
+                                       "SampledData",
+                                       "Trapezoid"};
+  return kNames[static_cast<int>(path)];
 }
 
 bool IsStageLoopPath(Path path) { return path != Path::kSampledData && path != Path::kTrapezoid; }
@@ -181,8 +173,9 @@ TEST_P(core_EveryIndexOnEveryIntegrator, OpenLoopStepMatchesTheClosedForm) {
   if (IsStageLoopPath(path)) {
     const SimulationResult r = SimulateLoop(spec, OptionsFor(path, kHorizonS));
     ASSERT_TRUE(r.ok());
-    if (path == Path::kExponentialCollocation)
+    if (path == Path::kExponentialCollocation) {
       EXPECT_EQ(r.stats.method, IntegratorMethod::kExponentialCollocation);
+    }
     indices = r.indices;
     if (path == Path::kRungeKutta4) tolerance = 1e-9;
   } else if (path == Path::kSampledData) {
@@ -228,8 +221,9 @@ TEST_P(core_EveryIndexOnEveryIntegrator, ClosedLoopStepMatchesTheTraceOfATightRu
   const Indices coarse = IndicesFromSamples(t_half, e_half);
   const SimulationResult r = SimulateLoop(spec, OptionsFor(path, kT));
   ASSERT_TRUE(r.ok());
-  if (path == Path::kExponentialCollocation)
+  if (path == Path::kExponentialCollocation) {
     EXPECT_EQ(r.stats.method, IntegratorMethod::kExponentialCollocation);
+  }
   for (const IndexSpec& spec_row : kIndexSpecs) {
     const double expected = Expected(RowOf(spec_row.kind), [&](int time, int power) {
       for (int slot = 0; slot < kIntegralIndexCount; ++slot)

@@ -52,6 +52,19 @@ double GradientScale(double fd, double iae, const PidGains& g, int i) {
   return std::max(std::abs(fd), iae / gains[i]);
 }
 
+// The Jet run's IAE gradient in the gains against central differences, within `relative` of
+// GradientScale.
+void ExpectIaeGradientNearDifferences(const LoopSpec<double>& spec, const PidGains& g,
+                                      const SimulationOptions& options, double relative) {
+  const auto jet = SimulateLoop(JetSpec(spec, g), options);
+  ASSERT_TRUE(jet.ok());
+  const auto fd = CentralDifferences(spec, g);
+  for (int i = 0; i < 3; ++i)
+    EXPECT_NEAR(jet.indices[IndexKind::kIAE].v[i], fd[i],
+                relative * GradientScale(fd[i], jet.indices[IndexKind::kIAE].a, g, i))
+        << "gain " << i;
+}
+
 TEST(core_Jet, HybridStepAgreesWithDoubleAndDifferentiatesTheGains) {
   const PidGains g{62.61, 80.0102, 0.0301};
   const auto spec = testing::ThesisLoop(LoopMode::kHybrid, std::make_shared<StepSignal>(80.0), g);
@@ -80,12 +93,7 @@ TEST(core_Jet, GradientStaysAccurateForLargeGains) {
   // up (1e66 where central differences give 1e-4): the integrator controls them too.
   const PidGains g{300.0, 0.0365, 0.0503};
   const auto spec = testing::ThesisLoop(LoopMode::kHybrid, std::make_shared<StepSignal>(80.0), g);
-  const auto jet = SimulateLoop(JetSpec(spec, g), SimulationOptions{});
-  const auto fd = CentralDifferences(spec, g);
-  for (int i = 0; i < 3; ++i)
-    EXPECT_NEAR(jet.indices[IndexKind::kIAE].v[i], fd[i],
-                1e-2 * GradientScale(fd[i], jet.indices[IndexKind::kIAE].a, g, i))
-        << "gain " << i;
+  ExpectIaeGradientNearDifferences(spec, g, SimulationOptions{}, 1e-2);
 }
 
 TEST(core_Jet, RosenbrockDifferentiatesTheGains) {
@@ -96,13 +104,7 @@ TEST(core_Jet, RosenbrockDifferentiatesTheGains) {
   SimulationOptions o;
   o.integrator.method = IntegratorMethod::kRosenbrock34;
   o.integrator.relative_tolerance = o.integrator.absolute_tolerance = 1e-6;
-  const auto jet = SimulateLoop(JetSpec(spec, g), o);
-  ASSERT_TRUE(jet.ok());
-  const auto fd = CentralDifferences(spec, g);
-  for (int i = 0; i < 3; ++i)
-    EXPECT_NEAR(jet.indices[IndexKind::kIAE].v[i], fd[i],
-                2e-3 * GradientScale(fd[i], jet.indices[IndexKind::kIAE].a, g, i))
-        << "gain " << i;
+  ExpectIaeGradientNearDifferences(spec, g, o, 2e-3);
 }
 
 TEST(core_Jet, HysteresisUpdateDifferentiatesTheParameters) {

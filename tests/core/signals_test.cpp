@@ -6,6 +6,7 @@
 
 #include "pzt/core/errors.hpp"
 #include "pzt/io/signal_spec.hpp"
+#include "support/thrown_message.hpp"
 
 namespace pzt {
 namespace {
@@ -87,18 +88,12 @@ TEST(core_SignalSpec, BuildsEveryKind) {
 }
 
 TEST(core_SignalSpec, RejectsBadSpecsWithTheValidChoices) {
-  try {
-    ParseSignalSpec("square:amplitude=1");
-    FAIL();
-  } catch (const InvalidArgument& e) {
-    EXPECT_NE(std::string(e.what()).find("triangle"), std::string::npos) << e.what();
-  }
-  try {
-    ParseSignalSpec("step:amplitud=1");
-    FAIL();
-  } catch (const InvalidArgument& e) {
-    EXPECT_NE(std::string(e.what()).find("amplitud"), std::string::npos) << e.what();
-  }
+  using test_support::MessageOf;
+  const std::string kind =
+      MessageOf<InvalidArgument>([] { ParseSignalSpec("square:amplitude=1"); });
+  EXPECT_NE(kind.find("triangle"), std::string::npos) << kind;
+  const std::string key = MessageOf<InvalidArgument>([] { ParseSignalSpec("step:amplitud=1"); });
+  EXPECT_NE(key.find("amplitud"), std::string::npos) << key;
   EXPECT_THROW(ParseSignalSpec("step:amplitude=abc"), InvalidArgument);
   EXPECT_THROW(ParseSignalSpec("triangle:frequency=0"), InvalidArgument);
   EXPECT_THROW(ParseSignalSpec("multisine:amplitudes=1;2,frequencies=1"), InvalidArgument);

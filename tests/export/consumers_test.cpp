@@ -82,6 +82,14 @@ std::string Octave(const fs::path& dir, const std::string& script, const std::st
   return std::system(cmd.c_str()) == 0 ? "" : "octave failed: " + Slurp((dir / log).string());
 }
 
+// Writes `script` in dir as the exported controller.m sourced, then `body`, and runs it as
+// Octave does: "" when it ran, else what Octave printed.
+std::string OctaveWithController(const fs::path& dir, const std::string& script,
+                                 const std::string& body, const std::string& log) {
+  std::ofstream((dir / script).string()) << "source('controller.m');\n" << body;
+  return Octave(dir, script, log);
+}
+
 TEST_F(export_ConsumerTest, MatlabFileRunsInOctaveAndMatchesPztsDiscreteController) {
   ASSERT_EQ(std::system("command -v octave >/dev/null 2>&1"), 0)
       << "GNU Octave is needed: apt-get install octave octave-control (scripts/quickstart.sh "
@@ -113,12 +121,13 @@ TEST_F(export_ConsumerTest, MatlabFileRunsInOctaveAndMatchesPztsDiscreteControll
     WriteColumn(Path("e.txt"), e_V, f);
     // Derivative on the error: u = C e. On the measurement with u_ref = 0: e = -y, so
     // u = C_pi e - C_d y = (C_pi + C_d) e.
-    std::ofstream(Path("run.m"))
-        << "source('controller.m');\n"
-        << "e = load('e.txt'); t = (0:numel(e) - 1)' * Ts;\n"
-        << "u = lsim(C_pi, e, t) + lsim(C_d, e, t);\n"
-        << "fid = fopen('u.txt', 'w'); fprintf(fid, '%.17g\\n', u); fclose(fid);\n";
-    ASSERT_EQ(Octave(dir_, "run.m", "octave.log"), "");
+    ASSERT_EQ(OctaveWithController(
+                  dir_, "run.m",
+                  "e = load('e.txt'); t = (0:numel(e) - 1)' * Ts;\n"
+                  "u = lsim(C_pi, e, t) + lsim(C_d, e, t);\n"
+                  "fid = fopen('u.txt', 'w'); fprintf(fid, '%.17g\\n', u); fclose(fid);\n",
+                  "octave.log"),
+              "");
     std::ifstream out(Path("u.txt"));
     DiscreteController pzt(spec.design);
     std::vector<double> u_pzt, u_octave;
@@ -243,12 +252,13 @@ TEST_F(export_ConsumerTest, TheMatlabFileDefinesThePlantSoThatMarginWorks) {
   ASSERT_EQ(std::system("command -v octave >/dev/null 2>&1"), 0) << "GNU Octave is needed";
   const ExportSpec spec = ThesisSpec(PidOnly(), 1e-4, 3e-4);
   WriteFileAtomically(Path("controller.m"), RenderExport("matlab", spec));
-  std::ofstream(Path("plant_margin.m"))
-      << "source('controller.m');\n"
-      << "[gm, pm] = margin(C * G);\n"
-      << "p = pole(feedback(C * G, 1));\n"
-      << "printf('%.17g %.17g %.17g %.17g\\n', dcgain(G), gm, pm, max(abs(p)));\n";
-  ASSERT_EQ(Octave(dir_, "plant_margin.m", "m.log"), "");
+  ASSERT_EQ(OctaveWithController(
+                dir_, "plant_margin.m",
+                "[gm, pm] = margin(C * G);\n"
+                "p = pole(feedback(C * G, 1));\n"
+                "printf('%.17g %.17g %.17g %.17g\\n', dcgain(G), gm, pm, max(abs(p)));\n",
+                "m.log"),
+            "");
   std::ifstream in(Path("m.log"));
   double dc = 0, gm = 0, pm = 0, largest_pole = 0;
   ASSERT_TRUE(in >> dc >> gm >> pm >> largest_pole) << "see " << Path("m.log");

@@ -7,6 +7,7 @@
 
 #include "identify_test_util.hpp"
 #include "pzt/core/errors.hpp"
+#include "support/thrown_message.hpp"
 
 namespace pzt::identify {
 namespace {
@@ -76,14 +77,10 @@ TEST(identify_Gaps, FoundWhereTheRowsAreMissingAndSplitThere) {
 TEST(identify_Gaps, RefusedByOptionNamingTheFileAndLine) {
   GapOptions refuse;
   refuse.handling = GapHandling::kRefuse;
-  try {
-    HandleGaps({LogWithGap(4990, 20)}, refuse, nullptr);
-    FAIL() << "a log with a gap was not refused";
-  } catch (const InputError& e) {
-    const std::string message = e.what();
-    EXPECT_NE(message.find("gap.csv:5012"), std::string::npos) << message;
-    EXPECT_NE(message.find("21x the median"), std::string::npos) << message;
-  }
+  const std::string message = test_support::MessageOf<InputError>(
+      [&] { HandleGaps({LogWithGap(4990, 20)}, refuse, nullptr); });
+  EXPECT_NE(message.find("gap.csv:5012"), std::string::npos) << message;
+  EXPECT_NE(message.find("21x the median"), std::string::npos) << message;
 }
 
 // The split fits both segments with the parameters shared and the second segment's state at

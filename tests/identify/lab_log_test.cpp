@@ -13,6 +13,7 @@
 #include "pzt/core/errors.hpp"
 #include "pzt/identify/identify.hpp"
 #include "pzt/identify/stage_log.hpp"
+#include "support/thrown_message.hpp"
 
 namespace pzt::identify {
 namespace {
@@ -84,14 +85,9 @@ TEST(identify_LabLogs, AnUnknownDeclaredUnitIsRefusedNotIgnored) {
   const StageLog si = ReadStageLog(kSiLog);
   const std::string path =
       WriteLabLog("inch.txt", si, "", "Time (ms)\tu (V)\tPos (inch)", '\t', false);
-  try {
-    ReadStageLog(path);
-    FAIL() << "a unit pzt does not know was read as metres";
-  } catch (const InputError& e) {
-    const std::string message = e.what();
-    EXPECT_NE(message.find("inch"), std::string::npos) << message;
-    EXPECT_NE(message.find("--output-unit"), std::string::npos) << message;
-  }
+  const std::string message = test_support::MessageOf<InputError>([&] { ReadStageLog(path); });
+  EXPECT_NE(message.find("inch"), std::string::npos) << message;
+  EXPECT_NE(message.find("--output-unit"), std::string::npos) << message;
 }
 
 TEST(identify_LabLogs, AMissingColumnListsTheColumnsFound) {

@@ -144,7 +144,9 @@ TEST(identify_TruthSuite, ALowerCostAlongAParameterWithholdsTheIntervals) {
     warnings += w + "\n";
   }
   EXPECT_TRUE(lower_cost || local_minimum) << warnings;
-  if (lower_cost) EXPECT_NE(fit.uncertainty.message.find("lower cost"), std::string::npos);
+  if (lower_cost) {
+    EXPECT_NE(fit.uncertainty.message.find("lower cost"), std::string::npos);
+  }
 }
 
 TEST(identify_TruthSuite, CriterionRejectsAFitLeftAtTheDefaultStart) {

@@ -10,6 +10,7 @@
 #include "pzt/io/signal_spec.hpp"
 #include "pzt/tune/loop_margins.hpp"
 #include "pzt/tune/pid_problem.hpp"
+#include "tune_test_util.hpp"
 
 namespace pzt::tune {
 namespace {
@@ -136,11 +137,7 @@ TEST(tune_Margins, ConstraintsAndPenaltiesFollowTheAnalysedMargins) {
     with_gradient.gradient = grad;
     EXPECT_NEAR(p.Evaluate(x, with_gradient), penalised, 1e-6 * penalised);
     for (int i = 0; i < 3; ++i) {
-      const double h = 1e-4 * x[i];
-      std::vector<double> hi = x, lo = x;
-      hi[i] += h;
-      lo[i] -= h;
-      const double fd = (p.Evaluate(hi, {}) - p.Evaluate(lo, {})) / (2 * h);
+      const double fd = testing::CentralDifference(p, x, i);
       EXPECT_NEAR(grad[i], fd, 2e-3 * std::abs(fd) + 1e-9) << "gain " << i << " limit " << limit;
     }
   }

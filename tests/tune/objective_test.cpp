@@ -11,6 +11,7 @@
 #include "pzt/core/errors.hpp"
 #include "pzt/tune/pso.hpp"
 #include "pzt/tune/tuner.hpp"
+#include "support/thrown_message.hpp"
 
 namespace pzt::tune {
 namespace {
@@ -140,20 +141,13 @@ TEST(tune_Callbacks, ProgressBarStaysSilentOnShortRuns) {
 }
 
 TEST(tune_Registry, UnknownNamesListTheValidOnes) {
-  try {
-    CreateTuner("annealing");
-    FAIL();
-  } catch (const InvalidArgument& e) {
-    EXPECT_NE(std::string(e.what()).find("pso"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("nlopt:ALGO"), std::string::npos) << e.what();
-  }
-  try {
-    CreateTuner("nlopt:LN_NOPE");
-    FAIL();
-  } catch (const InvalidArgument& e) {
-    EXPECT_NE(std::string(e.what()).find("LN_NOPE"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("GN_DIRECT_L"), std::string::npos) << e.what();
-  }
+  using test_support::MessageOf;
+  const std::string tuner = MessageOf<InvalidArgument>([] { CreateTuner("annealing"); });
+  EXPECT_NE(tuner.find("pso"), std::string::npos) << tuner;
+  EXPECT_NE(tuner.find("nlopt:ALGO"), std::string::npos) << tuner;
+  const std::string algorithm = MessageOf<InvalidArgument>([] { CreateTuner("nlopt:LN_NOPE"); });
+  EXPECT_NE(algorithm.find("LN_NOPE"), std::string::npos) << algorithm;
+  EXPECT_NE(algorithm.find("GN_DIRECT_L"), std::string::npos) << algorithm;
 }
 
 TEST(tune_Pso, ZeroUpdatesEvaluatesOnlyTheInitialSwarmAndThesisInitStaysNearZero) {

@@ -61,11 +61,7 @@ TEST(tune_PidProblem, AutodiffGradientMatchesCentralDifferences) {
     tight.integrator.relative_tolerance = tight.integrator.absolute_tolerance = 1e-10;
     const PidProblem fine(LoopSpec<double>{}, tight);
     for (int i = 0; i < 3; ++i) {
-      const double h = 1e-4 * x[i];
-      std::vector<double> a = x, b = x;
-      a[i] += h;
-      b[i] -= h;
-      const double fd = (fine.Evaluate(a, {}) - fine.Evaluate(b, {})) / (2 * h);
+      const double fd = testing::CentralDifference(fine, x, i);
       EXPECT_NEAR(grad[i], fd, 2e-2 * std::abs(fd) + 1e-12) << "component " << i;
     }
   }

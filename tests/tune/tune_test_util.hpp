@@ -12,6 +12,17 @@
 
 namespace pzt::tune::testing {
 
+// d cost / d x[i] by a central difference with step relative_step x[i], the truth the tests
+// hold analytic and autodiff gradients to.
+inline double CentralDifference(const Problem& problem, const std::vector<double>& x, int i,
+                                double relative_step = 1e-4) {
+  const double h = relative_step * x[i];
+  std::vector<double> hi = x, lo = x;
+  hi[i] += h;
+  lo[i] -= h;
+  return (problem.Evaluate(hi, {}) - problem.Evaluate(lo, {})) / (2 * h);
+}
+
 // Hybrid thesis loop, 80 V step, IAE over [0, 0.1] s, gains in [0, 200] x [0, 200] x [0, 0.1].
 // Its optimum lies on the Kp upper and Ki lower bounds with Kd interior (~0.04), and the
 // cost varies by a factor ~200 over the box, so "within 1 %" is a real requirement.

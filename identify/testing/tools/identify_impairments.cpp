@@ -16,6 +16,7 @@
 
 #include <glog/logging.h>
 
+#include "flag_value.hpp"
 #include "pzt/core/errors.hpp"
 #include "pzt/identify/testing/impairments.hpp"
 #include "pzt/io/parse.hpp"
@@ -83,10 +84,7 @@ int main(int argc, char** argv) {
   try {
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
-      auto next = [&]() -> std::string {
-        if (i + 1 >= argc) throw pzt::InvalidArgument(a + " needs a value");
-        return argv[++i];
-      };
+      auto next = [&] { return FlagValue(argc, argv, &i); };
       if (a == "--draws")
         draws = static_cast<int>(pzt::ToInteger(next(), "--draws", 1, 1000));
       else if (a == "--seed")

@@ -19,6 +19,7 @@
 
 #include <glog/logging.h>
 
+#include "flag_value.hpp"
 #include "pzt/core/errors.hpp"
 #include "pzt/identify/testing/truth_suite.hpp"
 #include "pzt/io/parse.hpp"
@@ -166,10 +167,7 @@ int main(int argc, char** argv) {
   try {
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
-      auto next = [&]() -> std::string {
-        if (i + 1 >= argc) throw pzt::InvalidArgument(a + " needs a value");
-        return argv[++i];
-      };
+      auto next = [&] { return FlagValue(argc, argv, &i); };
       if (a == "--cases")
         cases = static_cast<int>(pzt::ToInteger(next(), "--cases", 1, 100000));
       else if (a == "--seed")
