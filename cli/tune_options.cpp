@@ -15,10 +15,7 @@ namespace pzt::cli {
 void AddObjectiveOptions(CLI::App* c, ObjectiveArgs* a, bool with_index) {
   const OptionGroup objective(c, "Objective"), tuner(c, "Tuner"), robust(c, "Robust");
   AddLoopOptions(c, &a->loop);
-  if (with_index)
-    c->add_option("--index", a->index, IndexNameList(" or "))
-        ->required()
-        ->group("Objective");
+  if (with_index) objective.Plain("--index", a->index, IndexNameList(" or "))->required();
   objective.Add("--index-unit", a->index_unit, "Unit of e in the index: V (thesis), m or um");
   objective.Add("--itse-weight", a->itse_weight, "Weight of ITSE in ITSE+AE");
   objective.Add("--iae-weight", a->iae_weight, "Weight of IAE in ITSE+AE");

@@ -6,8 +6,8 @@
 #include <gtest/gtest.h>
 
 #include "pzt/core/errors.hpp"
-#include "pzt/io/json_io.hpp"
 #include "pzt/identify/model.hpp"
+#include "pzt/io/json_io.hpp"
 
 namespace pzt::identify {
 namespace {
