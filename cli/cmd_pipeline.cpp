@@ -99,7 +99,9 @@ void RegisterPipeline(CLI::App& app) {
                "input)");
   tuning.Add("--tuner", a->tuner, "Tuner (see pzt tune --help)");
   tuning.Add("--index", a->index, "Index to minimise");
-  tuning.Plain("--u-limit", a->u_limit, "Amplifier limits LO:HI [V] for tuning and export");
+  tuning.Plain("--u-limit", a->u_limit,
+               "Amplifier limits LO:HI [V] for tuning and export (default: the logs' voltage "
+               "range, the drive the logs show the amplifier giving)");
   tuning.Plain("--bounds", a->gain_bounds,
                "Gain bounds KP_LO:KP_HI,KI_LO:KI_HI,KD_LO:KD_HI (tune --bounds); gains that end "
                "on an upper bound are retuned once with it widened 4x");
@@ -134,8 +136,9 @@ void RegisterPipeline(CLI::App& app) {
           "Derivative filter Tf [s]; 0: chosen from the sensor noise (the derivative adds "
           "at most a quarter of --max-ringing, as an RMS, to the command)");
   law.Plain("--sensor-noise", a->sensor_noise_m,
-            "RMS sensor noise [m] in tuning and the checks (default: the fit's noise "
-            "estimate)");
+            "RMS sensor noise [m] in tuning and the checks, as white noise (default: the RMS "
+            "of the fit's noise model over the whole band; the top of the band's estimate "
+            "where identify's misfit test says the residual holds model error)");
   law.Add("--ros-distro", a->ros_distro, "ros2 file: " + JoinNames(kRosDistroNames, ", ", " or "));
   law.Add("--unit", a->unit,
           "The controller's displacement unit: " + JoinNames(kLengthUnitNames, ", ", " or "));

@@ -204,11 +204,24 @@ PipelineResult RunPipeline(const PipelineOptions& a,
   if ((result.refused = Refuses(result.verdicts))) return finish();
 
   const DataSupport data = MeasureDataSupport(a);
-  const double noise_m =
-      a.sensor_noise_m >= 0 ? a.sensor_noise_m : diagnostics.value("noise_m", 0.0);
+  const FitNoise fit_noise = FitNoiseOf(fit);
+  const double noise_m = a.sensor_noise_m >= 0 ? a.sensor_noise_m : fit_noise.rms_m;
+  if (a.sensor_noise_m < 0 && noise_m > 0)
+    result.notes.push_back("Sensor noise in tuning and the checks: " + fit_noise.description +
+                           " (--sensor-noise replaces it).");
+  // The amplifier's limits: --u-limit, else the range the logs show it delivering, so that the
+  // design never counts on a voltage no log has shown the amplifier give.
+  std::string u_limit = a.u_limit;
+  if (u_limit.empty() && data.input_max_V > data.input_min_V) {
+    u_limit = Number(data.input_min_V) + ":" + Number(data.input_max_V);
+    result.notes.push_back("No --u-limit: the command is limited to the logs' voltage range, " +
+                           Number(data.input_min_V, "%.4g") + " .. " +
+                           Number(data.input_max_V, "%.4g") +
+                           " V (give the amplifier's own limits with --u-limit LO:HI).");
+  }
   double drive_range_V = data.input_range_V;
-  if (!a.u_limit.empty()) {
-    const auto [lo, hi] = ParseRange(a.u_limit, "--u-limit");
+  if (!u_limit.empty()) {
+    const auto [lo, hi] = ParseRange(u_limit, "--u-limit");
     if (std::isfinite(hi - lo)) drive_range_V = hi - lo;
   }
   const double max_crossover =
@@ -218,7 +231,7 @@ PipelineResult RunPipeline(const PipelineOptions& a,
   const auto tune_command = [&](const std::string& bounds, const std::string& out) {
     std::vector<std::string> t = {"tune",  "--tuner", a.tuner, "--index",
                                   a.index, "--plant", fit_file};
-    Add(&t, "--u-limit", a.u_limit);
+    Add(&t, "--u-limit", u_limit);
     t.insert(t.end(), {"--target", a.target, "--ts", Number(a.ts_s), "--initial-state",
                        a.loop_initial_state});
     if (a.computation_delay) t.push_back("--computation-delay");

@@ -93,7 +93,36 @@ DataSupport MeasureDataSupport(const PipelineOptions& a) {
     for (double u : log.u_V) lo = std::min(lo, u), hi = std::max(hi, u);
   }
   d.input_range_V = hi > lo ? hi - lo : 0.0;
+  if (hi > lo) d.input_min_V = lo, d.input_max_V = hi;
   return d;
+}
+
+FitNoise FitNoiseOf(const nlohmann::json& fit) {
+  const double top_of_band =
+      fit.value("diagnostics", nlohmann::json::object()).value("noise_m", 0.0);
+  FitNoise n;
+  for (const auto& log : fit.value("logs", nlohmann::json::array())) {
+    const nlohmann::json model = log.value("noise_model", nlohmann::json::object());
+    const double rms = model.is_object() ? model.value("rms_m", 0.0) : 0.0;
+    if (!(rms > n.rms_m)) continue;
+    n.rms_m = rms;
+    n.description = Fmt(rms * 1e9) + " nm RMS, the noise model of " +
+                    log.value("file", std::string("the log")) + " (equivalent noise bandwidth " +
+                    Fmt(model.value("bandwidth_Hz", 0.0)) + " Hz), taken as white";
+  }
+  // A residual with structure beyond its noise model holds model error, which the sensor does
+  // not add to the measurement: then only the top of the band speaks for the sensor.
+  const nlohmann::json misfit = fit.value("misfit", nlohmann::json::object());
+  const bool fired = misfit.is_object() && misfit.value("fired", false);
+  if (n.rms_m > 0 && !fired) return n;
+  if (top_of_band > 0)
+    n = {top_of_band,
+         Fmt(top_of_band * 1e9) + " nm RMS, the fit's noise estimate from the top of the band" +
+             (n.rms_m > 0 ? " (the residual's " + Fmt(n.rms_m * 1e9) +
+                                " nm over the whole band holds model error: identify's misfit "
+                                "test fired)"
+                          : std::string())};
+  return n;
 }
 
 DeployedLoop AnalyseDeployed(const PipelineOptions& a, const std::string& gains_file,

@@ -32,8 +32,19 @@ struct DataSupport {
   double nyquist_rad_per_s = 0.0;
   double excitation_rad_per_s = 0.0;
   double input_range_V = 0.0;  // max - min of the voltage over the logs
+  double input_min_V = 0.0, input_max_V = 0.0;
 };
 DataSupport MeasureDataSupport(const PipelineOptions& options);
+
+// The sensor noise a fit measured, as tuning and the checks use it (white, of this RMS): the
+// largest RMS of its logs' noise models (identify's AR model of the residual over the whole
+// band), else the fit's older estimate (diagnostics.noise_m, which sees only the top of the
+// band and reads filtered noise far too low).
+struct FitNoise {
+  double rms_m = 0.0;
+  std::string description;  // "9.95 nm RMS, the noise model of log.csv (... bandwidth 1.2 kHz)"
+};
+FitNoise FitNoiseOf(const nlohmann::json& fit);
 
 // The deployed loop, as pipeline_report and the plots show it: the target's law at Ts on the
 // fitted stage under the sensor noise (a seed apart from tuning's), and its frequency response

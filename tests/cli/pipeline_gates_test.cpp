@@ -120,6 +120,49 @@ TEST_F(cli_PipelineGates, ChatterUnderTheSensorNoiseIsRefused) {
   EXPECT_FALSE(Refused(p, "ringing under the sensor noise"));
 }
 
+// The sensor noise in tuning and the checks: the noise model's RMS over the whole band, which
+// reads 1 kHz-filtered noise right where the top of the band reads it ten times too low; but
+// when the misfit test says the residual holds model error, only the top of the band speaks
+// for the sensor.
+TEST_F(cli_PipelineGates, TheSensorNoiseIsTheNoiseModelsUnlessTheResidualHoldsModelError) {
+  nlohmann::json fit = {
+      {"diagnostics", {{"noise_m", 0.96e-9}}},
+      {"misfit", {{"fired", false}}},
+      {"logs",
+       {{{"file", "a.csv"}, {"noise_model", {{"rms_m", 9.95e-9}, {"bandwidth_Hz", 1223.0}}}},
+        {{"file", "b.csv"}, {"noise_model", {{"rms_m", 7e-9}, {"bandwidth_Hz", 5000.0}}}}}}};
+  FitNoise n = FitNoiseOf(fit);
+  EXPECT_DOUBLE_EQ(n.rms_m, 9.95e-9);  // the larger of the logs'
+  EXPECT_NE(n.description.find("a.csv"), std::string::npos) << n.description;
+  fit["misfit"]["fired"] = true;
+  n = FitNoiseOf(fit);
+  EXPECT_DOUBLE_EQ(n.rms_m, 0.96e-9);
+  EXPECT_NE(n.description.find("model error"), std::string::npos) << n.description;
+  fit.erase("misfit");
+  fit["logs"] = nlohmann::json::array();  // a fit.json from before the noise models
+  EXPECT_DOUBLE_EQ(FitNoiseOf(fit).rms_m, 0.96e-9);
+}
+
+// Without --u-limit the design never counts on a voltage no log has shown the amplifier give:
+// the command is limited to the logs' voltage range, and the report says so.
+TEST_F(cli_PipelineGates, WithoutULimitTheLogsVoltageRangeLimitsTheCommand) {
+  const std::string log = Log("t.csv", "t_s,voltage_V,displacement_m");
+  PipelineOptions o = Options(log, "unlimited");
+  o.u_limit.clear();
+  EXPECT_FALSE(Refused(o, "arrival"));
+  std::ifstream in(o.out_dir + "/gains.json");
+  const nlohmann::json gains = nlohmann::json::parse(in);
+  const nlohmann::json& limit = gains["constraints"]["u_limit_V"];
+  ASSERT_TRUE(limit.is_array()) << gains.dump();
+  // The generated triangle runs from 0 to 80 V.
+  EXPECT_NEAR(limit[0].get<double>(), 0.0, 1e-9);
+  EXPECT_NEAR(limit[1].get<double>(), 80.0, 1e-6);
+  std::ifstream r(o.out_dir + "/report.md");
+  std::stringstream report;
+  report << r.rdbuf();
+  EXPECT_NE(report.str().find("No --u-limit"), std::string::npos);
+}
+
 TEST_F(cli_PipelineGates, ACrossoverBeyondTheLogsNyquistIsRefused) {
   // 500 Hz: the log's Nyquist frequency is 1571 rad/s.
   const std::string log = Log("slow.csv", "t_s,voltage_V,displacement_m", 1.0, 20);
