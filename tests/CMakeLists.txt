@@ -26,7 +26,7 @@ pzt_add_test(boucwen_tests SOURCES models/bouc_wen_oscillator_test.cpp LIBS pzt:
 pzt_add_test(cli_tests SOURCES cli/cli_test.cpp cli/output_options_test.cpp LIBS pzt::core)
 add_dependencies(cli_tests pzt)
 pzt_add_test(commands_tests SOURCES cli/commands_test.cpp cli/pipeline_gates_test.cpp
-             LIBS pzt::commands)
+             LIBS pzt::commands pzt::identify_testing)
 pzt_add_test(tune_tests
   SOURCES tune/budget_test.cpp
           tune/conformance_test.cpp

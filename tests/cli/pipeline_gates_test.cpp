@@ -13,6 +13,8 @@
 #include "commands.hpp"
 #include "pipeline.hpp"
 #include "pipeline_gates.hpp"
+#include "pzt/identify/testing/impairments.hpp"
+#include "pzt/io/json_io.hpp"
 #include "support/scratch_dir.hpp"
 
 namespace pzt::cli {
@@ -161,6 +163,31 @@ TEST_F(cli_PipelineGates, WithoutULimitTheLogsVoltageRangeLimitsTheCommand) {
   std::stringstream report;
   report << r.rdbuf();
   EXPECT_NE(report.str().find("No --u-limit"), std::string::npos);
+}
+
+// On a log whose 10 nm of sensor noise passed a 1 kHz low-pass (impairments.hpp), tuning and
+// the checks run under the noise's full RMS, not the top of the band's tenth of it, and the
+// controller the pipeline deploys is stable and as good as designed on the true stage.
+TEST_F(cli_PipelineGates, FilteredSensorNoiseEntersAtItsFullRms) {
+  const identify::ImpairmentCase c = identify::MakeImpairmentCase("filtered-1k", 0, 1);
+  const std::string log = Path("filtered.csv");
+  identify::WriteStageLog(log, identify::MakeImpairedLog(c));
+  PipelineOptions o = Options(log, "filtered-1k");
+  EXPECT_FALSE(Refused(o, "ringing under the sensor noise"));
+  std::ifstream in(o.out_dir + "/gains.json");
+  const nlohmann::json gains = nlohmann::json::parse(in);
+  const double noise_m = gains["target"]["sensor"]["noise_rms_m"].get<double>();
+  EXPECT_NEAR(noise_m, 10e-9, 1.5e-9) << gains["target"].dump();
+  // The deployed law on the true stage: stable, its IAE within the pipeline's own 25 % of the
+  // design (export --verify throws UnusableResult, exit 3, otherwise).
+  const std::string truth = Write("truth.json", StageToJson(c.base.truth).dump());
+  std::ostringstream verification;
+  EXPECT_NO_THROW(
+      RunCommandLine({"export", "--gains", o.out_dir + "/gains.json", "--plant", truth, "--format",
+                      "json", "--ts", "1e-4", "--verify", "--max-degradation", "25", "--scenario",
+                      "step:amplitude=64", "--out", Path("truth_check.json")},
+                     &verification));
+  EXPECT_NE(verification.str().find("\"stable\": true"), std::string::npos) << verification.str();
 }
 
 TEST_F(cli_PipelineGates, ACrossoverBeyondTheLogsNyquistIsRefused) {
