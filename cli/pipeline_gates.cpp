@@ -194,7 +194,18 @@ DeployedLoop AnalyseDeployed(const PipelineOptions& a, const std::string& gains_
 
 std::vector<GateVerdict> FitGates(const PipelineOptions& a, const nlohmann::json& fit) {
   std::vector<GateVerdict> v;
-  const StageParams p = StageFromJson(fit, "fit.json");
+  StageParams p;
+  try {
+    // The pipeline's own fresh fit: what can fail here is the fitted values, not the file.
+    p = StageFromJson(fit, "fit.json");
+  } catch (const InputError& e) {
+    v.push_back(Verdict("fitted stage", e.what(), "a stage the loop can run (docs/model.md)",
+                        kRefuse,
+                        "the fit ended outside the stage's valid region (e.g. with the hysteresis "
+                        "switched off, beta + gamma <= 0): no model to tune on; read the fit's "
+                        "warnings, and try --multistart 10 or a log with hysteresis loops"));
+    return v;
+  }
   const auto unit_warnings = identify::ImplausibleUnitWarnings(p, ReadLogs(a));
   for (const std::string& w : unit_warnings)
     v.push_back(Verdict("units", w, "a plausible piezo stage", kRefuse,

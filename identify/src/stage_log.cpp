@@ -19,29 +19,8 @@ std::string Lower(std::string s) {
   return s;
 }
 
-struct Unit {
-  double factor;   // to SI
-  const char* si;  // the SI unit it converts to: which quantity the column holds
-};
-
-// Inputs are voltages (the piezo stage) or forces (the Bouc-Wen oscillator).
-const std::map<std::string, std::map<std::string, Unit>>& Units() {
-  static const std::map<std::string, std::map<std::string, Unit>> units = {
-      {"time", {{"s", {1.0, "s"}}, {"ms", {1e-3, "s"}}, {"us", {1e-6, "s"}}}},
-      {"input",
-       {{"v", {1.0, "V"}},
-        {"mv", {1e-3, "V"}},
-        {"kv", {1e3, "V"}},
-        {"n", {1.0, "N"}},
-        {"mn", {1e-3, "N"}},
-        {"kn", {1e3, "N"}}}},
-      {"output",
-       {{"m", {1.0, "m"}}, {"mm", {1e-3, "m"}}, {"um", {1e-6, "m"}}, {"nm", {1e-9, "m"}}}}};
-  return units;
-}
-
-const Unit& FindUnit(const std::string& kind, const std::string& unit) {
-  const auto& table = Units().at(kind);
+const SiUnit& FindUnit(const std::string& kind, const std::string& unit) {
+  const auto& table = UnitsOf(kind);
   auto it = table.find(Lower(unit));
   if (it != table.end()) return it->second;
   std::string valid;
@@ -52,8 +31,7 @@ const Unit& FindUnit(const std::string& kind, const std::string& unit) {
 // "displacement_um", "Pos (um)", "Pos [µm]" -> {"displacement" or "pos", "um"}; a '_' suffix
 // counts only when it is a unit of this kind, a bracketed one always (known or not).
 ColumnName SplitUnit(const std::string& kind, const std::string& name) {
-  return SplitColumnName(name,
-                         [&](const std::string& unit) { return Units().at(kind).count(unit); });
+  return SplitColumnName(name, [&](const std::string& unit) { return UnitsOf(kind).count(unit); });
 }
 
 const std::vector<std::string>& DefaultNames(const std::string& kind) {
@@ -79,13 +57,13 @@ std::string Label(const Table& table, int column);
 
 // The column's unit: the override, else the one its name declares; nullptr when neither gives
 // one. A declared unit this kind does not know ("Pos (inch)") is an InputError, not a silent 1.
-const Unit* ColumnUnit(const Table& table, const std::string& kind, int column,
-                       const std::string& override_unit) {
+const SiUnit* ColumnUnit(const Table& table, const std::string& kind, int column,
+                         const std::string& override_unit) {
   if (!override_unit.empty()) return &FindUnit(kind, override_unit);
   if (column < static_cast<int>(table.header.size())) {
     const ColumnName name = SplitUnit(kind, table.header[column]);
     if (name.unit.empty()) return nullptr;
-    const auto& units = Units().at(kind);
+    const auto& units = UnitsOf(kind);
     if (const auto it = units.find(name.unit); it != units.end()) return &it->second;
     std::string valid;
     for (const auto& entry : units) valid += (valid.empty() ? "" : ", ") + entry.first;
@@ -98,7 +76,7 @@ const Unit* ColumnUnit(const Table& table, const std::string& kind, int column,
 
 double ColumnFactor(const Table& table, const std::string& kind, int column,
                     const std::string& override_unit) {
-  const Unit* unit = ColumnUnit(table, kind, column, override_unit);
+  const SiUnit* unit = ColumnUnit(table, kind, column, override_unit);
   return unit ? unit->factor : 1.0;
 }
 
@@ -182,7 +160,7 @@ StageLog ReadStageLog(const std::string& path, const LogReadOptions& options) {
   StageLog log;
   log.file = path;
   log.line = table.line_of_row;
-  const Unit* input_unit = ColumnUnit(table, "input", in, options.input_unit);
+  const SiUnit* input_unit = ColumnUnit(table, "input", in, options.input_unit);
   const double u_factor = input_unit ? input_unit->factor : 1.0;
   log.input_unit = input_unit ? input_unit->si : "";
   log.input_label = Label(table, in);

@@ -222,13 +222,28 @@ int FindColumn(const Table& t, const std::string& key) {
   throw InputError(t.file, 0, Printable(key), "no such column; available: " + available);
 }
 
+const std::map<std::string, SiUnit>& UnitsOf(const std::string& quantity) {
+  static const std::map<std::string, std::map<std::string, SiUnit>> units = {
+      {"time", {{"s", {1.0, "s"}}, {"ms", {1e-3, "s"}}, {"us", {1e-6, "s"}}}},
+      {"input",
+       {{"v", {1.0, "V"}},
+        {"mv", {1e-3, "V"}},
+        {"kv", {1e3, "V"}},
+        {"n", {1.0, "N"}},
+        {"mn", {1e-3, "N"}},
+        {"kn", {1e3, "N"}}}},
+      {"output",
+       {{"m", {1.0, "m"}}, {"mm", {1e-3, "m"}}, {"um", {1e-6, "m"}}, {"nm", {1e-9, "m"}}}}};
+  return units.at(quantity);
+}
+
 double TimeColumnFactor(const Table& t, int column) {
   if (column < 0 || static_cast<size_t>(column) >= t.header.size()) return 1.0;
-  const auto is_time_unit = [](const std::string& u) { return u == "s" || u == "ms" || u == "us"; };
+  const auto& units = UnitsOf("time");
+  const auto is_time_unit = [&](const std::string& u) { return units.count(u) > 0; };
   const ColumnName name = SplitColumnName(t.header[column], is_time_unit);
-  if (name.unit == "ms") return 1e-3;
-  if (name.unit == "us") return 1e-6;
-  if (name.unit.empty() || name.unit == "s") return 1.0;
+  if (name.unit.empty()) return 1.0;
+  if (const auto it = units.find(name.unit); it != units.end()) return it->second.factor;
   throw InputError(t.file, 0, ColumnLabel(t, static_cast<size_t>(column)),
                    "declares the time unit '" + Printable(name.unit) + "'; pzt knows s, ms, us");
 }

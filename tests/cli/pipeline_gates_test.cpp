@@ -190,6 +190,26 @@ TEST_F(cli_PipelineGates, FilteredSensorNoiseEntersAtItsFullRms) {
   EXPECT_NE(verification.str().find("\"stable\": true"), std::string::npos) << verification.str();
 }
 
+// A fit that ended outside the stage's valid region (the hysteresis switched off, beta + gamma
+// < 0: seen on a clipped log) is a refusal with a report, not a user error about fit.json.
+TEST_F(cli_PipelineGates, AFitOutsideTheStagesValidRegionIsRefused) {
+  const nlohmann::json fit = {{"model", "piezo-stage"},
+                              {"parameters",
+                               {{"m", 1.0},
+                                {"b", 3000.0},
+                                {"k", 3e5},
+                                {"d", 1e-6},
+                                {"alpha", 1e-4},
+                                {"beta", -0.3},
+                                {"gamma", 0.08},
+                                {"n", 1.0}}}};
+  const std::vector<GateVerdict> v = FitGates(Options("unused.csv", "unused"), fit);
+  ASSERT_EQ(v.size(), 1u);
+  EXPECT_EQ(v[0].name, "fitted stage");
+  EXPECT_EQ(v[0].kind, GateVerdict::Kind::kRefuse);
+  EXPECT_NE(v[0].measured.find("beta + gamma"), std::string::npos) << v[0].measured;
+}
+
 TEST_F(cli_PipelineGates, ACrossoverBeyondTheLogsNyquistIsRefused) {
   // 500 Hz: the log's Nyquist frequency is 1571 rad/s.
   const std::string log = Log("slow.csv", "t_s,voltage_V,displacement_m", 1.0, 20);

@@ -4,6 +4,7 @@
 // decimal commas beside semicolon or tab delimiters) and MATLAB .mat files (v5, v7, v7.3).
 
 #include <functional>
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -38,6 +39,17 @@ ColumnName SplitColumnName(const std::string& name,
 // A column by header name (case-insensitive) or 1-based index ("5"). Throws InputError that
 // lists the available columns.
 int FindColumn(const Table& table, const std::string& name_or_index);
+
+// The units pzt reads in column names (SplitColumnName) and in unit options, one table for
+// every reader, by quantity: "time" (s, ms, us), "input" (V, mV, kV for the piezo stage's
+// voltage; N, mN, kN for the oscillator's force) and "output" (m, mm, um, nm); lower-case name
+// to the factor to SI and the SI unit it converts to (which quantity the column holds).
+// std::out_of_range for another quantity.
+struct SiUnit {
+  double factor;
+  const char* si;
+};
+const std::map<std::string, SiUnit>& UnitsOf(const std::string& quantity);
 
 // The factor to seconds of a time column, from the unit in its name as `pzt identify` reads it
 // (SplitColumnName): t_ms or "Time (ms)" 1e-3, us 1e-6, s or none 1; another declared unit
