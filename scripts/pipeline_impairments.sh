@@ -13,21 +13,26 @@
 #     a gate on the loop itself refused).
 # Prints one row per log and a count; exits 1 when any row is UNSAFE.
 #
-#   scripts/pipeline_impairments.sh [DRAWS] [SEED] [IMPAIRMENT,...]
+#   scripts/pipeline_impairments.sh [DRAWS] [SEED] [IMPAIRMENT,...] [-- PIPELINE OPTIONS]
 #
-# DRAWS defaults to 2, SEED to 1, the impairments to all of them. Needs build/pzt and
-# build/pzt_make_identify_logs (cmake --build build --target pzt pzt_make_identify_logs).
+# DRAWS defaults to 2, SEED to 1, the impairments to all of them (or "all"); options after --
+# go to every pipeline run (e.g. -- --u-limit -30:150, an amplifier wider than the logs' drive).
+# Needs build/pzt and build/pzt_make_identify_logs (cmake --build build --target pzt pzt_make_identify_logs).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-draws="${1:-2}"
-seed="${2:-1}"
-only="${3:-}"
+positional=()
+while (($#)) && [[ $1 != -- ]]; do positional+=("$1"); shift; done
+(($#)) && shift
+pipeline_options=("$@")
+draws="${positional[0]:-2}"
+seed="${positional[1]:-1}"
+only="${positional[2]:-all}"
 pzt="${PZT:-./build/pzt}"
 make_logs=./build/pzt_make_identify_logs
 for tool in "$pzt" "$make_logs"; do
   [[ -x $tool ]] || { echo "pipeline_impairments.sh: $tool is missing (build it first)" >&2; exit 2; }
 done
-if [[ -n $only ]]; then
+if [[ $only != all ]]; then
   IFS=, read -ra names <<<"$only"
 else
   mapfile -t names < <(./build/pzt_identify_impairments --list | cut -d: -f1)
@@ -44,7 +49,7 @@ for name in "${names[@]}"; do
     dir="$work/${name//[^A-Za-z0-9]/_}-$draw"
     label="$("$make_logs" --impaired "$name" "$draw" "$seed" "$dir")"
     rc=0
-    "$pzt" pipeline "$dir/log.csv" --out "$dir/run" >"$dir/out.txt" 2>"$dir/err.txt" || rc=$?
+    "$pzt" pipeline "$dir/log.csv" --out "$dir/run" "${pipeline_options[@]}" >"$dir/out.txt" 2>"$dir/err.txt" || rc=$?
     report="$dir/run/report.md"
     refusing="-"
     warnings=0
