@@ -8,6 +8,7 @@ pzt_add_library(pzt_identify pzt::identify
     src/model_registry.cpp
     src/piezo_stage.cpp
     src/bouc_wen_oscillator_model.cpp
+    src/prandtl_ishlinskii_model.cpp
     src/periodic_validation.cpp
     src/fit_types.cpp
     src/log_prediction.cpp

@@ -126,6 +126,23 @@ nlohmann::json Model_::ParametersJson(const std::vector<double>& v) const {
   return OscillatorToJson(Oscillator(v.data()));
 }
 
+ModelExample Model_::Example() const {
+  const OscillatorParams truth;  // the benchmark's
+  ModelExample example;
+  example.values = {truth.m_kg,          truth.c_Ns_per_m,       truth.k_N_per_m,
+                    truth.alpha_N_per_m, truth.beta_gamma_per_m, truth.beta_delta_per_m};
+  example.refused = example.values;
+  example.refused[kM] = 1e-6;  // a pole of 3e5 rad/s: 1,000 RK4 steps per sample, beyond 64
+  // The benchmark's excitation: 5-150 Hz at 50 N RMS, 750 Hz, one period of 8192 samples.
+  SetExampleMultisine(750.0, 8192, 0.0, 50.0, 5.0, 150.0, &example);
+  example.noise_m = 8e-6;
+  example.initial = InitialStateKind::kZeroHistory;
+  // The Jets do not see the integrator's cuts at reversals move with the parameters (0.3 % on
+  // the benchmark's multisine, IntegrateOscillatorFixedStep).
+  example.jacobian_tolerance = 1e-2;
+  return example;
+}
+
 const BandLimitedInput& Model_::BandLimited(const SampledSignal& signal) {
   thread_local std::vector<double> times, values;
   thread_local std::unique_ptr<BandLimitedInput> cached;

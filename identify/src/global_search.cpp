@@ -66,7 +66,8 @@ GlobalSearch::GlobalSearch(const std::vector<StageLog>& logs, const ParameterSpe
 }
 
 IdentifyResult GlobalSearch::Search() {
-  const bool searchable = options_.screening_starts > 0 && any_free_ && !all_given_;
+  const bool searchable =
+      options_.screening_starts > 0 && any_free_ && !all_given_ && !spec_.model->StartIsGlobal();
   if (searchable) ProbeDefaultStart();
   if (searchable && !result_.search_skipped) Screen();
   FitQueuedStarts();

@@ -44,10 +44,29 @@ void NoteUnprofiled(IdentifyResult* result) {
         "search, and its intervals were not checked against the profile likelihood)";
 }
 
+// The spec with the model's from_logs parameters that the user did not set fixed at their values
+// from the training logs (ParameterInfo::from_logs).
+ParameterSpec WithValuesFromLogs(const std::vector<StageLog>& logs, const ParameterSpec& spec) {
+  const auto& params = spec.model->Parameters();
+  std::vector<double> values(params.size());
+  bool any = false;
+  for (size_t i = 0; i < params.size(); ++i) {
+    values[i] = spec.physical[i].HasValue() ? spec.physical[i].value : params[i].default_value;
+    any = any || (params[i].from_logs && !spec.physical[i].HasValue());
+  }
+  if (!any) return spec;
+  values = spec.model->ValuesFromLogs(logs, values);
+  ParameterSpec resolved = spec;
+  for (size_t i = 0; i < params.size(); ++i)
+    if (params[i].from_logs && !spec.physical[i].HasValue()) resolved.physical[i].value = values[i];
+  return resolved;
+}
+
 }  // namespace
 
-IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& spec,
+IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& given_spec,
                         const IdentifyOptions& options) {
+  const ParameterSpec spec = WithValuesFromLogs(logs, given_spec);
   IdentifyResult result = detail::GlobalSearch::SearchAndFit(logs, spec, options, false);
   // The second search keeps the better of the two fits.
   if (!detail::SecondSearchFollows(options, result)) return result;

@@ -1,9 +1,11 @@
 #include <algorithm>
+#include <cmath>
 
 #include "pzt/core/errors.hpp"
 #include "pzt/identify/bouc_wen_oscillator_model.hpp"
 #include "pzt/identify/model_cost.hpp"
 #include "pzt/identify/piezo_stage.hpp"
+#include "pzt/identify/prandtl_ishlinskii_model.hpp"
 
 namespace pzt::identify {
 
@@ -12,6 +14,7 @@ const std::vector<ModelPtr>& ModelRegistry() {
   static const std::vector<ModelPtr> registry = {
       MakePiezoStageModel(),
       MakeBoucWenOscillatorModel(),
+      MakePrandtlIshlinskiiModel(),
   };
   return registry;
 }
@@ -32,6 +35,25 @@ nlohmann::json Model::ParametersJson(const std::vector<double>& values) const {
   nlohmann::json j = nlohmann::json::object();
   for (size_t i = 0; i < values.size(); ++i) j[Parameters()[i].name] = values[i];
   return j;
+}
+
+void SetExampleMultisine(double rate_Hz, size_t samples, double mean, double rms, double f_lo_Hz,
+                         double f_hi_Hz, ModelExample* example) {
+  const double period_s = double(samples) / rate_Hz, kPi = 3.14159265358979323846;
+  const int first = std::max(1, int(std::ceil(f_lo_Hz * period_s)));
+  const int last = std::max(first, int(std::floor(f_hi_Hz * period_s)));
+  const int lines = last - first + 1;
+  example->t_s.resize(samples);
+  example->u.assign(samples, mean);
+  const double amplitude = rms * std::sqrt(2.0 / lines);
+  for (size_t i = 0; i < samples; ++i) {
+    example->t_s[i] = double(i) / rate_Hz;
+    for (int k = 0; k < lines; ++k) {
+      const double schroeder = -kPi * k * (k + 1) / lines;
+      example->u[i] +=
+          amplitude * std::cos(2 * kPi * (first + k) * example->t_s[i] / period_s + schroeder);
+    }
+  }
 }
 
 const std::array<std::string, kNuisanceBase>& BaseNuisanceNames() {

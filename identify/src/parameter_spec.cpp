@@ -13,7 +13,7 @@ ParameterSpec::ParameterSpec(ModelPtr m) : model(std::move(m)) {
   for (const ParameterInfo& info : model->Parameters()) {
     ParameterSetting s;
     s.free = info.free_by_default;
-    if (!s.free) s.value = info.default_value;
+    if (!s.free && !info.from_logs) s.value = info.default_value;
     s.lower = info.lower;
     s.upper = info.upper;
     physical.push_back(s);
@@ -81,14 +81,15 @@ void ParameterSpec::SetBounds(const std::string& name, double lower, double uppe
 
 void ParameterSpec::Validate() const {
   bool any_free = false;
-  auto check = [&](const std::string& name, const ParameterSetting& s, bool positive) {
+  auto check = [&](const std::string& name, const ParameterSetting& s, bool positive,
+                   bool from_logs = false) {
     any_free = any_free || s.free;
     const std::string where = "ParameterSpec::" + name;
     if (!(s.lower < s.upper))
       ThrowViolation(where + ".lower", s.lower, "lower < upper (" + std::to_string(s.upper) + ")");
     if (positive && std::isfinite(s.lower) && s.lower < 0)
       ThrowViolation(where + ".lower", s.lower, "lower >= 0 (the parameter is positive)");
-    if (!s.free && !s.HasValue())
+    if (!s.free && !s.HasValue() && !from_logs)
       ThrowViolation(where + ".value", s.value, "a fixed parameter has a finite value");
     if (s.HasValue() && positive && !(s.value > 0))
       ThrowViolation(where + ".value", s.value, "> 0");
@@ -101,7 +102,7 @@ void ParameterSpec::Validate() const {
   std::vector<bool> free;
   std::vector<double> values;
   for (size_t i = 0; i < params.size(); ++i) {
-    check(params[i].name, physical[i], params[i].positive);
+    check(params[i].name, physical[i], params[i].positive, params[i].from_logs);
     free.push_back(physical[i].free);
     values.push_back(physical[i].HasValue() ? physical[i].value : params[i].default_value);
   }

@@ -209,6 +209,17 @@ std::vector<double> PiezoStage::Values(const StageParams& s) {
           s.alpha, s.beta_per_V, s.gamma_per_V, s.n};
 }
 
+ModelExample PiezoStage::Example() const {
+  ModelExample example;
+  example.values = Values(StageParams{});
+  example.refused = example.values;
+  example.refused[kM] = 1e-6;  // a pole of 5.5e5 rad/s: 110 RK4 steps per sample, beyond 64
+  // 0.3 s at 10 kHz, 40 V +- 20 V RMS over 2-400 Hz: loops and the lag.
+  SetExampleMultisine(1e4, 3001, 40.0, 12.0, 2.0, 400.0, &example);
+  example.noise_m = 1e-8;
+  return example;
+}
+
 nlohmann::json PiezoStage::ParametersJson(const std::vector<double>& v) const {
   return StageToJson(Stage(v.data()));
 }

@@ -1,5 +1,6 @@
-// The cost of one log: the lean open-loop kernel against StageLoop, autodiff against finite
-// differences, a diverging run, and the per-sample robust loss.
+// The cost of one log: the lean open-loop kernel against StageLoop, a diverging run, and the
+// per-sample robust loss. The Jacobian against central differences is the registry's battery's
+// (model_battery_test.cpp), for every model.
 
 #include <cmath>
 #include <memory>
@@ -70,42 +71,6 @@ TEST(identify_StageOpenLoop, AgreesWithTheFullLoopInOpenLoop) {
   double worst = 0;
   for (size_t i = 0; i < x.size(); ++i) worst = std::max(worst, std::abs(x[i] - trace.x_m[i]));
   EXPECT_LT(worst, 2e-9);  // RK4 at the sample interval against DP45 at 1e-11: under 2 nm
-}
-
-TEST(identify_LogCost, JacobianMatchesCentralDifferences) {
-  const StageLog log = testing::Generated(Excitation::kRandomTriangles, 0.2, 2);
-  const SampledSignal input(log.t_s, log.u_V);
-  std::unique_ptr<ceres::CostFunction> cost(StageCost(input, log.y_m, /*with_delay=*/true));
-  StageParams p;
-  p.alpha = 0.3;  // away from the data's truth, so residuals are not just noise
-  std::array<double, kParams> theta = Internal(p);
-  // offset, drift, delay, x0, v0, h0 in solver units: um, um/s, ms, um, mm/s, um
-  std::array<double, kNuisance> nuisance = {0.5, 3.0, 0.05, 0.0, 0.0, 0.2};
-  const Evaluated at = Evaluate(*cost, theta.data(), nuisance.data(), log.size(), true);
-  auto check_column = [&](double* block, int block_size, int index, const std::vector<double>& jac,
-                          const std::string& name) {
-    const double h = 1e-6 * std::max(1.0, std::abs(block[index]));
-    const double saved = block[index];
-    block[index] = saved + h;
-    const Evaluated plus = Evaluate(*cost, theta.data(), nuisance.data(), log.size(), false);
-    block[index] = saved - h;
-    const Evaluated minus = Evaluate(*cost, theta.data(), nuisance.data(), log.size(), false);
-    block[index] = saved;
-    double worst = 0, scale = 0;
-    for (size_t i = 0; i < log.size(); ++i) {
-      const double fd = (plus.residuals[i] - minus.residuals[i]) / (2 * h);
-      worst = std::max(worst, std::abs(fd - jac[i * block_size + index]));
-      scale = std::max(scale, std::abs(fd));
-    }
-    EXPECT_GT(scale, 0.0) << name;
-    EXPECT_LE(worst, 1e-5 * scale) << name;
-  };
-  // n is fixed (its derivative is not propagated); x0 and v0 are unused at rest.
-  for (int i = 0; i < PiezoStage::kN; ++i)
-    check_column(theta.data(), kParams, i, at.jacobian_physical, kModel->Parameters()[i].name);
-  for (int i : {int(kOffset), int(kDrift), int(kDelay), kNuisanceBase + 2})
-    check_column(nuisance.data(), kNuisance, i, at.jacobian_nuisance,
-                 ParameterSpec(kModel).NuisanceNames()[i]);
 }
 
 TEST(identify_LogCost, ADivergingRunReturnsFalseInsteadOfNaN) {

@@ -48,6 +48,7 @@ class BoucWenOscillatorModel : public Model {
                                    const ModelOptions& options) const override;
   double FastestPole_rad_per_s(const std::vector<double>& values) const override;
   nlohmann::json ParametersJson(const std::vector<double>& values) const override;
+  ModelExample Example() const override;
 
   template <typename T>
   static OscillatorParameters<T> Oscillator(const T* p) {

@@ -43,6 +43,9 @@ struct ParameterInfo {
   // Default bounds of the parameter when free (physical values; --bounds replaces them).
   double lower = -std::numeric_limits<double>::infinity();
   double upper = std::numeric_limits<double>::infinity();
+  // A fixed parameter whose value, unless given, the model derives from the training logs
+  // (ValuesFromLogs): e.g. the Prandtl-Ishlinskii thresholds, placed within the input's range.
+  bool from_logs = false;
 };
 
 // A product of powers of positive parameters that the logs determine even where the factors are
@@ -101,6 +104,24 @@ struct SimulationInput {
   const ModelOptions* options;
 };
 
+// What the registry's test battery (tests/identify/model_battery_test.cpp) runs every model on:
+// typical parameters, a set whose run is refused, and a generated log's input and noise. The
+// battery checks the cost's Jacobian against central differences, the rest equilibrium, the
+// refusal, and that a fit of a log generated with `values` recovers them within its intervals.
+struct ModelExample {
+  std::vector<double> values;   // typical physical values, Parameters() order
+  std::vector<double> refused;  // a set whose simulation diverges or is refused
+  std::vector<double> t_s, u;   // the generated log's input (InputUnit())
+  double noise_m = 0.0;         // output noise of the generated log [m]
+  InitialStateKind initial = InitialStateKind::kRest;  // how the generated log starts
+  // Jacobian columns agree with central differences to this fraction of the largest entry.
+  double jacobian_tolerance = 1e-5;
+};
+// The input of an example log: mean + a multisine of equal lines from f_lo to f_hi with
+// Schroeder phases (a low crest factor, no random numbers), scaled to `rms`, at `rate_Hz`.
+void SetExampleMultisine(double rate_Hz, size_t samples, double mean, double rms, double f_lo_Hz,
+                         double f_hi_Hz, ModelExample* example);
+
 class Model {
  public:
   virtual ~Model() = default;
@@ -131,6 +152,10 @@ class Model {
   // that found one part of the model but not the other restarts from a better one (none: no
   // such restarts).
   virtual std::vector<std::vector<std::string>> StartGroups() const { return {}; }
+  // True when DefaultStart is the minimum over the parameters that have local minima (the
+  // linear ones solved for each candidate: variable projection): the global search's random
+  // starts are then skipped (as --screening-starts 0).
+  virtual bool StartIsGlobal() const { return false; }
   // Fastest pole [rad/s] of the parameters (physical values), for the adaptive step and walls.
   virtual double FastestPole_rad_per_s(const std::vector<double>& values) const = 0;
   // The response at every sample of `in` (no offset, delay or drift: those are identify's).
@@ -149,6 +174,15 @@ class Model {
     (void)values, (void)free, (void)sample_interval_s;
     return {};
   }
+  // The values of the from_logs parameters (ParameterInfo) from the training logs; the others
+  // are returned as given. Identify calls it for the from_logs parameters the user did not set.
+  virtual std::vector<double> ValuesFromLogs(const std::vector<StageLog>& logs,
+                                             std::vector<double> values) const {
+    (void)logs;
+    return values;
+  }
+  // The registry's test battery's case for this model (ModelExample above).
+  virtual ModelExample Example() const = 0;
   // fit.json "parameters" (what `pzt simulate --plant` reads for this model).
   virtual nlohmann::json ParametersJson(const std::vector<double>& values) const;
 };

@@ -196,7 +196,7 @@ class ModelCost final : public ceres::CostFunction {
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override {
     if (!jacobians) return Residuals<double>(parameters, residuals, nullptr);
-    return WithJets<6, 7, 9, kSlots>(parameters, residuals, jacobians);
+    return WithJets<6, 7, 9, 18, kSlots>(parameters, residuals, jacobians);
   }
 
  private:

@@ -42,6 +42,7 @@ class PiezoStage : public Model {
                                    const ModelOptions& options) const override;
   double FastestPole_rad_per_s(const std::vector<double>& values) const override;
   nlohmann::json ParametersJson(const std::vector<double>& values) const override;
+  ModelExample Example() const override;
   std::vector<std::string> Warnings(const std::vector<double>& values,
                                     const std::vector<bool>& free,
                                     double sample_interval_s) const override;
