@@ -202,6 +202,14 @@ void RegisterIdentify(CLI::App& app) {
   c->add_option("logs", args->logs, "Logs to fit together (shared physical parameters)")
       ->required();
   c->add_option("--model", args->model, "Model to fit: " + ModelTags())->capture_default_str();
+  c->add_flag_callback(
+       "--list-models",
+       [] {
+         std::cout << ModelListing();
+         throw CLI::Success();
+       },
+       "List the models --model takes (tag, parameter count, description; docs/model.md) and exit")
+      ->trigger_on_parse();
   c->add_option("--initial-state", args->initial_state,
                 "State at each log's first sample: auto (chosen per log from the data; the fit\n"
                 "says which and why), rest (at rest in equilibrium with the first sample; h0\n"

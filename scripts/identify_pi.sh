@@ -21,7 +21,7 @@ for variant in "n = 1 (default)|" "--free n|--free n"; do
   extra=${variant#*|}
   # shellcheck disable=SC2086  # extra is one option and its value, or nothing
   /usr/bin/time -f "%U %S" -o "$out/time" "${command[@]}" $extra --out "$out/fit.json" \
-    >/dev/null 2>"$out/stderr" || { cat "$out/stderr" >&2; exit 1; }
+    --force >/dev/null 2>"$out/stderr" || { cat "$out/stderr" >&2; exit 1; }
   python3 - "$out/fit.json" "$out/time" "$label" <<'PY'
 import json, sys
 j = json.load(open(sys.argv[1]))

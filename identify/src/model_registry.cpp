@@ -25,6 +25,21 @@ std::string ModelTags() {
   return tags;
 }
 
+std::string ModelListing() {
+  std::string text = "model                 free/all  description (parameters free by default / all)\n";
+  for (const ModelPtr& m : ModelRegistry()) {
+    const auto& params = m->Parameters();
+    const auto free = std::count_if(params.begin(), params.end(),
+                                    [](const ParameterInfo& p) { return p.free_by_default; });
+    std::string count = std::to_string(free) + "/" + std::to_string(params.size());
+    std::string tag = m->Tag() + (m->Tag() == kDefaultModel ? " (default)" : "");
+    tag.resize(std::max<size_t>(tag.size() + 1, 22), ' ');
+    count.resize(std::max<size_t>(count.size() + 1, 10), ' ');
+    text += tag + count + m->Summary() + "\n";
+  }
+  return text;
+}
+
 ModelPtr FindModel(const std::string& tag) {
   for (const ModelPtr& m : ModelRegistry())
     if (m->Tag() == tag) return m;

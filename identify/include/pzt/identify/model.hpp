@@ -193,6 +193,8 @@ using ModelPtr = std::shared_ptr<const Model>;
 const std::vector<ModelPtr>& ModelRegistry();
 ModelPtr FindModel(const std::string& tag);
 std::string ModelTags();  // "piezo-stage, ..." for messages
+// One line per model: tag, parameter count (free by default / all), summary (--list-models).
+std::string ModelListing();
 constexpr const char* kDefaultModel = "piezo-stage";
 
 }  // namespace pzt::identify
