@@ -31,10 +31,10 @@ user, system = map(float, open(sys.argv[2]).read().split()[-2:])
 um = lambda m: f"{1e6 * m:.3f} um"
 options = sys.argv[4].replace("--free creep_0.1s --free creep_1s --free creep_10s --free creep_100s",
                               "creep (4 gains)")
-print(f"| {sys.argv[3]} | {options} | {len(j['free']) + 1} | {um(j['logs'][0]['rmse_m'])} "
+print(f"| {sys.argv[3]} | {options} | {len(j['free'])} | {um(j['logs'][0]['rmse_m'])} "
       f"| {um(j['validation'][0]['rmse_m'])} | {user + system:.1f} s | {j['converged']} |")
 PY
 done
-printf '\n(estimated: the free model parameters and the offset.) machine: %s cores, %s; load average %s; %s\n' \
+printf '\n(estimated: the free model parameters and the offset, fit.json "free".) machine: %s cores, %s; load average %s; %s\n' \
   "$(nproc)" "$(lscpu | sed -n 's/^Model name: *//p' | head -1)" "$(cut -d' ' -f1-3 /proc/loadavg)" \
   "$(git rev-parse --short HEAD 2>/dev/null || echo unknown)"
