@@ -14,6 +14,8 @@ pzt_add_library(pzt_identify pzt::identify
     src/identify.cpp
     src/workflow.cpp
     src/start_solver.cpp
+    src/residual_check.cpp
+    src/residual_sums.cpp
     src/global_search.cpp
     src/best_fit.cpp
     src/log_cost.cpp

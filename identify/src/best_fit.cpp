@@ -140,19 +140,17 @@ std::vector<FreeCoordinate> GlobalSearch::Finish() {
   size_t samples = 0;
   for (const LogFit& f : result_.logs) samples += f.fitted_samples;
   result_.identifiability_note = spec_.IdentifiabilityNote();
-  ResidualCheck check = solver_.CheckResidual(*best_, free, result_.logs, predictions);
+  const ResidualCheck& check = solver_.CheckResidual(*best_, free, result_.logs, predictions);
   result_.misfit = check.misfit;
   result_.down_weighted = check.down_weighted;
-  std::vector<BlockNoise> noise;
-  for (size_t l = 0; l < check.blocks.size(); ++l) {
-    noise.push_back({&check.blocks[l].jacobian, check.noise[l]});
+  for (size_t l = 0; l < check.noise.size(); ++l) {
     NoiseModel& in_m = result_.logs[l].noise_model = check.noise[l];
     in_m.rms /= kResidualPerMetre;
     in_m.innovation_rms /= kResidualPerMetre;
   }
   result_.uncertainty =
       ComputeUncertainty(*best_->problem, free, samples, best_->summary.final_cost, model_,
-                         best_->physical.data(), &noise);
+                         best_->physical.data(), check.evaluated ? &check.meat : nullptr);
   result_.termination = ceres::TerminationTypeToString(best_->summary.termination_type);
   result_.converged = best_->summary.termination_type == ceres::CONVERGENCE;
   result_.iterations = best_->iterations();

@@ -18,10 +18,12 @@ double IdentifyMemory_bytes(const std::vector<StageLog>& logs, const ParameterSp
   // each); a robust loss, Ceres' per-sample Jacobian (both blocks, before and after the
   // manifold, the solver's copy and its QR: ~ 4 x 14 doubles) and residual vectors.
   constexpr double kBase_bytes = 96.0, kDelay_bytes = 2 * 12 * 8.0, kRobust_bytes = 4 * 14 * 8.0;
-  // The final residual check (noise models, sandwich, misfit test) evaluates every sample's
-  // residual and Jacobian row (StartSolver::CheckResidual): ~2.2 KB per sample measured on the
-  // 1M- and 300k-sample triangles (scripts/identify_long.sh), allowed 2.4 KB.
-  constexpr double kResidualCheck_bytes = 2400.0;
+  // The final residual check (noise models, sandwich, misfit test) holds the residual and
+  // streams the Jacobian's rows (ResidualSums): the residual 8, the misfit test's rest of it 8,
+  // Burg's two prediction errors 16, the spikes' magnitudes and their sorted copy 16 (not all
+  // at once). All told ~90 bytes per sample measured between the 300k- and 3M-sample
+  // triangles (scripts/identify_long.sh), against 136 estimated.
+  constexpr double kResidualCheck_bytes = 40.0;
   // The program, Ceres, the decimated screening copies (~48 MB measured). The estimate is
   // high: the 10M-sample triangle measured ~52 bytes per sample besides the log and the fixed
   // part (scripts/identify_long.sh), so a refusal is not a close call.

@@ -223,18 +223,23 @@ std::vector<std::vector<double>> StartSolver::NuisanceStart(
   return starts;
 }
 
+LogCostSpec StartSolver::CostSpec(const LogSet& set, size_t l, InitialStateKind kind,
+                                  bool reduced) const {
+  const SampledSignal* input = &(*set.inputs)[l];
+  LogCostSpec cost_spec{input,       set.y_m[l], SimulationInput{input, kind, &set.model},
+                        with_delay_, set.skip,   model_options_.free_parameters};
+  for (size_t i = kNuisanceBase; i < Q_; ++i)
+    cost_spec.differentiated.push_back(spec_.NuisanceFree(i, kind));
+  cost_spec.reduced = reduced;
+  return cost_spec;
+}
+
 std::unique_ptr<ceres::Problem> StartSolver::BuildProblem(const LogSet& set,
                                                           const std::vector<InitialStateKind>& kind,
                                                           Run& run, int held, bool reduced) const {
   auto problem = std::make_unique<ceres::Problem>(ceres::Problem::Options());
   for (size_t l = 0; l < set.size(); ++l) {
-    const SampledSignal* input = &(*set.inputs)[l];
-    LogCostSpec cost_spec{input,       set.y_m[l], SimulationInput{input, kind[l], &set.model},
-                          with_delay_, set.skip,   model_options_.free_parameters};
-    for (size_t i = kNuisanceBase; i < Q_; ++i)
-      cost_spec.differentiated.push_back(spec_.NuisanceFree(i, kind[l]));
-    cost_spec.reduced = reduced;
-    ceres::CostFunction* cost = model_.MakeCost(cost_spec);
+    ceres::CostFunction* cost = model_.MakeCost(CostSpec(set, l, kind[l], reduced));
     if (loss_) cost = new PerSampleLoss(cost, loss_);
     problem->AddResidualBlock(cost, nullptr, run.physical.data(), run.nuisance[l].data());
   }
@@ -341,70 +346,6 @@ std::vector<FreeCoordinate> StartSolver::FreeCoordinates(
                         names[i] + "[" + std::to_string(l) + "]",
                         run.nuisance[l][i] * NuisanceUnit(i), false, NuisanceUnit(i)});
   return free;
-}
-
-ResidualCheck StartSolver::CheckResidual(
-    const Run& run, const std::vector<FreeCoordinate>& free, const std::vector<LogFit>& fits,
-    const std::vector<std::vector<double>>& predictions) const {
-  ResidualCheck check;
-  std::vector<size_t> first_row;
-  for (size_t l = 0; l < logs_.size(); ++l)
-    first_row.push_back(logs_[l].size() - fits[l].fitted_samples);
-  try {
-    // The noise models and the misfit test need every sample's residual and Jacobian row, which
-    // a reduced problem (Run::problem) no longer has: a per-sample problem on the same
-    // parameter blocks gives them.
-    std::unique_ptr<ceres::Problem> per_sample;
-    if (!loss_ && run.set) {
-      std::vector<InitialStateKind> kind;
-      for (const LogFit& f : fits) kind.push_back(f.initial_state);
-      per_sample = BuildProblem(*run.set, kind, const_cast<Run&>(run), run.held, false);
-    }
-    check.blocks = EvaluateBlocks(per_sample ? *per_sample : *run.problem, free, first_row);
-  } catch (const std::runtime_error&) {
-    return check;
-  }
-  std::vector<MisfitInput> misfit;
-  std::vector<bool> physical;
-  for (const FreeCoordinate& c : free) physical.push_back(c.block == run.physical.data());
-  const bool robust = options_.loss != LossKind::kNone;
-  for (size_t l = 0; l < check.blocks.size(); ++l) {
-    Eigen::VectorXd& r = check.blocks[l].residual;
-    if (robust && r.size() > 0) {
-      std::vector<double> magnitude(r.data(), r.data() + r.size());
-      for (double& v : magnitude) v = std::abs(v);
-      std::nth_element(magnitude.begin(), magnitude.begin() + r.size() / 2, magnitude.end());
-      const double clip = 3 * 1.4826 * magnitude[r.size() / 2];
-      const double scale = options_.loss_scale_m * kResidualPerMetre;
-      for (Eigen::Index i = 0; i < r.size(); ++i) {
-        check.down_weighted += std::abs(r(i)) > scale;
-        r(i) = std::clamp(r(i), -clip, clip);
-      }
-    }
-    check.noise.push_back(FitNoiseModel(std::vector<double>(r.data(), r.data() + r.size()),
-                                        1.0 / logs_[l].MedianInterval_s()));
-    const auto from = [&](const std::vector<double>& v) {
-      return std::vector<double>(v.begin() + long(first_row[l]), v.end());
-    };
-    misfit.push_back({logs_[l].file, &check.blocks[l].jacobian, &r, from(logs_[l].t_s),
-                      from(logs_[l].u_V), from(predictions[l]), check.noise[l], physical, robust});
-  }
-  check.misfit = TestMisfit(misfit);
-  return check;
-}
-
-bool StartSolver::LeavesWhiteNoise(const Run& run,
-                                   const std::vector<InitialStateKind>& kind) const {
-  try {
-    std::vector<std::vector<double>> predictions;
-    const std::vector<LogFit> fits = ScoreLogs(run, kind, &predictions);
-    if (ResidualIsWhiteNoise(fits)) return true;
-    if (!TopsAttenuated(fits)) return false;
-    const ResidualCheck check = CheckResidual(run, FreeCoordinates(run, kind), fits, predictions);
-    return !check.blocks.empty() && !check.misfit.Fired();
-  } catch (const InvalidArgument&) {
-    return false;
-  }
 }
 
 std::vector<double> StartSolver::Draw(std::mt19937_64& rng, double max_pole_rad_per_s,

@@ -13,6 +13,9 @@
 #include <ceres/ceres.h>
 
 #include "pzt/identify/log_prediction.hpp"
+#include "pzt/identify/misfit.hpp"
+#include "pzt/identify/model_cost.hpp"
+#include "pzt/identify/residual_sums.hpp"
 
 namespace pzt::identify::detail {
 
@@ -33,6 +36,15 @@ struct LogSet {
   size_t size() const { return y_m.size(); }
 };
 
+// The residual of a fit against its noise models (StartSolver::CheckResidual).
+struct ResidualCheck {
+  bool evaluated = false;         // false: Ceres could not evaluate the Jacobian
+  std::vector<NoiseModel> noise;  // per log, in the cost's units
+  Eigen::MatrixXd meat;           // J' Sigma J over the logs, the free coordinates'
+  MisfitReport misfit;
+  size_t down_weighted = 0;  // samples beyond the robust loss's scale
+};
+
 // One start: the parameter blocks Ceres works on, and the problem that owns the costs.
 struct Run {
   std::vector<double> physical;  // solver coordinates
@@ -43,6 +55,10 @@ struct Run {
   const LogSet* set = nullptr;  // the log set it was solved on
   int held = -1;                // a free parameter held at its start (-1: none)
   ceres::Solver::Summary summary;
+  // The residual check at the solution, once made (for the initial-state kinds it was made
+  // with): the search asks whether a run leaves white noise several times, the result once.
+  std::unique_ptr<const ResidualCheck> check;
+  std::vector<InitialStateKind> check_kinds;
   // Ceres' iterations, not counting its evaluation of the start (iteration 0).
   int iterations() const { return static_cast<int>(summary.iterations.size()) - 1; }
   bool usable() const {
@@ -71,13 +87,6 @@ struct SolveSettings {
   double function_tolerance;
   int abandon_after;
   double abandon_margin = 1.5;  // EarlyAbandonment's margin over the cost to beat
-};
-
-struct ResidualCheck {
-  std::vector<BlockEvaluation> blocks;
-  std::vector<NoiseModel> noise;  // per log, in the cost's units
-  MisfitReport misfit;
-  size_t down_weighted = 0;  // samples beyond the robust loss's scale
 };
 
 // Solves starts on the logs as the spec and options say. The arguments are validated and
@@ -135,19 +144,20 @@ class StartSolver {
   std::vector<FreeCoordinate> FreeCoordinates(const Run& run,
                                               const std::vector<InitialStateKind>& kind) const;
   // The residual of run (scored as fits, with predictions) against its noise models: the
-  // cost's Jacobian and residual of the fitted samples, the noise models fitted to them, and
-  // the misfit test. Under a robust loss the residual's outliers are clipped at 3 robust
-  // standard deviations (the Huber score), so that the noise model, the intervals and the
-  // test are the inliers'. No blocks (white-noise intervals, no test) when Ceres cannot
-  // evaluate the Jacobian.
-  ResidualCheck CheckResidual(const Run& run, const std::vector<FreeCoordinate>& free,
-                              const std::vector<LogFit>& fits,
-                              const std::vector<std::vector<double>>& predictions) const;
+  // noise models fitted to the residual of the fitted samples, J' Sigma J under them, and the
+  // misfit test, the Jacobian's rows streamed through ResidualSums (a robust loss's problem
+  // has them per sample already). Under a robust loss the residual's outliers are clipped at 3
+  // robust standard deviations (the Huber score), so that the noise model, the intervals and
+  // the test are the inliers'. Not evaluated (white-noise intervals, no test) when the
+  // Jacobian cannot be. Made once per run and kinds: kept in run.check.
+  const ResidualCheck& CheckResidual(Run& run, const std::vector<FreeCoordinate>& free,
+                                     const std::vector<LogFit>& fits,
+                                     const std::vector<std::vector<double>>& predictions) const;
   // Whether the run leaves only noise: white noise at the noise level (ResidualIsWhiteNoise),
   // or, where the top of every log's band is attenuated (an anti-alias or decimation filter,
   // for which the white-noise level reads low: NoiseModel::TopAttenuated), no structure in the
   // misfit test. Nothing is then left for another start to find.
-  bool LeavesWhiteNoise(const Run& run, const std::vector<InitialStateKind>& kind) const;
+  bool LeavesWhiteNoise(Run& run, const std::vector<InitialStateKind>& kind) const;
   // A start drawn around centre. A draw whose fastest pole is beyond max_pole_rad_per_s (the
   // samples' Nyquist frequency) is drawn again (up to 20 times): the log cannot resolve such a
   // start, and simulating it costs many steps.
@@ -155,6 +165,14 @@ class StartSolver {
                            const std::vector<double>& centre);
 
  private:
+  // Log l's cost on set (its residuals reduced to a few rows when `reduced`).
+  LogCostSpec CostSpec(const LogSet& set, size_t l, InitialStateKind kind, bool reduced) const;
+  // Streams log l's Jacobian rows of the free coordinates at run's solution from sample
+  // `first` on into sums (one evaluation of its reduced cost). False when it cannot be
+  // evaluated.
+  bool StreamJacobian(const Run& run, size_t l, InitialStateKind kind,
+                      const std::vector<FreeCoordinate>& free, size_t first,
+                      ResidualSums* sums) const;
   const std::vector<StageLog>& logs_;
   const ParameterSpec& spec_;
   const IdentifyOptions& options_;

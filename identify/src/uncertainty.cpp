@@ -78,7 +78,7 @@ std::vector<BlockEvaluation> EvaluateBlocks(ceres::Problem& problem,
 
 Uncertainty ComputeUncertainty(ceres::Problem& problem, const std::vector<FreeCoordinate>& free,
                                size_t samples, double cost, const Model& model,
-                               const double* physical_block, const std::vector<BlockNoise>* noise) {
+                               const double* physical_block, const Eigen::MatrixXd* meat) {
   Uncertainty u;
   for (const FreeCoordinate& c : free) {
     u.names.push_back(c.name);
@@ -128,10 +128,8 @@ Uncertainty ComputeUncertainty(ceres::Problem& problem, const std::vector<FreeCo
     }
   }
   double inflation = 1.0;
-  if (noise && !noise->empty()) {
-    Eigen::MatrixXd meat = Eigen::MatrixXd::Zero(p, p);
-    for (const BlockNoise& b : *noise) meat += CovarianceSandwich(b.noise, *b.jacobian);
-    const Eigen::MatrixXd sandwich = c * meat * c;
+  if (meat) {
+    const Eigen::MatrixXd sandwich = c * *meat * c;
     for (size_t i = 0; i < p; ++i)
       if (free[i].block == physical_block && c(i, i) > 0)
         inflation = std::max(inflation, sandwich(i, i) / (white_sigma2 * c(i, i)));
@@ -189,7 +187,7 @@ Uncertainty ComputeUncertainty(ceres::Problem& problem, const std::vector<FreeCo
   u.residual_variance = sigma2;
   u.profiled.assign(p, false);
   u.available = true;
-  if (noise && !noise->empty()) {
+  if (meat) {
     char widened[300];
     std::snprintf(widened, sizeof widened,
                   "from the Jacobian at the solution under the logs' noise models (the sandwich "

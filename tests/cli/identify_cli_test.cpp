@@ -6,8 +6,15 @@
 #include <fstream>
 #include <sstream>
 
+#include <fcntl.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
+#include "pzt/identify/identify.hpp"
+#include "pzt/identify/testing/generate.hpp"
 #include "pzt/io/json_io.hpp"
 
 namespace {
@@ -126,6 +133,49 @@ TEST(cli_IdentifyCli, AFitThatWouldNotFitInMaxMemoryIsRefusedUpFront) {
   EXPECT_NE(r.err.find("more than --max-memory 20M"), std::string::npos) << r.err;
   EXPECT_FALSE(std::filesystem::exists(fit));
   EXPECT_EQ(Pzt("identify " + kData + "triangle.csv --max-memory 2x").code, 2);
+}
+
+// The peak resident memory of `pzt identify LOG` in bytes (the child's own, from wait4), -1 if
+// it failed.
+double IdentifyPeak_bytes(const std::string& log) {
+  const std::string pzt = std::string(PZT_BINARY_DIR) + "/pzt", fit = log + ".fit.json";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const int null = open("/dev/null", O_WRONLY);
+    dup2(null, 1);
+    dup2(null, 2);
+    execl(pzt.c_str(), pzt.c_str(), "identify", log.c_str(), "--force", "--out", fit.c_str(),
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  int status = 0;
+  rusage usage{};
+  if (wait4(pid, &status, 0, &usage) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    return -1;
+  return 1024.0 * double(usage.ru_maxrss);  // kilobytes on Linux
+}
+
+// Memory per sample (issue: at most ~150 bytes at 1M samples): the growth of the peak from a
+// 20k- to a 200k-sample log. The check of the residual held every sample's Jacobian row and
+// the misfit test's regressors (2.4 KB per sample) before it streamed them.
+TEST(cli_IdentifyCli, ALongLogTakesAtMost150BytesPerSampleAndNoMoreThanEstimated) {
+  std::vector<double> samples, peaks;
+  for (const double duration_s : {2.0, 20.0}) {
+    pzt::identify::GenerateOptions o;
+    o.duration_s = duration_s;
+    const pzt::identify::StageLog log = pzt::identify::GenerateLog(pzt::StageParams{}, o);
+    const std::string path =
+        ::testing::TempDir() + "/pzt_identify_memory_" + std::to_string(log.size()) + ".csv";
+    pzt::identify::WriteStageLog(path, log);
+    const double peak = IdentifyPeak_bytes(path);
+    ASSERT_GT(peak, 0) << path;
+    EXPECT_LE(peak, pzt::identify::IdentifyMemory_bytes({log}, pzt::identify::ParameterSpec{},
+                                                        pzt::identify::IdentifyOptions{}));
+    samples.push_back(double(log.size()));
+    peaks.push_back(peak);
+  }
+  const double per_sample = (peaks[1] - peaks[0]) / (samples[1] - samples[0]);
+  EXPECT_LT(per_sample, 150.0) << peaks[0] << " and " << peaks[1] << " bytes";
 }
 
 }  // namespace

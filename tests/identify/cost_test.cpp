@@ -186,8 +186,26 @@ TEST(identify_ReducedRows, SameCostNormalMatrixAndGradientAsEverySample) {
     const std::unique_ptr<ceres::CostFunction> reduced(kModel->MakeCost(spec));
     const size_t n = log.size(), rows = static_cast<size_t>(reduced->num_residuals());
     ASSERT_EQ(rows, size_t(kParams + kNuisance + 1));
+    // A reduced cost streams its sample rows (SampleRows): every sample's, as the full one's.
+    struct Collect : SampleRows {
+      std::vector<double> rows;
+      size_t next = 0;
+      void Add(size_t i, const double* row, int columns) override {
+        EXPECT_EQ(i, next++);
+        rows.insert(rows.end(), row, row + columns);
+      }
+    } streamed;
+    spec.rows = &streamed;
+    const std::unique_ptr<ceres::CostFunction> streaming(kModel->MakeCost(spec));
     const Evaluated a = Evaluate(*full, theta.data(), nuisance, n, true);
-    const Evaluated b = Evaluate(*reduced, theta.data(), nuisance, rows, true);
+    const Evaluated b = Evaluate(*streaming, theta.data(), nuisance, rows, true);
+    ASSERT_EQ(streamed.rows.size(), n * size_t(kParams + kNuisance));
+    for (size_t i = 0; i < n; ++i)
+      for (int k = 0; k < kParams + kNuisance; ++k)
+        ASSERT_EQ(streamed.rows[i * (kParams + kNuisance) + size_t(k)],
+                  k < kParams ? a.jacobian_physical[i * kParams + size_t(k)]
+                              : a.jacobian_nuisance[i * kNuisance + size_t(k - kParams)])
+            << "sample " << i << ", column " << k;
     const Evaluated cost_only = Evaluate(*reduced, theta.data(), nuisance, rows, false);
     auto stacked = [](const Evaluated& e, size_t m) {
       Eigen::MatrixXd j(m, kParams + kNuisance + 1);

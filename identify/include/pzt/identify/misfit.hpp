@@ -45,13 +45,20 @@ constexpr double kMisfitLevel = 1e-3;
 // many standard errors: structure too small to move the parameters does not make them wrong.
 constexpr double kMaxShift = 3.0;
 
-// The per-log data of the test, on the fitted samples only (rows: time).
+struct MisfitSums;  // residual_sums.hpp
+
+// The test on each log's sums (ResidualSums, which streams a log's samples through the
+// whitening filter).
+MisfitReport TestMisfit(const std::vector<MisfitSums>& logs);
+
+// The per-log data of the test held whole, on the fitted samples only (rows: time): the same
+// test, its rows fed to ResidualSums.
 struct MisfitInput {
   std::string log;
   const Eigen::MatrixXd* jacobian;  // of the cost's residuals, the free coordinates as columns
   const Eigen::VectorXd* residual;  // the cost's residuals
   std::vector<double> t_s, u, prediction;  // the samples' time, input and fitted output
-  NoiseModel noise;                        // fitted to the residual
+  NoiseModel noise;                        // its rate_Hz: the samples'
   std::vector<bool> physical;  // per Jacobian column: a model parameter (not a nuisance one)
   bool robust_loss = false;    // spikes are down-weighted: not counted as a misfit
 };

@@ -48,6 +48,16 @@ T FromSolver(const ParameterInfo& info, const T& internal) {
   return info.positive ? T(exp(internal)) : T(internal * info.scale);
 }
 
+// Receives a log's per-sample Jacobian rows as a reduced cost evaluates them
+// (LogCostSpec::rows), so that a check of the fit can stream them instead of holding them.
+class SampleRows {
+ public:
+  virtual ~SampleRows() = default;
+  // Sample i's Jacobian row: `columns` entries, the model's parameters then the nuisance block
+  // (the cost's two parameter blocks side by side); the samples come in time order.
+  virtual void Add(size_t i, const double* jacobian_row, int columns) = 0;
+};
+
 // One log's cost: what ModelFor::MakeCost needs besides the model.
 struct LogCostSpec {
   const SampledSignal* input;
@@ -66,6 +76,9 @@ struct LogCostSpec {
   // logs"). The cost, and the Gauss-Newton matrix and gradient, are those of the samples'
   // residuals (exactly, up to rounding). Not with a robust loss, which weighs single samples.
   bool reduced = false;
+  // With `reduced`: where each sample's Jacobian row also goes when the Jacobian is evaluated
+  // (null: nowhere).
+  SampleRows* rows = nullptr;
 };
 
 // The residuals r and Jacobian J of a log's samples, fed row by row, reduced to R = the upper
@@ -268,6 +281,7 @@ class ModelCost final : public ceres::CostFunction {
         double* row = reduced->NextRow();
         write_row(row, row + kParameters);
         row[kColumns] = weight * error;
+        if (spec_.rows) spec_.rows->Add(i, row, kColumns);
         return;
       }
       residuals[i] = weight * error;

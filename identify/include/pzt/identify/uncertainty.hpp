@@ -99,20 +99,12 @@ std::vector<BlockEvaluation> EvaluateBlocks(ceres::Problem& problem,
                                             const std::vector<FreeCoordinate>& free,
                                             const std::vector<size_t>& first_row);
 
-// The noise of one residual block: its Jacobian (EvaluateBlocks) and noise model, fitted to
-// its residual in the cost's units.
-struct BlockNoise {
-  const Eigen::MatrixXd* jacobian;
-  NoiseModel noise;
-};
-
 // samples: residual count; cost: Ceres' final cost. ci95 of a logarithmic parameter is
 // exp(theta +- 1.96 sigma): asymmetric and positive. physical_block: the model's parameters in
-// solver coordinates, for the combinations. noise: per residual block, for the sandwich (null
-// or empty: white noise).
+// solver coordinates, for the combinations. meat: J' Sigma J of the residuals under the logs'
+// noise models (ResidualSums::Meat summed over the logs), for the sandwich (null: white noise).
 Uncertainty ComputeUncertainty(ceres::Problem& problem, const std::vector<FreeCoordinate>& free,
                                size_t samples, double cost, const Model& model,
-                               const double* physical_block,
-                               const std::vector<BlockNoise>* noise = nullptr);
+                               const double* physical_block, const Eigen::MatrixXd* meat = nullptr);
 
 }  // namespace pzt::identify
