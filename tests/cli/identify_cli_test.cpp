@@ -17,6 +17,14 @@
 #include "pzt/identify/testing/generate.hpp"
 #include "pzt/io/json_io.hpp"
 
+#if defined(__SANITIZE_ADDRESS__)
+#define PZT_ADDRESS_SANITIZER 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define PZT_ADDRESS_SANITIZER 1
+#endif
+#endif
+
 namespace {
 
 struct CommandResult {
@@ -159,6 +167,9 @@ double IdentifyPeak_bytes(const std::string& log) {
 // 20k- to a 200k-sample log. The check of the residual held every sample's Jacobian row and
 // the misfit test's regressors (2.4 KB per sample) before it streamed them.
 TEST(cli_IdentifyCli, ALongLogTakesAtMost150BytesPerSampleAndNoMoreThanEstimated) {
+#ifdef PZT_ADDRESS_SANITIZER
+  GTEST_SKIP() << "AddressSanitizer's shadow memory and redzones are not the program's";
+#endif
   std::vector<double> samples, peaks;
   for (const double duration_s : {2.0, 20.0}) {
     pzt::identify::GenerateOptions o;
