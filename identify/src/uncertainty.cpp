@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include <ceres/ceres.h>
+#include <Eigen/SVD>
 
 namespace pzt::identify {
 
@@ -96,17 +97,28 @@ Uncertainty ComputeUncertainty(ceres::Problem& problem, const std::vector<FreeCo
     u.message = "no more samples than free parameters: no residual variance to scale by";
     return u;
   }
-  std::vector<const double*> blocks;
+  // (J' J)^-1 of the free coordinates by the SVD of the problem's Jacobian (a few rows per log
+  // when reduced), its columns in the free coordinates' order: as ceres::Covariance's DENSE_SVD
+  // (rank-deficient when the smallest singular value is below sqrt(1e-14) of the largest),
+  // which orders its columns by the parameter blocks' addresses, so that its last digits moved
+  // with the heap's layout; these do not.
+  ceres::Problem::EvaluateOptions evaluate;
   for (const FreeCoordinate& c : free)
-    if (std::find(blocks.begin(), blocks.end(), c.block) == blocks.end()) blocks.push_back(c.block);
-  std::vector<std::pair<const double*, const double*>> pairs;
-  for (size_t i = 0; i < blocks.size(); ++i)
-    for (size_t j = i; j < blocks.size(); ++j) pairs.emplace_back(blocks[i], blocks[j]);
-
-  ceres::Covariance::Options options;
-  options.algorithm_type = ceres::DENSE_SVD;  // small problems; reports rank deficiency
-  ceres::Covariance covariance(options);
-  if (!covariance.Compute(pairs, &problem)) {
+    if (std::find(evaluate.parameter_blocks.begin(), evaluate.parameter_blocks.end(), c.block) ==
+        evaluate.parameter_blocks.end())
+      evaluate.parameter_blocks.push_back(const_cast<double*>(c.block));
+  ceres::CRSMatrix crs;
+  Eigen::MatrixXd jacobian;
+  if (problem.Evaluate(evaluate, nullptr, nullptr, nullptr, &crs) &&
+      crs.num_cols == static_cast<int>(p)) {
+    jacobian = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
+    for (int r = 0; r < crs.num_rows; ++r)
+      for (int k = crs.rows[r]; k < crs.rows[r + 1]; ++k) jacobian(r, crs.cols[k]) = crs.values[k];
+  }
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(jacobian, Eigen::ComputeThinV);
+  const Eigen::VectorXd& singular = svd.singularValues();
+  if (jacobian.rows() < static_cast<long>(p) || !jacobian.allFinite() ||
+      !(singular(long(p) - 1) >= std::sqrt(1e-14) * singular(0))) {
     u.message =
         "rank-deficient Jacobian (reciprocal condition number below 1e-14): the free parameters "
         "are not all identifiable from these logs, so no standard errors are given; fix some "
@@ -116,17 +128,8 @@ Uncertainty ComputeUncertainty(ceres::Problem& problem, const std::vector<FreeCo
   // Internal covariance of the free coordinates: (J' J)^-1 times the residual variance, or
   // the sandwich under the noise models.
   const double white_sigma2 = 2.0 * cost / double(samples - p);
-  Eigen::MatrixXd c(p, p);
-  for (size_t i = 0; i < p; ++i) {
-    for (size_t j = 0; j < p; ++j) {
-      const double* a = free[i].block;
-      const double* b = free[j].block;
-      const int na = problem.ParameterBlockSize(a), nb = problem.ParameterBlockSize(b);
-      std::vector<double> buffer(na * nb);
-      covariance.GetCovarianceBlock(a, b, buffer.data());
-      c(i, j) = buffer[free[i].index * nb + free[j].index];
-    }
-  }
+  Eigen::MatrixXd c = svd.matrixV() * singular.array().square().inverse().matrix().asDiagonal() *
+                      svd.matrixV().transpose();
   double inflation = 1.0;
   if (meat) {
     const Eigen::MatrixXd sandwich = c * *meat * c;
