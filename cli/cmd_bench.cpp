@@ -111,7 +111,8 @@ void Finish(const std::string& dir, const std::vector<sweep::RunRecord>& runs,
     std::cerr << "pzt: warning: no plots: " << e.what() << "\n";
   }
   sweep::WriteResults(dir, runs, settings, plots);
-  std::cout << runs.size() << " runs in " << dir << ": runs.csv, summary.csv, report.md";
+  std::cout << runs.size() << " runs in " << dir
+            << ": runs.csv, histories.csv, summary.csv, report.md";
   for (const auto& p : plots) std::cout << ", " << p;
   std::cout << "\n";
 }

@@ -69,8 +69,9 @@ const std::string& CommandHelp(const std::string& command) {
       {"bench",
        "Compare tuners on the PID objective the way COCO does: every (tuner, index, seed) run\n"
        "gets the same budget of objective evaluations; targets per index are the best cost of\n"
-       "any run x (1 + 1e-1, 1e-2, 1e-3). Writes into --out: runs.csv (one row per run with\n"
-       "its history), summary.csv (median and IQR of the final cost, success rate and ERT per\n"
+       "any run x (1 + 1e-1, 1e-2, 1e-3). Writes into --out: runs.csv (one row per run, a\n"
+       "column per gain), histories.csv (a row per improvement of each run), summary.csv (median "
+       "and IQR of the final cost, success rate and ERT per\n"
        "target, median wall time), report.md, designs.csv (margins, Ms, bandwidth and overshoot "
        "of\n"
        "every run's best point), convergence.png and ecdf.png. Rerunning into the\n"

@@ -3,6 +3,7 @@ pzt_add_library(pzt_sweep pzt::sweep
   SOURCES
     src/stats.cpp
     src/records.cpp
+    src/runs_csv.cpp
     src/plan.cpp
     src/runs_file.cpp
     src/summary.cpp

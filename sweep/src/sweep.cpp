@@ -218,6 +218,8 @@ SweepOutcome RunSweep(const std::string& dir_text, const SweepOptions& options,
     all_thread_safe = all_thread_safe && problems[index]->thread_safe();
   }
   const std::string runs_file = (dir / kRunsFile).string();
+  // runs.csv's gain columns (one problem per directory: every index has the same point).
+  const std::vector<std::string> gain_names = problems.begin()->second->parameter_names();
   SweepOutcome outcome;
   outcome.settings = o.settings;
   std::vector<RunRecord> others;  // valid rows of runs outside this sweep: kept in runs.csv
@@ -235,7 +237,7 @@ SweepOutcome RunSweep(const std::string& dir_text, const SweepOptions& options,
     if (!outcome.damaged.empty()) {
       std::vector<RunRecord> all = outcome.runs;
       all.insert(all.end(), others.begin(), others.end());
-      WriteFileAtomically(runs_file, RunsCsv(Canonical(std::move(all)), o.settings.best_known));
+      WriteRunsFiles(runs_file, Canonical(std::move(all)), o.settings.best_known, gain_names);
     }
   }
   for (const DamagedRow& d : outcome.damaged)
@@ -270,7 +272,7 @@ SweepOutcome RunSweep(const std::string& dir_text, const SweepOptions& options,
     for (auto& entry : merged) outcome.runs.push_back(std::move(entry.second));
     std::vector<RunRecord> all = outcome.runs;
     for (RunRecord& r : now.others) all.push_back(std::move(r));
-    WriteFileAtomically(runs_file, RunsCsv(Canonical(std::move(all)), o.settings.best_known));
+    WriteRunsFiles(runs_file, Canonical(std::move(all)), o.settings.best_known, gain_names);
   };
   const auto recorded_elsewhere = [&](const RunKey& key) {
     DirectoryLock lock(dir_text);
@@ -317,6 +319,7 @@ std::vector<RunRecord> MergeSweeps(const std::vector<std::string>& dirs, const s
                                    SweepSettings* settings) {
   if (dirs.empty()) throw InvalidArgument("merge needs at least one sweep directory");
   std::vector<RunRecord> runs;
+  std::vector<std::string> gain_names;  // the first shard's
   Identity first;
   std::map<int, std::string> shard_dirs;  // shard index -> directory
   for (size_t i = 0; i < dirs.size(); ++i) {
@@ -346,8 +349,8 @@ std::vector<RunRecord> MergeSweeps(const std::vector<std::string>& dirs, const s
                             " and " + dirs[i]);
     shard_dirs[id.shard.index] = dirs[i];
     // The directory must hold exactly its shard's runs.
-    const std::vector<RunRecord> mine =
-        Canonical(ReadRunsCsv((fs::path(dirs[i]) / kRunsFile).string()));
+    const std::vector<RunRecord> mine = Canonical(ReadRunsCsv(
+        (fs::path(dirs[i]) / kRunsFile).string(), nullptr, i == 0 ? &gain_names : nullptr));
     std::set<RunKey> have;
     for (const auto& r : mine) {
       if (const std::string problem = RowProblem(r, id.AsOptions(s), nullptr); !problem.empty())
@@ -387,8 +390,7 @@ std::vector<RunRecord> MergeSweeps(const std::vector<std::string>& dirs, const s
   whole.shard = Shard{};
   WriteFileAtomically((fs::path(out_dir) / kSettingsFile).string(),
                       SweepJsonText(whole.AsOptions(*settings)));
-  WriteFileAtomically((fs::path(out_dir) / kRunsFile).string(),
-                      RunsCsv(runs, settings->best_known));
+  WriteRunsFiles((fs::path(out_dir) / kRunsFile).string(), runs, settings->best_known, gain_names);
   return runs;
 }
 

@@ -1,6 +1,7 @@
 // Statistics of the sweep on hand-made histories whose answers are worked out by hand.
 
 #include <cmath>
+#include <filesystem>
 #include <limits>
 
 #include <gtest/gtest.h>
@@ -139,19 +140,51 @@ TEST(bench_Stats, RunsCsvRoundTripsExactly) {
   std::vector<RunRecord> runs = TwoRuns();
   runs[0].best_cost = runs[0].history.back().best = 0.1 + 0.2;  // not a short decimal
   runs[0].wall_time_s = 0.25;
-  const std::string text = RunsCsv(runs);
+  const std::vector<std::string> names = {"Kp", "Ki", "Kd"};
   const std::string path = ::testing::TempDir() + "/bench_roundtrip_runs.csv";
-  WriteFileAtomically(path, text);
-  const std::vector<RunRecord> back = ReadRunsCsv(path);
+  WriteRunsFiles(path, runs, {}, names);
+  EXPECT_EQ(HistoriesPath(path), ::testing::TempDir() + "/bench_roundtrip_histories.csv");
+  std::vector<std::string> read_names;
+  const std::vector<RunRecord> back = ReadRunsCsv(path, nullptr, &read_names);
+  EXPECT_EQ(read_names, names);
   ASSERT_EQ(back.size(), 2u);
   EXPECT_EQ(back[0].best_cost, 0.1 + 0.2);
+  EXPECT_EQ(back[0].gains, runs[0].gains);
   EXPECT_EQ(back[1].history.size(), 2u);
   EXPECT_EQ(back[1].history[1].evaluations, 6);
-  EXPECT_EQ(RunsCsv(back), text);
+  EXPECT_EQ(RunsCsv(back, {}, names), RunsCsv(runs, {}, names));
+  EXPECT_EQ(HistoriesCsv(back), HistoriesCsv(runs));
+  // One column per gain, one line per history point: nothing packed into a cell.
+  EXPECT_EQ(RunsCsv(runs, {}, names)
+                .rfind("tuner,index,seed,run_seed,best_cost,Kp,Ki,Kd,evaluations,wall_time_s,", 0),
+            0u);
+  EXPECT_EQ(HistoriesCsv(runs),
+            "tuner,index,seed,run_seed,evaluation,best_cost\n"
+            "a,IAE,1,0,1,10\na,IAE,1,0,3,0.30000000000000004\n"
+            "b,IAE,1,0,2,1.05\nb,IAE,1,0,6,1.0049999999999999\n");
+}
+
+// The runs.csv written before histories.csv (gains and history packed into cells) still
+// reads, to the same runs.
+TEST(bench_Stats, APackedRunsCsvOfEarlierVersionsReads) {
+  const std::string path = ::testing::TempDir() + "/bench_packed_runs.csv";
+  WriteFileAtomically(path,
+                      "tuner,index,seed,run_seed,best_cost,gains,evaluations,wall_time_s,"
+                      "termination,native_code,evals_to_eps_1e-01,evals_to_eps_1e-02,"
+                      "evals_to_eps_1e-03,history\n"
+                      "a,IAE,1,0,1,1 2 0.5,6,0,budget,0,3,3,3,1:10 3:1\n"
+                      "b,IAE,1,0,1.0049999999999999,1 2 0.5,6,0,budget,0,2,6,,2:1.05 "
+                      "6:1.0049999999999999\n");
+  const std::vector<RunRecord> back = ReadRunsCsv(path);
+  ASSERT_EQ(back.size(), 2u);
+  EXPECT_EQ(back[0].gains, (std::vector<double>{1, 2, 0.5}));
+  EXPECT_EQ(HistoriesCsv(back), HistoriesCsv(TwoRuns()));
+  EXPECT_EQ(back[1].best_cost, 1.005);
 }
 
 TEST(bench_Stats, RunsCsvNamesTheLineOfABadRow) {
   const std::string path = ::testing::TempDir() + "/bench_bad_runs.csv";
+  WriteRunsFiles(path, TwoRuns(), {}, {});
   std::string text = RunsCsv(TwoRuns());
   text += "a,IAE,zz\n";
   WriteFileAtomically(path, text);
@@ -161,6 +194,34 @@ TEST(bench_Stats, RunsCsvNamesTheLineOfABadRow) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find(":4"), std::string::npos) << e.what();
   }
+}
+
+// A run whose history lines are cut, missing or of another run_seed is damaged, named by its
+// line in histories.csv; the other run is kept.
+TEST(bench_Stats, ARunWithoutItsWholeHistoryIsDamaged) {
+  const std::string path = ::testing::TempDir() + "/bench_history_runs.csv";
+  const std::string histories = HistoriesCsv(TwoRuns());
+  for (const auto& [edit, why] : std::vector<std::pair<std::string, std::string>>{
+           {"b,IAE,1,0,6,1.0049999999999999\n", "does not end at best_cost"},
+           {"b,IAE,1,0,6,1.00x\n", "histories.csv:5: best_cost"},
+           {"b,IAE,1,7,6,1.0049999999999999\n", "run_seed differs from the run's earlier lines"}}) {
+    std::string text = histories;
+    const std::string last = "b,IAE,1,0,6,1.0049999999999999\n";
+    text.replace(text.find(last), last.size(), edit == last ? "" : edit);
+    WriteFileAtomically(path, RunsCsv(TwoRuns()));
+    WriteFileAtomically(HistoriesPath(path), text);
+    std::vector<DamagedRow> damaged;
+    const std::vector<RunRecord> kept = ReadRunsCsv(path, &damaged);
+    ASSERT_EQ(kept.size(), 1u) << why;
+    EXPECT_EQ(kept[0].key.tuner, "a");
+    ASSERT_EQ(damaged.size(), 1u) << why;
+    EXPECT_EQ(damaged[0].line, 3);
+    EXPECT_NE(damaged[0].problem.find(why), std::string::npos) << damaged[0].problem;
+  }
+  std::filesystem::remove(HistoriesPath(path));
+  std::vector<DamagedRow> damaged;
+  EXPECT_TRUE(ReadRunsCsv(path, &damaged).empty());
+  EXPECT_EQ(damaged.size(), 2u);
 }
 
 TEST(bench_Stats, AKeyRecordedTwiceIsAnError) {

@@ -50,6 +50,9 @@ TEST(bench_Sweep, MergeRefusesShardsOfOtherSweepsAndIncompleteOnes) {
   // A shard holding a run of the other shard.
   std::ofstream(d + "/runs.csv") << Read(b + "/runs.csv") << Lines(Read(a + "/runs.csv"))[1]
                                  << "\n";
+  std::ofstream(d + "/histories.csv")
+      << Read(b + "/histories.csv")
+      << Read(a + "/histories.csv").substr(Lines(Read(a + "/histories.csv"))[0].size() + 1);
   EXPECT_NE(MergeError({a, d}).find("not in its shard"), std::string::npos) << MergeError({a, d});
   EXPECT_EQ(MergeError({b, a}), "merged");
 }
@@ -135,11 +138,10 @@ TEST(bench_Sweep, KeptRowsAreCheckedAgainstTheSweep) {
     return joined;
   };
   const std::vector<std::string> reference = lines;
-  const std::string first_gain = Cells(lines[1]).at(column("gains"));
-  lines[1] = edit(1, "gains", first_gain.substr(0, first_gain.rfind(' ')));  // two values
+  lines[1] = edit(1, "Kd", "");  // two values
   lines[2] = edit(2, "run_seed", "12345");
   lines[3] = edit(3, "termination", "finished");
-  lines[4] = edit(4, "gains", "1e9 1e9 1e9");  // outside the bounds
+  lines[4] = edit(4, "Kp", "1e9");  // outside the bounds
   std::string text;
   for (const auto& l : lines) text += l + "\n";
   text += edit(1, "tuner", "nosuch") + "\n";  // not a pzt tuner
@@ -149,6 +151,15 @@ TEST(bench_Sweep, KeptRowsAreCheckedAgainstTheSweep) {
   const std::vector<std::string> seven_lines = Lines(RunsCsv({seven}));
   text += seven_lines.at(1) + "\n";
   std::ofstream(dir + "/runs.csv") << text;
+  // Their histories, so that the rows fail on the checks above.
+  std::string histories = Read(dir + "/histories.csv");
+  for (const auto& l : Lines(HistoriesCsv({seven})))
+    if (l.rfind("tuner,", 0) != 0) histories += l + "\n";
+  const std::vector<std::string> row1 = Cells(reference[1]);
+  const std::string run1 = row1[0] + "," + row1[1] + "," + row1[2] + ",";
+  for (const auto& l : Lines(Read(dir + "/histories.csv")))
+    if (l.rfind(run1, 0) == 0) histories += "nosuch" + l.substr(row1[0].size()) + "\n";
+  std::ofstream(dir + "/histories.csv") << histories;
   const SweepOutcome outcome = Sweep(dir);
   EXPECT_EQ(outcome.ran, 4);
   std::string problems;
@@ -173,7 +184,9 @@ TEST(bench_Sweep, KeptRowsAreCheckedAgainstTheSweep) {
   lines[1] = edit(1, "termination", "budget");
   lines[1] =
       Cells(lines[1]).at(column("evaluations")) == "30" ? edit(1, "evaluations", "29") : lines[1];
-  lines[2] = edit(2, "gains", "100 100 0.01");
+  lines[2] = edit(2, "Kp", "100");
+  lines[2] = edit(2, "Ki", "100");
+  lines[2] = edit(2, "Kd", "0.01");
   text.clear();
   for (const auto& l : lines) text += l + "\n";
   std::ofstream(dir + "/runs.csv") << text;

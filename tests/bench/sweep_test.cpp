@@ -17,7 +17,11 @@ TEST(bench_Sweep, WritesOneRowPerRunAndOnePerTunerAndIndex) {
   const std::string dir = Reference();
   const auto runs = Lines(Read(dir + "/runs.csv"));
   ASSERT_EQ(runs.size(), 1u + 4u);
-  EXPECT_EQ(runs[0].rfind("tuner,index,seed,run_seed,best_cost,gains,evaluations", 0), 0u);
+  EXPECT_EQ(runs[0].rfind("tuner,index,seed,run_seed,best_cost,Kp,Ki,Kd,evaluations", 0), 0u)
+      << runs[0];
+  const auto histories = Lines(Read(dir + "/histories.csv"));
+  ASSERT_GT(histories.size(), 1u + 4u);  // a line per improvement
+  EXPECT_EQ(histories[0], "tuner,index,seed,run_seed,evaluation,best_cost");
   EXPECT_EQ(Lines(Read(dir + "/summary.csv")).size(), 1u + 2u);
   const std::string report = Read(dir + "/report.md");
   EXPECT_NE(report.find("| nlopt:LN_BOBYQA | ITAE | 2 |"), std::string::npos) << report;
@@ -59,6 +63,7 @@ TEST(bench_Sweep, ResumeSkipsRecordedRunsAndRerunsOnlyADeletedOne) {
   EXPECT_EQ(second.ran, 0);
   EXPECT_EQ(second.skipped, 4);
   EXPECT_EQ(Read(dir + "/runs.csv"), before);  // wall times included: nothing was rerun
+  EXPECT_EQ(Read(dir + "/histories.csv"), Read(Reference() + "/histories.csv"));
 
   std::vector<std::string> lines = Lines(before);
   std::string without_one;
@@ -89,10 +94,20 @@ TEST(bench_Sweep, ResumeRedoesADamagedRowAndReportsIt) {
   cells[4] += "x";  // best_cost "0.0123x"
   damaged[1].clear();
   for (const auto& c : cells) damaged[1] += (damaged[1].empty() ? "" : ",") + c;
-  damaged[3].resize(damaged[3].size() - 3);  // last history value cut
-  std::string text;
+  // The last history value of row 4's run cut (histories.csv).
+  const std::vector<std::string> row4 = Cells(lines[3]);
+  const std::string run4 = row4[0] + "," + row4[1] + "," + row4[2] + ",";
+  std::vector<std::string> history = Lines(Read(dir + "/histories.csv"));
+  size_t last = 0;
+  for (size_t i = 1; i < history.size(); ++i)
+    if (history[i].rfind(run4, 0) == 0) last = i;
+  ASSERT_GT(last, 0u);
+  history[last].resize(history[last].size() - 3);
+  std::string text, history_text;
   for (const auto& l : damaged) text += l + "\n";
+  for (const auto& l : history) history_text += l + "\n";
   std::ofstream(dir + "/runs.csv") << text;
+  std::ofstream(dir + "/histories.csv") << history_text;
   std::ostringstream progress;
   SweepOptions o = SmallSweep();
   o.progress = &progress;
@@ -104,11 +119,17 @@ TEST(bench_Sweep, ResumeRedoesADamagedRowAndReportsIt) {
   EXPECT_NE(outcome.damaged[0].problem.find("best_cost"), std::string::npos)
       << outcome.damaged[0].problem;
   EXPECT_EQ(outcome.damaged[1].line, 4);
+  // Cut to another number or to junk ("8.42e"): either way the run's history is refused.
+  const std::string& cut = outcome.damaged[1].problem;
+  EXPECT_TRUE(cut.find("does not end at best_cost") != std::string::npos ||
+              cut.find("histories.csv:") != std::string::npos)
+      << cut;
   EXPECT_NE(progress.str().find("runs.csv:2: damaged row dropped"), std::string::npos)
       << progress.str();
-  // The redone runs are the runs of the reference, so the file is whole again.
+  // The redone runs are the runs of the reference, so the files are whole again.
   EXPECT_EQ(Without(Read(dir + "/runs.csv"), "wall_time_s"),
             Without(Read(Reference() + "/runs.csv"), "wall_time_s"));
+  EXPECT_EQ(Read(dir + "/histories.csv"), Read(Reference() + "/histories.csv"));
   // merge never drops rows: a damaged shard is an error naming the line.
   std::ofstream(dir + "/runs.csv") << text;
   SweepSettings settings;
@@ -135,6 +156,7 @@ TEST(bench_Sweep, TwoShardsMergedGiveTheSummaryOfOneRun) {
             Without(Read(Reference() + "/summary.csv"), "median_wall_time_s"));
   EXPECT_EQ(Without(Read(merged + "/runs.csv"), "wall_time_s"),
             Without(Read(Reference() + "/runs.csv"), "wall_time_s"));
+  EXPECT_EQ(Read(merged + "/histories.csv"), Read(Reference() + "/histories.csv"));
   // Merging a shard twice would count its runs twice.
   EXPECT_THROW(MergeSweeps({a, a}, FreshDir("twice"), &settings), InvalidArgument);
 }
@@ -164,6 +186,7 @@ TEST(bench_Sweep, JobsRunAtOnceWithTheResultsOfOneJob) {
   EXPECT_EQ(Sweep(three, parallel).ran, 6);
   EXPECT_EQ(Without(Read(three + "/runs.csv"), "wall_time_s"),
             Without(Read(one + "/runs.csv"), "wall_time_s"));
+  EXPECT_EQ(Read(three + "/histories.csv"), Read(one + "/histories.csv"));
 }
 
 TEST(bench_Sweep, EveryRunOfPsoAndGaUsesTheWholeBudget) {

@@ -75,6 +75,7 @@ inline std::vector<std::string> Cells(const std::string& line) {
   std::vector<std::string> cells;
   std::istringstream in(line);
   for (std::string c; std::getline(in, c, ',');) cells.push_back(c);
+  if (!line.empty() && line.back() == ',') cells.emplace_back();  // an empty last cell
   return cells;
 }
 

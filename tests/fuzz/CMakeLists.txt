@@ -35,6 +35,7 @@ set(PZT_READER_SOURCES
   ${PZT_ROOT}/identify/src/stage_log.cpp
   ${PZT_ROOT}/identify/src/parameter_spec.cpp
   ${PZT_ROOT}/sweep/src/records.cpp
+  ${PZT_ROOT}/sweep/src/runs_csv.cpp
   ${PZT_ROOT}/sweep/src/stats.cpp
   ${PZT_ROOT}/sweep/src/suite.cpp
   ${PZT_ROOT}/export/src/controller_export.cpp

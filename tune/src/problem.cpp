@@ -80,4 +80,10 @@ double RosenbrockProblem::Evaluate(const std::vector<double>& x,
   return f;
 }
 
+std::vector<std::string> Problem::parameter_names() const {
+  std::vector<std::string> names;
+  for (size_t i = 1; i <= dimension(); ++i) names.push_back("x" + std::to_string(i));
+  return names;
+}
+
 }  // namespace pzt::tune

@@ -62,22 +62,42 @@ const std::vector<double>& TargetPrecisions();
 using Targets = std::map<IndexKind, std::vector<double>>;
 Targets ComputeTargets(const std::vector<RunRecord>& runs, const BestKnown& best_known = {});
 
-// runs.csv text in canonical order, with the evaluations each run needed for each target
-// (empty when not reached). Floats round-trip exactly; only wall_time_s is not reproducible.
-std::string RunsCsv(std::vector<RunRecord> runs, const BestKnown& best_known = {});
+// runs.csv text in canonical order: one column per gain, named `gain_names` (the problem's
+// parameter_names(); empty: gain_1, gain_2, ...), and the evaluations each run needed for each
+// target (empty when not reached). Floats round-trip exactly; only wall_time_s is not
+// reproducible. The histories go to histories.csv beside it (HistoriesCsv).
+std::string RunsCsv(std::vector<RunRecord> runs, const BestKnown& best_known = {},
+                    const std::vector<std::string>& gain_names = {});
+// histories.csv text: one row per improvement of each run (long format: tuner, index, seed,
+// run_seed, evaluation, best_cost), runs in canonical order.
+std::string HistoriesCsv(std::vector<RunRecord> runs);
+// The histories file of a runs file: DIR/runs.csv -> DIR/histories.csv (NAME.runs.csv ->
+// NAME.histories.csv).
+std::string HistoriesPath(const std::string& runs_path);
+// Both files, each atomically; histories.csv first, so that every row of runs.csv has its
+// history (a run whose history is missing is damaged, and redone).
+void WriteRunsFiles(const std::string& runs_path, const std::vector<RunRecord>& runs,
+                    const BestKnown& best_known, const std::vector<std::string>& gain_names);
+
 // A row of runs.csv that does not read back whole: a cell cut mid-number, junk appended, a
-// missing cell. Never kept: a resumed sweep runs it again.
+// missing cell, a history (histories.csv) missing, damaged or not ending at best_cost. Never
+// kept: a resumed sweep runs it again.
 struct DamagedRow {
-  int line = 0;         // 1-based line in the file
+  int line = 0;         // 1-based line in runs.csv (0: a line of histories.csv, in `problem`)
   std::string problem;  // names the column, quotes the cell
 };
 
-// Rows of a runs.csv (the derived target columns are ignored); no file gives no rows. Every
-// cell is read whole (ParseDouble), so "0.3x" or a row cut short is damage, not 0.3. Damaged
-// rows throw InputError naming the line and the field, or, with `damaged`, are left out and
-// listed there. A header without the columns always throws.
+// Rows of a runs.csv and their histories (HistoriesPath; the derived target columns are
+// ignored); no file gives no rows. Also reads the runs.csv bench wrote before histories.csv (gains
+// as one space-separated cell, the history as EVALS:BEST items in its last cell, no histories.csv);
+// the next write rewrites such a directory in the tidy form. Every cell is read whole
+// (ParseDouble), so "0.3x" or a row cut short is damage, not 0.3. Damaged rows throw
+// InputError naming the file, line and field, or, with `damaged`, are left out and listed
+// there. A header without the columns always throws. `gain_names`: the gain columns' names
+// as the header gives them.
 std::vector<RunRecord> ReadRunsCsv(const std::string& path,
-                                   std::vector<DamagedRow>* damaged = nullptr);
+                                   std::vector<DamagedRow>* damaged = nullptr,
+                                   std::vector<std::string>* gain_names = nullptr);
 
 // Sorted, with one record per key; a key recorded twice throws InvalidArgument naming it.
 std::vector<RunRecord> Canonical(std::vector<RunRecord> runs);

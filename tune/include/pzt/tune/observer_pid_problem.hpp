@@ -21,6 +21,10 @@ class ObserverPidProblem : public Problem {
                      double pole_lower_rad_per_s, double pole_upper_rad_per_s);
   std::string name() const override { return "pid+observer"; }
   const Bounds& bounds() const override { return bounds_; }
+  // The gains, then the observer's poles [rad/s].
+  std::vector<std::string> parameter_names() const override {
+    return {"Kp", "Ki", "Kd", "p1_rad_per_s", "p2_rad_per_s", "p3_rad_per_s"};
+  }
   double Evaluate(const std::vector<double>& x, const EvaluationRequest& request) const override;
   // The PID problem of the poles in x[3..5] (for reports of the best point).
   PidProblem At(const std::vector<double>& x) const;

@@ -91,6 +91,7 @@ class PidProblem : public Problem {
              Bounds bounds = DefaultGainBounds());
   std::string name() const override { return "pid"; }
   const Bounds& bounds() const override { return bounds_; }
+  std::vector<std::string> parameter_names() const override { return {"Kp", "Ki", "Kd"}; }
   double Evaluate(const std::vector<double>& x, const EvaluationRequest& request) const override;
   bool provides_gradient() const override { return true; }
   // The index is a weighted sum of integrals of non-negative integrands and every penalty

@@ -40,6 +40,9 @@ class Problem {
   virtual std::string name() const = 0;
   virtual const Bounds& bounds() const = 0;
   size_t dimension() const { return bounds().size(); }
+  // One name per dimension, as results name the point's entries (runs.csv's columns); the
+  // default is x1, x2, ...
+  virtual std::vector<std::string> parameter_names() const;
   // x inside bounds(). May return a non-finite value: the wrapper replaces it by a penalty.
   virtual double Evaluate(const std::vector<double>& x, const EvaluationRequest& request) const = 0;
   // Exact gradients (and constraint Jacobians); without them the wrapper uses finite

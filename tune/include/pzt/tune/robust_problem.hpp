@@ -74,6 +74,7 @@ class RobustProblem : public Problem {
                 const PlantProblemFactory& factory);
   std::string name() const override { return "robust(" + nominal_->name() + ")"; }
   const Bounds& bounds() const override { return nominal_->bounds(); }
+  std::vector<std::string> parameter_names() const override { return nominal_->parameter_names(); }
   double Evaluate(const std::vector<double>& x, const EvaluationRequest& request) const override;
   bool thread_safe() const override;
   // The penalised cost of x on every drawn plant.

@@ -97,6 +97,7 @@ class SampledPidProblem : public Problem {
                     SampledObjectiveOptions options, Bounds bounds = DefaultGainBounds());
   std::string name() const override { return "pid-sampled"; }
   const Bounds& bounds() const override { return bounds_; }
+  std::vector<std::string> parameter_names() const override { return {"Kp", "Ki", "Kd"}; }
   double Evaluate(const std::vector<double>& x, const EvaluationRequest& request) const override;
   SampledAnalysis Analyse(const PidGains& gains) const;
   // One scenario's run as Analyse runs it (its sensor noise included), with its trace.
