@@ -9,6 +9,7 @@
 #include "pzt/core/errors.hpp"
 #include "pzt/io/json_io.hpp"
 #include "pzt/tune/gains_file.hpp"
+#include "pzt/tune/tune_record.hpp"
 #include "tune_options.hpp"
 #include "tune_target.hpp"
 
@@ -24,75 +25,12 @@ struct TuneArgs {
   TargetArgs target;
 };
 
-nlohmann::json ConstraintsJson(const LoopSpec<double>& base, const tune::PidProblem& problem,
-                               const tune::PidAnalysis& a) {
-  const auto& c = base.controller;
-  nlohmann::json j;
-  j["bounds"] = BoundsToJson(problem.bounds());
-  j["u_limit_V"] = c.Saturates() ? nlohmann::json{c.u_min_V, c.u_max_V} : nlohmann::json();
-  j["anti_windup"] = AntiWindupName(c.anti_windup);
-  const double max_os = problem.options().max_overshoot_pct;
-  j["max_overshoot_pct"] = std::isfinite(max_os) ? nlohmann::json(max_os) : nlohmann::json();
-  const auto& o = problem.options();
-  j["min_phase_margin_deg"] = std::isfinite(o.min_phase_margin_deg)
-                                  ? nlohmann::json(o.min_phase_margin_deg)
-                                  : nlohmann::json();
-  j["max_sensitivity"] =
-      std::isfinite(o.max_sensitivity) ? nlohmann::json(o.max_sensitivity) : nlohmann::json();
-  j["overshoot_pct"] =
-      std::isnan(a.overshoot_pct) ? nlohmann::json() : nlohmann::json(a.overshoot_pct);
-  j["saturated_fraction"] = a.saturated_fraction;
-  j["applied_voltage_range_V"] = {a.u_min_seen_V, a.u_max_seen_V};
-  j["stable"] = a.stable;
-  j["diverged"] = a.diverged;
-  j["active"] = a.active;
-  if (!c.Saturates())
-    j["note"] =
-        "no voltage limit: every index falls as the gains grow (docs/model.md#no-voltage-limit), "
-        "so an "
-        "optimum on the upper gain bounds is expected; give --u-limit for a real amplifier";
-  return j;
-}
-
 nlohmann::json ResultJson(const TuneArgs& a, const LoopSpec<double>& base,
                           const tune::PidProblem& problem, const tune::TuneResult& r,
                           const tune::PidAnalysis& analysis) {
-  const PidGains gains{r.x[0], r.x[1], r.x[2]};
-  nlohmann::json j = GainsToJson(gains);
-  j["index"] = IndexName(problem.options().index);
-  j["cost"] = r.value;
-  j["tuner"] = a.tuner;
-  j["tuner_parameters"] = a.params;
-  j["seed"] = a.objective.seed;
-  j["threads"] = a.objective.threads;
-  j["budget"] = a.objective.budget;
-  j["evaluations"] = r.evaluations;
-  j["gradient_evaluations"] = r.gradient_evaluations;
-  j["non_finite_evaluations"] = r.non_finite_evaluations;
-  j["wall_time_s"] = r.wall_time_s;
-  j["termination"] = tune::TerminationName(r.termination);
-  j["native_code"] = r.native_code;
-  j["message"] = r.message;
-  StepInfo info;
-  if (problem.StepMetrics(gains, &info)) {
-    j["step_metrics"] = StepInfoToJson(info);
-    j["step_metrics"]["steady_state_error_nm"] = info.steady_state_error * 1e9;
-  } else {
-    j["step_metrics"] = nullptr;
-  }
-  nlohmann::json history = nlohmann::json::array();
-  for (const auto& h : r.history)
-    history.push_back({{"evaluations", h.evaluations}, {"best", h.best}});
-  j["history"] = history;
-  nlohmann::json scenarios = nlohmann::json::array();
-  for (const auto& s : problem.options().scenarios) scenarios.push_back(s.ToJson());
-  j["scenario"] = {{"error_unit", ErrorUnitName(problem.options().error_unit)},
-                   {"scenarios", scenarios}};
-  if (!analysis.indices.empty())
-    j["indices"] = IndicesToJson(analysis.indices.front(), problem.options().weights);
-  j["constraints"] = ConstraintsJson(base, problem, analysis);
-  j["margins"] = MarginsJson(analysis);
-  return j;
+  return tune::TuneRecordJson(
+      {a.tuner, a.params, a.objective.seed, a.objective.threads, a.objective.budget},
+      base.controller, problem, r, analysis);
 }
 
 void Run(const TuneArgs& a, CLI::App* command) {

@@ -211,60 +211,6 @@ nlohmann::json RobustCheckJson(const ObjectiveArgs& a, const LoopSpec<double>& b
            "model"}};
 }
 
-nlohmann::json BoundsToJson(const tune::Bounds& b) {
-  return {{"Kp", {b.lower[0], b.upper[0]}},
-          {"Ki", {b.lower[1], b.upper[1]}},
-          {"Kd", {b.lower[2], b.upper[2]}}};
-}
-
-}  // namespace pzt::cli
-
-namespace pzt::cli {
-
-namespace {
-nlohmann::json FiniteOrNull(double v) {
-  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
-}
-
-nlohmann::json OneMargins(const tune::LoopMargins& m) {
-  return {{"gain_margin", FiniteOrNull(m.gain_margin)},
-          {"gain_margin_dB", FiniteOrNull(m.gain_margin_dB())},
-          {"phase_crossover_rad_per_s", FiniteOrNull(m.phase_crossover_rad_per_s)},
-          {"phase_margin_deg", FiniteOrNull(m.phase_margin_deg)},
-          {"gain_crossover_rad_per_s", FiniteOrNull(m.gain_crossover_rad_per_s)},
-          {"sensitivity_peak_Ms", FiniteOrNull(m.sensitivity_peak)},
-          {"sensitivity_peak_rad_per_s", FiniteOrNull(m.sensitivity_peak_rad_per_s)},
-          {"bandwidth_rad_per_s", FiniteOrNull(m.bandwidth_rad_per_s)},
-          {"closed_loop_stable", m.closed_loop_stable},
-          {"saturated", m.saturated},
-          {"branch", m.branch}};
-}
-}  // namespace
-
-nlohmann::json MarginsJson(const tune::PidAnalysis& a) {
-  return a.has_margins ? MarginsJson(a.margins, a.margin_branches) : nlohmann::json();
-}
-
-nlohmann::json MarginsJson(const tune::LoopMargins& worst,
-                           const std::vector<tune::LoopMargins>& branch_margins) {
-  nlohmann::json j = OneMargins(worst);
-  nlohmann::json branches = nlohmann::json::array();
-  for (const auto& b : branch_margins) {
-    nlohmann::json one = OneMargins(b);
-    one["plant_hysteresis_slope_m_per_V"] = b.plant_slope;
-    branches.push_back(one);
-  }
-  j["branches_first_scenario"] = branches;
-  j["null_means"] =
-      "no crossing: the phase never reaches -180 deg (gain margin) or |L| never crosses 1 "
-      "(phase margin); Ms null: the linearised closed loop is unstable";
-  j["linearisation"] =
-      "loop broken at the plant input (applied voltage), linearised at the final state of "
-      "every scenario; hysteresis as its local slope dh/du on the rising and the falling "
-      "branch; the worst over scenarios and branches";
-  return j;
-}
-
 std::string MarginsLine(const tune::PidAnalysis& a) {
   if (!a.has_margins) return "margins: none (the run diverged or the loop is unstable)";
   const tune::LoopMargins& m = a.margins;

@@ -12,6 +12,7 @@
 #include "loop_options.hpp"
 #include "pzt/tune/pid_problem.hpp"
 #include "pzt/tune/robust_problem.hpp"
+#include "pzt/tune/tune_record.hpp"
 #include "pzt/tune/tuner.hpp"
 
 namespace pzt::cli {
@@ -62,13 +63,10 @@ nlohmann::json RobustCheckJson(const ObjectiveArgs& args, const LoopSpec<double>
 nlohmann::json RobustJson(const ObjectiveArgs& args);
 // `pzt tune-thesis` (tune_thesis.cpp), registered by RegisterTune.
 void RegisterTuneThesis(CLI::App& app);
-// {"Kp": [lo, hi], ...}
-nlohmann::json BoundsToJson(const tune::Bounds& bounds);
-// The stability margins of an analysed design (null when it has none), and one line for
-// stdout: "margins: GM 12.3 dB, PM 61.2 deg, Ms 1.31, bandwidth 1.2e3 rad/s (...)".
-nlohmann::json MarginsJson(const tune::LoopMargins& worst,
-                           const std::vector<tune::LoopMargins>& branches);
-nlohmann::json MarginsJson(const tune::PidAnalysis& analysis);
+// The gains' bounds and the stability margins as gains.json records them (tune_record.hpp), and
+// one line for stdout: "margins: GM 12.3 dB, PM 61.2 deg, Ms 1.31, bandwidth 1.2e3 rad/s (...)".
+using tune::BoundsToJson;
+using tune::MarginsJson;
 std::string MarginsLine(const tune::PidAnalysis& analysis);
 
 }  // namespace pzt::cli

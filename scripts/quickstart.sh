@@ -19,7 +19,8 @@ packages=(cmake g++ make pkg-config libeigen3-dev libceres-dev libnlopt-cxx-dev 
           libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev libyaml-cpp-dev libmatio-dev
           gnuplot-nox libpagmo-dev octave octave-control  # octave: the MATLAB export test
           linuxcnc-uspace linuxcnc-uspace-dev python3-yaml python3-scipy  # export consumer tests
-          pybind11-dev python3-dev python3-numpy python3-pytest)  # the Python module (python/)
+          pybind11-dev python3-dev python3-numpy python3-pytest  # the Python module (python/)
+          python3-matplotlib)  # docs/python.md's example, run by python/tests/test_example.py
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -26,6 +26,7 @@ pzt_add_library(pzt_tune pzt::tune
     src/pagmo_tuner.cpp
     src/observer_pid_problem.cpp
     src/gains_file.cpp
+    src/tune_record.cpp
   PUBLIC pzt::core pzt::io Threads::Threads
   PRIVATE NLopt::nlopt PkgConfig::IPOPT Ceres::ceres Pagmo::pagmo
 )

@@ -145,6 +145,7 @@ def tune(
     t_end: float = 1.0,
     index_unit: str = "V",
     max_overshoot: float = ...,
+    patience: int = 0,
     progress: Optional[Callable[[int, int, float], Optional[bool]]] = None,
 ) -> Gains: ...
 

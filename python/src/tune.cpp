@@ -1,18 +1,19 @@
 // pzt.tune and pzt.Gains: PID gains of the continuous stage loop by a tuner chosen by name, as
 // `pzt tune` computes them (tune/pid_problem.hpp, tune/tuner.hpp); Gains.to_dict() is the
-// gains.json the program writes, its tuning record the run's result (the program's record adds
-// the constraint report and the margins).
+// gains.json the program writes, its tuning record the program's (tune/tune_record.hpp).
 
 #include <pybind11/functional.h>
 #include <pybind11/stl.h>
 
 #include <limits>
+#include <optional>
 
 #include "bindings.hpp"
 #include "pzt/core/errors.hpp"
 #include "pzt/io/json_io.hpp"
 #include "pzt/tune/callbacks.hpp"
 #include "pzt/tune/pid_problem.hpp"
+#include "pzt/tune/tune_record.hpp"
 #include "pzt/tune/tuner.hpp"
 
 namespace pzt::python {
@@ -70,7 +71,7 @@ std::shared_ptr<Gains> RunTune(py::handle plant, py::handle model, const std::st
                                py::handle u_limit, const std::string& anti_windup,
                                const std::string& mode, const std::vector<std::string>& scenarios,
                                double t_end_s, const std::string& index_unit,
-                               double max_overshoot_pct, py::object progress) {
+                               double max_overshoot_pct, long patience, py::object progress) {
   LoopSpec<double> base;
   if (!plant.is_none()) base.plant = PlantFrom(plant);
   base.model = model.is_none() ? base.plant : PlantFrom(model);
@@ -113,10 +114,14 @@ std::shared_ptr<Gains> RunTune(py::handle plant, py::handle model, const std::st
       tune::CreateTuner(tuner_name, tune::Parameters::Parse(joined), options.max_evaluations);
   std::unique_ptr<PythonProgress> callback;
   std::vector<tune::Callback*> callbacks;
+  if (patience < 0)
+    throw InvalidArgument("patience = " + std::to_string(patience) + ": must be >= 0");
   if (!progress.is_none()) {
     callback = std::make_unique<PythonProgress>(progress.cast<py::function>());
     callbacks.push_back(callback.get());
   }
+  std::optional<tune::PlateauStop> plateau;  // after progress, as the program's --patience
+  if (patience > 0) callbacks.push_back(&plateau.emplace(patience));
   tune::TuneResult r;
   {
     py::gil_scoped_release unlocked;
@@ -131,31 +136,8 @@ std::shared_ptr<Gains> RunTune(py::handle plant, py::handle model, const std::st
   g.plant = base.plant;
   g.observer_model = base.model;
   g.initial_state = "first-command";  // the continuous loop starts h = 0 at its first command
-  nlohmann::json history = nlohmann::json::array(), scenario_list = nlohmann::json::array();
-  for (const auto& h : r.history)
-    history.push_back({{"evaluations", h.evaluations}, {"best", h.best}});
-  for (const auto& s : objective.scenarios) scenario_list.push_back(s.ToJson());
-  g.tuning = {
-      {"index", IndexName(objective.index)},
-      {"cost", r.value},
-      {"tuner", tuner_name},
-      {"tuner_parameters", param_list},
-      {"seed", seed},
-      {"threads", threads},
-      {"budget", budget},
-      {"evaluations", r.evaluations},
-      {"gradient_evaluations", r.gradient_evaluations},
-      {"non_finite_evaluations", r.non_finite_evaluations},
-      {"native_code", r.native_code},
-      {"termination", tune::TerminationName(r.termination)},
-      {"message", r.message},
-      {"wall_time_s", r.wall_time_s},
-      {"history", history},
-      {"scenario",
-       {{"error_unit", ErrorUnitName(objective.error_unit)}, {"scenarios", scenario_list}}}};
-  const tune::PidAnalysis analysis = problem.Analyse(g.gains);
-  if (!analysis.indices.empty())
-    g.tuning["indices"] = IndicesToJson(analysis.indices.front(), objective.weights);
+  g.tuning = tune::TuneRecordJson({tuner_name, param_list, seed, threads, budget}, base.controller,
+                                  problem, r, problem.Analyse(g.gains));
   return gains;
 }
 
@@ -218,7 +200,7 @@ void RegisterTune(py::module_& m) {
         py::arg("anti_windup") = "clamping", py::arg("mode") = "hybrid",
         py::arg("scenarios") = std::vector<std::string>{}, py::arg("t_end") = 1.0,
         py::arg("index_unit") = "V",
-        py::arg("max_overshoot") = std::numeric_limits<double>::infinity(),
+        py::arg("max_overshoot") = std::numeric_limits<double>::infinity(), py::arg("patience") = 0,
         py::arg("progress") = py::none(),
         "Tune the PID gains of the stage loop as `pzt tune` does (same seed, same gains).\n"
         "plant / model: a pzt.Fit, a fit.json or stage file, or a dict (default: the thesis\n"
@@ -226,7 +208,8 @@ void RegisterTune(py::module_& m) {
         "params: the tuner's hyperparameters ({name: value} or 'k=v,...'). bounds:\n"
         "'KP_LO:KP_HI,KI_LO:KI_HI,KD_LO:KD_HI'. u_limit: (lo, hi) [V]. scenarios: reference\n"
         "specs ('step:amplitude=80'). progress(evaluations, budget, best): called after every\n"
-        "evaluation; returning False stops the run.");
+        "evaluation; returning False stops the run. patience: stop after this many\n"
+        "evaluations without improvement (0: never; termination 'callback-stop').");
 }
 
 }  // namespace pzt::python

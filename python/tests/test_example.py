@@ -1,22 +1,33 @@
-"""docs/python.md's worked example (without the plots) against the program's three commands."""
+"""docs/python.md's worked example, run as the page gives it (its plots on matplotlib's Agg
+backend), against the program's three commands."""
+
+import os
+import re
 
 import pytest
 
-import pzt
-from conftest import P885, read_json, run_program
+from conftest import P885, SOURCE, read_json, run_program
 
-READ = dict(input_col="1", output_col="5", output_unit="um", rate=200)
+
+def example_code():
+    text = (SOURCE / "docs" / "python.md").read_text()
+    blocks = re.findall(r"```python\n(.*?)```", text, re.S)
+    assert len(blocks) == 1, "docs/python.md should have one python block, the worked example"
+    return blocks[0]
 
 
 @pytest.mark.filterwarnings("ignore:the discrete derivative needs a filter")
-def test_fit_tune_export_as_the_program(tmp_path):
-    fit = pzt.identify(P885 / "Model_Vi_Do.dat", validate=P885 / "Test_Vi_Do_Di.cols1-5.dat", **READ)
-    best = []
-    gains = pzt.tune(plant=fit, tuner="pso", index="IAE", budget=400, seed=1, u_limit=(-30, 150),
-                     progress=lambda n, budget, cost: best.append(cost))
-    hal = pzt.export(gains, format="linuxcnc", ts=1e-3, unit="mm")
+def test_the_worked_example_gives_the_programs_answers(tmp_path, monkeypatch):
+    import matplotlib  # python3-matplotlib (scripts/quickstart.sh)
+    matplotlib.use("Agg")
+    monkeypatch.chdir(tmp_path)
+    os.symlink(SOURCE / "datasets", tmp_path / "datasets")  # the example's relative paths
+    scope = {}
+    exec(compile(example_code(), "docs/python.md", "exec"), scope)
+    fit, gains, best = scope["fit"], scope["gains"], scope["best"]
+    assert (tmp_path / "fit_and_step.png").stat().st_size > 10000
 
-    fit_json, gains_json, hal_file = tmp_path / "fit.json", tmp_path / "gains.json", tmp_path / "pid.hal"
+    fit_json, gains_json, hal_file = tmp_path / "fit.json", tmp_path / "gains.json", tmp_path / "p.hal"
     run_program("identify", P885 / "Model_Vi_Do.dat", "--input-col", 1, "--output-col", 5,
                 "--output-unit", "um", "--rate", 200, "--validate", P885 / "Test_Vi_Do_Di.cols1-5.dat",
                 "--out", fit_json)
@@ -29,6 +40,7 @@ def test_fit_tune_export_as_the_program(tmp_path):
     assert (gains.kp, gains.ki, gains.kd, gains.cost) == (
         expected["Kp"], expected["Ki"], expected["Kd"], expected["cost"])
     assert len(best) == 400 and best[-1] == gains.cost
+    hal = (tmp_path / "pid.hal").read_text()
     assert hal.replace("<pzt.Gains>", str(gains_json)) == hal_file.read_text()
     # The measured stack does not fit the model within its noise: the fit says so and withholds
     # its intervals rather than report confident wrong ones.

@@ -25,8 +25,23 @@ def test_same_gains_as_the_program(tmp_path, tuner, index, budget, seed, params)
         assert record[key] == expected[key], key
     for key in ("cost", "evaluations", "gradient_evaluations", "non_finite_evaluations",
                 "native_code", "termination", "message", "history", "scenario", "index", "seed",
-                "threads", "budget", "tuner", "tuner_parameters", "indices"):
+                "threads", "budget", "tuner", "tuner_parameters", "indices", "constraints",
+                "step_metrics", "margins"):
         assert record[key] == expected[key], key
+
+
+def test_patience_stops_where_the_program_stops(tmp_path):
+    out = tmp_path / "gains.json"
+    run_program("tune", "--tuner", "pso", "--index", "IAE", "--budget", 400, "--seed", 2,
+                "--patience", 40, "--plant", PLANT, "--quiet", "--out", out)
+    expected = read_json(out)
+    gains = pzt.tune(plant=PLANT, tuner="pso", index="IAE", budget=400, seed=2, patience=40)
+    record = gains.to_dict()
+    assert expected["evaluations"] < 400 and expected["termination"] == "callback-stop"
+    for key in ("Kp", "Ki", "Kd", "cost", "evaluations", "termination", "history"):
+        assert record[key] == expected[key], key
+    with pytest.raises(ValueError, match="patience"):
+        pzt.tune(tuner="pso", index="IAE", budget=20, patience=-1)
 
 
 def test_a_fit_object_is_a_plant():
