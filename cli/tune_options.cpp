@@ -127,9 +127,6 @@ std::vector<tune::Callback*> Pointers(const std::vector<std::unique_ptr<tune::Ca
 }
 
 namespace {
-// The fresh draw the result is checked on: its own seed, never the tuning draw's.
-constexpr std::uint64_t kCheckSeedOffset = 0x9E3779B97F4A7C15ull;
-
 // say_conditional: warn when the draw uses the fit's conditional intervals (once per run).
 tune::PlantDistribution RobustDistribution(const ObjectiveArgs& a, bool say_conditional) {
   if (a.loop.plant_file.empty())
@@ -167,48 +164,15 @@ std::unique_ptr<tune::RobustProblem> BuildRobustProblem(const ObjectiveArgs& a,
 
 nlohmann::json RobustJson(const ObjectiveArgs& a) {
   if (a.robust_plants == 0) return nullptr;
-  return {{"plants", a.robust_plants},
-          {"statistic", RobustOptionsOf(a).statistic.Name()},
-          {"seed", a.robust_seed}};
+  return tune::RobustJson(RobustOptionsOf(a));
 }
 
 nlohmann::json RobustCheckJson(const ObjectiveArgs& a, const LoopSpec<double>& base,
                                const tune::PidObjectiveOptions& objective,
                                const tune::Bounds& bounds, const PidGains& gains) {
   if (a.robust_check < 1) ThrowViolation("--robust-check", a.robust_check, ">= 1");
-  const std::vector<StageParams> plants =
-      RobustDistribution(a, false).Draw(a.robust_check, a.robust_seed + kCheckSeedOffset);
-  std::vector<double> cost, raw, overshoot, settling_ms, phase_margin, ms;
-  int diverged = 0;
-  for (const StageParams& plant : plants) {
-    LoopSpec<double> spec = base;
-    spec.plant = plant;
-    const tune::PidProblem problem(spec, objective, bounds);
-    const tune::PidAnalysis analysis = problem.Analyse(gains);
-    diverged += analysis.diverged || !analysis.stable;
-    cost.push_back(analysis.cost);
-    raw.push_back(analysis.raw_cost);
-    overshoot.push_back(analysis.overshoot_pct);
-    phase_margin.push_back(analysis.has_margins ? analysis.margins.phase_margin_deg : NAN);
-    ms.push_back(analysis.has_margins ? analysis.margins.sensitivity_peak : NAN);
-    StepInfo info;
-    settling_ms.push_back(problem.StepMetrics(gains, &info) ? 1e3 * info.settling_time_s : NAN);
-  }
-  const tune::PidAnalysis nominal = tune::PidProblem(base, objective, bounds).Analyse(gains);
-  return {{"plants", plants.size()},
-          {"seed", a.robust_seed + kCheckSeedOffset},
-          {"diverged_or_unstable", diverged},
-          {"nominal_cost", nominal.cost},
-          {"cost", tune::SpreadJson(cost)},
-          {"raw_index", tune::SpreadJson(raw)},
-          {"overshoot_pct", tune::SpreadJson(overshoot)},
-          {"settling_time_ms", tune::SpreadJson(settling_ms)},
-          {"phase_margin_deg", tune::SpreadJson(phase_margin)},
-          {"sensitivity_peak_Ms", tune::SpreadJson(ms)},
-          {"note",
-           "the continuous loop with these gains on a fresh draw from the fit's "
-           "uncertainty (its own seed), the observer and feedforward on the nominal "
-           "model"}};
+  return tune::RobustCheckJson(RobustDistribution(a, false), a.robust_check, a.robust_seed, base,
+                               objective, bounds, gains);
 }
 
 std::string MarginsLine(const tune::PidAnalysis& a) {

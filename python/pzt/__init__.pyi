@@ -146,6 +146,10 @@ def tune(
     index_unit: str = "V",
     max_overshoot: float = ...,
     patience: int = 0,
+    robust: int = 0,
+    robust_stat: str = "mean",
+    robust_seed: int = 1,
+    robust_check: int = 20,
     progress: Optional[Callable[[int, int, float], Optional[bool]]] = None,
 ) -> Gains: ...
 

@@ -35,6 +35,8 @@ std::string PathOf(py::handle path);
 // A plant argument: a pzt.Fit, a path to a fit.json or stage parameters file, or a dict of
 // stage parameters (identify.cpp).
 StageParams PlantFrom(py::handle plant);
+// The fit.json of a plant argument (a pzt.Fit, a path, a dict); *where names it for errors.
+nlohmann::json FitJsonFrom(py::handle plant, std::string* where);
 // A gains argument: a pzt.Gains, a path to a gains.json, or its dict (tune.cpp).
 GainsFile GainsFrom(py::handle gains, std::string* path);
 

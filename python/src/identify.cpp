@@ -203,6 +203,19 @@ py::object Member(const nlohmann::json& j, const char* key) {
 
 }  // namespace
 
+nlohmann::json FitJsonFrom(py::handle plant, std::string* where) {
+  if (py::isinstance<Fit>(plant)) {
+    *where = "<pzt.Fit>";
+    return plant.cast<const Fit&>().json;
+  }
+  if (py::isinstance<py::dict>(plant)) {
+    *where = "<plant dict>";
+    return ToJson(plant);
+  }
+  *where = PathOf(plant);
+  return ReadJsonFile(*where);
+}
+
 StageParams PlantFrom(py::handle plant) {
   if (py::isinstance<Fit>(plant)) return StageFromJson(plant.cast<const Fit&>().json, "<pzt.Fit>");
   if (py::isinstance<py::dict>(plant)) return StageFromJson(ToJson(plant), "<plant dict>");

@@ -71,7 +71,9 @@ std::shared_ptr<Gains> RunTune(py::handle plant, py::handle model, const std::st
                                py::handle u_limit, const std::string& anti_windup,
                                const std::string& mode, const std::vector<std::string>& scenarios,
                                double t_end_s, const std::string& index_unit,
-                               double max_overshoot_pct, long patience, py::object progress) {
+                               double max_overshoot_pct, long patience, int robust_plants,
+                               const std::string& robust_stat, std::uint64_t robust_seed,
+                               int robust_check, py::object progress) {
   LoopSpec<double> base;
   if (!plant.is_none()) base.plant = PlantFrom(plant);
   base.model = model.is_none() ? base.plant : PlantFrom(model);
@@ -122,10 +124,45 @@ std::shared_ptr<Gains> RunTune(py::handle plant, py::handle model, const std::st
   }
   std::optional<tune::PlateauStop> plateau;  // after progress, as the program's --patience
   if (patience > 0) callbacks.push_back(&plateau.emplace(patience));
+  // robust: the same problem on plants drawn from the fit's uncertainty, as --robust N.
+  std::unique_ptr<tune::RobustProblem> robust;
+  std::optional<tune::PlantDistribution> distribution;
+  tune::RobustOptions robust_options;
+  if (robust_plants < 0)
+    throw InvalidArgument("robust = " + std::to_string(robust_plants) + ": must be >= 0");
+  if (robust_plants == 0 && robust_stat != "mean")
+    throw InvalidArgument("robust_stat needs robust=N");
+  if (robust_plants > 0) {
+    if (plant.is_none()) throw InvalidArgument("robust needs plant= a fit (with its uncertainty)");
+    if (robust_check < 1)
+      throw InvalidArgument("robust_check = " + std::to_string(robust_check) + ": must be >= 1");
+    std::string where;
+    const nlohmann::json fit_json = FitJsonFrom(plant, &where);
+    distribution = tune::PlantDistribution::FromFitJson(fit_json, where);
+    if (distribution->conditional)
+      PyErr_WarnEx(PyExc_UserWarning,
+                   (where + ": the fit does not explain its log (see its diagnostics), so it "
+                            "withholds its intervals; the robust draw uses its "
+                            "conditional_uncertainty, which holds only if the model is right")
+                       .c_str(),
+                   1);
+    robust_options.plants = robust_plants;
+    robust_options.statistic = tune::RobustStatistic::Parse(robust_stat);
+    robust_options.seed = robust_seed;
+    robust_options.Validate();
+    robust = std::make_unique<tune::RobustProblem>(
+        *distribution, robust_options,
+        [&](const StageParams& drawn) -> std::unique_ptr<tune::Problem> {
+          LoopSpec<double> spec = base;
+          spec.plant = drawn;
+          return std::make_unique<tune::PidProblem>(spec, objective, problem.bounds());
+        });
+  }
+  const tune::Problem& minimised = robust ? static_cast<const tune::Problem&>(*robust) : problem;
   tune::TuneResult r;
   {
     py::gil_scoped_release unlocked;
-    r = tune::Minimize(*tuner, problem, options, callbacks);
+    r = tune::Minimize(*tuner, minimised, options, callbacks);
   }
   if (callback) callback->RaiseIfFailed();
   auto gains = std::make_shared<Gains>();
@@ -138,6 +175,11 @@ std::shared_ptr<Gains> RunTune(py::handle plant, py::handle model, const std::st
   g.initial_state = "first-command";  // the continuous loop starts h = 0 at its first command
   g.tuning = tune::TuneRecordJson({tuner_name, param_list, seed, threads, budget}, base.controller,
                                   problem, r, problem.Analyse(g.gains));
+  if (robust) {
+    g.tuning["robust"] = tune::RobustJson(robust_options);
+    g.tuning["robust"]["check"] = tune::RobustCheckJson(*distribution, robust_check, robust_seed,
+                                                        base, objective, problem.bounds(), g.gains);
+  }
   return gains;
 }
 
@@ -201,6 +243,8 @@ void RegisterTune(py::module_& m) {
         py::arg("scenarios") = std::vector<std::string>{}, py::arg("t_end") = 1.0,
         py::arg("index_unit") = "V",
         py::arg("max_overshoot") = std::numeric_limits<double>::infinity(), py::arg("patience") = 0,
+        py::arg("robust") = 0, py::arg("robust_stat") = "mean",
+        py::arg("robust_seed") = tune::RobustOptions{}.seed, py::arg("robust_check") = 20,
         py::arg("progress") = py::none(),
         "Tune the PID gains of the stage loop as `pzt tune` does (same seed, same gains).\n"
         "plant / model: a pzt.Fit, a fit.json or stage file, or a dict (default: the thesis\n"
@@ -209,7 +253,10 @@ void RegisterTune(py::module_& m) {
         "'KP_LO:KP_HI,KI_LO:KI_HI,KD_LO:KD_HI'. u_limit: (lo, hi) [V]. scenarios: reference\n"
         "specs ('step:amplitude=80'). progress(evaluations, budget, best): called after every\n"
         "evaluation; returning False stops the run. patience: stop after this many\n"
-        "evaluations without improvement (0: never; termination 'callback-stop').");
+        "evaluations without improvement (0: never; termination 'callback-stop').\n"
+        "robust=N: minimise robust_stat (mean, worst, cvar:ALPHA, nominal) of the cost over N\n"
+        "plants drawn (robust_seed) from the plant fit's uncertainty; the record's 'robust'\n"
+        "checks the gains on robust_check fresh plants (as pzt tune --robust).");
 }
 
 }  // namespace pzt::python

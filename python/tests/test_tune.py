@@ -83,3 +83,21 @@ def test_bad_arguments_raise_the_programs_message():
     done = run_program("tune", "--tuner", "no-such-tuner", "--index", "IAE", "--budget", 10, "--out", "/nonexistent/g.json",
                        check=False)
     assert done.returncode == 2 and str(caught.value) in done.stderr
+
+
+def test_robust_gives_the_programs_gains_and_check(tmp_path):
+    out = tmp_path / "gains.json"
+    run_program("tune", "--tuner", "pso", "--index", "IAE", "--budget", 30, "--seed", 4,
+                "--robust", 3, "--robust-stat", "worst", "--robust-seed", 7, "--robust-check", 4,
+                "--t-end", 0.1, "--plant", PLANT, "--u-limit", "-30:150", "--quiet", "--out", out)
+    expected = read_json(out)
+    with pytest.warns(UserWarning, match="conditional_uncertainty"):
+        gains = pzt.tune(plant=PLANT, tuner="pso", index="IAE", budget=30, seed=4, robust=3,
+                         robust_stat="worst", robust_seed=7, robust_check=4, t_end=0.1,
+                         u_limit=(-30, 150))
+    record = gains.to_dict()
+    for key in ("Kp", "Ki", "Kd", "cost", "history", "robust", "margins", "constraints"):
+        assert record[key] == expected[key], key
+    assert record["robust"]["check"]["plants"] == 4
+    with pytest.raises(ValueError, match="robust"):
+        pzt.tune(tuner="pso", index="IAE", budget=20, robust=2)  # the thesis stage: no fit

@@ -129,4 +129,53 @@ nlohmann::json BoundsToJson(const Bounds& b) {
           {"Kd", {b.lower[2], b.upper[2]}}};
 }
 
+nlohmann::json RobustJson(const RobustOptions& options) {
+  return {
+      {"plants", options.plants}, {"statistic", options.statistic.Name()}, {"seed", options.seed}};
+}
+
+namespace {
+// The fresh draw the result is checked on: its own seed, never the tuning draw's.
+constexpr std::uint64_t kCheckSeedOffset = 0x9E3779B97F4A7C15ull;
+}  // namespace
+
+nlohmann::json RobustCheckJson(const PlantDistribution& distribution, int plant_count,
+                               std::uint64_t robust_seed, const LoopSpec<double>& base,
+                               const PidObjectiveOptions& objective, const Bounds& bounds,
+                               const PidGains& gains) {
+  const std::vector<StageParams> plants =
+      distribution.Draw(plant_count, robust_seed + kCheckSeedOffset);
+  std::vector<double> cost, raw, overshoot, settling_ms, phase_margin, ms;
+  int diverged = 0;
+  for (const StageParams& plant : plants) {
+    LoopSpec<double> spec = base;
+    spec.plant = plant;
+    const PidProblem problem(spec, objective, bounds);
+    const PidAnalysis analysis = problem.Analyse(gains);
+    diverged += analysis.diverged || !analysis.stable;
+    cost.push_back(analysis.cost);
+    raw.push_back(analysis.raw_cost);
+    overshoot.push_back(analysis.overshoot_pct);
+    phase_margin.push_back(analysis.has_margins ? analysis.margins.phase_margin_deg : NAN);
+    ms.push_back(analysis.has_margins ? analysis.margins.sensitivity_peak : NAN);
+    StepInfo info;
+    settling_ms.push_back(problem.StepMetrics(gains, &info) ? 1e3 * info.settling_time_s : NAN);
+  }
+  const PidAnalysis nominal = PidProblem(base, objective, bounds).Analyse(gains);
+  return {{"plants", plants.size()},
+          {"seed", robust_seed + kCheckSeedOffset},
+          {"diverged_or_unstable", diverged},
+          {"nominal_cost", nominal.cost},
+          {"cost", SpreadJson(cost)},
+          {"raw_index", SpreadJson(raw)},
+          {"overshoot_pct", SpreadJson(overshoot)},
+          {"settling_time_ms", SpreadJson(settling_ms)},
+          {"phase_margin_deg", SpreadJson(phase_margin)},
+          {"sensitivity_peak_Ms", SpreadJson(ms)},
+          {"note",
+           "the continuous loop with these gains on a fresh draw from the fit's "
+           "uncertainty (its own seed), the observer and feedforward on the nominal "
+           "model"}};
+}
+
 }  // namespace pzt::tune

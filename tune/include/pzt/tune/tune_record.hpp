@@ -11,6 +11,7 @@
 
 #include "pzt/tune/loop_margins.hpp"
 #include "pzt/tune/pid_problem.hpp"
+#include "pzt/tune/robust_problem.hpp"
 #include "pzt/tune/tuner.hpp"
 
 namespace pzt::tune {
@@ -42,5 +43,15 @@ nlohmann::json MarginsJson(const PidAnalysis& analysis);
 
 // {"Kp": [lo, hi], ...}
 nlohmann::json BoundsToJson(const Bounds& bounds);
+
+// The record's "robust": how the plants were drawn and the statistic of their costs.
+nlohmann::json RobustJson(const RobustOptions& options);
+// The record's "robust"."check": the spread of the index, the step metrics and the margins of
+// these gains over a fresh draw of plant_count plants (its own seed, derived from robust_seed)
+// of the continuous loop, the observer and feedforward on base's model.
+nlohmann::json RobustCheckJson(const PlantDistribution& distribution, int plant_count,
+                               std::uint64_t robust_seed, const LoopSpec<double>& base,
+                               const PidObjectiveOptions& objective, const Bounds& bounds,
+                               const PidGains& gains);
 
 }  // namespace pzt::tune
