@@ -110,12 +110,7 @@ void Run(const ExportArgs& a, CLI::App* command) {
     std::cout << j.dump(2) << "\n";
     for (const auto& w : r.warnings) std::cerr << "pzt: warning: " << w << "\n";
     if (!a.verification_file.empty()) outputs.emplace_back(a.verification_file, j.dump(2) + "\n");
-    if (!r.stable)
-      unusable = "the exported loop is unstable under the " + v.target + " law (see the warnings)";
-    else if (100 * r.degradation > a.max_degradation_pct)
-      unusable = IndexName(v.index) + " degrades by " + std::to_string(100 * r.degradation) +
-                 " % under the " + v.target + " law, beyond --max-degradation " +
-                 std::to_string(a.max_degradation_pct) + " %";
+    unusable = VerifiedExportProblem(r, v, a.max_degradation_pct);
   }
   outputs.emplace_back(a.out, format.write(plan.spec));
   WriteFilesAtomically(outputs);

@@ -140,4 +140,15 @@ json VerificationToJson(const VerifyResult& r, const VerifyOptions& v, double sa
   return j;
 }
 
+std::string VerifiedExportProblem(const VerifyResult& r, const VerifyOptions& v,
+                                  double max_degradation_pct) {
+  if (!r.stable)
+    return "the exported loop is unstable under the " + v.target + " law (see the warnings)";
+  if (100 * r.degradation > max_degradation_pct)
+    return IndexName(v.index) + " degrades by " + std::to_string(100 * r.degradation) +
+           " % under the " + v.target + " law, beyond --max-degradation " +
+           std::to_string(max_degradation_pct) + " %";
+  return "";
+}
+
 }  // namespace pzt

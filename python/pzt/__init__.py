@@ -2,7 +2,7 @@
 
 The functions are those of the pzt libraries the ``pzt`` program calls, so the module gives
 the program's answers: ``identify`` the fit of ``pzt identify``, ``tune`` the gains of
-``pzt tune`` for the same seed, ``export`` the file ``pzt export`` writes.
+``pzt tune`` for the same seed, ``export`` the file ``pzt export`` writes, ``verify`` the record of ``pzt export --verify``.
 """
 
 from ._pzt import (  # noqa: F401
@@ -10,6 +10,7 @@ from ._pzt import (  # noqa: F401
     Gains,
     InputError,
     Log,
+    UnusableResult,
     export,
     export_formats,
     identify,
@@ -17,6 +18,7 @@ from ._pzt import (  # noqa: F401
     simulate,
     tune,
     tuner_names,
+    verify,
 )
 
 __all__ = [
@@ -24,6 +26,7 @@ __all__ = [
     "Gains",
     "InputError",
     "Log",
+    "UnusableResult",
     "export",
     "export_formats",
     "identify",
@@ -31,4 +34,5 @@ __all__ = [
     "simulate",
     "tune",
     "tuner_names",
+    "verify",
 ]

@@ -14,6 +14,9 @@ GainsLike = Union["Gains", PathLike, Mapping[str, Any]]
 class InputError(ValueError):
     """A bad file: the message names the file, line and field."""
 
+class UnusableResult(RuntimeError):
+    """A verified controller that must not be deployed (the program's exit 3)."""
+
 class Log:
     """A log in SI units; t_s, u and y are read-only views of its arrays."""
     def __init__(self, t_s: Array, u: Array, y: Array, name: str = "<arrays>") -> None: ...
@@ -62,6 +65,8 @@ class Fit:
     def logs(self) -> List[Dict[str, Any]]: ...
     @property
     def converged(self) -> bool: ...
+    @property
+    def validation_predictions(self) -> List[npt.NDArray[np.float64]]: ...
     def predict(self, t_s: Array, u: Array, log: Optional[int] = None) -> npt.NDArray[np.float64]: ...
     def to_dict(self) -> Dict[str, Any]: ...
     def save(self, path: PathLike) -> None: ...
@@ -173,4 +178,32 @@ def export(
     plant: Optional[PlantLike] = None,
     scenario: str = "",
     t_end: float = 1.0,
+    index: str = "IAE",
+    computation_delay: bool = False,
+    initial_state: str = ...,
+    verify: bool = False,
+    max_degradation: float = 50.0,
 ) -> str: ...
+def verify(
+    gains: GainsLike,
+    *,
+    format: str,
+    ts: float = ...,
+    unit: str = "um",
+    integral_method: str = "tustin",
+    derivative_method: str = "backward-euler",
+    tf: float = 0.0,
+    dof: str = "stage_x",
+    ros_distro: str = ...,
+    error_previous_target: bool = False,
+    mode: Optional[str] = None,
+    observer_drive: Optional[str] = None,
+    anti_windup: Optional[str] = None,
+    u_limit: Optional[Tuple[float, float]] = None,
+    plant: Optional[PlantLike] = None,
+    scenario: str = "",
+    t_end: float = 1.0,
+    index: str = "IAE",
+    computation_delay: bool = False,
+    initial_state: str = ...,
+) -> Dict[str, Any]: ...

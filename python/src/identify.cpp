@@ -1,6 +1,6 @@
 // pzt.identify and pzt.Fit: the fit `pzt identify` makes (identify/identify.hpp), with the
 // same validation, baseline and warnings, so that Fit.to_dict() is the program's fit.json
-// (without the periodic validation, the memory check and the plots, which stay the program's).
+// (the plots of --report stay the program's: Fit.validation_predictions holds their data).
 // Both run the identify library's workflow (pzt/identify/workflow.hpp).
 
 #include <glog/logging.h>
@@ -26,6 +26,8 @@ using namespace pzt::identify;
 struct Fit {
   IdentifyResult result;
   nlohmann::json json;
+  // Per validation log: the model's prediction from its input alone (what --report plots).
+  std::vector<std::vector<double>> validation_predictions_m;
 };
 
 struct FitRequest {
@@ -34,7 +36,7 @@ struct FitRequest {
   std::vector<std::string> assignments_fix, assignments_start, assignments_bounds, free;
   IdentifyOptions options;
   GapOptions gap_options;
-  py::object validate = py::none();
+  py::object validate = py::none(), validate_periodic = py::none();
   py::kwargs read;
 };
 
@@ -113,6 +115,8 @@ FitRequest ParseRequest(const py::kwargs& kwargs) {
       r.assignments_bounds = Assignments(value, true);
     else if (k == "validate")
       r.validate = py::reinterpret_borrow<py::object>(value);
+    else if (k == "validate_periodic")
+      r.validate_periodic = py::reinterpret_borrow<py::object>(value);
     else
       r.read[key] = value;  // a log-reading option; ReadOptions refuses unknown ones
   }
@@ -153,6 +157,8 @@ std::shared_ptr<Fit> RunIdentify(py::handle logs_arg, const py::kwargs& kwargs) 
   IdentifyLogs logs;
   logs.fit = LogsFrom(logs_arg, read, "logs");
   if (!r.validate.is_none()) logs.validation = LogsFrom(r.validate, read, "validate");
+  if (!r.validate_periodic.is_none())
+    logs.periodic = LogsFrom(r.validate_periodic, read, "validate_periodic");
   IdentifyWorkflowOptions workflow;
   workflow.fit = options;
   workflow.gaps = r.gap_options;
@@ -166,6 +172,7 @@ std::shared_ptr<Fit> RunIdentify(py::handle logs_arg, const py::kwargs& kwargs) 
   }
   fit->result = std::move(run.fit);
   fit->json = std::move(run.fit_json);
+  fit->validation_predictions_m = std::move(run.validation_predictions_m);
   return fit;
 }
 
@@ -240,6 +247,16 @@ void RegisterIdentify(py::module_& m) {
       .def_property_readonly("warnings", [](const Fit& f) { return f.result.diagnostics.warnings; })
       .def_property_readonly("logs", [](const Fit& f) { return ToPython(f.json.at("logs")); })
       .def_property_readonly("converged", [](const Fit& f) { return f.result.converged; })
+      .def_property_readonly(
+          "validation_predictions",
+          [](py::object self) {
+            py::list out;
+            for (const auto& p : self.cast<const Fit&>().validation_predictions_m)
+              out.append(ViewArray(p, self));
+            return out;
+          },
+          "Per validation log: the displacement [m] the model predicts from its input alone\n"
+          "(what pzt identify --report plots against the measured one)")
       .def("predict", &Predict, py::arg("t_s"), py::arg("u"), py::arg("log") = py::none(),
            "Displacement [m] the fitted model predicts for input u at times t_s: from rest\n"
            "(no hysteresis, no offset) with the fitted delay, or with fit log `log`'s offset,\n"
@@ -257,7 +274,9 @@ void RegisterIdentify(py::module_& m) {
         "program's flags: model, initial_state, input_hold, skip_samples, gaps, gap_factor,\n"
         "free (list), fix / start ({name: value}), bounds ({name: (lo, hi)}), spec (path),\n"
         "loss, loss_scale, screening_starts, always_search, multistart, seed, max_iterations,\n"
-        "threads, validate (logs as `logs`), and read_log's options for the files.");
+        "threads, validate and validate_periodic (logs as `logs`; periodic: one period of a\n"
+        "periodic steady state, to_dict()['validation_periodic']), and read_log's options for\n"
+        "the files.");
 }
 
 }  // namespace pzt::python

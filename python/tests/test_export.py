@@ -55,3 +55,23 @@ def test_warnings_are_the_programs(tmp_path, tuned):
         pzt.export(tuned, format="json")
     assert [f"pzt: warning: {w.message}" for w in caught] == [
         line for line in done.stderr.splitlines() if line.startswith("pzt: warning:")]
+
+
+@pytest.mark.parametrize("format,options", [("json", []), ("linuxcnc", ["--computation-delay"])])
+def test_verify_gives_the_programs_record_and_file(tmp_path, tuned, format, options):
+    out, record = tmp_path / "controller", tmp_path / "verification.json"
+    run_program("export", "--gains", tuned, "--format", format, "--ts", "2e-4", "--t-end", 0.2,
+                *options, "--verify", "--verification", record, "--out", out)
+    kwargs = dict(format=format, ts=2e-4, t_end=0.2, computation_delay=bool(options))
+    assert pzt.verify(tuned, **kwargs) == read_json(record)
+    assert pzt.export(tuned, verify=True, **kwargs) == out.read_text()
+
+
+def test_an_unusable_verified_file_raises_as_the_program_exits_3(tmp_path, tuned):
+    out = tmp_path / "c.json"
+    done = run_program("export", "--gains", tuned, "--format", "json", "--ts", "2e-4", "--t-end", 0.2,
+                       "--verify", "--max-degradation", 0, "--out", out, check=False)
+    assert done.returncode == 3
+    with pytest.raises(pzt.UnusableResult, match="degrades by") as raised:
+        pzt.export(tuned, format="json", ts=2e-4, t_end=0.2, verify=True, max_degradation=0)
+    assert str(raised.value) in done.stderr

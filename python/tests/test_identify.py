@@ -104,3 +104,20 @@ def test_errors_are_value_errors_with_the_programs_message():
     assert str(caught.value) in done.stderr
     with pytest.raises(pzt.InputError):
         pzt.identify(GENERATED / "no-such-log.csv")
+
+
+def test_validate_periodic_and_the_reports_data_are_the_programs(tmp_path):
+    out = tmp_path / "fit.json"
+    run_program("identify", LOG, "--validate", VALIDATION, "--validate-periodic", VALIDATION,
+                "--out", out)
+    expected = read_json(out)
+    fit = pzt.identify(LOG, validate=VALIDATION, validate_periodic=VALIDATION)
+    assert fit.parameters == expected["parameters"]
+    assert without_times(fit.to_dict()["validation_periodic"]) == without_times(
+        expected["validation_periodic"])
+    assert expected["validation_periodic"][0]["samples"] > 0
+    # What --report plots against the measured log: the prediction whose RMSE fit.json records.
+    log = pzt.read_log(VALIDATION)
+    (prediction,) = fit.validation_predictions
+    rmse = math.sqrt(np.mean((log.y - prediction) ** 2))
+    assert rmse == pytest.approx(expected["validation"][0]["rmse_m"], rel=1e-9)

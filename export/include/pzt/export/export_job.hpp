@@ -52,5 +52,9 @@ ExportPlan PlanExport(const GainsFile& gains, const std::string& gains_path,
 // The record of a verification, as `pzt export --verify` prints it.
 nlohmann::json VerificationToJson(const VerifyResult& result, const VerifyOptions& options,
                                   double sample_time_s);
+// Why a verified file must not be deployed, or "": its loop is unstable under the target's law,
+// or the index degrades by more than max_degradation_pct (`pzt export --verify` exits 3).
+std::string VerifiedExportProblem(const VerifyResult& result, const VerifyOptions& options,
+                                  double max_degradation_pct);
 
 }  // namespace pzt
