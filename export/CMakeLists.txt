@@ -11,6 +11,7 @@ pzt_add_library(pzt_export pzt::exporter
     src/readers.cpp
     src/render.cpp
     src/targets.cpp
+    src/target_tuning.cpp
     src/verify.cpp
   PUBLIC pzt::core pzt::io pzt::tune
   PRIVATE yaml-cpp

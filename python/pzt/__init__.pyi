@@ -156,6 +156,21 @@ def tune(
     robust_seed: int = 1,
     robust_check: int = 20,
     progress: Optional[Callable[[int, int, float], Optional[bool]]] = None,
+    target: Optional[str] = None,
+    ts: float = 1e-4,
+    computation_delay: bool = False,
+    ros_distro: str = ...,
+    error_previous_target: bool = False,
+    tf: float = 0.0,
+    max_du_rms: float = ...,
+    max_ringing_pp: float = ...,
+    max_crossover: float = ...,
+    derivative_noise: float = 0.0,
+    ringing_penalty: float = ...,
+    sensor_noise: float = 0.0,
+    sensor_quantum: float = 0.0,
+    sensor_seed: int = 1,
+    initial_state: str = ...,
 ) -> Gains: ...
 
 def export_formats() -> List[str]: ...

@@ -10,6 +10,7 @@
 
 #include "bindings.hpp"
 #include "pzt/core/errors.hpp"
+#include "pzt/export/target_tuning.hpp"
 #include "pzt/io/json_io.hpp"
 #include "pzt/tune/callbacks.hpp"
 #include "pzt/tune/pid_problem.hpp"
@@ -65,6 +66,50 @@ std::vector<std::string> ParamList(py::handle params) {
   return list;
 }
 
+// The target's options (pzt tune --target and its flags, '_' for '-'); None or "" as target:
+// the continuous loop.
+TargetTuningOptions TargetOptions(const py::kwargs& kwargs) {
+  TargetTuningOptions t;
+  for (const auto& [key, value] : kwargs) {
+    const std::string k = py::str(key);
+    if (k == "target")
+      t.target = value.is_none() ? "" : value.cast<std::string>();
+    else if (k == "ts")
+      t.ts_s = value.cast<double>();
+    else if (k == "computation_delay")
+      t.computation_delay = value.cast<bool>();
+    else if (k == "ros_distro")
+      t.ros_distro = value.cast<std::string>();
+    else if (k == "error_previous_target")
+      t.error_previous_target = value.cast<bool>();
+    else if (k == "tf")
+      t.tf_s = value.cast<double>();
+    else if (k == "max_du_rms")
+      t.max_du_rms_V_per_s = value.cast<double>();
+    else if (k == "max_ringing_pp")
+      t.max_peak_to_peak_V = value.cast<double>();
+    else if (k == "max_crossover")
+      t.max_crossover_rad_per_s = value.cast<double>();
+    else if (k == "derivative_noise")
+      t.derivative_noise_V = value.cast<double>();
+    else if (k == "ringing_penalty")
+      t.ringing_penalty = value.cast<double>();
+    else if (k == "sensor_noise")
+      t.sensor_noise_m = value.cast<double>();
+    else if (k == "sensor_quantum")
+      t.sensor_quantum_m = value.cast<double>();
+    else if (k == "sensor_seed")
+      t.sensor_seed = value.cast<std::uint64_t>();
+    else if (k == "initial_state")
+      t.initial_state = value.cast<std::string>();
+    else
+      throw InvalidArgument("tune: unknown option '" + k + "'");
+  }
+  if (!t.active() && kwargs.size() > (kwargs.contains("target") ? 1u : 0u))
+    throw InvalidArgument("tune: the target's options need target=FORMAT");
+  return t;
+}
+
 std::shared_ptr<Gains> RunTune(py::handle plant, py::handle model, const std::string& tuner_name,
                                const std::string& index, long budget, std::uint64_t seed,
                                int threads, py::handle params, const std::string& bounds,
@@ -73,7 +118,9 @@ std::shared_ptr<Gains> RunTune(py::handle plant, py::handle model, const std::st
                                double t_end_s, const std::string& index_unit,
                                double max_overshoot_pct, long patience, int robust_plants,
                                const std::string& robust_stat, std::uint64_t robust_seed,
-                               int robust_check, py::object progress) {
+                               int robust_check, py::object progress,
+                               const py::kwargs& target_options) {
+  const TargetTuningOptions target = TargetOptions(target_options);
   LoopSpec<double> base;
   if (!plant.is_none()) base.plant = PlantFrom(plant);
   base.model = model.is_none() ? base.plant : PlantFrom(model);
@@ -155,14 +202,21 @@ std::shared_ptr<Gains> RunTune(py::handle plant, py::handle model, const std::st
         [&](const StageParams& drawn) -> std::unique_ptr<tune::Problem> {
           LoopSpec<double> spec = base;
           spec.plant = drawn;
+          if (target.active()) return BuildTargetProblem(target, spec, objective, problem.bounds());
           return std::make_unique<tune::PidProblem>(spec, objective, problem.bounds());
         });
   }
-  const tune::Problem& minimised = robust ? static_cast<const tune::Problem&>(*robust) : problem;
+  // target: the sampled-data loop it runs, as --target; the continuous problem still
+  // describes the design in the record.
+  const auto target_problem =
+      target.active() ? BuildTargetProblem(target, base, objective, problem.bounds()) : nullptr;
+  const tune::Problem* minimised = &problem;
+  if (target_problem) minimised = target_problem.get();
+  if (robust) minimised = robust.get();
   tune::TuneResult r;
   {
     py::gil_scoped_release unlocked;
-    r = tune::Minimize(*tuner, minimised, options, callbacks);
+    r = tune::Minimize(*tuner, *minimised, options, callbacks);
   }
   if (callback) callback->RaiseIfFailed();
   auto gains = std::make_shared<Gains>();
@@ -172,9 +226,14 @@ std::shared_ptr<Gains> RunTune(py::handle plant, py::handle model, const std::st
   g.has_plant = g.has_observer_model = true;
   g.plant = base.plant;
   g.observer_model = base.model;
-  g.initial_state = "first-command";  // the continuous loop starts h = 0 at its first command
+  // The continuous loop starts h = 0 at its first command; a target loop as asked.
+  g.initial_state = target.active() ? target.initial_state : "first-command";
+  g.target = TargetToJson(target);
   g.tuning = tune::TuneRecordJson({tuner_name, param_list, seed, threads, budget}, base.controller,
                                   problem, r, problem.Analyse(g.gains));
+  if (target_problem)
+    g.tuning["target_run"] = TargetAnalysisJson(
+        *target_problem, g.gains, TargetDerivativeFilter(target, g.gains, base.model.d_m_per_V));
   if (robust) {
     g.tuning["robust"] = tune::RobustJson(robust_options);
     g.tuning["robust"]["check"] = tune::RobustCheckJson(*distribution, robust_check, robust_seed,
@@ -256,7 +315,11 @@ void RegisterTune(py::module_& m) {
         "evaluations without improvement (0: never; termination 'callback-stop').\n"
         "robust=N: minimise robust_stat (mean, worst, cvar:ALPHA, nominal) of the cost over N\n"
         "plants drawn (robust_seed) from the plant fit's uncertainty; the record's 'robust'\n"
-        "checks the gains on robust_check fresh plants (as pzt tune --robust).");
+        "checks the gains on robust_check fresh plants (as pzt tune --robust).\n"
+        "target=FORMAT: tune the sampled-data loop that export target runs (as --target), with\n"
+        "its options ts, computation_delay, ros_distro, error_previous_target, tf, max_du_rms,\n"
+        "max_ringing_pp, max_crossover, derivative_noise, ringing_penalty, sensor_noise,\n"
+        "sensor_quantum, sensor_seed, initial_state ('rest' or 'first-command').");
 }
 
 }  // namespace pzt::python

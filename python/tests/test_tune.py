@@ -101,3 +101,24 @@ def test_robust_gives_the_programs_gains_and_check(tmp_path):
     assert record["robust"]["check"]["plants"] == 4
     with pytest.raises(ValueError, match="robust"):
         pzt.tune(tuner="pso", index="IAE", budget=20, robust=2)  # the thesis stage: no fit
+
+
+@pytest.mark.parametrize("target,options,kwargs", [
+    ("pzt", ["--sensor-noise", "5e-9", "--derivative-noise", "0.5"],
+     dict(sensor_noise=5e-9, derivative_noise=0.5)),
+    ("linuxcnc", ["--computation-delay", "--initial-state", "rest"],
+     dict(computation_delay=True, initial_state="rest"))])
+def test_target_tunes_the_programs_sampled_loop(tmp_path, target, options, kwargs):
+    out = tmp_path / "gains.json"
+    run_program("tune", "--tuner", "pso", "--index", "IAE", "--budget", 30, "--seed", 5,
+                "--target", target, "--ts", "2e-4", "--t-end", 0.05, *options, "--plant", PLANT,
+                "--u-limit", "-30:150", "--quiet", "--out", out)
+    expected = read_json(out)
+    gains = pzt.tune(plant=PLANT, tuner="pso", index="IAE", budget=30, seed=5, target=target,
+                     ts=2e-4, t_end=0.05, u_limit=(-30, 150), **kwargs)
+    record = gains.to_dict()
+    for key in ("Kp", "Ki", "Kd", "cost", "history", "target", "target_run", "initial_state",
+                "constraints"):
+        assert record[key] == expected[key], key
+    with pytest.raises(ValueError, match="need target"):
+        pzt.tune(tuner="pso", index="IAE", budget=20, ts=1e-3)
