@@ -15,6 +15,7 @@
 #include "pzt/identify/piezo_stage.hpp"
 #include "pzt/identify/workflow.hpp"
 #include "pzt/io/json_io.hpp"
+#include "pzt/io/memory_limit.hpp"
 #include "pzt/io/table.hpp"
 
 namespace pzt::cli {
@@ -57,74 +58,20 @@ ParameterSpec BuildSpec(const IdentifyArgs& a) {
   return spec;
 }
 
-// Bytes from "2G", "500M", "64k", "1.5GB" or a plain number (powers of 1024).
-double ParseBytes(const std::string& text, const std::string& option) {
-  size_t used = 0;
-  double value = -1.0;
-  try {
-    value = std::stod(text, &used);
-  } catch (const std::exception&) {
-  }
-  std::string unit = text.substr(std::min(used, text.size()));
-  if (!unit.empty() && (unit.back() == 'B' || unit.back() == 'b')) unit.pop_back();
-  const std::string units = "kKmMgGtT";
-  double factor = 1.0;
-  if (unit.size() == 1 && units.find(unit[0]) != std::string::npos)
-    factor = std::pow(1024.0, 1 + double(units.find(unit[0]) / 2));
-  else if (!unit.empty())
-    value = -1.0;
-  if (!(value > 0) || !std::isfinite(value))
-    throw InvalidArgument(option + " '" + text +
-                          "': expected a size such as 2G, 500M or 800000000 (bytes), or "
-                          "'available'");
-  return value * factor;
-}
-
-// MemAvailable of /proc/meminfo [bytes]; 0 when unknown.
-double AvailableMemory_bytes() {
-  std::ifstream in("/proc/meminfo");
-  std::string key, unit;
-  double kib = 0.0;
-  while (in >> key >> kib >> unit)
-    if (key == "MemAvailable:") return kib * 1024.0;
-  return 0.0;
-}
-
-std::string Bytes(double bytes) {
-  std::ostringstream out;
-  out.precision(3);
-  if (bytes >= 1024.0 * 1024 * 1024)
-    out << bytes / (1024.0 * 1024 * 1024) << " GB";
-  else
-    out << bytes / (1024.0 * 1024) << " MB";
-  return out.str();
-}
-
 // Refuses, before the fit, logs whose fit would not fit in --max-memory (or the memory
 // available now, which the logs already read do not need again).
 void CheckMemory(const IdentifyArgs& a, const std::vector<StageLog>& logs,
                  const std::vector<const std::vector<StageLog>*>& held, const ParameterSpec& spec) {
-  const bool available = a.max_memory == "available";
-  const double limit =
-      available ? AvailableMemory_bytes() : ParseBytes(a.max_memory, "--max-memory");
-  if (!(limit > 0)) return;  // unknown: nothing to check against
-  const double fit = IdentifyMemory_bytes(logs, spec, a.options.fit);
   size_t samples = 0;
   double read = 0.0;
   for (const StageLog& log : logs) samples += log.size();
   for (const auto* set : held)
     for (const StageLog& log : *set)
       read += double(log.size()) * (3 * sizeof(double) + sizeof(int));
-  const double need = available ? fit : fit + read;
-  if (need <= limit) return;
-  std::ostringstream why;
-  why.precision(3);
-  why << "the fit of " << samples << " samples would take about " << Bytes(need)
-      << (available ? "" : " with the logs read (" + Bytes(read) + ")") << ", more than "
-      << (available ? "the " + Bytes(limit) + " of memory available (MemAvailable)"
-                    : "--max-memory " + a.max_memory)
-      << "; fit a shorter or decimated log, free memory, or raise --max-memory";
-  throw InvalidArgument(why.str());
+  CheckMemoryLimit(a.max_memory, "--max-memory",
+                   "the fit of " + std::to_string(samples) + " samples",
+                   IdentifyMemory_bytes(logs, spec, a.options.fit), read,
+                   "fit a shorter or decimated log, free memory, or raise --max-memory");
 }
 
 // Measured against simulated, the residual, and the measured loop against the model's.

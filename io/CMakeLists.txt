@@ -9,6 +9,7 @@ pzt_add_library(pzt_io pzt::io
     src/output_files.cpp
     src/json_io.cpp
     src/signal_spec.cpp
+    src/memory_limit.cpp
   PUBLIC pzt::core nlohmann_json::nlohmann_json
   PRIVATE PkgConfig::MATIO
 )

@@ -16,6 +16,7 @@
 #include "pzt/identify/log_prediction.hpp"
 #include "pzt/identify/workflow.hpp"
 #include "pzt/io/json_io.hpp"
+#include "pzt/io/memory_limit.hpp"
 
 namespace pzt::python {
 
@@ -32,7 +33,7 @@ struct Fit {
 
 struct FitRequest {
   std::string model = kDefaultModel, initial_state = "auto", input_hold = "linear";
-  std::string loss = "none", gaps = "split", spec_file;
+  std::string loss = "none", gaps = "split", spec_file, max_memory = "available";
   std::vector<std::string> assignments_fix, assignments_start, assignments_bounds, free;
   IdentifyOptions options;
   GapOptions gap_options;
@@ -115,6 +116,8 @@ FitRequest ParseRequest(const py::kwargs& kwargs) {
       r.assignments_bounds = Assignments(value, true);
     else if (k == "validate")
       r.validate = py::reinterpret_borrow<py::object>(value);
+    else if (k == "max_memory")
+      r.max_memory = py::str(value).cast<std::string>();
     else if (k == "validate_periodic")
       r.validate_periodic = py::reinterpret_borrow<py::object>(value);
     else
@@ -164,6 +167,16 @@ std::shared_ptr<Fit> RunIdentify(py::handle logs_arg, const py::kwargs& kwargs) 
   workflow.gaps = r.gap_options;
   workflow.Validate();
   const PreparedIdentifyLogs prepared = PrepareIdentifyLogs(std::move(logs), *spec.model, workflow);
+  // As --max-memory: refused before the fit, the logs read counted against a given size.
+  size_t samples = 0;
+  double read_bytes = 0.0;
+  for (const StageLog& log : prepared.logs.fit) samples += log.size();
+  for (const auto* set : {&prepared.logs.fit, &prepared.logs.validation, &prepared.logs.periodic})
+    for (const StageLog& log : *set)
+      read_bytes += double(log.size()) * (3 * sizeof(double) + sizeof(int));
+  CheckMemoryLimit(r.max_memory, "max_memory", "the fit of " + std::to_string(samples) + " samples",
+                   IdentifyMemory_bytes(prepared.logs.fit, spec, options), read_bytes,
+                   "fit a shorter or decimated log, free memory, or raise max_memory");
   auto fit = std::make_shared<Fit>();
   IdentifyWorkflowResult run;
   {
@@ -274,9 +287,10 @@ void RegisterIdentify(py::module_& m) {
         "program's flags: model, initial_state, input_hold, skip_samples, gaps, gap_factor,\n"
         "free (list), fix / start ({name: value}), bounds ({name: (lo, hi)}), spec (path),\n"
         "loss, loss_scale, screening_starts, always_search, multistart, seed, max_iterations,\n"
-        "threads, validate and validate_periodic (logs as `logs`; periodic: one period of a\n"
-        "periodic steady state, to_dict()['validation_periodic']), and read_log's options for\n"
-        "the files.");
+        "threads, max_memory ('available' or a size such as '2G': the fit refused before it\n"
+        "starts beyond it), validate and validate_periodic (logs as `logs`; periodic: one\n"
+        "period of a periodic steady state, to_dict()['validation_periodic']), and\n"
+        "read_log's options for the files.");
 }
 
 }  // namespace pzt::python

@@ -121,3 +121,13 @@ def test_validate_periodic_and_the_reports_data_are_the_programs(tmp_path):
     (prediction,) = fit.validation_predictions
     rmse = math.sqrt(np.mean((log.y - prediction) ** 2))
     assert rmse == pytest.approx(expected["validation"][0]["rmse_m"], rel=1e-9)
+
+
+def test_max_memory_refuses_the_fit_as_the_program_does(tmp_path):
+    done = run_program("identify", LOG, "--max-memory", "1M", "--out", tmp_path / "fit.json",
+                       check=False)
+    assert done.returncode == 2 and not (tmp_path / "fit.json").exists()
+    with pytest.raises(ValueError) as caught:
+        pzt.identify(LOG, max_memory="1M")
+    assert str(caught.value).replace("max_memory", "--max-memory") in done.stderr
+    assert pzt.identify(LOG, max_memory="1G").parameters == pzt.identify(LOG).parameters
