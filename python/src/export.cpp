@@ -18,17 +18,80 @@ namespace pzt::python {
 
 namespace {
 
-// The arguments of export and verify beyond the gains: the program's flags.
+// The arguments of export and verify beyond the gains: the program's flags, their defaults.
 struct ExportRequest {
-  std::string format, unit, integral_method, derivative_method, dof, ros_distro, scenario;
-  double ts_s = 0.0, tf_s = 0.0, t_end_s = 0.0;
+  std::string format, unit = "um", integral_method = "tustin", derivative_method = "backward-euler",
+                      dof = ExportSettings{}.dof, ros_distro = RosDistroName(kDefaultRosDistro),
+                      scenario;
+  double ts_s = ExportSettings{}.sample_time_s, tf_s = 0.0, t_end_s = ExportSettings{}.t_end_s;
   bool error_previous_target = false;
   std::optional<std::string> mode, observer_drive, anti_windup;
   std::optional<std::pair<double, double>> u_limit;
-  py::object plant;
-  std::string index, initial_state;  // of the verification
-  bool computation_delay = false;
+  py::object plant = py::none();
+  // The verification's.
+  std::string index = "IAE", initial_state = SampledStartName(VerifyOptions{}.initial_state);
+  bool computation_delay = false, verify = false;
+  double max_degradation_pct = 50.0;
 };
+
+// export's keywords (with_verify: verify and max_degradation too), each once, by name.
+ExportRequest Request(const py::kwargs& kwargs, bool with_verify) {
+  ExportRequest q;
+  const auto text = [](py::handle v) { return v.cast<std::string>(); };
+  const auto optional_text = [](py::handle v) {
+    return v.is_none() ? std::optional<std::string>() : v.cast<std::string>();
+  };
+  for (const auto& [key, value] : kwargs) {
+    const std::string k = py::str(key);
+    if (k == "format")
+      q.format = text(value);
+    else if (k == "ts")
+      q.ts_s = value.cast<double>();
+    else if (k == "unit")
+      q.unit = text(value);
+    else if (k == "integral_method")
+      q.integral_method = text(value);
+    else if (k == "derivative_method")
+      q.derivative_method = text(value);
+    else if (k == "tf")
+      q.tf_s = value.cast<double>();
+    else if (k == "dof")
+      q.dof = text(value);
+    else if (k == "ros_distro")
+      q.ros_distro = text(value);
+    else if (k == "error_previous_target")
+      q.error_previous_target = value.cast<bool>();
+    else if (k == "mode")
+      q.mode = optional_text(value);
+    else if (k == "observer_drive")
+      q.observer_drive = optional_text(value);
+    else if (k == "anti_windup")
+      q.anti_windup = optional_text(value);
+    else if (k == "u_limit" && !value.is_none())
+      q.u_limit = value.cast<std::pair<double, double>>();
+    else if (k == "plant")
+      q.plant = py::reinterpret_borrow<py::object>(value);
+    else if (k == "scenario")
+      q.scenario = text(value);
+    else if (k == "t_end")
+      q.t_end_s = value.cast<double>();
+    else if (k == "index")
+      q.index = text(value);
+    else if (k == "computation_delay")
+      q.computation_delay = value.cast<bool>();
+    else if (k == "initial_state")
+      q.initial_state = text(value);
+    else if (k == "verify" && with_verify)
+      q.verify = value.cast<bool>();
+    else if (k == "max_degradation" && with_verify)
+      q.max_degradation_pct = value.cast<double>();
+    else if (k != "u_limit")
+      throw InvalidArgument("unknown option '" + k + "'");
+  }
+  if (q.format.empty()) throw InvalidArgument("format= is required: " + ExportFormatNames());
+  q.format = FindExportFormat(q.format).name;  // an unknown name throws here
+  return q;
+}
 
 void Warn(const std::vector<std::string>& warnings) {
   const py::object warn = py::module_::import("warnings").attr("warn");
@@ -78,69 +141,6 @@ nlohmann::json Verify(const ExportPlan& plan, const ExportRequest& q, VerifyResu
   return VerificationToJson(*result, *v, q.ts_s);
 }
 
-// Registered on both functions: the export options, then the verification's.
-template <bool kWithVerify, typename Function>
-void DefineWithExportArguments(py::module_& m, const char* name, Function f, const char* doc) {
-  const ExportSettings defaults;
-  const std::string start = SampledStartName(VerifyOptions{}.initial_state);
-  if constexpr (kWithVerify) {
-    m.def(name, f, py::arg("gains"), py::kw_only(), py::arg("format"),
-          py::arg("ts") = defaults.sample_time_s, py::arg("unit") = "um",
-          py::arg("integral_method") = "tustin", py::arg("derivative_method") = "backward-euler",
-          py::arg("tf") = 0.0, py::arg("dof") = defaults.dof,
-          py::arg("ros_distro") = RosDistroName(kDefaultRosDistro),
-          py::arg("error_previous_target") = false, py::arg("mode") = py::none(),
-          py::arg("observer_drive") = py::none(), py::arg("anti_windup") = py::none(),
-          py::arg("u_limit") = py::none(), py::arg("plant") = py::none(), py::arg("scenario") = "",
-          py::arg("t_end") = defaults.t_end_s, py::arg("index") = "IAE",
-          py::arg("computation_delay") = false, py::arg("initial_state") = start,
-          py::arg("verify") = false, py::arg("max_degradation") = 50.0, doc);
-  } else {
-    m.def(name, f, py::arg("gains"), py::kw_only(), py::arg("format"),
-          py::arg("ts") = defaults.sample_time_s, py::arg("unit") = "um",
-          py::arg("integral_method") = "tustin", py::arg("derivative_method") = "backward-euler",
-          py::arg("tf") = 0.0, py::arg("dof") = defaults.dof,
-          py::arg("ros_distro") = RosDistroName(kDefaultRosDistro),
-          py::arg("error_previous_target") = false, py::arg("mode") = py::none(),
-          py::arg("observer_drive") = py::none(), py::arg("anti_windup") = py::none(),
-          py::arg("u_limit") = py::none(), py::arg("plant") = py::none(), py::arg("scenario") = "",
-          py::arg("t_end") = defaults.t_end_s, py::arg("index") = "IAE",
-          py::arg("computation_delay") = false, py::arg("initial_state") = start, doc);
-  }
-}
-
-ExportRequest Request(const std::string& format, double ts_s, const std::string& unit,
-                      const std::string& integral_method, const std::string& derivative_method,
-                      double tf_s, const std::string& dof, const std::string& ros_distro,
-                      bool error_previous_target, std::optional<std::string> mode,
-                      std::optional<std::string> observer_drive,
-                      std::optional<std::string> anti_windup,
-                      std::optional<std::pair<double, double>> u_limit, py::handle plant,
-                      const std::string& scenario, double t_end_s, const std::string& index,
-                      bool computation_delay, const std::string& initial_state) {
-  ExportRequest q;
-  q.format = FindExportFormat(format).name;  // an unknown name throws here
-  q.ts_s = ts_s;
-  q.unit = unit;
-  q.integral_method = integral_method;
-  q.derivative_method = derivative_method;
-  q.tf_s = tf_s;
-  q.dof = dof;
-  q.ros_distro = ros_distro;
-  q.error_previous_target = error_previous_target;
-  q.mode = std::move(mode);
-  q.observer_drive = std::move(observer_drive);
-  q.anti_windup = std::move(anti_windup);
-  q.u_limit = u_limit;
-  q.plant = py::reinterpret_borrow<py::object>(plant);
-  q.scenario = scenario;
-  q.t_end_s = t_end_s;
-  q.index = index;
-  q.computation_delay = computation_delay;
-  q.initial_state = initial_state;
-  return q;
-}
-
 }  // namespace
 
 void RegisterExport(py::module_& m) {
@@ -151,26 +151,16 @@ void RegisterExport(py::module_& m) {
     for (const ExportFormatInfo& f : ExportFormats()) names.push_back(f.name);
     return names;
   });
-  DefineWithExportArguments<true>(
-      m, "export",
-      [](py::handle gains, const std::string& format, double ts_s, const std::string& unit,
-         const std::string& integral_method, const std::string& derivative_method, double tf_s,
-         const std::string& dof, const std::string& ros_distro, bool error_previous_target,
-         std::optional<std::string> mode, std::optional<std::string> observer_drive,
-         std::optional<std::string> anti_windup, std::optional<std::pair<double, double>> u_limit,
-         py::handle plant, const std::string& scenario, double t_end_s, const std::string& index,
-         bool computation_delay, const std::string& initial_state, bool verify,
-         double max_degradation_pct) {
-        const ExportRequest q =
-            Request(format, ts_s, unit, integral_method, derivative_method, tf_s, dof, ros_distro,
-                    error_previous_target, mode, observer_drive, anti_windup, u_limit, plant,
-                    scenario, t_end_s, index, computation_delay, initial_state);
+  m.def(
+      "export",
+      [](py::handle gains, const py::kwargs& kwargs) {
+        const ExportRequest q = Request(kwargs, true);
         ExportPlan plan = Plan(gains, q);
-        if (verify) {
+        if (q.verify) {
           VerifyResult r;
           VerifyOptions v;
           plan.spec.tuning["verification"] = Verify(plan, q, &r, &v);
-          const std::string problem = VerifiedExportProblem(r, v, max_degradation_pct);
+          const std::string problem = VerifiedExportProblem(r, v, q.max_degradation_pct);
           if (!problem.empty()) {
             PyErr_SetString(unusable.ptr(), problem.c_str());
             throw py::error_already_set();
@@ -178,33 +168,33 @@ void RegisterExport(py::module_& m) {
         }
         return RenderExport(q.format, plan.spec);
       },
+      py::arg("gains"),
+      "export(gains, *, format, ts=1e-4, unit='um', integral_method='tustin',\n"
+      "       derivative_method='backward-euler', tf=0, dof, ros_distro, error_previous_target,\n"
+      "       mode, observer_drive, anti_windup, u_limit=(lo, hi), plant, scenario, t_end=1,\n"
+      "       verify=False, index='IAE', computation_delay=False, initial_state,\n"
+      "       max_degradation=50)\n"
       "The text of the controller file `pzt export --format FORMAT` writes for these gains\n"
       "(a pzt.Gains, a gains.json path or its dict): converted to `unit`, discretised at\n"
       "`ts` [s]. The options are the program's flags; warnings are UserWarnings. verify=True:\n"
       "as --verify, the file's law simulated on the plant, its record in the file's\n"
       "tuning.verification (pzt.verify returns it); a loop unstable under that law, or an\n"
       "index degraded beyond max_degradation [%], raises pzt.UnusableResult.");
-  DefineWithExportArguments<false>(
-      m, "verify",
-      [](py::handle gains, const std::string& format, double ts_s, const std::string& unit,
-         const std::string& integral_method, const std::string& derivative_method, double tf_s,
-         const std::string& dof, const std::string& ros_distro, bool error_previous_target,
-         std::optional<std::string> mode, std::optional<std::string> observer_drive,
-         std::optional<std::string> anti_windup, std::optional<std::pair<double, double>> u_limit,
-         py::handle plant, const std::string& scenario, double t_end_s, const std::string& index,
-         bool computation_delay, const std::string& initial_state) {
-        const ExportRequest q =
-            Request(format, ts_s, unit, integral_method, derivative_method, tf_s, dof, ros_distro,
-                    error_previous_target, mode, observer_drive, anti_windup, u_limit, plant,
-                    scenario, t_end_s, index, computation_delay, initial_state);
+  m.def(
+      "verify",
+      [](py::handle gains, const py::kwargs& kwargs) {
+        const ExportRequest q = Request(kwargs, false);
         VerifyResult r;
         VerifyOptions v;
         return ToPython(Verify(Plan(gains, q), q, &r, &v));
       },
+      py::arg("gains"),
+      "verify(gains, *, format, ts, index='IAE', t_end=1, computation_delay=False,\n"
+      "       initial_state, and export's other options)\n"
       "The record `pzt export --format FORMAT --verify` prints (--verification writes it): the\n"
       "file's own law at ts on the plant against the continuous design, from initial_state\n"
       "('rest' or 'first-command'), comparing `index`; computation_delay: the command of a\n"
-      "sample applied one sample later. The other arguments as pzt.export's.");
+      "sample applied one sample later.");
 }
 
 }  // namespace pzt::python
