@@ -103,8 +103,9 @@ BENCHMARK(BM_HybridStep80V_1s_StiffGains_DP45)->Unit(benchmark::kMicrosecond);
 
 // The exported hybrid controller (discretised PID, observer and feedforward) at 10 kHz on the
 // stage for 1 s, the thesis' ITSE+AE gains: the run of `pzt export --verify` and of tuning for
-// a deployment target.
-void BM_SampledDataHybrid10kHz_1s(benchmark::State& state) {
+// a deployment target. Its ratio to BM_HybridStep80V_1s is issue 30's figure; _NoTrace the
+// indices alone.
+void SampledDataHybrid10kHz(benchmark::State& state, bool with_trace) {
   DiscretizationOptions discretization;
   discretization.sample_time_s = 1e-4;
   const DiscreteControllerDesign design = DesignDiscreteController(
@@ -116,13 +117,18 @@ void BM_SampledDataHybrid10kHz_1s(benchmark::State& state) {
     r = SimulateSampledData(
         StageParams{}, design.model.d_m_per_V, reference,
         [&](double, double u_ref, double y) { return controller.Step(u_ref, y); },
-        discretization.sample_time_s, SimulationOptions{});
+        discretization.sample_time_s, SimulationOptions{}, SampledStart::kFirstCommand, with_trace);
     Keep(r.indices[IndexKind::kIAE]);
   }
   state.counters["iae"] = r.indices[IndexKind::kIAE];
   state.counters["samples"] = static_cast<double>(r.trace.size());
 }
+void BM_SampledDataHybrid10kHz_1s(benchmark::State& state) { SampledDataHybrid10kHz(state, true); }
 BENCHMARK(BM_SampledDataHybrid10kHz_1s)->Unit(benchmark::kMicrosecond);
+void BM_SampledDataHybrid10kHz_1s_NoTrace(benchmark::State& state) {
+  SampledDataHybrid10kHz(state, false);
+}
+BENCHMARK(BM_SampledDataHybrid10kHz_1s_NoTrace)->Unit(benchmark::kMicrosecond);
 
 void BM_HybridStep80V_1s_RK4_10us(benchmark::State& state) {
   SimulationOptions o;

@@ -179,6 +179,18 @@ class ClosedFormSample {
     // Gauss-Legendre on pieces of the sample: w is smooth, so 3 nodes on pieces of a quarter
     // of the fastest time constant are exact to rounding (as in AddGeneral).
     const int pieces = 4 * plant.PiecesFor(ts);
+    // Per slot what Add needs of its index, and C(k, j), looked up once rather than per sample.
+    for (int slot = 0; slot < kIntegralIndexCount; ++slot) {
+      square_[slot] = IntegralSpec(slot).error_power == 2;
+      time_power_[slot] = IntegralSpec(slot).time_power;
+    }
+    for (int k = 0; k < kMoments; ++k) {
+      double binomial = 1.0;  // C(k, j), from j = k down
+      for (int j = k; j >= 0; --j) {
+        binomial_[k][j] = binomial;
+        binomial = binomial * j / (k - j + 1);
+      }
+    }
     for (int k = 0; k < kMoments; ++k) m_[k].setZero(), g_[k].setZero();
     for (int p = 0; p < pieces; ++p)
       for (int j = 0; j < kNodes; ++j) {
@@ -209,15 +221,13 @@ class ClosedFormSample {
       square_moment[j] = j == 0 ? std::max(0.0, z.dot(g_[0] * z)) : z.dot(g_[j] * z);
     }
     for (int slot = 0; slot < kIntegralIndexCount; ++slot) {
-      const IndexSpec& spec = IntegralSpec(slot);
-      const double* moment = spec.error_power == 2 ? square_moment : abs_moment;
-      const int k = spec.time_power;
-      double sum = 0.0, binomial = 1.0;  // C(k, j)
-      for (int j = k; j >= 0; --j) {     // from tau^k down: the highest t0 power last
+      const double* moment = square_[slot] ? square_moment : abs_moment;
+      const int k = time_power_[slot];
+      double sum = 0.0;
+      for (int j = k; j >= 0; --j) {  // from tau^k down: the highest t0 power last
         double t0_power = 1.0;
         for (int i = j; i < k; ++i) t0_power *= t0;
-        sum = j == k ? moment[j] : sum + binomial * t0_power * moment[j];
-        binomial = binomial * j / (k - j + 1);
+        sum = j == k ? moment[j] : sum + binomial_[k][j] * t0_power * moment[j];
       }
       out.integral[slot] += sum;
     }
@@ -232,6 +242,9 @@ class ClosedFormSample {
   Eigen::Matrix2d end_;
   std::vector<Eigen::RowVector2d> check_;  // -Phi(tau)_0 / d at the checkpoints
   static constexpr int kMoments = MaxTimePower() + 1;
+  bool square_[kIntegralIndexCount];
+  int time_power_[kIntegralIndexCount];
+  double binomial_[kMoments][kMoments];
   Eigen::Vector3d m_[kMoments];
   Eigen::Matrix3d g_[kMoments];
 };
@@ -284,7 +297,7 @@ SampledStart ParseSampledStart(const std::string& name) {
 SampledDataResult SimulateSampledData(const StageParams& plant, double model_d_m_per_V,
                                       SignalPtr reference, const SampledController& controller,
                                       double ts, const SimulationOptions& options,
-                                      SampledStart start) {
+                                      SampledStart start, bool with_trace) {
   Validate(plant);
   options.Validate();
   if (!(ts > 0 && std::isfinite(ts))) ThrowViolation("sample time", ts, "finite and > 0");
@@ -305,7 +318,7 @@ SampledDataResult SimulateSampledData(const StageParams& plant, double model_d_m
 
   SampledDataResult out;
   const long samples = static_cast<long>(std::ceil(options.t_end_s / ts - 1e-9));
-  out.trace.Reserve(static_cast<size_t>(samples));
+  if (with_trace) out.trace.Reserve(static_cast<size_t>(samples));
   Eigen::Vector2d x = Eigen::Vector2d::Zero(), x_next;  // [x, x'] of the plant
   double h = 0.0, u_held = 0.0;
   double breakpoint = reference->NextBreakpoint(0.0);
@@ -319,7 +332,7 @@ SampledDataResult SimulateSampledData(const StageParams& plant, double model_d_m
     if (k > 0 || start == SampledStart::kRestAtZero)
       h = AdvanceHysteresis(hysteresis, h, u - u_held);
     u_held = u;
-    out.trace.Append({t0, u_ref, u, x[0], h, 0.0, u_ref - x[0] * e.inv_d});
+    if (with_trace) out.trace.Append({t0, u_ref, u, x[0], h, 0.0, u_ref - x[0] * e.inv_d});
     const double c = motion.Acceleration(0.0, 0.0, u, h);  // the held drive of x''
     while (breakpoint <= t0) breakpoint = reference->NextBreakpoint(breakpoint);
     const double t_eps = 1e-12 * std::max(1.0, t1);

@@ -9,8 +9,11 @@ import pytest
 from conftest import P885, SOURCE, read_json, run_program
 
 
+PAGE = SOURCE / "docs" / "python.md"
+
+
 def example_code():
-    text = (SOURCE / "docs" / "python.md").read_text()
+    text = PAGE.read_text()
     blocks = re.findall(r"```python\n(.*?)```", text, re.S)
     assert len(blocks) == 1, "docs/python.md should have one python block, the worked example"
     return blocks[0]
@@ -23,7 +26,7 @@ def test_the_worked_example_gives_the_programs_answers(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     os.symlink(SOURCE / "datasets", tmp_path / "datasets")  # the example's relative paths
     scope = {}
-    exec(compile(example_code(), "docs/python.md", "exec"), scope)
+    exec(compile(example_code(), str(PAGE), "exec"), scope)
     fit, gains, best = scope["fit"], scope["gains"], scope["best"]
     assert (tmp_path / "fit_and_step.png").stat().st_size > 10000
 

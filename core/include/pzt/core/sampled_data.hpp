@@ -44,10 +44,12 @@ struct SampledDataResult {
 };
 
 // options: t_end_s and divergence_limit_m are used (the integrator options are not: nothing
-// is integrated).
+// is integrated). with_trace false: the result's trace stays empty (the indices and status are
+// the same), for callers that need the indices alone.
 SampledDataResult SimulateSampledData(const StageParams& plant, double model_d_m_per_V,
                                       SignalPtr reference, const SampledController& controller,
                                       double sample_time_s, const SimulationOptions& options,
-                                      SampledStart start = SampledStart::kFirstCommand);
+                                      SampledStart start = SampledStart::kFirstCommand,
+                                      bool with_trace = true);
 
 }  // namespace pzt
