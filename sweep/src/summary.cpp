@@ -165,8 +165,8 @@ std::string ReportMarkdown(const std::vector<RunRecord>& runs, const SweepSettin
   }
   if (!plot_files.empty()) md << "\n## Plots\n\n";
   for (const auto& f : plot_files) md << "![" << f << "](" << f << ")\n\n";
-  md << "\nSettings: sweep.json. Every run: runs.csv (its history gives the best-so-far cost "
-        "after each evaluation).\n";
+  md << "\nSettings: sweep.json. Every run: runs.csv (a column per gain); its history: "
+        "histories.csv (the best-so-far cost at each improvement).\n";
   return md.str();
 }
 
