@@ -199,26 +199,6 @@ def export(
     verify: bool = False,
     max_degradation: float = 50.0,
 ) -> str: ...
-def verify(
-    gains: GainsLike,
-    *,
-    format: str,
-    ts: float = ...,
-    unit: str = "um",
-    integral_method: str = "tustin",
-    derivative_method: str = "backward-euler",
-    tf: float = 0.0,
-    dof: str = "stage_x",
-    ros_distro: str = ...,
-    error_previous_target: bool = False,
-    mode: Optional[str] = None,
-    observer_drive: Optional[str] = None,
-    anti_windup: Optional[str] = None,
-    u_limit: Optional[Tuple[float, float]] = None,
-    plant: Optional[PlantLike] = None,
-    scenario: str = "",
-    t_end: float = 1.0,
-    index: str = "IAE",
-    computation_delay: bool = False,
-    initial_state: str = ...,
-) -> Dict[str, Any]: ...
+def verify(gains: GainsLike, *, format: str, **options: Any) -> Dict[str, Any]:
+    """The record of `pzt export --verify`; options: export's (verify and max_degradation aside)."""
+    ...
