@@ -127,9 +127,6 @@ std::vector<tune::Callback*> Pointers(const std::vector<std::unique_ptr<tune::Ca
 }
 
 namespace {
-// The fresh draw the result is checked on: its own seed, never the tuning draw's.
-constexpr std::uint64_t kCheckSeedOffset = 0x9E3779B97F4A7C15ull;
-
 // say_conditional: warn when the draw uses the fit's conditional intervals (once per run).
 tune::PlantDistribution RobustDistribution(const ObjectiveArgs& a, bool say_conditional) {
   if (a.loop.plant_file.empty())
@@ -167,102 +164,15 @@ std::unique_ptr<tune::RobustProblem> BuildRobustProblem(const ObjectiveArgs& a,
 
 nlohmann::json RobustJson(const ObjectiveArgs& a) {
   if (a.robust_plants == 0) return nullptr;
-  return {{"plants", a.robust_plants},
-          {"statistic", RobustOptionsOf(a).statistic.Name()},
-          {"seed", a.robust_seed}};
+  return tune::RobustJson(RobustOptionsOf(a));
 }
 
 nlohmann::json RobustCheckJson(const ObjectiveArgs& a, const LoopSpec<double>& base,
                                const tune::PidObjectiveOptions& objective,
                                const tune::Bounds& bounds, const PidGains& gains) {
   if (a.robust_check < 1) ThrowViolation("--robust-check", a.robust_check, ">= 1");
-  const std::vector<StageParams> plants =
-      RobustDistribution(a, false).Draw(a.robust_check, a.robust_seed + kCheckSeedOffset);
-  std::vector<double> cost, raw, overshoot, settling_ms, phase_margin, ms;
-  int diverged = 0;
-  for (const StageParams& plant : plants) {
-    LoopSpec<double> spec = base;
-    spec.plant = plant;
-    const tune::PidProblem problem(spec, objective, bounds);
-    const tune::PidAnalysis analysis = problem.Analyse(gains);
-    diverged += analysis.diverged || !analysis.stable;
-    cost.push_back(analysis.cost);
-    raw.push_back(analysis.raw_cost);
-    overshoot.push_back(analysis.overshoot_pct);
-    phase_margin.push_back(analysis.has_margins ? analysis.margins.phase_margin_deg : NAN);
-    ms.push_back(analysis.has_margins ? analysis.margins.sensitivity_peak : NAN);
-    StepInfo info;
-    settling_ms.push_back(problem.StepMetrics(gains, &info) ? 1e3 * info.settling_time_s : NAN);
-  }
-  const tune::PidAnalysis nominal = tune::PidProblem(base, objective, bounds).Analyse(gains);
-  return {{"plants", plants.size()},
-          {"seed", a.robust_seed + kCheckSeedOffset},
-          {"diverged_or_unstable", diverged},
-          {"nominal_cost", nominal.cost},
-          {"cost", tune::SpreadJson(cost)},
-          {"raw_index", tune::SpreadJson(raw)},
-          {"overshoot_pct", tune::SpreadJson(overshoot)},
-          {"settling_time_ms", tune::SpreadJson(settling_ms)},
-          {"phase_margin_deg", tune::SpreadJson(phase_margin)},
-          {"sensitivity_peak_Ms", tune::SpreadJson(ms)},
-          {"note",
-           "the continuous loop with these gains on a fresh draw from the fit's "
-           "uncertainty (its own seed), the observer and feedforward on the nominal "
-           "model"}};
-}
-
-nlohmann::json BoundsToJson(const tune::Bounds& b) {
-  return {{"Kp", {b.lower[0], b.upper[0]}},
-          {"Ki", {b.lower[1], b.upper[1]}},
-          {"Kd", {b.lower[2], b.upper[2]}}};
-}
-
-}  // namespace pzt::cli
-
-namespace pzt::cli {
-
-namespace {
-nlohmann::json FiniteOrNull(double v) {
-  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
-}
-
-nlohmann::json OneMargins(const tune::LoopMargins& m) {
-  return {{"gain_margin", FiniteOrNull(m.gain_margin)},
-          {"gain_margin_dB", FiniteOrNull(m.gain_margin_dB())},
-          {"phase_crossover_rad_per_s", FiniteOrNull(m.phase_crossover_rad_per_s)},
-          {"phase_margin_deg", FiniteOrNull(m.phase_margin_deg)},
-          {"gain_crossover_rad_per_s", FiniteOrNull(m.gain_crossover_rad_per_s)},
-          {"sensitivity_peak_Ms", FiniteOrNull(m.sensitivity_peak)},
-          {"sensitivity_peak_rad_per_s", FiniteOrNull(m.sensitivity_peak_rad_per_s)},
-          {"bandwidth_rad_per_s", FiniteOrNull(m.bandwidth_rad_per_s)},
-          {"closed_loop_stable", m.closed_loop_stable},
-          {"saturated", m.saturated},
-          {"branch", m.branch}};
-}
-}  // namespace
-
-nlohmann::json MarginsJson(const tune::PidAnalysis& a) {
-  return a.has_margins ? MarginsJson(a.margins, a.margin_branches) : nlohmann::json();
-}
-
-nlohmann::json MarginsJson(const tune::LoopMargins& worst,
-                           const std::vector<tune::LoopMargins>& branch_margins) {
-  nlohmann::json j = OneMargins(worst);
-  nlohmann::json branches = nlohmann::json::array();
-  for (const auto& b : branch_margins) {
-    nlohmann::json one = OneMargins(b);
-    one["plant_hysteresis_slope_m_per_V"] = b.plant_slope;
-    branches.push_back(one);
-  }
-  j["branches_first_scenario"] = branches;
-  j["null_means"] =
-      "no crossing: the phase never reaches -180 deg (gain margin) or |L| never crosses 1 "
-      "(phase margin); Ms null: the linearised closed loop is unstable";
-  j["linearisation"] =
-      "loop broken at the plant input (applied voltage), linearised at the final state of "
-      "every scenario; hysteresis as its local slope dh/du on the rising and the falling "
-      "branch; the worst over scenarios and branches";
-  return j;
+  return tune::RobustCheckJson(RobustDistribution(a, false), a.robust_check, a.robust_seed, base,
+                               objective, bounds, gains);
 }
 
 std::string MarginsLine(const tune::PidAnalysis& a) {

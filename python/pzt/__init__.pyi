@@ -14,6 +14,9 @@ GainsLike = Union["Gains", PathLike, Mapping[str, Any]]
 class InputError(ValueError):
     """A bad file: the message names the file, line and field."""
 
+class UnusableResult(RuntimeError):
+    """A verified controller that must not be deployed (the program's exit 3)."""
+
 class Log:
     """A log in SI units; t_s, u and y are read-only views of its arrays."""
     def __init__(self, t_s: Array, u: Array, y: Array, name: str = "<arrays>") -> None: ...
@@ -62,6 +65,8 @@ class Fit:
     def logs(self) -> List[Dict[str, Any]]: ...
     @property
     def converged(self) -> bool: ...
+    @property
+    def validation_predictions(self) -> List[npt.NDArray[np.float64]]: ...
     def predict(self, t_s: Array, u: Array, log: Optional[int] = None) -> npt.NDArray[np.float64]: ...
     def to_dict(self) -> Dict[str, Any]: ...
     def save(self, path: PathLike) -> None: ...
@@ -145,7 +150,27 @@ def tune(
     t_end: float = 1.0,
     index_unit: str = "V",
     max_overshoot: float = ...,
+    patience: int = 0,
+    robust: int = 0,
+    robust_stat: str = "mean",
+    robust_seed: int = 1,
+    robust_check: int = 20,
     progress: Optional[Callable[[int, int, float], Optional[bool]]] = None,
+    target: Optional[str] = None,
+    ts: float = 1e-4,
+    computation_delay: bool = False,
+    ros_distro: str = ...,
+    error_previous_target: bool = False,
+    tf: float = 0.0,
+    max_du_rms: float = ...,
+    max_ringing_pp: float = ...,
+    max_crossover: float = ...,
+    derivative_noise: float = 0.0,
+    ringing_penalty: float = ...,
+    sensor_noise: float = 0.0,
+    sensor_quantum: float = 0.0,
+    sensor_seed: int = 1,
+    initial_state: str = ...,
 ) -> Gains: ...
 
 def export_formats() -> List[str]: ...
@@ -168,4 +193,12 @@ def export(
     plant: Optional[PlantLike] = None,
     scenario: str = "",
     t_end: float = 1.0,
+    index: str = "IAE",
+    computation_delay: bool = False,
+    initial_state: str = ...,
+    verify: bool = False,
+    max_degradation: float = 50.0,
 ) -> str: ...
+def verify(gains: GainsLike, *, format: str, **options: Any) -> Dict[str, Any]:
+    """The record of `pzt export --verify`; options: export's (verify and max_degradation aside)."""
+    ...

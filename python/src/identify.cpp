@@ -1,6 +1,6 @@
 // pzt.identify and pzt.Fit: the fit `pzt identify` makes (identify/identify.hpp), with the
 // same validation, baseline and warnings, so that Fit.to_dict() is the program's fit.json
-// (without the periodic validation, the memory check and the plots, which stay the program's).
+// (the plots of --report stay the program's: Fit.validation_predictions holds their data).
 // Both run the identify library's workflow (pzt/identify/workflow.hpp).
 
 #include <glog/logging.h>
@@ -16,6 +16,7 @@
 #include "pzt/identify/log_prediction.hpp"
 #include "pzt/identify/workflow.hpp"
 #include "pzt/io/json_io.hpp"
+#include "pzt/io/memory_limit.hpp"
 
 namespace pzt::python {
 
@@ -26,15 +27,17 @@ using namespace pzt::identify;
 struct Fit {
   IdentifyResult result;
   nlohmann::json json;
+  // Per validation log: the model's prediction from its input alone (what --report plots).
+  std::vector<std::vector<double>> validation_predictions_m;
 };
 
 struct FitRequest {
   std::string model = kDefaultModel, initial_state = "auto", input_hold = "linear";
-  std::string loss = "none", gaps = "split", spec_file;
+  std::string loss = "none", gaps = "split", spec_file, max_memory = "available";
   std::vector<std::string> assignments_fix, assignments_start, assignments_bounds, free;
   IdentifyOptions options;
   GapOptions gap_options;
-  py::object validate = py::none();
+  py::object validate = py::none(), validate_periodic = py::none();
   py::kwargs read;
 };
 
@@ -113,6 +116,10 @@ FitRequest ParseRequest(const py::kwargs& kwargs) {
       r.assignments_bounds = Assignments(value, true);
     else if (k == "validate")
       r.validate = py::reinterpret_borrow<py::object>(value);
+    else if (k == "max_memory")
+      r.max_memory = py::str(value).cast<std::string>();
+    else if (k == "validate_periodic")
+      r.validate_periodic = py::reinterpret_borrow<py::object>(value);
     else
       r.read[key] = value;  // a log-reading option; ReadOptions refuses unknown ones
   }
@@ -153,11 +160,23 @@ std::shared_ptr<Fit> RunIdentify(py::handle logs_arg, const py::kwargs& kwargs) 
   IdentifyLogs logs;
   logs.fit = LogsFrom(logs_arg, read, "logs");
   if (!r.validate.is_none()) logs.validation = LogsFrom(r.validate, read, "validate");
+  if (!r.validate_periodic.is_none())
+    logs.periodic = LogsFrom(r.validate_periodic, read, "validate_periodic");
   IdentifyWorkflowOptions workflow;
   workflow.fit = options;
   workflow.gaps = r.gap_options;
   workflow.Validate();
   const PreparedIdentifyLogs prepared = PrepareIdentifyLogs(std::move(logs), *spec.model, workflow);
+  // As --max-memory: refused before the fit, the logs read counted against a given size.
+  size_t samples = 0;
+  double read_bytes = 0.0;
+  for (const StageLog& log : prepared.logs.fit) samples += log.size();
+  for (const auto* set : {&prepared.logs.fit, &prepared.logs.validation, &prepared.logs.periodic})
+    for (const StageLog& log : *set)
+      read_bytes += double(log.size()) * (3 * sizeof(double) + sizeof(int));
+  CheckMemoryLimit(r.max_memory, "max_memory", "the fit of " + std::to_string(samples) + " samples",
+                   IdentifyMemory_bytes(prepared.logs.fit, spec, options), read_bytes,
+                   "fit a shorter or decimated log, free memory, or raise max_memory");
   auto fit = std::make_shared<Fit>();
   IdentifyWorkflowResult run;
   {
@@ -166,6 +185,7 @@ std::shared_ptr<Fit> RunIdentify(py::handle logs_arg, const py::kwargs& kwargs) 
   }
   fit->result = std::move(run.fit);
   fit->json = std::move(run.fit_json);
+  fit->validation_predictions_m = std::move(run.validation_predictions_m);
   return fit;
 }
 
@@ -203,6 +223,19 @@ py::object Member(const nlohmann::json& j, const char* key) {
 
 }  // namespace
 
+nlohmann::json FitJsonFrom(py::handle plant, std::string* where) {
+  if (py::isinstance<Fit>(plant)) {
+    *where = "<pzt.Fit>";
+    return plant.cast<const Fit&>().json;
+  }
+  if (py::isinstance<py::dict>(plant)) {
+    *where = "<plant dict>";
+    return ToJson(plant);
+  }
+  *where = PathOf(plant);
+  return ReadJsonFile(*where);
+}
+
 StageParams PlantFrom(py::handle plant) {
   if (py::isinstance<Fit>(plant)) return StageFromJson(plant.cast<const Fit&>().json, "<pzt.Fit>");
   if (py::isinstance<py::dict>(plant)) return StageFromJson(ToJson(plant), "<plant dict>");
@@ -227,6 +260,16 @@ void RegisterIdentify(py::module_& m) {
       .def_property_readonly("warnings", [](const Fit& f) { return f.result.diagnostics.warnings; })
       .def_property_readonly("logs", [](const Fit& f) { return ToPython(f.json.at("logs")); })
       .def_property_readonly("converged", [](const Fit& f) { return f.result.converged; })
+      .def_property_readonly(
+          "validation_predictions",
+          [](py::object self) {
+            py::list out;
+            for (const auto& p : self.cast<const Fit&>().validation_predictions_m)
+              out.append(ViewArray(p, self));
+            return out;
+          },
+          "Per validation log: the displacement [m] the model predicts from its input alone\n"
+          "(what pzt identify --report plots against the measured one)")
       .def("predict", &Predict, py::arg("t_s"), py::arg("u"), py::arg("log") = py::none(),
            "Displacement [m] the fitted model predicts for input u at times t_s: from rest\n"
            "(no hysteresis, no offset) with the fitted delay, or with fit log `log`'s offset,\n"
@@ -244,7 +287,10 @@ void RegisterIdentify(py::module_& m) {
         "program's flags: model, initial_state, input_hold, skip_samples, gaps, gap_factor,\n"
         "free (list), fix / start ({name: value}), bounds ({name: (lo, hi)}), spec (path),\n"
         "loss, loss_scale, screening_starts, always_search, multistart, seed, max_iterations,\n"
-        "threads, validate (logs as `logs`), and read_log's options for the files.");
+        "threads, max_memory ('available' or a size such as '2G': the fit refused before it\n"
+        "starts beyond it), validate and validate_periodic (logs as `logs`; periodic: one\n"
+        "period of a periodic steady state, to_dict()['validation_periodic']), and\n"
+        "read_log's options for the files.");
 }
 
 }  // namespace pzt::python

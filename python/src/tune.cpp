@@ -1,18 +1,20 @@
 // pzt.tune and pzt.Gains: PID gains of the continuous stage loop by a tuner chosen by name, as
 // `pzt tune` computes them (tune/pid_problem.hpp, tune/tuner.hpp); Gains.to_dict() is the
-// gains.json the program writes, its tuning record the run's result (the program's record adds
-// the constraint report and the margins).
+// gains.json the program writes, its tuning record the program's (tune/tune_record.hpp).
 
 #include <pybind11/functional.h>
 #include <pybind11/stl.h>
 
 #include <limits>
+#include <optional>
 
 #include "bindings.hpp"
 #include "pzt/core/errors.hpp"
+#include "pzt/export/target_tuning.hpp"
 #include "pzt/io/json_io.hpp"
 #include "pzt/tune/callbacks.hpp"
 #include "pzt/tune/pid_problem.hpp"
+#include "pzt/tune/tune_record.hpp"
 #include "pzt/tune/tuner.hpp"
 
 namespace pzt::python {
@@ -64,13 +66,61 @@ std::vector<std::string> ParamList(py::handle params) {
   return list;
 }
 
+// The target's options (pzt tune --target and its flags, '_' for '-'); None or "" as target:
+// the continuous loop.
+TargetTuningOptions TargetOptions(const py::kwargs& kwargs) {
+  TargetTuningOptions t;
+  for (const auto& [key, value] : kwargs) {
+    const std::string k = py::str(key);
+    if (k == "target")
+      t.target = value.is_none() ? "" : value.cast<std::string>();
+    else if (k == "ts")
+      t.ts_s = value.cast<double>();
+    else if (k == "computation_delay")
+      t.computation_delay = value.cast<bool>();
+    else if (k == "ros_distro")
+      t.ros_distro = value.cast<std::string>();
+    else if (k == "error_previous_target")
+      t.error_previous_target = value.cast<bool>();
+    else if (k == "tf")
+      t.tf_s = value.cast<double>();
+    else if (k == "max_du_rms")
+      t.max_du_rms_V_per_s = value.cast<double>();
+    else if (k == "max_ringing_pp")
+      t.max_peak_to_peak_V = value.cast<double>();
+    else if (k == "max_crossover")
+      t.max_crossover_rad_per_s = value.cast<double>();
+    else if (k == "derivative_noise")
+      t.derivative_noise_V = value.cast<double>();
+    else if (k == "ringing_penalty")
+      t.ringing_penalty = value.cast<double>();
+    else if (k == "sensor_noise")
+      t.sensor_noise_m = value.cast<double>();
+    else if (k == "sensor_quantum")
+      t.sensor_quantum_m = value.cast<double>();
+    else if (k == "sensor_seed")
+      t.sensor_seed = value.cast<std::uint64_t>();
+    else if (k == "initial_state")
+      t.initial_state = value.cast<std::string>();
+    else
+      throw InvalidArgument("tune: unknown option '" + k + "'");
+  }
+  if (!t.active() && kwargs.size() > (kwargs.contains("target") ? 1u : 0u))
+    throw InvalidArgument("tune: the target's options need target=FORMAT");
+  return t;
+}
+
 std::shared_ptr<Gains> RunTune(py::handle plant, py::handle model, const std::string& tuner_name,
                                const std::string& index, long budget, std::uint64_t seed,
                                int threads, py::handle params, const std::string& bounds,
                                py::handle u_limit, const std::string& anti_windup,
                                const std::string& mode, const std::vector<std::string>& scenarios,
                                double t_end_s, const std::string& index_unit,
-                               double max_overshoot_pct, py::object progress) {
+                               double max_overshoot_pct, long patience, int robust_plants,
+                               const std::string& robust_stat, std::uint64_t robust_seed,
+                               int robust_check, py::object progress,
+                               const py::kwargs& target_options) {
+  const TargetTuningOptions target = TargetOptions(target_options);
   LoopSpec<double> base;
   if (!plant.is_none()) base.plant = PlantFrom(plant);
   base.model = model.is_none() ? base.plant : PlantFrom(model);
@@ -113,14 +163,60 @@ std::shared_ptr<Gains> RunTune(py::handle plant, py::handle model, const std::st
       tune::CreateTuner(tuner_name, tune::Parameters::Parse(joined), options.max_evaluations);
   std::unique_ptr<PythonProgress> callback;
   std::vector<tune::Callback*> callbacks;
+  if (patience < 0)
+    throw InvalidArgument("patience = " + std::to_string(patience) + ": must be >= 0");
   if (!progress.is_none()) {
     callback = std::make_unique<PythonProgress>(progress.cast<py::function>());
     callbacks.push_back(callback.get());
   }
+  std::optional<tune::PlateauStop> plateau;  // after progress, as the program's --patience
+  if (patience > 0) callbacks.push_back(&plateau.emplace(patience));
+  // robust: the same problem on plants drawn from the fit's uncertainty, as --robust N.
+  std::unique_ptr<tune::RobustProblem> robust;
+  std::optional<tune::PlantDistribution> distribution;
+  tune::RobustOptions robust_options;
+  if (robust_plants < 0)
+    throw InvalidArgument("robust = " + std::to_string(robust_plants) + ": must be >= 0");
+  if (robust_plants == 0 && robust_stat != "mean")
+    throw InvalidArgument("robust_stat needs robust=N");
+  if (robust_plants > 0) {
+    if (plant.is_none()) throw InvalidArgument("robust needs plant= a fit (with its uncertainty)");
+    if (robust_check < 1)
+      throw InvalidArgument("robust_check = " + std::to_string(robust_check) + ": must be >= 1");
+    std::string where;
+    const nlohmann::json fit_json = FitJsonFrom(plant, &where);
+    distribution = tune::PlantDistribution::FromFitJson(fit_json, where);
+    if (distribution->conditional)
+      PyErr_WarnEx(PyExc_UserWarning,
+                   (where + ": the fit does not explain its log (see its diagnostics), so it "
+                            "withholds its intervals; the robust draw uses its "
+                            "conditional_uncertainty, which holds only if the model is right")
+                       .c_str(),
+                   1);
+    robust_options.plants = robust_plants;
+    robust_options.statistic = tune::RobustStatistic::Parse(robust_stat);
+    robust_options.seed = robust_seed;
+    robust_options.Validate();
+    robust = std::make_unique<tune::RobustProblem>(
+        *distribution, robust_options,
+        [&](const StageParams& drawn) -> std::unique_ptr<tune::Problem> {
+          LoopSpec<double> spec = base;
+          spec.plant = drawn;
+          if (target.active()) return BuildTargetProblem(target, spec, objective, problem.bounds());
+          return std::make_unique<tune::PidProblem>(spec, objective, problem.bounds());
+        });
+  }
+  // target: the sampled-data loop it runs, as --target; the continuous problem still
+  // describes the design in the record.
+  const auto target_problem =
+      target.active() ? BuildTargetProblem(target, base, objective, problem.bounds()) : nullptr;
+  const tune::Problem* minimised = &problem;
+  if (target_problem) minimised = target_problem.get();
+  if (robust) minimised = robust.get();
   tune::TuneResult r;
   {
     py::gil_scoped_release unlocked;
-    r = tune::Minimize(*tuner, problem, options, callbacks);
+    r = tune::Minimize(*tuner, *minimised, options, callbacks);
   }
   if (callback) callback->RaiseIfFailed();
   auto gains = std::make_shared<Gains>();
@@ -130,32 +226,19 @@ std::shared_ptr<Gains> RunTune(py::handle plant, py::handle model, const std::st
   g.has_plant = g.has_observer_model = true;
   g.plant = base.plant;
   g.observer_model = base.model;
-  g.initial_state = "first-command";  // the continuous loop starts h = 0 at its first command
-  nlohmann::json history = nlohmann::json::array(), scenario_list = nlohmann::json::array();
-  for (const auto& h : r.history)
-    history.push_back({{"evaluations", h.evaluations}, {"best", h.best}});
-  for (const auto& s : objective.scenarios) scenario_list.push_back(s.ToJson());
-  g.tuning = {
-      {"index", IndexName(objective.index)},
-      {"cost", r.value},
-      {"tuner", tuner_name},
-      {"tuner_parameters", param_list},
-      {"seed", seed},
-      {"threads", threads},
-      {"budget", budget},
-      {"evaluations", r.evaluations},
-      {"gradient_evaluations", r.gradient_evaluations},
-      {"non_finite_evaluations", r.non_finite_evaluations},
-      {"native_code", r.native_code},
-      {"termination", tune::TerminationName(r.termination)},
-      {"message", r.message},
-      {"wall_time_s", r.wall_time_s},
-      {"history", history},
-      {"scenario",
-       {{"error_unit", ErrorUnitName(objective.error_unit)}, {"scenarios", scenario_list}}}};
-  const tune::PidAnalysis analysis = problem.Analyse(g.gains);
-  if (!analysis.indices.empty())
-    g.tuning["indices"] = IndicesToJson(analysis.indices.front(), objective.weights);
+  // The continuous loop starts h = 0 at its first command; a target loop as asked.
+  g.initial_state = target.active() ? target.initial_state : "first-command";
+  g.target = TargetToJson(target);
+  g.tuning = tune::TuneRecordJson({tuner_name, param_list, seed, threads, budget}, base.controller,
+                                  problem, r, problem.Analyse(g.gains));
+  if (target_problem)
+    g.tuning["target_run"] = TargetAnalysisJson(
+        *target_problem, g.gains, TargetDerivativeFilter(target, g.gains, base.model.d_m_per_V));
+  if (robust) {
+    g.tuning["robust"] = tune::RobustJson(robust_options);
+    g.tuning["robust"]["check"] = tune::RobustCheckJson(*distribution, robust_check, robust_seed,
+                                                        base, objective, problem.bounds(), g.gains);
+  }
   return gains;
 }
 
@@ -218,7 +301,9 @@ void RegisterTune(py::module_& m) {
         py::arg("anti_windup") = "clamping", py::arg("mode") = "hybrid",
         py::arg("scenarios") = std::vector<std::string>{}, py::arg("t_end") = 1.0,
         py::arg("index_unit") = "V",
-        py::arg("max_overshoot") = std::numeric_limits<double>::infinity(),
+        py::arg("max_overshoot") = std::numeric_limits<double>::infinity(), py::arg("patience") = 0,
+        py::arg("robust") = 0, py::arg("robust_stat") = "mean",
+        py::arg("robust_seed") = tune::RobustOptions{}.seed, py::arg("robust_check") = 20,
         py::arg("progress") = py::none(),
         "Tune the PID gains of the stage loop as `pzt tune` does (same seed, same gains).\n"
         "plant / model: a pzt.Fit, a fit.json or stage file, or a dict (default: the thesis\n"
@@ -226,7 +311,15 @@ void RegisterTune(py::module_& m) {
         "params: the tuner's hyperparameters ({name: value} or 'k=v,...'). bounds:\n"
         "'KP_LO:KP_HI,KI_LO:KI_HI,KD_LO:KD_HI'. u_limit: (lo, hi) [V]. scenarios: reference\n"
         "specs ('step:amplitude=80'). progress(evaluations, budget, best): called after every\n"
-        "evaluation; returning False stops the run.");
+        "evaluation; returning False stops the run. patience: stop after this many\n"
+        "evaluations without improvement (0: never; termination 'callback-stop').\n"
+        "robust=N: minimise robust_stat (mean, worst, cvar:ALPHA, nominal) of the cost over N\n"
+        "plants drawn (robust_seed) from the plant fit's uncertainty; the record's 'robust'\n"
+        "checks the gains on robust_check fresh plants (as pzt tune --robust).\n"
+        "target=FORMAT: tune the sampled-data loop that export target runs (as --target), with\n"
+        "its options ts, computation_delay, ros_distro, error_previous_target, tf, max_du_rms,\n"
+        "max_ringing_pp, max_crossover, derivative_noise, ringing_penalty, sensor_noise,\n"
+        "sensor_quantum, sensor_seed, initial_state ('rest' or 'first-command').");
 }
 
 }  // namespace pzt::python

@@ -25,8 +25,23 @@ def test_same_gains_as_the_program(tmp_path, tuner, index, budget, seed, params)
         assert record[key] == expected[key], key
     for key in ("cost", "evaluations", "gradient_evaluations", "non_finite_evaluations",
                 "native_code", "termination", "message", "history", "scenario", "index", "seed",
-                "threads", "budget", "tuner", "tuner_parameters", "indices"):
+                "threads", "budget", "tuner", "tuner_parameters", "indices", "constraints",
+                "step_metrics", "margins"):
         assert record[key] == expected[key], key
+
+
+def test_patience_stops_where_the_program_stops(tmp_path):
+    out = tmp_path / "gains.json"
+    run_program("tune", "--tuner", "pso", "--index", "IAE", "--budget", 400, "--seed", 2,
+                "--patience", 40, "--plant", PLANT, "--quiet", "--out", out)
+    expected = read_json(out)
+    gains = pzt.tune(plant=PLANT, tuner="pso", index="IAE", budget=400, seed=2, patience=40)
+    record = gains.to_dict()
+    assert expected["evaluations"] < 400 and expected["termination"] == "callback-stop"
+    for key in ("Kp", "Ki", "Kd", "cost", "evaluations", "termination", "history"):
+        assert record[key] == expected[key], key
+    with pytest.raises(ValueError, match="patience"):
+        pzt.tune(tuner="pso", index="IAE", budget=20, patience=-1)
 
 
 def test_a_fit_object_is_a_plant():
@@ -68,3 +83,42 @@ def test_bad_arguments_raise_the_programs_message():
     done = run_program("tune", "--tuner", "no-such-tuner", "--index", "IAE", "--budget", 10, "--out", "/nonexistent/g.json",
                        check=False)
     assert done.returncode == 2 and str(caught.value) in done.stderr
+
+
+def test_robust_gives_the_programs_gains_and_check(tmp_path):
+    out = tmp_path / "gains.json"
+    run_program("tune", "--tuner", "pso", "--index", "IAE", "--budget", 30, "--seed", 4,
+                "--robust", 3, "--robust-stat", "worst", "--robust-seed", 7, "--robust-check", 4,
+                "--t-end", 0.1, "--plant", PLANT, "--u-limit", "-30:150", "--quiet", "--out", out)
+    expected = read_json(out)
+    with pytest.warns(UserWarning, match="conditional_uncertainty"):
+        gains = pzt.tune(plant=PLANT, tuner="pso", index="IAE", budget=30, seed=4, robust=3,
+                         robust_stat="worst", robust_seed=7, robust_check=4, t_end=0.1,
+                         u_limit=(-30, 150))
+    record = gains.to_dict()
+    for key in ("Kp", "Ki", "Kd", "cost", "history", "robust", "margins", "constraints"):
+        assert record[key] == expected[key], key
+    assert record["robust"]["check"]["plants"] == 4
+    with pytest.raises(ValueError, match="robust"):
+        pzt.tune(tuner="pso", index="IAE", budget=20, robust=2)  # the thesis stage: no fit
+
+
+@pytest.mark.parametrize("target,options,kwargs", [
+    ("pzt", ["--sensor-noise", "5e-9", "--derivative-noise", "0.5"],
+     dict(sensor_noise=5e-9, derivative_noise=0.5)),
+    ("linuxcnc", ["--computation-delay", "--initial-state", "rest"],
+     dict(computation_delay=True, initial_state="rest"))])
+def test_target_tunes_the_programs_sampled_loop(tmp_path, target, options, kwargs):
+    out = tmp_path / "gains.json"
+    run_program("tune", "--tuner", "pso", "--index", "IAE", "--budget", 30, "--seed", 5,
+                "--target", target, "--ts", "2e-4", "--t-end", 0.05, *options, "--plant", PLANT,
+                "--u-limit", "-30:150", "--quiet", "--out", out)
+    expected = read_json(out)
+    gains = pzt.tune(plant=PLANT, tuner="pso", index="IAE", budget=30, seed=5, target=target,
+                     ts=2e-4, t_end=0.05, u_limit=(-30, 150), **kwargs)
+    record = gains.to_dict()
+    for key in ("Kp", "Ki", "Kd", "cost", "history", "target", "target_run", "initial_state",
+                "constraints"):
+        assert record[key] == expected[key], key
+    with pytest.raises(ValueError, match="need target"):
+        pzt.tune(tuner="pso", index="IAE", budget=20, ts=1e-3)
