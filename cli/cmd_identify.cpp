@@ -33,7 +33,31 @@ struct IdentifyArgs {
   IdentifyWorkflowOptions options;
   std::string out_json, report_dir;
   std::string max_memory = "available";
+  std::string sensor_noise;  // RMS[:BANDWIDTH_HZ]
 };
+
+// --sensor-noise RMS or RMS:BANDWIDTH_HZ into the fit's options.
+void ParseSensorNoise(const std::string& text, IdentifyOptions* options) {
+  if (text.empty()) return;
+  const size_t colon = text.find(':');
+  double rms = NAN, band = 0.0;
+  try {
+    size_t used = 0;
+    rms = std::stod(text.substr(0, colon), &used);
+    if (used != text.substr(0, colon).size()) rms = NAN;
+    if (colon != std::string::npos) {
+      band = std::stod(text.substr(colon + 1), &used);
+      if (used != text.size() - colon - 1) band = NAN;
+    }
+  } catch (const std::exception&) {
+    rms = NAN;
+  }
+  if (!(rms > 0 && std::isfinite(rms)) || !(band >= 0 && std::isfinite(band)))
+    throw InvalidArgument("--sensor-noise '" + text +
+                          "': expected RMS [m] > 0, or RMS:BANDWIDTH_HZ (e.g. 1e-8 or 1e-8:1000)");
+  options->sensor_noise_m = rms;
+  options->sensor_noise_bandwidth_Hz = band;
+}
 
 std::vector<std::string> SplitNames(const std::vector<std::string>& items) {
   std::vector<std::string> names;
@@ -55,6 +79,15 @@ ParameterSpec BuildSpec(const IdentifyArgs& a) {
   for (const std::string& text : a.bounds) ApplyAssignment(text, "--bounds", &spec);
   spec.Validate();
   return spec;
+}
+
+// Whether --fix or the --spec file fixes the delay (to 0 too: then it is not searched).
+bool UserFixesDelay(const IdentifyArgs& a) {
+  for (const std::string& text : a.fix)
+    if (text.rfind("delay=", 0) == 0) return true;
+  if (a.spec_file.empty()) return false;
+  const nlohmann::json spec = ReadJsonFile(a.spec_file);
+  return spec.contains("fix") && spec["fix"].is_object() && spec["fix"].contains("delay");
 }
 
 // Bytes from "2G", "500M", "64k", "1.5GB" or a plain number (powers of 1024).
@@ -160,9 +193,11 @@ void Run(IdentifyArgs a) {
   options.fit.initial_state = ParseInitialStateChoice(a.initial_state);
   options.fit.model.input_hold = ParseInputHold(a.input_hold);
   options.fit.progress_stream = &std::cerr;
+  ParseSensorNoise(a.sensor_noise, &options.fit);
   options.fit.Validate();
   options.gaps = a.log.Gaps();
   const ParameterSpec spec = BuildSpec(a);
+  if (UserFixesDelay(a)) options.fit.delay_search_samples = 0;  // a delay known, even 0
   // Every file is read and checked before the fit, so a bad validation log fails fast.
   IdentifyLogs read;
   for (const auto& [files, logs] : {std::pair{&a.logs, &read.fit},
@@ -261,6 +296,19 @@ void RegisterIdentify(CLI::App& app) {
   c->add_option("--max-iterations", args->options.fit.max_iterations, "Iterations per start")
       ->capture_default_str();
   c->add_option("--threads", args->options.fit.threads, "Ceres threads")->capture_default_str();
+  c->add_option("--delay-search", args->options.fit.delay_search_samples,
+                "When the delay is neither fixed (--fix delay=...) nor free (--free delay) and\n"
+                "the residual has delay-like structure, profile the output delay over 0..N\n"
+                "sample intervals and fit it free where the least cost is not at 0 (fit.json\n"
+                "delay_search; docs/identify.md, \"Delay\"). 0: the delay stays 0")
+      ->capture_default_str();
+  c->add_option("--sensor-noise", args->sensor_noise,
+                "The sensor's noise as you know it, RMS [m] or RMS:BANDWIDTH_HZ (the RMS over\n"
+                "0..BANDWIDTH; default the whole band): checked against the residual's noise\n"
+                "model over that band. A residual well above it is model error (a warning, no\n"
+                "intervals); well below it, the number does not describe the log (a warning).\n"
+                "Without it, a periodic input gives the period-to-period noise instead\n"
+                "(fit.json logs[].independent_noise; docs/identify.md, \"Noise model\")");
   c->add_option("--validate", args->validate,
                 "Simulate the fitted model on this log from its input alone (repeatable); its "
                 "offset is fitted, h0 = 0")

@@ -88,7 +88,7 @@ void RegisterPipeline(CLI::App& app) {
       c, StepOptions::Spec{RegisterIdentify,
                            "identify",
                            "Identification (pzt identify's options)",
-                           {"--out", "--report", "--model"},
+                           {"--out", "--report", "--model", "--sensor-noise"},
                            {{"--bounds", "--fit-bounds"},
                             {"--initial-state", "--fit-initial-state"},
                             {"--seed", "--fit-seed"},
@@ -135,7 +135,8 @@ void RegisterPipeline(CLI::App& app) {
           "at most a quarter of --max-ringing, as an RMS, to the command)");
   law.Plain("--sensor-noise", a->sensor_noise_m,
             "RMS sensor noise [m] in tuning and the checks (default: the fit's noise "
-            "estimate)");
+            "estimate); identify checks the fit's residual against it (identify "
+            "--sensor-noise)");
   law.Add("--ros-distro", a->ros_distro, "ros2 file: " + JoinNames(kRosDistroNames, ", ", " or "));
   law.Add("--unit", a->unit,
           "The controller's displacement unit: " + JoinNames(kLengthUnitNames, ", ", " or "));

@@ -101,6 +101,7 @@ std::vector<std::string> IdentifyCommand(const PipelineOptions& a, const std::st
   c.insert(c.end(), read.begin(), read.end());
   for (const auto& v : a.validate) Add(&c, "--validate", v);
   c.insert(c.end(), a.identify_arguments.begin(), a.identify_arguments.end());
+  if (a.sensor_noise_m > 0) Add(&c, "--sensor-noise", Number(a.sensor_noise_m));
   c.insert(c.end(), {"--out", fit, "--report", report_dir});
   return c;
 }

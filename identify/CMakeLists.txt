@@ -12,6 +12,7 @@ pzt_add_library(pzt_identify pzt::identify
     src/fit_types.cpp
     src/log_prediction.cpp
     src/identify.cpp
+    src/delay_search.cpp
     src/workflow.cpp
     src/start_solver.cpp
     src/global_search.cpp
@@ -20,6 +21,8 @@ pzt_add_library(pzt_identify pzt::identify
     src/profile_intervals.cpp
     src/uncertainty.cpp
     src/noise_model.cpp
+    src/independent_noise.cpp
+    src/spectral_lines.cpp
     src/misfit.cpp
     src/diagnostics.cpp
     src/fit_json.cpp

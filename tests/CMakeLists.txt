@@ -50,6 +50,7 @@ pzt_add_test(identify_tests
           identify/diagnostics_test.cpp
           identify/profile_intervals_test.cpp
           identify/noise_model_test.cpp
+          identify/independent_noise_test.cpp
           identify/impairments_test.cpp
           identify/gaps_test.cpp
           identify/lab_log_test.cpp

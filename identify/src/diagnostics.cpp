@@ -168,19 +168,23 @@ Diagnostics Diagnose(const IdentifyResult& r, const ParameterSpec& spec,
              Format(u.ci_low[i]) + ", " + Format(u.ci_high[i]) + "] is wider than its value");
     }
   }
-  // A free delay and the fast mechanical pole both retard the response at high frequency: the
-  // log determines a combination of them, and the intervals (linear in a curved valley) are
-  // unreliable along it.
-  if (u.available)
-    for (size_t i = 0; i < u.names.size(); ++i) {
-      if (u.names[i].rfind("delay[", 0) != 0) continue;
-      for (size_t j = 0; j < u.names.size(); ++j)
-        if (u.names[j] == "m" && std::abs(u.correlation(i, j)) > kTradeOffCorrelation)
-          warn(u.names[i] + " and m trade off (correlation " + Format(u.correlation(i, j)) +
-               "): the log determines a combination of the delay and the fast pole, not each, "
-               "and their intervals are unreliable; fix the delay if it is known");
-    }
+  for (const std::string& w : DelayTradeOffWarnings(u)) warn(w);
   return d;
+}
+
+std::vector<std::string> DelayTradeOffWarnings(const Uncertainty& u) {
+  std::vector<std::string> warnings;
+  if (!u.available) return warnings;
+  for (size_t i = 0; i < u.names.size(); ++i) {
+    if (u.names[i].rfind("delay[", 0) != 0) continue;
+    for (size_t j = 0; j < u.names.size(); ++j)
+      if (u.names[j] == "m" && std::abs(u.correlation(i, j)) > kTradeOffCorrelation)
+        warnings.push_back(
+            u.names[i] + " and m trade off (correlation " + Format(u.correlation(i, j)) +
+            "): the log determines a combination of the delay and the fast pole, not each, "
+            "and their intervals are unreliable; fix the delay if it is known");
+  }
+  return warnings;
 }
 
 std::vector<std::string> ValidationWarnings(const IdentifyResult& r, const ParameterSpec& spec,

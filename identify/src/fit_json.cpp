@@ -39,6 +39,29 @@ json LogFitToJson(const Model& model, const LogFit& f) {
         {"innovation_rms_m", f.noise_model.innovation_rms},
         {"bandwidth_Hz", f.noise_model.bandwidth_Hz()},
         {"low_frequency_ratio", f.noise_model.low_frequency_ratio}};
+  if (f.fitted_samples > 0) {
+    json lines = json::array();
+    for (const SpectralLine& l : f.spectral_lines)
+      lines.push_back({{"frequency_Hz", l.frequency_Hz},
+                       {"amplitude_m", l.amplitude_m},
+                       {"power_over_noise", l.power_over_noise},
+                       {"mains", l.mains},
+                       {"input_harmonic", l.input_harmonic}});
+    j["spectral_lines"] = lines;
+  }
+  const IndependentNoise& in = f.independent_noise;
+  if (in.source != "none")
+    j["independent_noise"] = {{"source", in.source},
+                              {"method", in.method},
+                              {"rms_m", in.rms_m},
+                              {"band_Hz", {in.band_low_Hz, in.band_high_Hz}},
+                              {"period_samples", in.period_samples},
+                              {"residual_rms_m", in.residual_rms_m},
+                              {"ratio", in.ratio},
+                              {"critical_ratio", in.critical_ratio},
+                              {"excess", in.excess()},
+                              {"excess_rms_m", in.excess_rms_m()},
+                              {"below_given", in.below()}};
   return j;
 }
 
@@ -153,6 +176,23 @@ json FitToJson(const IdentifyResult& r, const std::vector<LogFit>& validation,
                  {"level", kMisfitLevel},
                  {"description", r.misfit.Describe()},
                  {"tests", misfit}};
+  // Which noise is used for what: the intervals and the misfit test whiten by each log's
+  // noise model (fitted to its residual); an independent level, where there is one, checks it.
+  std::string check = "none";
+  for (const LogFit& f : r.logs)
+    if (f.independent_noise.source != "none") check = f.independent_noise.source;
+  j["noise"] = {{"intervals", "noise_model of each log: an AR model fitted to its residual"},
+                {"check", check},
+                {"sensor_noise_m", options.sensor_noise_m},
+                {"sensor_noise_bandwidth_Hz", options.sensor_noise_bandwidth_Hz}};
+  j["delay_search"] = {
+      {"how", r.delay.how}, {"max_samples", options.delay_search_samples}, {"note", r.delay.note}};
+  if (r.delay.how == "profiled" || r.delay.how == "fitted") {
+    j["delay_search"]["statistic"] = r.delay.statistic;
+    j["delay_search"]["critical"] = r.delay.critical;
+    j["delay_search"]["profile_cost_um2"] = r.delay.profile_cost_um2;
+    j["delay_search"]["least_cost_samples"] = r.delay.samples;
+  }
   j["initial_state"] = InitialStateChoiceName(options.initial_state);
   j["input_hold"] = InputHoldName(options.model.input_hold);
   j["skip_samples"] = options.skip_samples;

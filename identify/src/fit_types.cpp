@@ -33,6 +33,12 @@ void IdentifyOptions::Validate() const {
     ThrowViolation("IdentifyOptions::parameter_tolerance", parameter_tolerance, ">= 0");
   if (!(gradient_tolerance >= 0))
     ThrowViolation("IdentifyOptions::gradient_tolerance", gradient_tolerance, ">= 0");
+  if (delay_search_samples < 0 || delay_search_samples > 20)
+    ThrowViolation("IdentifyOptions::delay_search_samples", delay_search_samples, "0 .. 20");
+  if (!(sensor_noise_m >= 0 && std::isfinite(sensor_noise_m)))
+    ThrowViolation("IdentifyOptions::sensor_noise_m", sensor_noise_m, ">= 0");
+  if (!(sensor_noise_bandwidth_Hz >= 0 && std::isfinite(sensor_noise_bandwidth_Hz)))
+    ThrowViolation("IdentifyOptions::sensor_noise_bandwidth_Hz", sensor_noise_bandwidth_Hz, ">= 0");
   if (threads < 1) ThrowViolation("IdentifyOptions::threads", threads, ">= 1");
   model.Validate();
 }

@@ -1,11 +1,14 @@
 #include "pzt/identify/identify.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <sstream>
 
+#include "delay_search.hpp"
 #include "global_search.hpp"
 #include "pzt/core/errors.hpp"
+#include "pzt/identify/independent_noise.hpp"
 #include "pzt/identify/model_cost.hpp"
 
 namespace pzt::identify {
@@ -44,10 +47,10 @@ void NoteUnprofiled(IdentifyResult* result) {
         "search, and its intervals were not checked against the profile likelihood)";
 }
 
-}  // namespace
-
-IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& spec,
-                        const IdentifyOptions& options) {
+// Identify with the delay as the spec says: the search and fit, and a second search after it
+// when it says so.
+IdentifyResult IdentifyAsGiven(const std::vector<StageLog>& logs, const ParameterSpec& spec,
+                               const IdentifyOptions& options) {
   IdentifyResult result = detail::GlobalSearch::SearchAndFit(logs, spec, options, false);
   // The second search keeps the better of the two fits.
   if (!detail::SecondSearchFollows(options, result)) return result;
@@ -93,6 +96,21 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
   kept.search_skipped = false;  // the first search ran
   kept.wall_time_s = result.wall_time_s + again.wall_time_s;
   return std::move(kept);
+}
+
+}  // namespace
+
+IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& spec,
+                        const IdentifyOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  IdentifyResult result =
+      detail::SearchDelay(logs, spec, options, IdentifyAsGiven(logs, spec, options),
+                          [&](const ParameterSpec& s, const IdentifyOptions& o) {
+                            return IdentifyAsGiven(logs, s, o);
+                          });
+  CheckIndependentNoise(logs, options, &result);
+  result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return result;
 }
 
 }  // namespace pzt::identify

@@ -120,6 +120,14 @@ void Summarise(const PreparedIdentifyLogs& logs, IdentifyWorkflowResult* r) {
   Note(&s, noise.str());
   for (const LogFit& f : fit.logs)
     Note(&s, f.file + ": noise model " + f.noise_model.Describe(1.0));
+  for (const LogFit& f : fit.logs)
+    if (f.independent_noise.source != "none")
+      Note(&s, f.file + ": independent noise level, " + f.independent_noise.Describe());
+  for (const LogFit& f : fit.logs)
+    if (!f.spectral_lines.empty())
+      Note(&s, f.file + ": spectral lines in the residual (whitened by the noise model): " +
+                   DescribeLines(f.spectral_lines));
+  if (!fit.delay.note.empty()) Note(&s, "delay: " + fit.delay.note);
   for (const std::string& w : fit.diagnostics.warnings) Warn(&s, w);
 }
 

@@ -35,9 +35,53 @@ TEST(identify_Impairments, SpikesWithHuberAreRight) {
   EXPECT_EQ(Verdict("spikes-huber", 0), ImpairmentVerdict::kRight);
 }
 
-// One sample of delay, fitted with the delay fixed at 0: the misfit test fires.
+// One sample of delay with the delay search off (delay fixed at 0): the misfit test fires.
 TEST(identify_Impairments, AnUnmodelledDelayIsCalledOut) {
-  EXPECT_EQ(Verdict("delay", 0), ImpairmentVerdict::kHonest);
+  IdentifyOptions off;
+  off.delay_search_samples = 0;
+  const ImpairmentResult r = RunImpairment(MakeImpairmentCase("delay", 0, 1, off));
+  EXPECT_EQ(r.verdict, ImpairmentVerdict::kHonest);
+}
+
+// Two samples of delay by default: the residual's delay-like structure starts the delay
+// search, the profile's least cost is at 2 samples, and the delay fitted free from there is
+// the truth's within a fifth of a sample, m/k and b/k right, with no warning.
+TEST(identify_Impairments, ADelayOfTwoSamplesIsFoundByDefault) {
+  const ImpairmentCase c = MakeImpairmentCase("delay", 1, 1);
+  ASSERT_EQ(c.base.generate.delay_samples, 2);
+  const StageLog log = MakeImpairedLog(c);
+  const IdentifyResult fit = Identify({log}, c.spec, c.options);
+  EXPECT_EQ(fit.delay.how, "fitted") << fit.delay.note;
+  EXPECT_EQ(fit.delay.samples, 2);
+  EXPECT_NEAR(fit.logs[0].delay_s, 2e-4, 0.2e-4);
+  EXPECT_TRUE(fit.uncertainty.Reported());
+  EXPECT_EQ(JudgeImpairment(c, fit, CleanTolerance(c)).verdict, ImpairmentVerdict::kRight);
+}
+
+// A delay-free log: no delay-like structure, so no search, and the fit is the one with the
+// delay held at 0 (the same values as with the search off).
+TEST(identify_Impairments, ADelayFreeLogIsNotSearched) {
+  const ImpairmentCase c = MakeImpairmentCase("white", 0, 1);
+  const StageLog log = MakeImpairedLog(c);
+  const IdentifyResult fit = Identify({log}, c.spec, c.options);
+  EXPECT_EQ(fit.delay.how, "zero");
+  IdentifyOptions off = c.options;
+  off.delay_search_samples = 0;
+  EXPECT_EQ(Identify({log}, c.spec, off).values, fit.values);
+}
+
+// Hum of 20 nm at 50 Hz and 7 nm at 150 Hz: both lines reported, at their frequencies within
+// 0.1 Hz and their amplitudes within 5 %, marked as mains.
+TEST(identify_Impairments, HumIsReportedAsSpectralLines) {
+  const ImpairmentCase c = MakeImpairmentCase("hum", 1, 1);
+  const IdentifyResult fit = Identify({MakeImpairedLog(c)}, c.spec, c.options);
+  const std::vector<SpectralLine>& lines = fit.logs[0].spectral_lines;
+  ASSERT_GE(lines.size(), 2u);
+  EXPECT_NEAR(lines[0].frequency_Hz, 50.0, 0.1);
+  EXPECT_NEAR(lines[0].amplitude_m, 20e-9, 1e-9);
+  EXPECT_TRUE(lines[0].mains);
+  EXPECT_NEAR(lines[1].frequency_Hz, 150.0, 0.1);
+  EXPECT_NEAR(lines[1].amplitude_m, 7e-9, 0.35e-9);
 }
 
 // The noise model of a fit is fitted to every sample's residual, though Ceres solves on each

@@ -276,6 +276,13 @@ ImpairmentResult JudgeImpairment(const ImpairmentCase& c, const IdentifyResult& 
     std::snprintf(model, sizeof model, "; AR(%d) low-frequency ratio %.3g", f.noise_model.order(),
                   f.noise_model.low_frequency_ratio);
     r.tests += model;
+    const IndependentNoise& in = f.independent_noise;
+    if (in.source != "none") {
+      std::snprintf(model, sizeof model, "; %s %.3g m, residual %.3g m (ratio %.3g/%.3g)",
+                    in.source.c_str(), in.rms_m, in.residual_rms_m, in.ratio, in.critical_ratio);
+      r.tests += model;
+    }
+    if (!f.spectral_lines.empty()) r.tests += "; lines " + DescribeLines(f.spectral_lines);
   }
   const auto truth = IdentifiableValues(c.base.truth);
   const auto fitted = IdentifiableValues(PiezoStage::Stage(fit.values.data()));

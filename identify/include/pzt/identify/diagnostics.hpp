@@ -66,6 +66,12 @@ double LagOneCorrelation(const std::vector<double>& residual);
 Diagnostics Diagnose(const IdentifyResult& result, const ParameterSpec& spec,
                      const ModelOptions& options);
 
+// A free delay and the fast mechanical pole both retard the response at high frequency: the
+// log determines a combination of them, and the intervals (linear in a curved valley) are
+// unreliable along it. A warning per free delay correlated with m beyond 0.95 (Diagnose's; the
+// delay search, delay_search.hpp, says it in its note instead: it profiles the intervals).
+std::vector<std::string> DelayTradeOffWarnings(const Uncertainty& uncertainty);
+
 // Warnings that need the validation logs: a free h0 that fits the training log but does not
 // carry over, a validation RMSE far above the training one.
 std::vector<std::string> ValidationWarnings(const IdentifyResult& result, const ParameterSpec& spec,

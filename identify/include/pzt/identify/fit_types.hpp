@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "pzt/core/named_values.hpp"
+#include "pzt/identify/independent_noise.hpp"
 #include "pzt/identify/misfit.hpp"
 #include "pzt/identify/model.hpp"
 #include "pzt/identify/parameter_spec.hpp"
@@ -73,6 +74,16 @@ struct IdentifyOptions {
   double progress_after_s = 1.0;
   std::ostream* progress_stream = nullptr;
   ModelOptions model;
+  // The output delay when the spec holds it at its default 0 (neither --fix delay nor --free
+  // delay): when the fit's residual has delay-like structure (misfit.hpp), the delay is
+  // profiled over 0 .. delay_search_samples sample intervals and, where the least cost is not
+  // at 0, fitted free (docs/identify.md, "Delay"). 0: the delay stays 0.
+  int delay_search_samples = 3;
+  // The sensor's noise as the user knows it [m RMS] (0: not given), and the bandwidth it is
+  // given over [Hz] (0: the whole band, white up to the Nyquist frequency). Checked against
+  // the residual's noise model (independent_noise.hpp).
+  double sensor_noise_m = 0.0;
+  double sensor_noise_bandwidth_Hz = 0.0;
   void Validate() const;
 };
 
@@ -92,10 +103,27 @@ struct LogFit {
   double noise_m = 0.0, residual_lag1 = 0.0, sample_interval_s = 0.0;
   // Fit logs: the noise over the whole band (noise_model.hpp), fitted to the residual, in m.
   NoiseModel noise_model;
+  // Fit logs: a noise level independent of the residual (the user's, or period-to-period)
+  // against the residual's noise model (independent_noise.hpp).
+  IndependentNoise independent_noise;
+  // Fit logs: the residual's spectral lines (spectral_lines.hpp), the strongest first.
+  std::vector<SpectralLine> spectral_lines;
 };
 
 // The static linear model x = g u + offset, for comparison: g and offset by least squares on
 // the fit logs (offset per log), offset alone refitted on a validation log.
+// How the output delay was chosen (IdentifyOptions::delay_search_samples).
+struct DelaySearch {
+  // "given" (fixed by the spec), "free" (the spec frees it), "zero" (default 0, no delay-like
+  // structure, or the search off), "profiled" (searched: the least cost at 0), "fitted"
+  // (searched, and fitted free from the profile's least-cost delay).
+  std::string how = "given";
+  double statistic = 0.0, critical = 0.0;  // the delay-like misfit test that started it
+  std::vector<double> profile_cost_um2;    // per delay of 0, 1, .. sample intervals
+  int samples = 0;                         // the profile's least-cost delay
+  std::string note;                        // what was done and why, for the message
+};
+
 struct LinearBaseline {
   double gain_m_per_V = 0.0;
   std::vector<LogFit> logs, validation;
@@ -144,6 +172,7 @@ struct IdentifyResult {
   // Under a robust loss: the fitted samples whose residual is beyond the loss scale (the loss
   // down-weights them).
   size_t down_weighted = 0;
+  DelaySearch delay;
   Diagnostics diagnostics;
 };
 
