@@ -24,6 +24,10 @@ const MisfitFinding* DelayEvidence(const MisfitReport& misfit) {
 
 // Refits of the profile: iterations at most (each starts from its neighbour's minimum).
 constexpr int kProfileIterations = 30;
+// The refit with the delay free keeps positive parameters within this factor of the profile's.
+constexpr double kRefitRange = 1.5;
+// ... and at most this many iterations (it starts next to its minimum).
+constexpr int kRefitIterations = 50;
 
 // The least cost with the delay held at each of 0 .. max_samples sample intervals of the
 // first log (0: the first fit's own cost), the rest refitted from the neighbouring delay's
@@ -125,14 +129,38 @@ IdentifyResult SearchDelay(const std::vector<StageLog>& logs, const ParameterSpe
     search.note = note.str() + "; the least at 0, which is kept";
     return first;
   }
+  // A least cost that puts the fastest pole beyond the samples' Nyquist frequency is m/k
+  // taking up what happens within a sample (hum beside a multisine did), not a delay; its
+  // refit would also be slow (the integration steps follow the pole).
+  const double nyquist_rad_per_s = M_PI / logs.front().MedianInterval_s();
+  if (first.model->FastestPole_rad_per_s(values) > nyquist_rad_per_s) {
+    note << "; the least at " << search.samples << " samples puts the fastest pole beyond the "
+         << "Nyquist frequency, which is no delay, so the delay stays 0";
+    search.note = note.str();
+    return first;
+  }
   // The fit again with the delay free, from the profile's least-cost delay and values.
   ParameterSpec free_delay = spec;
   free_delay.nuisance[kDelay].free = true;
   free_delay.nuisance[kDelay].value = search.samples * logs.front().MedianInterval_s();
-  for (size_t i = 0; i < spec.physical.size(); ++i)
-    if (spec.physical[i].free) free_delay.physical[i].value = values[i];
+  // The refit stays within a factor kRefitRange of the profile's values (positive parameters):
+  // a delay moves m/k by tens of percent, and a refit that runs further (hum beside a
+  // multisine sent m/k beyond the Nyquist frequency, where the integration steps make every
+  // evaluation many times dearer) is no delay's. One that ends on such a bound is not kept.
+  const std::vector<ParameterInfo>& params = first.model->Parameters();
+  std::vector<std::pair<double, double>> range(spec.physical.size(), {-INFINITY, INFINITY});
+  for (size_t i = 0; i < spec.physical.size(); ++i) {
+    ParameterSetting& p = free_delay.physical[i];
+    if (!spec.physical[i].free) continue;
+    p.value = values[i];
+    if (!params[i].positive) continue;
+    range[i] = {values[i] / kRefitRange, values[i] * kRefitRange};
+    p.lower = std::max(p.lower, range[i].first);
+    p.upper = std::min(p.upper, range[i].second);
+  }
   IdentifyOptions refit = options;
   refit.initial_state = ChoiceOf(first, options.initial_state);
+  refit.max_iterations = std::min(options.max_iterations, kRefitIterations);
   IdentifyResult fitted;
   try {
     fitted = identify(free_delay, refit);
@@ -152,7 +180,17 @@ IdentifyResult SearchDelay(const std::vector<StageLog>& logs, const ParameterSpe
   // check: a lower cost, no warning the fit without it did not have, no misfit it did not
   // show. Elsewhere (hum beside a multisine: the delay took up the hum, and m/k went beyond
   // the Nyquist frequency) the delay-like structure was something else.
-  if (!(fitted.final_cost < first.final_cost) ||
+  bool on_range = false;
+  for (size_t i = 0; i < range.size() && i < fitted.values.size(); ++i)
+    for (double bound : {range[i].first, range[i].second})
+      on_range = on_range || (std::isfinite(bound) &&
+                              std::abs(fitted.values[i] - bound) <= 1e-6 * std::abs(bound));
+  if (on_range)
+    fitted.diagnostics.warnings.insert(fitted.diagnostics.warnings.begin(),
+                                       "a parameter ended a factor " +
+                                           std::to_string(int(kRefitRange)) +
+                                           " from the delay profile's value (the refit's range)");
+  if (on_range || !(fitted.final_cost < first.final_cost) ||
       fitted.diagnostics.warnings.size() > first.diagnostics.warnings.size() ||
       (fitted.misfit.Fired() && !first.misfit.Fired())) {
     note << "; the least at " << search.samples << " samples, but the fit with the delay free "

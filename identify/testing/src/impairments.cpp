@@ -284,6 +284,7 @@ ImpairmentResult JudgeImpairment(const ImpairmentCase& c, const IdentifyResult& 
     }
     if (!f.spectral_lines.empty()) r.tests += "; lines " + DescribeLines(f.spectral_lines);
   }
+  if (!fit.delay.note.empty()) r.tests += "; delay: " + fit.delay.note;
   const auto truth = IdentifiableValues(c.base.truth);
   const auto fitted = IdentifiableValues(PiezoStage::Stage(fit.values.data()));
   bool all_right = true, far_off = false;
