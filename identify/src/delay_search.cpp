@@ -107,7 +107,12 @@ IdentifyResult SearchDelay(const std::vector<StageLog>& logs, const ParameterSpe
   search.how = "zero";
   const MisfitFinding* evidence = DelayEvidence(first.misfit);
   // Nothing to search with no iterations (the result is the start) or no evidence.
-  if (options.delay_search_samples == 0 || options.max_iterations == 0 || !evidence) return first;
+  // Only a fit the misfit test finds wrong is searched: delay-like structure too small to move
+  // a parameter by kMaxShift standard errors does not make the parameters wrong (hum beside a
+  // multisine is significant in the delay family, and its fit right).
+  if (options.delay_search_samples == 0 || options.max_iterations == 0 || !evidence ||
+      !first.misfit.Fired())
+    return first;
   search.how = "profiled";
   search.statistic = evidence->statistic;
   search.critical = evidence->threshold;
