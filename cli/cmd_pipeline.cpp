@@ -88,7 +88,7 @@ void RegisterPipeline(CLI::App& app) {
       c, StepOptions::Spec{RegisterIdentify,
                            "identify",
                            "Identification (pzt identify's options)",
-                           {"--out", "--report", "--model"},
+                           {"--out", "--report", "--model", "--sensor-noise"},
                            {{"--bounds", "--fit-bounds"},
                             {"--initial-state", "--fit-initial-state"},
                             {"--seed", "--fit-seed"},
@@ -138,7 +138,8 @@ void RegisterPipeline(CLI::App& app) {
   law.Plain("--sensor-noise", a->sensor_noise_m,
             "RMS sensor noise [m] in tuning and the checks, as white noise (default: the RMS "
             "of the fit's noise model over the whole band; the top of the band's estimate "
-            "where identify's misfit test says the residual holds model error)");
+            "where identify's misfit test says the residual holds model error); identify "
+            "checks the fit's residual against it (identify --sensor-noise)");
   law.Add("--ros-distro", a->ros_distro, "ros2 file: " + JoinNames(kRosDistroNames, ", ", " or "));
   law.Add("--unit", a->unit,
           "The controller's displacement unit: " + JoinNames(kLengthUnitNames, ", ", " or "));
