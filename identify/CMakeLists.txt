@@ -25,6 +25,7 @@ pzt_add_library(pzt_identify pzt::identify
     src/uncertainty.cpp
     src/noise_model.cpp
     src/independent_noise.cpp
+    src/noise_check.cpp
     src/spectral_lines.cpp
     src/misfit.cpp
     src/diagnostics.cpp

@@ -7,6 +7,7 @@
 
 #include "delay_search.hpp"
 #include "global_search.hpp"
+#include "noise_check.hpp"
 #include "pzt/core/errors.hpp"
 #include "pzt/identify/independent_noise.hpp"
 #include "pzt/identify/model_cost.hpp"

@@ -73,19 +73,4 @@ void CompareWithResidual(const NoiseModel& residual_m, size_t fitted_samples,
 // The RMS of the noise model (in its units) over [low_Hz, high_Hz].
 double BandRms(const NoiseModel& model, double low_Hz, double high_Hz);
 
-struct IdentifyOptions;
-struct IdentifyResult;
-
-// The fit's residual of its fit log `index` over the fitted samples (empty when the model
-// cannot simulate the log).
-std::vector<double> FitResidual_m(const IdentifyResult& fit, const StageLog& log, size_t index);
-
-// Every fit log's spectral lines (LogFit::spectral_lines) and independent noise (the user's when
-// options.sensor_noise_m > 0, else the period-to-period one) against its residual
-// (LogFit::independent_noise). A residual above it is a misfit: a warning, and the intervals are
-// withheld. A residual below the user's noise is a warning that the given number does not describe
-// the log; the intervals stay the residual noise model's.
-void CheckIndependentNoise(const std::vector<StageLog>& logs, const IdentifyOptions& options,
-                           IdentifyResult* result);
-
 }  // namespace pzt::identify
