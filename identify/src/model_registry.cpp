@@ -26,7 +26,8 @@ std::string ModelTags() {
 }
 
 std::string ModelListing() {
-  std::string text = "model                 free/all  description (parameters free by default / all)\n";
+  std::string text =
+      "model                 free/all  description (parameters free by default / all)\n";
   for (const ModelPtr& m : ModelRegistry()) {
     const auto& params = m->Parameters();
     const auto free = std::count_if(params.begin(), params.end(),

@@ -1,8 +1,8 @@
 #pragma once
 // Standard errors, 95 % intervals and correlations of the free parameters from the Jacobian at
-// the solution (its SVD, in the free coordinates' order). With white noise the covariance is the Jacobian's
-// (J' J)^-1 scaled by the residual variance 2 cost / (N - p). With the noise models of the
-// logs (noise_model.hpp), it is the sandwich (J' J)^-1 J' Sigma J (J' J)^-1, Sigma the noise
+// the solution (its SVD, in the free coordinates' order). With white noise the covariance is the
+// Jacobian's (J' J)^-1 scaled by the residual variance 2 cost / (N - p). With the noise models of
+// the logs (noise_model.hpp), it is the sandwich (J' J)^-1 J' Sigma J (J' J)^-1, Sigma the noise
 // models' covariance: least squares under correlated noise has that covariance, and N samples
 // of noise concentrated where the Jacobian is (low frequency) carry the information of far
 // fewer. Without this, 1 kHz-filtered noise or 1/f noise gives intervals several times too
