@@ -55,7 +55,8 @@ void RunModel(const SimulateArgs& a, CLI::App* command) {
     const std::string name = option->get_name();
     const bool shared = name == "--plant" || name == "--signal" || name == "--t-end" ||
                         name == "--sample-interval" || name == "--out" || name == "--json" ||
-                        name == "--model" || name == "--max-samples" || name == "--help";
+                        name == "--force" || name == "--model" || name == "--max-samples" ||
+                        name == "--help";
     if (option->count() > 0 && !shared && option->get_description().rfind("bouc-wen", 0) != 0)
       throw InvalidArgument(name + " applies to --model piezo-stage only");
   }

@@ -70,6 +70,20 @@ TEST_F(cli_Cli, SimulateWritesTraceAndSummary) {
   EXPECT_TRUE(j["indices"]["IAE"].is_number());
 }
 
+// The oscillator's simulation writes through the same output policy as the stage's: an
+// existing --out needs --force, which must not be refused as a stage-only option.
+TEST_F(cli_Cli, TheOscillatorsSimulationTakesForce) {
+  const std::string run =
+      "simulate --model bouc-wen-oscillator --signal sine:amplitude=10,frequency=5 --t-end 0.01 "
+      "--out " +
+      Path("o.csv");
+  ASSERT_EQ(RunPzt(run).code, 0);
+  const Result again = RunPzt(run);
+  EXPECT_EQ(again.code, 2) << again.out;  // exists: needs --force
+  const Result forced = RunPzt(run + " --force");
+  EXPECT_EQ(forced.code, 0) << forced.out;
+}
+
 TEST_F(cli_Cli, SimulateStepReportsStepMetricsAndReplaysGains) {
   std::ofstream(Path("g.json")) << R"({"Kp": 80.0408, "Ki": 79.1211, "Kd": 0.0251, "tuner": "x"})";
   const Result r = RunPzt("simulate --gains " + Path("g.json"));
