@@ -103,8 +103,8 @@ BENCHMARK(BM_HybridStep80V_1s_StiffGains_DP45)->Unit(benchmark::kMicrosecond);
 
 // The exported hybrid controller (discretised PID, observer and feedforward) at 10 kHz on the
 // stage for 1 s, the thesis' ITSE+AE gains: the run of `pzt export --verify` and of tuning for
-// a deployment target. Its ratio to BM_HybridStep80V_1s is issue 30's figure; _NoTrace the
-// indices alone.
+// a deployment target. Its ratio to BM_HybridStep80V_1s is the sampled-data row of
+// docs/benchmarks.md; _NoTrace the indices alone.
 void SampledDataHybrid10kHz(benchmark::State& state, bool with_trace) {
   DiscretizationOptions discretization;
   discretization.sample_time_s = 1e-4;

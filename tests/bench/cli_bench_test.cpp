@@ -116,7 +116,7 @@ int Rows(const std::string& csv) {
 }  // namespace
 
 // Two `pzt bench` at once into one directory (another tuner each): both runs.csv rewrites keep
-// the other's rows (issue 28: 24 of 48 runs were lost, both exit 0).
+// the other's rows (24 of 48 runs were once lost, both exit 0).
 TEST_F(bench_Cli, TwoBenchesIntoOneDirectoryLoseNoRuns) {
   const std::string common =
       " --indices itae --seeds 3 --budget 20 --t-end 0.05 --quiet --no-plots --out " + Dir("d");

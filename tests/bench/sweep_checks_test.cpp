@@ -117,7 +117,7 @@ TEST(bench_Sweep, RunSeedsDependOnTheKeyAlone) {
   EXPECT_NE(x, RandomStart(bounds, RunSeed(key, 2)));
 }
 
-// Hand-edited rows once passed as "already recorded" (issue 28): each of these is dropped with
+// Hand-edited rows once passed as "already recorded": each of these is dropped with
 // the reason, its run redone, and the file ends as the reference's; rows of another tuner or
 // seed never reach the summary.
 TEST(bench_Sweep, KeptRowsAreCheckedAgainstTheSweep) {

@@ -1,5 +1,5 @@
-// The output policy and the option parser of every command, end to end through the pzt program
-// (issue 28): what an output may replace, how a number option is read, which combinations are
+// The output policy and the option parser of every command, end to end through the pzt program:
+// what an output may replace, how a number option is read, which combinations are
 // refused, and that every refusal is exit 2 naming the option with nothing written.
 
 #include <sys/stat.h>
