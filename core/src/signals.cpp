@@ -166,9 +166,12 @@ SampledSignal::SampledSignal(std::vector<double> t_s, std::vector<double> values
     throw InvalidArgument("sampled signal: " + std::to_string(t_s_.size()) + " times but " +
                           std::to_string(values_.size()) + " values");
   if (t_s_.size() < 2) throw InvalidArgument("sampled signal: at least two samples are needed");
+  // The messages are built only for a bad sample: a log has millions, and identify builds a
+  // signal per prediction.
   for (size_t i = 0; i < t_s_.size(); ++i) {
-    RequireFinite("sampled signal time " + std::to_string(i), t_s_[i]);
-    RequireFinite("sampled signal value " + std::to_string(i), values_[i]);
+    if (!std::isfinite(t_s_[i])) RequireFinite("sampled signal time " + std::to_string(i), t_s_[i]);
+    if (!std::isfinite(values_[i]))
+      RequireFinite("sampled signal value " + std::to_string(i), values_[i]);
     if (i > 0 && !(t_s_[i] > t_s_[i - 1]))
       ThrowViolation("sampled signal time " + std::to_string(i), t_s_[i],
                      "strictly increasing (previous " + std::to_string(t_s_[i - 1]) + ")");

@@ -67,12 +67,14 @@ constexpr double kStepErrorAllowance = 1.0;
 double GlobalSearch::StepErrorOverAllowance(const std::vector<double>& fitted,
                                             const ModelOptions& finer) const {
   double worst = 0.0;
-  const std::vector<LogFit> fits = solver_.ScoreLogs(*best_, kinds_);
+  // The prediction with the current steps is the scoring's.
+  const RunScores& scores = solver_.Scored(*best_, kinds_);
+  const std::vector<LogFit>& fits = scores.fits;
   for (size_t l = 0; l < logs_.size(); ++l) {
     const std::vector<double> si = solver_.NuisanceSI(*best_, l);
-    const std::vector<double> a =
-        PredictOutput(model_, fitted, logs_[l], si, kinds_[l], solver_.model_options());
-    const std::vector<double> b = PredictOutput(model_, fitted, logs_[l], si, kinds_[l], finer);
+    const std::vector<double>& a = scores.predictions[l];
+    const std::vector<double> b =
+        PredictOutput(model_, fitted, logs_[l], si, kinds_[l], finer, &(*solver_.full().inputs)[l]);
     const size_t skip = logs_[l].size() - fits[l].fitted_samples;
     double sum = 0.0;
     for (size_t i = skip; i < a.size(); ++i) sum += (a[i] - b[i]) * (a[i] - b[i]);
@@ -134,13 +136,14 @@ std::vector<FreeCoordinate> GlobalSearch::Finish() {
     for (size_t i = 0; i < spec_.nuisance.size(); ++i)
       (spec_.NuisanceFree(i, kinds_[l]) ? result_.free : result_.fixed)
           .push_back(nuisance_names[i] + "[" + std::to_string(l) + "]");
-  std::vector<std::vector<double>> predictions;
-  result_.logs = solver_.ScoreLogs(*best_, kinds_, &predictions);
+  const RunScores& scores = solver_.Scored(*best_, kinds_);
+  result_.logs = scores.fits;
   for (size_t l = 0; l < logs_.size(); ++l) result_.logs[l].initial_state_reason = reasons_[l];
   size_t samples = 0;
   for (const LogFit& f : result_.logs) samples += f.fitted_samples;
   result_.identifiability_note = spec_.IdentifiabilityNote();
-  const ResidualCheck& check = solver_.CheckResidual(*best_, free, result_.logs, predictions);
+  const ResidualCheck& check =
+      solver_.CheckResidual(*best_, free, result_.logs, scores.predictions);
   result_.misfit = check.misfit;
   result_.down_weighted = check.down_weighted;
   for (size_t l = 0; l < check.noise.size(); ++l) {

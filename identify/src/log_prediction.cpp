@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <sstream>
 
 #include "pzt/core/errors.hpp"
@@ -53,21 +54,27 @@ InitialStateKind ChooseInitialState(const StageLog& log, InitialStateChoice choi
 
 std::vector<double> PredictOutput(const Model& model, const std::vector<double>& values,
                                   const StageLog& log, const std::vector<double>& nuisance,
-                                  InitialStateKind kind, const ModelOptions& options) {
-  const SampledSignal input(log.t_s, log.u_V, log.file);
-  const SimulationInput in{&input, kind, &options};
+                                  InitialStateKind kind, const ModelOptions& options,
+                                  const SampledSignal* input) {
+  std::unique_ptr<SampledSignal> copy;
+  if (!input) input = (copy = std::make_unique<SampledSignal>(log.t_s, log.u_V, log.file)).get();
+  const SimulationInput in{input, kind, &options};
   std::vector<double> y, rate;
   const double delay = nuisance[kDelay];
   if (!model.Simulate(values, in, nuisance.data() + kNuisanceBase, &y,
                       delay != 0.0 ? &rate : nullptr))
     throw InvalidArgument(log.file + ": the model diverges on this log's input");
-  std::vector<double> prediction(log.size());
+  copy.reset();
+  // Without a delay in place (a long log's memory); with one from the output and its rate.
+  std::vector<double> delayed_output;
+  if (delay != 0.0) delayed_output.resize(log.size());
+  std::vector<double>& prediction = delay != 0.0 ? delayed_output : y;
   for (size_t i = 0; i < log.size(); ++i) {
     const double delayed =
         delay != 0.0 ? InterpolateOutput(log.t_s, y, rate, log.t_s[i] - delay) : y[i];
     prediction[i] = delayed + nuisance[kOffset] + nuisance[kDrift] * (log.t_s[i] - log.t_s[0]);
   }
-  return prediction;
+  return std::move(prediction);
 }
 
 LogFit ScoreFit(const StageLog& log, const std::vector<double>& prediction, size_t skip) {

@@ -131,11 +131,11 @@ const ResidualCheck& StartSolver::CheckResidual(
 
 bool StartSolver::LeavesWhiteNoise(Run& run, const std::vector<InitialStateKind>& kind) const {
   try {
-    std::vector<std::vector<double>> predictions;
-    const std::vector<LogFit> fits = ScoreLogs(run, kind, &predictions);
-    if (ResidualIsWhiteNoise(fits)) return true;
-    if (!TopsAttenuated(fits)) return false;
-    const ResidualCheck& check = CheckResidual(run, FreeCoordinates(run, kind), fits, predictions);
+    const RunScores& scores = Scored(run, kind);
+    if (ResidualIsWhiteNoise(scores.fits)) return true;
+    if (!TopsAttenuated(scores.fits)) return false;
+    const ResidualCheck& check =
+        CheckResidual(run, FreeCoordinates(run, kind), scores.fits, scores.predictions);
     return check.evaluated && !check.misfit.Fired();
   } catch (const InvalidArgument&) {
     return false;

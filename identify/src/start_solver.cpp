@@ -209,7 +209,8 @@ std::vector<std::vector<double>> StartSolver::NuisanceStart(
       zero[kOffset] = 0.0;
       std::vector<double> x;
       try {
-        x = PredictOutput(model_, physical, logs_[l], zero, kind[l], model_options_);
+        x = PredictOutput(model_, physical, logs_[l], zero, kind[l], model_options_,
+                          &(*full_.inputs)[l]);
       } catch (const InvalidArgument&) {
         x.assign(logs_[l].size(), 0.0);  // the solver reports a start it cannot evaluate
       }
@@ -230,6 +231,8 @@ LogCostSpec StartSolver::CostSpec(const LogSet& set, size_t l, InitialStateKind 
                         with_delay_, set.skip,   model_options_.free_parameters};
   for (size_t i = kNuisanceBase; i < Q_; ++i)
     cost_spec.differentiated.push_back(spec_.NuisanceFree(i, kind));
+  for (size_t i = 0; i < kNuisanceBase; ++i)
+    cost_spec.base_free.push_back(spec_.NuisanceFree(i, kind));
   cost_spec.reduced = reduced;
   return cost_spec;
 }
@@ -295,12 +298,33 @@ std::vector<double> StartSolver::PhysicalValues(const Run& run) const {
 std::vector<LogFit> StartSolver::ScoreLogs(const Run& run,
                                            const std::vector<InitialStateKind>& kind,
                                            std::vector<std::vector<double>>* predictions) const {
+  const RunScores& scores = Scored(run, kind);
+  if (predictions) *predictions = scores.predictions;
+  return scores.fits;
+}
+
+const RunScores& StartSolver::Scored(const Run& run,
+                                     const std::vector<InitialStateKind>& kind) const {
+  const RunScores* kept = run.scores.get();
+  if (kept && kept->kinds == kind && kept->physical == run.physical &&
+      kept->nuisance == run.nuisance &&
+      kept->stability_fraction == model_options_.stability_fraction &&
+      kept->max_substeps == model_options_.max_substeps)
+    return *kept;
+  run.scores.reset();  // its predictions are not needed while the new ones are made
+  auto scores = std::make_unique<RunScores>();
+  scores->kinds = kind;
+  scores->stability_fraction = model_options_.stability_fraction;
+  scores->max_substeps = model_options_.max_substeps;
+  scores->physical = run.physical;
+  scores->nuisance = run.nuisance;
+  std::vector<std::vector<double>>* predictions = &scores->predictions;
+  std::vector<LogFit>& fits = scores->fits;
   const std::vector<double> values = PhysicalValues(run);
-  std::vector<LogFit> fits;
   for (size_t l = 0; l < logs_.size(); ++l) {
     const std::vector<double> si = NuisanceSI(run, l);
-    const std::vector<double> prediction =
-        PredictOutput(model_, values, logs_[l], si, kind[l], model_options_);
+    std::vector<double> prediction =
+        PredictOutput(model_, values, logs_[l], si, kind[l], model_options_, &(*full_.inputs)[l]);
     // Samples the cost did not fit: skipped, or (a window with a delay) output from before
     // the log's first input.
     size_t skip = options_.skip_samples;
@@ -325,9 +349,10 @@ std::vector<LogFit> StartSolver::ScoreLogs(const Run& run,
       fit.state0.push_back(
           spec_.NuisanceFree(i, kind[l]) || spec_.nuisance[i].HasValue() ? si[i] : std::nan(""));
     fits.push_back(fit);
-    if (predictions) predictions->push_back(prediction);
+    predictions->push_back(std::move(prediction));
   }
-  return fits;
+  run.scores = std::move(scores);
+  return *run.scores;
 }
 
 std::vector<FreeCoordinate> StartSolver::FreeCoordinates(

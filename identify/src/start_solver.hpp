@@ -46,6 +46,17 @@ struct ResidualCheck {
 };
 
 // One start: the parameter blocks Ceres works on, and the problem that owns the costs.
+// Per log, a run's fit statistics and prediction, and what they were computed for.
+struct RunScores {
+  std::vector<InitialStateKind> kinds;
+  double stability_fraction;
+  int max_substeps;
+  std::vector<double> physical;
+  std::vector<std::vector<double>> nuisance;
+  std::vector<LogFit> fits;
+  std::vector<std::vector<double>> predictions;
+};
+
 struct Run {
   std::vector<double> physical;  // solver coordinates
   std::vector<std::vector<double>> nuisance;
@@ -59,6 +70,9 @@ struct Run {
   // with): the search asks whether a run leaves white noise several times, the result once.
   std::unique_ptr<const ResidualCheck> check;
   std::vector<InitialStateKind> check_kinds;
+  // The logs scored at the solution (StartSolver::Scored), once per kinds, model options and
+  // values: the search, the step check and the result score the same run several times.
+  mutable std::unique_ptr<const struct RunScores> scores;
   // Ceres' iterations, not counting its evaluation of the start (iteration 0).
   int iterations() const { return static_cast<int>(summary.iterations.size()) - 1; }
   bool usable() const {
@@ -139,6 +153,8 @@ class StartSolver {
   // predictions: each log's prediction, when not null.
   std::vector<LogFit> ScoreLogs(const Run& run, const std::vector<InitialStateKind>& kind,
                                 std::vector<std::vector<double>>* predictions = nullptr) const;
+  // The same, kept in run.scores while the run's values, the kinds and the model options stay.
+  const RunScores& Scored(const Run& run, const std::vector<InitialStateKind>& kind) const;
   // The free coordinates of run (the model's free parameters, then each log's free nuisance
   // ones), as the covariance and the profile see them.
   std::vector<FreeCoordinate> FreeCoordinates(const Run& run,

@@ -1,6 +1,7 @@
 #include "pzt/io/parse.hpp"
 
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -50,14 +51,34 @@ size_t Utf8Length(std::string_view s, size_t i) {
 
 std::string ParseDouble(std::string_view text, double* value) {
   if (std::string problem = Shape(text, "a number"); !problem.empty()) return problem;
-  const std::string copy(text);
+  // A plain finite decimal number by from_chars (correctly rounded, as strtod; several times
+  // faster); anything else (a sign '+', hex, inf, nan, out of range) by strtod, for its messages.
+  {
+    double v = 0.0;
+    const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), v);
+    if (error == std::errc() && end == text.data() + text.size() && std::isfinite(v)) {
+      *value = v;
+      return "";
+    }
+  }
+  // strtod needs a terminated copy: on the stack for a number's length (a log has millions).
+  char buffer[64];
+  std::string long_copy;
+  const char* copy = buffer;
+  if (text.size() < sizeof(buffer)) {
+    text.copy(buffer, text.size());
+    buffer[text.size()] = '\0';
+  } else {
+    long_copy.assign(text);
+    copy = long_copy.c_str();
+  }
   errno = 0;
   char* end = nullptr;
-  const double v = std::strtod(copy.c_str(), &end);
-  if (end == copy.c_str()) return Quoted(text) + " is not a number";
-  if (end != copy.c_str() + copy.size())
-    return Quoted(text) + " is not a number (junk after " +
-           Quoted(text.substr(0, end - copy.c_str())) + ")";
+  const double v = std::strtod(copy, &end);
+  if (end == copy) return Quoted(text) + " is not a number";
+  if (end != copy + text.size())
+    return Quoted(text) + " is not a number (junk after " + Quoted(text.substr(0, end - copy)) +
+           ")";
   if (std::isnan(v)) return Quoted(text) + " is NaN, not a finite number";
   // strtod gives ERANGE for overflow (+-HUGE_VAL) and for underflow into the subnormals; only
   // the first loses the value.

@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string_view>
+#include <vector>
 
 #include "mat_table.hpp"
 #include "pzt/core/errors.hpp"
@@ -59,6 +61,24 @@ std::vector<std::string> Split(const std::string& line, char delimiter) {
   }
   cells.push_back(was_quoted ? cell : Trim(cell));
   return cells;
+}
+
+// The fields of an unquoted line split at a delimiter other than spaces, trimmed, as views into
+// the line (Split's cells, without a string per cell): false for a line with quotes or a
+// delimiter of spaces, which Split reads.
+bool SplitViews(std::string_view line, char delimiter, std::vector<std::string_view>* cells) {
+  cells->clear();
+  if (delimiter == ' ' || line.find('"') != std::string_view::npos) return false;
+  const auto space = [](char c) { return std::isspace(static_cast<unsigned char>(c)) != 0; };
+  for (size_t start = 0;;) {
+    const size_t end = std::min(line.find(delimiter, start), line.size());
+    std::string_view cell = line.substr(start, end - start);
+    while (!cell.empty() && space(cell.front())) cell.remove_prefix(1);
+    while (!cell.empty() && space(cell.back())) cell.remove_suffix(1);
+    cells->push_back(cell);
+    if (end == line.size()) return true;
+    start = end + 1;
+  }
 }
 
 bool IsCommentLine(const std::string& trimmed) {
@@ -126,6 +146,7 @@ Table ReadTable(const std::string& path) {
   int line_number = 0;
   char delimiter = 0;
   size_t width = 0;
+  std::vector<std::string_view> views;
   while (std::getline(in, raw)) {
     ++line_number;
     if (!raw.empty() && raw.back() == '\r') raw.pop_back();
@@ -136,6 +157,24 @@ Table ReadTable(const std::string& path) {
     const std::string line = Trim(raw);
     if (IsCommentLine(line)) continue;
     if (delimiter == 0) delimiter = DetectDelimiter(line);
+    // Data rows of plain numbers (the bulk of a long log) without a string per cell; anything
+    // else (quotes, a decimal comma, a wrong field count, a bad number) by the general path.
+    if (width > 0 && SplitViews(line, delimiter, &views) && views.size() == width) {
+      const bool decimal_comma_possible = delimiter == ';' || delimiter == '\t';
+      bool parsed = true;
+      for (size_t c = 0; c < width && parsed; ++c) {
+        double v = 0.0;
+        parsed = !(decimal_comma_possible && views[c].find(',') != std::string_view::npos) &&
+                 ParseDouble(views[c], &v).empty();
+        if (parsed) t.columns[c].push_back(v);
+      }
+      if (parsed) {
+        t.line_of_row.push_back(line_number);
+        continue;
+      }
+      for (size_t c = 0; c < width; ++c)  // undo the row's cells read before the one that failed
+        if (t.columns[c].size() > t.line_of_row.size()) t.columns[c].pop_back();
+    }
     const std::vector<std::string> cells = Split(line, delimiter);
     if (width == 0) {
       width = cells.size();

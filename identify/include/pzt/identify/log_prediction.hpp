@@ -25,10 +25,12 @@ LogFit EvaluateOnLog(const Model& model, const std::vector<double>& values, cons
                      std::vector<double>* prediction_m = nullptr);
 
 // The prediction with known nuisance values (SI: offset, drift, delay, then the initial
-// states), and the statistics of its residual.
+// states), and the statistics of its residual. input: the log's input as a signal, when the
+// caller has one (else a copy of the log's is made).
 std::vector<double> PredictOutput(const Model& model, const std::vector<double>& values,
                                   const StageLog& log, const std::vector<double>& nuisance,
-                                  InitialStateKind kind, const ModelOptions& options);
+                                  InitialStateKind kind, const ModelOptions& options,
+                                  const SampledSignal* input = nullptr);
 LogFit ScoreFit(const StageLog& log, const std::vector<double>& prediction_m, size_t skip = 0);
 
 LinearBaseline FitLinearBaseline(const std::vector<StageLog>& logs,

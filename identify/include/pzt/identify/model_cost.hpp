@@ -79,6 +79,10 @@ struct LogCostSpec {
   // With `reduced`: where each sample's Jacobian row also goes when the Jacobian is evaluated
   // (null: nowhere).
   SampleRows* rows = nullptr;
+  // Which of offset, drift and delay the fit estimates (empty: all). With `reduced`, the
+  // columns of what is neither estimated nor differentiated are left out of the reduction (zero
+  // in R; the solver does not use them), which makes it cheaper.
+  std::vector<bool> base_free = {};
 };
 
 // The residuals r and Jacobian J of a log's samples, fed row by row, reduced to R = the upper
@@ -87,33 +91,50 @@ struct LogCostSpec {
 // J'J = R_J'R_J and gradient J'r = R_J'q from kColumns + 1 rows. Rows are taken in blocks
 // (a Householder QR of the block stacked under the R so far), so memory does not grow with
 // the log.
+//
+// Only the `active` columns (indices into the kColumns, ascending) are reduced; the others are
+// zero in R. The QR costs ~2 (active + 1)^2 flops per row, so a fit of 8 of 14 columns reduces
+// ~2.8x faster than one of all.
 template <int kColumns>
 class ReducedRows {
  public:
   static constexpr int kRows = kColumns + 1;
-  ReducedRows() : stack_(kRows + kBlock, kRows) { stack_.setZero(); }
-  // Where the next sample's Jacobian row (kColumns entries) and then its residual go.
+  explicit ReducedRows(std::vector<int> active)
+      : active_(std::move(active)),
+        width_(static_cast<int>(active_.size()) + 1),
+        stack_(width_ + kBlock, width_) {
+    stack_.setZero();
+  }
+  // Where the next sample's Jacobian row (the active columns' entries) and then its residual go.
   double* NextRow() {
     if (pending_ == kBlock) Reduce();
-    return stack_.row(kRows + pending_++).data();
+    return stack_.row(width_ + pending_++).data();
   }
+  const std::vector<int>& active() const { return active_; }
   // R: row k holds the reduced problem's Jacobian row k, then its residual.
   const Eigen::Matrix<double, kRows, kRows> Finish() {
     Reduce();
-    return stack_.topRows(kRows);
+    Eigen::Matrix<double, kRows, kRows> r = Eigen::Matrix<double, kRows, kRows>::Zero();
+    for (int row = 0; row < width_; ++row) {
+      for (int j = 0; j + 1 < width_; ++j) r(row, active_[static_cast<size_t>(j)]) = stack_(row, j);
+      r(row, kColumns) = stack_(row, width_ - 1);
+    }
+    return r;
   }
 
  private:
   static constexpr int kBlock = 256;
   void Reduce() {
     if (pending_ == 0) return;
-    qr_.compute(stack_.topRows(kRows + pending_));
-    stack_.topRows(kRows) = qr_.matrixQR().topRows(kRows).template triangularView<Eigen::Upper>();
+    qr_.compute(stack_.topRows(width_ + pending_));
+    stack_.topRows(width_) = qr_.matrixQR().topRows(width_).template triangularView<Eigen::Upper>();
     pending_ = 0;
   }
-  // The R so far (kRows rows), then up to kBlock sample rows not yet reduced.
-  Eigen::Matrix<double, Eigen::Dynamic, kRows, Eigen::RowMajor> stack_;
-  Eigen::HouseholderQR<Eigen::Matrix<double, Eigen::Dynamic, kRows>> qr_;
+  std::vector<int> active_;
+  int width_;  // active columns and the residual
+  // The R so far (width_ rows), then up to kBlock sample rows not yet reduced.
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> stack_;
+  Eigen::HouseholderQR<Eigen::MatrixXd> qr_;
   int pending_ = 0;
 };
 
@@ -204,15 +225,52 @@ class ModelCost final : public ceres::CostFunction {
           (spec.differentiated.empty() || spec.differentiated[static_cast<size_t>(k)]);
       slot_[k] = used ? jet_slots_++ : -1;
     }
+    // The reduction's columns: the differentiated parameters and states, and the offset, drift
+    // and delay the fit estimates.
+    for (int c = 0; c < kColumns; ++c) {
+      const int nuisance = c - kParameters;
+      const bool base = nuisance >= 0 && nuisance < kNuisanceBase;
+      const bool used = base ? spec.base_free.empty() || spec.base_free[size_t(nuisance)]
+                             : slot_[c < kParameters ? c : c - kNuisanceBase] >= 0;
+      if (used) active_.push_back(c);
+    }
   }
 
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override {
     if (!jacobians) return Residuals<double>(parameters, residuals, nullptr);
+    // The covariance asks for the Jacobian at the solution, where the solver's last step
+    // evaluated it: a reduced cost keeps its last R (bitwise what it would compute again).
+    if (spec_.reduced && !spec_.rows && last_valid_ && SameAsLast(parameters)) {
+      CopyReduced(last_r_, residuals, jacobians);
+      return true;
+    }
     return WithJets<6, 7, 9, 18, kSlots>(parameters, residuals, jacobians);
   }
 
  private:
+  using ReducedMatrix = Eigen::Matrix<double, Reduced::kRows, Reduced::kRows>;
+
+  bool SameAsLast(double const* const* parameters) const {
+    return std::equal(parameters[0], parameters[0] + kParameters, last_parameters_.begin()) &&
+           std::equal(parameters[1], parameters[1] + kNuisance,
+                      last_parameters_.begin() + kParameters);
+  }
+
+  // R's rows for Ceres: its residual column and the two blocks' Jacobian columns.
+  static void CopyReduced(const ReducedMatrix& r, double* residuals, double** jacobians) {
+    for (int row = 0; row < Reduced::kRows; ++row) {
+      residuals[row] = r(row, kColumns);
+      for (int k = 0; k < kColumns; ++k) {
+        const bool physical = k < kParameters;
+        double* j = jacobians[physical ? 0 : 1];
+        if (j)
+          j[row * (physical ? kParameters : kNuisance) + (physical ? k : k - kParameters)] =
+              r(row, k);
+      }
+    }
+  }
+
   // Residuals with the smallest Jet of the sizes listed that holds jet_slots_.
   template <int N, int... Larger>
   bool WithJets(double const* const* parameters, double* residuals, double** jacobians) const {
@@ -250,7 +308,7 @@ class ModelCost final : public ceres::CostFunction {
     // Reduced: the samples' rows go to `reduced` (with a Jacobian) or their squares to
     // sum_squares (the cost alone), and Finish writes the few rows Ceres sees.
     std::unique_ptr<Reduced> reduced;
-    if (spec_.reduced && jacobians) reduced = std::make_unique<Reduced>();
+    if (spec_.reduced && jacobians) reduced = std::make_unique<Reduced>(active_);
     double sum_squares = 0.0;
     // Residual i, weighted by `weight`, from the modelled output at t_i - delay and its slope
     // there; weight_rate = d weight / d delay.
@@ -278,10 +336,13 @@ class ModelCost final : public ceres::CostFunction {
           sum_squares += weight * error * weight * error;
           return;
         }
+        double full[kColumns];
+        write_row(full, full + kParameters);
+        if (spec_.rows) spec_.rows->Add(i, full, kColumns);
         double* row = reduced->NextRow();
-        write_row(row, row + kParameters);
-        row[kColumns] = weight * error;
-        if (spec_.rows) spec_.rows->Add(i, row, kColumns);
+        const std::vector<int>& active = reduced->active();
+        for (size_t j = 0; j < active.size(); ++j) row[j] = full[active[j]];
+        row[active.size()] = weight * error;
         return;
       }
       residuals[i] = weight * error;
@@ -292,7 +353,8 @@ class ModelCost final : public ceres::CostFunction {
     if (!spec_.with_delay && base[kDelay] == 0.0) {
       const bool ok = Equations::Simulate(
           p, in, state0, [&](size_t i, const T& yi, const T& vi) { emit(i, yi, ScalarValue(vi)); });
-      return ok && finite && WriteReduced(reduced.get(), sum_squares, residuals, jacobians);
+      return ok && finite &&
+             WriteReduced(parameters, reduced.get(), sum_squares, residuals, jacobians);
     }
     // Reused between calls: a fresh 10k-sample Jet buffer per evaluation costs page faults.
     thread_local std::vector<T> x, rate;
@@ -310,28 +372,25 @@ class ModelCost final : public ceres::CostFunction {
       emit(i, InterpolateOutput(t, x, rate, time), InterpolatedSlope(t, x, rate, time), weight,
            weight_rate);
     }
-    return finite && WriteReduced(reduced.get(), sum_squares, residuals, jacobians);
+    return finite && WriteReduced(parameters, reduced.get(), sum_squares, residuals, jacobians);
   }
 
   // A reduced cost's rows for Ceres: R's (with a Jacobian), else one residual with the cost.
-  bool WriteReduced(Reduced* reduced, double sum_squares, double* residuals,
-                    double** jacobians) const {
+  bool WriteReduced(double const* const* parameters, Reduced* reduced, double sum_squares,
+                    double* residuals, double** jacobians) const {
     if (!spec_.reduced) return true;
     if (!reduced) {
       std::fill(residuals, residuals + Reduced::kRows, 0.0);
       residuals[0] = std::sqrt(sum_squares);
       return std::isfinite(residuals[0]);
     }
-    const Eigen::Matrix<double, Reduced::kRows, Reduced::kRows> r = reduced->Finish();
-    for (int row = 0; row < Reduced::kRows; ++row) {
-      residuals[row] = r(row, kColumns);
-      for (int k = 0; k < kColumns; ++k) {
-        const bool physical = k < kParameters;
-        double* j = jacobians[physical ? 0 : 1];
-        if (j)
-          j[row * (physical ? kParameters : kNuisance) + (physical ? k : k - kParameters)] =
-              r(row, k);
-      }
+    const ReducedMatrix r = reduced->Finish();
+    CopyReduced(r, residuals, jacobians);
+    last_valid_ = r.allFinite() && !spec_.rows;
+    if (last_valid_) {
+      last_r_ = r;
+      std::copy(parameters[0], parameters[0] + kParameters, last_parameters_.begin());
+      std::copy(parameters[1], parameters[1] + kNuisance, last_parameters_.begin() + kParameters);
     }
     return r.allFinite();
   }
@@ -340,6 +399,11 @@ class ModelCost final : public ceres::CostFunction {
   LogCostSpec spec_;
   std::array<int, kSlots> slot_{};  // Jet slot of each parameter, then state; -1: none
   int jet_slots_ = 0;
+  std::vector<int> active_;  // the reduction's columns (ReducedRows)
+  // The last Jacobian evaluation's R and where it was made (Evaluate).
+  mutable bool last_valid_ = false;
+  mutable ReducedMatrix last_r_;
+  mutable std::array<double, kParameters + kNuisance> last_parameters_{};
 };
 
 // A Model from equations: the descriptive part is Equations' own (it derives from Model), the

@@ -59,6 +59,98 @@ T AdvanceWithExponent(const HysteresisCoefficients<T>& c, const T& n, T h, const
   return pzt::detail::RungeKuttaSubsteps(slope, h, step, substeps);
 }
 
+// x's derivative parts carried through a scalar function whose value and slope at x's value
+// are given (the chain rule, as ceres::Jet's own functions do it).
+template <typename T>
+T ChainRule(const T& x, double value, double slope) {
+  if constexpr (ScalarTraits<T>::kDerivatives == 0) {
+    return T(value);
+  } else {
+    T result;
+    result.a = value;
+    result.v = slope * x.v;
+    return result;
+  }
+}
+
+// AdvanceHysteresis (n = 1) from one anchor h0 for the input increments of an integration step,
+// du a plain number: what depends on the anchor alone (the slope at h0 per direction of motion,
+// the zero crossing's log1p) is computed once, and the relaxation factor (1 - exp(-rate du)) /
+// rate is one function of the Jet `rate` by the chain rule instead of a chain of Jet products.
+// Agrees with AdvanceHysteresis(c, h0, du) to rounding.
+template <typename T>
+class AnchoredHysteresis {
+ public:
+  void Reset(const HysteresisCoefficients<T>& c, const T& h0) {
+    c_ = &c;
+    h0_ = h0;
+    directions_[0].ready = directions_[1].ready = false;
+  }
+
+  T operator()(double du) const {
+    if (du == 0.0) return h0_;
+    const double s = du > 0 ? 1.0 : -1.0;
+    Direction& d = directions_[du > 0];
+    if (!d.ready) Prepare(s, &d);
+    if (d.toward_zero && d.x_value < 1.0 &&
+        detail::MayReachZero(ScalarValue(h0_), d.x_value, ScalarValue(c_->gain_m_per_V), du)) {
+      if (!d.zero_ready) {
+        using std::log1p;
+        const T x = d.rate * h0_ / c_->gain_m_per_V;
+        d.du_zero = std::abs(ScalarValue(d.rate)) < 1e-12 ? T(-h0_ / c_->gain_m_per_V)
+                                                          : T(log1p(-x) / d.rate);
+        d.zero_ready = true;
+      }
+      // Through zero within du: from h = 0 on, the region the motion leads into (rare: once
+      // per reversal, so plain Jet arithmetic).
+      if (std::abs(ScalarValue(d.du_zero)) < std::abs(du)) {
+        const T rest = T(du) - d.du_zero;
+        const T rate = s * c_->beta_per_V + s * c_->gamma_per_V;
+        return c_->gain_m_per_V * detail::RelaxationFactor(rate, rest);
+      }
+    }
+    return h0_ + d.slope * Factor(d.rate, du);
+  }
+
+ private:
+  struct Direction {
+    bool ready = false, toward_zero = false, zero_ready = false;
+    double x_value = 0.0;    // rate h0 / gain
+    T rate, slope, du_zero;  // dh/du = gain - rate h on h0's region; the slope at h0
+  };
+
+  void Prepare(double s, Direction* d) const {
+    const double h_value = ScalarValue(h0_);
+    const double sigma = h_value > 0 ? 1.0 : (h_value < 0 ? -1.0 : s);
+    d->rate = s * c_->beta_per_V + sigma * c_->gamma_per_V;
+    d->slope = c_->gain_m_per_V - d->rate * h0_;
+    d->toward_zero = sigma != s;
+    d->x_value = ScalarValue(d->rate) * h_value / ScalarValue(c_->gain_m_per_V);
+    d->zero_ready = false;
+    d->ready = true;
+  }
+
+  // (1 - exp(-rate du)) / rate and its derivative in rate, (du exp(-rate du) - factor) / rate;
+  // below |rate du| = 1e-3 their Taylor series (RelaxationSeries's, to rounding).
+  static T Factor(const T& rate, double du) {
+    const double r = ScalarValue(rate), x = r * du;
+    double value, slope;
+    if (std::abs(x) < 1e-3) {
+      value = du * (1.0 - x * (1.0 / 2 - x * (1.0 / 6 - x * (1.0 / 24 - x * (1.0 / 120)))));
+      slope = -du * du * (1.0 / 2 - x * (2.0 / 6 - x * (3.0 / 24 - x * (4.0 / 120))));
+    } else {
+      const double e = std::expm1(-x);
+      value = -e / r;
+      slope = (du * (1.0 + e) - value) / r;
+    }
+    return ChainRule(rate, value, slope);
+  }
+
+  const HysteresisCoefficients<T>* c_ = nullptr;
+  T h0_;
+  mutable Direction directions_[2];
+};
+
 template <typename T>
 class PiezoStageSystem : public SystemTypes<T, 2> {
  public:
@@ -131,6 +223,7 @@ class PiezoStageSystem : public SystemTypes<T, 2> {
     segment_ = 0;
     u_anchor_ = u_.front();
     cache_valid_ = false;
+    anchored_.Reset(hyst_, h_anchor_);
   }
 
   // Linear on the cursor's segment, or held at its left sample (a jump at every sample time,
@@ -147,15 +240,20 @@ class PiezoStageSystem : public SystemTypes<T, 2> {
       if (t <= t_[i] && side == Side::kLeft && i > 0) return u_[i - 1];
       return u_[i];
     }
-    const double slope = (u_[i + 1] - u_[i]) / (t_[i + 1] - t_[i]);
-    return u_[i] + slope * (t - t_[i]);
+    if (i != slope_segment_) {  // the division once per segment, not per stage
+      slope_ = (u_[i + 1] - u_[i]) / (t_[i + 1] - t_[i]);
+      slope_segment_ = i;
+    }
+    return u_[i] + slope_ * (t - t_[i]);
   }
 
   // h at input u from the anchor. RK4's two mid-point stages and the step end's AcceptStep
   // repeat the previous input, so one remembered value halves the exact updates.
   const T& Hysteresis(double u) const {
     if (!cache_valid_ || u != cached_u_) {
-      cached_h_ = u == u_anchor_ ? h_anchor_ : Advance(h_anchor_, u - u_anchor_);
+      cached_h_ = u == u_anchor_      ? h_anchor_
+                  : general_exponent_ ? Advance(h_anchor_, u - u_anchor_)
+                                      : anchored_(u - u_anchor_);
       cached_u_ = u;
       cache_valid_ = true;
     }
@@ -169,8 +267,10 @@ class PiezoStageSystem : public SystemTypes<T, 2> {
 
   void Anchor(double t, Side side) {
     const double u = Input(t, side);
+    if (u == u_anchor_) return;  // h stays at the anchor
     h_anchor_ = Hysteresis(u);
     u_anchor_ = u;
+    anchored_.Reset(hyst_, h_anchor_);
   }
 
   T exponent_;
@@ -188,6 +288,9 @@ class PiezoStageSystem : public SystemTypes<T, 2> {
   mutable bool cache_valid_ = false;
   mutable double cached_u_ = 0.0;
   mutable T cached_h_;
+  mutable size_t slope_segment_ = size_t(-1);  // the segment whose input slope is slope_
+  mutable double slope_ = 0.0;
+  AnchoredHysteresis<T> anchored_;  // from h_anchor_ (n = 1)
 };
 
 }  // namespace pzt
