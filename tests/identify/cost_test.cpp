@@ -2,6 +2,7 @@
 // per-sample robust loss. The Jacobian against central differences is the registry's battery's
 // (model_battery_test.cpp), for every model.
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -11,6 +12,7 @@
 #include "pzt/core/simulation.hpp"
 #include "pzt/identify/log_cost.hpp"
 #include "pzt/identify/model_cost.hpp"
+#include "pzt/models/piezo_stage_system.hpp"
 
 namespace pzt::identify {
 namespace {
@@ -192,6 +194,89 @@ TEST(identify_ReducedRows, SameCostNormalMatrixAndGradientAsEverySample) {
     EXPECT_NEAR(sse_only, sse, 1e-12 * sse);
     EXPECT_GT(sse, 0.0);
   }
+}
+
+// A fit of the default free set (m, b, d, alpha, beta, gamma, the offset and h0): the reduction
+// over those columns alone has the per-sample problem's J'J and J'r on them and zero
+// elsewhere; and the cost keeps its last R only for the point it was evaluated at.
+TEST(identify_ReducedRows, TheEstimatedColumnsAloneAndTheLastJacobianAtItsPointOnly) {
+  const StageLog log = testing::Generated(Excitation::kRandomTriangles, 0.3, 4);
+  const SampledSignal input(log.t_s, log.u_V);
+  StageParams p;
+  p.b_Ns_per_m *= 1.2;
+  auto theta = Internal(p);
+  const double nuisance[kNuisance] = {0.01, 0.0, 0.0, 0.0, 0.0, 0.001};
+  LogCostSpec spec{&input, &log.y_m, SimulationInput{&input, InitialStateKind::kRest, &kOptions},
+                   false, 0};
+  //                 m     b     k      d     alpha beta  gamma n      x0     v0     h0
+  spec.differentiated = {true, true, false, true, true, true, true, false, false, false, true};
+  spec.base_free = {true, false, false};  // the offset; drift and delay fixed
+  const std::unique_ptr<ceres::CostFunction> full(kModel->MakeCost(spec));
+  spec.reduced = true;
+  const std::unique_ptr<ceres::CostFunction> reduced(kModel->MakeCost(spec));
+  const size_t n = log.size(), rows = static_cast<size_t>(reduced->num_residuals());
+  const std::vector<int> active = {0, 1, 3, 4, 5, 6, kParams + kOffset, kParams + kNuisance - 1};
+  auto stacked = [&](const Evaluated& e, size_t m) {
+    Eigen::MatrixXd j(m, active.size() + 1);
+    for (size_t i = 0; i < m; ++i) {
+      for (size_t c = 0; c < active.size(); ++c)
+        j(i, c) = active[c] < kParams ? e.jacobian_physical[i * kParams + active[c]]
+                                      : e.jacobian_nuisance[i * kNuisance + active[c] - kParams];
+      j(i, active.size()) = e.residuals[i];
+    }
+    return j;
+  };
+  const Evaluated a = Evaluate(*full, theta.data(), nuisance, n, true);
+  const Evaluated b = Evaluate(*reduced, theta.data(), nuisance, rows, true);
+  const Eigen::MatrixXd ja = stacked(a, n), jb = stacked(b, rows);
+  const Eigen::MatrixXd gram_a = ja.transpose() * ja, gram_b = jb.transpose() * jb;
+  EXPECT_LE((gram_a - gram_b).norm(), 1e-12 * gram_a.norm());
+  for (size_t i = 0; i < rows; ++i)
+    for (int k = 0; k < kParams + kNuisance; ++k)
+      if (std::find(active.begin(), active.end(), k) == active.end())
+        ASSERT_EQ(k < kParams ? b.jacobian_physical[i * kParams + k]
+                              : b.jacobian_nuisance[i * kNuisance + k - kParams],
+                  0.0)
+            << "row " << i << ", column " << k;
+  // Again at the same point: the kept R, exactly; at another point: a fresh cost's.
+  const Evaluated again = Evaluate(*reduced, theta.data(), nuisance, rows, true);
+  EXPECT_EQ(again.residuals, b.residuals);
+  EXPECT_EQ(again.jacobian_physical, b.jacobian_physical);
+  theta[PiezoStage::kAlpha] += 0.01;
+  const Evaluated moved = Evaluate(*reduced, theta.data(), nuisance, rows, true);
+  const std::unique_ptr<ceres::CostFunction> fresh(kModel->MakeCost(spec));
+  const Evaluated expected = Evaluate(*fresh, theta.data(), nuisance, rows, true);
+  EXPECT_EQ(moved.residuals, expected.residuals);
+  EXPECT_EQ(moved.jacobian_physical, expected.jacobian_physical);
+  EXPECT_NE(moved.residuals, b.residuals);
+}
+
+// The stage system's hysteresis from a step's anchor against the kernel's exact update, values
+// and derivatives (in gain, beta, gamma and the anchor), on both sides of zero, for increments
+// in the series' range, beyond it, and through zero against the motion.
+TEST(identify_AnchoredHysteresis, AgreesWithTheExactUpdateAndItsDerivatives) {
+  using J = ceres::Jet<double, 4>;
+  const StageParams stage;
+  const HysteresisCoefficients<J> c{J(stage.alpha * stage.d_m_per_V, 0), J(stage.beta_per_V, 1),
+                                    J(stage.gamma_per_V, 2), 1.0};
+  const double h_sat = HysteresisSaturation_m(stage);
+  int crossings = 0;
+  for (double fraction : {-0.9, -0.3, -1e-4, 0.0, 0.2, 0.8}) {
+    const J h0(fraction * h_sat, 3);
+    AnchoredHysteresis<J> anchored;
+    anchored.Reset(c, h0);
+    for (double du : {1e-6, -1e-6, 0.01, -0.01, 0.5, -0.5, 3.0, -3.0, 20.0, -20.0}) {
+      const J exact = AdvanceHysteresis(c, h0, J(du));
+      const J fast = anchored(du);
+      const double scale = std::max(std::abs(exact.a), 1e-3 * h_sat);
+      EXPECT_NEAR(fast.a, exact.a, 1e-13 * scale) << "h0 " << fraction << " h_sat, du " << du;
+      for (int k = 0; k < 4; ++k)
+        EXPECT_NEAR(fast.v[k], exact.v[k], 1e-11 * std::max(1.0, std::abs(exact.v[k])) + 1e-15)
+            << "derivative " << k << ", h0 " << fraction << " h_sat, du " << du;
+      crossings += (exact.a > 0) != (h0.a > 0) && h0.a != 0;
+    }
+  }
+  EXPECT_GT(crossings, 2);  // the zero crossing was exercised
 }
 
 }  // namespace
