@@ -264,6 +264,12 @@ void RegisterIdentify(CLI::App& app) {
                 "intervals); well below it, the number does not describe the log (a warning).\n"
                 "Without it, a periodic input gives the period-to-period noise instead\n"
                 "(fit.json logs[].independent_noise; docs/identify.md, \"Noise model\")");
+  c->add_flag("--fit-lines", args->options.fit.fit_lines,
+              "Fit the residual's spectral lines (mains hum; not a periodic input's harmonics\n"
+              "unless at 50 or 60 Hz multiples) as nuisance sinusoids, an amplitude and a phase\n"
+              "per line and log, alternating with the model's fit until they settle (fit.json\n"
+              "logs[].fitted_lines, with the amplitudes' intervals; docs/identify.md,\n"
+              "\"Spectral lines\"). Off by default");
   c->add_option("--validate", args->validate,
                 "Simulate the fitted model on this log from its input alone (repeatable); its "
                 "offset is fitted, h0 = 0")

@@ -27,6 +27,8 @@ pzt_add_library(pzt_identify pzt::identify
     src/independent_noise.cpp
     src/noise_check.cpp
     src/spectral_lines.cpp
+    src/fitted_lines.cpp
+    src/line_refit.cpp
     src/misfit.cpp
     src/diagnostics.cpp
     src/fit_json.cpp

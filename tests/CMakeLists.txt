@@ -51,6 +51,7 @@ pzt_add_test(identify_tests
           identify/profile_intervals_test.cpp
           identify/noise_model_test.cpp
           identify/residual_sums_test.cpp
+          identify/fitted_lines_test.cpp
           identify/independent_noise_test.cpp
           identify/impairments_test.cpp
           identify/gaps_test.cpp

@@ -48,6 +48,16 @@ json LogFitToJson(const Model& model, const LogFit& f) {
                        {"mains", l.mains},
                        {"input_harmonic", l.input_harmonic}});
     j["spectral_lines"] = lines;
+    json fitted = json::array();
+    for (const FittedLine& l : f.fitted_lines)
+      fitted.push_back({{"frequency_Hz", l.frequency_Hz},
+                        {"amplitude_m", l.amplitude_m},
+                        {"amplitude_std_error_m", l.amplitude_std_error_m},
+                        {"amplitude_ci95_m", {l.amplitude_ci_low_m, l.amplitude_ci_high_m}},
+                        {"phase_rad", l.phase_rad},
+                        {"cosine_m", l.cosine_m},
+                        {"sine_m", l.sine_m}});
+    if (!f.fitted_lines.empty()) j["fitted_lines"] = fitted;
   }
   const IndependentNoise& in = f.independent_noise;
   if (in.source != "none")
@@ -184,7 +194,8 @@ json FitToJson(const IdentifyResult& r, const std::vector<LogFit>& validation,
   j["noise"] = {{"intervals", "noise_model of each log: an AR model fitted to its residual"},
                 {"check", check},
                 {"sensor_noise_m", options.sensor_noise_m},
-                {"sensor_noise_bandwidth_Hz", options.sensor_noise_bandwidth_Hz}};
+                {"sensor_noise_bandwidth_Hz", options.sensor_noise_bandwidth_Hz},
+                {"fit_lines", options.fit_lines}};
   j["delay_search"] = {
       {"how", r.delay.how}, {"max_samples", options.delay_search_samples}, {"note", r.delay.note}};
   if (r.delay.how == "profiled" || r.delay.how == "fitted") {

@@ -7,6 +7,7 @@
 
 #include "delay_search.hpp"
 #include "global_search.hpp"
+#include "line_refit.hpp"
 #include "noise_check.hpp"
 #include "pzt/core/errors.hpp"
 #include "pzt/identify/independent_noise.hpp"
@@ -37,6 +38,7 @@ double IdentifyMemory_bytes(const std::vector<StageLog>& logs, const ParameterSp
   double per_sample = kBase_bytes + kResidualCheck_bytes;
   if (spec.nuisance[kDelay].free) per_sample += kDelay_bytes;
   if (options.loss != LossKind::kNone) per_sample += kRobust_bytes;
+  if (options.fit_lines) per_sample += 24.0;  // the logs less their lines, a copy
   return kFixed_bytes + samples * per_sample;
 }
 
@@ -125,12 +127,17 @@ IdentifyResult Identify(const std::vector<StageLog>& logs, const ParameterSpec& 
                         const IdentifyOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   const ParameterSpec spec = WithValuesFromLogs(logs, given_spec);
-  IdentifyResult result =
-      detail::SearchDelay(logs, spec, options, IdentifyAsGiven(logs, spec, options),
-                          [&](const ParameterSpec& s, const IdentifyOptions& o) {
-                            return IdentifyAsGiven(logs, s, o);
-                          });
-  CheckIndependentNoise(logs, options, &result);
+  const auto identify = [&](const std::vector<StageLog>& on) {
+    return detail::SearchDelay(on, spec, options, IdentifyAsGiven(on, spec, options),
+                               [&](const ParameterSpec& s, const IdentifyOptions& o) {
+                                 return IdentifyAsGiven(on, s, o);
+                               });
+  };
+  IdentifyResult result = identify(logs);
+  std::vector<StageLog> less_lines;  // --fit-lines: the logs less their fitted lines
+  if (options.fit_lines)
+    result = detail::RefitWithLines(logs, std::move(result), identify, &less_lines);
+  CheckIndependentNoise(options.fit_lines ? less_lines : logs, options, &result);
   result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;
 }

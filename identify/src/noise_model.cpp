@@ -115,4 +115,48 @@ Eigen::MatrixXd CovarianceSandwich(const NoiseModel& model, const Eigen::MatrixX
   return s2 * (z.transpose() * z);
 }
 
+int DepletionLags(int order) { return 2 * order + 10; }
+
+Eigen::MatrixXd DepletionMeat(const NoiseModel& model,
+                              const std::vector<Eigen::MatrixXd>& lagged_gram,
+                              const Eigen::MatrixXd& jtj_inverse, size_t samples) {
+  const Eigen::Index p = jtj_inverse.rows();
+  Eigen::MatrixXd meat = Eigen::MatrixXd::Zero(p, p);
+  const int order = model.order(), lags = static_cast<int>(lagged_gram.size()) - 1;
+  if (samples == 0 || lags < order || !(model.innovation_rms > 0)) return meat;
+  // The leverage density's lags up to the model's order, eta_k = tr(C G_k) / N.
+  std::vector<double> eta(size_t(order) + 1);
+  for (int k = 0; k <= order; ++k)
+    eta[size_t(k)] =
+        (jtj_inverse.array() * lagged_gram[size_t(k)].transpose().array()).sum() / double(samples);
+  // On a grid of F + 1 frequencies w_j = pi j / F: the AR density S, the smoothed leverage
+  // h_K (at most 0.9: a fit cannot take out more than the band holds) and the depletion's
+  // density D = S h_K / (1 - h_K); then its covariance d_k = (1 / pi) int_0^pi D cos(k w) dw
+  // by the trapezoidal rule, exact for the trigonometric polynomials of degree below 2F.
+  const int grid = 8 * std::max(lags, 64);
+  std::vector<double> cosine(size_t(2 * grid));  // cos(pi i / F), i = 0 .. 2F - 1
+  for (int i = 0; i < 2 * grid; ++i) cosine[size_t(i)] = std::cos(M_PI * i / grid);
+  const auto cos_at = [&](long i) { return cosine[size_t(i % (2 * grid))]; };
+  const double s2 = model.innovation_rms * model.innovation_rms;
+  std::vector<double> depletion(size_t(grid) + 1);
+  for (int j = 0; j <= grid; ++j) {
+    double re = 1, im = 0, h = eta[0];
+    for (int k = 1; k <= order; ++k) {
+      re += model.ar[size_t(k - 1)] * cos_at(long(k) * j);
+      im -= model.ar[size_t(k - 1)] * cos_at(long(k) * j + 3 * grid / 2);  // sin = cos(x - pi/2)
+      h += 2 * eta[size_t(k)] * cos_at(long(k) * j);
+    }
+    h = std::clamp(h, 0.0, 0.9);
+    depletion[size_t(j)] = s2 / std::max(re * re + im * im, 1e-300) * h / (1 - h);
+  }
+  for (int k = 0; k <= lags; ++k) {
+    double d = 0.5 * (depletion[0] + depletion[size_t(grid)] * cos_at(long(k) * grid));
+    for (int j = 1; j < grid; ++j) d += depletion[size_t(j)] * cos_at(long(k) * j);
+    d /= grid;
+    const Eigen::MatrixXd& g = lagged_gram[size_t(k)];
+    meat += k == 0 ? Eigen::MatrixXd(d * g) : Eigen::MatrixXd(d * (g + g.transpose()));
+  }
+  return meat;
+}
+
 }  // namespace pzt::identify

@@ -88,6 +88,8 @@ const ResidualCheck& StartSolver::CheckResidual(
   const bool robust = options_.loss != LossKind::kNone;
   check->meat = Eigen::MatrixXd::Zero(long(free.size()), long(free.size()));
   std::vector<MisfitSums> misfit;
+  std::vector<std::vector<Eigen::MatrixXd>> lagged;  // per log, for the depletion
+  std::vector<size_t> samples;
   for (size_t l = 0; l < logs_.size(); ++l) {
     const size_t first = first_row[l];
     std::vector<double> r;
@@ -123,7 +125,21 @@ const ResidualCheck& StartSolver::CheckResidual(
     check->noise.push_back(sums.noise());
     check->meat += sums.Meat();
     misfit.push_back(sums.Misfit());
+    lagged.push_back(sums.LaggedGram());
+    samples.push_back(logs_[l].size() - first);
   }
+  // The noise the fit took out of the residuals along its Jacobian, put back (DepletionMeat):
+  // the leverage is the whole fit's, (J' J)^-1 over every log.
+  Eigen::MatrixXd jtj = Eigen::MatrixXd::Zero(check->meat.rows(), check->meat.cols());
+  for (const auto& g : lagged) jtj += g.front();
+  // (Scaled to unit diagonal first: the solver's coordinates differ in scale by orders.)
+  Eigen::VectorXd scale = jtj.diagonal().cwiseSqrt();
+  for (Eigen::Index i = 0; i < scale.size(); ++i) scale(i) = scale(i) > 0 ? 1 / scale(i) : 0.0;
+  const Eigen::MatrixXd jtj_inverse =
+      scale.asDiagonal() * PseudoInverse(scale.asDiagonal() * jtj * scale.asDiagonal()).first *
+      scale.asDiagonal();
+  for (size_t l = 0; l < lagged.size(); ++l)
+    check->meat += DepletionMeat(check->noise[l], lagged[l], jtj_inverse, samples[l]);
   check->misfit = TestMisfit(misfit);
   check->evaluated = true;
   return keep();

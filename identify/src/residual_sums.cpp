@@ -50,6 +50,14 @@ ResidualSums::ResidualSums(std::string log, std::vector<double> residual, const 
       scale_(kFamilyColumns, 1.0) {
   meat_ = Eigen::MatrixXd::Zero(p_, p_);
   z_.resize(noise_.order() + kChunk, p_);
+  // The depletion's lags cost p^2 per lag and sample; skipped (G_0 only) where they could not
+  // matter: the fit's p directions spread over the model's N / (2K + 1) resolved degrees of
+  // freedom per band, below 1 % of them (a million samples of coloured noise).
+  const int noise_order = noise_.order();
+  const bool depleted = double(p_) * (2 * noise_order + 1) >= 1e-2 * double(n_);
+  const int lags = depleted ? DepletionLags(noise_order) : 0;
+  j_.resize(lags + kChunk, p_);
+  lagged_.assign(size_t(lags) + 1, Eigen::MatrixXd::Zero(p_, p_));
   if (n_ < 100 || noise_.source == "none") return;
   for (size_t i = 0; i < n_; ++i) {
     ymean_ += y_[i] / double(n_);
@@ -155,6 +163,7 @@ void ResidualSums::Add(const double* jacobian_row) {
   for (int k = 0; k < p_; ++k) z(k) = jacobian_row[k];
   for (int k = 1; k <= o1 && k <= z_rows_; ++k) z -= noise_.ar[size_t(k - 1)] * z_.row(z_rows_ - k);
   ++z_rows_;
+  std::copy(jacobian_row, jacobian_row + p_, j_.row(j_rows_++).data());
   if (raw_.rows() > 0) {
     double* row = raw_.row(raw_rows_).data();
     std::copy(jacobian_row, jacobian_row + p_, row);
@@ -162,7 +171,8 @@ void ResidualSums::Add(const double* jacobian_row) {
     row[raw_.cols() - 1] = r_[i];
     ++raw_rows_;
   }
-  if (z_rows_ == z_.rows() || (raw_.rows() > 0 && raw_rows_ == raw_.rows())) Flush();
+  if (z_rows_ == z_.rows() || j_rows_ == j_.rows() || (raw_.rows() > 0 && raw_rows_ == raw_.rows()))
+    Flush();
 }
 
 void ResidualSums::Flush() {
@@ -175,6 +185,17 @@ void ResidualSums::Flush() {
   const int z_keep = std::min(o1, z_rows_);
   z_.topRows(z_keep) = z_.middleRows(z_rows_ - z_keep, z_keep).eval();
   z_rows_ = z_summed_ = z_keep;
+  // The lagged Gram matrices: each fresh row t against row t - k, as far back as the log goes.
+  const int lags = static_cast<int>(lagged_.size()) - 1;
+  for (int k = 0; k <= lags; ++k) {
+    const int from = std::max(j_summed_, k);
+    if (from < j_rows_)
+      lagged_[size_t(k)].noalias() +=
+          j_.middleRows(from - k, j_rows_ - from).transpose() * j_.middleRows(from, j_rows_ - from);
+  }
+  const int j_keep = std::min(lags, j_rows_);
+  j_.topRows(j_keep) = j_.middleRows(j_rows_ - j_keep, j_keep).eval();
+  j_rows_ = j_summed_ = j_keep;
   // The test: rows with every lag of its noise model, whitened, into the Gram matrix.
   if (raw_.rows() == 0) return;
   const int o2 = test_noise_.order();

@@ -191,10 +191,11 @@ Uncertainty ComputeUncertainty(ceres::Problem& problem, const std::vector<FreeCo
   u.profiled.assign(p, false);
   u.available = true;
   if (meat) {
-    char widened[300];
+    char widened[400];
     std::snprintf(widened, sizeof widened,
                   "from the Jacobian at the solution under the logs' noise models (the sandwich "
-                  "(J'J)^-1 J' Sigma J (J'J)^-1 of least squares under correlated noise): up to "
+                  "(J'J)^-1 J' Sigma J (J'J)^-1 of least squares under correlated noise, with the "
+                  "noise the fit took out of the residual put back): up to "
                   "%.3g times the white-noise standard errors",
                   u.std_error_factor);
     u.message = widened;

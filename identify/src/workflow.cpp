@@ -127,6 +127,10 @@ void Summarise(const PreparedIdentifyLogs& logs, IdentifyWorkflowResult* r) {
     if (!f.spectral_lines.empty())
       Note(&s, f.file + ": spectral lines in the residual (whitened by the noise model): " +
                    DescribeLines(f.spectral_lines));
+  for (const LogFit& f : fit.logs)
+    if (!f.fitted_lines.empty())
+      Note(&s, f.file + ": lines fitted as nuisance sinusoids (--fit-lines): " +
+                   DescribeFittedLines(f.fitted_lines));
   if (!fit.delay.note.empty()) Note(&s, "delay: " + fit.delay.note);
   for (const std::string& w : fit.diagnostics.warnings) Warn(&s, w);
 }

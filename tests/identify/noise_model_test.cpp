@@ -108,6 +108,72 @@ TEST(identify_NoiseModel, TheSandwichHoldsUnderCorrelatedNoise) {
   EXPECT_LT(white, 0.3 * std::sqrt(var));  // (1 - rho) / (1 + rho) of the information
 }
 
+// G_k = sum_t J_t' J_{t+k}, k = 0 .. lags.
+std::vector<Eigen::MatrixXd> LaggedGram(const Eigen::MatrixXd& j, int lags) {
+  std::vector<Eigen::MatrixXd> g;
+  for (int k = 0; k <= lags; ++k)
+    g.push_back(j.topRows(j.rows() - k).transpose() * j.bottomRows(j.rows() - k));
+  return g;
+}
+
+// Under white noise (an AR(0) model) the depletion is the classical degrees of freedom: the
+// residual's variance reads (N - p) / N of the noise's.
+TEST(identify_NoiseModel, TheDepletionOfWhiteNoiseIsTheDegreesOfFreedom) {
+  const int n = 500, p = 3;
+  Eigen::MatrixXd j(n, p);
+  for (int i = 0; i < n; ++i) j.row(i) << 1.0, std::sin(0.01 * i), double(i) / n;
+  NoiseModel white;
+  white.source = "residual";
+  white.innovation_rms = white.rms = 2.0;
+  white.rate_Hz = 1.0;
+  const std::vector<Eigen::MatrixXd> g = LaggedGram(j, DepletionLags(0));
+  const Eigen::MatrixXd meat = CovarianceSandwich(white, j);
+  const Eigen::MatrixXd added = DepletionMeat(white, g, (j.transpose() * j).inverse(), n);
+  EXPECT_LE((added - meat * double(p) / (n - p)).norm(), 1e-9 * meat.norm());
+}
+
+// Least squares on eight slow columns under 1 kHz-filtered noise: the sandwich with the noise
+// model fitted to the residual against the one under the noise's true covariance (from the
+// filter's impulse response), averaged over draws. The residual lacks the noise along the
+// columns, so the plain sandwich reads low; with the depletion put back it does not.
+TEST(identify_NoiseModel, TheDepletionPutBackRestoresTheSandwich) {
+  const int n = 4000, p = 8, draws = 60;
+  Eigen::MatrixXd j(n, p);
+  for (int i = 0; i < n; ++i) {
+    const double t = i / 1e4, phase = std::fmod(5 * t, 1.0), s = 2 * t / 0.4 - 1;
+    const double tri = phase < 0.5 ? 2 * phase : 2 - 2 * phase;
+    j.row(i) << 1.0, s, s * s, tri, tri * tri, std::sin(2 * M_PI * 20 * t),
+        std::cos(2 * M_PI * 20 * t), std::sin(2 * M_PI * 45 * t);
+  }
+  const Eigen::MatrixXd inverse = (j.transpose() * j).inverse();
+  const Filtered shape = Butterworth(10, 1e4, 1000.0, 1);
+  Eigen::MatrixXd truth = Eigen::MatrixXd::Zero(p, p);
+  for (int k = 0; k < 300; ++k) {
+    double gamma = 0;
+    for (size_t i = 0; i + size_t(k) < shape.impulse.size(); ++i)
+      gamma += shape.impulse[i] * shape.impulse[i + size_t(k)];
+    const Eigen::MatrixXd g = j.topRows(n - k).transpose() * j.bottomRows(n - k);
+    truth += k == 0 ? Eigen::MatrixXd(gamma * g) : Eigen::MatrixXd(gamma * (g + g.transpose()));
+  }
+  const Eigen::VectorXd true_variance = (inverse * truth * inverse).diagonal();
+  double plain = 0, corrected = 0;
+  for (int d = 0; d < draws; ++d) {
+    const Filtered f = Butterworth(n, 1e4, 1000.0, 100 + uint64_t(d));
+    const Eigen::VectorXd e = Eigen::Map<const Eigen::VectorXd>(f.noise.data(), n);
+    const Eigen::VectorXd r = e - j * (inverse * (j.transpose() * e));
+    const NoiseModel m = FitNoiseModel(std::vector<double>(r.data(), r.data() + n), 1e4);
+    const Eigen::MatrixXd meat = CovarianceSandwich(m, j);
+    const Eigen::MatrixXd added =
+        DepletionMeat(m, LaggedGram(j, DepletionLags(m.order())), inverse, n);
+    plain += (inverse * meat * inverse).diagonal().cwiseQuotient(true_variance).mean() / draws;
+    corrected +=
+        (inverse * (meat + added) * inverse).diagonal().cwiseQuotient(true_variance).mean() / draws;
+  }
+  std::printf("variance over the truth's: plain %.4f, depletion put back %.4f\n", plain, corrected);
+  EXPECT_NEAR(corrected, 1.0, 0.03);
+  EXPECT_LT(plain, corrected - 0.03);
+}
+
 // A fit's residual for the misfit test: the model y = theta p(t) + c with p a triangle, fitted
 // by least squares to y = p + extra + noise (filtered, so coloured).
 MisfitInput Residual(const std::vector<double>& extra, uint64_t seed, Eigen::MatrixXd* j,

@@ -139,6 +139,15 @@ void CountCoverage(const IdentifyResult& fit, const std::array<double, kIdentifi
   if (!fit.uncertainty.Reported()) return;
   ++count->with_intervals;
   bool all_marginal = true, all_simultaneous = true;
+  const auto fitted = IdentifiableValues(PiezoStage::Stage(fit.values.data()));
+  std::array<double, kIdentifiable> z;
+  for (int i = 0; i < kIdentifiable; ++i) {
+    double low = NAN, high = NAN;
+    z[i] = IdentifiableInterval(fit, i, false, &low, &high) && low > 0 && high > low
+               ? std::log(fitted[i] / truth[i]) / (std::log(high / low) / (2 * 1.96))
+               : NAN;
+  }
+  count->z.push_back(z);
   for (int i = 0; i < kIdentifiable; ++i) {
     for (const bool simultaneous : {false, true}) {
       double low = NAN, high = NAN;

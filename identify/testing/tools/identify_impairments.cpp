@@ -2,12 +2,14 @@
 //   pzt_identify_impairments [--draws N] [--seed S] [--only NAME,NAME,...] [--markdown] [--list]
 //                            [--tests] [--coverage DRAWS]
 // (--tests: each fit's misfit tests and noise model too; --coverage DRAWS: instead, per
-// impairment, how often the intervals of DRAWS fits from the truth contain it)
+// impairment, how often the intervals of DRAWS fits from the truth contain it, and the RMS of
+// the z-scores; with --tests, each fit's z-scores)
 // prints one line per fit, then per impairment how many fits were right / honest / confidently
 // wrong / false alarms / near misses (a markdown table with --markdown), and the totals. Exit 0
 // when no fit is confidently wrong and at most 2 % are false alarms, 1 otherwise, 2 on bad
 // arguments.
 
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <map>
@@ -40,7 +42,7 @@ std::vector<std::string> SplitCommas(const std::string& list) {
 
 // Per impairment: of the fits from the truth with intervals, how many contain the truth
 // (marginal ci95 / simultaneous), per parameter and all six; then the totals.
-int PrintCoverage(const std::vector<std::string>& names, int draws, uint64_t seed) {
+int PrintCoverage(const std::vector<std::string>& names, int draws, uint64_t seed, bool each) {
   using namespace pzt::identify;
   int intervals = 0, marginal = 0, simultaneous = 0, all_marginal = 0, all_simultaneous = 0;
   int fits = 0;
@@ -55,7 +57,21 @@ int PrintCoverage(const std::vector<std::string>& names, int draws, uint64_t see
       marginal += n.marginal[k];
       simultaneous += n.simultaneous[k];
     }
-    std::cout << "; all six " << n.all_marginal << "/" << n.all_simultaneous << "\n" << std::flush;
+    std::cout << "; all six " << n.all_marginal << "/" << n.all_simultaneous << "; RMS z";
+    for (int k = 0; k < kIdentifiable; ++k) {
+      double sum = 0;
+      int count = 0;
+      for (const auto& z : n.z)
+        if (std::isfinite(z[size_t(k)])) sum += z[size_t(k)] * z[size_t(k)], ++count;
+      std::printf(" %.2f", std::sqrt(sum / std::max(count, 1)));
+    }
+    std::cout << "\n";
+    for (size_t f = 0; each && f < n.z.size(); ++f) {
+      std::cout << "  z";
+      for (const double z : n.z[f]) std::printf(" %+6.2f", z);
+      std::cout << "\n";
+    }
+    std::cout << std::flush;
     intervals += n.with_intervals;
     fits += n.draws;
     all_marginal += n.all_marginal;
@@ -110,7 +126,7 @@ int main(int argc, char** argv) {
     Usage();
     return 2;
   }
-  if (coverage > 0) return PrintCoverage(only, coverage, seed);
+  if (coverage > 0) return PrintCoverage(only, coverage, seed, tests);
   struct Tally {
     int counts[5] = {0, 0, 0, 0, 0};
     double seconds = 0;

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "pzt/core/named_values.hpp"
+#include "pzt/identify/fitted_lines.hpp"
 #include "pzt/identify/independent_noise.hpp"
 #include "pzt/identify/misfit.hpp"
 #include "pzt/identify/model.hpp"
@@ -84,6 +85,9 @@ struct IdentifyOptions {
   // the residual's noise model (independent_noise.hpp).
   double sensor_noise_m = 0.0;
   double sensor_noise_bandwidth_Hz = 0.0;
+  // The residual's spectral lines (mains hum, not a periodic input's harmonics) fitted as
+  // nuisance sinusoids, an amplitude and a phase per line and log (fitted_lines.hpp).
+  bool fit_lines = false;
   void Validate() const;
 };
 
@@ -108,6 +112,8 @@ struct LogFit {
   IndependentNoise independent_noise;
   // Fit logs: the residual's spectral lines (spectral_lines.hpp), the strongest first.
   std::vector<SpectralLine> spectral_lines;
+  // Fit logs with IdentifyOptions::fit_lines: the lines fitted as nuisance sinusoids.
+  std::vector<FittedLine> fitted_lines;
 };
 
 // The static linear model x = g u + offset, for comparison: g and offset by least squares on

@@ -60,4 +60,23 @@ Eigen::MatrixXd Whiten(const NoiseModel& model, const Eigen::MatrixXd& x);
 // backwards in time).
 Eigen::MatrixXd CovarianceSandwich(const NoiseModel& model, const Eigen::MatrixXd& jacobian);
 
+// What J' Sigma J under a noise model fitted to a least-squares fit's residual misses. The fit
+// takes the noise's components along its Jacobian out of the residual (p of the N degrees of
+// freedom), and they are where the sandwich weighs the spectrum: at frequency w the residual's
+// expected density is S(w) (1 - h(w)), h the fit's leverage density there (the projection's
+// diagonal in the Fourier basis; its mean p / N). An AR(K) model resolves the spectrum to
+// about K lags, so it reads S (1 - h_K), h_K the leverage smoothed to those lags: h_K(w) =
+// sum_{|k| <= K} eta_k cos(k w), eta_k = tr(C G_k) / N. The correction puts the depletion
+// back: the density S h_K / (1 - h_K) as a covariance d_k, and returns sum_k d_k G_k (the
+// meat's share; for white noise, K = 0, it is the meat times p / (N - p), the classical
+// degrees-of-freedom correction). lagged_gram[k] = G_k = sum_t J_t' J_{t+k} of this log's
+// Jacobian rows (k = 0 .. L, L >= the model's order), jtj_inverse the whole fit's (J' J)^-1
+// (over every log: the leverage is the fit's), samples N; the model's units are the meat's.
+Eigen::MatrixXd DepletionMeat(const NoiseModel& model,
+                              const std::vector<Eigen::MatrixXd>& lagged_gram,
+                              const Eigen::MatrixXd& jtj_inverse, size_t samples);
+// The lags DepletionMeat needs of G_k under a model of this order: the model's own plus the
+// spread of the depletion's covariance beyond them.
+int DepletionLags(int order);
+
 }  // namespace pzt::identify

@@ -58,6 +58,9 @@ class ResidualSums {
   Eigen::MatrixXd Meat();
   // After every sample's row: the misfit test's sums.
   MisfitSums Misfit();
+  // After Meat(): G_k = sum_t J_t' J_{t+k} for k = 0 .. DepletionLags(noise().order()), G_0
+  // the log's J' J (for DepletionMeat, noise_model.hpp).
+  const std::vector<Eigen::MatrixXd>& LaggedGram() const { return lagged_; }
 
  private:
   // Sample i's families (normalised once their scales are known), then its cosines if asked;
@@ -81,6 +84,10 @@ class ResidualSums {
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> raw_, z_;
   int raw_rows_ = 0, z_rows_ = 0, z_summed_ = 0;
   Eigen::MatrixXd gram_, meat_;
+  // The Jacobian's rows not yet summed into lagged_, below its last lags' rows.
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> j_;
+  int j_rows_ = 0, j_summed_ = 0;
+  std::vector<Eigen::MatrixXd> lagged_;
   double whitened_rows_ = 0;
   double outliers_ = 0;
 };

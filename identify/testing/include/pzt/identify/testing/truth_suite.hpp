@@ -95,6 +95,10 @@ struct CoverageCount {
   int draws = 0, with_intervals = 0;
   std::array<int, kIdentifiable> marginal{}, simultaneous{};
   int all_marginal = 0, all_simultaneous = 0;
+  // Per fit with intervals: (fitted - truth) / standard error of each parameter, in log space
+  // from its marginal ci95 (log(high / low) / 3.92); about unit RMS when the intervals are
+  // right, a far steadier reading than the counts over a few dozen draws.
+  std::vector<std::array<double, kIdentifiable>> z;
 };
 CoverageCount MeasureCoverage(const SuiteCase& c, int draws, const IdentifyOptions& options);
 // Counts one fit into count: a draw, with intervals or not, and which contain the truth.
