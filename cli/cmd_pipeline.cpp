@@ -88,8 +88,9 @@ void RegisterPipeline(CLI::App& app) {
       c, StepOptions::Spec{RegisterIdentify,
                            "identify",
                            "Identification (pzt identify's options)",
-                           {"--out", "--report", "--model", "--sensor-noise"},
-                           {{"--bounds", "--fit-bounds"},
+                           {"--out", "--report", "--sensor-noise"},
+                           {{"--model", "--fit-model"},
+                            {"--bounds", "--fit-bounds"},
                             {"--initial-state", "--fit-initial-state"},
                             {"--seed", "--fit-seed"},
                             {"--threads", "--fit-threads"}}});

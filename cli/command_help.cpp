@@ -57,7 +57,10 @@ const std::string& CommandHelp(const std::string& command) {
        "anti-windup and derivative filter.\n"
        "The limits, anti-windup and observer come from the gains file; flags replace them.\n"
        "--verify runs the target's own law: ros2 = control_toolbox Pid + pid_controller, linuxcnc\n"
-       "= pid.c, the others = pzt's discrete controller."},
+       "= pid.c, the others = pzt's discrete controller.\n"
+       "A Prandtl-Ishlinskii model (gains tuned on a 'pzt identify --model pi' fit) feeds forward\n"
+       "its inverse operator: json, yaml and c-header carry it; the other formats refuse its\n"
+       "hybrid and feedforward modes (their laws have no place for it), --mode pid exports."},
       {"pipeline",
        "pzt's whole job on a stage log: identify the stage, tune its hybrid controller for the\n"
        "law it will run (the target's discrete law at --ts, zero-order hold, under the fit's\n"

@@ -17,9 +17,11 @@ void AddLoopOptions(CLI::App* c, LoopArgs* a) {
   const OptionGroup plant(c, "Plant"), controller(c, "Controller"), integrator(c, "Integrator");
   plant.Plain("--plant", a->plant_file,
               "Stage parameters: JSON {\"m\",\"b\",\"k\",\"d\",\"alpha\",\"beta\",\"gamma\"} "
-              "or a fit.json of 'pzt identify' (default: thesis table 4.1)");
+              "or a fit.json of 'pzt identify': the Bouc-Wen stage or the Prandtl-Ishlinskii "
+              "one (--model pi), docs/model.md (default: thesis table 4.1)");
   plant.Plain("--model", a->model_file,
-              "Parameters the observer and feedforward assume (default: the plant's)");
+              "Parameters the observer and feedforward assume (default: the plant's); a pi "
+              "fit.json feeds forward its inverse operator instead of the observer");
   controller.Add("--mode", a->mode, "Loop: " + JoinNames(kLoopModeNames, ", ", " or "));
   controller.Plain("--gains", a->gains_file,
                    "Gains JSON with Kp, Ki, Kd; a gains.json of 'pzt tune' also gives the "
@@ -89,6 +91,7 @@ std::array<double, 3> ParsePoles(const std::string& text) {
 StageParams ReadStageFile(const std::string& file) {
   const nlohmann::json j = ReadJsonFile(file);
   const StageParams p = StageFromJson(j, file);
+  if (p.play) return p;  // a PI stage: every value given (PlayStageFromJson)
   const nlohmann::json& given = j.contains("parameters") ? j.at("parameters") : j;
   std::ostringstream defaulted;
   for (const std::string& name : StageParameterNames())

@@ -310,7 +310,19 @@ PipelineResult RunPipeline(const PipelineOptions& a,
   if ((result.refused = Refuses(result.verdicts))) return finish();
 
   bool first = true;
+  const bool inverse_feedforward = fit.value("model", "") == "pi";
   for (const std::string& format : ExportOrder(a)) {
+    if (inverse_feedforward && format != "json" && format != "yaml" && format != "c-header") {
+      result.verdicts.push_back(
+          {"export as " + format, "not written", "a law with the feedforward",
+           GateVerdict::Kind::kWarn,
+           "the Prandtl-Ishlinskii fit's hybrid controller feeds forward its inverse operator, "
+           "which the " +
+               format +
+               " law has no place for (docs/export.md); json, yaml and "
+               "c-header carry it"});
+      continue;
+    }
     // The file name each consumer expects (.m, .ini, .ros2.yaml, ...): the format registry's.
     const std::string file = "controller." + FindExportFormat(format).extension;
     // The verified file is written aside, and kept only if its verification passes.

@@ -8,6 +8,7 @@
 
 #include "pzt/core/hysteresis.hpp"
 #include "pzt/core/signals.hpp"
+#include "pzt/core/stage_hysteresis.hpp"
 #include "pzt/identify/plausibility.hpp"
 #include "pzt/identify/stage_log.hpp"
 #include "pzt/io/json_io.hpp"
@@ -182,7 +183,7 @@ DeployedLoop AnalyseDeployed(const PipelineOptions& a, const std::string& gains_
   const auto model = HysteresisCoefficients<double>::FromStage(d.spec.model);
   for (const double sign : {1.0, -1.0}) {
     const tune::LinearLoop loop =
-        tune::LineariseLoop(d.spec, HysteresisSlope(plant, point.h_m, sign),
+        tune::LineariseLoop(d.spec, PlantHysteresisSlope(d.spec.plant, plant, point.h_m, sign),
                             HysteresisSlope(model, point.hhat_m, sign));
     tune::LoopMargins m = tune::ComputeMargins(loop);
     m.branch = sign > 0 ? "rising" : "falling";

@@ -6,11 +6,13 @@ pzt_add_library(pzt_core pzt::core
     src/controller.cpp
     src/indices.cpp
     src/observer.cpp
+    src/play_operator.cpp
     src/ringing.cpp
     src/sampled_data.cpp
     src/signals.cpp
     src/simulation.cpp
     src/stage.cpp
+    src/stage_hysteresis.cpp
     src/step_metrics.cpp
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
 )

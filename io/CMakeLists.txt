@@ -8,6 +8,7 @@ pzt_add_library(pzt_io pzt::io
     src/mat_table.cpp
     src/output_files.cpp
     src/json_io.cpp
+    src/play_stage_json.cpp
     src/signal_spec.cpp
     src/memory_limit.cpp
   PUBLIC pzt::core nlohmann_json::nlohmann_json

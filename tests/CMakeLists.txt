@@ -16,7 +16,7 @@ pzt_add_test(core_tests
   SOURCES core/hysteresis_test.cpp core/signals_test.cpp core/mechanics_test.cpp
           core/integrator_test.cpp core/exponential_collocation_test.cpp core/observer_test.cpp
           core/jet_test.cpp core/metrics_test.cpp core/sampled_data_test.cpp core/validation_test.cpp
-          core/every_index_test.cpp
+          core/every_index_test.cpp core/play_operator_test.cpp
   LIBS pzt::core pzt::io Ceres::ceres)
 pzt_add_test(io_tests SOURCES io/table_test.cpp io/output_files_test.cpp io/parse_test.cpp
              LIBS pzt::io)
@@ -63,7 +63,8 @@ pzt_add_test(boucwen_identify_tests SOURCES identify/bouc_wen_model_test.cpp
              LIBS pzt::identify pzt::identify_testing)
 pzt_add_test(model_battery_tests SOURCES identify/model_battery_test.cpp LIBS pzt::identify)
 pzt_add_test(export_tests SOURCES export/discrete_test.cpp export/formats_test.cpp export/consumers_test.cpp
-          export/targets_test.cpp export/schema_test.cpp export/linuxcnc_test.cpp LIBS pzt::exporter yaml-cpp)
+          export/targets_test.cpp export/schema_test.cpp export/linuxcnc_test.cpp
+          export/play_export_test.cpp LIBS pzt::exporter yaml-cpp)
 pzt_add_test(bench_tests SOURCES bench/stats_test.cpp bench/sweep_test.cpp bench/sweep_checks_test.cpp bench/cli_bench_test.cpp bench/suite_test.cpp LIBS pzt::sweep)
 
 # The fuzz targets (tests/fuzz) replay their committed seeds in the regular build: each target's

@@ -10,6 +10,7 @@
 
 #include "pzt/core/errors.hpp"
 #include "pzt/core/hysteresis.hpp"
+#include "pzt/core/stage_hysteresis.hpp"
 
 namespace pzt {
 
@@ -287,6 +288,14 @@ class RegularSample {
   std::vector<double> e_;
 };
 
+// h of a PI plant after the held voltage steps from u_held to u (a monotone move).
+double PlayStep(StageHysteresisPath<double>& path, const HysteresisCoefficients<double>& c,
+                double u_held, double u) {
+  const double h = path(u_held, u - u_held);
+  path.Reanchor(c, u_held, u - u_held, h);
+  return h;
+}
+
 }  // namespace
 
 std::string SampledStartName(SampledStart start) { return NameOf(kSampledStartNames, start); }
@@ -321,6 +330,7 @@ SampledDataResult SimulateSampledData(const StageParams& plant, double model_d_m
   if (with_trace) out.trace.Reserve(static_cast<size_t>(samples));
   Eigen::Vector2d x = Eigen::Vector2d::Zero(), x_next;  // [x, x'] of the plant
   double h = 0.0, u_held = 0.0;
+  StageHysteresisPath<double> play;
   double breakpoint = reference->NextBreakpoint(0.0);
   for (long k = 0; k < samples; ++k) {
     const double t0 = k * ts, t1 = std::min(options.t_end_s, (k + 1) * ts);
@@ -329,7 +339,10 @@ SampledDataResult SimulateSampledData(const StageParams& plant, double model_d_m
     // The held voltage steps at the sample: the hysteresis takes the step exactly. From rest
     // the first step is the one from 0 V; from the first command the path starts there
     // (h = 0), as the continuous loop's does.
-    if (k > 0 || start == SampledStart::kRestAtZero)
+    if (plant.play)  // PI: the plays from rest at 0 V whatever the start, as identify's fit
+      h = k == 0 ? (play = StageHysteresisPath<double>(plant, hysteresis, u)).anchor()
+                 : PlayStep(play, hysteresis, u_held, u);
+    else if (k > 0 || start == SampledStart::kRestAtZero)
       h = AdvanceHysteresis(hysteresis, h, u - u_held);
     u_held = u;
     if (with_trace) out.trace.Append({t0, u_ref, u, x[0], h, 0.0, u_ref - x[0] * e.inv_d});

@@ -4,6 +4,7 @@
 
 #include "pzt/core/errors.hpp"
 #include "pzt/core/observer.hpp"
+#include "pzt/core/stage_hysteresis.hpp"
 
 namespace pzt {
 
@@ -54,6 +55,7 @@ LoopSpec<double> PrepareLoopSpec(LoopSpec<double> spec) {
   spec.controller.Validate();
   if (!spec.reference) throw InvalidArgument("LoopSpec::reference is not set");
   spec.observer_gain = DesignObserver(spec.model, spec.controller.observer_poles_rad_per_s).L;
+  if (spec.model.play) CheckPlayModel(spec.model, spec.controller, &spec.observer_gain);
   return spec;
 }
 

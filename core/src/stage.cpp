@@ -38,6 +38,7 @@ void Validate(const StageParams& p) {
                    "beta + gamma > 0 (otherwise h never saturates)");
   RequireFinite("n", p.n);
   if (p.n < 1) ThrowViolation("StageParams::n", p.n, "n >= 1");
+  if (p.play) p.play->Validate();
 }
 
 double HysteresisSaturation_m(const StageParams& p) {

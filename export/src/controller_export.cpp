@@ -97,13 +97,31 @@ json ExportDocument(const ExportSpec& s) {
                         {"mode", LoopModeName(d.controller.mode)},
                         {"u_ref_per_setpoint", 1.0 / f},
                         {"u_ref_per_setpoint_unit", "V/" + u}};
+  if (d.inverse) {  // Prandtl-Ishlinskii: the inverse operator replaces the observer
+    doc["feedforward"]["law"] =
+        "u = P^-1[d u_ref] + PID; P^-1[v] = sum_j weights_V_per_m[j] F_j[v], F_j[v] = "
+        "max(v - thresholds_m[j], min(v + thresholds_m[j], F_j(t-))), plays from rest at 0";
+    doc["feedforward"]["operator"] = {{"thresholds_V", d.model.play->thresholds},
+                                      {"weights_m_per_V", d.model.play->weights}};
+    doc["feedforward"]["inverse_operator"] = {{"thresholds_m", d.inverse->thresholds},
+                                              {"weights_V_per_m", d.inverse->weights}};
+    doc["observer"]["drive"] = "none (the inverse operator of the reference)";
+  }
   doc["plant"] = StageToJson(d.model);
   doc["tuning"] = s.tuning;
   return doc;
 }
 
 std::string RenderExport(const std::string& format, const ExportSpec& s) {
-  return FindExportFormat(format).write(s);
+  const ExportFormatInfo& info = FindExportFormat(format);
+  // The PI feedforward is the inverse operator: only the formats that carry pzt's own law
+  // (json, yaml) and its C transcription (c-header) hold it.
+  if (s.design.inverse && format != "json" && format != "yaml" && format != "c-header")
+    throw InvalidArgument("--format " + format +
+                          ": this format's law has no place for the Prandtl-Ishlinskii "
+                          "feedforward (the inverse operator); export json, yaml or c-header, "
+                          "or --mode pid for the PID alone");
+  return info.write(s);
 }
 
 namespace {

@@ -8,6 +8,7 @@
 
 #include "pzt/core/errors.hpp"
 #include "pzt/core/observer.hpp"
+#include "pzt/core/stage_hysteresis.hpp"
 
 namespace pzt {
 
@@ -123,6 +124,12 @@ DiscreteControllerDesign DesignDiscreteController(const ControllerOptions& contr
   d.pid = DiscretizePid(gains, options);
   d.observer_gain = DesignObserver(model, controller.observer_poles_rad_per_s).L;
   d.observer = DiscretizeObserver(model, d.observer_gain, options.sample_time_s);
+  if (model.play) {
+    CheckPlayModel(model, controller, &d.observer_gain);
+    d.observer = DiscretizeObserver(model, d.observer_gain, options.sample_time_s);
+    if (controller.UsesFeedforward())
+      d.inverse = std::make_shared<const PlayOperator>(model.play->Inverse());
+  }
   if (controller.anti_windup == AntiWindup::kBackCalculation) {
     d.tracking_time_s = TrackingTime(controller, gains.ki, gains.kd);
     d.back_calculation_gain = -std::expm1(-options.sample_time_s / d.tracking_time_s);
@@ -144,7 +151,14 @@ double DiscreteController::Step(double u_ref_V, double y_m) {
   }
   // The observer's hysteresis steps with its input; driven by the reference that input is
   // known now, driven by the applied voltage it is the previous output (causal).
-  if (reference_drive) {
+  if (d_.inverse) {  // PI: the inverse operator from rest, on d u_ref
+    const double v = d_.model.d_m_per_V * u_ref_V;
+    if (!started_)
+      inverse_path_ = PlayPath<double>(*d_.inverse, v);
+    else
+      inverse_path_.MoveTo(v);
+    z_[2] = d_.model.d_m_per_V * (inverse_path_.anchor_output() - u_ref_V);
+  } else if (reference_drive) {
     z_[2] = AdvanceHysteresis(d_.observer.hysteresis, z_[2], u_ref_V - u_obs_prev_);
     u_obs_prev_ = u_ref_V;
   }
@@ -175,7 +189,8 @@ double DiscreteController::Step(double u_ref_V, double y_m) {
     z_[2] = AdvanceHysteresis(d_.observer.hysteresis, z_[2], u - u_obs_prev_);
     u_obs_prev_ = u;
   }
-  z_ = d_.observer.phi * z_ + d_.observer.gamma_u * u_obs + d_.observer.gamma_y * y_m;
+  if (!d_.inverse)
+    z_ = d_.observer.phi * z_ + d_.observer.gamma_u * u_obs + d_.observer.gamma_y * y_m;
   e_prev_ = e;
   s_prev_ = s;
   started_ = true;

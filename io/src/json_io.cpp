@@ -17,6 +17,7 @@ namespace pzt {
 using nlohmann::json;
 
 nlohmann::json StageToJson(const StageParams& p) {
+  if (p.play) return PlayStageToJson(p);
   return {{"m", p.m_kg},      {"b", p.b_Ns_per_m},    {"k", p.k_N_per_m},       {"d", p.d_m_per_V},
           {"alpha", p.alpha}, {"beta", p.beta_per_V}, {"gamma", p.gamma_per_V}, {"n", p.n}};
 }
@@ -40,10 +41,11 @@ StageParams StageFromJson(const json& j_in, const std::string& file) {
     throw InputError(file, 0, "", "expected a JSON object of stage parameters");
   const json& j = j_in.contains("parameters") ? j_in.at("parameters") : j_in;
   if (!j.is_object()) throw InputError(file, 0, "parameters", "expected an object");
+  if (j_in.contains("model") && j_in.at("model") == "pi") return PlayStageFromJson(j_in, file);
   if (j_in.contains("model") && j_in.at("model") != "piezo-stage")
-    throw InputError(
-        file, 0, "model",
-        "is " + JsonForMessage(j_in.at("model")) + "; only \"piezo-stage\" drives this loop");
+    throw InputError(file, 0, "model",
+                     "is " + JsonForMessage(j_in.at("model")) +
+                         "; only \"piezo-stage\" and \"pi\" drive this loop");
   StageParams p;
   for (auto it = j.begin(); it != j.end(); ++it) {
     const auto& names = StageParameterNames();

@@ -87,11 +87,12 @@ TEST(cli_PipelineOptions, OfferEveryOptionOfItsSteps) {
   RegisterCommands(app);
   const CLI::App* pipeline = app.get_subcommand("pipeline");
   const std::map<std::string, std::set<std::string>> set_by_the_pipeline = {
-      {"identify", {"--out", "--report", "--model", "--force", "--help"}},
+      {"identify", {"--out", "--report", "--force", "--help"}},
       {"tune",
        {"--out", "--plant", "--quiet", "--mode", "--gains", "--derivative-noise",
         "--max-ringing-pp", "--force", "--help"}}};
   const std::map<std::string, std::string> identify_renamed = {
+      {"--model", "--fit-model"},
       {"--bounds", "--fit-bounds"},
       {"--initial-state", "--fit-initial-state"},
       {"--seed", "--fit-seed"},

@@ -12,6 +12,7 @@
 #include "pzt/core/errors.hpp"
 #include "pzt/export/controller_export.hpp"
 #include "pzt/io/table.hpp"
+#include "support/c_consumer.hpp"
 #include "support/scratch_dir.hpp"
 
 namespace pzt {
@@ -102,8 +103,6 @@ TEST_F(export_ExportTest, BadFilesAreRejectedWithTheField) {
   EXPECT_THROW(ReadExportFile(Path("c.ros2")), InputError);
 }
 
-int Shell(const std::string& cmd) { return std::system((cmd + " >/dev/null 2>&1").c_str()); }
-
 TEST_F(export_ExportTest, CHeaderCompilesAndMatchesTheLibrary) {
   for (const auto& drive : {ObserverDrive::kReference, ObserverDrive::kAppliedVoltage}) {
     ControllerOptions c;
@@ -112,33 +111,23 @@ TEST_F(export_ExportTest, CHeaderCompilesAndMatchesTheLibrary) {
     WriteFileAtomically(Path("pzt_controller.h"), RenderExport("c-header", spec));
     // A scripted run: a triangle setpoint and a lagging, slightly noisy measurement.
     const int n = 400;
-    std::ofstream(Path("main.c"))
-        << "#include <stdio.h>\n#include \"pzt_controller.h\"\n"
-        << "int main(void) {\n  pzt_state s;\n  int k;\n  pzt_init(&s);\n"
-        << "  for (k = 0; k < " << n << "; ++k) {\n"
-        << "    double t = k * PZT_TS_S;\n"
-        << "    double r = 72.0 * (t < 0.01 ? t / 0.01 : 2.0 - t / 0.01);\n"
-        << "    double y = 0.9 * r + 0.3 * ((k * 7919) % 13 - 6) / 6.0;\n"
-        << "    printf(\"%.17g\\n\", pzt_step(&s, r, y));\n  }\n  return 0;\n}\n";
-    fs::copy_file(Path("main.c"), Path("main.cpp"), fs::copy_options::overwrite_existing);
-    const std::string flags = " -Wall -Wextra -Werror -pedantic -I" + dir_.string();
-    ASSERT_EQ(Shell("gcc -std=c99" + flags + " " + Path("main.c") + " -o " + Path("c99") + " -lm"),
-              0);
-    ASSERT_EQ(Shell("g++ -std=c++17" + flags + " " + Path("main.cpp") + " -o " + Path("cxx17")), 0);
-    for (const char* binary : {"c99", "cxx17"}) {
-      ASSERT_EQ(std::system((Path(binary) + " > " + Path(std::string(binary) + ".out")).c_str()),
-                0);
-      std::ifstream out(Path(std::string(binary) + ".out"));
+    test_support::WriteStepLoopMain(dir_, n, "k * PZT_TS_S",
+                                    "72.0 * (t < 0.01 ? t / 0.01 : 2.0 - t / 0.01)",
+                                    "0.9 * r + 0.3 * ((k * 7919) % 13 - 6) / 6.0");
+    const std::vector<std::string> outputs = test_support::CompileAndRunAsC99AndCxx17(dir_);
+    ASSERT_EQ(outputs.size(), 2u) << "gcc -std=c99 / g++ -std=c++17 failed on the header";
+    for (const std::string& output : outputs) {
+      std::ifstream out(output);
       DiscreteController reference(spec.design);
       const double f = 1e6 * 9.013e-7;  // um per V of error
       for (int k = 0; k < n; ++k) {
         double u_c;
-        ASSERT_TRUE(out >> u_c) << binary << " sample " << k;
+        ASSERT_TRUE(out >> u_c) << output << " sample " << k;
         const double t = k * 5e-5;
         const double r = 72.0 * (t < 0.01 ? t / 0.01 : 2.0 - t / 0.01);
         const double y = 0.9 * r + 0.3 * ((k * 7919) % 13 - 6) / 6.0;
         const double u = reference.Step(r / f, y * 1e-6);
-        ASSERT_NEAR(u_c, u, 1e-9 * (std::abs(u) + 1.0)) << binary << " sample " << k;
+        ASSERT_NEAR(u_c, u, 1e-9 * (std::abs(u) + 1.0)) << output << " sample " << k;
       }
     }
   }

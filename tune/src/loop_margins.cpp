@@ -9,6 +9,7 @@
 #include <functional>
 
 #include "pzt/core/hysteresis.hpp"
+#include "pzt/core/stage_hysteresis.hpp"
 
 namespace pzt::tune {
 
@@ -69,7 +70,9 @@ class Perturbation {
     (*dz)[kXhat] = z[kVhat] + L[0] * innovation;
     (*dz)[kVhat] = StageMotion<double>(model).Acceleration(z[kXhat], z[kVhat], u_obs, hhat) +
                    L[1] * innovation;
-    (*dz)[kObserverH] = L[2] * innovation;
+    // A PI model's hhat is its inverse operator of the reference, held here (u_ref = 0): no
+    // perturbation reaches it; decaying, it does not count as a pole at 0.
+    (*dz)[kObserverH] = model.play ? -q : L[2] * innovation;
     if (integral_ >= 0) (*dz)[integral_] = g.ki * e;
     if (filter_ >= 0) (*dz)[filter_] = (e - z[filter_]) / c.derivative_filter_s;
     if (amplifier_ >= 0) (*dz)[amplifier_] = (u_cmd - z[amplifier_]) / c.slew_tracking_s;
@@ -252,7 +255,7 @@ LoopMargins MarginsAt(const LoopSpec<double>& spec, const OperatingPoint& point,
   LoopMargins worst;
   if (branches) branches->clear();
   for (const double sign : {1.0, -1.0}) {
-    const double plant_slope = HysteresisSlope(plant, point.h_m, sign);
+    const double plant_slope = PlantHysteresisSlope(spec.plant, plant, point.h_m, sign);
     LoopMargins m = ComputeMargins(
         LineariseLoop(spec, plant_slope, HysteresisSlope(model, point.hhat_m, sign)));
     m.plant_slope = plant_slope;

@@ -8,6 +8,7 @@
 
 #include "pzt/core/errors.hpp"
 #include "pzt/core/hysteresis.hpp"
+#include "pzt/core/stage_hysteresis.hpp"
 #include "pzt/io/signal_spec.hpp"
 #include "pzt/tune/robust_problem.hpp"
 
@@ -183,7 +184,7 @@ LoopMargins SampledPidProblem::SampledMargins(const PidGains& gains, const Opera
   LoopMargins worst;
   if (branches) branches->clear();
   for (const double sign : {1.0, -1.0}) {
-    const double slope = HysteresisSlope(coefficients, point.h_m, sign);
+    const double slope = PlantHysteresisSlope(plant_, coefficients, point.h_m, sign);
     const SampledLoopResponse r =
         LineariseSampledLoop(plant_, slope, make, u_ref, model_d_m_per_V_ * u_ref,
                              options_.sample_time_s, sign, 0.02, memory_s);

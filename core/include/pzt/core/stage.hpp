@@ -6,8 +6,11 @@
 //
 // u applied voltage [V], x displacement [m], h hysteresis term [m].
 
+#include <memory>
 #include <string>
 #include <vector>
+
+#include "pzt/core/play_operator.hpp"
 
 namespace pzt {
 
@@ -23,6 +26,10 @@ struct StageParameters {
   T beta_per_V = T(0.0335);   // hysteresis shape [1/V]
   T gamma_per_V = T(0.0295);  // hysteresis shape [1/V]
   double n = 1.0;             // hysteresis exponent [-], n >= 1; 1 has an exact update
+  // The Prandtl-Ishlinskii stage instead of Bouc-Wen when set (stage_hysteresis.hpp):
+  // m x'' + b x' + k x = k P[u], written as above with h = d u - P[u]; d is then the nominal
+  // gain that scales e = u_ref - x / d, and alpha, beta, gamma, n are unused.
+  std::shared_ptr<const PlayOperator> play;
 
   template <typename U>
   StageParameters<U> Cast() const {
@@ -35,6 +42,7 @@ struct StageParameters {
     out.beta_per_V = U(beta_per_V);
     out.gamma_per_V = U(gamma_per_V);
     out.n = n;
+    out.play = play;
     return out;
   }
 };

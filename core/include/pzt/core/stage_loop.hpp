@@ -18,6 +18,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <memory>
 
 #include <Eigen/Core>
 
@@ -28,6 +29,7 @@
 #include "pzt/core/scalar.hpp"
 #include "pzt/core/signals.hpp"
 #include "pzt/core/stage.hpp"
+#include "pzt/core/stage_hysteresis.hpp"
 
 namespace pzt {
 
@@ -91,7 +93,10 @@ class StageLoop {
         inv_d_(T(1.0) / spec.model.d_m_per_V),
         plant_motion_(spec.plant),
         model_motion_(spec.model),
-        divergence_limit_m_(divergence_limit_m) {}
+        divergence_limit_m_(divergence_limit_m),
+        inverse_(spec.model.play && spec.controller.UsesFeedforward()
+                     ? std::make_shared<const PlayOperator>(spec.model.play->Inverse())
+                     : nullptr) {}
 
   // All states zero and every signal at its t = 0 value; the hysteresis paths start at the
   // inputs they see at t = 0 with h = hhat = 0. The derivative filter starts settled so that a
@@ -100,11 +105,14 @@ class StageLoop {
     State y;
     y.fill(T(0.0));
     freeze_memory_ = true;
+    if (inverse_)  // the inverse operator from rest, moved to the first d u_ref
+      feedforward_ = PlayPath<T>(
+          *inverse_, T(spec_.model.d_m_per_V * spec_.reference->Value(0.0, Side::kRight)));
     const Evaluation ev0 = Evaluate(0.0, Side::kRight, y);
     y[kDerivativeFilter] = ev0.derivative_input;
     const Evaluation ev = Evaluate(0.0, Side::kRight, y);
     freeze_memory_ = false;
-    h_path_ = HysteresisFromAnchor<T>(plant_hyst_, T(0.0));
+    h_path_ = StageHysteresisPath<T>(spec_.plant, plant_hyst_, ev.u);
     hhat_path_ = HysteresisFromAnchor<T>(model_hyst_, T(0.0));
     u_anchor_ = ev.u;
     u_obs_anchor_ = ev.u_obs;
@@ -123,8 +131,9 @@ class StageLoop {
   // from the plant's hysteresis h, a function of the applied voltage u (itself affine).
   bool AffineBetweenBreakpoints() const {
     const auto& c = spec_.controller;
+    // Its Newton on h takes the slope dh/du from h alone, which holds for Bouc-Wen only.
     return !c.Saturates() && !c.SlewLimited() && c.observer_drive == ObserverDrive::kReference &&
-           spec_.reference->PiecewiseConstant();
+           spec_.reference->PiecewiseConstant() && !spec_.plant.play;
   }
   bool IsQuadrature(int i) const { return i >= kFirstIndex && i < kDerivativeFilter; }
   T DerivativesWithMemory(double t, Side side, const State& y, const T& h, State& dy) const {
@@ -149,7 +158,7 @@ class StageLoop {
       out.integral[slot] = y[kFirstIndex + slot];
     return out;
   }
-  T Memory(const T& u) const { return Hysteresis(h_path_, T(u - u_anchor_)); }
+  T Memory(const T& u) const { return PlantHysteresis(T(u - u_anchor_)); }
   const T& MemoryAnchor() const { return h_path_.anchor(); }
   const T& MemoryInputAnchor() const { return u_anchor_; }
   T MemorySlope(const T& h, double direction) const {
@@ -271,6 +280,15 @@ class StageLoop {
   T Hysteresis(const HysteresisFromAnchor<T>& path, const T& du) const {
     return freeze_memory_ ? path.anchor() : path(du);
   }
+  T PlantHysteresis(const T& du) const {
+    return freeze_memory_ ? h_path_.anchor() : h_path_(u_anchor_, du);
+  }
+  // The PI model's feedforward u_ff = P^-1[d u_ref] as the observer's hhat = d (u_ff - u_ref),
+  // so that the command is u_ref + hhat / d as for Bouc-Wen.
+  T InverseFeedforward(const T& r) const {
+    const T& d = spec_.model.d_m_per_V;
+    return d * (feedforward_.Output(T(d * r)) - r);
+  }
 
   double TrackingTime() const {
     return pzt::TrackingTime(spec_.controller, ScalarValue(spec_.gains.ki),
@@ -307,7 +325,7 @@ class StageLoop {
 
     if (c.observer_drive == ObserverDrive::kReference) {
       ev.u_obs = ev.r;
-      ev.hhat = y[kObserverHysteresis];
+      ev.hhat = inverse_ ? InverseFeedforward(ev.r) : y[kObserverHysteresis];
       ev.u_cmd = command_for(ev.hhat);
       ev.u_sat = Clamp(ev.u_cmd, c.u_min_V, c.u_max_V);
       ev.u = applied_for(ev.u_sat);
@@ -350,14 +368,15 @@ class StageLoop {
       ev.u = ev.u_sat;
       ev.u_obs = ev.u;
     }
-    if (with_plant_hysteresis) ev.h = Hysteresis(h_path_, T(ev.u - u_anchor_));
+    if (with_plant_hysteresis) ev.h = PlantHysteresis(T(ev.u - u_anchor_));
     return ev;
   }
 
   void Anchor(double t, Side side, State& y) {
     const Evaluation ev = Evaluate(t, side, y);
-    h_path_ = HysteresisFromAnchor<T>(plant_hyst_, ev.h);
+    h_path_.Reanchor(plant_hyst_, u_anchor_, T(ev.u - u_anchor_), ev.h);
     u_anchor_ = ev.u;
+    if (inverse_) feedforward_.MoveTo(T(spec_.model.d_m_per_V * ev.r));
     hhat_path_ = HysteresisFromAnchor<T>(model_hyst_, ev.hhat);
     u_obs_anchor_ = ev.u_obs;
     y[kObserverCorrection] = T(0.0);
@@ -370,7 +389,10 @@ class StageLoop {
   double divergence_limit_m_;
   bool freeze_memory_ = false;
   // The hysteresis paths from their anchors (the values at the last accepted step's inputs).
-  HysteresisFromAnchor<T> h_path_, hhat_path_;
+  StageHysteresisPath<T> h_path_;
+  HysteresisFromAnchor<T> hhat_path_;
+  std::shared_ptr<const PlayOperator> inverse_;  // of the PI model, for its feedforward
+  PlayPath<T> feedforward_;                      // the inverse's plays, anchored at d u_ref
   T u_anchor_ = T(0.0), u_obs_anchor_ = T(0.0);
 };
 

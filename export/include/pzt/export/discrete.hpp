@@ -4,6 +4,7 @@
 // discretised exactly for a zero-order-hold input, and the feedforward.
 
 #include <limits>
+#include <memory>
 #include <string>
 
 #include <Eigen/Core>
@@ -11,6 +12,7 @@
 #include "pzt/core/controller.hpp"
 #include "pzt/core/hysteresis.hpp"
 #include "pzt/core/named_values.hpp"
+#include "pzt/core/play_operator.hpp"
 #include "pzt/core/stage.hpp"
 
 namespace pzt {
@@ -85,6 +87,9 @@ struct DiscreteControllerDesign {
   // dI/dt = (u - u_cmd) / Tt over one sample with the excess held (Ts / Tt for Ts << Tt, and
   // never more than the whole excess). 0 without back-calculation.
   double tracking_time_s = 0, back_calculation_gain = 0;
+  // A Prandtl-Ishlinskii model with feedforward: its inverse operator, run on d u_ref in place
+  // of the observer (hhat = d (P^-1[d u_ref] - u_ref)); null for Bouc-Wen.
+  std::shared_ptr<const PlayOperator> inverse;
 };
 // Validates everything and computes the discrete coefficients.
 DiscreteControllerDesign DesignDiscreteController(const ControllerOptions& controller,
@@ -109,6 +114,7 @@ class DiscreteController {
   bool started_ = false;
   double integral_ = 0, derivative_ = 0, e_prev_ = 0, s_prev_ = 0, u_obs_prev_ = 0;
   Eigen::Vector3d z_ = Eigen::Vector3d::Zero();
+  PlayPath<double> inverse_path_;  // the inverse's plays (DiscreteControllerDesign::inverse)
 };
 
 }  // namespace pzt

@@ -25,6 +25,16 @@ nlohmann::json StageToJson(const StageParams& params);
 // the thesis defaults; unknown keys and non-numbers are errors naming the file and field.
 StageParams StageFromJson(const nlohmann::json& j, const std::string& file);
 
+// The Prandtl-Ishlinskii stage (StageParams::play): from a fit.json of `pzt identify --model
+// pi` (thresholds r_j = j r_max / count, d the major loop's mean slope PlayNominalGain; a
+// non-zero g2 or creep gain is refused: the loops do not take them) or from PlayStageToJson's
+// {"model": "pi", "m", "b", "k", "d", "thresholds_V": [..], "weights_m_per_V": [..]}.
+StageParams PlayStageFromJson(const nlohmann::json& j, const std::string& file);
+nlohmann::json PlayStageToJson(const StageParams& params);
+// sum_j w_j max(0, 1 - r_j / r_max): the slope of the major loop's chord between -r_max and
+// r_max about its centre, the displacement per volt a reference in volts stands for.
+double PlayNominalGain(const PlayOperator& op, double r_max_V);
+
 nlohmann::json GainsToJson(const PidGains& gains);  // {"Kp", "Ki", "Kd"}
 // Reads {"Kp", "Ki", "Kd"} (a tune result has more keys, which are ignored).
 PidGains GainsFromJson(const nlohmann::json& j, const std::string& file);
