@@ -96,6 +96,8 @@ void Run(const ExportArgs& a, CLI::App* command) {
 
   std::vector<std::pair<std::string, std::string>> outputs;
   std::string unusable;  // why the verified file is not usable (exit 3)
+  // A format whose law cannot hold this controller is refused before anything runs.
+  (void)RenderExport(format.name, plan.spec);
   if (a.verify) {
     VerifyOptions v;
     v.scenario = plan.reference;
@@ -112,7 +114,7 @@ void Run(const ExportArgs& a, CLI::App* command) {
     if (!a.verification_file.empty()) outputs.emplace_back(a.verification_file, j.dump(2) + "\n");
     unusable = VerifiedExportProblem(r, v, a.max_degradation_pct);
   }
-  outputs.emplace_back(a.out, format.write(plan.spec));
+  outputs.emplace_back(a.out, RenderExport(format.name, plan.spec));
   WriteFilesAtomically(outputs);
   std::cerr << "pzt: wrote " << a.out << " (" << format.name << ")\n";
   // Written for inspection, but not usable as verified: exit 3.
