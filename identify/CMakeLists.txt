@@ -9,6 +9,7 @@ pzt_add_library(pzt_identify pzt::identify
     src/piezo_stage.cpp
     src/bouc_wen_oscillator_model.cpp
     src/prandtl_ishlinskii_model.cpp
+    src/linear_projection.cpp
     src/periodic_validation.cpp
     src/fit_types.cpp
     src/log_prediction.cpp

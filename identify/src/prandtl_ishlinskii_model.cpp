@@ -6,6 +6,7 @@
 
 #include <Eigen/Dense>
 
+#include "linear_projection.hpp"
 #include "pzt/core/errors.hpp"
 #include "pzt/identify/model_cost.hpp"
 
@@ -13,6 +14,8 @@ namespace pzt::identify {
 
 namespace {
 
+using detail::LagResponses;
+using detail::ProjectedLeastSquares;
 using PI = PrandtlIshlinskiiModel;
 
 ParameterInfo Linear(const std::string& name, const std::string& unit, double scale, bool free) {
@@ -37,58 +40,6 @@ struct Candidate {
   double m = 0.0, b = 0.0, sse = std::numeric_limits<double>::infinity();
   std::vector<double> linear;
 };
-
-// Least squares of target ~ a w with w_j >= 0 where nonnegative[j], the others free: the
-// active-set method of Lawson and Hanson (Solving Least Squares Problems, 1974, ch. 23), which
-// ends at the constrained minimum. Eigen 3.4 has no NNLS module; the passive set's least
-// squares are Eigen's QR.
-Eigen::VectorXd NonNegativeLeastSquares(const Eigen::MatrixXd& a, const Eigen::VectorXd& target,
-                                        const std::vector<bool>& nonnegative) {
-  const Eigen::Index columns = a.cols();
-  std::vector<bool> passive(static_cast<size_t>(columns));
-  for (Eigen::Index j = 0; j < columns; ++j) passive[size_t(j)] = !nonnegative[size_t(j)];
-  auto solve_passive = [&] {
-    std::vector<Eigen::Index> keep;
-    for (Eigen::Index j = 0; j < columns; ++j)
-      if (passive[size_t(j)]) keep.push_back(j);
-    Eigen::VectorXd z = Eigen::VectorXd::Zero(columns);
-    if (keep.empty()) return z;
-    Eigen::MatrixXd sub(a.rows(), Eigen::Index(keep.size()));
-    for (size_t j = 0; j < keep.size(); ++j) sub.col(Eigen::Index(j)) = a.col(keep[j]);
-    Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(sub);
-    qr.setThreshold(1e-12);
-    const Eigen::VectorXd x = qr.solve(target);
-    for (size_t j = 0; j < keep.size(); ++j) z(keep[j]) = x(Eigen::Index(j));
-    return z;
-  };
-  Eigen::VectorXd w = solve_passive();
-  const double tolerance = 1e-12 * std::max(1.0, (a.transpose() * target).cwiseAbs().maxCoeff());
-  for (int outer = 0; outer < 3 * int(columns); ++outer) {
-    const Eigen::VectorXd gradient = a.transpose() * (target - a * w);
-    Eigen::Index enter = -1;
-    for (Eigen::Index j = 0; j < columns; ++j)
-      if (!passive[size_t(j)] && gradient(j) > tolerance &&
-          (enter < 0 || gradient(j) > gradient(enter)))
-        enter = j;
-    if (enter < 0) break;  // the Kuhn-Tucker conditions hold
-    passive[size_t(enter)] = true;
-    for (int inner = 0; inner < int(columns); ++inner) {
-      const Eigen::VectorXd z = solve_passive();
-      double step = 1.0;
-      for (Eigen::Index j = 0; j < columns; ++j)
-        if (passive[size_t(j)] && nonnegative[size_t(j)] && z(j) <= 0)
-          step = std::min(step, w(j) / (w(j) - z(j)));
-      w += step * (z - w);
-      if (step >= 1.0) break;
-      for (Eigen::Index j = 0; j < columns; ++j)
-        if (passive[size_t(j)] && nonnegative[size_t(j)] && w(j) <= 0) {
-          passive[size_t(j)] = false;
-          w(j) = 0.0;
-        }
-    }
-  }
-  return w;
-}
 
 }  // namespace
 
@@ -224,9 +175,11 @@ std::vector<double> PI::DefaultStart(const std::vector<StageLog>& logs,
     InitialStateKind initial;
     InputHold hold;
     double stability_fraction;
+    std::vector<bool> free;
     bool operator==(const Asked& o) const {
       return t == o.t && u == o.u && y == o.y && values == o.values && given == o.given &&
-             initial == o.initial && hold == o.hold && stability_fraction == o.stability_fraction;
+             initial == o.initial && hold == o.hold && stability_fraction == o.stability_fraction &&
+             free == o.free;
     }
   };
   thread_local Asked last_asked;
@@ -238,7 +191,8 @@ std::vector<double> PI::DefaultStart(const std::vector<StageLog>& logs,
                     given,
                     initial,
                     options.input_hold,
-                    options.stability_fraction};
+                    options.stability_fraction,
+                    options.free_parameters};
   if (!last_answer.empty() && asked == last_asked) return last_answer;
   last_answer = Search(log, given, values, initial, options);
   last_asked = asked;
@@ -253,62 +207,51 @@ std::vector<double> PI::Search(const StageLog& log, const std::vector<bool>& giv
       &input, initial == InitialStateKind::kEstimate ? InitialStateKind::kZeroHistory : initial,
       &options};
   const size_t n = log.size();
-  // The linear terms to solve: the non-given ones (a fixed term, e.g. g2 by default, is given).
+  // The linear terms to solve: the free ones and the non-given ones (a fixed term, e.g. g2 by
+  // default, is given). A freed term that was fixed by default arrives given at its default
+  // value (0); its projected value is the better start whatever it was, so it is solved too.
+  const std::vector<bool>& free = options.free_parameters;
   std::vector<int> solved;
-  for (int c = 0; c < kLinear; ++c)
-    if (!given[size_t(kWeight0 + c)]) solved.push_back(kWeight0 + c);
-  // For one lag (m, b at the given k), each solved term's response alone (a unit value, the
-  // others 0), and the given terms' response together: the output is their sum (plus offset).
+  for (int c = 0; c < kLinear; ++c) {
+    const size_t i = size_t(kWeight0 + c);
+    if (!given[i] || (i < free.size() && free[i])) solved.push_back(kWeight0 + c);
+  }
+  // For one lag (m, b at the given k), each term's response alone (a unit value, the others
+  // 0; the mechanics are linear, so the output is the responses' sum plus the offset), exact
+  // rather than by RK4 (LagResponses), and the given terms' part taken from the target. A lag
+  // whose fast pole needs more RK4 steps per sample than the fit allows is refused, as the fit
+  // would refuse it.
+  const Basis& basis = BasisOf(input, values[kRMax], setup.initial, options.input_hold);
+  Eigen::MatrixXd drive(static_cast<Eigen::Index>(n), kLinear);
+  for (size_t i = 0; i < n; ++i)
+    for (int c = 0; c < kLinear; ++c) drive(Eigen::Index(i), c) = basis.columns[i][c];
+  double longest_s = 0.0;
+  for (size_t i = 0; i + 1 < n; ++i) longest_s = std::max(longest_s, log.t_s[i + 1] - log.t_s[i]);
+  const Eigen::Map<const Eigen::VectorXd> y(log.y_m.data(), Eigen::Index(n));
+  Eigen::MatrixXd response, stacked;  // reused by every candidate
   auto score = [&](double m, double b) {
     Candidate c{m, b, std::numeric_limits<double>::infinity(), {}};
-    std::vector<double> p = values;
-    p[kM] = m;
-    p[kB] = b;
-    for (int s : solved) p[size_t(s)] = 0.0;
-    Eigen::MatrixXd a(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(solved.size()) + 1);
-    Eigen::VectorXd target(static_cast<Eigen::Index>(n));
-    const std::vector<double> zero(kStates, 0.0);
-    auto run = [&](const std::vector<double>& q, auto&& store) {
-      return Simulate(q.data(), setup, zero.data(),
-                      [&](size_t i, double x, double) { store(Eigen::Index(i), x); });
-    };
-    if (!run(p, [&](Eigen::Index i, double x) { target(i) = log.y_m[size_t(i)] - x; })) return c;
-    for (size_t s = 0; s < solved.size(); ++s) {
-      std::vector<double> q = p;
-      for (int j = kWeight0; j < kParameters; ++j) q[size_t(j)] = 0.0;
-      q[size_t(solved[s])] = 1.0;
-      q[kRMax] = values[kRMax];
-      ModelOptions loose = options;
-      loose.divergence_limit_m = std::numeric_limits<double>::infinity();
-      const SimulationInput unit_setup{setup.input, setup.initial, &loose};
-      if (!Simulate(q.data(), unit_setup, zero.data(),
-                    [&](size_t i, double x, double) { a(Eigen::Index(i), Eigen::Index(s)) = x; }))
-        return c;
-    }
-    a.col(a.cols() - 1).setOnes();  // the offset
-    Eigen::VectorXd norm = a.colwise().norm();
-    for (Eigen::Index j = 0; j < a.cols(); ++j)
-      if (norm(j) > 0) a.col(j) /= norm(j);
-    std::vector<bool> nonnegative(size_t(a.cols()), false);
+    const double pole = PiezoStage::Pole(m, b, values[kK]);
+    if (!(pole > 0) ||
+        !(std::ceil(longest_s * pole / options.stability_fraction) <= options.max_substeps))
+      return c;
+    LagResponses(m, b, values[kK], log.t_s, drive, setup.initial == InitialStateKind::kRest,
+                 options.input_hold, &response);
+    stacked.resize(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(solved.size()) + 2);
+    Eigen::Ref<Eigen::VectorXd> target = stacked.col(stacked.cols() - 1);
+    target = y;
+    for (int j = 0; j < kLinear; ++j)
+      if (std::find(solved.begin(), solved.end(), kWeight0 + j) == solved.end())
+        target -= values[size_t(kWeight0 + j)] * response.col(j);
+    for (size_t s = 0; s < solved.size(); ++s)
+      stacked.col(Eigen::Index(s)) = response.col(solved[s] - kWeight0);
+    stacked.col(stacked.cols() - 2).setOnes();  // the offset
+    std::vector<bool> nonnegative(solved.size() + 1, false);
     for (size_t s = 0; s < solved.size(); ++s)
       nonnegative[s] = params_[size_t(solved[s])].lower >= 0.0;
-    // The same problem in columns + 1 rows: R of the QR of [a target] (||a w - target|| =
-    // ||R_a w - q|| with [R_a q] = R), so the active-set passes factor small matrices.
-    Eigen::MatrixXd stacked(a.rows(), a.cols() + 1);
-    stacked << a, target;
-    if (!stacked.allFinite()) return c;
-    const Eigen::HouseholderQR<Eigen::MatrixXd> qr(stacked);
-    const Eigen::Index rows = std::min(stacked.rows(), stacked.cols());
-    const Eigen::MatrixXd r =
-        qr.matrixQR().topRows(rows).template triangularView<Eigen::Upper>().toDenseMatrix();
-    const Eigen::MatrixXd r_a = r.leftCols(a.cols());
-    const Eigen::VectorXd q = r.col(a.cols());
-    const Eigen::VectorXd w = NonNegativeLeastSquares(r_a, q, nonnegative);
-    if (!w.allFinite()) return c;
-    c.sse = (q - r_a * w).squaredNorm();
-    for (size_t s = 0; s < solved.size(); ++s)
-      c.linear.push_back(norm(Eigen::Index(s)) > 0 ? w(Eigen::Index(s)) / norm(Eigen::Index(s))
-                                                   : 0.0);
+    const Eigen::VectorXd w = ProjectedLeastSquares(&stacked, nonnegative, &c.sse);
+    if (!std::isfinite(c.sse)) return c;
+    for (size_t s = 0; s < solved.size(); ++s) c.linear.push_back(w(Eigen::Index(s)));
     return c;
   };
   // The lag (variable projection: the linear terms solved for each): the slow time constant
