@@ -14,6 +14,7 @@ set(PZT_COMMAND_SOURCES
   simulate_oscillator.cpp
   cmd_reproduce.cpp
   cmd_identify.cpp
+  model_selection_report.cpp
   cmd_tune.cpp
   cmd_export.cpp
   cmd_pipeline.cpp

@@ -5,13 +5,16 @@
 #include <cmath>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <sstream>
 
 #include "commands.hpp"
 #include "log_read_options.hpp"
+#include "model_selection_report.hpp"
 #include "plot.hpp"
 #include "pzt/core/errors.hpp"
 #include "pzt/identify/identify.hpp"
+#include "pzt/identify/model_selection.hpp"
 #include "pzt/identify/piezo_stage.hpp"
 #include "pzt/identify/workflow.hpp"
 #include "pzt/io/json_io.hpp"
@@ -30,7 +33,7 @@ struct IdentifyArgs {
   std::vector<std::string> free, fix, bounds, start;
   std::string spec_file;
   std::string loss = "none";
-  std::string model = kDefaultModel, initial_state = "auto", input_hold = "linear";
+  std::string model = kDefaultModel, initial_state = "auto", input_hold = "linear";  // or auto
   IdentifyWorkflowOptions options;
   std::string out_json, report_dir;
   std::string max_memory = "available";
@@ -71,9 +74,10 @@ std::vector<std::string> SplitNames(const std::vector<std::string>& items) {
   return names;
 }
 
-ParameterSpec BuildSpec(const IdentifyArgs& a) {
-  ParameterSpec spec(FindModel(a.model));
+ParameterSpec BuildSpec(const IdentifyArgs& a, const ModelCandidate& family) {
+  ParameterSpec spec(FindModel(family.model));
   if (!a.spec_file.empty()) ApplySpecJson(ReadJsonFile(a.spec_file), a.spec_file, &spec);
+  for (const std::string& name : family.free) spec.Free(name);
   for (const std::string& name : SplitNames(a.free)) spec.Free(name);
   for (const std::string& text : a.fix) ApplyAssignment(text, "--fix", &spec);
   for (const std::string& text : a.start) ApplyAssignment(text, "--start", &spec);
@@ -143,7 +147,10 @@ void Run(IdentifyArgs a) {
   ParseSensorNoise(a.sensor_noise, &options.fit);
   options.fit.Validate();
   options.gaps = a.log.Gaps();
-  const ParameterSpec spec = BuildSpec(a);
+  // --model auto: the families compared on the fit logs (SelectModel), the chosen one fitted.
+  const bool automatic = a.model == "auto";
+  ModelCandidate family = automatic ? AutoCandidates().front() : FindCandidate(a.model);
+  ParameterSpec spec = automatic ? ParameterSpec(FindModel(family.model)) : BuildSpec(a, family);
   if (UserFixesDelay(a)) options.fit.delay_search_samples = 0;  // a delay known, even 0
   // Every file is read and checked before the fit, so a bad validation log fails fast.
   IdentifyLogs read;
@@ -157,8 +164,17 @@ void Run(IdentifyArgs a) {
   if (!a.report_dir.empty() && !GnuplotAvailable())
     throw InvalidArgument("--report needs gnuplot, which is not installed (gnuplot-nox)");
   if (!a.report_dir.empty()) CreateOutputDirectory(a.report_dir, "--report");
+  std::unique_ptr<ModelSelection> selection;
+  if (automatic) {
+    selection = std::make_unique<ModelSelection>(SelectModel(
+        logs.fit, [&](const ModelCandidate& c) { return BuildSpec(a, c); }, options.fit));
+    family = selection->table[selection->chosen].candidate;
+    spec = BuildSpec(a, family);
+    std::cerr << "pzt: note: --model auto: " << selection->reason << "\n";
+  }
 
-  const IdentifyWorkflowResult result = RunIdentifyWorkflow(prepared, spec, options);
+  IdentifyWorkflowResult result = RunIdentifyWorkflow(prepared, spec, options);
+  if (selection) result.fit_json["model_selection"] = selection->ToJson();
   for (const IdentifyMessage& m : result.summary.messages)
     std::cerr << (m.kind == IdentifyMessage::Kind::kNote ? "pzt: note: " : "pzt: warning: ")
               << m.text << "\n";
@@ -171,6 +187,7 @@ void Run(IdentifyArgs a) {
       PlotLog(a.report_dir + "/validation_" + std::to_string(v + 1) + ".png",
               "validation " + logs.validation[v].file, logs.validation[v],
               result.validation_predictions_m[v], unit);
+    if (selection) WriteModelSelectionReport(a.report_dir, *selection, logs);
   }
   if (!a.out_json.empty()) WriteJsonFile(a.out_json, result.fit_json);
   std::cout << result.fit_json.dump(2) << "\n";
@@ -183,11 +200,17 @@ void RegisterIdentify(CLI::App& app) {
   CLI::App* c = app.add_subcommand("identify", CommandHelp("identify"));
   c->add_option("logs", args->logs, "Logs to fit together (shared physical parameters)")
       ->required();
-  c->add_option("--model", args->model, "Model to fit: " + ModelTags())->capture_default_str();
+  c->add_option("--model", args->model,
+                "Model to fit: " + ModelTags() + ",\na family of --list-models (" +
+                    AutoCandidateNames() +
+                    "), or auto: the families compared by block cross-validation on the\n"
+                    "fit logs alone (never --validate), the one picked fitted (fit.json\n"
+                    "model_selection; docs/identify.md, \"Choosing the family\")")
+      ->capture_default_str();
   c->add_flag_callback(
        "--list-models",
        [] {
-         std::cout << ModelListing();
+         std::cout << ModelListing() << CandidateListing();
          throw CLI::Success();
        },
        "List the models --model takes (tag, parameter count, description; docs/model.md) and exit")
@@ -208,9 +231,8 @@ void RegisterIdentify(CLI::App& app) {
       ->capture_default_str();
   AddLogReadOptions(c, &args->log);
   c->add_option("--free", args->free,
-                "Free these parameters (comma-separated, repeatable): m b k d alpha beta gamma\n"
-                "n (the Bouc-Wen exponent, fixed at 1 by default; bounded to [1, 4], slower to\n"
-                "fit) offset drift delay x0 v0 h0")
+                "Free these parameters (comma-separated, repeatable), by model:\n" +
+                    ParameterNamesHelp() + "and offset, drift, delay")
       ->allow_extra_args(false);
   c->add_option("--fix", args->fix, "Fix a parameter, name=value in SI units (repeatable)")
       ->allow_extra_args(false);

@@ -10,6 +10,7 @@ pzt_add_library(pzt_identify pzt::identify
     src/bouc_wen_oscillator_model.cpp
     src/prandtl_ishlinskii_model.cpp
     src/linear_projection.cpp
+    src/model_selection.cpp
     src/periodic_validation.cpp
     src/fit_types.cpp
     src/log_prediction.cpp

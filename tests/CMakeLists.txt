@@ -61,7 +61,8 @@ pzt_add_test(identify_tests
 add_dependencies(identify_tests pzt)
 pzt_add_test(boucwen_identify_tests SOURCES identify/bouc_wen_model_test.cpp
              LIBS pzt::identify pzt::identify_testing)
-pzt_add_test(model_battery_tests SOURCES identify/model_battery_test.cpp LIBS pzt::identify)
+pzt_add_test(model_battery_tests SOURCES identify/model_battery_test.cpp
+             identify/model_selection_test.cpp LIBS pzt::identify)
 pzt_add_test(export_tests SOURCES export/discrete_test.cpp export/formats_test.cpp export/consumers_test.cpp
           export/targets_test.cpp export/schema_test.cpp export/linuxcnc_test.cpp LIBS pzt::exporter yaml-cpp)
 pzt_add_test(bench_tests SOURCES bench/stats_test.cpp bench/sweep_test.cpp bench/sweep_checks_test.cpp bench/cli_bench_test.cpp bench/suite_test.cpp LIBS pzt::sweep)

@@ -41,6 +41,32 @@ std::string ModelListing() {
   return text;
 }
 
+std::string ParameterNamesHelp() {
+  std::string text;
+  for (const ModelPtr& m : ModelRegistry()) {
+    std::string line = "  " + m->Tag() + ":";
+    auto add =
+        [&](const std::string& word) {  // lines of at most 72 characters (the help indents them)
+          if (line.size() + 1 + word.size() > 72) {
+            text += line + "\n";
+            line = "   ";
+          }
+          line += " " + word;
+        };
+    for (const ParameterInfo& p : m->Parameters())
+      if (p.free_by_default) add(p.name);
+    for (const ParameterInfo& s : m->InitialStates()) add(s.name);
+    bool first = true;
+    for (const ParameterInfo& p : m->Parameters())
+      if (!p.free_by_default) {
+        add(first ? "(fixed by default: " + p.name : p.name);
+        first = false;
+      }
+    text += line + (first ? "" : ")") + "\n";
+  }
+  return text;
+}
+
 ModelPtr FindModel(const std::string& tag) {
   for (const ModelPtr& m : ModelRegistry())
     if (m->Tag() == tag) return m;

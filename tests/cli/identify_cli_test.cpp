@@ -79,6 +79,28 @@ TEST(cli_IdentifyCli, RecoversTheShippedTruthAndSimulateReadsTheFit) {
               j["parameters"]["d"].get<double>(), 1e-15);
 }
 
+// --model auto on the shipped generated stage log: the stage is picked (its truth recovered as
+// by --model piezo-stage), and the comparison is the same whatever the --validate log: the
+// cross-validation reads the training log alone.
+TEST(cli_IdentifyCli, AutoPicksTheStageAndNeverReadsTheValidationLog) {
+  nlohmann::json table[2];
+  const char* validation[] = {"multisine.csv", "chirp.csv"};
+  for (int run = 0; run < 2; ++run) {
+    const std::string fit = ::testing::TempDir() + "/pzt_identify_auto" + std::to_string(run);
+    const CommandResult r = Pzt("identify " + kData + "random-triangles.csv --model auto" +
+                                " --screening-starts 0 --validate " + kData + validation[run] +
+                                " --out " + fit + " --force");
+    ASSERT_EQ(r.code, 0) << r.err;
+    const nlohmann::json j = pzt::ReadJsonFile(fit);
+    EXPECT_EQ(j["model"], "piezo-stage");
+    EXPECT_EQ(j["model_selection"]["chosen"], "piezo-stage") << j["model_selection"].dump(1);
+    EXPECT_LT(j["validation"][0]["rmse_m"].get<double>(), 1.05e-8);
+    table[run] = j["model_selection"];
+    for (nlohmann::json& row : table[run]["candidates"]) row.erase("cpu_s");
+  }
+  EXPECT_EQ(table[0], table[1]);
+}
+
 TEST(cli_IdentifyCli, FreeingMBAndKIsRefusedWithTheReason) {
   const CommandResult r = Pzt("identify " + kData + "triangle.csv --free k");
   EXPECT_EQ(r.code, 2);

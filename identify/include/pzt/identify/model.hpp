@@ -195,6 +195,8 @@ ModelPtr FindModel(const std::string& tag);
 std::string ModelTags();  // "piezo-stage, ..." for messages
 // One line per model: tag, parameter count (free by default / all), summary (--list-models).
 std::string ModelListing();
+// One line per model: its parameter and initial-state names (--free's help).
+std::string ParameterNamesHelp();
 constexpr const char* kDefaultModel = "piezo-stage";
 
 }  // namespace pzt::identify
