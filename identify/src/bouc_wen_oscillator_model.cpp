@@ -10,6 +10,7 @@
 
 #include "pzt/core/errors.hpp"
 #include "pzt/identify/model_cost.hpp"
+#include "pzt/identify/plausibility.hpp"
 
 namespace pzt::identify {
 
@@ -124,6 +125,12 @@ double Model_::FastestPole_rad_per_s(const std::vector<double>& v) const {
 
 nlohmann::json Model_::ParametersJson(const std::vector<double>& v) const {
   return OscillatorToJson(Oscillator(v.data()));
+}
+
+std::vector<std::string> Model_::PlausibilityWarnings(const std::vector<double>& values,
+                                                      const std::vector<StageLog>& logs) const {
+  (void)values;
+  return ImplausibleOscillatorUnitWarnings(logs);
 }
 
 ModelExample Model_::Example() const {

@@ -9,6 +9,7 @@
 
 #include "pzt/core/errors.hpp"
 #include "pzt/identify/model_cost.hpp"
+#include "pzt/identify/plausibility.hpp"
 #include "pzt/io/json_io.hpp"
 
 namespace pzt::identify {
@@ -207,6 +208,11 @@ std::vector<std::string> PiezoStage::Warnings(const std::vector<double>& v,
 std::vector<double> PiezoStage::Values(const StageParams& s) {
   return {s.m_kg,  s.b_Ns_per_m, s.k_N_per_m,   s.d_m_per_V,
           s.alpha, s.beta_per_V, s.gamma_per_V, s.n};
+}
+
+std::vector<std::string> PiezoStage::PlausibilityWarnings(const std::vector<double>& values,
+                                                          const std::vector<StageLog>& logs) const {
+  return ImplausibleUnitWarnings(Stage(values.data()), logs);
 }
 
 ModelExample PiezoStage::Example() const {

@@ -6,8 +6,6 @@
 #include <sstream>
 
 #include "pzt/core/errors.hpp"
-#include "pzt/identify/bouc_wen_oscillator_model.hpp"
-#include "pzt/identify/piezo_stage.hpp"
 
 namespace pzt::identify {
 
@@ -112,11 +110,7 @@ std::vector<std::string> ImplausibleUnitWarnings(const Model& model,
                                                  const std::vector<double>& values,
                                                  const std::vector<StageLog>& logs) {
   if (values.size() != model.Parameters().size()) return {};
-  if (dynamic_cast<const PiezoStage*>(&model))
-    return ImplausibleUnitWarnings(PiezoStage::Stage(values.data()), logs);
-  if (dynamic_cast<const BoucWenOscillatorModel*>(&model))
-    return ImplausibleOscillatorUnitWarnings(logs);
-  return {};
+  return model.PlausibilityWarnings(values, logs);
 }
 
 }  // namespace pzt::identify

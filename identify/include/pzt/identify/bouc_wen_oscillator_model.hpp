@@ -49,6 +49,8 @@ class BoucWenOscillatorModel : public Model {
   double FastestPole_rad_per_s(const std::vector<double>& values) const override;
   nlohmann::json ParametersJson(const std::vector<double>& values) const override;
   ModelExample Example() const override;
+  std::vector<std::string> PlausibilityWarnings(const std::vector<double>& values,
+                                                const std::vector<StageLog>& logs) const override;
 
   template <typename T>
   static OscillatorParameters<T> Oscillator(const T* p) {

@@ -174,6 +174,14 @@ class Model {
     (void)values, (void)free, (void)sample_interval_s;
     return {};
   }
+  // The unit rules of this model (plausibility.hpp): a fitted parameter set or logs implausible
+  // in the units the logs declared (a mass 1e6 too large from a time column in ms), one warning
+  // each naming the likely mistake. None by default.
+  virtual std::vector<std::string> PlausibilityWarnings(const std::vector<double>& values,
+                                                        const std::vector<StageLog>& logs) const {
+    (void)values, (void)logs;
+    return {};
+  }
   // The values of the from_logs parameters (ParameterInfo) from the training logs; the others
   // are returned as given. Identify calls it for the from_logs parameters the user did not set.
   virtual std::vector<double> ValuesFromLogs(const std::vector<StageLog>& logs,

@@ -43,6 +43,8 @@ class PiezoStage : public Model {
   double FastestPole_rad_per_s(const std::vector<double>& values) const override;
   nlohmann::json ParametersJson(const std::vector<double>& values) const override;
   ModelExample Example() const override;
+  std::vector<std::string> PlausibilityWarnings(const std::vector<double>& values,
+                                                const std::vector<StageLog>& logs) const override;
   std::vector<std::string> Warnings(const std::vector<double>& values,
                                     const std::vector<bool>& free,
                                     double sample_interval_s) const override;

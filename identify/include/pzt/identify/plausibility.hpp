@@ -26,7 +26,8 @@ std::vector<std::string> ImplausibleUnitWarnings(const StageParams& fitted,
 // The Bouc-Wen oscillator's rules (structures, dampers, bearings: strokes up to tens of cm):
 // the sample rate of every log >= 1 Hz and its peak |displacement| <= 1 m.
 std::vector<std::string> ImplausibleOscillatorUnitWarnings(const std::vector<StageLog>& logs);
-// The rules of the fit's model (values in model.Parameters() order); other models get none.
+// The rules of the fit's model (Model::PlausibilityWarnings; values in model.Parameters()
+// order).
 std::vector<std::string> ImplausibleUnitWarnings(const Model& model,
                                                  const std::vector<double>& values,
                                                  const std::vector<StageLog>& logs);
