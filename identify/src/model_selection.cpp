@@ -31,8 +31,10 @@ ModelCandidate FindCandidate(const std::string& name) {
     if (c.name == name) return c;
   for (const ModelPtr& m : ModelRegistry())
     if (m->Tag() == name) return {name, name, {}, m->Summary()};
-  throw InvalidArgument("unknown model '" + name + "'; valid: auto, " + ModelTags() + ", " +
-                        AutoCandidateNames());
+  std::string valid = "auto, " + ModelTags();
+  for (const ModelCandidate& c : AutoCandidates())
+    if (c.name != c.model) valid += ", " + c.name;
+  throw InvalidArgument("unknown model '" + name + "'; valid: " + valid);
 }
 
 std::string CandidateListing() {
