@@ -1,15 +1,17 @@
 #include "pzt/core/sampled_data.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Eigenvalues>
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "pzt/core/errors.hpp"
-#include "pzt/core/hysteresis.hpp"
+#include "pzt/core/hysteresis_update.hpp"
 
 namespace pzt {
 
@@ -88,6 +90,48 @@ constexpr int MaxTimePower() {
   int k = 0;
   for (const IndexSpec& s : kIndexSpecs) k = s.time_power > k ? s.time_power : k;
   return k;
+}
+
+// What the closed form needs of the integral index in each slot, known at compile time so that
+// its per-sample sums unroll.
+struct SlotForm {
+  bool square;  // e^2 (else |e|)
+  int time_power;
+};
+constexpr std::array<SlotForm, kIntegralIndexCount> SlotForms() {
+  std::array<SlotForm, kIntegralIndexCount> forms{};
+  for (int slot = 0; slot < kIntegralIndexCount; ++slot)
+    forms[slot] = {IntegralSpec(slot).error_power == 2, IntegralSpec(slot).time_power};
+  return forms;
+}
+constexpr std::array<SlotForm, kIntegralIndexCount> kSlotForms = SlotForms();
+constexpr int MomentsUsed(bool square) {
+  int n = 1;
+  for (const SlotForm& f : kSlotForms) n = f.square == square ? std::max(n, f.time_power + 1) : n;
+  return n;
+}
+// C(k, j), as a double computed from j = k down.
+constexpr double Binomial(int k, int j) {
+  double binomial = 1.0;
+  for (int i = k; i > j; --i) binomial = binomial * i / (k - i + 1);
+  return binomial;
+}
+
+// int (t0 + tau)^k |e|^p over a sample from the moments int tau^j |e|^p, with
+// (t0 + tau)^k = sum_j C(k, j) t0^(k - j) tau^j, from tau^k down (the highest t0 power last).
+template <int k>
+double TimeWeighted(const double* moment, const double* t0_power) {
+  double sum = moment[k];
+  for (int j = k - 1; j >= 0; --j) sum = sum + Binomial(k, j) * t0_power[k - j] * moment[j];
+  return sum;
+}
+// Every slot's index, unrolled at compile time.
+template <size_t... slot>
+void AddSlots(std::index_sequence<slot...>, const double* t0_power, const double* abs_moment,
+              const double* square_moment, Indices& out) {
+  ((out.integral[slot] += TimeWeighted<kSlotForms[slot].time_power>(
+        kSlotForms[slot].square ? square_moment : abs_moment, t0_power)),
+   ...);
 }
 
 // Any interval [t0, t1] on which the drive is held: pieces of at most kPieceLength, split at
@@ -179,18 +223,6 @@ class ClosedFormSample {
     // Gauss-Legendre on pieces of the sample: w is smooth, so 3 nodes on pieces of a quarter
     // of the fastest time constant are exact to rounding (as in AddGeneral).
     const int pieces = 4 * plant.PiecesFor(ts);
-    // Per slot what Add needs of its index, and C(k, j), looked up once rather than per sample.
-    for (int slot = 0; slot < kIntegralIndexCount; ++slot) {
-      square_[slot] = IntegralSpec(slot).error_power == 2;
-      time_power_[slot] = IntegralSpec(slot).time_power;
-    }
-    for (int k = 0; k < kMoments; ++k) {
-      double binomial = 1.0;  // C(k, j), from j = k down
-      for (int j = k; j >= 0; --j) {
-        binomial_[k][j] = binomial;
-        binomial = binomial * j / (k - j + 1);
-      }
-    }
     for (int k = 0; k < kMoments; ++k) m_[k].setZero(), g_[k].setZero();
     for (int p = 0; p < pieces; ++p)
       for (int j = 0; j < kNodes; ++j) {
@@ -214,23 +246,17 @@ class ClosedFormSample {
       if ((e_eq + row[0] * dx + row[1] * v < 0) != negative) return false;
     const Eigen::Vector3d z(e_eq, dx, v);
     const double mean = m_[0].dot(z);
-    // The moments int tau^j |e| and int tau^j e^2 (the zeroth clamped at 0 against rounding).
-    double abs_moment[kMoments], square_moment[kMoments];
-    for (int j = 0; j < kMoments; ++j) {
-      abs_moment[j] = j == 0 ? std::abs(mean) : mean < 0 ? -m_[j].dot(z) : m_[j].dot(z);
-      square_moment[j] = j == 0 ? std::max(0.0, z.dot(g_[0] * z)) : z.dot(g_[j] * z);
-    }
-    for (int slot = 0; slot < kIntegralIndexCount; ++slot) {
-      const double* moment = square_[slot] ? square_moment : abs_moment;
-      const int k = time_power_[slot];
-      double sum = 0.0;
-      for (int j = k; j >= 0; --j) {  // from tau^k down: the highest t0 power last
-        double t0_power = 1.0;
-        for (int i = j; i < k; ++i) t0_power *= t0;
-        sum = j == k ? moment[j] : sum + binomial_[k][j] * t0_power * moment[j];
-      }
-      out.integral[slot] += sum;
-    }
+    // The moments int tau^j |e| and int tau^j e^2 (the zeroth clamped at 0 against rounding),
+    // as far as the indices use them, and the powers of t0.
+    double abs_moment[kMoments], square_moment[kMoments], t0_power[kMoments];
+    t0_power[0] = 1.0;
+    for (int j = 1; j < kMoments; ++j) t0_power[j] = t0_power[j - 1] * t0;
+    abs_moment[0] = std::abs(mean);
+    for (int j = 1; j < kAbsMoments; ++j) abs_moment[j] = mean < 0 ? -m_[j].dot(z) : m_[j].dot(z);
+    square_moment[0] = std::max(0.0, z.dot(g_[0] * z));
+    for (int j = 1; j < kSquareMoments; ++j) square_moment[j] = z.dot(g_[j] * z);
+    AddSlots(std::make_index_sequence<kIntegralIndexCount>(), t0_power, abs_moment, square_moment,
+             out);
     const double x_end = end_(0, 0) * dx + end_(0, 1) * v + x_eq;
     const double v_end = end_(1, 0) * dx + end_(1, 1) * v;
     *x1 = Eigen::Vector2d(x_end, v_end);
@@ -242,9 +268,8 @@ class ClosedFormSample {
   Eigen::Matrix2d end_;
   std::vector<Eigen::RowVector2d> check_;  // -Phi(tau)_0 / d at the checkpoints
   static constexpr int kMoments = MaxTimePower() + 1;
-  bool square_[kIntegralIndexCount];
-  int time_power_[kIntegralIndexCount];
-  double binomial_[kMoments][kMoments];
+  // The moments the indices use, of |e| and of e^2.
+  static constexpr int kAbsMoments = MomentsUsed(false), kSquareMoments = MomentsUsed(true);
   Eigen::Vector3d m_[kMoments];
   Eigen::Matrix3d g_[kMoments];
 };
@@ -303,7 +328,7 @@ SampledDataResult SimulateSampledData(const StageParams& plant, double model_d_m
   if (!(ts > 0 && std::isfinite(ts))) ThrowViolation("sample time", ts, "finite and > 0");
   if (!reference) throw InvalidArgument("SimulateSampledData: the reference is not set");
   const StageMotion<double> motion(plant);
-  const auto hysteresis = HysteresisCoefficients<double>::FromStage(plant);
+  const HysteresisUpdate advance_hysteresis(HysteresisCoefficients<double>::FromStage(plant));
   HeldPlant held;
   held.a << 0.0, 1.0, motion.Acceleration(1.0, 0.0, 0.0, 0.0),
       motion.Acceleration(0.0, 1.0, 0.0, 0.0);
@@ -329,8 +354,7 @@ SampledDataResult SimulateSampledData(const StageParams& plant, double model_d_m
     // The held voltage steps at the sample: the hysteresis takes the step exactly. From rest
     // the first step is the one from 0 V; from the first command the path starts there
     // (h = 0), as the continuous loop's does.
-    if (k > 0 || start == SampledStart::kRestAtZero)
-      h = AdvanceHysteresis(hysteresis, h, u - u_held);
+    if (k > 0 || start == SampledStart::kRestAtZero) h = advance_hysteresis(h, u - u_held);
     u_held = u;
     if (with_trace) out.trace.Append({t0, u_ref, u, x[0], h, 0.0, u_ref - x[0] * e.inv_d});
     const double c = motion.Acceleration(0.0, 0.0, u, h);  // the held drive of x''

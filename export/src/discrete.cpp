@@ -145,7 +145,7 @@ double DiscreteController::Step(double u_ref_V, double y_m) {
   // The observer's hysteresis steps with its input; driven by the reference that input is
   // known now, driven by the applied voltage it is the previous output (causal).
   if (reference_drive) {
-    z_[2] = AdvanceHysteresis(d_.observer.hysteresis, z_[2], u_ref_V - u_obs_prev_);
+    z_[2] = advance_observer_hysteresis_(z_[2], u_ref_V - u_obs_prev_);
     u_obs_prev_ = u_ref_V;
   }
   double pid = 0.0;
@@ -172,7 +172,7 @@ double DiscreteController::Step(double u_ref_V, double y_m) {
   const double u_obs = reference_drive ? u_ref_V : u;
   if (!reference_drive) {
     if (!started_) u_obs_prev_ = u;
-    z_[2] = AdvanceHysteresis(d_.observer.hysteresis, z_[2], u - u_obs_prev_);
+    z_[2] = advance_observer_hysteresis_(z_[2], u - u_obs_prev_);
     u_obs_prev_ = u;
   }
   z_ = d_.observer.phi * z_ + d_.observer.gamma_u * u_obs + d_.observer.gamma_y * y_m;

@@ -1,9 +1,12 @@
 #include "pzt/core/hysteresis.hpp"
 
 #include <cmath>
+#include <cstring>
+#include <random>
 
 #include <gtest/gtest.h>
 
+#include "pzt/core/hysteresis_update.hpp"
 #include "pzt/core/signals.hpp"
 #include "test_util.hpp"
 
@@ -178,6 +181,36 @@ TEST(core_Hysteresis, IsRateIndependentInTheStageLoop) {
   EXPECT_LT(max_diff, 1e-15);
   // And the loop is open: h differs between the rising and the falling branch at 40 V.
   EXPECT_GT(std::abs(slow.h_m[250] - slow.h_m[750]), 1e-6);
+}
+
+// The sampled loops' specialised update is AdvanceHysteresis<double>, bit for bit: on both
+// sides of h = 0, through the zero crossing, on the series branch (|rate du| < 1e-3) and the
+// expm1 one, for beta > gamma, beta < gamma and gamma < 0 (where rate h / gain >= 1 is
+// reachable), and through the general-exponent fallback.
+TEST(core_HysteresisUpdate, AgreesWithAdvanceHysteresisToTheBit) {
+  StageParams thesis;
+  StageParams gamma_first = thesis, negative_gamma = thesis, general = thesis;
+  gamma_first.gamma_per_V = 3 * thesis.beta_per_V;
+  negative_gamma.gamma_per_V = -0.8 * thesis.beta_per_V;
+  general.n = 1.5;
+  std::mt19937_64 rng(7);
+  long crossings = 0;
+  for (const StageParams& p : {thesis, gamma_first, negative_gamma, general}) {
+    const auto c = HysteresisCoefficients<double>::FromStage(p);
+    const HysteresisUpdate update(c);
+    const double h_sat = c.gain_m_per_V / (std::abs(c.beta_per_V) + std::abs(c.gamma_per_V));
+    std::uniform_real_distribution<double> h_of(-1.5 * h_sat, 1.5 * h_sat), exponent(-8.0, 2.5),
+        sign(-1.0, 1.0);
+    for (int i = 0; i < 20000; ++i) {
+      const double h = i % 50 == 0 ? 0.0 : h_of(rng);
+      const double du = i % 97 == 0 ? 0.0 : std::copysign(std::pow(10.0, exponent(rng)), sign(rng));
+      const double expected = AdvanceHysteresis(c, h, du), got = update(h, du);
+      ASSERT_EQ(std::memcmp(&expected, &got, sizeof got), 0)
+          << "h " << h << " du " << du << ": " << expected << " vs " << got;
+      crossings += h != 0 && (expected > 0) != (h > 0);
+    }
+  }
+  EXPECT_GT(crossings, 1000);  // the zero crossing was exercised
 }
 
 }  // namespace

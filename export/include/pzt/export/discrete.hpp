@@ -10,6 +10,7 @@
 
 #include "pzt/core/controller.hpp"
 #include "pzt/core/hysteresis.hpp"
+#include "pzt/core/hysteresis_update.hpp"
 #include "pzt/core/named_values.hpp"
 #include "pzt/core/stage.hpp"
 
@@ -98,7 +99,8 @@ DiscreteControllerDesign DesignDiscreteController(const ControllerOptions& contr
 //   back-calculation: I_k += back_calculation_gain (u_k - u_cmd) after the output.
 class DiscreteController {
  public:
-  explicit DiscreteController(const DiscreteControllerDesign& design) : d_(design) {}
+  explicit DiscreteController(const DiscreteControllerDesign& design)
+      : d_(design), advance_observer_hysteresis_(design.observer.hysteresis) {}
   // Reference u_ref [V] and measured displacement [m] at a sample instant; returns the
   // voltage to hold until the next one.
   double Step(double u_ref_V, double y_m);
@@ -106,6 +108,7 @@ class DiscreteController {
 
  private:
   DiscreteControllerDesign d_;
+  HysteresisUpdate advance_observer_hysteresis_;  // d_.observer.hysteresis
   bool started_ = false;
   double integral_ = 0, derivative_ = 0, e_prev_ = 0, s_prev_ = 0, u_obs_prev_ = 0;
   Eigen::Vector3d z_ = Eigen::Vector3d::Zero();
