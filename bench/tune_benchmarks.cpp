@@ -4,7 +4,15 @@
 // abandonment (the baseline of its speed-up, in the same process). Each reports its evaluations and
 // best cost, so a faster run that searches less is visible. Figures: notes/tune.md.
 
+#include <unistd.h>
+
+#include <filesystem>
+#include <sstream>
+#include <string>
+
 #include <benchmark/benchmark.h>
+
+#include "commands.hpp"
 
 #include "pzt/tune/pid_problem.hpp"
 #include "pzt/tune/pso.hpp"
@@ -76,6 +84,25 @@ void BM_Pso40Particles(benchmark::State& state) {
   RunPso(state, pso, static_cast<int>(state.range(0)));
 }
 BENCHMARK(BM_Pso40Particles)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The whole `pzt tune --tuner pso --index itse+ae --budget 80 --seed 1 --out g.json` in
+// process (RunCommandLine): the swarm initialised across the box, the margins check of the
+// best point, the records and the JSON file, beside the 80 simulations. The command's own
+// wall_time_s is the tuner alone; this is what the user waits for (short of process start).
+void BM_TuneCommandPso_80Evaluations(benchmark::State& state) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("pzt_bench_tune_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string out = (dir / "g.json").string();
+  for (auto _ : state) {
+    std::ostringstream captured;
+    cli::RunCommandLine({"tune", "--tuner", "pso", "--index", "itse+ae", "--budget", "80", "--seed",
+                         "1", "--out", out},
+                        &captured);
+  }
+  std::filesystem::remove_all(dir);
+}
+BENCHMARK(BM_TuneCommandPso_80Evaluations)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace pzt::tune

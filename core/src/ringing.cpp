@@ -5,31 +5,44 @@
 
 namespace pzt {
 
-Ringing MeasureRinging(const std::vector<double>& t, const std::vector<double>& u, double from_s) {
+void RingingWindow::Add(double t, double u) {
+  if (samples_++ == 0) {
+    first_t_ = last_t_ = t;
+    last_u_ = lo_ = hi_ = u;
+    return;
+  }
+  const double du = u - last_u_, dt = t - last_t_;
+  total_variation_ += std::abs(du);
+  if (dt > 0) sum_sq_ += (du / dt) * (du / dt);
+  if (du != 0.0) {
+    if (last_du_ != 0.0 && (du > 0) != (last_du_ > 0)) ++sign_changes_;
+    last_du_ = du;
+  }
+  lo_ = std::min(lo_, u);
+  hi_ = std::max(hi_, u);
+  last_t_ = t;
+  last_u_ = u;
+}
+
+Ringing RingingWindow::Result(double from_s) const {
   Ringing r;
   r.from_s = from_s;
+  if (samples_ < 2) return r;
+  const double duration = last_t_ - first_t_;
+  r.total_variation_V = total_variation_;
+  r.du_rms_V_per_s = std::sqrt(sum_sq_ / static_cast<double>(samples_ - 1));
+  r.peak_to_peak_V = hi_ - lo_;
+  r.frequency_Hz = duration > 0 ? 0.5 * sign_changes_ / duration : 0.0;
+  return r;
+}
+
+Ringing MeasureRinging(const std::vector<double>& t, const std::vector<double>& u, double from_s) {
   const size_t n = std::min(t.size(), u.size());
   size_t first = 0;
   while (first < n && t[first] < from_s) ++first;
-  if (n < first + 2) return r;
-  double lo = u[first], hi = u[first], sum_sq = 0.0, last_du = 0.0;
-  long sign_changes = 0;
-  for (size_t k = first + 1; k < n; ++k) {
-    const double du = u[k] - u[k - 1], dt = t[k] - t[k - 1];
-    r.total_variation_V += std::abs(du);
-    if (dt > 0) sum_sq += (du / dt) * (du / dt);
-    if (du != 0.0) {
-      if (last_du != 0.0 && (du > 0) != (last_du > 0)) ++sign_changes;
-      last_du = du;
-    }
-    lo = std::min(lo, u[k]);
-    hi = std::max(hi, u[k]);
-  }
-  const double duration = t[n - 1] - t[first];
-  r.du_rms_V_per_s = std::sqrt(sum_sq / static_cast<double>(n - first - 1));
-  r.peak_to_peak_V = hi - lo;
-  r.frequency_Hz = duration > 0 ? 0.5 * sign_changes / duration : 0.0;
-  return r;
+  RingingWindow window;
+  for (size_t k = first; k < n; ++k) window.Add(t[k], u[k]);
+  return window.Result(from_s);
 }
 
 double ArrivalTime(const std::vector<double>& t, const std::vector<double>& x, double final_value,

@@ -322,7 +322,8 @@ SampledStart ParseSampledStart(const std::string& name) {
 SampledDataResult SimulateSampledData(const StageParams& plant, double model_d_m_per_V,
                                       SignalPtr reference, const SampledController& controller,
                                       double ts, const SimulationOptions& options,
-                                      SampledStart start, bool with_trace) {
+                                      SampledStart start, bool with_trace,
+                                      SampledMonitor* monitor) {
   Validate(plant);
   options.Validate();
   if (!(ts > 0 && std::isfinite(ts))) ThrowViolation("sample time", ts, "finite and > 0");
@@ -356,7 +357,11 @@ SampledDataResult SimulateSampledData(const StageParams& plant, double model_d_m
     // (h = 0), as the continuous loop's does.
     if (k > 0 || start == SampledStart::kRestAtZero) h = advance_hysteresis(h, u - u_held);
     u_held = u;
-    if (with_trace) out.trace.Append({t0, u_ref, u, x[0], h, 0.0, u_ref - x[0] * e.inv_d});
+    if (with_trace || monitor) {
+      const LoopSample<double> recorded{t0, u_ref, u, x[0], h, 0.0, u_ref - x[0] * e.inv_d};
+      if (with_trace) out.trace.Append(recorded);
+      if (monitor) monitor->Sample(recorded);
+    }
     const double c = motion.Acceleration(0.0, 0.0, u, h);  // the held drive of x''
     while (breakpoint <= t0) breakpoint = reference->NextBreakpoint(breakpoint);
     const double t_eps = 1e-12 * std::max(1.0, t1);

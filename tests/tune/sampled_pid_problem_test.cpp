@@ -182,5 +182,56 @@ TEST(tune_SampledPidProblem, RingingAndOvershootPenaltiesAreTheDocumentedFactors
   EXPECT_NEAR(over.cost, free.raw_cost * (1 + 0.5 * free.overshoot_pct / 2), 1e-9 * over.cost);
 }
 
+// Analyse keeps no trace: what it measures sample by sample (the range of u, the overshoot, the
+// ringing from the arrival and the late chatter, the final state) is what the functions of the
+// trace give, to the bit, on a law that rings and enters the 2 % band more than once, and on one
+// that never reaches it.
+TEST(tune_SampledPidProblem, AnalyseWithoutATraceMeasuresWhatTheTraceShows) {
+  const StageParams plant;
+  const SampledObjectiveOptions o = Options(0.05);
+  const SampledPidProblem ringing_law(plant, plant.d_m_per_V, PztFactory({}), o);
+  const SampledPidProblem half_way(
+      plant, plant.d_m_per_V,
+      [](const PidGains&) -> SampledController {
+        return [](double, double, double) { return 40.0; };
+      },
+      o);
+  const PidGains g{62.61, 80.0102, 0.0301};
+  for (const SampledPidProblem* p : {&ringing_law, &half_way}) {
+    const SampledAnalysis a = p->Analyse(g);
+    const Trace trace = p->Run(g, 0).trace;
+    const double target_m = plant.d_m_per_V * 80.0;
+    const double arrival = ArrivalTime(trace.t_s, trace.x_m, target_m);
+    const Ringing ringing = MeasureRinging(trace.t_s, trace.u_V, arrival);
+    EXPECT_EQ(a.ringing.from_s, ringing.from_s);
+    EXPECT_EQ(a.ringing.total_variation_V, ringing.total_variation_V);
+    EXPECT_EQ(a.ringing.du_rms_V_per_s, ringing.du_rms_V_per_s);
+    EXPECT_EQ(a.ringing.peak_to_peak_V, ringing.peak_to_peak_V);
+    EXPECT_EQ(a.ringing.frequency_Hz, ringing.frequency_Hz);
+    EXPECT_EQ(a.chatter_V, LateChatter_V(trace, target_m, 0.05));
+    const double peak = *std::max_element(trace.x_m.begin(), trace.x_m.end());
+    EXPECT_EQ(a.overshoot_pct, 100.0 * (peak - target_m) / target_m);
+    EXPECT_EQ(a.u_min_seen_V, *std::min_element(trace.u_V.begin(), trace.u_V.end()));
+    EXPECT_EQ(a.u_max_seen_V, *std::max_element(trace.u_V.begin(), trace.u_V.end()));
+    EXPECT_EQ(a.final_state.h_m, trace.h_m.back());
+    EXPECT_EQ(a.final_state.u_V, trace.u_V.back());
+    int entries = 0;  // into the band, counted on the trace
+    for (size_t k = 0; k < trace.x_m.size(); ++k) {
+      const bool in = std::abs(trace.x_m[k] - target_m) <= 0.02 * target_m;
+      const bool was = k > 0 && std::abs(trace.x_m[k - 1] - target_m) <= 0.02 * target_m;
+      entries += in && !was;
+    }
+    if (p == &ringing_law) {
+      EXPECT_GE(entries, 2);  // the windows restart when x leaves the band
+      EXPECT_GT(a.ringing.du_rms_V_per_s, 0.0);
+      EXPECT_GT(a.chatter_V, 0.0);
+    } else {
+      EXPECT_EQ(entries, 0);  // never arrives: the last sample's time, and no ringing
+      EXPECT_EQ(a.ringing.from_s, trace.t_s.back());
+      EXPECT_EQ(a.ringing.peak_to_peak_V, 0.0);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace pzt::tune

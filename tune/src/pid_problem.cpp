@@ -7,6 +7,7 @@
 #include <iomanip>
 #include <sstream>
 #include <type_traits>
+#include <vector>
 
 #include "pzt/core/errors.hpp"
 #include "pzt/io/parse.hpp"
@@ -422,10 +423,20 @@ bool PidProblem::StepMetrics(const PidGains& gains, StepInfo* info,
     sim.t_end_s = options_.scenarios[i].t_end_s;
     sim.integrator = options_.integrator;
     sim.output.interval_s = sample_interval_s;
-    Trace trace;
-    if (!SimulateTrace(Spec(i, gains), sim, &trace).ok()) return false;
+    sim.Validate();
+    // t and x alone, reserved for the whole grid: a 1e-5 s grid is 1e5 samples per second, and
+    // a full Trace grown sample by sample cost this function more than half its time.
+    std::vector<double> t_s, x_m;
+    const auto samples = static_cast<size_t>(sim.t_end_s / sample_interval_s) + 2;
+    t_s.reserve(samples);
+    x_m.reserve(samples);
+    const auto keep = [&](const LoopSample<double>& s) {
+      t_s.push_back(s.t_s);
+      x_m.push_back(s.x_m);
+    };
+    if (!SimulateLoop(Spec(i, gains), sim, keep).ok()) return false;
     const double target_m = base_.model.d_m_per_V * references_[i]->Value(sim.t_end_s);
-    *info = ComputeStepInfo(trace.t_s, trace.x_m, {}, target_m);
+    *info = ComputeStepInfo(t_s, x_m, {}, target_m);
     return true;
   }
   return false;

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
-
+#include <limits>
 #include <memory>
 #include <random>
 
@@ -12,6 +12,58 @@
 #include "pzt/tune/robust_problem.hpp"
 
 namespace pzt::tune {
+
+namespace {
+
+// What Analyse reads of a run's trace, gathered sample by sample so that no trace is kept: the
+// last sample, the range of u, the peak of x, and the ringing from the arrival (ArrivalTime:
+// the last entry into the band, so both windows restart whenever x leaves it) and from
+// max(arrival, t_end / 2) (LateChatter_V). The same sums in the same order as the trace's
+// functions, so the results are the same to the bit.
+class RunStatistics : public SampledMonitor {
+ public:
+  RunStatistics(double target_m, double band_m, double half_t_end_s)
+      : target_m_(target_m), band_m_(band_m), half_t_end_s_(half_t_end_s) {}
+
+  void Sample(const LoopSample<double>& s) override {
+    last_ = s;
+    ++samples_;
+    u_min_V = std::min(u_min_V, s.u_V);
+    u_max_V = std::max(u_max_V, s.u_V);
+    peak_m = samples_ == 1 ? s.x_m : std::max(peak_m, s.x_m);
+    if (!(std::abs(s.x_m - target_m_) <= band_m_)) {
+      settled_ = false;
+      ringing_.Clear();
+      chatter_.Clear();
+      return;
+    }
+    if (!settled_) arrival_s_ = s.t_s;
+    settled_ = true;
+    ringing_.Add(s.t_s, s.u_V);
+    if (s.t_s >= half_t_end_s_) chatter_.Add(s.t_s, s.u_V);
+  }
+
+  long samples() const { return samples_; }
+  const LoopSample<double>& last() const { return last_; }
+  // ArrivalTime: the last sample's time if the run ends outside the band.
+  double arrival_s() const { return settled_ ? arrival_s_ : last_.t_s; }
+  Ringing ringing() const { return ringing_.Result(arrival_s()); }
+  double chatter_V() const {
+    return chatter_.Result(std::max(arrival_s(), half_t_end_s_)).peak_to_peak_V;
+  }
+
+  double u_min_V = std::numeric_limits<double>::infinity(), u_max_V = -u_min_V, peak_m = 0.0;
+
+ private:
+  double target_m_, band_m_, half_t_end_s_;
+  long samples_ = 0;
+  LoopSample<double> last_{};
+  bool settled_ = false;
+  double arrival_s_ = 0.0;
+  RingingWindow ringing_, chatter_;
+};
+
+}  // namespace
 
 void SensorOptions::Validate() const {
   if (!(noise_rms_m >= 0 && std::isfinite(noise_rms_m)))
@@ -106,8 +158,10 @@ SampledAnalysis SampledPidProblem::Analyse(const PidGains& gains) const {
   bool have_overshoot = false;
   for (size_t i = 0; i < references_.size(); ++i) {
     const Scenario& s = o.scenarios[i];
-    const SampledDataResult r = Run(gains, i);
-    const double reached = r.trace.t_s.empty() ? 0.0 : r.trace.t_s.back() + options_.sample_time_s;
+    const double target_m = model_d_m_per_V_ * references_[i]->Value(s.t_end_s);
+    RunStatistics run(target_m, 0.02 * std::abs(target_m), 0.5 * s.t_end_s);
+    const SampledDataResult r = Run(gains, i, &run);
+    const double reached = run.samples() == 0 ? 0.0 : run.last().t_s + options_.sample_time_s;
     if (r.status != IntegrationStatus::kSuccess || !std::isfinite(r.indices[IndexKind::kIAE])) {
       a.diverged = true;
       a.cost = a.raw_cost = kDivergedCost * (2.0 - std::clamp(reached / s.t_end_s, 0.0, 1.0));
@@ -116,22 +170,17 @@ SampledAnalysis SampledPidProblem::Analyse(const PidGains& gains) const {
     const Indices indices = r.indices.Scaled(factor);
     a.indices.push_back(indices);
     total += s.weight * indices.Get(o.index, o.weights);
-    if (i == 0 && !r.trace.t_s.empty())
-      a.final_state = {r.trace.h_m.back(), r.trace.hhat_m.back(), r.trace.u_V.back()};
-    for (double u : r.trace.u_V) {
-      a.u_min_seen_V = std::min(a.u_min_seen_V, u);
-      a.u_max_seen_V = std::max(a.u_max_seen_V, u);
-    }
-    if (is_step_[i] && !r.trace.x_m.empty()) {
-      const double target_m = model_d_m_per_V_ * references_[i]->Value(s.t_end_s);
-      const double peak = *std::max_element(r.trace.x_m.begin(), r.trace.x_m.end());
-      const double os = 100.0 * (peak - target_m) / std::abs(target_m);
+    if (i == 0 && run.samples() > 0)
+      a.final_state = {run.last().h_m, run.last().hhat_m, run.last().u_V};
+    a.u_min_seen_V = std::min(a.u_min_seen_V, run.u_min_V);
+    a.u_max_seen_V = std::max(a.u_max_seen_V, run.u_max_V);
+    if (is_step_[i] && run.samples() > 0) {
+      const double os = 100.0 * (run.peak_m - target_m) / std::abs(target_m);
       if (!have_overshoot || os > a.overshoot_pct) a.overshoot_pct = os;
       have_overshoot = true;
-      const Ringing ringing =
-          MeasureRinging(r.trace.t_s, r.trace.u_V, ArrivalTime(r.trace.t_s, r.trace.x_m, target_m));
+      const Ringing ringing = run.ringing();
       if (ringing.du_rms_V_per_s > a.ringing.du_rms_V_per_s) a.ringing = ringing;
-      a.chatter_V = std::max(a.chatter_V, LateChatter_V(r.trace, target_m, s.t_end_s));
+      a.chatter_V = std::max(a.chatter_V, run.chatter_V());
     }
   }
   a.raw_cost = a.cost = total;
@@ -163,6 +212,11 @@ SampledAnalysis SampledPidProblem::Analyse(const PidGains& gains) const {
 }
 
 SampledDataResult SampledPidProblem::Run(const PidGains& gains, size_t i) const {
+  return Run(gains, i, nullptr);
+}
+
+SampledDataResult SampledPidProblem::Run(const PidGains& gains, size_t i,
+                                         SampledMonitor* monitor) const {
   const Scenario& s = options_.objective.scenarios.at(i);
   SimulationOptions sim;
   sim.t_end_s = s.t_end_s;
@@ -171,7 +225,7 @@ SampledDataResult SampledPidProblem::Run(const PidGains& gains, size_t i) const 
   const SampledController law = WithSensor(factory_(gains), options_.sensor,
                                            options_.sensor.seed + 0x9E3779B97F4A7C15ull * i);
   return SimulateSampledData(plant_, model_d_m_per_V_, references_[i], law, options_.sample_time_s,
-                             sim, options_.initial_state);
+                             sim, options_.initial_state, monitor == nullptr, monitor);
 }
 
 LoopMargins SampledPidProblem::SampledMargins(const PidGains& gains, const OperatingPoint& point,

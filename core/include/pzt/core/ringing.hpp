@@ -15,6 +15,20 @@ struct Ringing {
   double frequency_Hz = 0.0;       // half the sign changes of du per second
 };
 
+// MeasureRinging's window fed one sample at a time, for loops that keep no trace: the same
+// sums in the same order, so Result equals MeasureRinging over the samples added.
+class RingingWindow {
+ public:
+  void Add(double t_s, double u_V);
+  void Clear() { *this = RingingWindow(); }
+  Ringing Result(double from_s) const;
+
+ private:
+  long samples_ = 0, sign_changes_ = 0;
+  double first_t_ = 0, last_t_ = 0, last_u_ = 0, last_du_ = 0;
+  double lo_ = 0, hi_ = 0, sum_sq_ = 0, total_variation_ = 0;
+};
+
 // u_V[k] held over [t_s[k], t_s[k+1]); the window starts at the first sample at or after
 // from_s. Empty or one-sample windows give zeros.
 Ringing MeasureRinging(const std::vector<double>& t_s, const std::vector<double>& u_V,

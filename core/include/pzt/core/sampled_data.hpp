@@ -43,13 +43,21 @@ struct SampledDataResult {
   Trace trace;                                             // at every sample instant
 };
 
+// What a caller watches of a run sample by sample, in place of (or beside) its trace: called
+// with what the trace records at every sample instant.
+class SampledMonitor {
+ public:
+  virtual ~SampledMonitor() = default;
+  virtual void Sample(const LoopSample<double>& sample) = 0;
+};
+
 // options: t_end_s and divergence_limit_m are used (the integrator options are not: nothing
 // is integrated). with_trace false: the result's trace stays empty (the indices and status are
-// the same), for callers that need the indices alone.
+// the same), for callers that need the indices alone. monitor, if given, sees every sample.
 SampledDataResult SimulateSampledData(const StageParams& plant, double model_d_m_per_V,
                                       SignalPtr reference, const SampledController& controller,
                                       double sample_time_s, const SimulationOptions& options,
                                       SampledStart start = SampledStart::kFirstCommand,
-                                      bool with_trace = true);
+                                      bool with_trace = true, SampledMonitor* monitor = nullptr);
 
 }  // namespace pzt

@@ -110,6 +110,9 @@ class SampledPidProblem : public Problem {
   const SampledObjectiveOptions& options() const { return options_; }
 
  private:
+  // Run with its samples to monitor (no trace kept) or, without one, with its trace.
+  SampledDataResult Run(const PidGains& gains, size_t scenario, SampledMonitor* monitor) const;
+
   StageParams plant_;
   double model_d_m_per_V_;
   SampledLawFactory factory_;
