@@ -34,4 +34,5 @@ ratio("BM_HybridStep80V_1s_GainGradient", "BM_HybridStep80V_1s")
 ratio("BM_HybridStep80V_1s_GainGradient", "BM_HybridStep80V_1s_DP45")
 ratio("BM_HybridStep80V_1s_Ros34", "BM_HybridStep80V_1s_DP45")
 ratio("BM_SampledDataHybrid10kHz_1s", "BM_HybridStep80V_1s")
+ratio("BM_SampledDataHybrid10kHz_1s_NoTrace", "BM_HybridStep80V_1s")
 PY
