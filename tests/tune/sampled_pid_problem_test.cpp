@@ -184,8 +184,8 @@ TEST(tune_SampledPidProblem, RingingAndOvershootPenaltiesAreTheDocumentedFactors
 
 // Analyse keeps no trace: what it measures sample by sample (the range of u, the overshoot, the
 // ringing from the arrival and the late chatter, the final state) is what the functions of the
-// trace give, to the bit, on a law that rings and enters the 2 % band more than once, and on one
-// that never reaches it.
+// trace give, to the bit: on pzt's law, which rings after it arrives, and on one that never
+// reaches the 2 % band.
 TEST(tune_SampledPidProblem, AnalyseWithoutATraceMeasuresWhatTheTraceShows) {
   const StageParams plant;
   const SampledObjectiveOptions o = Options(0.05);
@@ -203,11 +203,13 @@ TEST(tune_SampledPidProblem, AnalyseWithoutATraceMeasuresWhatTheTraceShows) {
     const double target_m = plant.d_m_per_V * 80.0;
     const double arrival = ArrivalTime(trace.t_s, trace.x_m, target_m);
     const Ringing ringing = MeasureRinging(trace.t_s, trace.u_V, arrival);
-    EXPECT_EQ(a.ringing.from_s, ringing.from_s);
-    EXPECT_EQ(a.ringing.total_variation_V, ringing.total_variation_V);
-    EXPECT_EQ(a.ringing.du_rms_V_per_s, ringing.du_rms_V_per_s);
-    EXPECT_EQ(a.ringing.peak_to_peak_V, ringing.peak_to_peak_V);
-    EXPECT_EQ(a.ringing.frequency_Hz, ringing.frequency_Hz);
+    // Analyse keeps the ringing of the scenario with the largest du_rms, above zero.
+    const Ringing expected = ringing.du_rms_V_per_s > 0 ? ringing : Ringing{};
+    EXPECT_EQ(a.ringing.from_s, expected.from_s);
+    EXPECT_EQ(a.ringing.total_variation_V, expected.total_variation_V);
+    EXPECT_EQ(a.ringing.du_rms_V_per_s, expected.du_rms_V_per_s);
+    EXPECT_EQ(a.ringing.peak_to_peak_V, expected.peak_to_peak_V);
+    EXPECT_EQ(a.ringing.frequency_Hz, expected.frequency_Hz);
     EXPECT_EQ(a.chatter_V, LateChatter_V(trace, target_m, 0.05));
     const double peak = *std::max_element(trace.x_m.begin(), trace.x_m.end());
     EXPECT_EQ(a.overshoot_pct, 100.0 * (peak - target_m) / target_m);
@@ -221,15 +223,15 @@ TEST(tune_SampledPidProblem, AnalyseWithoutATraceMeasuresWhatTheTraceShows) {
       const bool was = k > 0 && std::abs(trace.x_m[k - 1] - target_m) <= 0.02 * target_m;
       entries += in && !was;
     }
-    if (p == &ringing_law) {
-      EXPECT_GE(entries, 2);  // the windows restart when x leaves the band
+    if (p == &half_way) {
+      EXPECT_EQ(entries, 0);  // never arrives: the last sample's time, and no ringing
+      EXPECT_EQ(arrival, trace.t_s.back());
+      EXPECT_EQ(a.ringing.peak_to_peak_V, 0.0);
+    } else {
       EXPECT_GT(a.ringing.du_rms_V_per_s, 0.0);
       EXPECT_GT(a.chatter_V, 0.0);
-    } else {
-      EXPECT_EQ(entries, 0);  // never arrives: the last sample's time, and no ringing
-      EXPECT_EQ(a.ringing.from_s, trace.t_s.back());
-      EXPECT_EQ(a.ringing.peak_to_peak_V, 0.0);
     }
+    if (p == &ringing_law) EXPECT_GE(entries, 1);  // arrives once, the windows restarted until then
   }
 }
 
