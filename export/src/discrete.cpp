@@ -159,7 +159,7 @@ double DiscreteController::Step(double u_ref_V, double y_m) {
       inverse_path_.MoveTo(v);
     z_[2] = d_.model.d_m_per_V * (inverse_path_.anchor_output() - u_ref_V);
   } else if (reference_drive) {
-    z_[2] = AdvanceHysteresis(d_.observer.hysteresis, z_[2], u_ref_V - u_obs_prev_);
+    z_[2] = advance_observer_hysteresis_(z_[2], u_ref_V - u_obs_prev_);
     u_obs_prev_ = u_ref_V;
   }
   double pid = 0.0;
@@ -186,7 +186,7 @@ double DiscreteController::Step(double u_ref_V, double y_m) {
   const double u_obs = reference_drive ? u_ref_V : u;
   if (!reference_drive) {
     if (!started_) u_obs_prev_ = u;
-    z_[2] = AdvanceHysteresis(d_.observer.hysteresis, z_[2], u - u_obs_prev_);
+    z_[2] = advance_observer_hysteresis_(z_[2], u - u_obs_prev_);
     u_obs_prev_ = u;
   }
   if (!d_.inverse)

@@ -182,5 +182,58 @@ TEST(tune_SampledPidProblem, RingingAndOvershootPenaltiesAreTheDocumentedFactors
   EXPECT_NEAR(over.cost, free.raw_cost * (1 + 0.5 * free.overshoot_pct / 2), 1e-9 * over.cost);
 }
 
+// Analyse keeps no trace: what it measures sample by sample (the range of u, the overshoot, the
+// ringing from the arrival and the late chatter, the final state) is what the functions of the
+// trace give, to the bit: on pzt's law, which rings after it arrives, and on one that never
+// reaches the 2 % band.
+TEST(tune_SampledPidProblem, AnalyseWithoutATraceMeasuresWhatTheTraceShows) {
+  const StageParams plant;
+  const SampledObjectiveOptions o = Options(0.05);
+  const SampledPidProblem ringing_law(plant, plant.d_m_per_V, PztFactory({}), o);
+  const SampledPidProblem half_way(
+      plant, plant.d_m_per_V,
+      [](const PidGains&) -> SampledController {
+        return [](double, double, double) { return 40.0; };
+      },
+      o);
+  const PidGains g{62.61, 80.0102, 0.0301};
+  for (const SampledPidProblem* p : {&ringing_law, &half_way}) {
+    const SampledAnalysis a = p->Analyse(g);
+    const Trace trace = p->Run(g, 0).trace;
+    const double target_m = plant.d_m_per_V * 80.0;
+    const double arrival = ArrivalTime(trace.t_s, trace.x_m, target_m);
+    const Ringing ringing = MeasureRinging(trace.t_s, trace.u_V, arrival);
+    // Analyse keeps the ringing of the scenario with the largest du_rms, above zero.
+    const Ringing expected = ringing.du_rms_V_per_s > 0 ? ringing : Ringing{};
+    EXPECT_EQ(a.ringing.from_s, expected.from_s);
+    EXPECT_EQ(a.ringing.total_variation_V, expected.total_variation_V);
+    EXPECT_EQ(a.ringing.du_rms_V_per_s, expected.du_rms_V_per_s);
+    EXPECT_EQ(a.ringing.peak_to_peak_V, expected.peak_to_peak_V);
+    EXPECT_EQ(a.ringing.frequency_Hz, expected.frequency_Hz);
+    EXPECT_EQ(a.chatter_V, LateChatter_V(trace, target_m, 0.05));
+    const double peak = *std::max_element(trace.x_m.begin(), trace.x_m.end());
+    EXPECT_EQ(a.overshoot_pct, 100.0 * (peak - target_m) / target_m);
+    EXPECT_EQ(a.u_min_seen_V, *std::min_element(trace.u_V.begin(), trace.u_V.end()));
+    EXPECT_EQ(a.u_max_seen_V, *std::max_element(trace.u_V.begin(), trace.u_V.end()));
+    EXPECT_EQ(a.final_state.h_m, trace.h_m.back());
+    EXPECT_EQ(a.final_state.u_V, trace.u_V.back());
+    int entries = 0;  // into the band, counted on the trace
+    for (size_t k = 0; k < trace.x_m.size(); ++k) {
+      const bool in = std::abs(trace.x_m[k] - target_m) <= 0.02 * target_m;
+      const bool was = k > 0 && std::abs(trace.x_m[k - 1] - target_m) <= 0.02 * target_m;
+      entries += in && !was;
+    }
+    if (p == &half_way) {
+      EXPECT_EQ(entries, 0);  // never arrives: the last sample's time, and no ringing
+      EXPECT_EQ(arrival, trace.t_s.back());
+      EXPECT_EQ(a.ringing.peak_to_peak_V, 0.0);
+    } else {
+      EXPECT_GT(a.ringing.du_rms_V_per_s, 0.0);
+      EXPECT_GT(a.chatter_V, 0.0);
+    }
+    if (p == &ringing_law) EXPECT_GE(entries, 1);  // arrives once, the windows restarted until then
+  }
+}
+
 }  // namespace
 }  // namespace pzt::tune
