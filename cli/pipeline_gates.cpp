@@ -200,11 +200,21 @@ std::vector<GateVerdict> FitGates(const PipelineOptions& a, const nlohmann::json
     // The pipeline's own fresh fit: what can fail here is the fitted values, not the file.
     p = StageFromJson(fit, "fit.json");
   } catch (const InputError& e) {
-    v.push_back(Verdict("fitted stage", e.what(), "a stage the loop can run (docs/model.md)",
-                        kRefuse,
-                        "the fit ended outside the stage's valid region (e.g. with the hysteresis "
-                        "switched off, beta + gamma <= 0): no model to tune on; read the fit's "
-                        "warnings, and try --multistart 10 or a log with hysteresis loops"));
+    // A family the loops do not carry (the even term or creep fitted, e.g. picked by
+    // --fit-model auto) is a different remedy from a stage fitted outside its valid region.
+    bool family_not_carried = false;
+    if (fit.value("model", "") == "pi" && fit.contains("parameters"))
+      for (auto it = fit["parameters"].begin(); it != fit["parameters"].end(); ++it)
+        family_not_carried |= (it.key() == "g2" || it.key().rfind("creep_", 0) == 0) &&
+                              it.value().is_number() && it.value().get<double>() != 0.0;
+    v.push_back(Verdict(
+        "fitted stage", e.what(), "a stage the loop can run (docs/model.md)", kRefuse,
+        family_not_carried
+            ? "the fitted family has terms the controller's loops do not carry: rerun with "
+              "--fit-model pi or --fit-model piezo-stage (the families tune and export take)"
+            : "the fit ended outside the stage's valid region (e.g. with the hysteresis "
+              "switched off, beta + gamma <= 0): no model to tune on; read the fit's "
+              "warnings, and try --multistart 10 or a log with hysteresis loops"));
     return v;
   }
   const auto unit_warnings = identify::ImplausibleUnitWarnings(p, ReadLogs(a));

@@ -210,6 +210,19 @@ TEST_F(cli_PipelineGates, AFitOutsideTheStagesValidRegionIsRefused) {
   EXPECT_NE(v[0].measured.find("beta + gamma"), std::string::npos) << v[0].measured;
 }
 
+TEST_F(cli_PipelineGates, AFamilyTheLoopsDoNotCarryIsRefusedWithTheFamiliesTheyDo) {
+  // What --fit-model auto picks on the PI log: the operator with its even term g2.
+  nlohmann::json parameters = {
+      {"m", 1.0}, {"b", 3000.0}, {"k", 3e5}, {"r_max", 5.0}, {"g2", -2.4e-7}};
+  for (int i = 0; i < 15; ++i) parameters["w" + std::to_string(i)] = 1e-6;
+  const nlohmann::json fit = {{"model", "pi"}, {"parameters", parameters}};
+  const std::vector<GateVerdict> v = FitGates(Options("unused.csv", "unused"), fit);
+  ASSERT_EQ(v.size(), 1u);
+  EXPECT_EQ(v[0].kind, GateVerdict::Kind::kRefuse);
+  EXPECT_NE(v[0].measured.find("parameters.g2"), std::string::npos) << v[0].measured;
+  EXPECT_NE(v[0].why.find("--fit-model pi"), std::string::npos) << v[0].why;
+}
+
 TEST_F(cli_PipelineGates, ACrossoverBeyondTheLogsNyquistIsRefused) {
   // 500 Hz: the log's Nyquist frequency is 1571 rad/s.
   const std::string log = Log("slow.csv", "t_s,voltage_V,displacement_m", 1.0, 20);
