@@ -33,6 +33,8 @@ for n in "${sizes[@]}"; do
     "$make_logs" --long "$log" "$duration"
   fi
   for bin in "${binaries[@]}"; do
+    # An existing --out is replaced only with --force, which the options may not hold.
+    rm -f "$dir/fit.json"
     /usr/bin/time -f "%U %S %M" -o "$dir/time" "$bin" identify "$log" "$@" --out "$dir/fit.json" \
       >/dev/null 2>"$dir/stderr" || { tail -5 "$dir/stderr" >&2; echo "| $bin | $n | failed |"; continue; }
     python3 - "$dir/fit.json" "$dir/time" "$bin" "$n" <<'PY'
