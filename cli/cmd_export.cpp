@@ -97,7 +97,7 @@ void Run(const ExportArgs& a, CLI::App* command) {
   std::vector<std::pair<std::string, std::string>> outputs;
   std::string unusable;  // why the verified file is not usable (exit 3)
   // A format whose law cannot hold this controller is refused before anything runs.
-  (void)RenderExport(format.name, plan.spec);
+  RequireFormatHolds(format, plan.spec);
   if (a.verify) {
     VerifyOptions v;
     v.scenario = plan.reference;

@@ -312,7 +312,7 @@ PipelineResult RunPipeline(const PipelineOptions& a,
   bool first = true;
   const bool inverse_feedforward = fit.value("model", "") == "pi";
   for (const std::string& format : ExportOrder(a)) {
-    if (inverse_feedforward && format != "json" && format != "yaml" && format != "c-header") {
+    if (inverse_feedforward && !FindExportFormat(format).carries_inverse_operator) {
       result.verdicts.push_back(
           {"export as " + format, "not written", "a law with the feedforward",
            GateVerdict::Kind::kWarn,

@@ -112,15 +112,17 @@ json ExportDocument(const ExportSpec& s) {
   return doc;
 }
 
-std::string RenderExport(const std::string& format, const ExportSpec& s) {
-  const ExportFormatInfo& info = FindExportFormat(format);
-  // The PI feedforward is the inverse operator: only the formats that carry pzt's own law
-  // (json, yaml) and its C transcription (c-header) hold it.
-  if (s.design.inverse && format != "json" && format != "yaml" && format != "c-header")
-    throw InvalidArgument("--format " + format +
+void RequireFormatHolds(const ExportFormatInfo& format, const ExportSpec& s) {
+  if (s.design.inverse && !format.carries_inverse_operator)
+    throw InvalidArgument("--format " + format.name +
                           ": this format's law has no place for the Prandtl-Ishlinskii "
                           "feedforward (the inverse operator); export json, yaml or c-header, "
                           "or --mode pid for the PID alone");
+}
+
+std::string RenderExport(const std::string& format, const ExportSpec& s) {
+  const ExportFormatInfo& info = FindExportFormat(format);
+  RequireFormatHolds(info, s);
   return info.write(s);
 }
 

@@ -20,12 +20,14 @@ const std::vector<ExportFormatInfo>& ExportFormats() {
        [](const ExportSpec& s) { return ExportDocument(s).dump(2) + "\n"; },
        [](const std::string&, const std::string& path) {
          return render::ReadDocument(ReadJsonFile(path), path);
-       }},
+       },
+       true},
       {"yaml", "yaml", "pzt", "the json tree as YAML (floats typed in YAML 1.1 and 1.2)",
        [](const ExportSpec& s) { return render::Yaml(ExportDocument(s)); },
        [](const std::string& text, const std::string& path) {
          return render::ReadDocument(render::ParseYaml(text, path), path);
-       }},
+       },
+       true},
       {"ros2", "ros2.yaml", "ros2", "ros2_control pid_controller parameters (--ros-distro)",
        render::Ros2, render::ReadRos2},
       {"linuxcnc", "ini", "linuxcnc",
@@ -40,7 +42,7 @@ const std::vector<ExportFormatInfo>& ExportFormats() {
        "Python module: C and the stage's G as scipy.signal dlti (python-control: tf / ss)",
        render::Python, render::ReadPython},
       {"c-header", "h", "pzt", "self-contained C99 / C++17 header (link with -lm)", render::CHeader,
-       render::ReadCHeader},
+       render::ReadCHeader, true},
   };
   return formats;
 }

@@ -36,6 +36,9 @@ struct ExportFormatInfo {
   std::string (*write)(const ExportSpec& spec);
   // The file's fields read back; ReadExportFile sets ReadBack::format.
   ReadBack (*read)(const std::string& text, const std::string& path);
+  // The Prandtl-Ishlinskii feedforward is the inverse operator: only the formats that carry
+  // pzt's own law (json, yaml) and its C transcription (c-header) have a place for it.
+  bool carries_inverse_operator = false;
 };
 const std::vector<ExportFormatInfo>& ExportFormats();
 // Throws InvalidArgument naming the valid formats unless `name` is one.
@@ -63,6 +66,9 @@ std::string UnitName(const ExportSpec& spec);  // "m", "um", "mm" or "inch"
 
 // The whole file in the named format (FindExportFormat's errors for an unknown name).
 std::string RenderExport(const std::string& format, const ExportSpec& spec);
+// Throws InvalidArgument naming --format unless the format's law can hold spec's controller
+// (RenderExport checks it too; this is for refusing before a verification runs).
+void RequireFormatHolds(const ExportFormatInfo& format, const ExportSpec& spec);
 // The anti-windup rule of the discrete law, in words (as every pzt-law file states it).
 std::string AntiWindupLaw(const DiscreteControllerDesign& design);
 // Everything pzt knows, as JSON (the json format; yaml is the same tree).
