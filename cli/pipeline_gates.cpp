@@ -202,11 +202,8 @@ std::vector<GateVerdict> FitGates(const PipelineOptions& a, const nlohmann::json
   } catch (const InputError& e) {
     // A family the loops do not carry (the even term or creep fitted, e.g. picked by
     // --fit-model auto) is a different remedy from a stage fitted outside its valid region.
-    bool family_not_carried = false;
-    if (fit.value("model", "") == "pi" && fit.contains("parameters"))
-      for (auto it = fit["parameters"].begin(); it != fit["parameters"].end(); ++it)
-        family_not_carried |= (it.key() == "g2" || it.key().rfind("creep_", 0) == 0) &&
-                              it.value().is_number() && it.value().get<double>() != 0.0;
+    const bool family_not_carried = fit.value("model", "") == "pi" && fit.contains("parameters") &&
+                                    !PlayTermTheLoopsDoNotCarry(fit["parameters"]).empty();
     v.push_back(Verdict(
         "fitted stage", e.what(), "a stage the loop can run (docs/model.md)", kRefuse,
         family_not_carried

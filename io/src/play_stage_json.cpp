@@ -35,6 +35,14 @@ double PlayNominalGain(const PlayOperator& op, double r_max_V) {
   return d;
 }
 
+std::string PlayTermTheLoopsDoNotCarry(const json& parameters) {
+  for (auto it = parameters.begin(); it != parameters.end(); ++it)
+    if ((it.key() == "g2" || it.key().rfind("creep_", 0) == 0) && it.value().is_number() &&
+        it.value().get<double>() != 0.0)
+      return it.key();
+  return "";
+}
+
 StageParams PlayStageFromJson(const json& j, const std::string& file) {
   StageParams p;
   auto op = std::make_shared<PlayOperator>();
@@ -61,14 +69,12 @@ StageParams PlayStageFromJson(const json& j, const std::string& file) {
       op->weights.push_back(number("w" + std::to_string(i)));
     }
     // The loops take the operator and the mechanics; the even term and creep are not in them.
-    for (auto it = q.begin(); it != q.end(); ++it)
-      if ((it.key() == "g2" || it.key().rfind("creep_", 0) == 0) && it.value().is_number() &&
-          it.value().get<double>() != 0.0)
-        throw InputError(file, 0, at + it.key(),
-                         "is " + JsonForMessage(it.value()) +
-                             "; tune, simulate and export take the Prandtl-Ishlinskii operator "
-                             "without the even term and creep: refit with them fixed at 0 "
-                             "(the default of pzt identify --model pi)");
+    if (const std::string term = PlayTermTheLoopsDoNotCarry(q); !term.empty())
+      throw InputError(file, 0, at + term,
+                       "is " + JsonForMessage(q.at(term)) +
+                           "; tune, simulate and export take the Prandtl-Ishlinskii operator "
+                           "without the even term and creep: refit with them fixed at 0 "
+                           "(the default of pzt identify --model pi)");
     p.d_m_per_V = PlayNominalGain(*op, r_max_V);
   } else {  // StageToJson's form
     p.m_kg = RequireNumber(j, "m", file);

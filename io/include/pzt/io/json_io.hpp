@@ -34,6 +34,9 @@ nlohmann::json PlayStageToJson(const StageParams& params);
 // sum_j w_j max(0, 1 - r_j / r_max): the slope of the major loop's chord between -r_max and
 // r_max about its centre, the displacement per volt a reference in volts stands for.
 double PlayNominalGain(const PlayOperator& op, double r_max_V);
+// The first fitted term of a pi fit.json's "parameters" the loops do not take (a non-zero g2
+// or creep gain), or "" when there is none.
+std::string PlayTermTheLoopsDoNotCarry(const nlohmann::json& parameters);
 
 nlohmann::json GainsToJson(const PidGains& gains);  // {"Kp", "Ki", "Kd"}
 // Reads {"Kp", "Ki", "Kd"} (a tune result has more keys, which are ignored).
